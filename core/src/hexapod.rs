@@ -1,0 +1,380 @@
+//! The 47 kinematic parameters of a 6-6 hexapod (paper section 1 and 3).
+
+use core::fmt;
+
+use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::real::Real;
+
+/// Number of struts of a 6-6 Stewart platform.
+pub const STRUTS: usize = 6;
+
+/// Number of scalar kinematic parameters: 18 base-joint coordinates, 18 platform-joint
+/// coordinates, 6 initial strut lengths, 3 spindle-nose coordinates and 2 spindle-axis
+/// direction cosines.
+pub const PARAMETER_COUNT: usize = 47;
+
+/// Smallest allowed separation between two joints of one body, relative to the size of the
+/// machine (the largest joint distance from its frame's origin, plus 1 mm).
+pub const MIN_JOINT_SEPARATION_RATIO: f64 = 1e-6;
+
+/// Why a set of kinematic parameters was refused by [`Hexapod::new`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum HexapodError {
+    /// A parameter is NaN or infinite.
+    NonFinite,
+    /// Two base joints (`base == true`) or two platform joints coincide.
+    CoincidentJoints {
+        /// `true` for base joints, `false` for platform joints.
+        base: bool,
+        /// First joint index (0–5).
+        first: usize,
+        /// Second joint index (0–5).
+        second: usize,
+    },
+    /// An initial strut length is zero, negative, or too small to be a strut.
+    NonPositiveLength {
+        /// Strut index (0–5).
+        strut: usize,
+    },
+    /// The spindle axis is zero or parallel to the platform reference frame's x axis, so the
+    /// spindle frame S cannot be built (DESIGN §3: x of S is PR's x projected normal to the axis).
+    DegenerateSpindleAxis,
+}
+
+impl fmt::Display for HexapodError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::NonFinite => write!(f, "a kinematic parameter is not finite"),
+            Self::CoincidentJoints {
+                base,
+                first,
+                second,
+            } => write!(
+                f,
+                "{} joints {first} and {second} coincide",
+                if base { "base" } else { "platform" }
+            ),
+            Self::NonPositiveLength { strut } => {
+                write!(f, "initial length of strut {strut} is not positive")
+            }
+            Self::DegenerateSpindleAxis => write!(
+                f,
+                "spindle axis is zero or parallel to the platform reference x axis"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for HexapodError {}
+
+/// A 6-6 hexapod's kinematic parameters (DESIGN §3), validated.
+///
+/// - base joint centres in the machine frame M, mm;
+/// - platform joint centres in the spindle frame S, mm;
+/// - initial (home) strut lengths, mm: strut length = initial length + sensor displacement;
+/// - spindle nose position and spindle axis direction in the platform reference frame PR.
+///
+/// Strut `i` joins base joint `i` to platform joint `i`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hexapod<T: Real> {
+    base_joints_m: [Point3<T>; STRUTS],
+    platform_joints_s: [Point3<T>; STRUTS],
+    initial_lengths_mm: [T; STRUTS],
+    spindle_nose_pr: Point3<T>,
+    spindle_axis_pr: Unit<Vector3<T>>,
+}
+
+impl<T: Real> Hexapod<T> {
+    /// Builds a hexapod from its parameters, checking them.
+    ///
+    /// `spindle_axis_pr` need not be unit length; it is normalised.
+    ///
+    /// # Errors
+    /// [`HexapodError::NonFinite`] for a NaN or infinite value,
+    /// [`HexapodError::CoincidentJoints`] for two joints of one body closer than
+    /// [`MIN_JOINT_SEPARATION_RATIO`] of the machine's size,
+    /// [`HexapodError::NonPositiveLength`] for an initial length ≤ that same separation, and
+    /// [`HexapodError::DegenerateSpindleAxis`] for an axis that is zero or along PR's x.
+    pub fn new(
+        base_joints_m: [Point3<T>; STRUTS],
+        platform_joints_s: [Point3<T>; STRUTS],
+        initial_lengths_mm: [T; STRUTS],
+        spindle_nose_pr: Point3<T>,
+        spindle_axis_pr: Vector3<T>,
+    ) -> Result<Self, HexapodError> {
+        let finite = base_joints_m
+            .iter()
+            .chain(platform_joints_s.iter())
+            .all(point_finite)
+            && initial_lengths_mm.iter().all(|l| l.is_finite())
+            && point_finite(&spindle_nose_pr)
+            && spindle_axis_pr.iter().all(|v| v.is_finite());
+        if !finite {
+            return Err(HexapodError::NonFinite);
+        }
+        let min_sep = min_separation(&base_joints_m, &platform_joints_s);
+        check_distinct(&base_joints_m, min_sep, true)?;
+        check_distinct(&platform_joints_s, min_sep, false)?;
+        if let Some(strut) = initial_lengths_mm.iter().position(|&l| l <= min_sep) {
+            return Err(HexapodError::NonPositiveLength { strut });
+        }
+        let axis = Unit::try_new(spindle_axis_pr, T::lit(1e-12))
+            .ok_or(HexapodError::DegenerateSpindleAxis)?;
+        if spindle_x_pr(&axis).is_none() {
+            return Err(HexapodError::DegenerateSpindleAxis);
+        }
+        Ok(Self {
+            base_joints_m,
+            platform_joints_s,
+            initial_lengths_mm,
+            spindle_nose_pr,
+            spindle_axis_pr: axis,
+        })
+    }
+
+    /// Builds a hexapod without checking its parameters: for constants known to be valid
+    /// (the built-in nominal machine, whose validity a test asserts). The axis is normalised.
+    #[must_use]
+    pub fn new_unchecked(
+        base_joints_m: [Point3<T>; STRUTS],
+        platform_joints_s: [Point3<T>; STRUTS],
+        initial_lengths_mm: [T; STRUTS],
+        spindle_nose_pr: Point3<T>,
+        spindle_axis_pr: Vector3<T>,
+    ) -> Self {
+        Self {
+            base_joints_m,
+            platform_joints_s,
+            initial_lengths_mm,
+            spindle_nose_pr,
+            spindle_axis_pr: Unit::new_normalize(spindle_axis_pr),
+        }
+    }
+
+    /// Base joint centres in the machine frame M, mm.
+    #[must_use]
+    pub fn base_joints_m(&self) -> &[Point3<T>; STRUTS] {
+        &self.base_joints_m
+    }
+
+    /// Platform joint centres in the spindle frame S, mm.
+    #[must_use]
+    pub fn platform_joints_s(&self) -> &[Point3<T>; STRUTS] {
+        &self.platform_joints_s
+    }
+
+    /// Initial (home) strut lengths, mm.
+    #[must_use]
+    pub fn initial_lengths_mm(&self) -> &[T; STRUTS] {
+        &self.initial_lengths_mm
+    }
+
+    /// Spindle nose position in the platform reference frame PR, mm.
+    #[must_use]
+    pub fn spindle_nose_pr(&self) -> Point3<T> {
+        self.spindle_nose_pr
+    }
+
+    /// Spindle axis direction (unit) in the platform reference frame PR.
+    #[must_use]
+    pub fn spindle_axis_pr(&self) -> Unit<Vector3<T>> {
+        self.spindle_axis_pr
+    }
+
+    /// The spindle frame S expressed in PR (DESIGN §3): origin at the spindle nose, z along
+    /// the spindle axis, x = PR's x axis projected normal to the spindle axis.
+    #[must_use]
+    pub fn spindle_in_pr(&self) -> Isometry3<T> {
+        let z = self.spindle_axis_pr;
+        // Checked non-degenerate in `new`; the fallback is never taken for a valid hexapod.
+        let x = spindle_x_pr(&z).unwrap_or_else(Vector3::x_axis);
+        let y = z.cross(&x);
+        let m = nalgebra::Matrix3::from_columns(&[x.into_inner(), y, z.into_inner()]);
+        let rot = nalgebra::Rotation3::from_matrix_unchecked(m);
+        Isometry3::from_parts(
+            Translation3::from(self.spindle_nose_pr.coords),
+            UnitQuaternion::from_rotation_matrix(&rot),
+        )
+    }
+
+    /// The parameters as one vector, in the order: base joints (x, y, z) × 6, platform joints
+    /// (x, y, z) × 6, initial lengths × 6, spindle nose (x, y, z), spindle axis direction
+    /// cosines along PR's x and y. Lengths in mm; the direction cosines are dimensionless
+    /// (for a small tilt, the tilt in radians).
+    #[must_use]
+    pub fn to_parameters(&self) -> [T; PARAMETER_COUNT] {
+        let mut out = [T::zero(); PARAMETER_COUNT];
+        let axis = [self.spindle_axis_pr.x, self.spindle_axis_pr.y];
+        let values = self
+            .base_joints_m
+            .iter()
+            .chain(self.platform_joints_s.iter())
+            .flat_map(|p| [p.x, p.y, p.z])
+            .chain(self.initial_lengths_mm.iter().copied())
+            .chain([
+                self.spindle_nose_pr.x,
+                self.spindle_nose_pr.y,
+                self.spindle_nose_pr.z,
+            ])
+            .chain(axis);
+        for (slot, value) in out.iter_mut().zip(values) {
+            *slot = value;
+        }
+        out
+    }
+}
+
+fn point_finite<T: Real>(p: &Point3<T>) -> bool {
+    p.iter().all(|v| v.is_finite())
+}
+
+/// PR's x axis projected normal to `axis` and normalised, or `None` when they are parallel.
+pub(crate) fn spindle_x_pr<T: Real>(axis: &Unit<Vector3<T>>) -> Option<Unit<Vector3<T>>> {
+    let ex = Vector3::x();
+    let projected = ex - axis.into_inner() * axis.dot(&ex);
+    Unit::try_new(projected, T::lit(1e-6))
+}
+
+fn min_separation<T: Real>(base: &[Point3<T>], platform: &[Point3<T>]) -> T {
+    let size = base
+        .iter()
+        .chain(platform.iter())
+        .map(|p| p.coords.norm())
+        .fold(T::zero(), |a, b| a.max(b));
+    (size + T::one()) * T::lit(MIN_JOINT_SEPARATION_RATIO)
+}
+
+fn check_distinct<T: Real>(
+    joints: &[Point3<T>; STRUTS],
+    min_sep: T,
+    base: bool,
+) -> Result<(), HexapodError> {
+    for (first, a) in joints.iter().enumerate() {
+        for (second, b) in joints.iter().enumerate().skip(first + 1) {
+            if (a - b).norm() <= min_sep {
+                return Err(HexapodError::CoincidentJoints {
+                    base,
+                    first,
+                    second,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::nominal;
+
+    #[test]
+    fn nominal_machine_is_valid_and_round_trips_parameters() {
+        let hex = nominal::hexapod::<f64>();
+        let checked = Hexapod::new(
+            *hex.base_joints_m(),
+            *hex.platform_joints_s(),
+            *hex.initial_lengths_mm(),
+            hex.spindle_nose_pr(),
+            hex.spindle_axis_pr().into_inner(),
+        )
+        .unwrap();
+        assert_eq!(checked, hex);
+        let params = hex.to_parameters();
+        assert_eq!(params[0], hex.base_joints_m()[0].x);
+        assert_eq!(params[36], hex.initial_lengths_mm()[0]);
+        assert_eq!(params[44], hex.spindle_nose_pr().z);
+    }
+
+    type Parts = (
+        [Point3<f64>; 6],
+        [Point3<f64>; 6],
+        [f64; 6],
+        Point3<f64>,
+        Vector3<f64>,
+    );
+
+    fn parts() -> Parts {
+        let hex = nominal::hexapod::<f64>();
+        (
+            *hex.base_joints_m(),
+            *hex.platform_joints_s(),
+            *hex.initial_lengths_mm(),
+            hex.spindle_nose_pr(),
+            hex.spindle_axis_pr().into_inner(),
+        )
+    }
+
+    #[test]
+    fn non_finite_parameter_is_refused() {
+        let (mut b, p, l, n, a) = parts();
+        b[3].y = f64::NAN;
+        assert_eq!(Hexapod::new(b, p, l, n, a), Err(HexapodError::NonFinite));
+        let (b, p, mut l, n, a) = parts();
+        l[5] = f64::INFINITY;
+        assert_eq!(Hexapod::new(b, p, l, n, a), Err(HexapodError::NonFinite));
+    }
+
+    #[test]
+    fn coincident_joints_are_refused() {
+        let (mut b, p, l, n, a) = parts();
+        b[4] = b[1];
+        assert_eq!(
+            Hexapod::new(b, p, l, n, a),
+            Err(HexapodError::CoincidentJoints {
+                base: true,
+                first: 1,
+                second: 4
+            })
+        );
+        let (b, mut p, l, n, a) = parts();
+        p[2] = p[0];
+        assert_eq!(
+            Hexapod::new(b, p, l, n, a),
+            Err(HexapodError::CoincidentJoints {
+                base: false,
+                first: 0,
+                second: 2
+            })
+        );
+    }
+
+    #[test]
+    fn zero_length_strut_is_refused() {
+        let (b, p, mut l, n, a) = parts();
+        l[2] = 0.0;
+        assert_eq!(
+            Hexapod::new(b, p, l, n, a),
+            Err(HexapodError::NonPositiveLength { strut: 2 })
+        );
+    }
+
+    #[test]
+    fn degenerate_spindle_axis_is_refused() {
+        let (b, p, l, n, _) = parts();
+        assert_eq!(
+            Hexapod::new(b, p, l, n, Vector3::zeros()),
+            Err(HexapodError::DegenerateSpindleAxis)
+        );
+        assert_eq!(
+            Hexapod::new(b, p, l, n, Vector3::new(-2.0, 0.0, 0.0)),
+            Err(HexapodError::DegenerateSpindleAxis)
+        );
+    }
+
+    #[test]
+    fn spindle_frame_follows_axis_and_pr_x() {
+        let (b, p, l, n, _) = parts();
+        let hex = Hexapod::new(b, p, l, n, Vector3::new(0.0, 0.0, 1.0)).unwrap();
+        let s = hex.spindle_in_pr();
+        approx::assert_relative_eq!(s.translation.vector, n.coords, epsilon = 1e-12);
+        approx::assert_relative_eq!(
+            s.rotation.to_rotation_matrix().matrix(),
+            &nalgebra::Matrix3::identity(),
+            epsilon = 1e-12
+        );
+    }
+}

@@ -1,0 +1,492 @@
+//! Forward kinematics: six strut lengths → pose, by Newton–Raphson on the rotation group.
+//!
+//! Each iteration solves J·δ = −(l(x) − L) with the analytic [`StrutJacobian`] and moves the
+//! pose by x ⊕ δ ([`Pose::displaced`]): the translation adds, the rotation is multiplied by
+//! exp(δθ). Because the update lives on the rotation group instead of on roll/pitch/yaw
+//! angles, the Jacobian is exact at every orientation and convergence stays quadratic at any
+//! yaw or pitch (genhexkins, which adds the angular step to the Euler angles, is only linear
+//! away from zero yaw and pitch and fails at |yaw| ≥ 60°). A backtracking line search on
+//! |l(x) − L| keeps a long first step from overshooting.
+//!
+//! The solver also refuses what genhexkins accepts: a singular Jacobian is an error carrying
+//! its pivot ratio, never a NaN pose; the mirror assembly (platform above the base joints) is
+//! an error; strut lengths that violate the rigid-body triangle inequalities are reported as
+//! unreachable before any iteration. Tolerances are relative to the longest strut, so the
+//! solver behaves the same in millimetres and inches.
+
+use core::fmt;
+
+use nalgebra::Vector3;
+
+use super::jacobian::{StrutJacobian, lengths_and_jacobian};
+use crate::hexapod::{Hexapod, STRUTS};
+use crate::linalg::lu_solve;
+use crate::pose::Pose;
+use crate::real::Real;
+
+/// Why forward kinematics failed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum FkError<T> {
+    /// A strut length or the warm start is NaN or infinite, or a length is not positive.
+    NonFinite,
+    /// The iteration cap was reached before the residual met the tolerance.
+    NotConverged {
+        /// Iterations made.
+        iterations: u32,
+        /// Largest strut-length residual at the last iterate, mm.
+        residual_mm: T,
+    },
+    /// The Jacobian is singular or too ill-conditioned at an iterate.
+    Singular {
+        /// Iterations made before the singular iterate.
+        iterations: u32,
+        /// Smallest over largest LU pivot (≈ 1 / condition number).
+        pivot_ratio: T,
+    },
+    /// No pose realises these lengths: a pair of struts violates the triangle inequality
+    /// |Lᵢ − Lⱼ| ≤ |bᵢ − bⱼ| + |pᵢ − pⱼ|, or Newton stalled far from a solution.
+    Unreachable {
+        /// First strut of the violated pair, or 6 when Newton stalled.
+        strut: usize,
+        /// Largest strut-length residual where the search stopped (or the violation), mm.
+        residual_mm: T,
+    },
+    /// The solution is the mirror assembly, with the platform above the base joints.
+    MirrorAssembly,
+}
+
+impl<T: fmt::Display> fmt::Display for FkError<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NonFinite => write!(
+                f,
+                "strut length or warm start is not finite or not positive"
+            ),
+            Self::NotConverged {
+                iterations,
+                residual_mm,
+            } => write!(
+                f,
+                "forward kinematics did not converge in {iterations} iterations (residual {residual_mm} mm)"
+            ),
+            Self::Singular {
+                iterations,
+                pivot_ratio,
+            } => write!(
+                f,
+                "singular strut Jacobian after {iterations} iterations (pivot ratio {pivot_ratio})"
+            ),
+            Self::Unreachable { strut, residual_mm } => write!(
+                f,
+                "no pose realises these strut lengths (strut {strut}, residual {residual_mm} mm)"
+            ),
+            Self::MirrorAssembly => write!(f, "solution is the mirror assembly above the base"),
+        }
+    }
+}
+
+impl<T: fmt::Debug + fmt::Display> core::error::Error for FkError<T> {}
+
+/// Stopping rules for [`forward_with`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FkOptions<T> {
+    /// Residual tolerance relative to the longest commanded strut: converged when every
+    /// |lᵢ(x) − Lᵢ| ≤ `relative_tolerance` × max Lᵢ. Unit-free.
+    pub relative_tolerance: T,
+    /// Iteration cap (Newton steps).
+    pub max_iterations: u32,
+    /// Smallest accepted LU pivot ratio of the Jacobian (≈ 1 / condition number).
+    pub min_pivot_ratio: T,
+}
+
+impl<T: Real> Default for FkOptions<T> {
+    /// Relative tolerance 8 ε (f64: 1.8e-15, ≈ 2.7e-12 mm on a 1.5 m strut; f32: 9.5e-7,
+    /// ≈ 1.4e-3 mm), 20 iterations, smallest pivot ratio √ε / 100 (f64: 1.5e-10; f32:
+    /// 3.5e-6). The Jacobian's rotation columns are in mm/rad, so a well-conditioned
+    /// machine has pivot ratios of the order of 1/(platform radius in mm), not 1.
+    fn default() -> Self {
+        Self {
+            relative_tolerance: T::eps() * T::lit(8.0),
+            max_iterations: 20,
+            min_pivot_ratio: T::eps().sqrt() * T::lit(0.01),
+        }
+    }
+}
+
+/// A converged forward-kinematics solution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FkSolution<T: Real> {
+    /// The pose of S in M.
+    pub pose: Pose<T>,
+    /// Newton steps taken (0 when the warm start already met the tolerance).
+    pub iterations: u32,
+    /// Largest strut-length residual |lᵢ(pose) − Lᵢ| at the solution, mm.
+    pub residual_mm: T,
+}
+
+/// Forward kinematics with the default [`FkOptions`].
+///
+/// # Errors
+/// As [`forward_with`].
+pub fn forward<T: Real>(
+    hex: &Hexapod<T>,
+    lengths_mm: &[T; STRUTS],
+    warm_start: &Pose<T>,
+) -> Result<FkSolution<T>, FkError<T>> {
+    forward_with(hex, lengths_mm, warm_start, &FkOptions::default())
+}
+
+/// Forward kinematics: the pose whose strut lengths are `lengths_mm`, by Newton–Raphson from
+/// `warm_start` (on a controller, the previous servo tick's pose).
+///
+/// # Errors
+/// [`FkError::NonFinite`], [`FkError::Unreachable`], [`FkError::Singular`],
+/// [`FkError::NotConverged`] and [`FkError::MirrorAssembly`], as documented on each variant.
+pub fn forward_with<T: Real>(
+    hex: &Hexapod<T>,
+    lengths_mm: &[T; STRUTS],
+    warm_start: &Pose<T>,
+    options: &FkOptions<T>,
+) -> Result<FkSolution<T>, FkError<T>> {
+    if !lengths_mm.iter().all(|l| l.is_finite() && *l > T::zero()) {
+        return Err(FkError::NonFinite);
+    }
+    check_triangle_inequalities(hex, lengths_mm)?;
+    let longest = lengths_mm.iter().fold(T::zero(), |a, &b| a.max(b));
+    let tolerance_mm = options.relative_tolerance * longest;
+    let target = nalgebra::Vector6::from_row_slice(lengths_mm);
+
+    let mut pose = *warm_start;
+    let (mut l, mut jac) = lengths_and_jacobian(hex, &pose);
+    let mut f = l - target;
+    for iterations in 0..options.max_iterations {
+        let residual_mm = f.amax();
+        if !residual_mm.is_finite() {
+            return Err(FkError::NonFinite);
+        }
+        if residual_mm <= tolerance_mm {
+            return finish(hex, pose, iterations, residual_mm);
+        }
+        let step = newton_step(&jac, &f, options.min_pivot_ratio).map_err(|pivot_ratio| {
+            FkError::Singular {
+                iterations,
+                pivot_ratio,
+            }
+        })?;
+        let Some((next, next_l, next_jac)) = line_search(hex, &pose, &step, &target, f.norm())
+        else {
+            return Err(FkError::Unreachable {
+                strut: STRUTS,
+                residual_mm,
+            });
+        };
+        pose = next;
+        l = next_l;
+        jac = next_jac;
+        f = l - target;
+    }
+    let residual_mm = f.amax();
+    if residual_mm <= tolerance_mm {
+        return finish(hex, pose, options.max_iterations, residual_mm);
+    }
+    Err(FkError::NotConverged {
+        iterations: options.max_iterations,
+        residual_mm,
+    })
+}
+
+/// Solves J·δ = −f; on a singular Jacobian returns its pivot ratio.
+fn newton_step<T: Real>(
+    jac: &StrutJacobian<T>,
+    f: &nalgebra::Vector6<T>,
+    min_pivot_ratio: T,
+) -> Result<nalgebra::Vector6<T>, T> {
+    lu_solve(*jac, -f, min_pivot_ratio)
+        .map(|(x, _)| x)
+        .map_err(|s| s.pivot_ratio)
+}
+
+type Iterate<T> = (Pose<T>, nalgebra::Vector6<T>, StrutJacobian<T>);
+
+/// Backtracking on the 2-norm of the residual: the full step, then halves, up to 1/1024.
+/// Returns `None` when no fraction of the step reduces the residual.
+fn line_search<T: Real>(
+    hex: &Hexapod<T>,
+    pose: &Pose<T>,
+    step: &nalgebra::Vector6<T>,
+    target: &nalgebra::Vector6<T>,
+    norm_now: T,
+) -> Option<Iterate<T>> {
+    let mut fraction = T::one();
+    let half = T::lit(0.5);
+    for _ in 0..11 {
+        let dt = Vector3::new(step[0], step[1], step[2]) * fraction;
+        let dr = Vector3::new(step[3], step[4], step[5]) * fraction;
+        let next = pose.displaced(&dt, &dr);
+        let (l, jac) = lengths_and_jacobian(hex, &next);
+        if (l - target).norm() < norm_now {
+            return Some((next, l, jac));
+        }
+        fraction *= half;
+    }
+    None
+}
+
+fn finish<T: Real>(
+    hex: &Hexapod<T>,
+    pose: Pose<T>,
+    iterations: u32,
+    residual_mm: T,
+) -> Result<FkSolution<T>, FkError<T>> {
+    if is_mirror_assembly(hex, &pose) {
+        return Err(FkError::MirrorAssembly);
+    }
+    Ok(FkSolution {
+        pose,
+        iterations,
+        residual_mm,
+    })
+}
+
+/// The machine's assembly mode: the platform hangs below its base joints (the spindle points
+/// down at the worktable). The mirror solution puts the platform joints' centroid above the
+/// base joints' centroid (M's z).
+fn is_mirror_assembly<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> bool {
+    let six = T::lit(6.0);
+    let base_z = hex.base_joints_m().iter().fold(T::zero(), |a, b| a + b.z) / six;
+    let plat_z = hex
+        .platform_joints_s()
+        .iter()
+        .fold(T::zero(), |a, p| a + pose.transform_point(p).z)
+        / six;
+    plat_z >= base_z
+}
+
+/// |Lᵢ − Lⱼ| ≤ |bᵢ − bⱼ| + |pᵢ − pⱼ| for every pair, a necessary condition for any pose.
+fn check_triangle_inequalities<T: Real>(
+    hex: &Hexapod<T>,
+    lengths_mm: &[T; STRUTS],
+) -> Result<(), FkError<T>> {
+    let joints = hex
+        .base_joints_m()
+        .iter()
+        .zip(hex.platform_joints_s())
+        .zip(lengths_mm);
+    for (i, ((bi, pi), li)) in joints.clone().enumerate() {
+        for ((bj, pj), lj) in joints.clone().skip(i + 1) {
+            let excess = (*li - *lj).abs() - (bi - bj).norm() - (pi - pj).norm();
+            if excess > T::zero() {
+                return Err(FkError::Unreachable {
+                    strut: i,
+                    residual_mm: excess,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::kinematics::strut_lengths_mm;
+    use crate::nominal::{self, WORKSPACE};
+    use rand::{Rng, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    fn random_pose<T: Real>(rng: &mut Pcg64) -> Pose<T> {
+        let w = WORKSPACE;
+        let v = [
+            rng.random_range(-w.half_x_mm..=w.half_x_mm),
+            rng.random_range(-w.half_y_mm..=w.half_y_mm),
+            rng.random_range(w.z_min_mm..=w.z_max_mm),
+            rng.random_range(-w.tilt_deg..=w.tilt_deg),
+            rng.random_range(-w.tilt_deg..=w.tilt_deg),
+            rng.random_range(-w.yaw_deg..=w.yaw_deg),
+        ]
+        .map(T::lit);
+        Pose::from_xyz_abc_deg(v[0], v[1], v[2], v[3], v[4], v[5]).unwrap()
+    }
+
+    /// Largest position (mm) and orientation (rad) error of IK → FK over `n` random
+    /// workspace poses, each solved from a warm start 1 mm / 0.01 rad away.
+    fn round_trip<T: Real>(n: usize, seed: u64) -> (f64, f64, u32) {
+        let hex = nominal::hexapod::<T>();
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let (mut worst_p, mut worst_a, mut worst_it) = (0.0_f64, 0.0_f64, 0);
+        for _ in 0..n {
+            let pose = random_pose::<T>(&mut rng);
+            let lengths = strut_lengths_mm(&hex, &pose);
+            let warm = pose.displaced(
+                &Vector3::new(T::lit(0.6), T::lit(-0.5), T::lit(0.6)),
+                &Vector3::new(T::lit(0.006), T::lit(0.005), T::lit(-0.006)),
+            );
+            let sol = forward(&hex, &lengths, &warm).unwrap();
+            let (dp, da) = sol.pose.distance_to(&pose);
+            worst_p = worst_p.max(dp.to_f64());
+            worst_a = worst_a.max(da.to_f64());
+            worst_it = worst_it.max(sol.iterations);
+        }
+        (worst_p, worst_a, worst_it)
+    }
+
+    #[test]
+    fn round_trip_f64_over_ten_thousand_poses() {
+        let (p, a, it) = round_trip::<f64>(10_000, 7);
+        std::println!(
+            "f64 round trip: position {p:e} mm, orientation {a:e} rad, ≤ {it} iterations"
+        );
+        assert!(p <= 1e-9, "position error {p} mm");
+        assert!(a <= 1e-12, "orientation error {a} rad");
+        assert!(it <= 4, "{it} iterations");
+    }
+
+    #[test]
+    fn round_trip_f32_over_ten_thousand_poses() {
+        let (p, a, _) = round_trip::<f32>(10_000, 8);
+        std::println!("f32 round trip: position {p:e} mm, orientation {a:e} rad");
+        // Measured: 4.4e-4 mm and 1.5e-6 rad (docs/ACCURACY.md); the bound keeps 4× margin.
+        assert!(p <= 2e-3, "position error {p} mm");
+        assert!(a <= 6e-6, "orientation error {a} rad");
+    }
+
+    #[test]
+    fn cold_start_from_home_converges_across_workspace() {
+        let hex = nominal::hexapod::<f64>();
+        let home = nominal::home_pose::<f64>();
+        let mut rng = Pcg64::seed_from_u64(11);
+        let mut failures = 0;
+        for _ in 0..2_000 {
+            let pose = random_pose::<f64>(&mut rng);
+            match forward(&hex, &strut_lengths_mm(&hex, &pose), &home) {
+                Ok(sol) => assert!(sol.pose.distance_to(&pose).0 < 1e-9),
+                Err(_) => failures += 1,
+            }
+        }
+        std::println!("cold start failures: {failures} of 2000");
+        assert_eq!(failures, 0);
+    }
+
+    #[test]
+    fn large_yaw_converges_quadratically() {
+        let hex = nominal::hexapod::<f64>();
+        // Far outside the ±30° workspace, but the update on the rotation group keeps the
+        // convergence quadratic: ≤ 4 steps from 1 mm / 0.01 rad away at yaw ±60° and 120°.
+        // Near yaw 90° this geometry approaches its rotational singularity (condition number
+        // of the scaled Jacobian ≈ 940 there, against < 8 in the workspace), so the quadratic
+        // constant grows and 6 steps are needed; it still converges to rounding.
+        for (yaw, max_iterations) in [(60.0, 4), (-60.0, 4), (120.0, 4), (90.0, 6)] {
+            let pose = Pose::from_xyz_abc_deg(30.0, -20.0, 420.0, 5.0, -4.0, yaw).unwrap();
+            let warm = pose.displaced(&Vector3::new(1.0, 0.0, 0.0), &Vector3::new(0.0, 0.0, 0.01));
+            let sol = forward(&hex, &strut_lengths_mm(&hex, &pose), &warm).unwrap();
+            assert!(
+                sol.iterations <= max_iterations,
+                "yaw {yaw}: {} iterations",
+                sol.iterations
+            );
+            assert!(sol.pose.distance_to(&pose).0 < 1e-9);
+        }
+    }
+
+    #[test]
+    fn non_finite_lengths_are_refused() {
+        let hex = nominal::hexapod::<f64>();
+        let home = nominal::home_pose::<f64>();
+        let mut l = *hex.initial_lengths_mm();
+        l[2] = f64::NAN;
+        assert_eq!(forward(&hex, &l, &home), Err(FkError::NonFinite));
+        l[2] = -5.0;
+        assert_eq!(forward(&hex, &l, &home), Err(FkError::NonFinite));
+    }
+
+    #[test]
+    fn unreachable_lengths_are_reported() {
+        let hex = nominal::hexapod::<f64>();
+        let home = nominal::home_pose::<f64>();
+        // Strut 0 and 1 differ by far more than their joints' separations allow.
+        let mut l = *hex.initial_lengths_mm();
+        l[0] = 3000.0;
+        assert!(matches!(
+            forward(&hex, &l, &home),
+            Err(FkError::Unreachable { strut: 0, .. })
+        ));
+        // All struts 50 mm: no triangle violated, but the platform cannot get that close.
+        let l = [50.0; 6];
+        let err = forward(&hex, &l, &home).unwrap_err();
+        assert!(
+            matches!(err, FkError::Unreachable { .. } | FkError::Singular { .. }),
+            "{err:?}"
+        );
+    }
+
+    #[test]
+    fn mirror_assembly_is_refused() {
+        let hex = nominal::hexapod::<f64>();
+        // The platform joints are coplanar, so the mirror of the home pose about the base plane
+        // z = 1560 mm is the same orientation with the joints at 2·1560 − 650 = 2470 mm, i.e.
+        // the nose at 2220 mm. Solve from a warm start near it.
+        let home = nominal::home_pose::<f64>();
+        let lengths = strut_lengths_mm(&hex, &home);
+        let mirror_guess = Pose::from_xyz_abc_deg(0.5, -0.5, 2220.5, 0.2, 0.0, 0.0).unwrap();
+        assert_eq!(
+            forward(&hex, &lengths, &mirror_guess).map(|s| s.iterations),
+            Err(FkError::MirrorAssembly)
+        );
+    }
+
+    #[test]
+    fn singular_configuration_is_an_error_not_nan() {
+        // A degenerate machine: all platform joints at one radius and the same angles as the
+        // base joints, pose translated straight up: every strut vertical, so the Jacobian has
+        // no rotation about z — singular.
+        let angles = [0.0_f64, 60.0, 120.0, 180.0, 240.0, 300.0];
+        let pts = angles.map(|a| {
+            nalgebra::Point3::new(
+                100.0 * a.to_radians().cos(),
+                100.0 * a.to_radians().sin(),
+                0.0,
+            )
+        });
+        let hex = Hexapod::new(
+            pts,
+            pts,
+            [100.0; 6],
+            nalgebra::Point3::origin(),
+            Vector3::z(),
+        )
+        .unwrap();
+        let pose = Pose::from_xyz_abc_deg(0.0, 0.0, -100.0, 0.0, 0.0, 0.0).unwrap();
+        let warm = pose.displaced(&Vector3::new(0.5, 0.5, 0.5), &Vector3::zeros());
+        let err = forward(&hex, &[100.0; 6], &warm).unwrap_err();
+        assert!(matches!(err, FkError::Singular { .. }), "{err:?}");
+    }
+
+    #[test]
+    fn iteration_cap_gives_not_converged_with_diagnostics() {
+        let hex = nominal::hexapod::<f64>();
+        let pose = Pose::from_xyz_abc_deg(100.0, 50.0, 300.0, 10.0, 0.0, 0.0).unwrap();
+        let opts = FkOptions {
+            max_iterations: 1,
+            ..FkOptions::default()
+        };
+        let err = forward_with(
+            &hex,
+            &strut_lengths_mm(&hex, &pose),
+            &nominal::home_pose(),
+            &opts,
+        )
+        .unwrap_err();
+        match err {
+            FkError::NotConverged {
+                iterations,
+                residual_mm,
+            } => {
+                assert_eq!(iterations, 1);
+                assert!(residual_mm > 0.0 && residual_mm.is_finite());
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+}

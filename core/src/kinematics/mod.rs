@@ -1,0 +1,12 @@
+//! Inverse kinematics, the strut Jacobian and forward kinematics of a 6-6 hexapod.
+//!
+//! Strut `i` runs from base joint bᵢ (in M) to platform joint pᵢ (in S). For a pose (R, t)
+//! of S in M, the strut vector is vᵢ = R·pᵢ + t − bᵢ and its length lᵢ = |vᵢ|.
+
+mod forward;
+mod inverse;
+mod jacobian;
+
+pub use forward::{FkError, FkOptions, FkSolution, forward, forward_with};
+pub use inverse::{IkError, StrutLengths, inverse, strut_lengths_mm};
+pub use jacobian::{StrutJacobian, jacobian, lengths_and_jacobian};

@@ -1,0 +1,198 @@
+//! Small fixed-size dense solvers for the hot paths.
+//!
+//! nalgebra's generic decompositions are general but slow at these sizes (DESIGN §9: a 6×6
+//! `lu().solve` ≈ 170 ns, a 3×3 `symmetric_eigen` ≈ 380 ns); the forward-kinematics Newton
+//! step, the sphere fit's normal equations and the plane fit each need one small solve, so
+//! they get these specialised ones. Indices are loop counters bounded by the const dimension
+//! of the fixed-size matrix they index, so no index is ever out of bounds; the
+//! `no-panic-check` build proves the optimiser sees that too (docs/NO_STD.md).
+#![allow(clippy::indexing_slicing)]
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+use crate::real::Real;
+
+/// A linear system whose matrix is singular or too ill-conditioned to solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Singular<T> {
+    /// Smallest over largest absolute pivot of the partially pivoted LU factorisation (0 for
+    /// an exactly singular matrix): a cheap lower estimate of 1 / condition number.
+    pub pivot_ratio: T,
+}
+
+/// Solves `a · x = b` by Gaussian elimination with partial pivoting (Golub & Van Loan,
+/// *Matrix Computations*, 4th ed., algorithm 3.4.1), refusing the system when the smallest
+/// pivot is below `min_pivot_ratio` × the largest.
+///
+/// Returns the solution and the pivot ratio.
+///
+/// # Errors
+/// [`Singular`] when the pivot ratio is below `min_pivot_ratio` or not finite.
+pub fn lu_solve<T: Real, const N: usize>(
+    mut a: SMatrix<T, N, N>,
+    mut b: SVector<T, N>,
+    min_pivot_ratio: T,
+) -> Result<(SVector<T, N>, T), Singular<T>> {
+    let mut max_pivot = T::zero();
+    let mut min_pivot = T::max_value().unwrap_or(T::one());
+    for k in 0..N {
+        let mut p = k;
+        let mut best = a[(k, k)].abs();
+        for i in (k + 1)..N {
+            let v = a[(i, k)].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if !(best > T::zero()) {
+            return Err(Singular {
+                pivot_ratio: T::zero(),
+            });
+        }
+        if p != k {
+            a.swap_rows(k, p);
+            b.swap_rows(k, p);
+        }
+        max_pivot = max_pivot.max(best);
+        min_pivot = min_pivot.min(best);
+        let inv = T::one() / a[(k, k)];
+        for i in (k + 1)..N {
+            let f = a[(i, k)] * inv;
+            if f != T::zero() {
+                for j in (k + 1)..N {
+                    let akj = a[(k, j)];
+                    a[(i, j)] -= f * akj;
+                }
+                let bk = b[k];
+                b[i] -= f * bk;
+            }
+        }
+    }
+    let ratio = min_pivot / max_pivot;
+    if !(ratio >= min_pivot_ratio) || !ratio.is_finite() {
+        return Err(Singular {
+            pivot_ratio: if ratio.is_finite() { ratio } else { T::zero() },
+        });
+    }
+    for k in (0..N).rev() {
+        let mut s = b[k];
+        for j in (k + 1)..N {
+            s -= a[(k, j)] * b[j];
+        }
+        b[k] = s / a[(k, k)];
+    }
+    Ok((b, ratio))
+}
+
+/// Eigen-decomposition of a symmetric 3×3 matrix by cyclic Jacobi rotations (Golub & Van
+/// Loan, algorithm 8.5.3): eigenvalues ascending and the matching unit eigenvectors as the
+/// columns of the returned matrix.
+///
+/// Converges quadratically; stops when the off-diagonal part is below ε² of the norm, or
+/// after 16 sweeps (more than any 3×3 needs in practice).
+#[must_use]
+pub fn symmetric_eigen3<T: Real>(m: &Matrix3<T>) -> (Vector3<T>, Matrix3<T>) {
+    let mut a = *m;
+    let mut v = Matrix3::identity();
+    let scale = a.norm();
+    let tiny = T::eps() * T::eps() * scale * scale;
+    for _ in 0..16 {
+        let off = a[(0, 1)] * a[(0, 1)] + a[(0, 2)] * a[(0, 2)] + a[(1, 2)] * a[(1, 2)];
+        if !(off > tiny) {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            jacobi_rotate(&mut a, &mut v, p, q);
+        }
+    }
+    sort_eigen(Vector3::new(a[(0, 0)], a[(1, 1)], a[(2, 2)]), v)
+}
+
+fn jacobi_rotate<T: Real>(a: &mut Matrix3<T>, v: &mut Matrix3<T>, p: usize, q: usize) {
+    let apq = a[(p, q)];
+    if apq == T::zero() {
+        return;
+    }
+    let theta = (a[(q, q)] - a[(p, p)]) / (T::lit(2.0) * apq);
+    let sign = if theta >= T::zero() {
+        T::one()
+    } else {
+        -T::one()
+    };
+    let t = sign / (theta.abs() + (theta * theta + T::one()).sqrt());
+    let c = T::one() / (t * t + T::one()).sqrt();
+    let s = t * c;
+    for k in 0..3 {
+        let akp = a[(k, p)];
+        let akq = a[(k, q)];
+        a[(k, p)] = c * akp - s * akq;
+        a[(k, q)] = s * akp + c * akq;
+    }
+    for k in 0..3 {
+        let apk = a[(p, k)];
+        let aqk = a[(q, k)];
+        a[(p, k)] = c * apk - s * aqk;
+        a[(q, k)] = s * apk + c * aqk;
+    }
+    for k in 0..3 {
+        let vkp = v[(k, p)];
+        let vkq = v[(k, q)];
+        v[(k, p)] = c * vkp - s * vkq;
+        v[(k, q)] = s * vkp + c * vkq;
+    }
+}
+
+fn sort_eigen<T: Real>(mut w: Vector3<T>, mut v: Matrix3<T>) -> (Vector3<T>, Matrix3<T>) {
+    for i in 0..3 {
+        for j in (i + 1)..3 {
+            if w[j] < w[i] {
+                w.swap_rows(i, j);
+                v.swap_columns(i, j);
+            }
+        }
+    }
+    (w, v)
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use approx::assert_relative_eq;
+    use nalgebra::{Matrix6, Vector6};
+
+    #[test]
+    fn lu_solves_a_random_system_like_nalgebra() {
+        let a = Matrix6::<f64>::from_fn(|i, j| {
+            ((i * 7 + j * 3) % 11) as f64 + if i == j { 5.0 } else { 0.0 }
+        });
+        let b = Vector6::from_fn(|i, _| i as f64 - 2.5);
+        let (x, ratio) = lu_solve(a, b, 1e-12).unwrap();
+        let reference = a.lu().solve(&b).unwrap();
+        assert_relative_eq!(x, reference, epsilon = 1e-12);
+        assert!(ratio > 0.0 && ratio <= 1.0);
+    }
+
+    #[test]
+    fn lu_refuses_a_singular_matrix() {
+        let mut a = Matrix6::<f64>::identity();
+        a.set_row(3, &a.row(1).clone_owned());
+        let err = lu_solve(a, Vector6::zeros(), 1e-12).unwrap_err();
+        assert!(err.pivot_ratio < 1e-12);
+    }
+
+    #[test]
+    fn jacobi_matches_nalgebra_eigen() {
+        let m = Matrix3::new(4.0, 1.0, -2.0, 1.0, 3.0, 0.5, -2.0, 0.5, 1.0_f64);
+        let (w, v) = symmetric_eigen3(&m);
+        let reference = m.symmetric_eigen();
+        let mut rw: std::vec::Vec<f64> = reference.eigenvalues.iter().copied().collect();
+        rw.sort_by(f64::total_cmp);
+        for i in 0..3 {
+            assert_relative_eq!(w[i], rw[i], epsilon = 1e-12);
+            let col = v.column(i);
+            assert_relative_eq!(m * col, col * w[i], epsilon = 1e-12);
+        }
+    }
+}
