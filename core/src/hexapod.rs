@@ -187,16 +187,14 @@ impl<T: Real> Hexapod<T> {
     /// the spindle axis, x = PR's x axis projected normal to the spindle axis.
     #[must_use]
     pub fn spindle_in_pr(&self) -> Isometry3<T> {
-        let z = self.spindle_axis_pr;
         // Checked non-degenerate in `new`; the fallback is never taken for a valid hexapod.
-        let x = spindle_x_pr(&z).unwrap_or_else(Vector3::x_axis);
-        let y = z.cross(&x);
-        let m = nalgebra::Matrix3::from_columns(&[x.into_inner(), y, z.into_inner()]);
-        let rot = nalgebra::Rotation3::from_matrix_unchecked(m);
-        Isometry3::from_parts(
-            Translation3::from(self.spindle_nose_pr.coords),
-            UnitQuaternion::from_rotation_matrix(&rot),
-        )
+        spindle_frame_in_pr(&self.spindle_nose_pr, &self.spindle_axis_pr).unwrap_or_else(|| {
+            Isometry3::translation(
+                self.spindle_nose_pr.x,
+                self.spindle_nose_pr.y,
+                self.spindle_nose_pr.z,
+            )
+        })
     }
 
     /// The parameters as one vector, in the order: base joints (x, y, z) × 6, platform joints
@@ -228,6 +226,24 @@ impl<T: Real> Hexapod<T> {
 
 fn point_finite<T: Real>(p: &Point3<T>) -> bool {
     p.iter().all(|v| v.is_finite())
+}
+
+/// The spindle frame S in PR from the nose position and axis (DESIGN §3): origin at the nose,
+/// z along the axis, x = PR's x projected normal to the axis; `None` when the axis is along
+/// PR's x.
+#[must_use]
+pub fn spindle_frame_in_pr<T: Real>(
+    nose_pr: &Point3<T>,
+    axis_pr: &Unit<Vector3<T>>,
+) -> Option<Isometry3<T>> {
+    let x = spindle_x_pr(axis_pr)?;
+    let y = axis_pr.cross(&x);
+    let m = nalgebra::Matrix3::from_columns(&[x.into_inner(), y, axis_pr.into_inner()]);
+    let rot = nalgebra::Rotation3::from_matrix_unchecked(m);
+    Some(Isometry3::from_parts(
+        Translation3::from(nose_pr.coords),
+        UnitQuaternion::from_rotation_matrix(&rot),
+    ))
 }
 
 /// PR's x axis projected normal to `axis` and normalised, or `None` when they are parallel.

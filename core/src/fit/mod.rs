@@ -1,1 +1,131 @@
-//! Geometric fits.
+//! Orthogonal-distance least-squares fits on the caller's points.
+//!
+//! Each fit builds fixed-size normal equations from the slice it is given, never an N×k
+//! matrix (DESIGN §4 rule 3), and returns the feature with its residual statistics, or a
+//! [`FitError`] for too few points, degenerate geometry judged relative to the data's own
+//! scale, non-finite input, or no convergence.
+//!
+//! - [`plane`]: centroid and the smallest eigenvector of the 3×3 scatter matrix.
+//! - [`line`]: centroid and the largest eigenvector (the measured X-axis direction).
+//! - [`sphere`]: one sphere, and K concentric spheres with one radius each (the two gauge
+//!   points on a strut trace two spheres about the same joint, paper §3.2).
+//! - [`circle`]: a plane fit, projection, then a geometric circle fit in the plane (paper
+//!   §3.3).
+
+use core::fmt;
+
+pub mod circle;
+pub mod line;
+pub mod plane;
+mod radial;
+pub mod sphere;
+
+pub use circle::{Circle3, CircleStats, fit_circle};
+pub use line::{Line3, fit_line};
+pub use plane::{Plane, fit_plane};
+pub use sphere::{ConcentricSpheres, Sphere, fit_concentric_spheres, fit_sphere};
+
+/// Why a fit failed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum FitError<T> {
+    /// Fewer points than the feature has unknowns (or an empty point set).
+    TooFewPoints {
+        /// Points the fit needs.
+        needed: usize,
+        /// Points it was given (in the smallest set, for a concentric fit).
+        got: usize,
+    },
+    /// A coordinate is NaN or infinite.
+    NonFinite {
+        /// Index of the first offending point (within its set).
+        index: usize,
+    },
+    /// The points do not determine the feature: collinear points for a plane or circle,
+    /// coplanar points for a sphere, coincident points for a line. `ratio` is the smallest
+    /// over the largest eigenvalue (or pivot) that decided it.
+    Degenerate {
+        /// The deciding ratio (dimensionless, compare with ε of the scalar).
+        ratio: T,
+    },
+    /// The iterative refinement reached its cap.
+    NotConverged {
+        /// Iterations made.
+        iterations: u32,
+        /// RMS orthogonal residual at the last iterate, mm.
+        residual_mm: T,
+    },
+}
+
+impl<T: fmt::Display> fmt::Display for FitError<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::TooFewPoints { needed, got } => write!(f, "fit needs {needed} points, got {got}"),
+            Self::NonFinite { index } => write!(f, "point {index} is not finite"),
+            Self::Degenerate { ratio } => {
+                write!(f, "degenerate point geometry (eigenvalue ratio {ratio})")
+            }
+            Self::NotConverged {
+                iterations,
+                residual_mm,
+            } => {
+                write!(
+                    f,
+                    "fit did not converge in {iterations} iterations (RMS residual {residual_mm} mm)"
+                )
+            }
+        }
+    }
+}
+
+impl<T: fmt::Debug + fmt::Display> core::error::Error for FitError<T> {}
+
+/// Orthogonal residuals of a fit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitStats<T> {
+    /// Points used.
+    pub points: usize,
+    /// Root-mean-square orthogonal distance of the points from the feature, mm.
+    pub rms_mm: T,
+    /// Largest orthogonal distance, mm.
+    pub max_mm: T,
+    /// Refinement iterations (0 for closed-form fits).
+    pub iterations: u32,
+}
+
+use nalgebra::Point3;
+
+use crate::real::Real;
+
+/// Checks that every point is finite and there are at least `needed`.
+pub(crate) fn check_points<T: Real>(
+    points: &[Point3<T>],
+    needed: usize,
+) -> Result<(), FitError<T>> {
+    if let Some(index) = points.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
+        return Err(FitError::NonFinite { index });
+    }
+    if points.len() < needed {
+        return Err(FitError::TooFewPoints {
+            needed,
+            got: points.len(),
+        });
+    }
+    Ok(())
+}
+
+/// Centroid and scatter matrix Σ (p − c)(p − c)ᵀ (two-pass, for accuracy far from the origin).
+pub(crate) fn centroid_and_scatter<T: Real>(
+    points: &[Point3<T>],
+) -> (Point3<T>, nalgebra::Matrix3<T>) {
+    let n = T::lit(points.len() as f64);
+    let sum = points
+        .iter()
+        .fold(nalgebra::Vector3::zeros(), |a, p| a + p.coords);
+    let c = sum / n;
+    let scatter = points.iter().fold(nalgebra::Matrix3::zeros(), |a, p| {
+        let d = p.coords - c;
+        a + d * d.transpose()
+    });
+    (Point3::from(c), scatter)
+}

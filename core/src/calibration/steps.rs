@@ -1,0 +1,531 @@
+//! The four calibration steps.
+
+use core::fmt;
+
+use heapless::Vec;
+use nalgebra::{Isometry3, Point3, Vector3};
+
+use super::input::{CalibrationInput, MAX_STATIONS, Measured, SweepPose};
+use crate::fit::{
+    CircleStats, FitError, FitStats, fit_circle, fit_concentric_spheres, fit_line, fit_plane,
+};
+use crate::frame::{FrameError, frame_from_three_points, machine_frame};
+use crate::hexapod::{Hexapod, HexapodError, STRUTS, spindle_frame_in_pr};
+use crate::real::Real;
+
+/// Where in the procedure something happened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Step {
+    /// Tying a tracker station to R (step 1).
+    Station(u8),
+    /// The worktable plane (step 1).
+    TablePlane,
+    /// The X-axis line (step 1).
+    XAxis,
+    /// The machine origin (step 1).
+    Origin,
+    /// The base-joint fit of a strut's sweep (step 2).
+    BaseJoint(u8),
+    /// The platform-joint fit of a strut's sweep, or its PR frames (step 2).
+    PlatformJoint(u8),
+    /// The spindle circle (step 3).
+    Spindle,
+    /// The home measurements (step 4).
+    Home,
+}
+
+impl fmt::Display for Step {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Station(s) => write!(f, "station {s}"),
+            Self::TablePlane => write!(f, "worktable plane"),
+            Self::XAxis => write!(f, "X axis"),
+            Self::Origin => write!(f, "machine origin"),
+            Self::BaseJoint(s) => write!(f, "base joint of strut {s}"),
+            Self::PlatformJoint(s) => write!(f, "platform joint of strut {s}"),
+            Self::Spindle => write!(f, "spindle circle"),
+            Self::Home => write!(f, "home lengths"),
+        }
+    }
+}
+
+/// Why a calibration failed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum CalibrationError<T> {
+    /// A step's measurements are missing (no origin, no spindle circle, no home repeats, no
+    /// station).
+    MissingStep(Step),
+    /// A measurement names a station that measured no R gauge points.
+    UnknownStation {
+        /// The step whose measurement named it.
+        step: Step,
+        /// The station index.
+        station: u8,
+    },
+    /// A frame could not be built (collinear gauge points).
+    Frame {
+        /// The step.
+        step: Step,
+        /// What went wrong.
+        error: FrameError<T>,
+    },
+    /// A fit failed (too few points, degenerate geometry, non-finite input, no convergence).
+    Fit {
+        /// The step.
+        step: Step,
+        /// What went wrong.
+        error: FitError<T>,
+    },
+    /// The recovered parameters do not form a valid hexapod.
+    Parameters(HexapodError),
+}
+
+impl<T: fmt::Display> fmt::Display for CalibrationError<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::MissingStep(step) => write!(f, "no measurements for the {step}"),
+            Self::UnknownStation { step, station } => {
+                write!(f, "{step}: station {station} has no R gauge points")
+            }
+            Self::Frame { step, error } => write!(f, "{step}: {error}"),
+            Self::Fit { step, error } => write!(f, "{step}: {error}"),
+            Self::Parameters(e) => write!(f, "recovered parameters: {e}"),
+        }
+    }
+}
+
+impl<T: fmt::Debug + fmt::Display> core::error::Error for CalibrationError<T> {}
+
+/// Residuals and spreads of every step, to judge a calibration by.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Diagnostics<T> {
+    /// Worktable plane fit.
+    pub table_plane: FitStats<T>,
+    /// X-axis line fit.
+    pub x_axis: FitStats<T>,
+    /// Concentric-sphere fit about each base joint (in M).
+    pub base_joints: [FitStats<T>; STRUTS],
+    /// Sphere radii of the two strut gauge points about each base joint, mm.
+    pub base_radii_mm: [[T; 2]; STRUTS],
+    /// Concentric-sphere fit about each platform joint (in PR).
+    pub platform_joints: [FitStats<T>; STRUTS],
+    /// Sphere radii of the two strut gauge points about each platform joint, mm.
+    pub platform_radii_mm: [[T; 2]; STRUTS],
+    /// Spindle circle fit (in PR).
+    pub spindle: CircleStats<T>,
+    /// Spindle circle radius, mm.
+    pub spindle_radius_mm: T,
+    /// Largest minus smallest home length of each strut over the repeats, mm.
+    pub home_range_mm: [T; STRUTS],
+    /// Sample standard deviation of each strut's home lengths (0 for one repeat), mm.
+    pub home_std_mm: [T; STRUTS],
+}
+
+/// A calibration's result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Calibration<T: Real> {
+    /// The recovered kinematic parameters.
+    pub hexapod: Hexapod<T>,
+    /// R expressed in M (M T R).
+    pub m_t_r: Isometry3<T>,
+    /// Per-step residuals.
+    pub diagnostics: Diagnostics<T>,
+}
+
+type Result<V, T> = core::result::Result<V, CalibrationError<T>>;
+
+struct Stations<T: Real> {
+    r_t_meas: Vec<Isometry3<T>, MAX_STATIONS>,
+}
+
+impl<T: Real> Stations<T> {
+    fn to_r(&self, step: Step, m: &Measured<T>) -> Result<Point3<T>, T> {
+        self.r_t_meas
+            .get(usize::from(m.station))
+            .map(|t| t * m.point)
+            .ok_or(CalibrationError::UnknownStation {
+                step,
+                station: m.station,
+            })
+    }
+
+    fn transform(&self, step: Step, station: u8) -> Result<&Isometry3<T>, T> {
+        self.r_t_meas
+            .get(usize::from(station))
+            .ok_or(CalibrationError::UnknownStation { step, station })
+    }
+
+    /// R T PR from three platform gauge points measured by `station`.
+    fn platform_frame(
+        &self,
+        step: Step,
+        station: u8,
+        points: &[Point3<T>; 3],
+    ) -> Result<Isometry3<T>, T> {
+        let t = self.transform(step, station)?;
+        let [a, b, c] = points.map(|p| t * p);
+        frame_from_three_points(&a, &b, &c).map_err(|error| CalibrationError::Frame { step, error })
+    }
+}
+
+/// Runs the sequential calibration (paper §3) on `input`.
+///
+/// # Errors
+/// [`CalibrationError`] naming the step that failed and why.
+pub fn calibrate<T: Real, const N: usize>(
+    input: &CalibrationInput<T, N>,
+) -> Result<Calibration<T>, T> {
+    let stations = tie_stations(input)?;
+    let (m_t_r, table_plane, x_axis) = machine_frame_in_r(input, &stations)?;
+    let mut base_joints_m = [Point3::origin(); STRUTS];
+    let mut platform_joints_pr = [Point3::origin(); STRUTS];
+    let mut diag = empty_diagnostics(table_plane, x_axis);
+    for strut in 0..STRUTS {
+        let Some(sweep) = input.sweeps.get(strut) else {
+            continue;
+        };
+        let index = strut as u8;
+        let joints = joint_centres(sweep, &stations, &m_t_r, index)?;
+        if let (Some(b), Some(p)) = (
+            base_joints_m.get_mut(strut),
+            platform_joints_pr.get_mut(strut),
+        ) {
+            *b = joints.base_m;
+            *p = joints.platform_pr;
+        }
+        record_joint_diagnostics(&mut diag, strut, &joints);
+    }
+    let (nose_pr, axis_pr) = spindle(input, &stations, &platform_joints_pr, &mut diag)?;
+    let pr_t_s = spindle_frame_in_pr(&nose_pr, &axis_pr).ok_or(CalibrationError::Parameters(
+        HexapodError::DegenerateSpindleAxis,
+    ))?;
+    let s_t_pr = pr_t_s.inverse();
+    let platform_joints_s = platform_joints_pr.map(|p| s_t_pr * p);
+    let initial = home_lengths(
+        input,
+        &stations,
+        &m_t_r,
+        &base_joints_m,
+        &platform_joints_pr,
+        &mut diag,
+    )?;
+    let hexapod = Hexapod::new(
+        base_joints_m,
+        platform_joints_s,
+        initial,
+        nose_pr,
+        axis_pr.into_inner(),
+    )
+    .map_err(CalibrationError::Parameters)?;
+    Ok(Calibration {
+        hexapod,
+        m_t_r,
+        diagnostics: diag,
+    })
+}
+
+fn tie_stations<T: Real, const N: usize>(input: &CalibrationInput<T, N>) -> Result<Stations<T>, T> {
+    if input.stations.is_empty() {
+        return Err(CalibrationError::MissingStep(Step::Station(0)));
+    }
+    let mut r_t_meas = Vec::new();
+    for (i, [a, b, c]) in input.stations.iter().enumerate() {
+        let step = Step::Station(i as u8);
+        let meas_t_r = frame_from_three_points(a, b, c)
+            .map_err(|error| CalibrationError::Frame { step, error })?;
+        // Capacities match (MAX_STATIONS both), so the push cannot fail.
+        r_t_meas
+            .push(meas_t_r.inverse())
+            .map_err(|_| CalibrationError::MissingStep(step))?;
+    }
+    Ok(Stations { r_t_meas })
+}
+
+fn collect_in_r<T: Real, const N: usize>(
+    step: Step,
+    points: &[Measured<T>],
+    stations: &Stations<T>,
+) -> Result<Vec<Point3<T>, N>, T> {
+    let mut out = Vec::new();
+    for m in points {
+        let p = stations.to_r(step, m)?;
+        // `points` holds at most N entries, so the push cannot fail.
+        out.push(p)
+            .map_err(|_| CalibrationError::MissingStep(step))?;
+    }
+    Ok(out)
+}
+
+/// M T R with the plane and line fit statistics.
+type MachineFrameFit<T> = (Isometry3<T>, FitStats<T>, FitStats<T>);
+
+fn machine_frame_in_r<T: Real, const N: usize>(
+    input: &CalibrationInput<T, N>,
+    stations: &Stations<T>,
+) -> Result<MachineFrameFit<T>, T> {
+    let table: Vec<Point3<T>, N> = collect_in_r(Step::TablePlane, &input.table_points, stations)?;
+    let (plane, table_stats) = fit_plane(&table).map_err(|error| CalibrationError::Fit {
+        step: Step::TablePlane,
+        error,
+    })?;
+    let plane = plane.oriented(&Vector3::z());
+    let axis: Vec<Point3<T>, N> = collect_in_r(Step::XAxis, &input.x_axis_points, stations)?;
+    let (line, axis_stats) = fit_line(&axis).map_err(|error| CalibrationError::Fit {
+        step: Step::XAxis,
+        error,
+    })?;
+    let origin = input
+        .origin
+        .as_ref()
+        .ok_or(CalibrationError::MissingStep(Step::Origin))?;
+    let origin = stations.to_r(Step::Origin, origin)?;
+    let r_t_m = machine_frame(&plane, &line.direction, &origin).map_err(|error| {
+        CalibrationError::Frame {
+            step: Step::XAxis,
+            error,
+        }
+    })?;
+    Ok((r_t_m.inverse(), table_stats, axis_stats))
+}
+
+struct JointFit<T: Real> {
+    base_m: Point3<T>,
+    base_stats: FitStats<T>,
+    base_radii_mm: [T; 2],
+    platform_pr: Point3<T>,
+    platform_stats: FitStats<T>,
+    platform_radii_mm: [T; 2],
+}
+
+/// Step 2 for one strut: the strut gauge points in M and in each pose's PR, then one
+/// concentric fit about each joint.
+fn joint_centres<T: Real, const N: usize>(
+    sweep: &Vec<SweepPose<T>, N>,
+    stations: &Stations<T>,
+    m_t_r: &Isometry3<T>,
+    strut: u8,
+) -> Result<JointFit<T>, T> {
+    let base_step = Step::BaseJoint(strut);
+    let plat_step = Step::PlatformJoint(strut);
+    let mut in_m: [Vec<Point3<T>, N>; 2] = [Vec::new(), Vec::new()];
+    let mut in_pr: [Vec<Point3<T>, N>; 2] = [Vec::new(), Vec::new()];
+    for pose in sweep {
+        let r_t_meas = stations.transform(base_step, pose.station)?;
+        let pr_t_r = stations
+            .platform_frame(plat_step, pose.station, &pose.platform_points)?
+            .inverse();
+        for ((gauge, m_set), pr_set) in pose
+            .strut_points
+            .iter()
+            .zip(in_m.iter_mut())
+            .zip(in_pr.iter_mut())
+        {
+            let p_r = r_t_meas * gauge;
+            // The sweep holds at most N poses, so neither push can fail.
+            m_set
+                .push(m_t_r * p_r)
+                .map_err(|_| CalibrationError::MissingStep(base_step))?;
+            pr_set
+                .push(pr_t_r * p_r)
+                .map_err(|_| CalibrationError::MissingStep(plat_step))?;
+        }
+    }
+    let [m0, m1] = &in_m;
+    let (base, base_stats) =
+        fit_concentric_spheres(&[&m0[..], &m1[..]]).map_err(|error| CalibrationError::Fit {
+            step: base_step,
+            error,
+        })?;
+    let [p0, p1] = &in_pr;
+    let (plat, platform_stats) =
+        fit_concentric_spheres(&[&p0[..], &p1[..]]).map_err(|error| CalibrationError::Fit {
+            step: plat_step,
+            error,
+        })?;
+    Ok(JointFit {
+        base_m: base.centre,
+        base_stats,
+        base_radii_mm: base.radii_mm,
+        platform_pr: plat.centre,
+        platform_stats,
+        platform_radii_mm: plat.radii_mm,
+    })
+}
+
+fn empty_diagnostics<T: Real>(table_plane: FitStats<T>, x_axis: FitStats<T>) -> Diagnostics<T> {
+    let none = FitStats {
+        points: 0,
+        rms_mm: T::zero(),
+        max_mm: T::zero(),
+        iterations: 0,
+    };
+    Diagnostics {
+        table_plane,
+        x_axis,
+        base_joints: [none; STRUTS],
+        base_radii_mm: [[T::zero(); 2]; STRUTS],
+        platform_joints: [none; STRUTS],
+        platform_radii_mm: [[T::zero(); 2]; STRUTS],
+        spindle: CircleStats {
+            in_plane: none,
+            out_of_plane: none,
+        },
+        spindle_radius_mm: T::zero(),
+        home_range_mm: [T::zero(); STRUTS],
+        home_std_mm: [T::zero(); STRUTS],
+    }
+}
+
+fn record_joint_diagnostics<T: Real>(
+    diag: &mut Diagnostics<T>,
+    strut: usize,
+    joints: &JointFit<T>,
+) {
+    if let Some(s) = diag.base_joints.get_mut(strut) {
+        *s = joints.base_stats;
+    }
+    if let Some(s) = diag.base_radii_mm.get_mut(strut) {
+        *s = joints.base_radii_mm;
+    }
+    if let Some(s) = diag.platform_joints.get_mut(strut) {
+        *s = joints.platform_stats;
+    }
+    if let Some(s) = diag.platform_radii_mm.get_mut(strut) {
+        *s = joints.platform_radii_mm;
+    }
+}
+
+/// Step 3: the spindle nose and axis in PR. The axis is oriented towards the platform joints.
+fn spindle<T: Real, const N: usize>(
+    input: &CalibrationInput<T, N>,
+    stations: &Stations<T>,
+    platform_joints_pr: &[Point3<T>; STRUTS],
+    diag: &mut Diagnostics<T>,
+) -> Result<(Point3<T>, nalgebra::Unit<Vector3<T>>), T> {
+    let step = Step::Spindle;
+    let circle = input
+        .spindle
+        .as_ref()
+        .ok_or(CalibrationError::MissingStep(step))?;
+    let r_t_meas = stations.transform(step, circle.station)?;
+    let pr_t_r = stations
+        .platform_frame(step, circle.station, &circle.platform_points)?
+        .inverse();
+    let mut in_pr: Vec<Point3<T>, N> = Vec::new();
+    for p in &circle.gauge_points {
+        in_pr
+            .push(pr_t_r * (r_t_meas * p))
+            .map_err(|_| CalibrationError::MissingStep(step))?;
+    }
+    let (fit, stats) = fit_circle(&in_pr).map_err(|error| CalibrationError::Fit { step, error })?;
+    let joints_centroid = platform_joints_pr
+        .iter()
+        .fold(Vector3::zeros(), |a, p| a + p.coords)
+        / T::lit(STRUTS as f64);
+    let towards = joints_centroid - fit.centre.coords;
+    let axis = if fit.normal.dot(&towards) < T::zero() {
+        -fit.normal
+    } else {
+        fit.normal
+    };
+    diag.spindle = stats;
+    diag.spindle_radius_mm = fit.radius_mm;
+    Ok((
+        fit.centre + axis.into_inner() * circle.fixture_offset_mm,
+        axis,
+    ))
+}
+
+/// Step 4: initial strut lengths, the mean over the home repeats.
+fn home_lengths<T: Real, const N: usize>(
+    input: &CalibrationInput<T, N>,
+    stations: &Stations<T>,
+    m_t_r: &Isometry3<T>,
+    base_m: &[Point3<T>; STRUTS],
+    platform_pr: &[Point3<T>; STRUTS],
+    diag: &mut Diagnostics<T>,
+) -> Result<[T; STRUTS], T> {
+    let step = Step::Home;
+    if input.home.is_empty() {
+        return Err(CalibrationError::MissingStep(step));
+    }
+    let mut sum = [T::zero(); STRUTS];
+    let mut sum_sq = [T::zero(); STRUTS];
+    let mut low = [T::max_value().unwrap_or(T::one()); STRUTS];
+    let mut high = [T::zero(); STRUTS];
+    let first = input.home.first().map(|h| (h.station, h.platform_points));
+    let reference = match first {
+        Some((station, points)) => {
+            home_once(stations, m_t_r, base_m, platform_pr, station, &points)?
+        }
+        None => return Err(CalibrationError::MissingStep(step)),
+    };
+    for h in &input.home {
+        let lengths = home_once(
+            stations,
+            m_t_r,
+            base_m,
+            platform_pr,
+            h.station,
+            &h.platform_points,
+        )?;
+        for i in 0..STRUTS {
+            if let (Some(l), Some(r), Some(s), Some(q), Some(lo), Some(hi)) = (
+                lengths.get(i),
+                reference.get(i),
+                sum.get_mut(i),
+                sum_sq.get_mut(i),
+                low.get_mut(i),
+                high.get_mut(i),
+            ) {
+                // Shifted sums (about the first repeat) keep the variance accurate.
+                let d = *l - *r;
+                *s += d;
+                *q += d * d;
+                *lo = lo.min(*l);
+                *hi = hi.max(*l);
+            }
+        }
+    }
+    let n = T::lit(input.home.len() as f64);
+    let mut mean = [T::zero(); STRUTS];
+    for i in 0..STRUTS {
+        if let (Some(m), Some(r), Some(s), Some(q), Some(lo), Some(hi), Some(range), Some(std)) = (
+            mean.get_mut(i),
+            reference.get(i),
+            sum.get(i),
+            sum_sq.get(i),
+            low.get(i),
+            high.get(i),
+            diag.home_range_mm.get_mut(i),
+            diag.home_std_mm.get_mut(i),
+        ) {
+            *m = *r + *s / n;
+            *range = *hi - *lo;
+            *std = if input.home.len() > 1 {
+                ((*q - *s * *s / n) / (n - T::one())).max(T::zero()).sqrt()
+            } else {
+                T::zero()
+            };
+        }
+    }
+    Ok(mean)
+}
+
+fn home_once<T: Real>(
+    stations: &Stations<T>,
+    m_t_r: &Isometry3<T>,
+    base_m: &[Point3<T>; STRUTS],
+    platform_pr: &[Point3<T>; STRUTS],
+    station: u8,
+    points: &[Point3<T>; 3],
+) -> Result<[T; STRUTS], T> {
+    let m_t_pr = m_t_r * stations.platform_frame(Step::Home, station, points)?;
+    let mut lengths = [T::zero(); STRUTS];
+    for ((l, b), p) in lengths.iter_mut().zip(base_m).zip(platform_pr) {
+        *l = (m_t_pr * p - b).norm();
+    }
+    Ok(lengths)
+}

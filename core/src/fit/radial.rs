@@ -1,0 +1,222 @@
+//! The shared engine of the sphere, concentric-sphere and circle fits: K point sets about one
+//! centre in D dimensions, one radius per set, fitted on orthogonal distance.
+//!
+//! Start: the algebraic (Kåsa) fit, linear in (c, ρₖ = rₖ² − |c|²) from |q|² = 2c·q + ρₖ.
+//! Refinement: Levenberg–Marquardt (Marquardt's diagonal scaling) on eᵢ = |qᵢ − c| − rₖ.
+//! The radius unknowns enter each normal-equation system only through a diagonal block, so
+//! they are eliminated (Schur complement) and only a D×D system is ever solved:
+//! for the Gauss–Newton system JᵀJ·δ = −Jᵀe with rows (−uᵢᵀ, −1ₖ), uᵢ = (qᵢ − c)/|qᵢ − c|,
+//!
+//! (Σ uuᵀ − Σₖ gₖgₖᵀ/nₖ)·δc = Σ uᵢeᵢ − Σₖ gₖEₖ/nₖ,  δrₖ = (Eₖ − gₖᵀδc)/nₖ,
+//!
+//! with gₖ = Σ_{i∈k} uᵢ, Eₖ = Σ_{i∈k} eᵢ, nₖ the set's size (Golub & Van Loan §4.1 for the
+//! block elimination; Forbes, *NPL DITC 140/89* for geometric sphere and circle fits).
+
+use nalgebra::{Point3, SMatrix, SVector};
+
+use super::{FitError, FitStats};
+use crate::linalg::lu_solve;
+use crate::real::Real;
+
+/// Iteration cap of the refinement.
+pub(crate) const MAX_ITERATIONS: u32 = 60;
+
+/// A fitted centre (in the centred coordinates of the map) and radii.
+pub(crate) struct Radial<T, const D: usize, const K: usize> {
+    pub centre: SVector<T, D>,
+    pub radii_mm: [T; K],
+    pub stats: FitStats<T>,
+}
+
+/// Sums for one normal-equation system at (c, r).
+struct Normal<T, const D: usize, const K: usize> {
+    uu: SMatrix<T, D, D>,
+    g: [SVector<T, D>; K],
+    e_sum: [T; K],
+    ue: SVector<T, D>,
+    cost: T,
+    max_abs: T,
+}
+
+fn normal_at<T: Real, const D: usize, const K: usize>(
+    sets: &[&[Point3<T>]; K],
+    map: &impl Fn(&Point3<T>) -> SVector<T, D>,
+    c: &SVector<T, D>,
+    r: &[T; K],
+) -> Normal<T, D, K> {
+    let mut n = Normal {
+        uu: SMatrix::zeros(),
+        g: [SVector::zeros(); K],
+        e_sum: [T::zero(); K],
+        ue: SVector::zeros(),
+        cost: T::zero(),
+        max_abs: T::zero(),
+    };
+    for (((set, rk), gk), ek) in sets
+        .iter()
+        .zip(r)
+        .zip(n.g.iter_mut())
+        .zip(n.e_sum.iter_mut())
+    {
+        for p in set.iter() {
+            let d = map(p) - c;
+            let dist = d.norm();
+            let u = if dist > T::zero() {
+                d / dist
+            } else {
+                SVector::zeros()
+            };
+            let e = dist - *rk;
+            n.uu += u * u.transpose();
+            *gk += u;
+            *ek += e;
+            n.ue += u * e;
+            n.cost += e * e;
+            n.max_abs = n.max_abs.max(e.abs());
+        }
+    }
+    n
+}
+
+/// The damped Schur-reduced step (δc, δr) for damping factor `lambda` (δ scaled by 1 + λ on
+/// the diagonal), or `None` if the reduced system is singular.
+fn step<T: Real, const D: usize, const K: usize>(
+    n: &Normal<T, D, K>,
+    counts: &[T; K],
+    lambda: T,
+) -> Option<(SVector<T, D>, [T; K])> {
+    let scale = T::one() + lambda;
+    let mut a = n.uu;
+    for i in 0..D {
+        if let Some(v) = a.get_mut((i, i)) {
+            *v *= scale;
+        }
+    }
+    let mut rhs = n.ue;
+    for ((g, e), nk) in n.g.iter().zip(&n.e_sum).zip(counts) {
+        let dk = *nk * scale;
+        a -= g * g.transpose() / dk;
+        rhs -= g * (*e / dk);
+    }
+    let (dc, _) = lu_solve(a, rhs, T::eps()).ok()?;
+    let mut dr = [T::zero(); K];
+    for (((d, g), e), nk) in dr.iter_mut().zip(&n.g).zip(&n.e_sum).zip(counts) {
+        *d = (*e - g.dot(&dc)) / (*nk * scale);
+    }
+    Some((dc, dr))
+}
+
+/// Algebraic start (see the module docs); `Degenerate` when the centre is undetermined.
+fn algebraic_start<T: Real, const D: usize, const K: usize>(
+    sets: &[&[Point3<T>]; K],
+    map: &impl Fn(&Point3<T>) -> SVector<T, D>,
+    counts: &[T; K],
+) -> Result<(SVector<T, D>, [T; K]), FitError<T>> {
+    let two = T::lit(2.0);
+    let mut a = SMatrix::<T, D, D>::zeros();
+    let mut bc = SVector::<T, D>::zeros();
+    let mut g = [SVector::<T, D>::zeros(); K];
+    let mut bk = [T::zero(); K];
+    for ((set, gk), b) in sets.iter().zip(g.iter_mut()).zip(bk.iter_mut()) {
+        for p in set.iter() {
+            let q = map(p);
+            let q2 = q.norm_squared();
+            a += q * q.transpose() * (two * two);
+            bc += q * (two * q2);
+            *gk += q * two;
+            *b += q2;
+        }
+    }
+    let mut reduced = a;
+    let mut rhs = bc;
+    for ((gk, b), nk) in g.iter().zip(&bk).zip(counts) {
+        reduced -= gk * gk.transpose() / *nk;
+        rhs -= gk * (*b / *nk);
+    }
+    let c = lu_solve(reduced, rhs, T::eps() * T::lit(1000.0))
+        .map_err(|s| FitError::Degenerate {
+            ratio: s.pivot_ratio,
+        })?
+        .0;
+    let mut radii = [T::zero(); K];
+    for (((r, gk), b), nk) in radii.iter_mut().zip(&g).zip(&bk).zip(counts) {
+        let rho = (*b - gk.dot(&c)) / *nk;
+        let r2 = rho + c.norm_squared();
+        if !(r2 > T::zero()) {
+            return Err(FitError::Degenerate { ratio: T::zero() });
+        }
+        *r = r2.sqrt();
+    }
+    Ok((c, radii))
+}
+
+/// Fits K concentric D-spheres to `sets`, each point mapped to centred D coordinates by `map`.
+pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
+    sets: &[&[Point3<T>]; K],
+    map: &impl Fn(&Point3<T>) -> SVector<T, D>,
+) -> Result<Radial<T, D, K>, FitError<T>> {
+    let counts = sets.map(|s| T::lit(s.len() as f64));
+    let total: usize = sets.iter().map(|s| s.len()).sum();
+    let (mut c, mut r) = algebraic_start(sets, map, &counts)?;
+    let scale = r.iter().fold(T::one(), |a, b| a.max(*b));
+    let tol = T::eps().sqrt() * T::eps().sqrt().sqrt() * scale;
+    let floor = T::eps().sqrt() * scale;
+    let mut n = normal_at(sets, map, &c, &r);
+    let mut lambda = T::zero();
+    let mut iterations = 0;
+    while iterations < MAX_ITERATIONS {
+        iterations += 1;
+        let Some((dc, dr)) = step(&n, &counts, lambda) else {
+            return Err(FitError::Degenerate { ratio: T::zero() });
+        };
+        let norm = (dc.norm_squared() + dr.iter().fold(T::zero(), |a, d| a + *d * *d)).sqrt();
+        let c_new = c + dc;
+        let mut r_new = r;
+        for (rn, d) in r_new.iter_mut().zip(&dr) {
+            *rn += *d;
+        }
+        let n_new = normal_at(sets, map, &c_new, &r_new);
+        if n_new.cost <= n.cost {
+            c = c_new;
+            r = r_new;
+            n = n_new;
+            lambda *= T::lit(0.1);
+            if norm <= tol {
+                break;
+            }
+        } else if norm <= floor {
+            // No decrease within rounding of the minimum: converged.
+            break;
+        } else {
+            lambda = if lambda > T::zero() {
+                lambda * T::lit(10.0)
+            } else {
+                T::lit(1e-3)
+            };
+        }
+        if !n.cost.is_finite() {
+            return Err(FitError::NotConverged {
+                iterations,
+                residual_mm: n.cost,
+            });
+        }
+    }
+    let rms = (n.cost / T::lit(total as f64)).sqrt();
+    if iterations >= MAX_ITERATIONS {
+        return Err(FitError::NotConverged {
+            iterations,
+            residual_mm: rms,
+        });
+    }
+    let stats = FitStats {
+        points: total,
+        rms_mm: rms,
+        max_mm: n.max_abs,
+        iterations,
+    };
+    Ok(Radial {
+        centre: c,
+        radii_mm: r,
+        stats,
+    })
+}

@@ -1,0 +1,175 @@
+//! Sphere and concentric-sphere fits (paper §3.2: joint centres from strut sweeps).
+
+use nalgebra::{Point3, SVector};
+
+use super::radial::fit_radial;
+use super::{FitError, FitStats, check_points};
+use crate::real::Real;
+
+/// A sphere.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere<T: Real> {
+    /// Centre, mm.
+    pub centre: Point3<T>,
+    /// Radius, mm.
+    pub radius_mm: T,
+}
+
+/// K spheres about one centre, one radius each.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConcentricSpheres<T: Real, const K: usize> {
+    /// The common centre, mm.
+    pub centre: Point3<T>,
+    /// Radius of each set's sphere, mm, in the order of the sets.
+    pub radii_mm: [T; K],
+}
+
+/// The orthogonal-distance least-squares sphere of `points` (≥ 4, not coplanar): algebraic
+/// start, then Levenberg–Marquardt on the geometric distance.
+///
+/// Accurate on small caps: the geometric refinement removes the algebraic fit's bias, and
+/// the solve is a 3×3 system in centred coordinates (see `docs/FITS.md` for the accuracy
+/// against cap angle).
+///
+/// # Errors
+/// [`FitError::NonFinite`], [`FitError::TooFewPoints`] (needed 4), [`FitError::Degenerate`]
+/// for coplanar points (pivot ratio of the reduced algebraic system below 1000 ε), and
+/// [`FitError::NotConverged`].
+pub fn fit_sphere<T: Real>(points: &[Point3<T>]) -> Result<(Sphere<T>, FitStats<T>), FitError<T>> {
+    let (fit, stats) = fit_concentric_spheres(&[points])?;
+    let [radius_mm] = fit.radii_mm;
+    Ok((
+        Sphere {
+            centre: fit.centre,
+            radius_mm,
+        },
+        stats,
+    ))
+}
+
+/// K concentric spheres: point sets that share one centre with one radius per set, fitted
+/// together on orthogonal distance — the two gauge points on a strut trace two spheres about
+/// the same joint, and fitting them together is better conditioned than each alone.
+///
+/// # Errors
+/// [`FitError::NonFinite`] (index within its set), [`FitError::TooFewPoints`] when a set is
+/// empty or all sets together have fewer than 3 + K points (needed 3 + K, got the total),
+/// [`FitError::Degenerate`] for coplanar points, [`FitError::NotConverged`].
+pub fn fit_concentric_spheres<T: Real, const K: usize>(
+    sets: &[&[Point3<T>]; K],
+) -> Result<(ConcentricSpheres<T, K>, FitStats<T>), FitError<T>> {
+    let mut total = 0;
+    let mut sum = nalgebra::Vector3::zeros();
+    for set in sets {
+        check_points(set, 1)?;
+        total += set.len();
+        sum = set.iter().fold(sum, |a, p| a + p.coords);
+    }
+    if total < 3 + K || K == 0 {
+        return Err(FitError::TooFewPoints {
+            needed: 3 + K,
+            got: total,
+        });
+    }
+    let origin = sum / T::lit(total as f64);
+    let map = |p: &Point3<T>| -> SVector<T, 3> { p.coords - origin };
+    let fit = fit_radial(sets, &map)?;
+    let spheres = ConcentricSpheres {
+        centre: Point3::from(fit.centre + origin),
+        radii_mm: fit.radii_mm,
+    };
+    Ok((spheres, fit.stats))
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use approx::assert_relative_eq;
+    use nalgebra::Vector3;
+    use std::vec::Vec;
+
+    /// Points on a cap of half-angle `cap_deg` about `axis`, on a spiral.
+    pub(crate) fn cap(
+        centre: Point3<f64>,
+        radius: f64,
+        axis: Vector3<f64>,
+        cap_deg: f64,
+        n: usize,
+    ) -> Vec<Point3<f64>> {
+        let a = axis.normalize();
+        let u = a.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
+        let v = a.cross(&u);
+        (0..n)
+            .map(|i| {
+                let t = (i as f64 + 0.5) / n as f64;
+                let polar = cap_deg.to_radians() * t.sqrt();
+                let az = i as f64 * 2.399963;
+                centre + (a * polar.cos() + (u * az.cos() + v * az.sin()) * polar.sin()) * radius
+            })
+            .collect()
+    }
+
+    #[test]
+    fn exact_sphere_on_small_cap_is_recovered() {
+        let c = Point3::new(412.0, -233.0, 1560.0);
+        for cap_deg in [10.0, 20.0, 90.0] {
+            let pts = cap(c, 400.0, Vector3::new(0.2, 0.1, -1.0), cap_deg, 48);
+            let (s, st) = fit_sphere(&pts).unwrap();
+            assert!(
+                (s.centre - c).norm() < 1e-9,
+                "cap {cap_deg}: {:e}",
+                (s.centre - c).norm()
+            );
+            assert_relative_eq!(s.radius_mm, 400.0, epsilon = 1e-9);
+            assert!(st.max_mm < 1e-10);
+        }
+    }
+
+    #[test]
+    fn exact_concentric_spheres_are_recovered() {
+        let c = Point3::new(-50.0, 80.0, 600.0);
+        let a = cap(c, 402.0, Vector3::new(0.0, 0.3, -1.0), 15.0, 24);
+        let b = cap(c, 398.0, Vector3::new(0.05, 0.3, -1.0), 15.0, 24);
+        let (s, st) = fit_concentric_spheres(&[&a[..], &b[..]]).unwrap();
+        assert!((s.centre - c).norm() < 1e-9);
+        assert_relative_eq!(s.radii_mm[0], 402.0, epsilon = 1e-9);
+        assert_relative_eq!(s.radii_mm[1], 398.0, epsilon = 1e-9);
+        assert_eq!(st.points, 48);
+    }
+
+    #[test]
+    fn f32_sphere_on_cap() {
+        let c = Point3::new(412.0, -233.0, 1560.0);
+        let pts: Vec<Point3<f32>> = cap(c, 400.0, Vector3::new(0.2, 0.1, -1.0), 20.0, 48)
+            .iter()
+            .map(|p| p.cast())
+            .collect();
+        let (s, _) = fit_sphere(&pts).unwrap();
+        let err = (s.centre.cast::<f64>() - c).norm();
+        assert!(err < 0.05, "f32 centre error {err} mm");
+    }
+
+    #[test]
+    fn errors() {
+        let c = Point3::new(0.0, 0.0, 0.0);
+        let pts = cap(c, 100.0, Vector3::z(), 30.0, 10);
+        assert_eq!(
+            fit_sphere(&pts[..3]),
+            Err(FitError::TooFewPoints { needed: 4, got: 3 })
+        );
+        let flat: Vec<_> = pts.iter().map(|p| Point3::new(p.x, p.y, 5.0)).collect();
+        assert!(matches!(
+            fit_sphere(&flat),
+            Err(FitError::Degenerate { .. })
+        ));
+        let mut bad = pts.clone();
+        bad[7].x = f64::INFINITY;
+        assert_eq!(fit_sphere(&bad), Err(FitError::NonFinite { index: 7 }));
+        let empty: [Point3<f64>; 0] = [];
+        assert_eq!(
+            fit_concentric_spheres(&[&pts[..], &empty[..]]),
+            Err(FitError::TooFewPoints { needed: 1, got: 0 })
+        );
+    }
+}
