@@ -1,0 +1,259 @@
+//! Error budgets (paper steps 1–3, §4) and the error model that samples them.
+
+use std::fmt::Write as _;
+
+use nalgebra::Vector3;
+use rand::Rng;
+use rand_distr::{Distribution as _, StandardNormal};
+
+use crate::config::{Budget, Component, Distribution, Tracker};
+
+/// Root sum of squares of the components' bounds, mm (paper Tables 1 and 2).
+#[must_use]
+pub fn rss_mm(components: &[Component]) -> f64 {
+    components
+        .iter()
+        .map(|c| c.bound_mm * c.bound_mm)
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Standard uncertainty of one component, mm: bound/√3 for uniform, bound/2 for normal.
+#[must_use]
+pub fn standard_uncertainty_mm(c: &Component) -> f64 {
+    match c.distribution {
+        Distribution::Uniform => c.bound_mm / 3f64.sqrt(),
+        Distribution::Normal => c.bound_mm / 2.0,
+    }
+}
+
+/// Draws one error within `bound` from `distribution`.
+pub fn sample(bound: f64, distribution: Distribution, rng: &mut impl Rng) -> f64 {
+    if bound <= 0.0 {
+        return 0.0;
+    }
+    match distribution {
+        Distribution::Uniform => rng.random_range(-bound..=bound),
+        Distribution::Normal => {
+            let z: f64 = StandardNormal.sample(rng);
+            z * bound / 2.0
+        }
+    }
+}
+
+impl Tracker {
+    /// Distance (along-beam) MPE at `range_mm`, mm: a + b·L.
+    #[must_use]
+    pub fn distance_mpe_mm(&self, range_mm: f64) -> f64 {
+        self.distance_a_mm + self.distance_b_mm_per_m * range_mm / 1000.0
+    }
+
+    /// Transverse MPE at `range_mm`, mm: a + b·L.
+    #[must_use]
+    pub fn transverse_mpe_mm(&self, range_mm: f64) -> f64 {
+        self.transverse_a_mm + self.transverse_b_mm_per_m * range_mm / 1000.0
+    }
+
+    /// One measurement error of the point `p_meas` (tracker frame, the tracker at its origin),
+    /// mm: along the beam within the distance MPE, and in the two transverse directions within
+    /// the transverse MPE, each drawn independently (METROLOGY: model in the spherical frame).
+    pub fn sample_error(&self, p_meas: &Vector3<f64>, rng: &mut impl Rng) -> Vector3<f64> {
+        let range = p_meas.norm();
+        let radial = p_meas / range;
+        let helper = if radial.z.abs() < 0.9 {
+            Vector3::z()
+        } else {
+            Vector3::x()
+        };
+        let t1 = radial.cross(&helper).normalize();
+        let t2 = radial.cross(&t1);
+        let d = sample(self.distance_mpe_mm(range), self.distribution, rng);
+        let transverse = self.transverse_mpe_mm(range);
+        let a = sample(transverse, self.distribution, rng);
+        let b = sample(transverse, self.distribution, rng);
+        radial * d + t1 * a + t2 * b
+    }
+}
+
+/// Which error sources a simulation turns on (paper §2, last paragraph).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sources {
+    /// Instrument and machine.
+    All,
+    /// The tracker only.
+    InstrumentOnly,
+    /// The machine only (both half-strut budgets).
+    MachineOnly,
+    /// One component of the base-joint half-strut budget alone.
+    BaseComponent(usize),
+    /// One component of the platform-joint half-strut budget alone.
+    PlatformComponent(usize),
+    /// Nothing: the perfect dataset.
+    None,
+}
+
+/// The budget with a choice of sources switched on: what a trial samples from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ErrorModel {
+    base_half: Vec<(f64, Distribution)>,
+    platform_half: Vec<(f64, Distribution)>,
+    tracker: Option<Tracker>,
+}
+
+impl ErrorModel {
+    /// The error model of `budget` with `sources` on.
+    #[must_use]
+    pub fn new(budget: &Budget, sources: Sources) -> Self {
+        let keep = |list: &[Component], on: &dyn Fn(usize) -> bool| {
+            list.iter()
+                .enumerate()
+                .filter(|(i, _)| on(*i))
+                .map(|(_, c)| (c.bound_mm, c.distribution))
+                .collect()
+        };
+        let (machine_base, machine_plat): (Box<dyn Fn(usize) -> bool>, Box<dyn Fn(usize) -> bool>) =
+            match sources {
+                Sources::All | Sources::MachineOnly => (Box::new(|_| true), Box::new(|_| true)),
+                Sources::BaseComponent(k) => (Box::new(move |i| i == k), Box::new(|_| false)),
+                Sources::PlatformComponent(k) => (Box::new(|_| false), Box::new(move |i| i == k)),
+                Sources::InstrumentOnly | Sources::None => {
+                    (Box::new(|_| false), Box::new(|_| false))
+                }
+            };
+        let tracker = matches!(sources, Sources::All | Sources::InstrumentOnly)
+            .then(|| budget.tracker.clone());
+        Self {
+            base_half: keep(&budget.base_half, &*machine_base),
+            platform_half: keep(&budget.platform_half, &*machine_plat),
+            tracker,
+        }
+    }
+
+    /// One draw of the base-joint half-strut length error, mm (sum of its components).
+    pub fn base_half_mm(&self, rng: &mut impl Rng) -> f64 {
+        self.base_half
+            .iter()
+            .map(|(b, d)| sample(*b, *d, rng))
+            .sum()
+    }
+
+    /// One draw of the platform-joint half-strut length error, mm.
+    pub fn platform_half_mm(&self, rng: &mut impl Rng) -> f64 {
+        self.platform_half
+            .iter()
+            .map(|(b, d)| sample(*b, *d, rng))
+            .sum()
+    }
+
+    /// `p_meas` as the tracker reports it (tracker frame, mm).
+    pub fn measure(&self, p_meas: &Vector3<f64>, rng: &mut impl Rng) -> Vector3<f64> {
+        match &self.tracker {
+            Some(t) => p_meas + t.sample_error(p_meas, rng),
+            None => *p_meas,
+        }
+    }
+
+    /// `true` if the machine's strut errors are on.
+    #[must_use]
+    pub fn machine_on(&self) -> bool {
+        !self.base_half.is_empty() || !self.platform_half.is_empty()
+    }
+}
+
+/// The budget tables as text: Tables 1 and 2 with their RSS, and the tracker terms.
+#[must_use]
+pub fn render(budget: &Budget) -> String {
+    let mut out = String::new();
+    for (title, list) in [
+        (
+            "Table 1. Base joint half strut uncertainty",
+            &budget.base_half,
+        ),
+        (
+            "Table 2. Platform joint half strut uncertainty",
+            &budget.platform_half,
+        ),
+    ] {
+        let _ = writeln!(
+            out,
+            "{title}\n  {:<28} {:>10}  {}",
+            "Uncertainty component", "Value (mm)", "distribution"
+        );
+        for c in list.iter() {
+            let _ = writeln!(
+                out,
+                "  {:<28} {:>10.3}  {:?}",
+                c.name, c.bound_mm, c.distribution
+            );
+        }
+        let _ = writeln!(out, "  {:<28} {:>10.3}\n", "RSS", rss_mm(list));
+    }
+    let t = &budget.tracker;
+    let _ = writeln!(
+        out,
+        "Laser tracker MPE (assumption, docs/BUDGET.md), {:?} within each bound\n  distance   ±({:.4} mm + {:.4} mm/m · L)\n  transverse ±({:.4} mm + {:.4} mm/m · L)",
+        t.distribution,
+        t.distance_a_mm,
+        t.distance_b_mm_per_m,
+        t.transverse_a_mm,
+        t.transverse_b_mm_per_m
+    );
+    for range_m in [1.0, 2.0, 3.0, 4.0] {
+        let r = range_m * 1000.0;
+        let _ = writeln!(
+            out,
+            "  at {range_m:.0} m: distance ±{:.4} mm, transverse ±{:.4} mm, combined per point (RSS of 3 axes) {:.4} mm",
+            t.distance_mpe_mm(r),
+            t.transverse_mpe_mm(r),
+            (t.distance_mpe_mm(r).powi(2) + 2.0 * t.transverse_mpe_mm(r).powi(2)).sqrt()
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_tables_come_out_as_printed() {
+        let b = Budget::default();
+        assert_eq!(format!("{:.3}", rss_mm(&b.base_half)), "0.016");
+        assert_eq!(format!("{:.3}", rss_mm(&b.platform_half)), "0.015");
+        // sqrt(0.013² + 0.003² + 0.007² + 0.005² + 0.001²) = sqrt(253e-6)
+        assert!((rss_mm(&b.base_half) - 253e-6_f64.sqrt()).abs() < 1e-15);
+        assert!((rss_mm(&b.platform_half) - 227e-6_f64.sqrt()).abs() < 1e-15);
+        let text = render(&b);
+        assert!(
+            text.contains("RSS                               0.016"),
+            "{text}"
+        );
+        assert!(
+            text.contains("RSS                               0.015"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn samples_stay_within_bounds_and_sources_switch() {
+        let b = Budget::default();
+        let mut rng = rand_pcg::Pcg64::new(1, 1);
+        let all = ErrorModel::new(&b, Sources::All);
+        let total: f64 = b.base_half.iter().map(|c| c.bound_mm).sum();
+        for _ in 0..1000 {
+            assert!(all.base_half_mm(&mut rng).abs() <= total);
+        }
+        let inst = ErrorModel::new(&b, Sources::InstrumentOnly);
+        assert_eq!(inst.base_half_mm(&mut rng), 0.0);
+        assert!(!inst.machine_on());
+        let p = Vector3::new(2000.0, 500.0, 300.0);
+        assert_ne!(inst.measure(&p, &mut rng), p);
+        let mach = ErrorModel::new(&b, Sources::MachineOnly);
+        assert_eq!(mach.measure(&p, &mut rng), p);
+        let one = ErrorModel::new(&b, Sources::BaseComponent(0));
+        for _ in 0..100 {
+            assert!(one.base_half_mm(&mut rng).abs() <= 0.013);
+            assert_eq!(one.platform_half_mm(&mut rng), 0.0);
+        }
+    }
+}

@@ -1,0 +1,352 @@
+//! The calibration procedure simulated on the physical machine (paper step 4), and its
+//! corruption by the error model in each Monte Carlo trial (step 5).
+//!
+//! Physics first, then measurement. The controller commands each pose of the plan with the
+//! nominal model; the physical machine turns the commanded displacements into its own strut
+//! lengths (its true initial lengths plus the displacements) and its platform goes where its
+//! true geometry puts it (forward kinematics). The gauge points are where the physical struts
+//! and platform carry them; only then does the tracker measure them, in its own frame.
+//!
+//! In a trial the machine's strut-length errors move the platform by J⁻¹·δL (the pose
+//! sensitivity stored with each pose, exact to first order: the neglected second-order term
+//! is of the order δL²/L ≈ 1e-7 mm for δL = 16 µm), and the fixed strut's base half changes
+//! the gauge fixture's distance from the base joint.
+
+use hexcal_core::calibration::{
+    DefaultCalibrationInput, HomeMeasurement, Measured, SpindleCircle, SweepPose,
+};
+use hexcal_core::kinematics::{forward, inverse, lengths_and_jacobian};
+use hexcal_core::{Hexapod, Pose};
+use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
+use rand::Rng;
+
+use crate::budget::ErrorModel;
+use crate::config::{MachineConfig, Plan};
+use crate::machine::Machine;
+use crate::plan::{PlanError, sweeps};
+
+/// One physical sweep pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepSample {
+    /// Where the platform physically is (S in M).
+    pub pose: Pose<f64>,
+    /// ∂pose/∂L of the swept strut: (δt mm, δθ rad) per mm of strut length.
+    pub pose_per_length: Vector6<f64>,
+}
+
+/// The perfect dataset: everything the plan measures, free of error, and the truth.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PerfectDataset {
+    /// The physical machine (the truth the calibration should recover).
+    pub truth: Machine,
+    /// The nominal machine the controller commands with.
+    pub nominal: Machine,
+    /// Each station's frame in M (M T Meas).
+    pub stations: Vec<Isometry3<f64>>,
+    /// The R gauge points in M, mm.
+    pub r_points_m: [Point3<f64>; 3],
+    /// Worktable points in M, mm.
+    pub table_m: Vec<Point3<f64>>,
+    /// X-axis points in M, in the direction of +X, mm.
+    pub x_axis_m: Vec<Point3<f64>>,
+    /// The machine origin in M (on the table), mm.
+    pub origin_m: Point3<f64>,
+    /// The physical sweep poses of each strut.
+    pub sweeps: Vec<Vec<SweepSample>>,
+    /// Station measuring each strut's sweep.
+    pub sweep_station: [usize; 6],
+    /// Half-angle of each sweep's cap, degrees.
+    pub cap_half_angle_deg: [f64; 6],
+    /// Spindle gauge-point stops, in S, mm.
+    pub spindle_s: Vec<Point3<f64>>,
+    /// The physical home pose.
+    pub home: Pose<f64>,
+    /// ∂pose/∂L at home (J⁻¹).
+    pub home_pose_per_length: Matrix6<f64>,
+    /// Home repeats.
+    pub home_repeats: usize,
+    /// Fixture distance from the base joint, mm.
+    pub gauge_fixture_mm: f64,
+    /// Strut gauge-point offset from the strut axis, mm.
+    pub strut_gauge_offset_mm: f64,
+    /// Spindle fixture offset, mm.
+    pub fixture_offset_mm: f64,
+}
+
+/// Why the perfect dataset could not be built.
+#[derive(Debug)]
+pub enum DatasetError {
+    /// The nominal or physical geometry is not a hexapod.
+    Machine(hexcal_core::HexapodError),
+    /// A sweep could not be planned.
+    Plan(PlanError),
+    /// The physical machine cannot reach a commanded pose.
+    Physics(String),
+}
+
+impl std::fmt::Display for DatasetError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Machine(e) => write!(f, "machine geometry: {e}"),
+            Self::Plan(e) => write!(f, "measurement plan: {e}"),
+            Self::Physics(e) => write!(f, "physical machine: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for DatasetError {}
+
+fn station_frame(s: &crate::config::Station) -> Isometry3<f64> {
+    let [x, y, z] = s.position_mm;
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, s.yaw_deg.to_radians()),
+    )
+}
+
+/// Where the physical machine goes for a pose commanded on the nominal model.
+fn execute(
+    nominal: &Machine,
+    truth: &Machine,
+    commanded: &Pose<f64>,
+) -> Result<Pose<f64>, DatasetError> {
+    let ik =
+        inverse(&nominal.hexapod, commanded).map_err(|e| DatasetError::Physics(e.to_string()))?;
+    let mut lengths = *truth.hexapod.initial_lengths_mm();
+    for (l, d) in lengths.iter_mut().zip(&ik.displacements_mm) {
+        *l += d;
+    }
+    forward(&truth.hexapod, &lengths, commanded)
+        .map(|s| s.pose)
+        .map_err(|e| DatasetError::Physics(e.to_string()))
+}
+
+fn pose_per_length(hex: &Hexapod<f64>, pose: &Pose<f64>) -> Result<Matrix6<f64>, DatasetError> {
+    let (_, j) = lengths_and_jacobian(hex, pose);
+    j.try_inverse()
+        .ok_or_else(|| DatasetError::Physics("singular Jacobian at a plan pose".into()))
+}
+
+fn table_points(plan: &Plan) -> Vec<Point3<f64>> {
+    let n = plan.table_grid;
+    let h = plan.table_half_size_mm;
+    let step = if n > 1 { 2.0 * h / (n - 1) as f64 } else { 0.0 };
+    let mut out = Vec::with_capacity(n * n);
+    for i in 0..n {
+        for j in 0..n {
+            out.push(Point3::new(-h + step * i as f64, -h + step * j as f64, 0.0));
+        }
+    }
+    out
+}
+
+impl PerfectDataset {
+    /// Simulates the whole plan of `config` on its physical machine.
+    ///
+    /// # Errors
+    /// [`DatasetError`].
+    pub fn build(config: &MachineConfig) -> Result<Self, DatasetError> {
+        let nominal = Machine::nominal(&config.geometry).map_err(DatasetError::Machine)?;
+        let truth = Machine::physical(config).map_err(DatasetError::Machine)?;
+        let plan = &config.plan;
+        let planned = sweeps(&nominal, plan).map_err(DatasetError::Plan)?;
+        let mut all = Vec::with_capacity(6);
+        let mut caps = [0.0; 6];
+        for (s, cap) in planned.iter().zip(caps.iter_mut()) {
+            *cap = s.cap_half_angle_deg;
+            let mut samples = Vec::with_capacity(s.commanded.len());
+            for c in &s.commanded {
+                let pose = execute(&nominal, &truth, c)?;
+                let column = pose_per_length(&truth.hexapod, &pose)?
+                    .column(s.strut)
+                    .into_owned();
+                samples.push(SweepSample {
+                    pose,
+                    pose_per_length: column,
+                });
+            }
+            all.push(samples);
+        }
+        let home = execute(&nominal, &truth, &nominal.home)?;
+        let home_pose_per_length = pose_per_length(&truth.hexapod, &home)?;
+        let spindle_s = (0..plan.spindle_points)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / plan.spindle_points as f64;
+                Point3::new(
+                    plan.spindle_radius_mm * a.cos(),
+                    plan.spindle_radius_mm * a.sin(),
+                    -plan.fixture_offset_mm,
+                )
+            })
+            .collect();
+        let x_axis_m = (0..plan.x_axis_points)
+            .map(|k| {
+                Point3::new(
+                    -plan.x_axis_length_mm / 2.0
+                        + plan.x_axis_length_mm * k as f64 / (plan.x_axis_points - 1) as f64,
+                    -350.0,
+                    0.0,
+                )
+            })
+            .collect();
+        Ok(Self {
+            stations: plan.stations.iter().map(station_frame).collect(),
+            r_points_m: plan
+                .r_gauge_points_mm
+                .map(|p| Point3::new(p[0], p[1], p[2])),
+            table_m: table_points(plan),
+            x_axis_m,
+            origin_m: Point3::origin(),
+            sweeps: all,
+            sweep_station: plan.sweep_station,
+            cap_half_angle_deg: caps,
+            spindle_s,
+            home,
+            home_pose_per_length,
+            home_repeats: plan.home_repeats,
+            gauge_fixture_mm: plan.gauge_fixture_mm,
+            strut_gauge_offset_mm: plan.strut_gauge_offset_mm,
+            fixture_offset_mm: plan.fixture_offset_mm,
+            truth,
+            nominal,
+        })
+    }
+
+    /// A point of M as station `station` measures it under `errors`.
+    fn measure(
+        &self,
+        station: usize,
+        p_m: &Point3<f64>,
+        errors: &ErrorModel,
+        rng: &mut impl Rng,
+    ) -> Point3<f64> {
+        let p = self.stations[station].inverse_transform_point(p_m);
+        Point3::from(errors.measure(&p.coords, rng))
+    }
+
+    fn platform_points(
+        &self,
+        pose: &Pose<f64>,
+        station: usize,
+        errors: &ErrorModel,
+        rng: &mut impl Rng,
+    ) -> [Point3<f64>; 3] {
+        self.truth
+            .platform_gauge_s
+            .map(|g| self.measure(station, &pose.transform_point(&g), errors, rng))
+    }
+
+    /// The two strut gauge points of `strut` at `pose`, with the base half `base_extra_mm`
+    /// longer than nominal: at the fixture distance along the strut, ± the offset across it.
+    fn strut_points(&self, strut: usize, pose: &Pose<f64>, base_extra_mm: f64) -> [Point3<f64>; 2] {
+        let b = self.truth.hexapod.base_joints_m()[strut];
+        let p = pose.transform_point(&self.truth.hexapod.platform_joints_s()[strut]);
+        let n = (p - b).normalize();
+        let across = n.cross(&Vector3::z()).normalize() * self.strut_gauge_offset_mm;
+        let along = b + n * (self.gauge_fixture_mm + base_extra_mm);
+        [along + across, along - across]
+    }
+
+    /// The calibration input one trial measures: the perfect data corrupted by `errors`.
+    /// With every source off it is the perfect input.
+    pub fn input(&self, errors: &ErrorModel, rng: &mut impl Rng) -> DefaultCalibrationInput<f64> {
+        let mut input = DefaultCalibrationInput::new();
+        for s in 0..self.stations.len() {
+            let pts = self.r_points_m.map(|p| self.measure(s, &p, errors, rng));
+            let _ = input.stations.push(pts);
+        }
+        for p in &self.table_m {
+            let _ = input.table_points.push(Measured {
+                station: 0,
+                point: self.measure(0, p, errors, rng),
+            });
+        }
+        for p in &self.x_axis_m {
+            let _ = input.x_axis_points.push(Measured {
+                station: 0,
+                point: self.measure(0, p, errors, rng),
+            });
+        }
+        input.origin = Some(Measured {
+            station: 0,
+            point: self.measure(0, &self.origin_m, errors, rng),
+        });
+        for (strut, samples) in self.sweeps.iter().enumerate() {
+            let station = self.sweep_station[strut];
+            for sample in samples {
+                let (db, dp) = if errors.machine_on() {
+                    (errors.base_half_mm(rng), errors.platform_half_mm(rng))
+                } else {
+                    (0.0, 0.0)
+                };
+                let pose = displaced(&sample.pose, &(sample.pose_per_length * (db + dp)));
+                let strut_points = self
+                    .strut_points(strut, &pose, db)
+                    .map(|g| self.measure(station, &g, errors, rng));
+                let platform_points = self.platform_points(&pose, station, errors, rng);
+                let _ = input.sweeps[strut].push(SweepPose {
+                    station: station as u8,
+                    strut_points,
+                    platform_points,
+                });
+            }
+        }
+        let mut gauge = heapless::Vec::new();
+        for p in &self.spindle_s {
+            let _ = gauge.push(self.measure(0, &self.home.transform_point(p), errors, rng));
+        }
+        let platform_points = self.platform_points(&self.home, 0, errors, rng);
+        input.spindle = Some(SpindleCircle {
+            station: 0,
+            platform_points,
+            gauge_points: gauge,
+            fixture_offset_mm: self.fixture_offset_mm,
+        });
+        for _ in 0..self.home_repeats {
+            let mut dl = Vector6::zeros();
+            if errors.machine_on() {
+                for v in dl.iter_mut() {
+                    *v = errors.base_half_mm(rng) + errors.platform_half_mm(rng);
+                }
+            }
+            let pose = displaced(&self.home, &(self.home_pose_per_length * dl));
+            let _ = input.home.push(HomeMeasurement {
+                station: 0,
+                platform_points: self.platform_points(&pose, 0, errors, rng),
+            });
+        }
+        input
+    }
+}
+
+fn displaced(pose: &Pose<f64>, d: &Vector6<f64>) -> Pose<f64> {
+    pose.displaced(
+        &Vector3::new(d[0], d[1], d[2]),
+        &Vector3::new(d[3], d[4], d[5]),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::budget::Sources;
+    use hexcal_core::calibration::calibrate;
+
+    #[test]
+    fn perfect_data_returns_the_true_parameters() {
+        let config = MachineConfig::default();
+        let data = PerfectDataset::build(&config).unwrap();
+        let errors = ErrorModel::new(&config.budget, Sources::None);
+        let input = data.input(&errors, &mut rand_pcg::Pcg64::new(0, 0));
+        let cal = calibrate(&input).unwrap();
+        let got = cal.hexapod.to_parameters();
+        let want = data.truth.hexapod.to_parameters();
+        let worst = got
+            .iter()
+            .zip(&want)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        println!("perfect data: largest parameter error {worst:e}");
+        assert!(worst <= 1e-9, "largest parameter error {worst:e}");
+    }
+}
