@@ -21,10 +21,7 @@ pub fn rss_mm(components: &[Component]) -> f64 {
 /// Standard uncertainty of one component, mm: bound/√3 for uniform, bound/2 for normal.
 #[must_use]
 pub fn standard_uncertainty_mm(c: &Component) -> f64 {
-    match c.distribution {
-        Distribution::Uniform => c.bound_mm / 3f64.sqrt(),
-        Distribution::Normal => c.bound_mm / 2.0,
-    }
+    u_of(c.bound_mm, c.distribution)
 }
 
 /// Draws one error within `bound` from `distribution`.
@@ -144,19 +141,109 @@ impl ErrorModel {
             .map(|(b, d)| sample(*b, *d, rng))
             .sum()
     }
+}
 
-    /// `p_meas` as the tracker reports it (tracker frame, mm).
-    pub fn measure(&self, p_meas: &Vector3<f64>, rng: &mut impl Rng) -> Vector3<f64> {
-        match &self.tracker {
-            Some(t) => p_meas + t.sample_error(p_meas, rng),
-            None => *p_meas,
+/// The source of every error a simulated calibration contains, drawn in a fixed order.
+pub trait Draw {
+    /// The tracker's error for a point at `p_meas` in its frame, mm.
+    fn tracker(&mut self, p_meas: &Vector3<f64>) -> Vector3<f64>;
+    /// The fixed strut's base-half length error at one pause, mm.
+    fn base_half_mm(&mut self) -> f64;
+    /// The fixed strut's platform-half length error at one pause, mm.
+    fn platform_half_mm(&mut self) -> f64;
+}
+
+/// No errors: the perfect dataset.
+pub struct NoErrors;
+
+impl Draw for NoErrors {
+    fn tracker(&mut self, _: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::zeros()
+    }
+    fn base_half_mm(&mut self) -> f64 {
+        0.0
+    }
+    fn platform_half_mm(&mut self) -> f64 {
+        0.0
+    }
+}
+
+/// Random draws from an [`ErrorModel`] with the caller's generator.
+pub struct Sampler<'a, R> {
+    /// The model.
+    pub model: &'a ErrorModel,
+    /// The generator (one per trial).
+    pub rng: &'a mut R,
+}
+
+impl<R: Rng> Draw for Sampler<'_, R> {
+    fn tracker(&mut self, p_meas: &Vector3<f64>) -> Vector3<f64> {
+        match &self.model.tracker {
+            Some(t) => t.sample_error(p_meas, self.rng),
+            None => Vector3::zeros(),
         }
     }
+    fn base_half_mm(&mut self) -> f64 {
+        self.model.base_half_mm(self.rng)
+    }
+    fn platform_half_mm(&mut self) -> f64 {
+        self.model.platform_half_mm(self.rng)
+    }
+}
 
-    /// `true` if the machine's strut errors are on.
+/// The local frame of a tracker measurement: unit vectors along the beam and across it.
+#[must_use]
+pub fn beam_frame(p_meas: &Vector3<f64>) -> [Vector3<f64>; 3] {
+    let radial = p_meas.normalize();
+    let helper = if radial.z.abs() < 0.9 {
+        Vector3::z()
+    } else {
+        Vector3::x()
+    };
+    let t1 = radial.cross(&helper).normalize();
+    let t2 = radial.cross(&t1);
+    [radial, t1, t2]
+}
+
+impl ErrorModel {
+    /// Standard uncertainty of the base-half error (RSS of its components' standard
+    /// uncertainties), mm.
     #[must_use]
-    pub fn machine_on(&self) -> bool {
-        !self.base_half.is_empty() || !self.platform_half.is_empty()
+    pub fn base_half_u_mm(&self) -> f64 {
+        self.base_half
+            .iter()
+            .map(|(b, d)| u_of(*b, *d).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// Standard uncertainty of the platform-half error, mm.
+    #[must_use]
+    pub fn platform_half_u_mm(&self) -> f64 {
+        self.platform_half
+            .iter()
+            .map(|(b, d)| u_of(*b, *d).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// Standard uncertainties (along the beam, across it) of a tracker reading at `range_mm`.
+    #[must_use]
+    pub fn tracker_u_mm(&self, range_mm: f64) -> (f64, f64) {
+        match &self.tracker {
+            Some(t) => (
+                u_of(t.distance_mpe_mm(range_mm), t.distribution),
+                u_of(t.transverse_mpe_mm(range_mm), t.distribution),
+            ),
+            None => (0.0, 0.0),
+        }
+    }
+}
+
+fn u_of(bound: f64, d: Distribution) -> f64 {
+    match d {
+        Distribution::Uniform => bound / 3f64.sqrt(),
+        Distribution::Normal => bound / 2.0,
     }
 }
 
@@ -245,11 +332,24 @@ mod tests {
         }
         let inst = ErrorModel::new(&b, Sources::InstrumentOnly);
         assert_eq!(inst.base_half_mm(&mut rng), 0.0);
-        assert!(!inst.machine_on());
         let p = Vector3::new(2000.0, 500.0, 300.0);
-        assert_ne!(inst.measure(&p, &mut rng), p);
+        assert_ne!(
+            Sampler {
+                model: &inst,
+                rng: &mut rng
+            }
+            .tracker(&p),
+            Vector3::zeros()
+        );
         let mach = ErrorModel::new(&b, Sources::MachineOnly);
-        assert_eq!(mach.measure(&p, &mut rng), p);
+        assert_eq!(
+            Sampler {
+                model: &mach,
+                rng: &mut rng
+            }
+            .tracker(&p),
+            Vector3::zeros()
+        );
         let one = ErrorModel::new(&b, Sources::BaseComponent(0));
         for _ in 0..100 {
             assert!(one.base_half_mm(&mut rng).abs() <= 0.013);

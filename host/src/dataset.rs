@@ -18,9 +18,8 @@ use hexcal_core::calibration::{
 use hexcal_core::kinematics::{forward, inverse, lengths_and_jacobian};
 use hexcal_core::{Hexapod, Pose};
 use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
-use rand::Rng;
 
-use crate::budget::ErrorModel;
+use crate::budget::Draw;
 use crate::config::{MachineConfig, Plan};
 use crate::machine::Machine;
 use crate::plan::{PlanError, sweeps};
@@ -212,28 +211,21 @@ impl PerfectDataset {
         })
     }
 
-    /// A point of M as station `station` measures it under `errors`.
-    fn measure(
-        &self,
-        station: usize,
-        p_m: &Point3<f64>,
-        errors: &ErrorModel,
-        rng: &mut impl Rng,
-    ) -> Point3<f64> {
+    /// A point of M as station `station` measures it.
+    fn measure(&self, station: usize, p_m: &Point3<f64>, draw: &mut impl Draw) -> Point3<f64> {
         let p = self.stations[station].inverse_transform_point(p_m);
-        Point3::from(errors.measure(&p.coords, rng))
+        Point3::from(p.coords + draw.tracker(&p.coords))
     }
 
     fn platform_points(
         &self,
         pose: &Pose<f64>,
         station: usize,
-        errors: &ErrorModel,
-        rng: &mut impl Rng,
+        draw: &mut impl Draw,
     ) -> [Point3<f64>; 3] {
         self.truth
             .platform_gauge_s
-            .map(|g| self.measure(station, &pose.transform_point(&g), errors, rng))
+            .map(|g| self.measure(station, &pose.transform_point(&g), draw))
     }
 
     /// The two strut gauge points of `strut` at `pose`, with the base half `base_extra_mm`
@@ -247,43 +239,41 @@ impl PerfectDataset {
         [along + across, along - across]
     }
 
-    /// The calibration input one trial measures: the perfect data corrupted by `errors`.
-    /// With every source off it is the perfect input.
-    pub fn input(&self, errors: &ErrorModel, rng: &mut impl Rng) -> DefaultCalibrationInput<f64> {
+    /// The calibration input one trial measures: the perfect data with the errors `draw`
+    /// gives (a random trial, a single-input probe for the linear method, or none at all).
+    /// The order of the draws is fixed, so that input i of one call is input i of every call.
+    pub fn input(&self, draw: &mut impl Draw) -> DefaultCalibrationInput<f64> {
         let mut input = DefaultCalibrationInput::new();
         for s in 0..self.stations.len() {
-            let pts = self.r_points_m.map(|p| self.measure(s, &p, errors, rng));
+            let pts = self.r_points_m.map(|p| self.measure(s, &p, draw));
             let _ = input.stations.push(pts);
         }
         for p in &self.table_m {
             let _ = input.table_points.push(Measured {
                 station: 0,
-                point: self.measure(0, p, errors, rng),
+                point: self.measure(0, p, draw),
             });
         }
         for p in &self.x_axis_m {
             let _ = input.x_axis_points.push(Measured {
                 station: 0,
-                point: self.measure(0, p, errors, rng),
+                point: self.measure(0, p, draw),
             });
         }
         input.origin = Some(Measured {
             station: 0,
-            point: self.measure(0, &self.origin_m, errors, rng),
+            point: self.measure(0, &self.origin_m, draw),
         });
         for (strut, samples) in self.sweeps.iter().enumerate() {
             let station = self.sweep_station[strut];
             for sample in samples {
-                let (db, dp) = if errors.machine_on() {
-                    (errors.base_half_mm(rng), errors.platform_half_mm(rng))
-                } else {
-                    (0.0, 0.0)
-                };
+                let db = draw.base_half_mm();
+                let dp = draw.platform_half_mm();
                 let pose = displaced(&sample.pose, &(sample.pose_per_length * (db + dp)));
                 let strut_points = self
                     .strut_points(strut, &pose, db)
-                    .map(|g| self.measure(station, &g, errors, rng));
-                let platform_points = self.platform_points(&pose, station, errors, rng);
+                    .map(|g| self.measure(station, &g, draw));
+                let platform_points = self.platform_points(&pose, station, draw);
                 let _ = input.sweeps[strut].push(SweepPose {
                     station: station as u8,
                     strut_points,
@@ -293,9 +283,9 @@ impl PerfectDataset {
         }
         let mut gauge = heapless::Vec::new();
         for p in &self.spindle_s {
-            let _ = gauge.push(self.measure(0, &self.home.transform_point(p), errors, rng));
+            let _ = gauge.push(self.measure(0, &self.home.transform_point(p), draw));
         }
-        let platform_points = self.platform_points(&self.home, 0, errors, rng);
+        let platform_points = self.platform_points(&self.home, 0, draw);
         input.spindle = Some(SpindleCircle {
             station: 0,
             platform_points,
@@ -304,15 +294,13 @@ impl PerfectDataset {
         });
         for _ in 0..self.home_repeats {
             let mut dl = Vector6::zeros();
-            if errors.machine_on() {
-                for v in dl.iter_mut() {
-                    *v = errors.base_half_mm(rng) + errors.platform_half_mm(rng);
-                }
+            for v in dl.iter_mut() {
+                *v = draw.base_half_mm() + draw.platform_half_mm();
             }
             let pose = displaced(&self.home, &(self.home_pose_per_length * dl));
             let _ = input.home.push(HomeMeasurement {
                 station: 0,
-                platform_points: self.platform_points(&pose, 0, errors, rng),
+                platform_points: self.platform_points(&pose, 0, draw),
             });
         }
         input
@@ -329,15 +317,14 @@ fn displaced(pose: &Pose<f64>, d: &Vector6<f64>) -> Pose<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::budget::Sources;
+    use crate::budget::NoErrors;
     use hexcal_core::calibration::calibrate;
 
     #[test]
     fn perfect_data_returns_the_true_parameters() {
         let config = MachineConfig::default();
         let data = PerfectDataset::build(&config).unwrap();
-        let errors = ErrorModel::new(&config.budget, Sources::None);
-        let input = data.input(&errors, &mut rand_pcg::Pcg64::new(0, 0));
+        let input = data.input(&mut NoErrors);
         let cal = calibrate(&input).unwrap();
         let got = cal.hexapod.to_parameters();
         let want = data.truth.hexapod.to_parameters();

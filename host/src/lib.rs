@@ -11,6 +11,7 @@ pub mod config;
 pub mod dataset;
 pub mod machine;
 pub mod montecarlo;
+pub mod params;
 pub mod plan;
 pub mod reference;
 pub mod stats;

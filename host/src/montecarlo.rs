@@ -1,1 +1,243 @@
-//! montecarlo.
+//! The Monte Carlo propagation (paper steps 5–6; GUM Supplement 1 §7).
+//!
+//! Trial i draws every error from its own generator, `Pcg64::new(seed, i)` (stream i of the
+//! master seed), corrupts the perfect dataset, re-runs the core calibration and records the
+//! 47 parameter errors (recovered − true). Trials run in parallel with rayon in chunks, are
+//! collected in index order and reduced sequentially, so the numbers are bit-identical for
+//! any number of threads, and a shard `k/n` computes exactly the trials a single run would.
+
+use std::ops::Range;
+
+use hexcal_core::calibration::calibrate;
+use hexcal_core::hexapod::PARAMETER_COUNT;
+use rand_pcg::Pcg64;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::budget::{ErrorModel, Sampler};
+use crate::dataset::PerfectDataset;
+use crate::stats::{Summary, numerical_tolerance, summarise};
+
+/// The parameter errors of one trial, or why its calibration failed.
+pub type TrialResult = Result<[f64; PARAMETER_COUNT], String>;
+
+/// The generator of trial `index` under `seed`.
+#[must_use]
+pub fn trial_rng(seed: u64, index: u64) -> Pcg64 {
+    Pcg64::new(u128::from(seed), u128::from(index))
+}
+
+/// One trial: corrupt, calibrate, compare with the truth.
+#[must_use]
+pub fn trial(data: &PerfectDataset, model: &ErrorModel, seed: u64, index: u64) -> TrialResult {
+    let mut rng = trial_rng(seed, index);
+    let input = data.input(&mut Sampler {
+        model,
+        rng: &mut rng,
+    });
+    let cal = calibrate(&input).map_err(|e| e.to_string())?;
+    let got = cal.hexapod.to_parameters();
+    let want = data.truth.hexapod.to_parameters();
+    let mut out = [0.0; PARAMETER_COUNT];
+    for ((o, g), w) in out.iter_mut().zip(&got).zip(&want) {
+        *o = g - w;
+    }
+    Ok(out)
+}
+
+/// Trials `range` in parallel, in index order; `progress` is called after each chunk with
+/// the number of trials done so far.
+pub fn run_range(
+    data: &PerfectDataset,
+    model: &ErrorModel,
+    seed: u64,
+    range: Range<u64>,
+    mut progress: impl FnMut(u64),
+) -> Vec<TrialResult> {
+    const CHUNK: u64 = 4096;
+    let mut out = Vec::with_capacity(usize::try_from(range.end - range.start).unwrap_or(0));
+    let mut start = range.start;
+    while start < range.end {
+        let end = (start + CHUNK).min(range.end);
+        let chunk: Vec<TrialResult> = (start..end)
+            .into_par_iter()
+            .map(|i| trial(data, model, seed, i))
+            .collect();
+        out.extend(chunk);
+        progress(end - range.start);
+        start = end;
+    }
+    out
+}
+
+/// Statistics of a set of trials.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Analysis {
+    /// Trials run.
+    pub trials: usize,
+    /// Trials whose calibration failed, with the index and the reason (never dropped silently).
+    pub failures: Vec<(u64, String)>,
+    /// Per parameter, over the successful trials.
+    pub parameters: Vec<Summary>,
+}
+
+/// Splits trial results into the per-parameter columns and the failures.
+#[must_use]
+pub fn columns(results: &[TrialResult], first_index: u64) -> (Vec<Vec<f64>>, Vec<(u64, String)>) {
+    let mut cols = vec![Vec::with_capacity(results.len()); PARAMETER_COUNT];
+    let mut failures = Vec::new();
+    for (i, r) in results.iter().enumerate() {
+        match r {
+            Ok(v) => {
+                for (c, x) in cols.iter_mut().zip(v) {
+                    c.push(*x);
+                }
+            }
+            Err(e) => failures.push((first_index + i as u64, e.clone())),
+        }
+    }
+    (cols, failures)
+}
+
+/// Summarises trial results (sequentially, in index order).
+#[must_use]
+pub fn analyse(results: &[TrialResult], first_index: u64) -> Analysis {
+    let (mut cols, failures) = columns(results, first_index);
+    let parameters = cols.iter_mut().map(|c| summarise(c)).collect();
+    Analysis {
+        trials: results.len(),
+        failures,
+        parameters,
+    }
+}
+
+/// Outcome of the adaptive procedure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Adaptive {
+    /// Blocks run (h).
+    pub blocks: usize,
+    /// Trials per block (M).
+    pub block_size: usize,
+    /// Whether every tolerance was met before the block cap.
+    pub converged: bool,
+    /// The largest ratio 2·s / δ over all outputs and the four quantities at the end.
+    pub worst_ratio: f64,
+}
+
+/// The block size of GUM S1 §7.9.2 for coverage probability `p`: M = max(J, 10⁴) with J the
+/// smallest integer ≥ 100/(1 − p).
+#[must_use]
+pub fn adaptive_block_size(p: f64) -> usize {
+    let j = (100.0 / (1.0 - p) - 1e-9).ceil() as usize;
+    j.max(10_000)
+}
+
+/// The largest 2·s_z/δ over outputs and the four quantities (mean, u, interval ends), where
+/// s_z is the standard deviation of the block estimates over √h (GUM S1 §7.9.4).
+#[must_use]
+pub fn adaptive_ratio(blocks: &[Vec<Summary>], n_dig: u32) -> f64 {
+    let h = blocks.len() as f64;
+    let mut worst: f64 = 0.0;
+    for k in 0..PARAMETER_COUNT {
+        let get = |f: &dyn Fn(&Summary) -> f64| -> f64 {
+            let v: Vec<f64> = blocks.iter().map(|b| f(&b[k])).collect();
+            crate::stats::mean_std(&v).1 / h.sqrt()
+        };
+        let u_all = blocks.iter().map(|b| b[k].std).sum::<f64>() / h;
+        let delta = numerical_tolerance(u_all, n_dig);
+        let s = [
+            get(&|s| s.mean),
+            get(&|s| s.std),
+            get(&|s| s.symmetric_low),
+            get(&|s| s.symmetric_high),
+        ];
+        for sz in s {
+            let ratio = if delta > 0.0 { 2.0 * sz / delta } else { 0.0 };
+            worst = worst.max(ratio);
+        }
+    }
+    worst
+}
+
+/// The adaptive Monte Carlo procedure (GUM S1 §7.9): blocks of M trials until twice the
+/// numerical standard uncertainty of every mean, standard uncertainty and interval end is
+/// within the tolerance δ for `n_dig` significant digits, or `max_blocks` is reached. All
+/// h·M trials are returned, in index order.
+pub fn run_adaptive(
+    data: &PerfectDataset,
+    model: &ErrorModel,
+    seed: u64,
+    n_dig: u32,
+    max_blocks: usize,
+    mut progress: impl FnMut(u64),
+) -> (Vec<TrialResult>, Adaptive) {
+    let m = adaptive_block_size(crate::stats::COVERAGE) as u64;
+    let mut all = Vec::new();
+    let mut blocks = Vec::new();
+    let mut worst = f64::INFINITY;
+    let mut converged = false;
+    while blocks.len() < max_blocks {
+        let start = all.len() as u64;
+        let block = run_range(data, model, seed, start..start + m, |d| progress(start + d));
+        blocks.push(analyse(&block, start).parameters);
+        all.extend(block);
+        if blocks.len() >= 2 {
+            worst = adaptive_ratio(&blocks, n_dig);
+            if worst <= 1.0 {
+                converged = true;
+                break;
+            }
+        }
+    }
+    let info = Adaptive {
+        blocks: blocks.len(),
+        block_size: m as usize,
+        converged,
+        worst_ratio: worst,
+    };
+    (all, info)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::budget::Sources;
+    use crate::config::MachineConfig;
+
+    #[test]
+    fn results_do_not_depend_on_thread_count() {
+        let config = MachineConfig::default();
+        let data = PerfectDataset::build(&config).unwrap();
+        let model = ErrorModel::new(&config.budget, Sources::All);
+        let run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| run_range(&data, &model, 42, 0..600, |_| {}))
+        };
+        let one = run(1);
+        let three = run(3);
+        assert_eq!(one.len(), 600);
+        for (a, b) in one.iter().zip(&three) {
+            let (a, b) = (a.as_ref().unwrap(), b.as_ref().unwrap());
+            assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()));
+        }
+    }
+
+    #[test]
+    fn a_shard_is_the_same_trials_as_the_whole_run() {
+        let config = MachineConfig::default();
+        let data = PerfectDataset::build(&config).unwrap();
+        let model = ErrorModel::new(&config.budget, Sources::All);
+        let whole = run_range(&data, &model, 9, 0..100, |_| {});
+        let tail = run_range(&data, &model, 9, 60..100, |_| {});
+        assert_eq!(&whole[60..], &tail[..]);
+    }
+
+    #[test]
+    fn adaptive_block_size_is_ten_thousand_at_95_percent() {
+        assert_eq!(adaptive_block_size(0.95), 10_000);
+        assert_eq!(adaptive_block_size(0.999), 100_000);
+    }
+}

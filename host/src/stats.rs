@@ -1,1 +1,224 @@
-//! stats.
+//! Statistics of Monte Carlo outputs (GUM Supplement 1, JCGM 101:2008).
+
+use serde::{Deserialize, Serialize};
+
+/// Coverage probability of every interval hexcal reports.
+pub const COVERAGE: f64 = 0.95;
+
+/// Summary of one output quantity over M trials.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Trials the figures come from.
+    pub trials: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation (two-pass, M − 1 in the denominator): the standard uncertainty.
+    pub std: f64,
+    /// Probabilistically symmetric 95 % coverage interval, low end (§7.7).
+    pub symmetric_low: f64,
+    /// Probabilistically symmetric 95 % coverage interval, high end.
+    pub symmetric_high: f64,
+    /// Shortest 95 % coverage interval, low end (§7.7).
+    pub shortest_low: f64,
+    /// Shortest 95 % coverage interval, high end.
+    pub shortest_high: f64,
+    /// Largest absolute value.
+    pub max_abs: f64,
+}
+
+/// Mean and standard deviation by two passes (METROLOGY: not the naive sum of squares).
+#[must_use]
+pub fn mean_std(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    if values.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let mean = values.iter().sum::<f64>() / n;
+    if values.len() < 2 {
+        return (mean, 0.0);
+    }
+    let ss: f64 = values.iter().map(|v| (v - mean) * (v - mean)).sum();
+    (mean, (ss / (n - 1.0)).sqrt())
+}
+
+/// Indices (0-based) of the probabilistically symmetric interval in M sorted values:
+/// GUM S1 §7.7: q = pM rounded to an integer, r = (M − q)/2 rounded half up (1-based
+/// y(r), y(r + q)), clamped into range.
+fn symmetric_indices(m: usize, p: f64) -> (usize, usize) {
+    let q = ((p * m as f64).round() as usize).min(m.saturating_sub(1));
+    let r = (((m - q) as f64) / 2.0 + 0.5).floor().max(1.0) as usize;
+    let low = r - 1;
+    (low, (low + q).min(m - 1))
+}
+
+/// Summary of `values` (sorted in place).
+#[must_use]
+pub fn summarise(values: &mut [f64]) -> Summary {
+    let (mean, std) = mean_std(values);
+    values.sort_by(f64::total_cmp);
+    let m = values.len();
+    if m == 0 {
+        return Summary {
+            trials: 0,
+            mean,
+            std,
+            symmetric_low: f64::NAN,
+            symmetric_high: f64::NAN,
+            shortest_low: f64::NAN,
+            shortest_high: f64::NAN,
+            max_abs: f64::NAN,
+        };
+    }
+    let (lo, hi) = symmetric_indices(m, COVERAGE);
+    let q = hi - lo;
+    let (mut best, mut best_r) = (f64::INFINITY, 0);
+    for r in 0..(m - q) {
+        let w = values[r + q] - values[r];
+        if w < best {
+            best = w;
+            best_r = r;
+        }
+    }
+    let max_abs = values[0].abs().max(values[m - 1].abs());
+    Summary {
+        trials: m,
+        mean,
+        std,
+        symmetric_low: values[lo],
+        symmetric_high: values[hi],
+        shortest_low: values[best_r],
+        shortest_high: values[best_r + q],
+        max_abs,
+    }
+}
+
+/// Numerical tolerance δ of a standard uncertainty `u` written with `n_dig` significant
+/// digits (GUM S1 §7.9.2): u = c × 10^l with c an n_dig-digit integer, δ = ½ × 10^l.
+#[must_use]
+pub fn numerical_tolerance(u: f64, n_dig: u32) -> f64 {
+    if !(u > 0.0) {
+        return 0.0;
+    }
+    let l = u.log10().floor() as i32 - (n_dig as i32 - 1);
+    0.5 * 10f64.powi(l)
+}
+
+/// The correlation matrix of K outputs over M trials, given row-major trial vectors.
+#[must_use]
+pub fn correlation(rows: &[Vec<f64>], k: usize) -> Vec<Vec<f64>> {
+    let m = rows.len() as f64;
+    let means: Vec<f64> = (0..k)
+        .map(|j| rows.iter().map(|r| r[j]).sum::<f64>() / m)
+        .collect();
+    let mut cov = vec![vec![0.0; k]; k];
+    for r in rows {
+        for i in 0..k {
+            let di = r[i] - means[i];
+            for j in i..k {
+                cov[i][j] += di * (r[j] - means[j]);
+            }
+        }
+    }
+    let mut out = vec![vec![0.0; k]; k];
+    for i in 0..k {
+        for j in i..k {
+            let d = (cov[i][i] * cov[j][j]).sqrt();
+            let c = if d > 0.0 {
+                cov[i][j] / d
+            } else if i == j {
+                1.0
+            } else {
+                0.0
+            };
+            out[i][j] = c;
+            out[j][i] = c;
+        }
+    }
+    out
+}
+
+/// The GUM S1 §8 validation of the linear (GUM framework) result y ± U against the Monte
+/// Carlo interval [low, high], with tolerance δ: d_low = |y − U − low|, d_high = |y + U − high|.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Validation {
+    /// |y − U − y_low|.
+    pub d_low: f64,
+    /// |y + U − y_high|.
+    pub d_high: f64,
+    /// The numerical tolerance δ used.
+    pub tolerance: f64,
+    /// Both ≤ δ.
+    pub validated: bool,
+}
+
+/// Validates `y ± u·k95` (k95 = 1.96, the normal coverage factor) against `summary`'s
+/// probabilistically symmetric interval with δ from u with `n_dig` digits.
+#[must_use]
+pub fn validate_linear(y: f64, u: f64, summary: &Summary, n_dig: u32) -> Validation {
+    let big_u = 1.959_963_984_540_054 * u;
+    let d_low = (y - big_u - summary.symmetric_low).abs();
+    let d_high = (y + big_u - summary.symmetric_high).abs();
+    let tolerance = numerical_tolerance(u, n_dig);
+    Validation {
+        d_low,
+        d_high,
+        tolerance,
+        validated: d_low <= tolerance && d_high <= tolerance,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn symmetric_interval_of_a_known_sample() {
+        // M = 1000, p = 0.95: r = (1 − p)M/2 = 25, q = pM = 950, so the interval is
+        // y(25)..y(975) (1-based), which for the values 0..=999 are 24 and 974.
+        let mut v: Vec<f64> = (0..1000).rev().map(f64::from).collect();
+        let s = summarise(&mut v);
+        assert_eq!(s.symmetric_low, 24.0);
+        assert_eq!(s.symmetric_high, 974.0);
+        assert_eq!(s.shortest_high - s.shortest_low, 950.0);
+        assert!((s.mean - 499.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn shortest_interval_hugs_a_skewed_sample() {
+        let mut v: Vec<f64> = (0..10_000)
+            .map(|i| (f64::from(i) / 10_000.0).powi(4))
+            .collect();
+        let s = summarise(&mut v);
+        assert!(s.shortest_low < s.symmetric_low);
+        assert!(s.shortest_high - s.shortest_low < s.symmetric_high - s.symmetric_low);
+    }
+
+    #[test]
+    fn two_pass_variance_survives_a_large_offset() {
+        let v: Vec<f64> = (0..1000).map(|i| 1e9 + f64::from(i % 2)).collect();
+        let (_, s) = mean_std(&v);
+        assert!((s - 0.500_250_1).abs() < 1e-6, "{s}");
+    }
+
+    #[test]
+    fn numerical_tolerance_follows_gum_s1_7_9_2() {
+        // u = 0.0123 mm with two digits: c = 12, l = −3, δ = 0.0005.
+        assert!((numerical_tolerance(0.0123, 2) - 0.0005).abs() < 1e-15);
+        assert!((numerical_tolerance(0.0123, 1) - 0.005).abs() < 1e-15);
+    }
+
+    #[test]
+    fn linear_validation_of_a_normal_sample() {
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = rand_pcg::Pcg64::new(3, 5);
+        let mut v: Vec<f64> = (0..200_000)
+            .map(|_| {
+                let z: f64 = StandardNormal.sample(&mut rng);
+                z
+            })
+            .collect();
+        let s = summarise(&mut v);
+        assert!(validate_linear(0.0, 1.0, &s, 1).validated);
+        assert!(!validate_linear(0.0, 0.5, &s, 1).validated);
+    }
+}
