@@ -9,9 +9,14 @@
 pub mod budget;
 pub mod config;
 pub mod dataset;
+pub mod export;
+pub mod linear;
 pub mod machine;
 pub mod montecarlo;
+pub mod output;
 pub mod params;
 pub mod plan;
 pub mod reference;
+pub mod report;
+pub mod simulate;
 pub mod stats;

@@ -1,0 +1,165 @@
+//! Files a run writes: the raw per-trial errors (streamed as the run goes, so an interrupted
+//! run loses nothing already written), the summary JSON, the per-parameter CSV, the
+//! correlation matrix and the failures. Formats are documented in `docs/OUTPUT.md`.
+
+use std::fs::File;
+use std::io::{self, BufReader, BufWriter, Read, Write};
+use std::path::Path;
+
+use hexcal_core::hexapod::PARAMETER_COUNT;
+
+use crate::montecarlo::TrialResult;
+
+/// Magic bytes opening a raw trial file.
+pub const RAW_MAGIC: &[u8; 8] = b"HEXCALMC";
+/// Version of the raw trial format.
+pub const RAW_VERSION: u32 = 1;
+
+/// Header of a raw trial file (little-endian, 40 bytes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RawHeader {
+    /// Master seed.
+    pub seed: u64,
+    /// Index of the first trial in the file.
+    pub first_index: u64,
+    /// Trials in the whole run the file is a shard of.
+    pub total_trials: u64,
+    /// Values per trial (47).
+    pub values: u32,
+}
+
+/// Streams trial rows to `trials.bin`: per trial, 47 little-endian f64 parameter errors
+/// (recovered − true; mm, rad for the axis); a failed trial is a row of NaN.
+pub struct RawWriter {
+    out: BufWriter<File>,
+}
+
+impl RawWriter {
+    /// Creates the file and writes the header.
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn create(path: &Path, header: RawHeader) -> io::Result<Self> {
+        let mut out = BufWriter::new(File::create(path)?);
+        out.write_all(RAW_MAGIC)?;
+        out.write_all(&RAW_VERSION.to_le_bytes())?;
+        out.write_all(&header.values.to_le_bytes())?;
+        out.write_all(&header.seed.to_le_bytes())?;
+        out.write_all(&header.first_index.to_le_bytes())?;
+        out.write_all(&header.total_trials.to_le_bytes())?;
+        Ok(Self { out })
+    }
+
+    /// Appends trials and flushes them to the file.
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn append(&mut self, rows: &[TrialResult]) -> io::Result<()> {
+        for r in rows {
+            let values = r.as_ref().map_or([f64::NAN; PARAMETER_COUNT], |v| *v);
+            for v in values {
+                self.out.write_all(&v.to_le_bytes())?;
+            }
+        }
+        self.out.flush()
+    }
+}
+
+/// Reads a raw trial file: its header and rows (a NaN row is a failed trial).
+///
+/// # Errors
+/// I/O errors, or `InvalidData` for a wrong magic, version, width or a truncated row.
+pub fn read_raw(path: &Path) -> io::Result<(RawHeader, Vec<[f64; PARAMETER_COUNT]>)> {
+    let mut bytes = Vec::new();
+    BufReader::new(File::open(path)?).read_to_end(&mut bytes)?;
+    let bad = |m: &str| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("{}: {m}", path.display()),
+        )
+    };
+    if bytes.len() < 40 || &bytes[..8] != RAW_MAGIC {
+        return Err(bad("not a hexcal trial file"));
+    }
+    let u32_at = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().unwrap_or([0; 4]));
+    let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().unwrap_or([0; 8]));
+    if u32_at(8) != RAW_VERSION {
+        return Err(bad("unsupported version"));
+    }
+    let header = RawHeader {
+        values: u32_at(12),
+        seed: u64_at(16),
+        first_index: u64_at(24),
+        total_trials: u64_at(32),
+    };
+    if header.values as usize != PARAMETER_COUNT {
+        return Err(bad("wrong number of values per trial"));
+    }
+    let body = &bytes[40..];
+    let row = 8 * PARAMETER_COUNT;
+    if body.len() % row != 0 {
+        return Err(bad("truncated trial row"));
+    }
+    let rows = body
+        .chunks_exact(row)
+        .map(|chunk| {
+            let mut r = [0.0; PARAMETER_COUNT];
+            for (v, b) in r.iter_mut().zip(chunk.chunks_exact(8)) {
+                *v = f64::from_le_bytes(b.try_into().unwrap_or([0; 8]));
+            }
+            r
+        })
+        .collect();
+    Ok((header, rows))
+}
+
+/// Writes `value` as pretty JSON.
+///
+/// # Errors
+/// I/O or serialisation errors.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> io::Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(io::Error::other)?;
+    std::fs::write(path, text + "\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn raw_round_trip_and_corruption() {
+        let dir = std::env::temp_dir().join(format!("hexcal-raw-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("trials.bin");
+        let header = RawHeader {
+            seed: 5,
+            first_index: 10,
+            total_trials: 30,
+            values: PARAMETER_COUNT as u32,
+        };
+        let mut w = RawWriter::create(&path, header).unwrap();
+        let rows: Vec<TrialResult> = vec![Ok([1.5; PARAMETER_COUNT]), Err("failed".into())];
+        w.append(&rows).unwrap();
+        drop(w);
+        let (h, r) = read_raw(&path).unwrap();
+        assert_eq!(h, header);
+        assert_eq!(r[0], [1.5; PARAMETER_COUNT]);
+        assert!(r[1][0].is_nan());
+        let mut bytes = std::fs::read(&path).unwrap();
+        bytes.truncate(bytes.len() - 3);
+        std::fs::write(&path, &bytes).unwrap();
+        assert!(
+            read_raw(&path)
+                .unwrap_err()
+                .to_string()
+                .contains("truncated")
+        );
+        std::fs::write(&path, b"garbage").unwrap();
+        assert!(
+            read_raw(&path)
+                .unwrap_err()
+                .to_string()
+                .contains("not a hexcal trial file")
+        );
+    }
+}

@@ -1,0 +1,197 @@
+//! The run summary: what `hexcal simulate` prints and writes.
+
+use std::fmt::Write as _;
+
+use hexcal_core::hexapod::PARAMETER_COUNT;
+use serde::{Deserialize, Serialize};
+
+use crate::linear::Linear;
+use crate::montecarlo::{Adaptive, Analysis};
+use crate::params;
+use crate::stats::{Summary, Validation, validate_linear};
+
+/// Significant digits of u(y) that set the numerical tolerance of the §8 validation.
+pub const VALIDATION_DIGITS: u32 = 1;
+
+/// One parameter's line.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParameterRow {
+    /// Name, e.g. `base0.x`.
+    pub name: String,
+    /// Unit of the value and its errors.
+    pub unit: String,
+    /// The true value.
+    pub true_value: f64,
+    /// Monte Carlo statistics of the error (recovered − true).
+    pub monte_carlo: Summary,
+    /// Standard uncertainty from the linearised propagation.
+    pub linear_u: Option<f64>,
+    /// GUM S1 §8 validation of the linear result against the Monte Carlo interval.
+    pub validation: Option<Validation>,
+}
+
+/// Each error source's standard uncertainty in every parameter (paper §2, last paragraph).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Contributions {
+    /// Trials per source.
+    pub trials: usize,
+    /// Source names, in the order of `u`.
+    pub sources: Vec<String>,
+    /// u[source][parameter].
+    pub u: Vec<Vec<f64>>,
+}
+
+/// Everything a run reports.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// The machine's name.
+    pub machine: String,
+    /// Master seed.
+    pub seed: u64,
+    /// Trials run.
+    pub trials: usize,
+    /// Failed trials: index and reason.
+    pub failures: Vec<(u64, String)>,
+    /// Coverage probability of the intervals.
+    pub coverage_probability: f64,
+    /// Half-angle of each strut sweep's cap, degrees.
+    pub cap_half_angle_deg: [f64; 6],
+    /// The adaptive procedure, if used.
+    pub adaptive: Option<Adaptive>,
+    /// Scalar inputs of the linearised propagation.
+    pub linear_inputs: Option<usize>,
+    /// Per parameter.
+    pub parameters: Vec<ParameterRow>,
+    /// The contribution runs, if made.
+    pub contributions: Option<Contributions>,
+}
+
+/// Assembles the per-parameter rows.
+#[must_use]
+pub fn rows(
+    analysis: &Analysis,
+    truth: &[f64; PARAMETER_COUNT],
+    linear: Option<&Linear>,
+) -> Vec<ParameterRow> {
+    (0..PARAMETER_COUNT)
+        .map(|k| {
+            let mc = analysis.parameters[k];
+            let linear_u = linear.map(|l| l.u[k]);
+            ParameterRow {
+                name: params::name(k),
+                unit: params::unit(k).into(),
+                true_value: truth[k],
+                monte_carlo: mc,
+                linear_u,
+                validation: linear_u.map(|u| validate_linear(0.0, u, &mc, VALIDATION_DIGITS)),
+            }
+        })
+        .collect()
+}
+
+fn scaled(v: f64, unit: &str) -> (f64, &'static str) {
+    if unit == "rad" {
+        (v * 1e6, "µrad")
+    } else {
+        (v * 1e3, "µm")
+    }
+}
+
+/// The parameter table, errors in µm (µrad for the axis).
+#[must_use]
+pub fn render_parameters(summary: &RunSummary) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Parameter errors (recovered − true) over {} trials, {} failed; 95 % coverage intervals (GUM S1 §7.7)",
+        summary.trials,
+        summary.failures.len()
+    );
+    let _ = writeln!(
+        out,
+        "{:<13} {:>5} {:>8} {:>8} {:>19} {:>19} {:>8} {:>8} {:>6}",
+        "parameter",
+        "unit",
+        "mean",
+        "u(MC)",
+        "symmetric 95 %",
+        "shortest 95 %",
+        "max|e|",
+        "u(lin)",
+        "§8"
+    );
+    for r in &summary.parameters {
+        let m = &r.monte_carlo;
+        let (mean, unit) = scaled(m.mean, &r.unit);
+        let f = |v: f64| scaled(v, &r.unit).0;
+        let lin = r.linear_u.map_or("-".into(), |u| format!("{:.2}", f(u)));
+        let verdict = r
+            .validation
+            .map_or("-", |v| if v.validated { "ok" } else { "differ" });
+        let _ = writeln!(
+            out,
+            "{:<13} {:>5} {:>8.2} {:>8.2} [{:>7.2}, {:>7.2}] [{:>7.2}, {:>7.2}] {:>8.2} {:>8} {:>6}",
+            r.name,
+            unit,
+            mean,
+            f(m.std),
+            f(m.symmetric_low),
+            f(m.symmetric_high),
+            f(m.shortest_low),
+            f(m.shortest_high),
+            f(m.max_abs),
+            lin,
+            verdict
+        );
+    }
+    out
+}
+
+/// Groups of parameters for the contribution table: name and index range.
+pub const GROUPS: [(&str, std::ops::Range<usize>); 5] = [
+    ("base joints", 0..18),
+    ("platform joints", 18..36),
+    ("initial lengths", 36..42),
+    ("spindle nose", 42..45),
+    ("spindle axis", 45..47),
+];
+
+/// The contribution table: per source, the RMS standard uncertainty over each parameter group,
+/// and its share of the variance summed over the sources.
+#[must_use]
+pub fn render_contributions(c: &Contributions) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Contributions ({} trials per source): RMS u over each group, µm (µrad for the axis), and share of variance",
+        c.trials
+    );
+    let _ = write!(out, "{:<42}", "source");
+    for (g, _) in &GROUPS {
+        let _ = write!(out, " {g:>17}");
+    }
+    let _ = writeln!(out);
+    let group_rms = |u: &[f64], r: &std::ops::Range<usize>| {
+        (u[r.clone()].iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt()
+    };
+    // Shares are relative to the sum over the single-component sources (all but the first two).
+    let totals: Vec<f64> = GROUPS
+        .iter()
+        .map(|(_, r)| c.u.iter().skip(2).map(|u| group_rms(u, r).powi(2)).sum())
+        .collect();
+    for (name, u) in c.sources.iter().zip(&c.u) {
+        let _ = write!(out, "{name:<42}");
+        for ((_, r), total) in GROUPS.iter().zip(&totals) {
+            let v = group_rms(u, r);
+            let scale = if r.start >= 45 { 1e6 } else { 1e3 };
+            let share = if *total > 0.0 {
+                100.0 * v * v / total
+            } else {
+                0.0
+            };
+            let _ = write!(out, " {:>8.2} ({:>5.1}%)", v * scale, share);
+        }
+        let _ = writeln!(out);
+    }
+    out
+}
