@@ -108,15 +108,13 @@ impl ErrorModel {
                 .map(|(_, c)| (c.bound_mm, c.distribution))
                 .collect()
         };
-        let (machine_base, machine_plat): (Box<dyn Fn(usize) -> bool>, Box<dyn Fn(usize) -> bool>) =
-            match sources {
-                Sources::All | Sources::MachineOnly => (Box::new(|_| true), Box::new(|_| true)),
-                Sources::BaseComponent(k) => (Box::new(move |i| i == k), Box::new(|_| false)),
-                Sources::PlatformComponent(k) => (Box::new(|_| false), Box::new(move |i| i == k)),
-                Sources::InstrumentOnly | Sources::None => {
-                    (Box::new(|_| false), Box::new(|_| false))
-                }
-            };
+        type Filter = Box<dyn Fn(usize) -> bool>;
+        let (machine_base, machine_plat): (Filter, Filter) = match sources {
+            Sources::All | Sources::MachineOnly => (Box::new(|_| true), Box::new(|_| true)),
+            Sources::BaseComponent(k) => (Box::new(move |i| i == k), Box::new(|_| false)),
+            Sources::PlatformComponent(k) => (Box::new(|_| false), Box::new(move |i| i == k)),
+            Sources::InstrumentOnly | Sources::None => (Box::new(|_| false), Box::new(|_| false)),
+        };
         let tracker = matches!(sources, Sources::All | Sources::InstrumentOnly)
             .then(|| budget.tracker.clone());
         Self {
@@ -263,8 +261,8 @@ pub fn render(budget: &Budget) -> String {
     ] {
         let _ = writeln!(
             out,
-            "{title}\n  {:<28} {:>10}  {}",
-            "Uncertainty component", "Value (mm)", "distribution"
+            "{title}\n  {:<28} {:>10}  distribution",
+            "Uncertainty component", "Value (mm)"
         );
         for c in list.iter() {
             let _ = writeln!(

@@ -28,7 +28,6 @@ pub fn trial_rng(seed: u64, index: u64) -> Pcg64 {
 }
 
 /// One trial: corrupt, calibrate, compare with the truth.
-#[must_use]
 pub fn trial(data: &PerfectDataset, model: &ErrorModel, seed: u64, index: u64) -> TrialResult {
     let mut rng = trial_rng(seed, index);
     let input = data.input(&mut Sampler {
@@ -84,7 +83,9 @@ pub struct Analysis {
 /// Splits trial results into the per-parameter columns and the failures.
 #[must_use]
 pub fn columns(results: &[TrialResult], first_index: u64) -> (Vec<Vec<f64>>, Vec<(u64, String)>) {
-    let mut cols = vec![Vec::with_capacity(results.len()); PARAMETER_COUNT];
+    let mut cols: Vec<Vec<f64>> = (0..PARAMETER_COUNT)
+        .map(|_| Vec::with_capacity(results.len()))
+        .collect();
     let mut failures = Vec::new();
     for (i, r) in results.iter().enumerate() {
         match r {

@@ -96,7 +96,7 @@ pub fn summarise(values: &mut [f64]) -> Summary {
 /// digits (GUM S1 §7.9.2): u = c × 10^l with c an n_dig-digit integer, δ = ½ × 10^l.
 #[must_use]
 pub fn numerical_tolerance(u: f64, n_dig: u32) -> f64 {
-    if !(u > 0.0) {
+    if u.is_nan() || u <= 0.0 {
         return 0.0;
     }
     let l = u.log10().floor() as i32 - (n_dig as i32 - 1);

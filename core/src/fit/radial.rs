@@ -160,7 +160,10 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
     let (mut c, mut r) = algebraic_start(sets, map, &counts)?;
     let scale = r.iter().fold(T::one(), |a, b| a.max(*b));
     let tol = T::eps().sqrt() * T::eps().sqrt().sqrt() * scale;
-    let floor = T::eps().sqrt() * scale;
+    let floor = tol * T::lit(16.0);
+    // Residuals |q − c| − r lose digits to cancellation, so near the minimum the cost is only
+    // known to a relative ε^(2/3): a step that raises it by less than that is not a worse step.
+    let slack = T::one() + T::eps().powf(T::lit(2.0 / 3.0));
     let mut n = normal_at(sets, map, &c, &r);
     let mut lambda = T::zero();
     let mut iterations = 0;
@@ -176,7 +179,7 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
             *rn += *d;
         }
         let n_new = normal_at(sets, map, &c_new, &r_new);
-        if n_new.cost <= n.cost {
+        if n_new.cost <= n.cost * slack {
             c = c_new;
             r = r_new;
             n = n_new;
@@ -185,7 +188,7 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
                 break;
             }
         } else if norm <= floor {
-            // No decrease within rounding of the minimum: converged.
+            // A rejected step this short is at the rounding floor of the minimum: converged.
             break;
         } else {
             lambda = if lambda > T::zero() {
