@@ -171,6 +171,30 @@ impl<T: Real> StrutCorrection<T> {
         &self.stroke
     }
 
+    /// Linear expansion coefficient of each strut, 1/°C.
+    #[must_use]
+    pub fn expansion_per_c(&self) -> &[T; STRUTS] {
+        &self.expansion_per_c
+    }
+
+    /// Temperature at which the initial lengths hold, °C.
+    #[must_use]
+    pub fn reference_temperature_c(&self) -> T {
+        self.reference_temperature_c
+    }
+
+    /// Sensor offsets, mm.
+    #[must_use]
+    pub fn sensor_offset_mm(&self) -> &[T; STRUTS] {
+        &self.sensor_offset_mm
+    }
+
+    /// Sensor scales (sensor mm per actuator mm).
+    #[must_use]
+    pub fn sensor_scale(&self) -> &[T; STRUTS] {
+        &self.sensor_scale
+    }
+
     /// The command for `pose` with strut temperatures `temperatures_c` (°C).
     ///
     /// # Errors

@@ -38,8 +38,8 @@
 //! Clippy's `unwrap_used`, `expect_used`, `panic`, `indexing_slicing`, `unreachable`, `todo`
 //! and `unimplemented` are denied outside tests. Indexing that remains is into nalgebra
 //! fixed-size matrices with loop counters bounded by the same const dimension; the
-//! `no-panic-check` feature proves at link time that the annotated entry points contain no
-//! panic path (see `docs/NO_STD.md`).
+//! `no-panic-check` binary of `hexcal-firmware-sim` proves at link time that the entry points
+//! a controller calls contain no panic path (see `docs/NO_STD.md`).
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]

@@ -5,7 +5,7 @@
 //! step, the sphere fit's normal equations and the plane fit each need one small solve, so
 //! they get these specialised ones. Indices are loop counters bounded by the const dimension
 //! of the fixed-size matrix they index, so no index is ever out of bounds; the
-//! `no-panic-check` build proves the optimiser sees that too (docs/NO_STD.md).
+//! `no-panic-check` link check proves the optimiser sees that too (docs/NO_STD.md).
 #![allow(clippy::indexing_slicing)]
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};

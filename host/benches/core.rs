@@ -1,1 +1,110 @@
-fn main() {}
+#![allow(missing_docs, clippy::unwrap_used)] // criterion macros generate undocumented items
+//! Benchmarks of the core's hot paths and the Monte Carlo trial (docs/BENCHMARKS.md):
+//! `cargo bench -p hexcal --bench core`.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use hexcal::budget::{ErrorModel, NoErrors, Sources};
+use hexcal::config::MachineConfig;
+use hexcal::dataset::PerfectDataset;
+use hexcal::montecarlo::trial;
+use hexcal_core::calibration::calibrate;
+use hexcal_core::fit::{fit_circle, fit_concentric_spheres, fit_sphere};
+use hexcal_core::kinematics::{forward, jacobian, strut_lengths_mm};
+use hexcal_core::{Pose, nominal};
+use nalgebra::{Point3, Vector3};
+
+fn cap(centre: Point3<f64>, r: f64, cap_deg: f64, n: usize, phase: f64) -> Vec<Point3<f64>> {
+    let a = Vector3::new(0.2, 0.1, -1.0).normalize();
+    let u = a.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
+    let v = a.cross(&u);
+    (0..n)
+        .map(|i| {
+            let t = (i as f64 + 0.5) / n as f64;
+            let polar = cap_deg.to_radians() * t.sqrt();
+            let az = i as f64 * 2.399_963 + phase;
+            // 10 µm of deterministic "noise" so the fits iterate as on real data.
+            let wiggle = 0.01 * ((i * 7919) % 13) as f64 / 13.0;
+            centre + (a * polar.cos() + (u * az.cos() + v * az.sin()) * polar.sin()) * (r + wiggle)
+        })
+        .collect()
+}
+
+fn kinematics(c: &mut Criterion) {
+    let hex = nominal::hexapod::<f64>();
+    let hex32 = nominal::hexapod::<f32>();
+    let pose = Pose::from_xyz_abc_deg(80.0, -120.0, 420.0, 7.0, -11.0, 25.0).unwrap();
+    let pose32 = Pose::from_xyz_abc_deg(80.0f32, -120.0, 420.0, 7.0, -11.0, 25.0).unwrap();
+    c.bench_function("ik_f64_isometry", |b| b.iter(|| strut_lengths_mm(black_box(&hex), black_box(&pose))));
+    c.bench_function("ik_f32_isometry", |b| b.iter(|| strut_lengths_mm(black_box(&hex32), black_box(&pose32))));
+    c.bench_function("ik_f64_xyzabc", |b| {
+        b.iter(|| {
+            let p = Pose::from_xyz_abc_deg(black_box(80.0), -120.0, 420.0, 7.0, -11.0, 25.0).unwrap();
+            strut_lengths_mm(&hex, &p)
+        })
+    });
+    c.bench_function("ik_f32_xyzabc", |b| {
+        b.iter(|| {
+            let p = Pose::from_xyz_abc_deg(black_box(80.0f32), -120.0, 420.0, 7.0, -11.0, 25.0).unwrap();
+            strut_lengths_mm(&hex32, &p)
+        })
+    });
+    c.bench_function("jacobian_f64", |b| b.iter(|| jacobian(black_box(&hex), black_box(&pose))));
+    let lengths = strut_lengths_mm(&hex, &pose);
+    for (name, dt, dr) in [("fk_f64_warm_1um", 1e-3, 1e-5), ("fk_f64_warm_1mm", 1.0, 1e-2)] {
+        let warm = pose.displaced(&Vector3::new(dt, -dt, dt) / 3f64.sqrt(), &Vector3::new(dr, dr, -dr) / 3f64.sqrt());
+        let it = forward(&hex, &lengths, &warm).unwrap().iterations;
+        println!("{name}: {it} iterations");
+        c.bench_function(name, |b| b.iter(|| forward(black_box(&hex), black_box(&lengths), black_box(&warm))));
+    }
+    for yaw in [60.0, 90.0] {
+        let p = Pose::from_xyz_abc_deg(30.0, -20.0, 420.0, 5.0, -4.0, yaw).unwrap();
+        let l = strut_lengths_mm(&hex, &p);
+        let warm = p.displaced(&Vector3::new(1.0, 0.0, 0.0), &Vector3::new(0.0, 0.0, 0.01));
+        let it = forward(&hex, &l, &warm).unwrap().iterations;
+        println!("fk_f64_yaw{yaw}: {it} iterations");
+        c.bench_function(&format!("fk_f64_yaw{yaw}_1mm"), |b| b.iter(|| forward(black_box(&hex), black_box(&l), black_box(&warm))));
+    }
+}
+
+fn fits(c: &mut Criterion) {
+    let centre = Point3::new(412.0, -233.0, 1560.0);
+    let sphere = cap(centre, 400.0, 20.0, 48, 0.0);
+    println!("sphere fit: {} iterations", fit_sphere(&sphere).unwrap().1.iterations);
+    c.bench_function("fit_sphere_48_cap20", |b| b.iter(|| fit_sphere(black_box(&sphere))));
+    let a = cap(centre, 402.0, 12.0, 24, 0.0);
+    let bb = cap(centre, 398.0, 12.0, 24, 1.0);
+    c.bench_function("fit_concentric_2x24", |b| b.iter(|| fit_concentric_spheres(black_box(&[&a[..], &bb[..]]))));
+    let ring: Vec<Point3<f64>> = (0..12).map(|k| Point3::new(50.0 * (k as f64 * 0.5236).cos(), 50.0 * (k as f64 * 0.5236).sin(), -100.0 + 0.001 * (k % 3) as f64)).collect();
+    c.bench_function("fit_circle_12", |b| b.iter(|| fit_circle(black_box(&ring))));
+}
+
+fn calibration(c: &mut Criterion) {
+    let config = MachineConfig::default();
+    let data = PerfectDataset::build(&config).unwrap();
+    let model = ErrorModel::new(&config.budget, Sources::All);
+    let mut rng = hexcal::montecarlo::trial_rng(1, 1);
+    let input = data.input(&mut hexcal::budget::Sampler { model: &model, rng: &mut rng });
+    c.bench_function("calibration_default_plan", |b| b.iter(|| calibrate(black_box(&input))));
+    let perfect = data.input(&mut NoErrors);
+    c.bench_function("calibration_default_plan_perfect", |b| b.iter(|| calibrate(black_box(&perfect))));
+    c.bench_function("corrupt_default_plan", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i += 1;
+            let mut rng = hexcal::montecarlo::trial_rng(1, i);
+            data.input(&mut hexcal::budget::Sampler { model: &model, rng: &mut rng })
+        })
+    });
+    c.bench_function("monte_carlo_trial", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i += 1;
+            trial(&data, &model, 1, i)
+        })
+    });
+}
+
+criterion_group!(benches, kinematics, fits, calibration);
+criterion_main!(benches);

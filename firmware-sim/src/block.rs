@@ -1,0 +1,299 @@
+//! The calibrated parameter block: what the host writes and the controller loads.
+//!
+//! Layout (little-endian, [`BLOCK_LEN`] bytes):
+//!
+//! | offset | size | field |
+//! |---|---|---|
+//! | 0 | 4 | magic `HXCP` |
+//! | 4 | 2 | layout version ([`VERSION`]) |
+//! | 6 | 2 | count of f32 values that follow ([`VALUES`]) |
+//! | 8 | 4 × 47 | kinematic parameters, `Hexapod::to_parameters` order (mm; axis direction cosines) |
+//! | 196 | 4 × 6 | strut expansion coefficients, 1/°C |
+//! | 220 | 4 | reference temperature, °C |
+//! | 224 | 4 × 6 | sensor offsets, mm |
+//! | 248 | 4 × 6 | sensor scales |
+//! | 272 | 4 × 6 | stroke minima, mm |
+//! | 296 | 4 × 6 | stroke maxima, mm |
+//! | 320 | 4 | CRC-32 (ISO-HDLC, as zlib) of bytes 0..320 |
+
+use core::fmt;
+
+use hexcal_core::correction::{CorrectionError, Stroke, StrutCorrection};
+use hexcal_core::hexapod::PARAMETER_COUNT;
+use hexcal_core::{Hexapod, HexapodError};
+use nalgebra::{Point3, Vector3};
+
+/// Magic bytes at the start of a block.
+pub const MAGIC: [u8; 4] = *b"HXCP";
+/// The layout version this controller reads.
+pub const VERSION: u16 = 1;
+/// f32 values in the block.
+pub const VALUES: usize = PARAMETER_COUNT + 6 + 1 + 6 + 6 + 6 + 6;
+/// Length of a block, bytes.
+pub const BLOCK_LEN: usize = 8 + 4 * VALUES + 4;
+
+const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+
+/// Why a block was refused.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum BlockError {
+    /// The block is not [`BLOCK_LEN`] bytes.
+    Length {
+        /// Bytes given.
+        got: usize,
+    },
+    /// The magic is wrong: not a parameter block.
+    Magic,
+    /// A layout version this controller cannot read.
+    Version {
+        /// The block's version.
+        got: u16,
+    },
+    /// The CRC does not match: the block is corrupt.
+    Checksum {
+        /// CRC stored in the block.
+        stored: u32,
+        /// CRC of the block's bytes.
+        computed: u32,
+    },
+    /// The kinematic parameters are not a valid hexapod.
+    Parameters(HexapodError),
+    /// The correction parameters are invalid (non-finite, scale ≤ 0, empty stroke).
+    Correction(CorrectionError<f32>),
+}
+
+impl fmt::Display for BlockError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Length { got } => {
+                write!(f, "parameter block is {got} bytes, expected {BLOCK_LEN}")
+            }
+            Self::Magic => write!(f, "not a parameter block (bad magic)"),
+            Self::Version { got } => write!(
+                f,
+                "parameter block version {got}, this controller reads {VERSION}"
+            ),
+            Self::Checksum { stored, computed } => write!(
+                f,
+                "parameter block corrupt: CRC {stored:#010x}, computed {computed:#010x}"
+            ),
+            Self::Parameters(e) => write!(f, "parameter block: {e}"),
+            Self::Correction(e) => write!(f, "parameter block: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for BlockError {}
+
+/// A decoded, validated parameter block.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParameterBlock {
+    /// The calibrated kinematic parameters.
+    pub hexapod: Hexapod<f32>,
+    /// The strut correction.
+    pub correction: StrutCorrection<f32>,
+}
+
+fn point(v: &[f32]) -> Point3<f32> {
+    let g = |i: usize| v.get(i).copied().unwrap_or(f32::NAN);
+    Point3::new(g(0), g(1), g(2))
+}
+
+fn six(values: &[f32], start: usize) -> [f32; 6] {
+    core::array::from_fn(|i| values.get(start + i).copied().unwrap_or(f32::NAN))
+}
+
+impl ParameterBlock {
+    /// Encodes the block.
+    #[must_use]
+    pub fn encode(&self) -> [u8; BLOCK_LEN] {
+        let mut values = [0.0_f32; VALUES];
+        let c = &self.correction;
+        let stroke = c.stroke();
+        let fields = self
+            .hexapod
+            .to_parameters()
+            .into_iter()
+            .chain(c.expansion_per_c().iter().copied())
+            .chain([c.reference_temperature_c()])
+            .chain(c.sensor_offset_mm().iter().copied())
+            .chain(c.sensor_scale().iter().copied())
+            .chain(stroke.iter().map(|s| s.min_mm))
+            .chain(stroke.iter().map(|s| s.max_mm));
+        for (slot, v) in values.iter_mut().zip(fields) {
+            *slot = v;
+        }
+        let mut out = [0_u8; BLOCK_LEN];
+        let header = MAGIC
+            .iter()
+            .copied()
+            .chain(VERSION.to_le_bytes())
+            .chain((VALUES as u16).to_le_bytes());
+        let body = values.iter().flat_map(|v| v.to_le_bytes());
+        for (slot, b) in out.iter_mut().zip(header.chain(body)) {
+            *slot = b;
+        }
+        seal(&mut out);
+        out
+    }
+
+    /// Decodes and validates a block.
+    ///
+    /// # Errors
+    /// [`BlockError`]: wrong length, magic or version, a CRC mismatch, or parameters that
+    /// `Hexapod::new` or `StrutCorrection::new` refuse.
+    pub fn decode(bytes: &[u8]) -> Result<Self, BlockError> {
+        if bytes.len() != BLOCK_LEN {
+            return Err(BlockError::Length { got: bytes.len() });
+        }
+        let (body, tail) = bytes.split_at(BLOCK_LEN - 4);
+        if body.get(..4) != Some(&MAGIC[..]) {
+            return Err(BlockError::Magic);
+        }
+        let version = u16::from_le_bytes([
+            body.get(4).copied().unwrap_or(0),
+            body.get(5).copied().unwrap_or(0),
+        ]);
+        if version != VERSION {
+            return Err(BlockError::Version { got: version });
+        }
+        let mut stored = [0_u8; 4];
+        stored.copy_from_slice(tail);
+        let stored = u32::from_le_bytes(stored);
+        let computed = CRC.checksum(body);
+        if stored != computed {
+            return Err(BlockError::Checksum { stored, computed });
+        }
+        let mut values = [0.0_f32; VALUES];
+        for (v, chunk) in values
+            .iter_mut()
+            .zip(body.get(8..).unwrap_or(&[]).chunks_exact(4))
+        {
+            let mut b = [0_u8; 4];
+            b.copy_from_slice(chunk);
+            *v = f32::from_le_bytes(b);
+        }
+        Self::from_values(&values)
+    }
+
+    fn from_values(v: &[f32; VALUES]) -> Result<Self, BlockError> {
+        let base: [Point3<f32>; 6] = core::array::from_fn(|i| point(v.get(3 * i..).unwrap_or(&[])));
+        let platform: [Point3<f32>; 6] =
+            core::array::from_fn(|i| point(v.get(18 + 3 * i..).unwrap_or(&[])));
+        let lengths = six(v, 36);
+        let nose = point(v.get(42..).unwrap_or(&[]));
+        let (ax, ay) = (
+            v.get(45).copied().unwrap_or(f32::NAN),
+            v.get(46).copied().unwrap_or(f32::NAN),
+        );
+        let az2 = 1.0 - ax * ax - ay * ay;
+        if az2.is_nan() || az2 <= 0.0 {
+            return Err(BlockError::Parameters(HexapodError::DegenerateSpindleAxis));
+        }
+        let axis = Vector3::new(ax, ay, libm_sqrt(az2));
+        let hexapod =
+            Hexapod::new(base, platform, lengths, nose, axis).map_err(BlockError::Parameters)?;
+        let p = PARAMETER_COUNT;
+        let mins = six(v, p + 19);
+        let maxs = six(v, p + 25);
+        let stroke: [Stroke<f32>; 6] = core::array::from_fn(|i| Stroke {
+            min_mm: mins.get(i).copied().unwrap_or(f32::NAN),
+            max_mm: maxs.get(i).copied().unwrap_or(f32::NAN),
+        });
+        let reference = v.get(p + 6).copied().unwrap_or(f32::NAN);
+        let correction =
+            StrutCorrection::new(six(v, p), reference, six(v, p + 7), six(v, p + 13), stroke)
+                .map_err(BlockError::Correction)?;
+        Ok(Self {
+            hexapod,
+            correction,
+        })
+    }
+}
+
+/// Writes the CRC of bytes 0..320 into the last four bytes.
+pub fn seal(block: &mut [u8; BLOCK_LEN]) {
+    let crc = CRC.checksum(block.get(..BLOCK_LEN - 4).unwrap_or(&[]));
+    if let Some(tail) = block.get_mut(BLOCK_LEN - 4..) {
+        tail.copy_from_slice(&crc.to_le_bytes());
+    }
+}
+
+fn libm_sqrt(x: f32) -> f32 {
+    nalgebra::ComplexField::sqrt(x)
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use hexcal_core::nominal;
+
+    fn block() -> (ParameterBlock, [u8; BLOCK_LEN]) {
+        let b = ParameterBlock {
+            hexapod: nominal::hexapod::<f32>(),
+            correction: StrutCorrection::ideal(nominal::stroke()).unwrap(),
+        };
+        let bytes = b.encode();
+        (b, bytes)
+    }
+
+    #[test]
+    fn round_trip() {
+        let (b, bytes) = block();
+        let back = ParameterBlock::decode(&bytes).unwrap();
+        let (x, y) = (back.hexapod.to_parameters(), b.hexapod.to_parameters());
+        for i in 0..PARAMETER_COUNT {
+            assert!((x[i] - y[i]).abs() <= 1e-6 * (1.0 + y[i].abs()), "{i}");
+        }
+        assert_eq!(back.correction, b.correction);
+    }
+
+    #[test]
+    fn corrupt_blocks_are_refused() {
+        let (_, bytes) = block();
+        assert_eq!(
+            ParameterBlock::decode(&bytes[..100]),
+            Err(BlockError::Length { got: 100 })
+        );
+        let mut bad = bytes;
+        bad[0] = b'X';
+        assert_eq!(ParameterBlock::decode(&bad), Err(BlockError::Magic));
+        let mut bad = bytes;
+        bad[4] = 9;
+        assert_eq!(
+            ParameterBlock::decode(&bad),
+            Err(BlockError::Version { got: 9 })
+        );
+        let mut bad = bytes;
+        bad[50] ^= 0x10;
+        assert!(matches!(
+            ParameterBlock::decode(&bad),
+            Err(BlockError::Checksum { .. })
+        ));
+    }
+
+    #[test]
+    fn out_of_range_values_with_a_good_checksum_are_refused() {
+        let (_, mut bytes) = block();
+        // Sensor scale of strut 3 (value 47 + 13 + 3) set to −1, then resealed.
+        let at = 8 + 4 * (PARAMETER_COUNT + 13 + 3);
+        bytes[at..at + 4].copy_from_slice(&(-1.0_f32).to_le_bytes());
+        seal(&mut bytes);
+        assert_eq!(
+            ParameterBlock::decode(&bytes),
+            Err(BlockError::Correction(CorrectionError::InvalidScale {
+                strut: 3
+            }))
+        );
+        // A NaN joint coordinate.
+        let (_, mut bytes) = block();
+        bytes[8..12].copy_from_slice(&f32::NAN.to_le_bytes());
+        seal(&mut bytes);
+        assert_eq!(
+            ParameterBlock::decode(&bytes),
+            Err(BlockError::Parameters(HexapodError::NonFinite))
+        );
+    }
+}

@@ -1,0 +1,293 @@
+//! The servo loop.
+
+use core::fmt;
+
+use heapless::Deque;
+use hexcal_core::Pose;
+use hexcal_core::correction::{CorrectionError, StrutCommand};
+use hexcal_core::kinematics::{FkError, forward};
+
+use crate::block::{BlockError, ParameterBlock};
+
+/// Servo rate, ticks per second.
+pub const SERVO_RATE_HZ: u32 = 1000;
+
+/// Why the controller stopped moving. It holds its last command until [`Controller::reset`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Fault {
+    /// A target needs a strut beyond its stroke, or IK failed, or a reading was non-finite.
+    Correction(CorrectionError<f32>),
+    /// The sensor readings could not be turned into a pose.
+    Kinematics(FkError<f32>),
+    /// A tick was asked for before any parameter block was loaded.
+    NoParameters,
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Correction(e) => write!(f, "fault: {e}"),
+            Self::Kinematics(e) => write!(f, "fault: {e}"),
+            Self::NoParameters => write!(f, "fault: no parameter block loaded"),
+        }
+    }
+}
+
+impl core::error::Error for Fault {}
+
+/// The controller's state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum State {
+    /// No parameter block yet.
+    Unconfigured,
+    /// Running.
+    Ready,
+    /// Stopped by a fault; motion is held.
+    Faulted(Fault),
+}
+
+/// What one servo tick did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tick {
+    /// Tick count since start.
+    pub index: u64,
+    /// The target pose this tick.
+    pub target: Pose<f32>,
+    /// The strut command sent to the servos.
+    pub command: StrutCommand<f32>,
+    /// The pose computed from this tick's sensor readings (forward kinematics, warm-started
+    /// from the previous tick's).
+    pub measured: Pose<f32>,
+    /// Newton iterations that took.
+    pub fk_iterations: u32,
+}
+
+/// A hexapod controller with a command queue of `Q` target poses.
+#[derive(Clone, Debug)]
+pub struct Controller<const Q: usize> {
+    params: Option<ParameterBlock>,
+    queue: Deque<Pose<f32>, Q>,
+    state: State,
+    target: Pose<f32>,
+    measured: Pose<f32>,
+    last_command: Option<StrutCommand<f32>>,
+    ticks: u64,
+}
+
+impl<const Q: usize> Controller<Q> {
+    /// A controller at rest at `home`, without parameters.
+    #[must_use]
+    pub fn new(home: Pose<f32>) -> Self {
+        Self {
+            params: None,
+            queue: Deque::new(),
+            state: State::Unconfigured,
+            target: home,
+            measured: home,
+            last_command: None,
+            ticks: 0,
+        }
+    }
+
+    /// Loads a parameter block. A block that is refused leaves the controller with its last
+    /// good parameters and state.
+    ///
+    /// # Errors
+    /// [`BlockError`] from [`ParameterBlock::decode`].
+    pub fn load_parameters(&mut self, bytes: &[u8]) -> Result<(), BlockError> {
+        let block = ParameterBlock::decode(bytes)?;
+        self.params = Some(block);
+        if self.state == State::Unconfigured {
+            self.state = State::Ready;
+        }
+        Ok(())
+    }
+
+    /// The loaded parameters.
+    #[must_use]
+    pub fn parameters(&self) -> Option<&ParameterBlock> {
+        self.params.as_ref()
+    }
+
+    /// Queues a target pose.
+    ///
+    /// # Errors
+    /// Hands the pose back when the queue is full.
+    pub fn enqueue(&mut self, pose: Pose<f32>) -> Result<(), Pose<f32>> {
+        self.queue.push_back(pose)
+    }
+
+    /// Free places in the queue.
+    #[must_use]
+    pub fn queue_space(&self) -> usize {
+        Q - self.queue.len()
+    }
+
+    /// The state.
+    #[must_use]
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// The command last sent (held while faulted).
+    #[must_use]
+    pub fn last_command(&self) -> Option<&StrutCommand<f32>> {
+        self.last_command.as_ref()
+    }
+
+    /// Clears a fault and the queue; the controller holds position.
+    pub fn reset(&mut self) {
+        self.queue.clear();
+        self.state = if self.params.is_some() {
+            State::Ready
+        } else {
+            State::Unconfigured
+        };
+    }
+
+    /// The strut command for the next target (the queue's head, or the last target held).
+    ///
+    /// # Errors
+    /// The fault, which also stops the controller.
+    pub fn command(&mut self, temperatures_c: &[f32; 6]) -> Result<StrutCommand<f32>, Fault> {
+        let params = self.ready()?;
+        let target = self.queue.front().copied().unwrap_or(self.target);
+        match params
+            .correction
+            .command(&params.hexapod, &target, temperatures_c)
+        {
+            Ok(cmd) => {
+                self.queue.pop_front();
+                self.target = target;
+                self.last_command = Some(cmd);
+                Ok(cmd)
+            }
+            Err(e) => Err(self.fault(Fault::Correction(e))),
+        }
+    }
+
+    /// One servo tick: the command for the next target, then the pose from `sensor_mm`, the
+    /// readings the servos report at the end of the tick.
+    ///
+    /// # Errors
+    /// The fault, which also stops the controller.
+    pub fn tick(
+        &mut self,
+        temperatures_c: &[f32; 6],
+        sensor_mm: impl FnOnce(&StrutCommand<f32>) -> [f32; 6],
+    ) -> Result<Tick, Fault> {
+        let command = self.command(temperatures_c)?;
+        let readings = sensor_mm(&command);
+        let params = self.ready()?;
+        let lengths = params
+            .correction
+            .lengths_from_readings(&params.hexapod, &readings, temperatures_c)
+            .map_err(|e| self.fault(Fault::Correction(e)))?;
+        let params = self.ready()?;
+        let sol = forward(&params.hexapod, &lengths, &self.measured)
+            .map_err(|e| self.fault(Fault::Kinematics(e)))?;
+        self.measured = sol.pose;
+        self.ticks += 1;
+        Ok(Tick {
+            index: self.ticks,
+            target: self.target,
+            command,
+            measured: sol.pose,
+            fk_iterations: sol.iterations,
+        })
+    }
+
+    fn ready(&self) -> Result<&ParameterBlock, Fault> {
+        match (self.state, self.params.as_ref()) {
+            (State::Faulted(f), _) => Err(f),
+            (_, Some(p)) => Ok(p),
+            (_, None) => Err(Fault::NoParameters),
+        }
+    }
+
+    fn fault(&mut self, f: Fault) -> Fault {
+        self.state = State::Faulted(f);
+        f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use hexcal_core::correction::StrutCorrection;
+    use hexcal_core::nominal;
+
+    fn controller() -> Controller<8> {
+        let mut c = Controller::new(nominal::home_pose());
+        let block = ParameterBlock {
+            hexapod: nominal::hexapod::<f32>(),
+            correction: StrutCorrection::ideal(nominal::stroke()).unwrap(),
+        };
+        c.load_parameters(&block.encode()).unwrap();
+        c
+    }
+
+    #[test]
+    fn ticks_follow_the_queue_and_hold_the_last_target() {
+        let mut c = controller();
+        let a = Pose::from_xyz_abc_deg(10.0, 0.0, 400.0, 0.0, 0.0, 0.0).unwrap();
+        c.enqueue(a).unwrap();
+        let t = c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap();
+        assert!(t.measured.distance_to(&a).0 < 1e-2);
+        let t2 = c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap();
+        assert_eq!(t2.target, a);
+    }
+
+    #[test]
+    fn a_full_queue_hands_the_pose_back() {
+        let mut c = controller();
+        let p = nominal::home_pose::<f32>();
+        for _ in 0..8 {
+            c.enqueue(p).unwrap();
+        }
+        assert_eq!(c.enqueue(p), Err(p));
+    }
+
+    #[test]
+    fn stroke_fault_stops_and_holds_until_reset() {
+        let mut c = controller();
+        let ok = c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap();
+        c.enqueue(Pose::from_xyz_abc_deg(0.0, 0.0, 1000.0, 0.0, 0.0, 0.0).unwrap())
+            .unwrap();
+        let err = c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap_err();
+        assert!(matches!(
+            err,
+            Fault::Correction(CorrectionError::StrokeExceeded { .. })
+        ));
+        assert_eq!(c.state(), State::Faulted(err));
+        assert_eq!(c.last_command(), Some(&ok.command));
+        assert_eq!(c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap_err(), err);
+        c.reset();
+        assert!(c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).is_ok());
+    }
+
+    #[test]
+    fn a_corrupt_block_keeps_the_last_good_parameters() {
+        let mut c = controller();
+        let before = *c.parameters().unwrap();
+        let mut bytes = before.encode();
+        bytes[100] ^= 1;
+        assert!(matches!(
+            c.load_parameters(&bytes),
+            Err(BlockError::Checksum { .. })
+        ));
+        assert_eq!(c.parameters(), Some(&before));
+        assert_eq!(c.state(), State::Ready);
+    }
+
+    #[test]
+    fn no_parameters_is_a_fault() {
+        let mut c: Controller<4> = Controller::new(nominal::home_pose());
+        assert_eq!(
+            c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap_err(),
+            Fault::NoParameters
+        );
+    }
+}
