@@ -53,7 +53,7 @@ fn kinematics(c: &mut Criterion) {
     c.bench_function("jacobian_f64", |b| b.iter(|| jacobian(black_box(&hex), black_box(&pose))));
     let lengths = strut_lengths_mm(&hex, &pose);
     for (name, dt, dr) in [("fk_f64_warm_1um", 1e-3, 1e-5), ("fk_f64_warm_1mm", 1.0, 1e-2)] {
-        let warm = pose.displaced(&Vector3::new(dt, -dt, dt) / 3f64.sqrt(), &Vector3::new(dr, dr, -dr) / 3f64.sqrt());
+        let warm = pose.displaced(&(Vector3::new(dt, -dt, dt) / 3f64.sqrt()), &(Vector3::new(dr, dr, -dr) / 3f64.sqrt()));
         let it = forward(&hex, &lengths, &warm).unwrap().iterations;
         println!("{name}: {it} iterations");
         c.bench_function(name, |b| b.iter(|| forward(black_box(&hex), black_box(&lengths), black_box(&warm))));
