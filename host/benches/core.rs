@@ -76,7 +76,7 @@ fn fits(c: &mut Criterion) {
     let a = cap(centre, 402.0, 12.0, 24, 0.0);
     let bb = cap(centre, 398.0, 12.0, 24, 1.0);
     c.bench_function("fit_concentric_2x24", |b| b.iter(|| fit_concentric_spheres(black_box(&[&a[..], &bb[..]]))));
-    let ring: Vec<Point3<f64>> = (0..12).map(|k| Point3::new(50.0 * (k as f64 * 0.5236).cos(), 50.0 * (k as f64 * 0.5236).sin(), -100.0 + 0.001 * (k % 3) as f64)).collect();
+    let ring: Vec<Point3<f64>> = (0..12).map(|k| Point3::new(50.0 * (k as f64 * std::f64::consts::FRAC_PI_6).cos(), 50.0 * (k as f64 * std::f64::consts::FRAC_PI_6).sin(), -100.0 + 0.001 * (k % 3) as f64)).collect();
     c.bench_function("fit_circle_12", |b| b.iter(|| fit_circle(black_box(&ring))));
 }
 
