@@ -49,21 +49,13 @@ pub enum CorrectionError<T> {
 impl<T: fmt::Display> fmt::Display for CorrectionError<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NonFinite => write!(
-                f,
-                "temperature, reading or correction parameter is not finite"
-            ),
+            Self::NonFinite => write!(f, "temperature, reading or correction parameter is not finite"),
             Self::InvalidScale { strut } => {
                 write!(f, "sensor scale of strut {strut} is not positive")
             }
             Self::InvalidStroke { strut } => write!(f, "stroke range of strut {strut} is empty"),
             Self::Kinematics(e) => write!(f, "inverse kinematics: {e}"),
-            Self::StrokeExceeded {
-                strut,
-                displacement_mm,
-                min_mm,
-                max_mm,
-            } => write!(
+            Self::StrokeExceeded { strut, displacement_mm, min_mm, max_mm } => write!(
                 f,
                 "strut {strut} needs displacement {displacement_mm} mm, outside its stroke [{min_mm}, {max_mm}] mm"
             ),
@@ -124,15 +116,9 @@ impl<T: Real> StrutCorrection<T> {
         sensor_scale: [T; STRUTS],
         stroke: [Stroke<T>; STRUTS],
     ) -> Result<Self, CorrectionError<T>> {
-        let finite = expansion_per_c
-            .iter()
-            .chain(&sensor_offset_mm)
-            .chain(&sensor_scale)
-            .all(|v| v.is_finite())
+        let finite = expansion_per_c.iter().chain(&sensor_offset_mm).chain(&sensor_scale).all(|v| v.is_finite())
             && reference_temperature_c.is_finite()
-            && stroke
-                .iter()
-                .all(|s| s.min_mm.is_finite() && s.max_mm.is_finite());
+            && stroke.iter().all(|s| s.min_mm.is_finite() && s.max_mm.is_finite());
         if !finite {
             return Err(CorrectionError::NonFinite);
         }
@@ -142,13 +128,7 @@ impl<T: Real> StrutCorrection<T> {
         if let Some(strut) = stroke.iter().position(|s| s.min_mm > s.max_mm) {
             return Err(CorrectionError::InvalidStroke { strut });
         }
-        Ok(Self {
-            expansion_per_c,
-            reference_temperature_c,
-            sensor_offset_mm,
-            sensor_scale,
-            stroke,
-        })
+        Ok(Self { expansion_per_c, reference_temperature_c, sensor_offset_mm, sensor_scale, stroke })
     }
 
     /// No thermal expansion, ideal sensors (offset 0, scale 1), and the given strokes.
@@ -156,13 +136,7 @@ impl<T: Real> StrutCorrection<T> {
     /// # Errors
     /// As [`StrutCorrection::new`].
     pub fn ideal(stroke: [Stroke<T>; STRUTS]) -> Result<Self, CorrectionError<T>> {
-        Self::new(
-            [T::zero(); STRUTS],
-            T::lit(20.0),
-            [T::zero(); STRUTS],
-            [T::one(); STRUTS],
-            stroke,
-        )
+        Self::new([T::zero(); STRUTS], T::lit(20.0), [T::zero(); STRUTS], [T::one(); STRUTS], stroke)
     }
 
     /// The strokes, mm.
@@ -214,15 +188,7 @@ impl<T: Real> StrutCorrection<T> {
         let mut displacements_mm = [T::zero(); STRUTS];
         let mut sensor_mm = [T::zero(); STRUTS];
         for strut in 0..STRUTS {
-            let (
-                Some(l),
-                Some(l0),
-                Some(alpha),
-                Some(temp),
-                Some(stroke),
-                Some(offset),
-                Some(scale),
-            ) = (
+            let (Some(l), Some(l0), Some(alpha), Some(temp), Some(stroke), Some(offset), Some(scale)) = (
                 ik.lengths_mm.get(strut),
                 hex.initial_lengths_mm().get(strut),
                 self.expansion_per_c.get(strut),
@@ -230,8 +196,7 @@ impl<T: Real> StrutCorrection<T> {
                 self.stroke.get(strut),
                 self.sensor_offset_mm.get(strut),
                 self.sensor_scale.get(strut),
-            )
-            else {
+            ) else {
                 continue;
             };
             let d = *l - *l0 - *alpha * *l * (*temp - self.reference_temperature_c);
@@ -243,18 +208,12 @@ impl<T: Real> StrutCorrection<T> {
                     max_mm: stroke.max_mm,
                 });
             }
-            if let (Some(ds), Some(ss)) =
-                (displacements_mm.get_mut(strut), sensor_mm.get_mut(strut))
-            {
+            if let (Some(ds), Some(ss)) = (displacements_mm.get_mut(strut), sensor_mm.get_mut(strut)) {
                 *ds = d;
                 *ss = *offset + *scale * d;
             }
         }
-        Ok(StrutCommand {
-            lengths_mm: ik.lengths_mm,
-            displacements_mm,
-            sensor_mm,
-        })
+        Ok(StrutCommand { lengths_mm: ik.lengths_mm, displacements_mm, sensor_mm })
     }
 
     /// The inverse of [`StrutCorrection::command`]: joint-to-joint strut lengths (mm) from
@@ -270,11 +229,7 @@ impl<T: Real> StrutCorrection<T> {
         sensor_mm: &[T; STRUTS],
         temperatures_c: &[T; STRUTS],
     ) -> Result<[T; STRUTS], CorrectionError<T>> {
-        if !sensor_mm
-            .iter()
-            .chain(temperatures_c)
-            .all(|v| v.is_finite())
-        {
+        if !sensor_mm.iter().chain(temperatures_c).all(|v| v.is_finite()) {
             return Err(CorrectionError::NonFinite);
         }
         let mut lengths = [T::zero(); STRUTS];
@@ -283,15 +238,8 @@ impl<T: Real> StrutCorrection<T> {
             .zip(sensor_mm)
             .zip(temperatures_c)
             .zip(hex.initial_lengths_mm())
-            .zip(
-                self.expansion_per_c
-                    .iter()
-                    .zip(&self.sensor_offset_mm)
-                    .zip(&self.sensor_scale)
-                    .zip(&self.stroke),
-            );
-        for (strut, ((((l, s), temp), l0), (((alpha, offset), scale), stroke))) in rows.enumerate()
-        {
+            .zip(self.expansion_per_c.iter().zip(&self.sensor_offset_mm).zip(&self.sensor_scale).zip(&self.stroke));
+        for (strut, ((((l, s), temp), l0), (((alpha, offset), scale), stroke))) in rows.enumerate() {
             let d = (*s - *offset) / *scale;
             if d < stroke.min_mm || d > stroke.max_mm {
                 return Err(CorrectionError::StrokeExceeded {
@@ -334,11 +282,7 @@ mod tests {
         let warm = c.command(&hex, &pose, &[25.0; 6]).unwrap();
         for i in 0..6 {
             let expected = 11.5e-6 * cold.lengths_mm[i] * 5.0;
-            assert_relative_eq!(
-                cold.displacements_mm[i] - warm.displacements_mm[i],
-                expected,
-                epsilon = 1e-12
-            );
+            assert_relative_eq!(cold.displacements_mm[i] - warm.displacements_mm[i], expected, epsilon = 1e-12);
         }
     }
 
@@ -349,9 +293,7 @@ mod tests {
         let c = correction();
         let temps = [21.0, 22.0, 19.5, 23.0, 20.0, 24.0];
         let cmd = c.command(&hex, &pose, &temps).unwrap();
-        let lengths = c
-            .lengths_from_readings(&hex, &cmd.sensor_mm, &temps)
-            .unwrap();
+        let lengths = c.lengths_from_readings(&hex, &cmd.sensor_mm, &temps).unwrap();
         for i in 0..6 {
             assert_relative_eq!(lengths[i], cmd.lengths_mm[i], epsilon = 1e-9);
         }
@@ -363,12 +305,7 @@ mod tests {
         let pose = Pose::from_xyz_abc_deg(0.0, 0.0, 900.0, 0.0, 0.0, 0.0).unwrap();
         let err = correction().command(&hex, &pose, &[20.0; 6]).unwrap_err();
         match err {
-            CorrectionError::StrokeExceeded {
-                strut,
-                displacement_mm,
-                min_mm,
-                ..
-            } => {
+            CorrectionError::StrokeExceeded { strut, displacement_mm, min_mm, .. } => {
                 assert_eq!(strut, 0);
                 assert!(displacement_mm < min_mm);
             }
@@ -383,28 +320,13 @@ mod tests {
             StrutCorrection::new([0.0; 6], 20.0, [0.0; 6], [1.0, 1.0, 0.0, 1.0, 1.0, 1.0], s),
             Err(CorrectionError::InvalidScale { strut: 2 })
         );
-        assert_eq!(
-            StrutCorrection::new([f64::NAN; 6], 20.0, [0.0; 6], [1.0; 6], s),
-            Err(CorrectionError::NonFinite)
-        );
+        assert_eq!(StrutCorrection::new([f64::NAN; 6], 20.0, [0.0; 6], [1.0; 6], s), Err(CorrectionError::NonFinite));
         let mut bad = s;
-        bad[4] = Stroke {
-            min_mm: 10.0,
-            max_mm: -10.0,
-        };
-        assert_eq!(
-            StrutCorrection::ideal(bad),
-            Err(CorrectionError::InvalidStroke { strut: 4 })
-        );
+        bad[4] = Stroke { min_mm: 10.0, max_mm: -10.0 };
+        assert_eq!(StrutCorrection::ideal(bad), Err(CorrectionError::InvalidStroke { strut: 4 }));
         let hex = nominal::hexapod::<f64>();
         let c = correction();
-        assert_eq!(
-            c.command(&hex, &nominal::home_pose(), &[f64::NAN; 6]),
-            Err(CorrectionError::NonFinite)
-        );
-        assert_eq!(
-            c.lengths_from_readings(&hex, &[0.0; 6], &[f64::INFINITY; 6]),
-            Err(CorrectionError::NonFinite)
-        );
+        assert_eq!(c.command(&hex, &nominal::home_pose(), &[f64::NAN; 6]), Err(CorrectionError::NonFinite));
+        assert_eq!(c.lengths_from_readings(&hex, &[0.0; 6], &[f64::INFINITY; 6]), Err(CorrectionError::NonFinite));
     }
 }

@@ -8,9 +8,7 @@
 
 use core::fmt;
 
-use nalgebra::{
-    Isometry3, Matrix3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3,
-};
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::fit::Plane;
 use crate::real::Real;
@@ -46,17 +44,9 @@ impl<T: fmt::Debug + fmt::Display> core::error::Error for FrameError<T> {}
 /// Smallest accepted sine of the angle between the frame's construction vectors.
 pub const MIN_FRAME_SINE: f64 = 1e-6;
 
-fn isometry<T: Real>(
-    origin: Vector3<T>,
-    x: Vector3<T>,
-    y: Vector3<T>,
-    z: Vector3<T>,
-) -> Isometry3<T> {
+fn isometry<T: Real>(origin: Vector3<T>, x: Vector3<T>, y: Vector3<T>, z: Vector3<T>) -> Isometry3<T> {
     let rot = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
-    Isometry3::from_parts(
-        Translation3::from(origin),
-        UnitQuaternion::from_rotation_matrix(&rot),
-    )
+    Isometry3::from_parts(Translation3::from(origin), UnitQuaternion::from_rotation_matrix(&rot))
 }
 
 /// The frame of three gauge points (paper eq. 1): origin r1, x along r2 − r1, z along
@@ -79,9 +69,7 @@ pub fn frame_from_three_points<T: Real>(
     let (na, nb) = (a.norm(), b.norm());
     let spread = na.max(nb);
     if !(na > spread * T::lit(MIN_FRAME_SINE)) || !(nb > spread * T::lit(MIN_FRAME_SINE)) {
-        return Err(FrameError::Collinear {
-            ratio: na.min(nb) / spread.max(T::min_value().unwrap_or(T::zero())),
-        });
+        return Err(FrameError::Collinear { ratio: na.min(nb) / spread.max(T::min_value().unwrap_or(T::zero())) });
     }
     let x = a / na;
     let zc = x.cross(&(b / nb));
@@ -117,8 +105,7 @@ pub fn machine_frame<T: Real>(
     }
     let z = plane.normal.into_inner();
     let along = x_direction - z * x_direction.dot(&z);
-    let x = Unit::try_new(along, x_direction.norm() * T::lit(MIN_FRAME_SINE))
-        .ok_or(FrameError::AxisAlongNormal)?;
+    let x = Unit::try_new(along, x_direction.norm() * T::lit(MIN_FRAME_SINE)).ok_or(FrameError::AxisAlongNormal)?;
     let y = z.cross(&x);
     Ok(isometry(plane.project(origin).coords, x.into_inner(), y, z))
 }
@@ -138,15 +125,8 @@ mod tests {
 
     #[test]
     fn three_point_frame_follows_eq1() {
-        let truth = Isometry3::new(
-            Vector3::new(100.0, -40.0, 3.0),
-            Vector3::new(0.1, -0.3, 1.2),
-        );
-        let local = [
-            Point3::new(0.0, 0.0, 0.0),
-            Point3::new(500.0, 0.0, 0.0),
-            Point3::new(120.0, 300.0, 0.0),
-        ];
+        let truth = Isometry3::new(Vector3::new(100.0, -40.0, 3.0), Vector3::new(0.1, -0.3, 1.2));
+        let local = [Point3::new(0.0, 0.0, 0.0), Point3::new(500.0, 0.0, 0.0), Point3::new(120.0, 300.0, 0.0)];
         let [a, b, c] = local.map(|p| truth * p);
         let f = frame_from_three_points(&a, &b, &c).unwrap();
         assert_relative_eq!(f.to_homogeneous(), truth.to_homogeneous(), epsilon = 1e-12);
@@ -154,26 +134,10 @@ mod tests {
 
     #[test]
     fn machine_frame_projects_axis_and_origin() {
-        let plane = Plane {
-            point: Point3::new(0.0, 0.0, 5.0),
-            normal: Vector3::z_axis(),
-        };
-        let f = machine_frame(
-            &plane,
-            &Vector3::new(2.0, 0.0, 0.3),
-            &Point3::new(1.0, 2.0, 9.0),
-        )
-        .unwrap();
-        assert_relative_eq!(
-            f.translation.vector,
-            Vector3::new(1.0, 2.0, 5.0),
-            epsilon = 1e-14
-        );
-        assert_relative_eq!(
-            f.rotation.to_rotation_matrix().into_inner(),
-            Matrix3::identity(),
-            epsilon = 1e-14
-        );
+        let plane = Plane { point: Point3::new(0.0, 0.0, 5.0), normal: Vector3::z_axis() };
+        let f = machine_frame(&plane, &Vector3::new(2.0, 0.0, 0.3), &Point3::new(1.0, 2.0, 9.0)).unwrap();
+        assert_relative_eq!(f.translation.vector, Vector3::new(1.0, 2.0, 5.0), epsilon = 1e-14);
+        assert_relative_eq!(f.rotation.to_rotation_matrix().into_inner(), Matrix3::identity(), epsilon = 1e-14);
     }
 
     #[test]
@@ -193,21 +157,9 @@ mod tests {
             frame_from_three_points(&p, &q, &Point3::new(2.0, 0.0, 0.0)),
             Err(FrameError::Collinear { .. })
         ));
-        assert!(matches!(
-            frame_from_three_points(&p, &p, &q),
-            Err(FrameError::Collinear { .. })
-        ));
-        assert_eq!(
-            frame_from_three_points(&p, &q, &Point3::new(f64::NAN, 0.0, 0.0)),
-            Err(FrameError::NonFinite)
-        );
-        let plane = Plane {
-            point: p,
-            normal: Vector3::z_axis(),
-        };
-        assert_eq!(
-            machine_frame(&plane, &Vector3::new(0.0, 0.0, 1.0), &p),
-            Err(FrameError::AxisAlongNormal)
-        );
+        assert!(matches!(frame_from_three_points(&p, &p, &q), Err(FrameError::Collinear { .. })));
+        assert_eq!(frame_from_three_points(&p, &q, &Point3::new(f64::NAN, 0.0, 0.0)), Err(FrameError::NonFinite));
+        let plane = Plane { point: p, normal: Vector3::z_axis() };
+        assert_eq!(machine_frame(&plane, &Vector3::new(0.0, 0.0, 1.0), &p), Err(FrameError::AxisAlongNormal));
     }
 }

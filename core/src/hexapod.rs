@@ -47,22 +47,15 @@ impl fmt::Display for HexapodError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             Self::NonFinite => write!(f, "a kinematic parameter is not finite"),
-            Self::CoincidentJoints {
-                base,
-                first,
-                second,
-            } => write!(
-                f,
-                "{} joints {first} and {second} coincide",
-                if base { "base" } else { "platform" }
-            ),
+            Self::CoincidentJoints { base, first, second } => {
+                write!(f, "{} joints {first} and {second} coincide", if base { "base" } else { "platform" })
+            }
             Self::NonPositiveLength { strut } => {
                 write!(f, "initial length of strut {strut} is not positive")
             }
-            Self::DegenerateSpindleAxis => write!(
-                f,
-                "spindle axis is zero or parallel to the platform reference x axis"
-            ),
+            Self::DegenerateSpindleAxis => {
+                write!(f, "spindle axis is zero or parallel to the platform reference x axis")
+            }
         }
     }
 }
@@ -104,10 +97,7 @@ impl<T: Real> Hexapod<T> {
         spindle_nose_pr: Point3<T>,
         spindle_axis_pr: Vector3<T>,
     ) -> Result<Self, HexapodError> {
-        let finite = base_joints_m
-            .iter()
-            .chain(platform_joints_s.iter())
-            .all(point_finite)
+        let finite = base_joints_m.iter().chain(platform_joints_s.iter()).all(point_finite)
             && initial_lengths_mm.iter().all(|l| l.is_finite())
             && point_finite(&spindle_nose_pr)
             && spindle_axis_pr.iter().all(|v| v.is_finite());
@@ -120,18 +110,11 @@ impl<T: Real> Hexapod<T> {
         if let Some(strut) = initial_lengths_mm.iter().position(|&l| l <= min_sep) {
             return Err(HexapodError::NonPositiveLength { strut });
         }
-        let axis = Unit::try_new(spindle_axis_pr, T::lit(1e-12))
-            .ok_or(HexapodError::DegenerateSpindleAxis)?;
+        let axis = Unit::try_new(spindle_axis_pr, T::lit(1e-12)).ok_or(HexapodError::DegenerateSpindleAxis)?;
         if spindle_x_pr(&axis).is_none() {
             return Err(HexapodError::DegenerateSpindleAxis);
         }
-        Ok(Self {
-            base_joints_m,
-            platform_joints_s,
-            initial_lengths_mm,
-            spindle_nose_pr,
-            spindle_axis_pr: axis,
-        })
+        Ok(Self { base_joints_m, platform_joints_s, initial_lengths_mm, spindle_nose_pr, spindle_axis_pr: axis })
     }
 
     /// Builds a hexapod without checking its parameters: for constants known to be valid
@@ -189,11 +172,7 @@ impl<T: Real> Hexapod<T> {
     pub fn spindle_in_pr(&self) -> Isometry3<T> {
         // Checked non-degenerate in `new`; the fallback is never taken for a valid hexapod.
         spindle_frame_in_pr(&self.spindle_nose_pr, &self.spindle_axis_pr).unwrap_or_else(|| {
-            Isometry3::translation(
-                self.spindle_nose_pr.x,
-                self.spindle_nose_pr.y,
-                self.spindle_nose_pr.z,
-            )
+            Isometry3::translation(self.spindle_nose_pr.x, self.spindle_nose_pr.y, self.spindle_nose_pr.z)
         })
     }
 
@@ -211,11 +190,7 @@ impl<T: Real> Hexapod<T> {
             .chain(self.platform_joints_s.iter())
             .flat_map(|p| [p.x, p.y, p.z])
             .chain(self.initial_lengths_mm.iter().copied())
-            .chain([
-                self.spindle_nose_pr.x,
-                self.spindle_nose_pr.y,
-                self.spindle_nose_pr.z,
-            ])
+            .chain([self.spindle_nose_pr.x, self.spindle_nose_pr.y, self.spindle_nose_pr.z])
             .chain(axis);
         for (slot, value) in out.iter_mut().zip(values) {
             *slot = value;
@@ -232,18 +207,12 @@ fn point_finite<T: Real>(p: &Point3<T>) -> bool {
 /// z along the axis, x = PR's x projected normal to the axis; `None` when the axis is along
 /// PR's x.
 #[must_use]
-pub fn spindle_frame_in_pr<T: Real>(
-    nose_pr: &Point3<T>,
-    axis_pr: &Unit<Vector3<T>>,
-) -> Option<Isometry3<T>> {
+pub fn spindle_frame_in_pr<T: Real>(nose_pr: &Point3<T>, axis_pr: &Unit<Vector3<T>>) -> Option<Isometry3<T>> {
     let x = spindle_x_pr(axis_pr)?;
     let y = axis_pr.cross(&x);
     let m = nalgebra::Matrix3::from_columns(&[x.into_inner(), y, axis_pr.into_inner()]);
     let rot = nalgebra::Rotation3::from_matrix_unchecked(m);
-    Some(Isometry3::from_parts(
-        Translation3::from(nose_pr.coords),
-        UnitQuaternion::from_rotation_matrix(&rot),
-    ))
+    Some(Isometry3::from_parts(Translation3::from(nose_pr.coords), UnitQuaternion::from_rotation_matrix(&rot)))
 }
 
 /// PR's x axis projected normal to `axis` and normalised, or `None` when they are parallel.
@@ -254,27 +223,15 @@ pub(crate) fn spindle_x_pr<T: Real>(axis: &Unit<Vector3<T>>) -> Option<Unit<Vect
 }
 
 fn min_separation<T: Real>(base: &[Point3<T>], platform: &[Point3<T>]) -> T {
-    let size = base
-        .iter()
-        .chain(platform.iter())
-        .map(|p| p.coords.norm())
-        .fold(T::zero(), |a, b| a.max(b));
+    let size = base.iter().chain(platform.iter()).map(|p| p.coords.norm()).fold(T::zero(), |a, b| a.max(b));
     (size + T::one()) * T::lit(MIN_JOINT_SEPARATION_RATIO)
 }
 
-fn check_distinct<T: Real>(
-    joints: &[Point3<T>; STRUTS],
-    min_sep: T,
-    base: bool,
-) -> Result<(), HexapodError> {
+fn check_distinct<T: Real>(joints: &[Point3<T>; STRUTS], min_sep: T, base: bool) -> Result<(), HexapodError> {
     for (first, a) in joints.iter().enumerate() {
         for (second, b) in joints.iter().enumerate().skip(first + 1) {
             if (a - b).norm() <= min_sep {
-                return Err(HexapodError::CoincidentJoints {
-                    base,
-                    first,
-                    second,
-                });
+                return Err(HexapodError::CoincidentJoints { base, first, second });
             }
         }
     }
@@ -305,13 +262,7 @@ mod tests {
         assert_eq!(params[44], hex.spindle_nose_pr().z);
     }
 
-    type Parts = (
-        [Point3<f64>; 6],
-        [Point3<f64>; 6],
-        [f64; 6],
-        Point3<f64>,
-        Vector3<f64>,
-    );
+    type Parts = ([Point3<f64>; 6], [Point3<f64>; 6], [f64; 6], Point3<f64>, Vector3<f64>);
 
     fn parts() -> Parts {
         let hex = nominal::hexapod::<f64>();
@@ -340,21 +291,13 @@ mod tests {
         b[4] = b[1];
         assert_eq!(
             Hexapod::new(b, p, l, n, a),
-            Err(HexapodError::CoincidentJoints {
-                base: true,
-                first: 1,
-                second: 4
-            })
+            Err(HexapodError::CoincidentJoints { base: true, first: 1, second: 4 })
         );
         let (b, mut p, l, n, a) = parts();
         p[2] = p[0];
         assert_eq!(
             Hexapod::new(b, p, l, n, a),
-            Err(HexapodError::CoincidentJoints {
-                base: false,
-                first: 0,
-                second: 2
-            })
+            Err(HexapodError::CoincidentJoints { base: false, first: 0, second: 2 })
         );
     }
 
@@ -362,23 +305,14 @@ mod tests {
     fn zero_length_strut_is_refused() {
         let (b, p, mut l, n, a) = parts();
         l[2] = 0.0;
-        assert_eq!(
-            Hexapod::new(b, p, l, n, a),
-            Err(HexapodError::NonPositiveLength { strut: 2 })
-        );
+        assert_eq!(Hexapod::new(b, p, l, n, a), Err(HexapodError::NonPositiveLength { strut: 2 }));
     }
 
     #[test]
     fn degenerate_spindle_axis_is_refused() {
         let (b, p, l, n, _) = parts();
-        assert_eq!(
-            Hexapod::new(b, p, l, n, Vector3::zeros()),
-            Err(HexapodError::DegenerateSpindleAxis)
-        );
-        assert_eq!(
-            Hexapod::new(b, p, l, n, Vector3::new(-2.0, 0.0, 0.0)),
-            Err(HexapodError::DegenerateSpindleAxis)
-        );
+        assert_eq!(Hexapod::new(b, p, l, n, Vector3::zeros()), Err(HexapodError::DegenerateSpindleAxis));
+        assert_eq!(Hexapod::new(b, p, l, n, Vector3::new(-2.0, 0.0, 0.0)), Err(HexapodError::DegenerateSpindleAxis));
     }
 
     #[test]

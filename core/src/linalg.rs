@@ -46,9 +46,7 @@ pub fn lu_solve<T: Real, const N: usize>(
             }
         }
         if !(best > T::zero()) {
-            return Err(Singular {
-                pivot_ratio: T::zero(),
-            });
+            return Err(Singular { pivot_ratio: T::zero() });
         }
         if p != k {
             a.swap_rows(k, p);
@@ -71,9 +69,7 @@ pub fn lu_solve<T: Real, const N: usize>(
     }
     let ratio = min_pivot / max_pivot;
     if !(ratio >= min_pivot_ratio) || !ratio.is_finite() {
-        return Err(Singular {
-            pivot_ratio: if ratio.is_finite() { ratio } else { T::zero() },
-        });
+        return Err(Singular { pivot_ratio: if ratio.is_finite() { ratio } else { T::zero() } });
     }
     for k in (0..N).rev() {
         let mut s = b[k];
@@ -115,11 +111,7 @@ fn jacobi_rotate<T: Real>(a: &mut Matrix3<T>, v: &mut Matrix3<T>, p: usize, q: u
         return;
     }
     let theta = (a[(q, q)] - a[(p, p)]) / (T::lit(2.0) * apq);
-    let sign = if theta >= T::zero() {
-        T::one()
-    } else {
-        -T::one()
-    };
+    let sign = if theta >= T::zero() { T::one() } else { -T::one() };
     let t = sign / (theta.abs() + (theta * theta + T::one()).sqrt());
     let c = T::one() / (t * t + T::one()).sqrt();
     let s = t * c;
@@ -164,9 +156,7 @@ mod tests {
 
     #[test]
     fn lu_solves_a_random_system_like_nalgebra() {
-        let a = Matrix6::<f64>::from_fn(|i, j| {
-            ((i * 7 + j * 3) % 11) as f64 + if i == j { 5.0 } else { 0.0 }
-        });
+        let a = Matrix6::<f64>::from_fn(|i, j| ((i * 7 + j * 3) % 11) as f64 + if i == j { 5.0 } else { 0.0 });
         let b = Vector6::from_fn(|i, _| i as f64 - 2.5);
         let (x, ratio) = lu_solve(a, b, 1e-12).unwrap();
         let reference = a.lu().solve(&b).unwrap();

@@ -58,31 +58,18 @@ pub struct Workspace {
 
 /// The nominal machine's workspace: ±200 mm in X and Y, 300 mm in Z (250–550 mm above the
 /// table), ±15° tilt, ±30° yaw.
-pub const WORKSPACE: Workspace = Workspace {
-    half_x_mm: 200.0,
-    half_y_mm: 200.0,
-    z_min_mm: 250.0,
-    z_max_mm: 550.0,
-    tilt_deg: 15.0,
-    yaw_deg: 30.0,
-};
+pub const WORKSPACE: Workspace =
+    Workspace { half_x_mm: 200.0, half_y_mm: 200.0, z_min_mm: 250.0, z_max_mm: 550.0, tilt_deg: 15.0, yaw_deg: 30.0 };
 
 /// The three platform (PR) gauge points in S, mm: r1, r2, r3 of the PR frame (paper eq. 1).
 /// r2 − r1 has no y component in S, so PR's x projects onto S's x, as DESIGN §3 requires.
-pub const PLATFORM_GAUGE_POINTS_S: [[f64; 3]; 3] = [
-    [-150.0, -100.0, 150.0],
-    [150.0, -100.0, 180.0],
-    [0.0, 180.0, 160.0],
-];
+pub const PLATFORM_GAUGE_POINTS_S: [[f64; 3]; 3] =
+    [[-150.0, -100.0, 150.0], [150.0, -100.0, 180.0], [0.0, 180.0, 160.0]];
 
 fn circle<T: Real>(radius: f64, height: f64, angles_deg: &[f64; STRUTS]) -> [Point3<T>; STRUTS] {
     angles_deg.map(|a| {
         let a = T::lit(a.to_radians());
-        Point3::new(
-            T::lit(radius) * a.cos(),
-            T::lit(radius) * a.sin(),
-            T::lit(height),
-        )
+        Point3::new(T::lit(radius) * a.cos(), T::lit(radius) * a.sin(), T::lit(height))
     })
 }
 
@@ -90,26 +77,17 @@ fn circle<T: Real>(radius: f64, height: f64, angles_deg: &[f64; STRUTS]) -> [Poi
 #[must_use]
 pub fn home_pose<T: Real>() -> Pose<T> {
     // A translation by finite constants: always a valid pose.
-    Pose::new_unchecked(nalgebra::Isometry3::translation(
-        T::zero(),
-        T::zero(),
-        T::lit(HOME_HEIGHT_MM),
-    ))
+    Pose::new_unchecked(nalgebra::Isometry3::translation(T::zero(), T::zero(), T::lit(HOME_HEIGHT_MM)))
 }
 
 /// The PR frame in S built from [`PLATFORM_GAUGE_POINTS_S`] by paper eq. 1.
 fn pr_in_s<T: Real>() -> nalgebra::Isometry3<T> {
-    let [r1, r2, r3] =
-        PLATFORM_GAUGE_POINTS_S.map(|p| Vector3::new(T::lit(p[0]), T::lit(p[1]), T::lit(p[2])));
+    let [r1, r2, r3] = PLATFORM_GAUGE_POINTS_S.map(|p| Vector3::new(T::lit(p[0]), T::lit(p[1]), T::lit(p[2])));
     let x = (r2 - r1).normalize();
     let z = x.cross(&(r3 - r1)).normalize();
     let y = z.cross(&x);
-    let rot =
-        nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[x, y, z]));
-    nalgebra::Isometry3::from_parts(
-        r1.into(),
-        nalgebra::UnitQuaternion::from_rotation_matrix(&rot),
-    )
+    let rot = nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[x, y, z]));
+    nalgebra::Isometry3::from_parts(r1.into(), nalgebra::UnitQuaternion::from_rotation_matrix(&rot))
 }
 
 /// The nominal hexapod, with initial lengths equal to the strut lengths at [`home_pose`].
@@ -131,8 +109,5 @@ pub fn hexapod<T: Real>() -> Hexapod<T> {
 /// The nominal stroke of every strut: [[`STROKE_MIN_MM`], [`STROKE_MAX_MM`]].
 #[must_use]
 pub fn stroke<T: Real>() -> [Stroke<T>; STRUTS] {
-    [Stroke {
-        min_mm: T::lit(STROKE_MIN_MM),
-        max_mm: T::lit(STROKE_MAX_MM),
-    }; STRUTS]
+    [Stroke { min_mm: T::lit(STROKE_MIN_MM), max_mm: T::lit(STROKE_MAX_MM) }; STRUTS]
 }

@@ -48,13 +48,9 @@ impl<T: Real> Pose<T> {
     /// # Errors
     /// [`PoseError::NonFinite`] if any component is NaN or infinite.
     pub fn new(iso: Isometry3<T>) -> Result<Self, PoseError> {
-        let finite = iso.translation.vector.iter().all(|v| v.is_finite())
-            && iso.rotation.coords.iter().all(|v| v.is_finite());
-        if finite {
-            Ok(Self { iso })
-        } else {
-            Err(PoseError::NonFinite)
-        }
+        let finite =
+            iso.translation.vector.iter().all(|v| v.is_finite()) && iso.rotation.coords.iter().all(|v| v.is_finite());
+        if finite { Ok(Self { iso }) } else { Err(PoseError::NonFinite) }
     }
 
     /// A pose from a rigid transform without checking that it is finite: for constants
@@ -69,36 +65,20 @@ impl<T: Real> Pose<T> {
     ///
     /// # Errors
     /// [`PoseError::NonFinite`] if any value is NaN or infinite.
-    pub fn from_xyz_abc_rad(
-        x_mm: T,
-        y_mm: T,
-        z_mm: T,
-        a_rad: T,
-        b_rad: T,
-        c_rad: T,
-    ) -> Result<Self, PoseError> {
+    pub fn from_xyz_abc_rad(x_mm: T, y_mm: T, z_mm: T, a_rad: T, b_rad: T, c_rad: T) -> Result<Self, PoseError> {
         let values = [x_mm, y_mm, z_mm, a_rad, b_rad, c_rad];
         if !values.iter().all(|v| v.is_finite()) {
             return Err(PoseError::NonFinite);
         }
         let rotation = UnitQuaternion::from_euler_angles(a_rad, b_rad, c_rad);
-        Ok(Self {
-            iso: Isometry3::from_parts(Translation3::new(x_mm, y_mm, z_mm), rotation),
-        })
+        Ok(Self { iso: Isometry3::from_parts(Translation3::new(x_mm, y_mm, z_mm), rotation) })
     }
 
     /// As [`Pose::from_xyz_abc_rad`], with the angles in degrees.
     ///
     /// # Errors
     /// [`PoseError::NonFinite`] if any value is NaN or infinite.
-    pub fn from_xyz_abc_deg(
-        x_mm: T,
-        y_mm: T,
-        z_mm: T,
-        a_deg: T,
-        b_deg: T,
-        c_deg: T,
-    ) -> Result<Self, PoseError> {
+    pub fn from_xyz_abc_deg(x_mm: T, y_mm: T, z_mm: T, a_deg: T, b_deg: T, c_deg: T) -> Result<Self, PoseError> {
         let k = T::pi() / T::lit(180.0);
         Self::from_xyz_abc_rad(x_mm, y_mm, z_mm, a_deg * k, b_deg * k, c_deg * k)
     }
@@ -141,9 +121,7 @@ impl<T: Real> Pose<T> {
         let dq = UnitQuaternion::from_scaled_axis(*dtheta_rad);
         let rotation = dq * self.iso.rotation;
         let translation = self.iso.translation.vector + dt_mm;
-        Self {
-            iso: Isometry3::from_parts(Translation3::from(translation), rotation),
-        }
+        Self { iso: Isometry3::from_parts(Translation3::from(translation), rotation) }
     }
 
     /// Position (mm) and orientation (rad) differences to `other`: the distance between the
@@ -183,11 +161,7 @@ mod tests {
         let rx = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), a);
         let ry = nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), b);
         let rz = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), c);
-        assert_relative_eq!(
-            pose.rotation_matrix(),
-            (rz * ry * rx).into_inner(),
-            epsilon = 1e-14
-        );
+        assert_relative_eq!(pose.rotation_matrix(), (rz * ry * rx).into_inner(), epsilon = 1e-14);
         let (a2, b2, c2) = pose.abc_rad();
         assert_relative_eq!(a2, a, epsilon = 1e-14);
         assert_relative_eq!(b2, b, epsilon = 1e-14);
@@ -196,14 +170,8 @@ mod tests {
 
     #[test]
     fn non_finite_pose_is_refused() {
-        assert_eq!(
-            Pose::from_xyz_abc_deg(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0),
-            Err(PoseError::NonFinite)
-        );
-        assert_eq!(
-            Pose::from_xyz_abc_rad(0.0, 0.0, 0.0, 0.0, f32::INFINITY, 0.0),
-            Err(PoseError::NonFinite)
-        );
+        assert_eq!(Pose::from_xyz_abc_deg(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0), Err(PoseError::NonFinite));
+        assert_eq!(Pose::from_xyz_abc_rad(0.0, 0.0, 0.0, 0.0, f32::INFINITY, 0.0), Err(PoseError::NonFinite));
         let mut iso = Isometry3::<f64>::identity();
         iso.translation.vector.x = f64::NAN;
         assert_eq!(Pose::new(iso), Err(PoseError::NonFinite));

@@ -70,14 +70,10 @@ impl fmt::Display for BlockError {
                 write!(f, "parameter block is {got} bytes, expected {BLOCK_LEN}")
             }
             Self::Magic => write!(f, "not a parameter block (bad magic)"),
-            Self::Version { got } => write!(
-                f,
-                "parameter block version {got}, this controller reads {VERSION}"
-            ),
-            Self::Checksum { stored, computed } => write!(
-                f,
-                "parameter block corrupt: CRC {stored:#010x}, computed {computed:#010x}"
-            ),
+            Self::Version { got } => write!(f, "parameter block version {got}, this controller reads {VERSION}"),
+            Self::Checksum { stored, computed } => {
+                write!(f, "parameter block corrupt: CRC {stored:#010x}, computed {computed:#010x}")
+            }
             Self::Parameters(e) => write!(f, "parameter block: {e}"),
             Self::Correction(e) => write!(f, "parameter block: {e}"),
         }
@@ -125,11 +121,7 @@ impl ParameterBlock {
             *slot = v;
         }
         let mut out = [0_u8; BLOCK_LEN];
-        let header = MAGIC
-            .iter()
-            .copied()
-            .chain(VERSION.to_le_bytes())
-            .chain((VALUES as u16).to_le_bytes());
+        let header = MAGIC.iter().copied().chain(VERSION.to_le_bytes()).chain((VALUES as u16).to_le_bytes());
         let body = values.iter().flat_map(|v| v.to_le_bytes());
         for (slot, b) in out.iter_mut().zip(header.chain(body)) {
             *slot = b;
@@ -151,10 +143,7 @@ impl ParameterBlock {
         if body.get(..4) != Some(&MAGIC[..]) {
             return Err(BlockError::Magic);
         }
-        let version = u16::from_le_bytes([
-            body.get(4).copied().unwrap_or(0),
-            body.get(5).copied().unwrap_or(0),
-        ]);
+        let version = u16::from_le_bytes([body.get(4).copied().unwrap_or(0), body.get(5).copied().unwrap_or(0)]);
         if version != VERSION {
             return Err(BlockError::Version { got: version });
         }
@@ -166,10 +155,7 @@ impl ParameterBlock {
             return Err(BlockError::Checksum { stored, computed });
         }
         let mut values = [0.0_f32; VALUES];
-        for (v, chunk) in values
-            .iter_mut()
-            .zip(body.get(8..).unwrap_or(&[]).chunks_exact(4))
-        {
+        for (v, chunk) in values.iter_mut().zip(body.get(8..).unwrap_or(&[]).chunks_exact(4)) {
             let mut b = [0_u8; 4];
             b.copy_from_slice(chunk);
             *v = f32::from_le_bytes(b);
@@ -179,21 +165,16 @@ impl ParameterBlock {
 
     fn from_values(v: &[f32; VALUES]) -> Result<Self, BlockError> {
         let base: [Point3<f32>; 6] = core::array::from_fn(|i| point(v.get(3 * i..).unwrap_or(&[])));
-        let platform: [Point3<f32>; 6] =
-            core::array::from_fn(|i| point(v.get(18 + 3 * i..).unwrap_or(&[])));
+        let platform: [Point3<f32>; 6] = core::array::from_fn(|i| point(v.get(18 + 3 * i..).unwrap_or(&[])));
         let lengths = six(v, 36);
         let nose = point(v.get(42..).unwrap_or(&[]));
-        let (ax, ay) = (
-            v.get(45).copied().unwrap_or(f32::NAN),
-            v.get(46).copied().unwrap_or(f32::NAN),
-        );
+        let (ax, ay) = (v.get(45).copied().unwrap_or(f32::NAN), v.get(46).copied().unwrap_or(f32::NAN));
         let az2 = 1.0 - ax * ax - ay * ay;
         if az2.is_nan() || az2 <= 0.0 {
             return Err(BlockError::Parameters(HexapodError::DegenerateSpindleAxis));
         }
         let axis = Vector3::new(ax, ay, libm_sqrt(az2));
-        let hexapod =
-            Hexapod::new(base, platform, lengths, nose, axis).map_err(BlockError::Parameters)?;
+        let hexapod = Hexapod::new(base, platform, lengths, nose, axis).map_err(BlockError::Parameters)?;
         let p = PARAMETER_COUNT;
         let mins = six(v, p + 19);
         let maxs = six(v, p + 25);
@@ -202,13 +183,9 @@ impl ParameterBlock {
             max_mm: maxs.get(i).copied().unwrap_or(f32::NAN),
         });
         let reference = v.get(p + 6).copied().unwrap_or(f32::NAN);
-        let correction =
-            StrutCorrection::new(six(v, p), reference, six(v, p + 7), six(v, p + 13), stroke)
-                .map_err(BlockError::Correction)?;
-        Ok(Self {
-            hexapod,
-            correction,
-        })
+        let correction = StrutCorrection::new(six(v, p), reference, six(v, p + 7), six(v, p + 13), stroke)
+            .map_err(BlockError::Correction)?;
+        Ok(Self { hexapod, correction })
     }
 }
 
@@ -253,25 +230,16 @@ mod tests {
     #[test]
     fn corrupt_blocks_are_refused() {
         let (_, bytes) = block();
-        assert_eq!(
-            ParameterBlock::decode(&bytes[..100]),
-            Err(BlockError::Length { got: 100 })
-        );
+        assert_eq!(ParameterBlock::decode(&bytes[..100]), Err(BlockError::Length { got: 100 }));
         let mut bad = bytes;
         bad[0] = b'X';
         assert_eq!(ParameterBlock::decode(&bad), Err(BlockError::Magic));
         let mut bad = bytes;
         bad[4] = 9;
-        assert_eq!(
-            ParameterBlock::decode(&bad),
-            Err(BlockError::Version { got: 9 })
-        );
+        assert_eq!(ParameterBlock::decode(&bad), Err(BlockError::Version { got: 9 }));
         let mut bad = bytes;
         bad[50] ^= 0x10;
-        assert!(matches!(
-            ParameterBlock::decode(&bad),
-            Err(BlockError::Checksum { .. })
-        ));
+        assert!(matches!(ParameterBlock::decode(&bad), Err(BlockError::Checksum { .. })));
     }
 
     #[test]
@@ -283,17 +251,12 @@ mod tests {
         seal(&mut bytes);
         assert_eq!(
             ParameterBlock::decode(&bytes),
-            Err(BlockError::Correction(CorrectionError::InvalidScale {
-                strut: 3
-            }))
+            Err(BlockError::Correction(CorrectionError::InvalidScale { strut: 3 }))
         );
         // A NaN joint coordinate.
         let (_, mut bytes) = block();
         bytes[8..12].copy_from_slice(&f32::NAN.to_le_bytes());
         seal(&mut bytes);
-        assert_eq!(
-            ParameterBlock::decode(&bytes),
-            Err(BlockError::Parameters(HexapodError::NonFinite))
-        );
+        assert_eq!(ParameterBlock::decode(&bytes), Err(BlockError::Parameters(HexapodError::NonFinite)));
     }
 }

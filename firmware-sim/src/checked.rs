@@ -45,11 +45,7 @@ pub fn command(
 /// # Errors
 /// As `hexcal_core::kinematics::forward`.
 #[no_panic]
-pub fn forward(
-    hex: &Hexapod<f32>,
-    lengths_mm: &[f32; 6],
-    warm: &Pose<f32>,
-) -> Result<FkSolution<f32>, FkError<f32>> {
+pub fn forward(hex: &Hexapod<f32>, lengths_mm: &[f32; 6], warm: &Pose<f32>) -> Result<FkSolution<f32>, FkError<f32>> {
     hexcal_core::kinematics::forward(hex, lengths_mm, warm)
 }
 

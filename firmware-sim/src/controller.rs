@@ -139,11 +139,7 @@ impl<const Q: usize> Controller<Q> {
     /// Clears a fault and the queue; the controller holds position.
     pub fn reset(&mut self) {
         self.queue.clear();
-        self.state = if self.params.is_some() {
-            State::Ready
-        } else {
-            State::Unconfigured
-        };
+        self.state = if self.params.is_some() { State::Ready } else { State::Unconfigured };
     }
 
     /// The strut command for the next target (the queue's head, or the last target held).
@@ -153,10 +149,7 @@ impl<const Q: usize> Controller<Q> {
     pub fn command(&mut self, temperatures_c: &[f32; 6]) -> Result<StrutCommand<f32>, Fault> {
         let params = self.ready()?;
         let target = self.queue.front().copied().unwrap_or(self.target);
-        match params
-            .correction
-            .command(&params.hexapod, &target, temperatures_c)
-        {
+        match params.correction.command(&params.hexapod, &target, temperatures_c) {
             Ok(cmd) => {
                 self.queue.pop_front();
                 self.target = target;
@@ -185,17 +178,10 @@ impl<const Q: usize> Controller<Q> {
             .lengths_from_readings(&params.hexapod, &readings, temperatures_c)
             .map_err(|e| self.fault(Fault::Correction(e)))?;
         let params = self.ready()?;
-        let sol = forward(&params.hexapod, &lengths, &self.measured)
-            .map_err(|e| self.fault(Fault::Kinematics(e)))?;
+        let sol = forward(&params.hexapod, &lengths, &self.measured).map_err(|e| self.fault(Fault::Kinematics(e)))?;
         self.measured = sol.pose;
         self.ticks += 1;
-        Ok(Tick {
-            index: self.ticks,
-            target: self.target,
-            command,
-            measured: sol.pose,
-            fk_iterations: sol.iterations,
-        })
+        Ok(Tick { index: self.ticks, target: self.target, command, measured: sol.pose, fk_iterations: sol.iterations })
     }
 
     fn ready(&self) -> Result<&ParameterBlock, Fault> {
@@ -254,13 +240,9 @@ mod tests {
     fn stroke_fault_stops_and_holds_until_reset() {
         let mut c = controller();
         let ok = c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap();
-        c.enqueue(Pose::from_xyz_abc_deg(0.0, 0.0, 1000.0, 0.0, 0.0, 0.0).unwrap())
-            .unwrap();
+        c.enqueue(Pose::from_xyz_abc_deg(0.0, 0.0, 1000.0, 0.0, 0.0, 0.0).unwrap()).unwrap();
         let err = c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap_err();
-        assert!(matches!(
-            err,
-            Fault::Correction(CorrectionError::StrokeExceeded { .. })
-        ));
+        assert!(matches!(err, Fault::Correction(CorrectionError::StrokeExceeded { .. })));
         assert_eq!(c.state(), State::Faulted(err));
         assert_eq!(c.last_command(), Some(&ok.command));
         assert_eq!(c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap_err(), err);
@@ -274,10 +256,7 @@ mod tests {
         let before = *c.parameters().unwrap();
         let mut bytes = before.encode();
         bytes[100] ^= 1;
-        assert!(matches!(
-            c.load_parameters(&bytes),
-            Err(BlockError::Checksum { .. })
-        ));
+        assert!(matches!(c.load_parameters(&bytes), Err(BlockError::Checksum { .. })));
         assert_eq!(c.parameters(), Some(&before));
         assert_eq!(c.state(), State::Ready);
     }
@@ -285,9 +264,6 @@ mod tests {
     #[test]
     fn no_parameters_is_a_fault() {
         let mut c: Controller<4> = Controller::new(nominal::home_pose());
-        assert_eq!(
-            c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap_err(),
-            Fault::NoParameters
-        );
+        assert_eq!(c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap_err(), Fault::NoParameters);
     }
 }

@@ -14,15 +14,7 @@
 //! tick with the f64 model; `firmware-image` is the `no_std`/`no_main` proof build.
 #![no_std]
 #![deny(missing_docs)]
-#![cfg_attr(
-    not(test),
-    deny(
-        clippy::unwrap_used,
-        clippy::expect_used,
-        clippy::panic,
-        clippy::indexing_slicing
-    )
-)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
 
 pub mod block;
 #[cfg(feature = "no-panic-check")]

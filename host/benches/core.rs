@@ -53,7 +53,8 @@ fn kinematics(c: &mut Criterion) {
     c.bench_function("jacobian_f64", |b| b.iter(|| jacobian(black_box(&hex), black_box(&pose))));
     let lengths = strut_lengths_mm(&hex, &pose);
     for (name, dt, dr) in [("fk_f64_warm_1um", 1e-3, 1e-5), ("fk_f64_warm_1mm", 1.0, 1e-2)] {
-        let warm = pose.displaced(&(Vector3::new(dt, -dt, dt) / 3f64.sqrt()), &(Vector3::new(dr, dr, -dr) / 3f64.sqrt()));
+        let warm =
+            pose.displaced(&(Vector3::new(dt, -dt, dt) / 3f64.sqrt()), &(Vector3::new(dr, dr, -dr) / 3f64.sqrt()));
         let it = forward(&hex, &lengths, &warm).unwrap().iterations;
         println!("{name}: {it} iterations");
         c.bench_function(name, |b| b.iter(|| forward(black_box(&hex), black_box(&lengths), black_box(&warm))));
@@ -64,7 +65,9 @@ fn kinematics(c: &mut Criterion) {
         let warm = p.displaced(&Vector3::new(1.0, 0.0, 0.0), &Vector3::new(0.0, 0.0, 0.01));
         let it = forward(&hex, &l, &warm).unwrap().iterations;
         println!("fk_f64_yaw{yaw}: {it} iterations");
-        c.bench_function(&format!("fk_f64_yaw{yaw}_1mm"), |b| b.iter(|| forward(black_box(&hex), black_box(&l), black_box(&warm))));
+        c.bench_function(&format!("fk_f64_yaw{yaw}_1mm"), |b| {
+            b.iter(|| forward(black_box(&hex), black_box(&l), black_box(&warm)))
+        });
     }
 }
 
@@ -76,7 +79,15 @@ fn fits(c: &mut Criterion) {
     let a = cap(centre, 402.0, 12.0, 24, 0.0);
     let bb = cap(centre, 398.0, 12.0, 24, 1.0);
     c.bench_function("fit_concentric_2x24", |b| b.iter(|| fit_concentric_spheres(black_box(&[&a[..], &bb[..]]))));
-    let ring: Vec<Point3<f64>> = (0..12).map(|k| Point3::new(50.0 * (k as f64 * std::f64::consts::FRAC_PI_6).cos(), 50.0 * (k as f64 * std::f64::consts::FRAC_PI_6).sin(), -100.0 + 0.001 * (k % 3) as f64)).collect();
+    let ring: Vec<Point3<f64>> = (0..12)
+        .map(|k| {
+            Point3::new(
+                50.0 * (k as f64 * std::f64::consts::FRAC_PI_6).cos(),
+                50.0 * (k as f64 * std::f64::consts::FRAC_PI_6).sin(),
+                -100.0 + 0.001 * (k % 3) as f64,
+            )
+        })
+        .collect();
     c.bench_function("fit_circle_12", |b| b.iter(|| fit_circle(black_box(&ring))));
 }
 

@@ -11,11 +11,7 @@ use crate::config::{Budget, Component, Distribution, Tracker};
 /// Root sum of squares of the components' bounds, mm (paper Tables 1 and 2).
 #[must_use]
 pub fn rss_mm(components: &[Component]) -> f64 {
-    components
-        .iter()
-        .map(|c| c.bound_mm * c.bound_mm)
-        .sum::<f64>()
-        .sqrt()
+    components.iter().map(|c| c.bound_mm * c.bound_mm).sum::<f64>().sqrt()
 }
 
 /// Standard uncertainty of one component, mm: bound/√3 for uniform, bound/2 for normal.
@@ -57,11 +53,7 @@ impl Tracker {
     pub fn sample_error(&self, p_meas: &Vector3<f64>, rng: &mut impl Rng) -> Vector3<f64> {
         let range = p_meas.norm();
         let radial = p_meas / range;
-        let helper = if radial.z.abs() < 0.9 {
-            Vector3::z()
-        } else {
-            Vector3::x()
-        };
+        let helper = if radial.z.abs() < 0.9 { Vector3::z() } else { Vector3::x() };
         let t1 = radial.cross(&helper).normalize();
         let t2 = radial.cross(&t1);
         let d = sample(self.distance_mpe_mm(range), self.distribution, rng);
@@ -102,11 +94,7 @@ impl ErrorModel {
     #[must_use]
     pub fn new(budget: &Budget, sources: Sources) -> Self {
         let keep = |list: &[Component], on: &dyn Fn(usize) -> bool| {
-            list.iter()
-                .enumerate()
-                .filter(|(i, _)| on(*i))
-                .map(|(_, c)| (c.bound_mm, c.distribution))
-                .collect()
+            list.iter().enumerate().filter(|(i, _)| on(*i)).map(|(_, c)| (c.bound_mm, c.distribution)).collect()
         };
         type Filter = Box<dyn Fn(usize) -> bool>;
         let (machine_base, machine_plat): (Filter, Filter) = match sources {
@@ -115,8 +103,7 @@ impl ErrorModel {
             Sources::PlatformComponent(k) => (Box::new(|_| false), Box::new(move |i| i == k)),
             Sources::InstrumentOnly | Sources::None => (Box::new(|_| false), Box::new(|_| false)),
         };
-        let tracker = matches!(sources, Sources::All | Sources::InstrumentOnly)
-            .then(|| budget.tracker.clone());
+        let tracker = matches!(sources, Sources::All | Sources::InstrumentOnly).then(|| budget.tracker.clone());
         Self {
             base_half: keep(&budget.base_half, &*machine_base),
             platform_half: keep(&budget.platform_half, &*machine_plat),
@@ -126,18 +113,12 @@ impl ErrorModel {
 
     /// One draw of the base-joint half-strut length error, mm (sum of its components).
     pub fn base_half_mm(&self, rng: &mut impl Rng) -> f64 {
-        self.base_half
-            .iter()
-            .map(|(b, d)| sample(*b, *d, rng))
-            .sum()
+        self.base_half.iter().map(|(b, d)| sample(*b, *d, rng)).sum()
     }
 
     /// One draw of the platform-joint half-strut length error, mm.
     pub fn platform_half_mm(&self, rng: &mut impl Rng) -> f64 {
-        self.platform_half
-            .iter()
-            .map(|(b, d)| sample(*b, *d, rng))
-            .sum()
+        self.platform_half.iter().map(|(b, d)| sample(*b, *d, rng)).sum()
     }
 }
 
@@ -193,11 +174,7 @@ impl<R: Rng> Draw for Sampler<'_, R> {
 #[must_use]
 pub fn beam_frame(p_meas: &Vector3<f64>) -> [Vector3<f64>; 3] {
     let radial = p_meas.normalize();
-    let helper = if radial.z.abs() < 0.9 {
-        Vector3::z()
-    } else {
-        Vector3::x()
-    };
+    let helper = if radial.z.abs() < 0.9 { Vector3::z() } else { Vector3::x() };
     let t1 = radial.cross(&helper).normalize();
     let t2 = radial.cross(&t1);
     [radial, t1, t2]
@@ -208,31 +185,22 @@ impl ErrorModel {
     /// uncertainties), mm.
     #[must_use]
     pub fn base_half_u_mm(&self) -> f64 {
-        self.base_half
-            .iter()
-            .map(|(b, d)| u_of(*b, *d).powi(2))
-            .sum::<f64>()
-            .sqrt()
+        self.base_half.iter().map(|(b, d)| u_of(*b, *d).powi(2)).sum::<f64>().sqrt()
     }
 
     /// Standard uncertainty of the platform-half error, mm.
     #[must_use]
     pub fn platform_half_u_mm(&self) -> f64 {
-        self.platform_half
-            .iter()
-            .map(|(b, d)| u_of(*b, *d).powi(2))
-            .sum::<f64>()
-            .sqrt()
+        self.platform_half.iter().map(|(b, d)| u_of(*b, *d).powi(2)).sum::<f64>().sqrt()
     }
 
     /// Standard uncertainties (along the beam, across it) of a tracker reading at `range_mm`.
     #[must_use]
     pub fn tracker_u_mm(&self, range_mm: f64) -> (f64, f64) {
         match &self.tracker {
-            Some(t) => (
-                u_of(t.distance_mpe_mm(range_mm), t.distribution),
-                u_of(t.transverse_mpe_mm(range_mm), t.distribution),
-            ),
+            Some(t) => {
+                (u_of(t.distance_mpe_mm(range_mm), t.distribution), u_of(t.transverse_mpe_mm(range_mm), t.distribution))
+            }
             None => (0.0, 0.0),
         }
     }
@@ -250,26 +218,12 @@ fn u_of(bound: f64, d: Distribution) -> f64 {
 pub fn render(budget: &Budget) -> String {
     let mut out = String::new();
     for (title, list) in [
-        (
-            "Table 1. Base joint half strut uncertainty",
-            &budget.base_half,
-        ),
-        (
-            "Table 2. Platform joint half strut uncertainty",
-            &budget.platform_half,
-        ),
+        ("Table 1. Base joint half strut uncertainty", &budget.base_half),
+        ("Table 2. Platform joint half strut uncertainty", &budget.platform_half),
     ] {
-        let _ = writeln!(
-            out,
-            "{title}\n  {:<28} {:>10}  distribution",
-            "Uncertainty component", "Value (mm)"
-        );
+        let _ = writeln!(out, "{title}\n  {:<28} {:>10}  distribution", "Uncertainty component", "Value (mm)");
         for c in list.iter() {
-            let _ = writeln!(
-                out,
-                "  {:<28} {:>10.3}  {:?}",
-                c.name, c.bound_mm, c.distribution
-            );
+            let _ = writeln!(out, "  {:<28} {:>10.3}  {:?}", c.name, c.bound_mm, c.distribution);
         }
         let _ = writeln!(out, "  {:<28} {:>10.3}\n", "RSS", rss_mm(list));
     }
@@ -277,11 +231,7 @@ pub fn render(budget: &Budget) -> String {
     let _ = writeln!(
         out,
         "Laser tracker MPE (assumption, docs/BUDGET.md), {:?} within each bound\n  distance   ±({:.4} mm + {:.4} mm/m · L)\n  transverse ±({:.4} mm + {:.4} mm/m · L)",
-        t.distribution,
-        t.distance_a_mm,
-        t.distance_b_mm_per_m,
-        t.transverse_a_mm,
-        t.transverse_b_mm_per_m
+        t.distribution, t.distance_a_mm, t.distance_b_mm_per_m, t.transverse_a_mm, t.transverse_b_mm_per_m
     );
     for range_m in [1.0, 2.0, 3.0, 4.0] {
         let r = range_m * 1000.0;
@@ -309,14 +259,8 @@ mod tests {
         assert!((rss_mm(&b.base_half) - 253e-6_f64.sqrt()).abs() < 1e-15);
         assert!((rss_mm(&b.platform_half) - 227e-6_f64.sqrt()).abs() < 1e-15);
         let text = render(&b);
-        assert!(
-            text.contains("RSS                               0.016"),
-            "{text}"
-        );
-        assert!(
-            text.contains("RSS                               0.015"),
-            "{text}"
-        );
+        assert!(text.contains("RSS                               0.016"), "{text}");
+        assert!(text.contains("RSS                               0.015"), "{text}");
     }
 
     #[test]
@@ -331,23 +275,9 @@ mod tests {
         let inst = ErrorModel::new(&b, Sources::InstrumentOnly);
         assert_eq!(inst.base_half_mm(&mut rng), 0.0);
         let p = Vector3::new(2000.0, 500.0, 300.0);
-        assert_ne!(
-            Sampler {
-                model: &inst,
-                rng: &mut rng
-            }
-            .tracker(&p),
-            Vector3::zeros()
-        );
+        assert_ne!(Sampler { model: &inst, rng: &mut rng }.tracker(&p), Vector3::zeros());
         let mach = ErrorModel::new(&b, Sources::MachineOnly);
-        assert_eq!(
-            Sampler {
-                model: &mach,
-                rng: &mut rng
-            }
-            .tracker(&p),
-            Vector3::zeros()
-        );
+        assert_eq!(Sampler { model: &mach, rng: &mut rng }.tracker(&p), Vector3::zeros());
         let one = ErrorModel::new(&b, Sources::BaseComponent(0));
         for _ in 0..100 {
             assert!(one.base_half_mm(&mut rng).abs() <= 0.013);

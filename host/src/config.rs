@@ -170,9 +170,7 @@ pub struct Budget {
 impl Default for MachineConfig {
     fn default() -> Self {
         Self {
-            name:
-                "hexcal nominal 1 m-class hexapod (representative of the Hexel Tornado 2000 class)"
-                    .into(),
+            name: "hexcal nominal 1 m-class hexapod (representative of the Hexel Tornado 2000 class)".into(),
             geometry: Geometry::default(),
             true_machine: TrueMachine::default(),
             plan: Plan::default(),
@@ -214,20 +212,10 @@ impl Default for Plan {
     fn default() -> Self {
         Self {
             stations: vec![
-                Station {
-                    position_mm: [2200.0, -1400.0, 900.0],
-                    yaw_deg: 140.0,
-                },
-                Station {
-                    position_mm: [-2000.0, 1500.0, 900.0],
-                    yaw_deg: -40.0,
-                },
+                Station { position_mm: [2200.0, -1400.0, 900.0], yaw_deg: 140.0 },
+                Station { position_mm: [-2000.0, 1500.0, 900.0], yaw_deg: -40.0 },
             ],
-            r_gauge_points_mm: [
-                [-300.0, -300.0, 20.0],
-                [300.0, -300.0, 20.0],
-                [0.0, 300.0, 20.0],
-            ],
+            r_gauge_points_mm: [[-300.0, -300.0, 20.0], [300.0, -300.0, 20.0], [0.0, 300.0, 20.0]],
             table_grid: 4,
             table_half_size_mm: 400.0,
             x_axis_points: 5,
@@ -248,11 +236,7 @@ impl Default for Plan {
 
 impl Component {
     fn new(name: &str, bound_mm: f64) -> Self {
-        Self {
-            name: name.into(),
-            bound_mm,
-            distribution: Distribution::Uniform,
-        }
+        Self { name: name.into(), bound_mm, distribution: Distribution::Uniform }
     }
 }
 
@@ -314,10 +298,7 @@ impl fmt::Display for ConfigError {
 impl std::error::Error for ConfigError {}
 
 fn invalid(key: &'static str, reason: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid {
-        key,
-        reason: reason.into(),
-    }
+    ConfigError::Invalid { key, reason: reason.into() }
 }
 
 impl MachineConfig {
@@ -363,35 +344,23 @@ impl MachineConfig {
         ];
         for (key, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(invalid(
-                    key,
-                    format!("must be a positive length in mm, got {v}"),
-                ));
+                return Err(invalid(key, format!("must be a positive length in mm, got {v}")));
             }
         }
         if !(g.stroke_min_mm < 0.0 && g.stroke_max_mm > 0.0) {
-            return Err(invalid(
-                "geometry.stroke_min_mm",
-                "and stroke_max_mm must bracket 0 (home)",
-            ));
+            return Err(invalid("geometry.stroke_min_mm", "and stroke_max_mm must bracket 0 (home)"));
         }
         let p = &self.plan;
         if p.stations.is_empty() || p.stations.len() > hexcal_core::calibration::MAX_STATIONS {
             return Err(invalid(
                 "plan.stations",
-                format!(
-                    "must list 1 to {} stations",
-                    hexcal_core::calibration::MAX_STATIONS
-                ),
+                format!("must list 1 to {} stations", hexcal_core::calibration::MAX_STATIONS),
             ));
         }
         if let Some(s) = p.sweep_station.iter().find(|s| **s >= p.stations.len()) {
             return Err(invalid(
                 "plan.sweep_station",
-                format!(
-                    "names station {s}, but only {} are listed",
-                    p.stations.len()
-                ),
+                format!("names station {s}, but only {} are listed", p.stations.len()),
             ));
         }
         let cap = hexcal_core::calibration::DEFAULT_CAPACITY;
@@ -404,39 +373,22 @@ impl MachineConfig {
         ];
         for (key, n, min) in counts {
             if n < min || n > cap {
-                return Err(invalid(
-                    key,
-                    format!("gives {n} measurements; between {min} and {cap} are possible"),
-                ));
+                return Err(invalid(key, format!("gives {n} measurements; between {min} and {cap} are possible")));
             }
         }
         let b = &self.budget;
-        for (key, list) in [
-            ("budget.base_half", &b.base_half),
-            ("budget.platform_half", &b.platform_half),
-        ] {
-            if let Some(c) = list
-                .iter()
-                .find(|c| !(c.bound_mm.is_finite() && c.bound_mm >= 0.0))
-            {
+        for (key, list) in [("budget.base_half", &b.base_half), ("budget.platform_half", &b.platform_half)] {
+            if let Some(c) = list.iter().find(|c| !(c.bound_mm.is_finite() && c.bound_mm >= 0.0)) {
                 return Err(invalid(
                     key,
-                    format!(
-                        "component `{}` has bound {} mm; bounds are ≥ 0",
-                        c.name, c.bound_mm
-                    ),
+                    format!("component `{}` has bound {} mm; bounds are ≥ 0", c.name, c.bound_mm),
                 ));
             }
         }
         let t = &b.tracker;
-        if ![
-            t.distance_a_mm,
-            t.distance_b_mm_per_m,
-            t.transverse_a_mm,
-            t.transverse_b_mm_per_m,
-        ]
-        .iter()
-        .all(|v| v.is_finite() && *v >= 0.0)
+        if ![t.distance_a_mm, t.distance_b_mm_per_m, t.transverse_a_mm, t.transverse_b_mm_per_m]
+            .iter()
+            .all(|v| v.is_finite() && *v >= 0.0)
         {
             return Err(invalid("budget.tracker", "terms must be finite and ≥ 0"));
         }
@@ -457,36 +409,23 @@ mod tests {
 
     #[test]
     fn unknown_key_is_named_with_its_line() {
-        let err = MachineConfig::from_toml("name = \"x\"\n[plan]\nsweep_posez = 3\n")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            err.contains("sweep_posez") && err.contains("line 3"),
-            "{err}"
-        );
+        let err = MachineConfig::from_toml("name = \"x\"\n[plan]\nsweep_posez = 3\n").unwrap_err().to_string();
+        assert!(err.contains("sweep_posez") && err.contains("line 3"), "{err}");
     }
 
     #[test]
     fn wrong_type_is_named() {
-        let err = MachineConfig::from_toml("[plan]\nsweep_poses = \"many\"\n")
-            .unwrap_err()
-            .to_string();
+        let err = MachineConfig::from_toml("[plan]\nsweep_poses = \"many\"\n").unwrap_err().to_string();
         assert!(err.contains("sweep_poses"), "{err}");
     }
 
     #[test]
     fn impossible_values_are_named() {
-        let err = MachineConfig::from_toml("[plan]\nsweep_poses = 2\n")
-            .unwrap_err()
-            .to_string();
+        let err = MachineConfig::from_toml("[plan]\nsweep_poses = 2\n").unwrap_err().to_string();
         assert!(err.contains("plan.sweep_poses"), "{err}");
-        let err = MachineConfig::from_toml("[geometry]\nbase_radius_mm = -5.0\n")
-            .unwrap_err()
-            .to_string();
+        let err = MachineConfig::from_toml("[geometry]\nbase_radius_mm = -5.0\n").unwrap_err().to_string();
         assert!(err.contains("geometry.base_radius_mm"), "{err}");
-        let err = MachineConfig::from_toml("[plan]\nsweep_station = [0, 0, 0, 5, 1, 1]\n")
-            .unwrap_err()
-            .to_string();
+        let err = MachineConfig::from_toml("[plan]\nsweep_station = [0, 0, 0, 5, 1, 1]\n").unwrap_err().to_string();
         assert!(err.contains("plan.sweep_station"), "{err}");
     }
 }

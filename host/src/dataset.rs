@@ -12,9 +12,7 @@
 //! is of the order δL²/L ≈ 1e-7 mm for δL = 16 µm), and the fixed strut's base half changes
 //! the gauge fixture's distance from the base joint.
 
-use hexcal_core::calibration::{
-    DefaultCalibrationInput, HomeMeasurement, Measured, SpindleCircle, SweepPose,
-};
+use hexcal_core::calibration::{DefaultCalibrationInput, HomeMeasurement, Measured, SpindleCircle, SweepPose};
 use hexcal_core::kinematics::{forward, inverse, lengths_and_jacobian};
 use hexcal_core::{Hexapod, Pose};
 use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
@@ -104,26 +102,18 @@ fn station_frame(s: &crate::config::Station) -> Isometry3<f64> {
 }
 
 /// Where the physical machine goes for a pose commanded on the nominal model.
-fn execute(
-    nominal: &Machine,
-    truth: &Machine,
-    commanded: &Pose<f64>,
-) -> Result<Pose<f64>, DatasetError> {
-    let ik =
-        inverse(&nominal.hexapod, commanded).map_err(|e| DatasetError::Physics(e.to_string()))?;
+fn execute(nominal: &Machine, truth: &Machine, commanded: &Pose<f64>) -> Result<Pose<f64>, DatasetError> {
+    let ik = inverse(&nominal.hexapod, commanded).map_err(|e| DatasetError::Physics(e.to_string()))?;
     let mut lengths = *truth.hexapod.initial_lengths_mm();
     for (l, d) in lengths.iter_mut().zip(&ik.displacements_mm) {
         *l += d;
     }
-    forward(&truth.hexapod, &lengths, commanded)
-        .map(|s| s.pose)
-        .map_err(|e| DatasetError::Physics(e.to_string()))
+    forward(&truth.hexapod, &lengths, commanded).map(|s| s.pose).map_err(|e| DatasetError::Physics(e.to_string()))
 }
 
 fn pose_per_length(hex: &Hexapod<f64>, pose: &Pose<f64>) -> Result<Matrix6<f64>, DatasetError> {
     let (_, j) = lengths_and_jacobian(hex, pose);
-    j.try_inverse()
-        .ok_or_else(|| DatasetError::Physics("singular Jacobian at a plan pose".into()))
+    j.try_inverse().ok_or_else(|| DatasetError::Physics("singular Jacobian at a plan pose".into()))
 }
 
 fn table_points(plan: &Plan) -> Vec<Point3<f64>> {
@@ -156,13 +146,8 @@ impl PerfectDataset {
             let mut samples = Vec::with_capacity(s.commanded.len());
             for c in &s.commanded {
                 let pose = execute(&nominal, &truth, c)?;
-                let column = pose_per_length(&truth.hexapod, &pose)?
-                    .column(s.strut)
-                    .into_owned();
-                samples.push(SweepSample {
-                    pose,
-                    pose_per_length: column,
-                });
+                let column = pose_per_length(&truth.hexapod, &pose)?.column(s.strut).into_owned();
+                samples.push(SweepSample { pose, pose_per_length: column });
             }
             all.push(samples);
         }
@@ -171,18 +156,13 @@ impl PerfectDataset {
         let spindle_s = (0..plan.spindle_points)
             .map(|k| {
                 let a = std::f64::consts::TAU * k as f64 / plan.spindle_points as f64;
-                Point3::new(
-                    plan.spindle_radius_mm * a.cos(),
-                    plan.spindle_radius_mm * a.sin(),
-                    -plan.fixture_offset_mm,
-                )
+                Point3::new(plan.spindle_radius_mm * a.cos(), plan.spindle_radius_mm * a.sin(), -plan.fixture_offset_mm)
             })
             .collect();
         let x_axis_m = (0..plan.x_axis_points)
             .map(|k| {
                 Point3::new(
-                    -plan.x_axis_length_mm / 2.0
-                        + plan.x_axis_length_mm * k as f64 / (plan.x_axis_points - 1) as f64,
+                    -plan.x_axis_length_mm / 2.0 + plan.x_axis_length_mm * k as f64 / (plan.x_axis_points - 1) as f64,
                     -350.0,
                     0.0,
                 )
@@ -190,9 +170,7 @@ impl PerfectDataset {
             .collect();
         Ok(Self {
             stations: plan.stations.iter().map(station_frame).collect(),
-            r_points_m: plan
-                .r_gauge_points_mm
-                .map(|p| Point3::new(p[0], p[1], p[2])),
+            r_points_m: plan.r_gauge_points_mm.map(|p| Point3::new(p[0], p[1], p[2])),
             table_m: table_points(plan),
             x_axis_m,
             origin_m: Point3::origin(),
@@ -217,15 +195,8 @@ impl PerfectDataset {
         Point3::from(p.coords + draw.tracker(&p.coords))
     }
 
-    fn platform_points(
-        &self,
-        pose: &Pose<f64>,
-        station: usize,
-        draw: &mut impl Draw,
-    ) -> [Point3<f64>; 3] {
-        self.truth
-            .platform_gauge_s
-            .map(|g| self.measure(station, &pose.transform_point(&g), draw))
+    fn platform_points(&self, pose: &Pose<f64>, station: usize, draw: &mut impl Draw) -> [Point3<f64>; 3] {
+        self.truth.platform_gauge_s.map(|g| self.measure(station, &pose.transform_point(&g), draw))
     }
 
     /// The two strut gauge points of `strut` at `pose`, with the base half `base_extra_mm`
@@ -249,36 +220,21 @@ impl PerfectDataset {
             let _ = input.stations.push(pts);
         }
         for p in &self.table_m {
-            let _ = input.table_points.push(Measured {
-                station: 0,
-                point: self.measure(0, p, draw),
-            });
+            let _ = input.table_points.push(Measured { station: 0, point: self.measure(0, p, draw) });
         }
         for p in &self.x_axis_m {
-            let _ = input.x_axis_points.push(Measured {
-                station: 0,
-                point: self.measure(0, p, draw),
-            });
+            let _ = input.x_axis_points.push(Measured { station: 0, point: self.measure(0, p, draw) });
         }
-        input.origin = Some(Measured {
-            station: 0,
-            point: self.measure(0, &self.origin_m, draw),
-        });
+        input.origin = Some(Measured { station: 0, point: self.measure(0, &self.origin_m, draw) });
         for (strut, samples) in self.sweeps.iter().enumerate() {
             let station = self.sweep_station[strut];
             for sample in samples {
                 let db = draw.base_half_mm();
                 let dp = draw.platform_half_mm();
                 let pose = displaced(&sample.pose, &(sample.pose_per_length * (db + dp)));
-                let strut_points = self
-                    .strut_points(strut, &pose, db)
-                    .map(|g| self.measure(station, &g, draw));
+                let strut_points = self.strut_points(strut, &pose, db).map(|g| self.measure(station, &g, draw));
                 let platform_points = self.platform_points(&pose, station, draw);
-                let _ = input.sweeps[strut].push(SweepPose {
-                    station: station as u8,
-                    strut_points,
-                    platform_points,
-                });
+                let _ = input.sweeps[strut].push(SweepPose { station: station as u8, strut_points, platform_points });
             }
         }
         let mut gauge = heapless::Vec::new();
@@ -298,20 +254,15 @@ impl PerfectDataset {
                 *v = draw.base_half_mm() + draw.platform_half_mm();
             }
             let pose = displaced(&self.home, &(self.home_pose_per_length * dl));
-            let _ = input.home.push(HomeMeasurement {
-                station: 0,
-                platform_points: self.platform_points(&pose, 0, draw),
-            });
+            let _ =
+                input.home.push(HomeMeasurement { station: 0, platform_points: self.platform_points(&pose, 0, draw) });
         }
         input
     }
 }
 
 fn displaced(pose: &Pose<f64>, d: &Vector6<f64>) -> Pose<f64> {
-    pose.displaced(
-        &Vector3::new(d[0], d[1], d[2]),
-        &Vector3::new(d[3], d[4], d[5]),
-    )
+    pose.displaced(&Vector3::new(d[0], d[1], d[2]), &Vector3::new(d[3], d[4], d[5]))
 }
 
 #[cfg(test)]
@@ -328,11 +279,7 @@ mod tests {
         let cal = calibrate(&input).unwrap();
         let got = cal.hexapod.to_parameters();
         let want = data.truth.hexapod.to_parameters();
-        let worst = got
-            .iter()
-            .zip(&want)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
+        let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         println!("perfect data: largest parameter error {worst:e}");
         assert!(worst <= 1e-9, "largest parameter error {worst:e}");
     }

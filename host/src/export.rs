@@ -23,10 +23,7 @@ struct Point {
 }
 
 fn point(m: &Measured<f64>) -> Point {
-    Point {
-        station: m.station,
-        xyz_mm: xyz(&m.point),
-    }
+    Point { station: m.station, xyz_mm: xyz(&m.point) }
 }
 
 #[derive(Serialize)]
@@ -66,11 +63,7 @@ struct Dataset<'a> {
     budget: &'a Budget,
 }
 
-fn dataset<'a>(
-    config: &'a MachineConfig,
-    input: &DefaultCalibrationInput<f64>,
-    truth: [f64; 47],
-) -> Dataset<'a> {
+fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, truth: [f64; 47]) -> Dataset<'a> {
     Dataset {
         schema: "hexcal-dataset/1",
         units: "mm; every point in the frame of the station that measured it",
@@ -101,16 +94,9 @@ fn dataset<'a>(
         home: input
             .home
             .iter()
-            .map(|h| Home {
-                station: h.station,
-                platform_points_mm: h.platform_points.map(|q| xyz(&q)),
-            })
+            .map(|h| Home { station: h.station, platform_points_mm: h.platform_points.map(|q| xyz(&q)) })
             .collect(),
-        true_parameters: truth
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (crate::params::name(i), *v))
-            .collect(),
+        true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::params::name(i), *v)).collect(),
         budget: &config.budget,
     }
 }
@@ -119,10 +105,7 @@ fn dataset<'a>(
 ///
 /// # Errors
 /// A dataset that cannot be built, or I/O errors.
-pub fn write_dataset(
-    config: &MachineConfig,
-    path: &Path,
-) -> Result<(), Box<dyn std::error::Error>> {
+pub fn write_dataset(config: &MachineConfig, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let data = PerfectDataset::build(config)?;
     let input = data.input(&mut NoErrors);
     let json = dataset(config, &input, data.truth.hexapod.to_parameters());

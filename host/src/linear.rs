@@ -61,14 +61,9 @@ pub struct Linear {
     pub u: [f64; PARAMETER_COUNT],
 }
 
-fn parameters(
-    data: &PerfectDataset,
-    probe: &mut Probe<'_>,
-) -> Result<[f64; PARAMETER_COUNT], String> {
+fn parameters(data: &PerfectDataset, probe: &mut Probe<'_>) -> Result<[f64; PARAMETER_COUNT], String> {
     let input = data.input(probe);
-    calibrate(&input)
-        .map(|c| c.hexapod.to_parameters())
-        .map_err(|e| e.to_string())
+    calibrate(&input).map(|c| c.hexapod.to_parameters()).map_err(|e| e.to_string())
 }
 
 /// Runs the linearised propagation of `model` through the calibration of `data`.
@@ -77,43 +72,14 @@ fn parameters(
 /// The calibration's error, if a perturbed calibration fails.
 pub fn propagate(data: &PerfectDataset, model: &ErrorModel) -> Result<Linear, String> {
     let mut us = Vec::new();
-    let mut probe = Probe {
-        model,
-        target: usize::MAX,
-        sign: 0.0,
-        count: 0,
-        record: Some(&mut us),
-    };
+    let mut probe = Probe { model, target: usize::MAX, sign: 0.0, count: 0, record: Some(&mut us) };
     parameters(data, &mut probe)?;
-    let active: Vec<(usize, f64)> = us
-        .iter()
-        .copied()
-        .enumerate()
-        .filter(|(_, u)| *u > 0.0)
-        .collect();
+    let active: Vec<(usize, f64)> = us.iter().copied().enumerate().filter(|(_, u)| *u > 0.0).collect();
     let contributions: Vec<Result<[f64; PARAMETER_COUNT], String>> = active
         .par_iter()
         .map(|&(target, _)| {
-            let plus = parameters(
-                data,
-                &mut Probe {
-                    model,
-                    target,
-                    sign: 1.0,
-                    count: 0,
-                    record: None,
-                },
-            )?;
-            let minus = parameters(
-                data,
-                &mut Probe {
-                    model,
-                    target,
-                    sign: -1.0,
-                    count: 0,
-                    record: None,
-                },
-            )?;
+            let plus = parameters(data, &mut Probe { model, target, sign: 1.0, count: 0, record: None })?;
+            let minus = parameters(data, &mut Probe { model, target, sign: -1.0, count: 0, record: None })?;
             let mut c = [0.0; PARAMETER_COUNT];
             for ((c, p), m) in c.iter_mut().zip(&plus).zip(&minus) {
                 *c = (p - m) / 2.0;
@@ -127,8 +93,5 @@ pub fn propagate(data: &PerfectDataset, model: &ErrorModel) -> Result<Linear, St
             *v += x * x;
         }
     }
-    Ok(Linear {
-        inputs: active.len(),
-        u: var.map(f64::sqrt),
-    })
+    Ok(Linear { inputs: active.len(), u: var.map(f64::sqrt) })
 }

@@ -24,13 +24,7 @@ pub struct Machine {
 }
 
 fn circle(radius: f64, height: f64, angles_deg: &[f64; 6]) -> [Point3<f64>; 6] {
-    angles_deg.map(|a| {
-        Point3::new(
-            radius * a.to_radians().cos(),
-            radius * a.to_radians().sin(),
-            height,
-        )
-    })
+    angles_deg.map(|a| Point3::new(radius * a.to_radians().cos(), radius * a.to_radians().sin(), height))
 }
 
 /// Builds a machine from joints and platform points given in a platform "body" frame: S is
@@ -48,20 +42,17 @@ fn assemble(
     stroke: [Stroke<f64>; 6],
 ) -> Result<Machine, HexapodError> {
     let [g1, g2, g3] = gauge_body;
-    let body_t_pr =
-        frame_from_three_points(&g1, &g2, &g3).map_err(|_| HexapodError::DegenerateSpindleAxis)?;
+    let body_t_pr = frame_from_three_points(&g1, &g2, &g3).map_err(|_| HexapodError::DegenerateSpindleAxis)?;
     let pr_t_body = body_t_pr.inverse();
     let nose_pr = pr_t_body * nose_body;
     let axis_pr = Unit::new_normalize(pr_t_body * axis_body);
-    let pr_t_s =
-        spindle_frame_in_pr(&nose_pr, &axis_pr).ok_or(HexapodError::DegenerateSpindleAxis)?;
+    let pr_t_s = spindle_frame_in_pr(&nose_pr, &axis_pr).ok_or(HexapodError::DegenerateSpindleAxis)?;
     let s_t_body = pr_t_s.inverse() * pr_t_body;
     let platform_s = platform_body.map(|p| s_t_body * p);
     let gauge_s = gauge_body.map(|p| s_t_body * p);
     // The lengths at sensor zero are those with the body at `home_body`, plus the offsets; the
     // home pose is where those lengths physically put the platform.
-    let body_home =
-        Pose::new(home_body * s_t_body.inverse()).map_err(|_| HexapodError::NonFinite)?;
+    let body_home = Pose::new(home_body * s_t_body.inverse()).map_err(|_| HexapodError::NonFinite)?;
     let home = body_home;
     let mut lengths = [0.0; 6];
     for (i, l) in lengths.iter_mut().enumerate() {
@@ -71,12 +62,7 @@ fn assemble(
     let home = hexcal_core::kinematics::forward(&hexapod, &lengths, &home)
         .map_err(|_| HexapodError::NonPositiveLength { strut: 0 })?
         .pose;
-    Ok(Machine {
-        hexapod,
-        platform_gauge_s: gauge_s,
-        stroke,
-        home,
-    })
+    Ok(Machine { hexapod, platform_gauge_s: gauge_s, stroke, home })
 }
 
 impl Machine {
@@ -87,29 +73,11 @@ impl Machine {
     pub fn nominal(geometry: &Geometry) -> Result<Self, HexapodError> {
         let g = geometry;
         let base = circle(g.base_radius_mm, g.base_height_mm, &g.base_angles_deg);
-        let platform = circle(
-            g.platform_radius_mm,
-            g.platform_height_mm,
-            &g.platform_angles_deg,
-        );
-        let gauge = g
-            .platform_gauge_points_mm
-            .map(|p| Point3::new(p[0], p[1], p[2]));
-        let stroke = [Stroke {
-            min_mm: g.stroke_min_mm,
-            max_mm: g.stroke_max_mm,
-        }; 6];
+        let platform = circle(g.platform_radius_mm, g.platform_height_mm, &g.platform_angles_deg);
+        let gauge = g.platform_gauge_points_mm.map(|p| Point3::new(p[0], p[1], p[2]));
+        let stroke = [Stroke { min_mm: g.stroke_min_mm, max_mm: g.stroke_max_mm }; 6];
         let home = Isometry3::translation(0.0, 0.0, g.home_height_mm);
-        assemble(
-            base,
-            platform,
-            gauge,
-            Point3::origin(),
-            Vector3::z(),
-            [0.0; 6],
-            &home,
-            stroke,
-        )
+        assemble(base, platform, gauge, Point3::origin(), Vector3::z(), [0.0; 6], &home, stroke)
     }
 
     /// The simulated physical machine: nominal plus deviations drawn uniformly within the
@@ -123,35 +91,19 @@ impl Machine {
         let t: &TrueMachine = &config.true_machine;
         let mut rng = Pcg64::seed_from_u64(t.seed);
         let mut dev = |tol: f64| {
-            if tol > 0.0 {
-                rng.random_range(-tol..=tol)
-            } else {
-                0.0
-            }
+            if tol > 0.0 { rng.random_range(-tol..=tol) } else { 0.0 }
         };
         let mut jitter = |p: Point3<f64>, tol: f64| p + Vector3::new(dev(tol), dev(tol), dev(tol));
-        let base = circle(g.base_radius_mm, g.base_height_mm, &g.base_angles_deg)
+        let base =
+            circle(g.base_radius_mm, g.base_height_mm, &g.base_angles_deg).map(|p| jitter(p, t.joint_tolerance_mm));
+        let platform = circle(g.platform_radius_mm, g.platform_height_mm, &g.platform_angles_deg)
             .map(|p| jitter(p, t.joint_tolerance_mm));
-        let platform = circle(
-            g.platform_radius_mm,
-            g.platform_height_mm,
-            &g.platform_angles_deg,
-        )
-        .map(|p| jitter(p, t.joint_tolerance_mm));
-        let gauge = g
-            .platform_gauge_points_mm
-            .map(|p| jitter(Point3::new(p[0], p[1], p[2]), t.platform_point_tolerance_mm));
+        let gauge =
+            g.platform_gauge_points_mm.map(|p| jitter(Point3::new(p[0], p[1], p[2]), t.platform_point_tolerance_mm));
         let nose = jitter(Point3::origin(), t.platform_point_tolerance_mm);
-        let axis = Vector3::new(
-            dev(t.spindle_tilt_tolerance_rad),
-            dev(t.spindle_tilt_tolerance_rad),
-            1.0,
-        );
+        let axis = Vector3::new(dev(t.spindle_tilt_tolerance_rad), dev(t.spindle_tilt_tolerance_rad), 1.0);
         let offsets = [(); 6].map(|_| dev(t.length_tolerance_mm));
-        let stroke = [Stroke {
-            min_mm: g.stroke_min_mm,
-            max_mm: g.stroke_max_mm,
-        }; 6];
+        let stroke = [Stroke { min_mm: g.stroke_min_mm, max_mm: g.stroke_max_mm }; 6];
         let home = Isometry3::translation(0.0, 0.0, g.home_height_mm);
         assemble(base, platform, gauge, nose, axis, offsets, &home, stroke)
     }
@@ -167,12 +119,7 @@ mod tests {
         let core = hexcal_core::nominal::hexapod::<f64>();
         let (a, b) = (m.hexapod.to_parameters(), core.to_parameters());
         for i in 0..47 {
-            assert!(
-                (a[i] - b[i]).abs() < 1e-9,
-                "parameter {i}: {} vs {}",
-                a[i],
-                b[i]
-            );
+            assert!((a[i] - b[i]).abs() < 1e-9, "parameter {i}: {} vs {}", a[i], b[i]);
         }
     }
 

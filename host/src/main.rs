@@ -76,12 +76,8 @@ enum Command {
 
 fn parse_shard(s: &str) -> Result<(u64, u64), String> {
     let (k, n) = s.split_once('/').ok_or("shard is k/n, e.g. 0/4")?;
-    let k: u64 = k
-        .parse()
-        .map_err(|_| format!("shard index `{k}` is not a number"))?;
-    let n: u64 = n
-        .parse()
-        .map_err(|_| format!("shard count `{n}` is not a number"))?;
+    let k: u64 = k.parse().map_err(|_| format!("shard index `{k}` is not a number"))?;
+    let n: u64 = n.parse().map_err(|_| format!("shard count `{n}` is not a number"))?;
     if n == 0 || k >= n {
         return Err(format!("shard {k}/{n}: need 0 ≤ k < n"));
     }
@@ -114,9 +110,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                 return Err("--trials must be at least 1".into());
             }
             if let Some(t) = threads {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build_global()?;
+                rayon::ThreadPoolBuilder::new().num_threads(t).build_global()?;
             }
             let config = load(machine.as_ref())?;
             if let Some(path) = export_dataset {
@@ -138,20 +132,10 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
             print!("{}", render(&config.budget));
             let started = std::time::Instant::now();
             match simulate(&config, &opts)? {
-                None => println!(
-                    "\nshard written to {}",
-                    out.map(|p| p.display().to_string()).unwrap_or_default()
-                ),
+                None => println!("\nshard written to {}", out.map(|p| p.display().to_string()).unwrap_or_default()),
                 Some(summary) => {
-                    let caps: Vec<String> = summary
-                        .cap_half_angle_deg
-                        .iter()
-                        .map(|c| format!("{c:.1}°"))
-                        .collect();
-                    println!(
-                        "\nSweep caps (half-angle about the base joint): {}",
-                        caps.join(", ")
-                    );
+                    let caps: Vec<String> = summary.cap_half_angle_deg.iter().map(|c| format!("{c:.1}°")).collect();
+                    println!("\nSweep caps (half-angle about the base joint): {}", caps.join(", "));
                     if let Some(a) = &summary.adaptive {
                         println!(
                             "Adaptive: {} blocks of {} trials, converged: {}",
@@ -162,11 +146,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                     if let Some(c) = &summary.contributions {
                         println!("{}", render_contributions(c));
                     }
-                    println!(
-                        "{} trials in {:.1} s",
-                        summary.trials,
-                        started.elapsed().as_secs_f64()
-                    );
+                    println!("{} trials in {:.1} s", summary.trials, started.elapsed().as_secs_f64());
                     if let Some(dir) = out {
                         println!("results written to {}", dir.display());
                     }

@@ -30,10 +30,7 @@ pub fn trial_rng(seed: u64, index: u64) -> Pcg64 {
 /// One trial: corrupt, calibrate, compare with the truth.
 pub fn trial(data: &PerfectDataset, model: &ErrorModel, seed: u64, index: u64) -> TrialResult {
     let mut rng = trial_rng(seed, index);
-    let input = data.input(&mut Sampler {
-        model,
-        rng: &mut rng,
-    });
+    let input = data.input(&mut Sampler { model, rng: &mut rng });
     let cal = calibrate(&input).map_err(|e| e.to_string())?;
     let got = cal.hexapod.to_parameters();
     let want = data.truth.hexapod.to_parameters();
@@ -58,10 +55,7 @@ pub fn run_range(
     let mut start = range.start;
     while start < range.end {
         let end = (start + CHUNK).min(range.end);
-        let chunk: Vec<TrialResult> = (start..end)
-            .into_par_iter()
-            .map(|i| trial(data, model, seed, i))
-            .collect();
+        let chunk: Vec<TrialResult> = (start..end).into_par_iter().map(|i| trial(data, model, seed, i)).collect();
         out.extend(chunk);
         progress(end - range.start);
         start = end;
@@ -83,9 +77,7 @@ pub struct Analysis {
 /// Splits trial results into the per-parameter columns and the failures.
 #[must_use]
 pub fn columns(results: &[TrialResult], first_index: u64) -> (Vec<Vec<f64>>, Vec<(u64, String)>) {
-    let mut cols: Vec<Vec<f64>> = (0..PARAMETER_COUNT)
-        .map(|_| Vec::with_capacity(results.len()))
-        .collect();
+    let mut cols: Vec<Vec<f64>> = (0..PARAMETER_COUNT).map(|_| Vec::with_capacity(results.len())).collect();
     let mut failures = Vec::new();
     for (i, r) in results.iter().enumerate() {
         match r {
@@ -105,11 +97,7 @@ pub fn columns(results: &[TrialResult], first_index: u64) -> (Vec<Vec<f64>>, Vec
 pub fn analyse(results: &[TrialResult], first_index: u64) -> Analysis {
     let (mut cols, failures) = columns(results, first_index);
     let parameters = cols.iter_mut().map(|c| summarise(c)).collect();
-    Analysis {
-        trials: results.len(),
-        failures,
-        parameters,
-    }
+    Analysis { trials: results.len(), failures, parameters }
 }
 
 /// Outcome of the adaptive procedure.
@@ -146,12 +134,7 @@ pub fn adaptive_ratio(blocks: &[Vec<Summary>], n_dig: u32) -> f64 {
         };
         let u_all = blocks.iter().map(|b| b[k].std).sum::<f64>() / h;
         let delta = numerical_tolerance(u_all, n_dig);
-        let s = [
-            get(&|s| s.mean),
-            get(&|s| s.std),
-            get(&|s| s.symmetric_low),
-            get(&|s| s.symmetric_high),
-        ];
+        let s = [get(&|s| s.mean), get(&|s| s.std), get(&|s| s.symmetric_low), get(&|s| s.symmetric_high)];
         for sz in s {
             let ratio = if delta > 0.0 { 2.0 * sz / delta } else { 0.0 };
             worst = worst.max(ratio);
@@ -190,12 +173,7 @@ pub fn run_adaptive(
             }
         }
     }
-    let info = Adaptive {
-        blocks: blocks.len(),
-        block_size: m as usize,
-        converged,
-        worst_ratio: worst,
-    };
+    let info = Adaptive { blocks: blocks.len(), block_size: m as usize, converged, worst_ratio: worst };
     (all, info)
 }
 
@@ -211,10 +189,7 @@ mod tests {
         let data = PerfectDataset::build(&config).unwrap();
         let model = ErrorModel::new(&config.budget, Sources::All);
         let run = |threads| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| run_range(&data, &model, 42, 0..600, |_| {}))
         };
         let one = run(1);

@@ -72,12 +72,7 @@ impl RawWriter {
 pub fn read_raw(path: &Path) -> io::Result<(RawHeader, Vec<[f64; PARAMETER_COUNT]>)> {
     let mut bytes = Vec::new();
     BufReader::new(File::open(path)?).read_to_end(&mut bytes)?;
-    let bad = |m: &str| {
-        io::Error::new(
-            io::ErrorKind::InvalidData,
-            format!("{}: {m}", path.display()),
-        )
-    };
+    let bad = |m: &str| io::Error::new(io::ErrorKind::InvalidData, format!("{}: {m}", path.display()));
     if bytes.len() < 40 || &bytes[..8] != RAW_MAGIC {
         return Err(bad("not a hexcal trial file"));
     }
@@ -86,12 +81,7 @@ pub fn read_raw(path: &Path) -> io::Result<(RawHeader, Vec<[f64; PARAMETER_COUNT
     if u32_at(8) != RAW_VERSION {
         return Err(bad("unsupported version"));
     }
-    let header = RawHeader {
-        values: u32_at(12),
-        seed: u64_at(16),
-        first_index: u64_at(24),
-        total_trials: u64_at(32),
-    };
+    let header = RawHeader { values: u32_at(12), seed: u64_at(16), first_index: u64_at(24), total_trials: u64_at(32) };
     if header.values as usize != PARAMETER_COUNT {
         return Err(bad("wrong number of values per trial"));
     }
@@ -131,12 +121,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("hexcal-raw-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("trials.bin");
-        let header = RawHeader {
-            seed: 5,
-            first_index: 10,
-            total_trials: 30,
-            values: PARAMETER_COUNT as u32,
-        };
+        let header = RawHeader { seed: 5, first_index: 10, total_trials: 30, values: PARAMETER_COUNT as u32 };
         let mut w = RawWriter::create(&path, header).unwrap();
         let rows: Vec<TrialResult> = vec![Ok([1.5; PARAMETER_COUNT]), Err("failed".into())];
         w.append(&rows).unwrap();
@@ -148,18 +133,8 @@ mod tests {
         let mut bytes = std::fs::read(&path).unwrap();
         bytes.truncate(bytes.len() - 3);
         std::fs::write(&path, &bytes).unwrap();
-        assert!(
-            read_raw(&path)
-                .unwrap_err()
-                .to_string()
-                .contains("truncated")
-        );
+        assert!(read_raw(&path).unwrap_err().to_string().contains("truncated"));
         std::fs::write(&path, b"garbage").unwrap();
-        assert!(
-            read_raw(&path)
-                .unwrap_err()
-                .to_string()
-                .contains("not a hexcal trial file")
-        );
+        assert!(read_raw(&path).unwrap_err().to_string().contains("not a hexcal trial file"));
     }
 }

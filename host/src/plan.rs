@@ -35,11 +35,7 @@ pub struct PlanError {
 
 impl fmt::Display for PlanError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "sweep of strut {}, pose {}: {}",
-            self.strut, self.pose, self.reason
-        )
+        write!(f, "sweep of strut {}, pose {}: {}", self.strut, self.pose, self.reason)
     }
 }
 
@@ -98,11 +94,7 @@ pub fn sweep(machine: &Machine, plan: &Plan, strut: usize) -> Result<Sweep, Plan
                 tilt * (phi + 1.0).cos(),
                 0.0,
             )
-            .map_err(|e| PlanError {
-                strut,
-                pose: k,
-                reason: e.to_string(),
-            })?;
+            .map_err(|e| PlanError { strut, pose: k, reason: e.to_string() })?;
             let pose = hold_length(machine, target, strut, length);
             if within_stroke(machine, &pose).is_ok() {
                 found = Some(pose);
@@ -110,32 +102,19 @@ pub fn sweep(machine: &Machine, plan: &Plan, strut: usize) -> Result<Sweep, Plan
             }
             scale *= 0.8;
         }
-        let pose = found.ok_or_else(|| PlanError {
-            strut,
-            pose: k,
-            reason: "no excursion within stroke".into(),
-        })?;
+        let pose = found.ok_or_else(|| PlanError { strut, pose: k, reason: "no excursion within stroke".into() })?;
         commanded.push(pose);
     }
     let cap_half_angle_deg = cap_half_angle(machine, strut, &commanded);
-    Ok(Sweep {
-        strut,
-        commanded,
-        cap_half_angle_deg,
-    })
+    Ok(Sweep { strut, commanded, cap_half_angle_deg })
 }
 
 fn cap_half_angle(machine: &Machine, strut: usize, poses: &[Pose<f64>]) -> f64 {
     let b = machine.hexapod.base_joints_m()[strut];
     let p = machine.hexapod.platform_joints_s()[strut];
-    let dirs: Vec<Vector3<f64>> = poses
-        .iter()
-        .map(|pose| (pose.transform_point(&p) - b).normalize())
-        .collect();
+    let dirs: Vec<Vector3<f64>> = poses.iter().map(|pose| (pose.transform_point(&p) - b).normalize()).collect();
     let mean = dirs.iter().fold(Vector3::zeros(), |a, d| a + d).normalize();
-    dirs.iter()
-        .map(|d| d.dot(&mean).clamp(-1.0, 1.0).acos().to_degrees())
-        .fold(0.0, f64::max)
+    dirs.iter().map(|d| d.dot(&mean).clamp(-1.0, 1.0).acos().to_degrees()).fold(0.0, f64::max)
 }
 
 /// All six sweeps.
@@ -162,12 +141,7 @@ mod tests {
                 assert!((l[s.strut] - m.hexapod.initial_lengths_mm()[s.strut]).abs() < 1e-9);
                 within_stroke(&m, pose).unwrap();
             }
-            assert!(
-                s.cap_half_angle_deg > 5.0,
-                "strut {}: cap {}",
-                s.strut,
-                s.cap_half_angle_deg
-            );
+            assert!(s.cap_half_angle_deg > 5.0, "strut {}: cap {}", s.strut, s.cap_half_angle_deg);
         }
     }
 }

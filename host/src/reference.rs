@@ -18,20 +18,13 @@ pub fn plane(points: &[Point3<f64>]) -> (Point3<f64>, Vector3<f64>) {
     let a = DMatrix::from_fn(n, 3, |i, j| points[i][j] - c[j]);
     let svd = a.svd(false, true);
     let v_t = svd.v_t.unwrap_or_else(|| DMatrix::identity(3, 3));
-    let k = (0..3)
-        .min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))
-        .unwrap_or(2);
-    (
-        Point3::from(c),
-        Vector3::new(v_t[(k, 0)], v_t[(k, 1)], v_t[(k, 2)]).normalize(),
-    )
+    let k = (0..3).min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j])).unwrap_or(2);
+    (Point3::from(c), Vector3::new(v_t[(k, 0)], v_t[(k, 1)], v_t[(k, 2)]).normalize())
 }
 
 /// Least-squares solution of A x = b by SVD.
 fn svd_solve(a: DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
-    a.svd(true, true)
-        .solve(b, 1e-14)
-        .unwrap_or_else(|_| DVector::zeros(b.len()))
+    a.svd(true, true).solve(b, 1e-14).unwrap_or_else(|_| DVector::zeros(b.len()))
 }
 
 /// K concentric hyperspheres in D = `points[0][0].len()` dimensions, by a plain
@@ -41,11 +34,8 @@ fn svd_solve(a: DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
 pub fn concentric(sets: &[Vec<Vec<f64>>]) -> (Vec<f64>, Vec<f64>) {
     let d = sets[0][0].len();
     let k = sets.len();
-    let rows: Vec<(usize, &Vec<f64>)> = sets
-        .iter()
-        .enumerate()
-        .flat_map(|(s, set)| set.iter().map(move |p| (s, p)))
-        .collect();
+    let rows: Vec<(usize, &Vec<f64>)> =
+        sets.iter().enumerate().flat_map(|(s, set)| set.iter().map(move |p| (s, p))).collect();
     let n = rows.len();
     // Kåsa: |p|² = 2 c·p + ρ_s.
     let a = DMatrix::from_fn(n, d + k, |i, j| {
@@ -66,23 +56,13 @@ pub fn concentric(sets: &[Vec<Vec<f64>>]) -> (Vec<f64>, Vec<f64>) {
     let residuals = |c: &[f64], r: &[f64]| -> DVector<f64> {
         DVector::from_fn(n, |i, _| {
             let (s, p) = rows[i];
-            p.iter()
-                .zip(c)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt()
-                - r[s]
+            p.iter().zip(c).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt() - r[s]
         })
     };
     let jacobian = |c: &[f64]| {
         DMatrix::from_fn(n, d + k, |i, j| {
             let (s, p) = rows[i];
-            let dist = p
-                .iter()
-                .zip(c)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt();
+            let dist = p.iter().zip(c).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
             if j < d {
                 -(p[j] - c[j]) / dist
             } else if j - d == s {
@@ -153,18 +133,9 @@ pub fn sphere(points: &[Point3<f64>]) -> (Point3<f64>, f64) {
 #[must_use]
 pub fn circle(points: &[Point3<f64>]) -> (Point3<f64>, f64, Vector3<f64>) {
     let (origin, n) = plane(points);
-    let u = n
-        .cross(&if n.x.abs() < 0.5 {
-            Vector3::x()
-        } else {
-            Vector3::y()
-        })
-        .normalize();
+    let u = n.cross(&if n.x.abs() < 0.5 { Vector3::x() } else { Vector3::y() }).normalize();
     let v = n.cross(&u);
-    let flat: Vec<Vec<f64>> = points
-        .iter()
-        .map(|p| vec![(p - origin).dot(&u), (p - origin).dot(&v)])
-        .collect();
+    let flat: Vec<Vec<f64>> = points.iter().map(|p| vec![(p - origin).dot(&u), (p - origin).dot(&v)]).collect();
     let (c, r) = concentric(&[flat]);
     (origin + u * c[0] + v * c[1], r[0], n)
 }

@@ -68,11 +68,7 @@ pub struct RunSummary {
 
 /// Assembles the per-parameter rows.
 #[must_use]
-pub fn rows(
-    analysis: &Analysis,
-    truth: &[f64; PARAMETER_COUNT],
-    linear: Option<&Linear>,
-) -> Vec<ParameterRow> {
+pub fn rows(analysis: &Analysis, truth: &[f64; PARAMETER_COUNT], linear: Option<&Linear>) -> Vec<ParameterRow> {
     (0..PARAMETER_COUNT)
         .map(|k| {
             let mc = analysis.parameters[k];
@@ -90,11 +86,7 @@ pub fn rows(
 }
 
 fn scaled(v: f64, unit: &str) -> (f64, &'static str) {
-    if unit == "rad" {
-        (v * 1e6, "µrad")
-    } else {
-        (v * 1e3, "µm")
-    }
+    if unit == "rad" { (v * 1e6, "µrad") } else { (v * 1e3, "µm") }
 }
 
 /// The parameter table, errors in µm (µrad for the axis).
@@ -110,24 +102,14 @@ pub fn render_parameters(summary: &RunSummary) -> String {
     let _ = writeln!(
         out,
         "{:<13} {:>5} {:>8} {:>8} {:>19} {:>19} {:>8} {:>8} {:>6}",
-        "parameter",
-        "unit",
-        "mean",
-        "u(MC)",
-        "symmetric 95 %",
-        "shortest 95 %",
-        "max|e|",
-        "u(lin)",
-        "§8"
+        "parameter", "unit", "mean", "u(MC)", "symmetric 95 %", "shortest 95 %", "max|e|", "u(lin)", "§8"
     );
     for r in &summary.parameters {
         let m = &r.monte_carlo;
         let (mean, unit) = scaled(m.mean, &r.unit);
         let f = |v: f64| scaled(v, &r.unit).0;
         let lin = r.linear_u.map_or("-".into(), |u| format!("{:.2}", f(u)));
-        let verdict = r
-            .validation
-            .map_or("-", |v| if v.validated { "ok" } else { "differ" });
+        let verdict = r.validation.map_or("-", |v| if v.validated { "ok" } else { "differ" });
         let _ = writeln!(
             out,
             "{:<13} {:>5} {:>8.2} {:>8.2} [{:>7.2}, {:>7.2}] [{:>7.2}, {:>7.2}] {:>8.2} {:>8} {:>6}",
@@ -175,20 +157,14 @@ pub fn render_contributions(c: &Contributions) -> String {
         (u[r.clone()].iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt()
     };
     // Shares are relative to the sum over the single-component sources (all but the first two).
-    let totals: Vec<f64> = GROUPS
-        .iter()
-        .map(|(_, r)| c.u.iter().skip(2).map(|u| group_rms(u, r).powi(2)).sum())
-        .collect();
+    let totals: Vec<f64> =
+        GROUPS.iter().map(|(_, r)| c.u.iter().skip(2).map(|u| group_rms(u, r).powi(2)).sum()).collect();
     for (name, u) in c.sources.iter().zip(&c.u) {
         let _ = write!(out, "{name:<42}");
         for ((_, r), total) in GROUPS.iter().zip(&totals) {
             let v = group_rms(u, r);
             let scale = if r.start >= 45 { 1e6 } else { 1e3 };
-            let share = if *total > 0.0 {
-                100.0 * v * v / total
-            } else {
-                0.0
-            };
+            let share = if *total > 0.0 { 100.0 * v * v / total } else { 0.0 };
             let _ = write!(out, " {:>8.2} ({:>5.1}%)", v * scale, share);
         }
         let _ = writeln!(out);

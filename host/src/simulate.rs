@@ -60,10 +60,8 @@ fn bar(total: u64, show: bool, label: &str) -> indicatif::ProgressBar {
         return indicatif::ProgressBar::hidden();
     }
     let pb = indicatif::ProgressBar::new(total);
-    let style = indicatif::ProgressStyle::with_template(
-        "{msg} [{bar:40}] {pos}/{len} trials, {per_sec}, {eta} left",
-    )
-    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    let style = indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} trials, {per_sec}, {eta} left")
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
     pb.set_style(style);
     pb.set_message(label.to_string());
     pb
@@ -124,37 +122,18 @@ fn contributions(config: &MachineConfig, data: &PerfectDataset, opts: &Options) 
         sources.push((format!("base half: {}", c.name), Sources::BaseComponent(i)));
     }
     for (i, c) in b.platform_half.iter().enumerate() {
-        sources.push((
-            format!("platform half: {}", c.name),
-            Sources::PlatformComponent(i),
-        ));
+        sources.push((format!("platform half: {}", c.name), Sources::PlatformComponent(i)));
     }
     let trials = opts.trials.min(10_000);
-    let pb = bar(
-        trials * sources.len() as u64,
-        opts.progress,
-        "contribution trials",
-    );
+    let pb = bar(trials * sources.len() as u64, opts.progress, "contribution trials");
     let mut u = Vec::new();
     for (k, (_, s)) in sources.iter().enumerate() {
         let model = ErrorModel::new(b, *s);
-        let results = run_range(data, &model, opts.seed, 0..trials, |d| {
-            pb.set_position(k as u64 * trials + d)
-        });
-        u.push(
-            analyse(&results, 0)
-                .parameters
-                .iter()
-                .map(|p| p.std)
-                .collect(),
-        );
+        let results = run_range(data, &model, opts.seed, 0..trials, |d| pb.set_position(k as u64 * trials + d));
+        u.push(analyse(&results, 0).parameters.iter().map(|p| p.std).collect());
     }
     pb.finish_and_clear();
-    Contributions {
-        trials: trials as usize,
-        sources: sources.into_iter().map(|(n, _)| n).collect(),
-        u,
-    }
+    Contributions { trials: trials as usize, sources: sources.into_iter().map(|(n, _)| n).collect(), u }
 }
 
 fn summarise_run(
@@ -164,14 +143,8 @@ fn summarise_run(
     opts: &Options,
 ) -> Result<RunSummary> {
     let model = ErrorModel::new(&config.budget, Sources::All);
-    let linear = if opts.linear {
-        Some(propagate(data, &model)?)
-    } else {
-        None
-    };
-    let contributions = opts
-        .contributions
-        .then(|| contributions(config, data, opts));
+    let linear = if opts.linear { Some(propagate(data, &model)?) } else { None };
+    let contributions = opts.contributions.then(|| contributions(config, data, opts));
     Ok(RunSummary {
         machine: config.name.clone(),
         seed: opts.seed,
@@ -181,11 +154,7 @@ fn summarise_run(
         cap_half_angle_deg: data.cap_half_angle_deg,
         adaptive: None,
         linear_inputs: linear.as_ref().map(|l| l.inputs),
-        parameters: rows(
-            analysis,
-            &data.truth.hexapod.to_parameters(),
-            linear.as_ref(),
-        ),
+        parameters: rows(analysis, &data.truth.hexapod.to_parameters(), linear.as_ref()),
         contributions,
     })
 }
@@ -224,15 +193,11 @@ fn write_outputs(dir: &Path, summary: &RunSummary, results: &[TrialResult]) -> R
             format!("{:e}", m.shortest_high),
             format!("{:e}", m.max_abs),
             r.linear_u.map_or(String::new(), |u| format!("{u:e}")),
-            r.validation
-                .map_or(String::new(), |v| v.validated.to_string()),
+            r.validation.map_or(String::new(), |v| v.validated.to_string()),
         ])?;
     }
     csv.flush()?;
-    let ok: Vec<Vec<f64>> = results
-        .iter()
-        .filter_map(|r| r.as_ref().ok().map(|v| v.to_vec()))
-        .collect();
+    let ok: Vec<Vec<f64>> = results.iter().filter_map(|r| r.as_ref().ok().map(|v| v.to_vec())).collect();
     let corr = correlation(&ok, PARAMETER_COUNT);
     let mut csv = csv::Writer::from_path(dir.join("correlation.csv"))?;
     let mut head = vec![String::from("parameter")];
@@ -264,10 +229,7 @@ pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSumm
         let range = shard_range(opts.trials, k, n);
         let results = run_streaming(&data, &model, opts, range.clone())?;
         if let Some(dir) = &opts.out {
-            write_json(
-                &dir.join("failures.json"),
-                &analyse(&results, range.start).failures,
-            )?;
+            write_json(&dir.join("failures.json"), &analyse(&results, range.start).failures)?;
         }
         return Ok(None);
     }
@@ -309,15 +271,12 @@ pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSumm
 /// # Errors
 /// Unreadable or inconsistent shards (different seeds, gaps, overlaps).
 pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<RunSummary> {
-    let first = shards
-        .first()
-        .ok_or("merge needs at least one shard directory")?;
+    let first = shards.first().ok_or("merge needs at least one shard directory")?;
     let config = MachineConfig::from_file(&first.join("machine.toml"))?;
     let mut parts = Vec::new();
     for dir in shards {
         let (h, rows) = read_raw(&dir.join("trials.bin"))?;
-        let failures: Vec<(u64, String)> =
-            serde_json::from_str(&std::fs::read_to_string(dir.join("failures.json"))?)?;
+        let failures: Vec<(u64, String)> = serde_json::from_str(&std::fs::read_to_string(dir.join("failures.json"))?)?;
         parts.push((h, rows, failures));
     }
     parts.sort_by_key(|(h, _, _)| h.first_index);
@@ -359,12 +318,7 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<Run
         std::fs::create_dir_all(dir)?;
         let mut w = RawWriter::create(
             &dir.join("trials.bin"),
-            RawHeader {
-                seed,
-                first_index: 0,
-                total_trials: total,
-                values: PARAMETER_COUNT as u32,
-            },
+            RawHeader { seed, first_index: 0, total_trials: total, values: PARAMETER_COUNT as u32 },
         )?;
         w.append(&results)?;
         std::fs::write(dir.join("machine.toml"), config.to_toml()?)?;
@@ -390,20 +344,11 @@ mod tests {
             linear: false,
             ..Options::default()
         };
-        let whole = simulate(&config, &opts(base.join("whole"), None))
-            .unwrap()
-            .unwrap();
+        let whole = simulate(&config, &opts(base.join("whole"), None)).unwrap().unwrap();
         for k in 0..3 {
-            assert!(
-                simulate(&config, &opts(base.join(format!("s{k}")), Some((k, 3))))
-                    .unwrap()
-                    .is_none()
-            );
+            assert!(simulate(&config, &opts(base.join(format!("s{k}")), Some((k, 3)))).unwrap().is_none());
         }
-        let dirs: Vec<PathBuf> = [2, 0, 1]
-            .iter()
-            .map(|k| base.join(format!("s{k}")))
-            .collect();
+        let dirs: Vec<PathBuf> = [2, 0, 1].iter().map(|k| base.join(format!("s{k}"))).collect();
         let merged = merge(&dirs, Some(&base.join("merged")), false).unwrap();
         assert_eq!(merged, whole);
         let err = merge(&dirs[..2], None, false).unwrap_err().to_string();

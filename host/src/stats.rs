@@ -107,9 +107,7 @@ pub fn numerical_tolerance(u: f64, n_dig: u32) -> f64 {
 #[must_use]
 pub fn correlation(rows: &[Vec<f64>], k: usize) -> Vec<Vec<f64>> {
     let m = rows.len() as f64;
-    let means: Vec<f64> = (0..k)
-        .map(|j| rows.iter().map(|r| r[j]).sum::<f64>() / m)
-        .collect();
+    let means: Vec<f64> = (0..k).map(|j| rows.iter().map(|r| r[j]).sum::<f64>() / m).collect();
     let mut cov = vec![vec![0.0; k]; k];
     for r in rows {
         for i in 0..k {
@@ -159,12 +157,7 @@ pub fn validate_linear(y: f64, u: f64, summary: &Summary, n_dig: u32) -> Validat
     let d_low = (y - big_u - summary.symmetric_low).abs();
     let d_high = (y + big_u - summary.symmetric_high).abs();
     let tolerance = numerical_tolerance(u, n_dig);
-    Validation {
-        d_low,
-        d_high,
-        tolerance,
-        validated: d_low <= tolerance && d_high <= tolerance,
-    }
+    Validation { d_low, d_high, tolerance, validated: d_low <= tolerance && d_high <= tolerance }
 }
 
 #[cfg(test)]
@@ -185,9 +178,7 @@ mod tests {
 
     #[test]
     fn shortest_interval_hugs_a_skewed_sample() {
-        let mut v: Vec<f64> = (0..10_000)
-            .map(|i| (f64::from(i) / 10_000.0).powi(4))
-            .collect();
+        let mut v: Vec<f64> = (0..10_000).map(|i| (f64::from(i) / 10_000.0).powi(4)).collect();
         let s = summarise(&mut v);
         assert!(s.shortest_low < s.symmetric_low);
         assert!(s.shortest_high - s.shortest_low < s.symmetric_high - s.symmetric_low);

@@ -27,12 +27,9 @@ pub fn cap_points(
             let t = (i as f64 + 0.5) / n as f64;
             let polar = cap_deg.to_radians() * t.sqrt();
             let az = i as f64 * 2.399_963;
-            let p =
-                centre + (a * polar.cos() + (u * az.cos() + v * az.sin()) * polar.sin()) * radius;
+            let p = centre + (a * polar.cos() + (u * az.cos() + v * az.sin()) * polar.sin()) * radius;
             match (&noise, sigma_mm > 0.0) {
-                (Some(d), true) => {
-                    p + Vector3::new(d.sample(&mut rng), d.sample(&mut rng), d.sample(&mut rng))
-                }
+                (Some(d), true) => p + Vector3::new(d.sample(&mut rng), d.sample(&mut rng), d.sample(&mut rng)),
                 _ => p,
             }
         })
@@ -60,9 +57,7 @@ pub fn circle_points(
             let a = std::f64::consts::TAU * i as f64 / n as f64;
             let p = centre + (u * a.cos() + v * a.sin()) * radius;
             match (&noise, sigma_mm > 0.0) {
-                (Some(d), true) => {
-                    p + Vector3::new(d.sample(&mut rng), d.sample(&mut rng), d.sample(&mut rng))
-                }
+                (Some(d), true) => p + Vector3::new(d.sample(&mut rng), d.sample(&mut rng), d.sample(&mut rng)),
                 _ => p,
             }
         })

@@ -7,8 +7,8 @@ use hexcal::budget::NoErrors;
 use hexcal::config::MachineConfig;
 use hexcal::dataset::PerfectDataset;
 use hexcal_core::calibration::{
-    CalibrationError, CalibrationInput, DefaultCalibrationInput, HomeMeasurement, Measured,
-    SpindleCircle, Step, SweepPose, calibrate,
+    CalibrationError, CalibrationInput, DefaultCalibrationInput, HomeMeasurement, Measured, SpindleCircle, Step,
+    SweepPose, calibrate,
 };
 use hexcal_core::fit::FitError;
 use hexcal_core::frame::FrameError;
@@ -32,31 +32,26 @@ fn worst_error(got: &[f64; 47], want: &[f64; 47]) -> (usize, f64) {
 fn perfect_data_gives_every_parameter_to_rounding_in_f64() {
     let (data, input) = perfect();
     let cal = calibrate(&input).unwrap();
-    let (i, e) = worst_error(
-        &cal.hexapod.to_parameters(),
-        &data.truth.hexapod.to_parameters(),
-    );
-    println!(
-        "f64: largest parameter error {e:e} ({})",
-        hexcal::params::name(i)
-    );
+    let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.truth.hexapod.to_parameters());
+    println!("f64: largest parameter error {e:e} ({})", hexcal::params::name(i));
     assert!(e <= 1e-9, "parameter {i}: {e:e}");
     // Diagnostics reflect perfect data.
-    assert!(
-        cal.diagnostics
-            .base_joints
-            .iter()
-            .all(|s| s.rms_mm < 1e-9 && s.points == 48)
-    );
+    assert!(cal.diagnostics.base_joints.iter().all(|s| s.rms_mm < 1e-9 && s.points == 48));
     assert!(cal.diagnostics.home_range_mm.iter().all(|r| *r < 1e-9));
+}
+
+#[test]
+fn the_papers_separate_joint_fits_also_recover_perfect_data() {
+    use hexcal_core::calibration::{CalibrationOptions, JointFit, calibrate_with};
+    let (data, input) = perfect();
+    let cal = calibrate_with(&input, &CalibrationOptions { joint_fit: JointFit::Separate }).unwrap();
+    let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.truth.hexapod.to_parameters());
+    assert!(e <= 1e-9, "parameter {i}: {e:e}");
 }
 
 fn to_f32(input: &DefaultCalibrationInput<f64>) -> DefaultCalibrationInput<f32> {
     let p = |q: &Point3<f64>| q.cast::<f32>();
-    let m = |x: &Measured<f64>| Measured {
-        station: x.station,
-        point: p(&x.point),
-    };
+    let m = |x: &Measured<f64>| Measured { station: x.station, point: p(&x.point) };
     let mut out = CalibrationInput::new();
     for s in &input.stations {
         out.stations.push(s.map(|q| p(&q))).unwrap();
@@ -86,10 +81,7 @@ fn to_f32(input: &DefaultCalibrationInput<f64>) -> DefaultCalibrationInput<f32> 
     });
     for h in &input.home {
         out.home
-            .push(HomeMeasurement {
-                station: h.station,
-                platform_points: h.platform_points.map(|q| p(&q)),
-            })
+            .push(HomeMeasurement { station: h.station, platform_points: h.platform_points.map(|q| p(&q)) })
             .unwrap();
     }
     out
@@ -101,10 +93,7 @@ fn perfect_data_in_f32_within_measured_bound() {
     let cal = calibrate(&to_f32(&input)).unwrap();
     let got = cal.hexapod.to_parameters().map(f64::from);
     let (i, e) = worst_error(&got, &data.truth.hexapod.to_parameters());
-    println!(
-        "f32: largest parameter error {e:e} ({})",
-        hexcal::params::name(i)
-    );
+    println!("f32: largest parameter error {e:e} ({})", hexcal::params::name(i));
     // Measured 3.5e-3 mm (L0_1; docs/ACCURACY.md): f32 rounding of coordinates ~2 m from
     // the tracker (≈1e-4 mm) magnified by the small-cap sphere fits. Bound with 4× margin.
     assert!(e <= 0.015, "parameter {i}: {e:e}");
@@ -116,10 +105,7 @@ fn a_sweep_too_short_to_fit_is_named() {
     input.sweeps[2].truncate(1);
     assert_eq!(
         calibrate(&input).unwrap_err(),
-        CalibrationError::Fit {
-            step: Step::BaseJoint(2),
-            error: FitError::TooFewPoints { needed: 5, got: 2 }
-        }
+        CalibrationError::Fit { step: Step::BaseJoint(2), error: FitError::TooFewPoints { needed: 5, got: 2 } }
     );
 }
 
@@ -132,13 +118,7 @@ fn identical_sweep_poses_are_degenerate() {
     }
     let err = calibrate(&input).unwrap_err();
     assert!(
-        matches!(
-            err,
-            CalibrationError::Fit {
-                step: Step::BaseJoint(4),
-                error: FitError::Degenerate { .. }
-            }
-        ),
+        matches!(err, CalibrationError::Fit { step: Step::BaseJoint(4), error: FitError::Degenerate { .. } }),
         "{err:?}"
     );
 }
@@ -151,13 +131,7 @@ fn collinear_platform_gauge_points_are_named() {
     pose.platform_points[2] = a + (b - a) * 2.0;
     let err = calibrate(&input).unwrap_err();
     assert!(
-        matches!(
-            err,
-            CalibrationError::Frame {
-                step: Step::PlatformJoint(1),
-                error: FrameError::Collinear { .. }
-            }
-        ),
+        matches!(err, CalibrationError::Frame { step: Step::PlatformJoint(1), error: FrameError::Collinear { .. } }),
         "{err:?}"
     );
 }
@@ -167,37 +141,19 @@ fn missing_steps_are_named() {
     let (_, input) = perfect();
     let mut no_origin = input.clone();
     no_origin.origin = None;
-    assert_eq!(
-        calibrate(&no_origin).unwrap_err(),
-        CalibrationError::MissingStep(Step::Origin)
-    );
+    assert_eq!(calibrate(&no_origin).unwrap_err(), CalibrationError::MissingStep(Step::Origin));
     let mut no_spindle = input.clone();
     no_spindle.spindle = None;
-    assert_eq!(
-        calibrate(&no_spindle).unwrap_err(),
-        CalibrationError::MissingStep(Step::Spindle)
-    );
+    assert_eq!(calibrate(&no_spindle).unwrap_err(), CalibrationError::MissingStep(Step::Spindle));
     let mut no_home = input.clone();
     no_home.home.clear();
-    assert_eq!(
-        calibrate(&no_home).unwrap_err(),
-        CalibrationError::MissingStep(Step::Home)
-    );
+    assert_eq!(calibrate(&no_home).unwrap_err(), CalibrationError::MissingStep(Step::Home));
     let mut no_station = input.clone();
     no_station.stations.clear();
-    assert_eq!(
-        calibrate(&no_station).unwrap_err(),
-        CalibrationError::MissingStep(Step::Station(0))
-    );
+    assert_eq!(calibrate(&no_station).unwrap_err(), CalibrationError::MissingStep(Step::Station(0)));
     let mut unknown = input;
     unknown.home[0].station = 3;
-    assert_eq!(
-        calibrate(&unknown).unwrap_err(),
-        CalibrationError::UnknownStation {
-            step: Step::Home,
-            station: 3
-        }
-    );
+    assert_eq!(calibrate(&unknown).unwrap_err(), CalibrationError::UnknownStation { step: Step::Home, station: 3 });
 }
 
 #[test]
@@ -206,9 +162,6 @@ fn non_finite_measurement_is_named() {
     input.table_points[5].point.y = f64::NAN;
     assert_eq!(
         calibrate(&input).unwrap_err(),
-        CalibrationError::Fit {
-            step: Step::TablePlane,
-            error: FitError::NonFinite { index: 5 }
-        }
+        CalibrationError::Fit { step: Step::TablePlane, error: FitError::NonFinite { index: 5 } }
     );
 }

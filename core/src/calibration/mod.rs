@@ -21,7 +21,9 @@ mod input;
 mod steps;
 
 pub use input::{
-    CalibrationInput, DEFAULT_CAPACITY, DefaultCalibrationInput, HomeMeasurement, MAX_STATIONS,
-    Measured, SpindleCircle, SweepPose,
+    CalibrationInput, DEFAULT_CAPACITY, DefaultCalibrationInput, HomeMeasurement, MAX_STATIONS, Measured,
+    SpindleCircle, SweepPose,
 };
-pub use steps::{Calibration, CalibrationError, Diagnostics, Step, calibrate};
+pub use steps::{
+    Calibration, CalibrationError, CalibrationOptions, Diagnostics, JointFit, Step, calibrate, calibrate_with,
+};

@@ -7,7 +7,8 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::input::{CalibrationInput, MAX_STATIONS, Measured, SweepPose};
 use crate::fit::{
-    CircleStats, FitError, FitStats, fit_circle, fit_concentric_spheres, fit_line, fit_plane,
+    CircleStats, ConcentricSpheres, FitError, FitStats, fit_circle, fit_concentric_spheres, fit_line, fit_plane,
+    fit_sphere,
 };
 use crate::frame::{FrameError, frame_from_three_points, machine_frame};
 use crate::hexapod::{Hexapod, HexapodError, STRUTS, spindle_frame_in_pr};
@@ -145,37 +146,55 @@ impl<T: Real> Stations<T> {
         self.r_t_meas
             .get(usize::from(m.station))
             .map(|t| t * m.point)
-            .ok_or(CalibrationError::UnknownStation {
-                step,
-                station: m.station,
-            })
+            .ok_or(CalibrationError::UnknownStation { step, station: m.station })
     }
 
     fn transform(&self, step: Step, station: u8) -> Result<&Isometry3<T>, T> {
-        self.r_t_meas
-            .get(usize::from(station))
-            .ok_or(CalibrationError::UnknownStation { step, station })
+        self.r_t_meas.get(usize::from(station)).ok_or(CalibrationError::UnknownStation { step, station })
     }
 
     /// R T PR from three platform gauge points measured by `station`.
-    fn platform_frame(
-        &self,
-        step: Step,
-        station: u8,
-        points: &[Point3<T>; 3],
-    ) -> Result<Isometry3<T>, T> {
+    fn platform_frame(&self, step: Step, station: u8, points: &[Point3<T>; 3]) -> Result<Isometry3<T>, T> {
         let t = self.transform(step, station)?;
         let [a, b, c] = points.map(|p| t * p);
         frame_from_three_points(&a, &b, &c).map_err(|error| CalibrationError::Frame { step, error })
     }
 }
 
+/// How the joint centres are fitted in step 2.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum JointFit {
+    /// One concentric fit of both gauge points' spheres (one centre, two radii): better
+    /// conditioned, the default.
+    #[default]
+    Concentric,
+    /// The paper's separate fits: one sphere per gauge point, the joint at the mean of the
+    /// two centres.
+    Separate,
+}
+
+/// Options of the calibration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CalibrationOptions {
+    /// How joint centres are fitted.
+    pub joint_fit: JointFit,
+}
+
+/// Runs the sequential calibration (paper §3) on `input` with the default options.
+///
+/// # Errors
+/// [`CalibrationError`] naming the step that failed and why.
+pub fn calibrate<T: Real, const N: usize>(input: &CalibrationInput<T, N>) -> Result<Calibration<T>, T> {
+    calibrate_with(input, &CalibrationOptions::default())
+}
+
 /// Runs the sequential calibration (paper §3) on `input`.
 ///
 /// # Errors
 /// [`CalibrationError`] naming the step that failed and why.
-pub fn calibrate<T: Real, const N: usize>(
+pub fn calibrate_with<T: Real, const N: usize>(
     input: &CalibrationInput<T, N>,
+    options: &CalibrationOptions,
 ) -> Result<Calibration<T>, T> {
     let stations = tie_stations(input)?;
     let (m_t_r, table_plane, x_axis) = machine_frame_in_r(input, &stations)?;
@@ -187,43 +206,22 @@ pub fn calibrate<T: Real, const N: usize>(
             continue;
         };
         let index = strut as u8;
-        let joints = joint_centres(sweep, &stations, &m_t_r, index)?;
-        if let (Some(b), Some(p)) = (
-            base_joints_m.get_mut(strut),
-            platform_joints_pr.get_mut(strut),
-        ) {
+        let joints = joint_centres(sweep, &stations, &m_t_r, index, options.joint_fit)?;
+        if let (Some(b), Some(p)) = (base_joints_m.get_mut(strut), platform_joints_pr.get_mut(strut)) {
             *b = joints.base_m;
             *p = joints.platform_pr;
         }
         record_joint_diagnostics(&mut diag, strut, &joints);
     }
     let (nose_pr, axis_pr) = spindle(input, &stations, &platform_joints_pr, &mut diag)?;
-    let pr_t_s = spindle_frame_in_pr(&nose_pr, &axis_pr).ok_or(CalibrationError::Parameters(
-        HexapodError::DegenerateSpindleAxis,
-    ))?;
+    let pr_t_s = spindle_frame_in_pr(&nose_pr, &axis_pr)
+        .ok_or(CalibrationError::Parameters(HexapodError::DegenerateSpindleAxis))?;
     let s_t_pr = pr_t_s.inverse();
     let platform_joints_s = platform_joints_pr.map(|p| s_t_pr * p);
-    let initial = home_lengths(
-        input,
-        &stations,
-        &m_t_r,
-        &base_joints_m,
-        &platform_joints_pr,
-        &mut diag,
-    )?;
-    let hexapod = Hexapod::new(
-        base_joints_m,
-        platform_joints_s,
-        initial,
-        nose_pr,
-        axis_pr.into_inner(),
-    )
-    .map_err(CalibrationError::Parameters)?;
-    Ok(Calibration {
-        hexapod,
-        m_t_r,
-        diagnostics: diag,
-    })
+    let initial = home_lengths(input, &stations, &m_t_r, &base_joints_m, &platform_joints_pr, &mut diag)?;
+    let hexapod = Hexapod::new(base_joints_m, platform_joints_s, initial, nose_pr, axis_pr.into_inner())
+        .map_err(CalibrationError::Parameters)?;
+    Ok(Calibration { hexapod, m_t_r, diagnostics: diag })
 }
 
 fn tie_stations<T: Real, const N: usize>(input: &CalibrationInput<T, N>) -> Result<Stations<T>, T> {
@@ -233,12 +231,9 @@ fn tie_stations<T: Real, const N: usize>(input: &CalibrationInput<T, N>) -> Resu
     let mut r_t_meas = Vec::new();
     for (i, [a, b, c]) in input.stations.iter().enumerate() {
         let step = Step::Station(i as u8);
-        let meas_t_r = frame_from_three_points(a, b, c)
-            .map_err(|error| CalibrationError::Frame { step, error })?;
+        let meas_t_r = frame_from_three_points(a, b, c).map_err(|error| CalibrationError::Frame { step, error })?;
         // Capacities match (MAX_STATIONS both), so the push cannot fail.
-        r_t_meas
-            .push(meas_t_r.inverse())
-            .map_err(|_| CalibrationError::MissingStep(step))?;
+        r_t_meas.push(meas_t_r.inverse()).map_err(|_| CalibrationError::MissingStep(step))?;
     }
     Ok(Stations { r_t_meas })
 }
@@ -252,8 +247,7 @@ fn collect_in_r<T: Real, const N: usize>(
     for m in points {
         let p = stations.to_r(step, m)?;
         // `points` holds at most N entries, so the push cannot fail.
-        out.push(p)
-            .map_err(|_| CalibrationError::MissingStep(step))?;
+        out.push(p).map_err(|_| CalibrationError::MissingStep(step))?;
     }
     Ok(out)
 }
@@ -266,31 +260,19 @@ fn machine_frame_in_r<T: Real, const N: usize>(
     stations: &Stations<T>,
 ) -> Result<MachineFrameFit<T>, T> {
     let table: Vec<Point3<T>, N> = collect_in_r(Step::TablePlane, &input.table_points, stations)?;
-    let (plane, table_stats) = fit_plane(&table).map_err(|error| CalibrationError::Fit {
-        step: Step::TablePlane,
-        error,
-    })?;
+    let (plane, table_stats) =
+        fit_plane(&table).map_err(|error| CalibrationError::Fit { step: Step::TablePlane, error })?;
     let plane = plane.oriented(&Vector3::z());
     let axis: Vec<Point3<T>, N> = collect_in_r(Step::XAxis, &input.x_axis_points, stations)?;
-    let (line, axis_stats) = fit_line(&axis).map_err(|error| CalibrationError::Fit {
-        step: Step::XAxis,
-        error,
-    })?;
-    let origin = input
-        .origin
-        .as_ref()
-        .ok_or(CalibrationError::MissingStep(Step::Origin))?;
+    let (line, axis_stats) = fit_line(&axis).map_err(|error| CalibrationError::Fit { step: Step::XAxis, error })?;
+    let origin = input.origin.as_ref().ok_or(CalibrationError::MissingStep(Step::Origin))?;
     let origin = stations.to_r(Step::Origin, origin)?;
-    let r_t_m = machine_frame(&plane, &line.direction, &origin).map_err(|error| {
-        CalibrationError::Frame {
-            step: Step::XAxis,
-            error,
-        }
-    })?;
+    let r_t_m = machine_frame(&plane, &line.direction, &origin)
+        .map_err(|error| CalibrationError::Frame { step: Step::XAxis, error })?;
     Ok((r_t_m.inverse(), table_stats, axis_stats))
 }
 
-struct JointFit<T: Real> {
+struct JointResult<T: Real> {
     base_m: Point3<T>,
     base_stats: FitStats<T>,
     base_radii_mm: [T; 2],
@@ -306,45 +288,26 @@ fn joint_centres<T: Real, const N: usize>(
     stations: &Stations<T>,
     m_t_r: &Isometry3<T>,
     strut: u8,
-) -> Result<JointFit<T>, T> {
+    how: JointFit,
+) -> Result<JointResult<T>, T> {
     let base_step = Step::BaseJoint(strut);
     let plat_step = Step::PlatformJoint(strut);
     let mut in_m: [Vec<Point3<T>, N>; 2] = [Vec::new(), Vec::new()];
     let mut in_pr: [Vec<Point3<T>, N>; 2] = [Vec::new(), Vec::new()];
     for pose in sweep {
         let r_t_meas = stations.transform(base_step, pose.station)?;
-        let pr_t_r = stations
-            .platform_frame(plat_step, pose.station, &pose.platform_points)?
-            .inverse();
-        for ((gauge, m_set), pr_set) in pose
-            .strut_points
-            .iter()
-            .zip(in_m.iter_mut())
-            .zip(in_pr.iter_mut())
-        {
+        let pr_t_r = stations.platform_frame(plat_step, pose.station, &pose.platform_points)?.inverse();
+        for ((gauge, m_set), pr_set) in pose.strut_points.iter().zip(in_m.iter_mut()).zip(in_pr.iter_mut()) {
             let p_r = r_t_meas * gauge;
             // The sweep holds at most N poses, so neither push can fail.
-            m_set
-                .push(m_t_r * p_r)
-                .map_err(|_| CalibrationError::MissingStep(base_step))?;
-            pr_set
-                .push(pr_t_r * p_r)
-                .map_err(|_| CalibrationError::MissingStep(plat_step))?;
+            m_set.push(m_t_r * p_r).map_err(|_| CalibrationError::MissingStep(base_step))?;
+            pr_set.push(pr_t_r * p_r).map_err(|_| CalibrationError::MissingStep(plat_step))?;
         }
     }
-    let [m0, m1] = &in_m;
-    let (base, base_stats) =
-        fit_concentric_spheres(&[&m0[..], &m1[..]]).map_err(|error| CalibrationError::Fit {
-            step: base_step,
-            error,
-        })?;
-    let [p0, p1] = &in_pr;
+    let (base, base_stats) = joint_fit(&in_m, how).map_err(|error| CalibrationError::Fit { step: base_step, error })?;
     let (plat, platform_stats) =
-        fit_concentric_spheres(&[&p0[..], &p1[..]]).map_err(|error| CalibrationError::Fit {
-            step: plat_step,
-            error,
-        })?;
-    Ok(JointFit {
+        joint_fit(&in_pr, how).map_err(|error| CalibrationError::Fit { step: plat_step, error })?;
+    Ok(JointResult {
         base_m: base.centre,
         base_stats,
         base_radii_mm: base.radii_mm,
@@ -354,13 +317,33 @@ fn joint_centres<T: Real, const N: usize>(
     })
 }
 
+/// One joint from its two gauge-point sets, concentric or as the paper's separate fits.
+fn joint_fit<T: Real, const N: usize>(
+    sets: &[Vec<Point3<T>, N>; 2],
+    how: JointFit,
+) -> core::result::Result<(ConcentricSpheres<T, 2>, FitStats<T>), FitError<T>> {
+    let [a, b] = sets;
+    match how {
+        JointFit::Concentric => fit_concentric_spheres(&[&a[..], &b[..]]),
+        JointFit::Separate => {
+            let (sa, qa) = fit_sphere(a)?;
+            let (sb, qb) = fit_sphere(b)?;
+            let centre = Point3::from((sa.centre.coords + sb.centre.coords) * T::lit(0.5));
+            let (na, nb) = (T::lit(qa.points as f64), T::lit(qb.points as f64));
+            let rms = ((qa.rms_mm * qa.rms_mm * na + qb.rms_mm * qb.rms_mm * nb) / (na + nb)).sqrt();
+            let stats = FitStats {
+                points: qa.points + qb.points,
+                rms_mm: rms,
+                max_mm: qa.max_mm.max(qb.max_mm),
+                iterations: qa.iterations.max(qb.iterations),
+            };
+            Ok((ConcentricSpheres { centre, radii_mm: [sa.radius_mm, sb.radius_mm] }, stats))
+        }
+    }
+}
+
 fn empty_diagnostics<T: Real>(table_plane: FitStats<T>, x_axis: FitStats<T>) -> Diagnostics<T> {
-    let none = FitStats {
-        points: 0,
-        rms_mm: T::zero(),
-        max_mm: T::zero(),
-        iterations: 0,
-    };
+    let none = FitStats { points: 0, rms_mm: T::zero(), max_mm: T::zero(), iterations: 0 };
     Diagnostics {
         table_plane,
         x_axis,
@@ -368,21 +351,14 @@ fn empty_diagnostics<T: Real>(table_plane: FitStats<T>, x_axis: FitStats<T>) -> 
         base_radii_mm: [[T::zero(); 2]; STRUTS],
         platform_joints: [none; STRUTS],
         platform_radii_mm: [[T::zero(); 2]; STRUTS],
-        spindle: CircleStats {
-            in_plane: none,
-            out_of_plane: none,
-        },
+        spindle: CircleStats { in_plane: none, out_of_plane: none },
         spindle_radius_mm: T::zero(),
         home_range_mm: [T::zero(); STRUTS],
         home_std_mm: [T::zero(); STRUTS],
     }
 }
 
-fn record_joint_diagnostics<T: Real>(
-    diag: &mut Diagnostics<T>,
-    strut: usize,
-    joints: &JointFit<T>,
-) {
+fn record_joint_diagnostics<T: Real>(diag: &mut Diagnostics<T>, strut: usize, joints: &JointResult<T>) {
     if let Some(s) = diag.base_joints.get_mut(strut) {
         *s = joints.base_stats;
     }
@@ -405,37 +381,20 @@ fn spindle<T: Real, const N: usize>(
     diag: &mut Diagnostics<T>,
 ) -> Result<(Point3<T>, nalgebra::Unit<Vector3<T>>), T> {
     let step = Step::Spindle;
-    let circle = input
-        .spindle
-        .as_ref()
-        .ok_or(CalibrationError::MissingStep(step))?;
+    let circle = input.spindle.as_ref().ok_or(CalibrationError::MissingStep(step))?;
     let r_t_meas = stations.transform(step, circle.station)?;
-    let pr_t_r = stations
-        .platform_frame(step, circle.station, &circle.platform_points)?
-        .inverse();
+    let pr_t_r = stations.platform_frame(step, circle.station, &circle.platform_points)?.inverse();
     let mut in_pr: Vec<Point3<T>, N> = Vec::new();
     for p in &circle.gauge_points {
-        in_pr
-            .push(pr_t_r * (r_t_meas * p))
-            .map_err(|_| CalibrationError::MissingStep(step))?;
+        in_pr.push(pr_t_r * (r_t_meas * p)).map_err(|_| CalibrationError::MissingStep(step))?;
     }
     let (fit, stats) = fit_circle(&in_pr).map_err(|error| CalibrationError::Fit { step, error })?;
-    let joints_centroid = platform_joints_pr
-        .iter()
-        .fold(Vector3::zeros(), |a, p| a + p.coords)
-        / T::lit(STRUTS as f64);
+    let joints_centroid = platform_joints_pr.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / T::lit(STRUTS as f64);
     let towards = joints_centroid - fit.centre.coords;
-    let axis = if fit.normal.dot(&towards) < T::zero() {
-        -fit.normal
-    } else {
-        fit.normal
-    };
+    let axis = if fit.normal.dot(&towards) < T::zero() { -fit.normal } else { fit.normal };
     diag.spindle = stats;
     diag.spindle_radius_mm = fit.radius_mm;
-    Ok((
-        fit.centre + axis.into_inner() * circle.fixture_offset_mm,
-        axis,
-    ))
+    Ok((fit.centre + axis.into_inner() * circle.fixture_offset_mm, axis))
 }
 
 /// Step 4: initial strut lengths, the mean over the home repeats.
@@ -457,29 +416,15 @@ fn home_lengths<T: Real, const N: usize>(
     let mut high = [T::zero(); STRUTS];
     let first = input.home.first().map(|h| (h.station, h.platform_points));
     let reference = match first {
-        Some((station, points)) => {
-            home_once(stations, m_t_r, base_m, platform_pr, station, &points)?
-        }
+        Some((station, points)) => home_once(stations, m_t_r, base_m, platform_pr, station, &points)?,
         None => return Err(CalibrationError::MissingStep(step)),
     };
     for h in &input.home {
-        let lengths = home_once(
-            stations,
-            m_t_r,
-            base_m,
-            platform_pr,
-            h.station,
-            &h.platform_points,
-        )?;
+        let lengths = home_once(stations, m_t_r, base_m, platform_pr, h.station, &h.platform_points)?;
         for i in 0..STRUTS {
-            if let (Some(l), Some(r), Some(s), Some(q), Some(lo), Some(hi)) = (
-                lengths.get(i),
-                reference.get(i),
-                sum.get_mut(i),
-                sum_sq.get_mut(i),
-                low.get_mut(i),
-                high.get_mut(i),
-            ) {
+            if let (Some(l), Some(r), Some(s), Some(q), Some(lo), Some(hi)) =
+                (lengths.get(i), reference.get(i), sum.get_mut(i), sum_sq.get_mut(i), low.get_mut(i), high.get_mut(i))
+            {
                 // Shifted sums (about the first repeat) keep the variance accurate.
                 let d = *l - *r;
                 *s += d;

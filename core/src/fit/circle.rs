@@ -33,16 +33,10 @@ pub struct CircleStats<T> {
 /// # Errors
 /// [`FitError::NonFinite`], [`FitError::TooFewPoints`] (needed 3), [`FitError::Degenerate`]
 /// for collinear points, [`FitError::NotConverged`].
-pub fn fit_circle<T: Real>(
-    points: &[Point3<T>],
-) -> Result<(Circle3<T>, CircleStats<T>), FitError<T>> {
+pub fn fit_circle<T: Real>(points: &[Point3<T>]) -> Result<(Circle3<T>, CircleStats<T>), FitError<T>> {
     let (plane, out_of_plane) = fit_plane(points)?;
     let n = plane.normal;
-    let helper = if n.x.abs() < T::lit(0.9) {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
+    let helper = if n.x.abs() < T::lit(0.9) { Vector3::x() } else { Vector3::y() };
     let u = n.cross(&helper).normalize();
     let v = n.cross(&u);
     let origin = plane.point;
@@ -53,17 +47,7 @@ pub fn fit_circle<T: Real>(
     let fit = fit_radial(&[points], &map)?;
     let [radius_mm] = fit.radii_mm;
     let centre = origin + u * fit.centre.x + v * fit.centre.y;
-    Ok((
-        Circle3 {
-            centre,
-            radius_mm,
-            normal: n,
-        },
-        CircleStats {
-            in_plane: fit.stats,
-            out_of_plane,
-        },
-    ))
+    Ok((Circle3 { centre, radius_mm, normal: n }, CircleStats { in_plane: fit.stats, out_of_plane }))
 }
 
 #[cfg(test)]
@@ -73,13 +57,7 @@ mod tests {
     use approx::assert_relative_eq;
     use std::vec::Vec;
 
-    fn ring(
-        c: Point3<f64>,
-        r: f64,
-        n: Vector3<f64>,
-        arc_deg: f64,
-        count: usize,
-    ) -> Vec<Point3<f64>> {
+    fn ring(c: Point3<f64>, r: f64, n: Vector3<f64>, arc_deg: f64, count: usize) -> Vec<Point3<f64>> {
         let n = n.normalize();
         let u = n.cross(&Vector3::new(1.0, 0.2, 0.1)).normalize();
         let v = n.cross(&u);
@@ -99,11 +77,7 @@ mod tests {
         let (circle, st) = fit_circle(&pts).unwrap();
         assert!((circle.centre - c).norm() < 1e-10);
         assert_relative_eq!(circle.radius_mm, 75.0, epsilon = 1e-10);
-        assert_relative_eq!(
-            circle.normal.dot(&n.normalize()).abs(),
-            1.0,
-            epsilon = 1e-14
-        );
+        assert_relative_eq!(circle.normal.dot(&n.normalize()).abs(), 1.0, epsilon = 1e-14);
         assert!(st.in_plane.max_mm < 1e-10 && st.out_of_plane.max_mm < 1e-10);
     }
 
@@ -119,9 +93,6 @@ mod tests {
     fn collinear_points_are_degenerate() {
         let pts: Vec<_> = (0..5).map(|i| Point3::new(i as f64, 0.0, 1.0)).collect();
         assert!(matches!(fit_circle(&pts), Err(FitError::Degenerate { .. })));
-        assert_eq!(
-            fit_circle(&pts[..2]),
-            Err(FitError::TooFewPoints { needed: 3, got: 2 })
-        );
+        assert_eq!(fit_circle(&pts[..2]), Err(FitError::TooFewPoints { needed: 3, got: 2 }));
     }
 }

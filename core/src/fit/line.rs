@@ -27,9 +27,7 @@ pub fn fit_line<T: Real>(points: &[Point3<T>]) -> Result<(Line3<T>, FitStats<T>)
     check_points(points, 2)?;
     let (centroid, scatter) = centroid_and_scatter(points);
     let (values, vectors) = symmetric_eigen3(&scatter);
-    let size = points
-        .iter()
-        .fold(T::one(), |a, p| a.max(p.coords.norm_squared()));
+    let size = points.iter().fold(T::one(), |a, p| a.max(p.coords.norm_squared()));
     let ratio = values.z / size;
     if !(ratio > T::eps() * T::eps()) {
         return Err(FitError::Degenerate { ratio });
@@ -40,10 +38,7 @@ pub fn fit_line<T: Real>(points: &[Point3<T>]) -> Result<(Line3<T>, FitStats<T>)
     {
         direction = -direction;
     }
-    let line = Line3 {
-        point: centroid,
-        direction: Unit::new_normalize(direction),
-    };
+    let line = Line3 { point: centroid, direction: Unit::new_normalize(direction) };
     let (sum, max) = points.iter().fold((T::zero(), T::zero()), |(s, m), p| {
         let d = p - centroid;
         let off = (d - line.direction.into_inner() * d.dot(&line.direction)).norm();
@@ -67,18 +62,12 @@ mod tests {
     #[test]
     fn exact_line_is_recovered_with_its_direction() {
         let d = Vector3::new(1.0, 0.02, -0.01).normalize();
-        let pts: std::vec::Vec<_> = (0..6)
-            .map(|i| Point3::new(5.0, 6.0, 7.0) + d * (i as f64 * 80.0))
-            .collect();
+        let pts: std::vec::Vec<_> = (0..6).map(|i| Point3::new(5.0, 6.0, 7.0) + d * (i as f64 * 80.0)).collect();
         let (line, st) = fit_line(&pts).unwrap();
         assert_relative_eq!(line.direction.into_inner(), d, epsilon = 1e-14);
         assert!(st.max_mm < 1e-12);
         let rev: std::vec::Vec<_> = pts.iter().rev().copied().collect();
-        assert_relative_eq!(
-            fit_line(&rev).unwrap().0.direction.into_inner(),
-            -d,
-            epsilon = 1e-14
-        );
+        assert_relative_eq!(fit_line(&rev).unwrap().0.direction.into_inner(), -d, epsilon = 1e-14);
     }
 
     #[test]

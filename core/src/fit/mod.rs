@@ -65,14 +65,8 @@ impl<T: fmt::Display> fmt::Display for FitError<T> {
             Self::Degenerate { ratio } => {
                 write!(f, "degenerate point geometry (eigenvalue ratio {ratio})")
             }
-            Self::NotConverged {
-                iterations,
-                residual_mm,
-            } => {
-                write!(
-                    f,
-                    "fit did not converge in {iterations} iterations (RMS residual {residual_mm} mm)"
-                )
+            Self::NotConverged { iterations, residual_mm } => {
+                write!(f, "fit did not converge in {iterations} iterations (RMS residual {residual_mm} mm)")
             }
         }
     }
@@ -98,30 +92,20 @@ use nalgebra::Point3;
 use crate::real::Real;
 
 /// Checks that every point is finite and there are at least `needed`.
-pub(crate) fn check_points<T: Real>(
-    points: &[Point3<T>],
-    needed: usize,
-) -> Result<(), FitError<T>> {
+pub(crate) fn check_points<T: Real>(points: &[Point3<T>], needed: usize) -> Result<(), FitError<T>> {
     if let Some(index) = points.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
         return Err(FitError::NonFinite { index });
     }
     if points.len() < needed {
-        return Err(FitError::TooFewPoints {
-            needed,
-            got: points.len(),
-        });
+        return Err(FitError::TooFewPoints { needed, got: points.len() });
     }
     Ok(())
 }
 
 /// Centroid and scatter matrix Σ (p − c)(p − c)ᵀ (two-pass, for accuracy far from the origin).
-pub(crate) fn centroid_and_scatter<T: Real>(
-    points: &[Point3<T>],
-) -> (Point3<T>, nalgebra::Matrix3<T>) {
+pub(crate) fn centroid_and_scatter<T: Real>(points: &[Point3<T>]) -> (Point3<T>, nalgebra::Matrix3<T>) {
     let n = T::lit(points.len() as f64);
-    let sum = points
-        .iter()
-        .fold(nalgebra::Vector3::zeros(), |a, p| a + p.coords);
+    let sum = points.iter().fold(nalgebra::Vector3::zeros(), |a, p| a + p.coords);
     let c = sum / n;
     let scatter = points.iter().fold(nalgebra::Matrix3::zeros(), |a, p| {
         let d = p.coords - c;

@@ -32,14 +32,7 @@ impl<T: Real> Plane<T> {
     /// along `towards`.
     #[must_use]
     pub fn oriented(self, towards: &Vector3<T>) -> Self {
-        if self.normal.dot(towards) < T::zero() {
-            Self {
-                normal: -self.normal,
-                ..self
-            }
-        } else {
-            self
-        }
+        if self.normal.dot(towards) < T::zero() { Self { normal: -self.normal, ..self } } else { self }
     }
 }
 
@@ -56,19 +49,12 @@ pub fn fit_plane<T: Real>(points: &[Point3<T>]) -> Result<(Plane<T>, FitStats<T>
     check_points(points, 3)?;
     let (centroid, scatter) = centroid_and_scatter(points);
     let (values, vectors) = symmetric_eigen3(&scatter);
-    let ratio = if values.z > T::zero() {
-        values.y / values.z
-    } else {
-        T::zero()
-    };
+    let ratio = if values.z > T::zero() { values.y / values.z } else { T::zero() };
     if !(ratio > T::eps() * T::lit(100.0)) {
         return Err(FitError::Degenerate { ratio });
     }
     let normal = Unit::new_normalize(vectors.column(0).into_owned());
-    let plane = Plane {
-        point: centroid,
-        normal,
-    };
+    let plane = Plane { point: centroid, normal };
     Ok((plane, stats(&plane, points)))
 }
 
@@ -77,12 +63,7 @@ fn stats<T: Real>(plane: &Plane<T>, points: &[Point3<T>]) -> FitStats<T> {
         let d = plane.signed_distance(p);
         (s + d * d, m.max(d.abs()))
     });
-    FitStats {
-        points: points.len(),
-        rms_mm: (sum / T::lit(points.len() as f64)).sqrt(),
-        max_mm: max,
-        iterations: 0,
-    }
+    FitStats { points: points.len(), rms_mm: (sum / T::lit(points.len() as f64)).sqrt(), max_mm: max, iterations: 0 }
 }
 
 #[cfg(test)]
@@ -97,9 +78,8 @@ mod tests {
         let u = n.cross(&Vector3::x()).normalize();
         let v = n.cross(&u);
         let o = Point3::new(100.0, 200.0, -50.0);
-        let pts: std::vec::Vec<_> = (0..20)
-            .map(|i| o + u * (i as f64 * 13.0 - 100.0) + v * ((i * i % 7) as f64 * 30.0))
-            .collect();
+        let pts: std::vec::Vec<_> =
+            (0..20).map(|i| o + u * (i as f64 * 13.0 - 100.0) + v * ((i * i % 7) as f64 * 30.0)).collect();
         let (plane, st) = fit_plane(&pts).unwrap();
         let plane = plane.oriented(&Vector3::z());
         assert_relative_eq!(plane.normal.into_inner(), n, epsilon = 1e-13);
@@ -109,14 +89,9 @@ mod tests {
 
     #[test]
     fn errors() {
-        let line: std::vec::Vec<Point3<f64>> = (0..5)
-            .map(|i| Point3::new(i as f64, 2.0 * i as f64, 0.0))
-            .collect();
+        let line: std::vec::Vec<Point3<f64>> = (0..5).map(|i| Point3::new(i as f64, 2.0 * i as f64, 0.0)).collect();
         assert!(matches!(fit_plane(&line), Err(FitError::Degenerate { .. })));
-        assert_eq!(
-            fit_plane(&line[..2]),
-            Err(FitError::TooFewPoints { needed: 3, got: 2 })
-        );
+        assert_eq!(fit_plane(&line[..2]), Err(FitError::TooFewPoints { needed: 3, got: 2 }));
         let mut bad = line.clone();
         bad[3].z = f64::NAN;
         assert_eq!(fit_plane(&bad), Err(FitError::NonFinite { index: 3 }));

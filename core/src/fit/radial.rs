@@ -52,20 +52,11 @@ fn normal_at<T: Real, const D: usize, const K: usize>(
         cost: T::zero(),
         max_abs: T::zero(),
     };
-    for (((set, rk), gk), ek) in sets
-        .iter()
-        .zip(r)
-        .zip(n.g.iter_mut())
-        .zip(n.e_sum.iter_mut())
-    {
+    for (((set, rk), gk), ek) in sets.iter().zip(r).zip(n.g.iter_mut()).zip(n.e_sum.iter_mut()) {
         for p in set.iter() {
             let d = map(p) - c;
             let dist = d.norm();
-            let u = if dist > T::zero() {
-                d / dist
-            } else {
-                SVector::zeros()
-            };
+            let u = if dist > T::zero() { d / dist } else { SVector::zeros() };
             let e = dist - *rk;
             n.uu += u * u.transpose();
             *gk += u;
@@ -133,11 +124,8 @@ fn algebraic_start<T: Real, const D: usize, const K: usize>(
         reduced -= gk * gk.transpose() / *nk;
         rhs -= gk * (*b / *nk);
     }
-    let c = lu_solve(reduced, rhs, T::eps() * T::lit(1000.0))
-        .map_err(|s| FitError::Degenerate {
-            ratio: s.pivot_ratio,
-        })?
-        .0;
+    let c =
+        lu_solve(reduced, rhs, T::eps() * T::lit(1000.0)).map_err(|s| FitError::Degenerate { ratio: s.pivot_ratio })?.0;
     let mut radii = [T::zero(); K];
     for (((r, gk), b), nk) in radii.iter_mut().zip(&g).zip(&bk).zip(counts) {
         let rho = (*b - gk.dot(&c)) / *nk;
@@ -191,35 +179,16 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
             // A rejected step this short is at the rounding floor of the minimum: converged.
             break;
         } else {
-            lambda = if lambda > T::zero() {
-                lambda * T::lit(10.0)
-            } else {
-                T::lit(1e-3)
-            };
+            lambda = if lambda > T::zero() { lambda * T::lit(10.0) } else { T::lit(1e-3) };
         }
         if !n.cost.is_finite() {
-            return Err(FitError::NotConverged {
-                iterations,
-                residual_mm: n.cost,
-            });
+            return Err(FitError::NotConverged { iterations, residual_mm: n.cost });
         }
     }
     let rms = (n.cost / T::lit(total as f64)).sqrt();
     if iterations >= MAX_ITERATIONS {
-        return Err(FitError::NotConverged {
-            iterations,
-            residual_mm: rms,
-        });
+        return Err(FitError::NotConverged { iterations, residual_mm: rms });
     }
-    let stats = FitStats {
-        points: total,
-        rms_mm: rms,
-        max_mm: n.max_abs,
-        iterations,
-    };
-    Ok(Radial {
-        centre: c,
-        radii_mm: r,
-        stats,
-    })
+    let stats = FitStats { points: total, rms_mm: rms, max_mm: n.max_abs, iterations };
+    Ok(Radial { centre: c, radii_mm: r, stats })
 }

@@ -38,13 +38,7 @@ pub struct ConcentricSpheres<T: Real, const K: usize> {
 pub fn fit_sphere<T: Real>(points: &[Point3<T>]) -> Result<(Sphere<T>, FitStats<T>), FitError<T>> {
     let (fit, stats) = fit_concentric_spheres(&[points])?;
     let [radius_mm] = fit.radii_mm;
-    Ok((
-        Sphere {
-            centre: fit.centre,
-            radius_mm,
-        },
-        stats,
-    ))
+    Ok((Sphere { centre: fit.centre, radius_mm }, stats))
 }
 
 /// K concentric spheres: point sets that share one centre with one radius per set, fitted
@@ -66,18 +60,12 @@ pub fn fit_concentric_spheres<T: Real, const K: usize>(
         sum = set.iter().fold(sum, |a, p| a + p.coords);
     }
     if total < 3 + K || K == 0 {
-        return Err(FitError::TooFewPoints {
-            needed: 3 + K,
-            got: total,
-        });
+        return Err(FitError::TooFewPoints { needed: 3 + K, got: total });
     }
     let origin = sum / T::lit(total as f64);
     let map = |p: &Point3<T>| -> SVector<T, 3> { p.coords - origin };
     let fit = fit_radial(sets, &map)?;
-    let spheres = ConcentricSpheres {
-        centre: Point3::from(fit.centre + origin),
-        radii_mm: fit.radii_mm,
-    };
+    let spheres = ConcentricSpheres { centre: Point3::from(fit.centre + origin), radii_mm: fit.radii_mm };
     Ok((spheres, fit.stats))
 }
 
@@ -116,11 +104,7 @@ mod tests {
         for cap_deg in [10.0, 20.0, 90.0] {
             let pts = cap(c, 400.0, Vector3::new(0.2, 0.1, -1.0), cap_deg, 48);
             let (s, st) = fit_sphere(&pts).unwrap();
-            assert!(
-                (s.centre - c).norm() < 1e-9,
-                "cap {cap_deg}: {:e}",
-                (s.centre - c).norm()
-            );
+            assert!((s.centre - c).norm() < 1e-9, "cap {cap_deg}: {:e}", (s.centre - c).norm());
             assert_relative_eq!(s.radius_mm, 400.0, epsilon = 1e-9);
             assert!(st.max_mm < 1e-10);
         }
@@ -141,10 +125,8 @@ mod tests {
     #[test]
     fn f32_sphere_on_cap() {
         let c = Point3::new(412.0, -233.0, 1560.0);
-        let pts: Vec<Point3<f32>> = cap(c, 400.0, Vector3::new(0.2, 0.1, -1.0), 20.0, 48)
-            .iter()
-            .map(|p| p.cast())
-            .collect();
+        let pts: Vec<Point3<f32>> =
+            cap(c, 400.0, Vector3::new(0.2, 0.1, -1.0), 20.0, 48).iter().map(|p| p.cast()).collect();
         let (s, _) = fit_sphere(&pts).unwrap();
         let err = (s.centre.cast::<f64>() - c).norm();
         assert!(err < 0.05, "f32 centre error {err} mm");
@@ -154,22 +136,13 @@ mod tests {
     fn errors() {
         let c = Point3::new(0.0, 0.0, 0.0);
         let pts = cap(c, 100.0, Vector3::z(), 30.0, 10);
-        assert_eq!(
-            fit_sphere(&pts[..3]),
-            Err(FitError::TooFewPoints { needed: 4, got: 3 })
-        );
+        assert_eq!(fit_sphere(&pts[..3]), Err(FitError::TooFewPoints { needed: 4, got: 3 }));
         let flat: Vec<_> = pts.iter().map(|p| Point3::new(p.x, p.y, 5.0)).collect();
-        assert!(matches!(
-            fit_sphere(&flat),
-            Err(FitError::Degenerate { .. })
-        ));
+        assert!(matches!(fit_sphere(&flat), Err(FitError::Degenerate { .. })));
         let mut bad = pts.clone();
         bad[7].x = f64::INFINITY;
         assert_eq!(fit_sphere(&bad), Err(FitError::NonFinite { index: 7 }));
         let empty: [Point3<f64>; 0] = [];
-        assert_eq!(
-            fit_concentric_spheres(&[&pts[..], &empty[..]]),
-            Err(FitError::TooFewPoints { needed: 1, got: 0 })
-        );
+        assert_eq!(fit_concentric_spheres(&[&pts[..], &empty[..]]), Err(FitError::TooFewPoints { needed: 1, got: 0 }));
     }
 }

@@ -59,28 +59,16 @@ pub enum FkError<T> {
 impl<T: fmt::Display> fmt::Display for FkError<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NonFinite => write!(
-                f,
-                "strut length or warm start is not finite or not positive"
-            ),
-            Self::NotConverged {
-                iterations,
-                residual_mm,
-            } => write!(
-                f,
-                "forward kinematics did not converge in {iterations} iterations (residual {residual_mm} mm)"
-            ),
-            Self::Singular {
-                iterations,
-                pivot_ratio,
-            } => write!(
-                f,
-                "singular strut Jacobian after {iterations} iterations (pivot ratio {pivot_ratio})"
-            ),
-            Self::Unreachable { strut, residual_mm } => write!(
-                f,
-                "no pose realises these strut lengths (strut {strut}, residual {residual_mm} mm)"
-            ),
+            Self::NonFinite => write!(f, "strut length or warm start is not finite or not positive"),
+            Self::NotConverged { iterations, residual_mm } => {
+                write!(f, "forward kinematics did not converge in {iterations} iterations (residual {residual_mm} mm)")
+            }
+            Self::Singular { iterations, pivot_ratio } => {
+                write!(f, "singular strut Jacobian after {iterations} iterations (pivot ratio {pivot_ratio})")
+            }
+            Self::Unreachable { strut, residual_mm } => {
+                write!(f, "no pose realises these strut lengths (strut {strut}, residual {residual_mm} mm)")
+            }
             Self::MirrorAssembly => write!(f, "solution is the mirror assembly above the base"),
         }
     }
@@ -168,18 +156,10 @@ pub fn forward_with<T: Real>(
         if residual_mm <= tolerance_mm {
             return finish(hex, pose, iterations, residual_mm);
         }
-        let step = newton_step(&jac, &f, options.min_pivot_ratio).map_err(|pivot_ratio| {
-            FkError::Singular {
-                iterations,
-                pivot_ratio,
-            }
-        })?;
-        let Some((next, next_l, next_jac)) = line_search(hex, &pose, &step, &target, f.norm())
-        else {
-            return Err(FkError::Unreachable {
-                strut: STRUTS,
-                residual_mm,
-            });
+        let step = newton_step(&jac, &f, options.min_pivot_ratio)
+            .map_err(|pivot_ratio| FkError::Singular { iterations, pivot_ratio })?;
+        let Some((next, next_l, next_jac)) = line_search(hex, &pose, &step, &target, f.norm()) else {
+            return Err(FkError::Unreachable { strut: STRUTS, residual_mm });
         };
         pose = next;
         l = next_l;
@@ -190,10 +170,7 @@ pub fn forward_with<T: Real>(
     if residual_mm <= tolerance_mm {
         return finish(hex, pose, options.max_iterations, residual_mm);
     }
-    Err(FkError::NotConverged {
-        iterations: options.max_iterations,
-        residual_mm,
-    })
+    Err(FkError::NotConverged { iterations: options.max_iterations, residual_mm })
 }
 
 /// Solves J·δ = −f; on a singular Jacobian returns its pivot ratio.
@@ -202,9 +179,7 @@ fn newton_step<T: Real>(
     f: &nalgebra::Vector6<T>,
     min_pivot_ratio: T,
 ) -> Result<nalgebra::Vector6<T>, T> {
-    lu_solve(*jac, -f, min_pivot_ratio)
-        .map(|(x, _)| x)
-        .map_err(|s| s.pivot_ratio)
+    lu_solve(*jac, -f, min_pivot_ratio).map(|(x, _)| x).map_err(|s| s.pivot_ratio)
 }
 
 type Iterate<T> = (Pose<T>, nalgebra::Vector6<T>, StrutJacobian<T>);
@@ -242,11 +217,7 @@ fn finish<T: Real>(
     if is_mirror_assembly(hex, &pose) {
         return Err(FkError::MirrorAssembly);
     }
-    Ok(FkSolution {
-        pose,
-        iterations,
-        residual_mm,
-    })
+    Ok(FkSolution { pose, iterations, residual_mm })
 }
 
 /// The machine's assembly mode: the platform hangs below its base joints (the spindle points
@@ -255,32 +226,18 @@ fn finish<T: Real>(
 fn is_mirror_assembly<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> bool {
     let six = T::lit(6.0);
     let base_z = hex.base_joints_m().iter().fold(T::zero(), |a, b| a + b.z) / six;
-    let plat_z = hex
-        .platform_joints_s()
-        .iter()
-        .fold(T::zero(), |a, p| a + pose.transform_point(p).z)
-        / six;
+    let plat_z = hex.platform_joints_s().iter().fold(T::zero(), |a, p| a + pose.transform_point(p).z) / six;
     plat_z >= base_z
 }
 
 /// |Lᵢ − Lⱼ| ≤ |bᵢ − bⱼ| + |pᵢ − pⱼ| for every pair, a necessary condition for any pose.
-fn check_triangle_inequalities<T: Real>(
-    hex: &Hexapod<T>,
-    lengths_mm: &[T; STRUTS],
-) -> Result<(), FkError<T>> {
-    let joints = hex
-        .base_joints_m()
-        .iter()
-        .zip(hex.platform_joints_s())
-        .zip(lengths_mm);
+fn check_triangle_inequalities<T: Real>(hex: &Hexapod<T>, lengths_mm: &[T; STRUTS]) -> Result<(), FkError<T>> {
+    let joints = hex.base_joints_m().iter().zip(hex.platform_joints_s()).zip(lengths_mm);
     for (i, ((bi, pi), li)) in joints.clone().enumerate() {
         for ((bj, pj), lj) in joints.clone().skip(i + 1) {
             let excess = (*li - *lj).abs() - (bi - bj).norm() - (pi - pj).norm();
             if excess > T::zero() {
-                return Err(FkError::Unreachable {
-                    strut: i,
-                    residual_mm: excess,
-                });
+                return Err(FkError::Unreachable { strut: i, residual_mm: excess });
             }
         }
     }
@@ -335,9 +292,7 @@ mod tests {
     #[test]
     fn round_trip_f64_over_ten_thousand_poses() {
         let (p, a, it) = round_trip::<f64>(10_000, 7);
-        std::println!(
-            "f64 round trip: position {p:e} mm, orientation {a:e} rad, ≤ {it} iterations"
-        );
+        std::println!("f64 round trip: position {p:e} mm, orientation {a:e} rad, ≤ {it} iterations");
         assert!(p <= 1e-9, "position error {p} mm");
         assert!(a <= 1e-12, "orientation error {a} rad");
         assert!(it <= 4, "{it} iterations");
@@ -381,11 +336,7 @@ mod tests {
             let pose = Pose::from_xyz_abc_deg(30.0, -20.0, 420.0, 5.0, -4.0, yaw).unwrap();
             let warm = pose.displaced(&Vector3::new(1.0, 0.0, 0.0), &Vector3::new(0.0, 0.0, 0.01));
             let sol = forward(&hex, &strut_lengths_mm(&hex, &pose), &warm).unwrap();
-            assert!(
-                sol.iterations <= max_iterations,
-                "yaw {yaw}: {} iterations",
-                sol.iterations
-            );
+            assert!(sol.iterations <= max_iterations, "yaw {yaw}: {} iterations", sol.iterations);
             assert!(sol.pose.distance_to(&pose).0 < 1e-9);
         }
     }
@@ -408,17 +359,11 @@ mod tests {
         // Strut 0 and 1 differ by far more than their joints' separations allow.
         let mut l = *hex.initial_lengths_mm();
         l[0] = 3000.0;
-        assert!(matches!(
-            forward(&hex, &l, &home),
-            Err(FkError::Unreachable { strut: 0, .. })
-        ));
+        assert!(matches!(forward(&hex, &l, &home), Err(FkError::Unreachable { strut: 0, .. })));
         // All struts 50 mm: no triangle violated, but the platform cannot get that close.
         let l = [50.0; 6];
         let err = forward(&hex, &l, &home).unwrap_err();
-        assert!(
-            matches!(err, FkError::Unreachable { .. } | FkError::Singular { .. }),
-            "{err:?}"
-        );
+        assert!(matches!(err, FkError::Unreachable { .. } | FkError::Singular { .. }), "{err:?}");
     }
 
     #[test]
@@ -430,10 +375,7 @@ mod tests {
         let home = nominal::home_pose::<f64>();
         let lengths = strut_lengths_mm(&hex, &home);
         let mirror_guess = Pose::from_xyz_abc_deg(0.5, -0.5, 2220.5, 0.2, 0.0, 0.0).unwrap();
-        assert_eq!(
-            forward(&hex, &lengths, &mirror_guess).map(|s| s.iterations),
-            Err(FkError::MirrorAssembly)
-        );
+        assert_eq!(forward(&hex, &lengths, &mirror_guess).map(|s| s.iterations), Err(FkError::MirrorAssembly));
     }
 
     #[test]
@@ -442,21 +384,9 @@ mod tests {
         // base joints, pose translated straight up: every strut vertical, so the Jacobian has
         // no rotation about z — singular.
         let angles = [0.0_f64, 60.0, 120.0, 180.0, 240.0, 300.0];
-        let pts = angles.map(|a| {
-            nalgebra::Point3::new(
-                100.0 * a.to_radians().cos(),
-                100.0 * a.to_radians().sin(),
-                0.0,
-            )
-        });
-        let hex = Hexapod::new(
-            pts,
-            pts,
-            [100.0; 6],
-            nalgebra::Point3::origin(),
-            Vector3::z(),
-        )
-        .unwrap();
+        let pts =
+            angles.map(|a| nalgebra::Point3::new(100.0 * a.to_radians().cos(), 100.0 * a.to_radians().sin(), 0.0));
+        let hex = Hexapod::new(pts, pts, [100.0; 6], nalgebra::Point3::origin(), Vector3::z()).unwrap();
         let pose = Pose::from_xyz_abc_deg(0.0, 0.0, -100.0, 0.0, 0.0, 0.0).unwrap();
         let warm = pose.displaced(&Vector3::new(0.5, 0.5, 0.5), &Vector3::zeros());
         let err = forward(&hex, &[100.0; 6], &warm).unwrap_err();
@@ -467,22 +397,10 @@ mod tests {
     fn iteration_cap_gives_not_converged_with_diagnostics() {
         let hex = nominal::hexapod::<f64>();
         let pose = Pose::from_xyz_abc_deg(100.0, 50.0, 300.0, 10.0, 0.0, 0.0).unwrap();
-        let opts = FkOptions {
-            max_iterations: 1,
-            ..FkOptions::default()
-        };
-        let err = forward_with(
-            &hex,
-            &strut_lengths_mm(&hex, &pose),
-            &nominal::home_pose(),
-            &opts,
-        )
-        .unwrap_err();
+        let opts = FkOptions { max_iterations: 1, ..FkOptions::default() };
+        let err = forward_with(&hex, &strut_lengths_mm(&hex, &pose), &nominal::home_pose(), &opts).unwrap_err();
         match err {
-            FkError::NotConverged {
-                iterations,
-                residual_mm,
-            } => {
+            FkError::NotConverged { iterations, residual_mm } => {
                 assert_eq!(iterations, 1);
                 assert!(residual_mm > 0.0 && residual_mm.is_finite());
             }

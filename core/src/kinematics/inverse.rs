@@ -47,11 +47,7 @@ pub fn strut_lengths_mm<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> [T; STRUTS
     let r: Matrix3<T> = pose.rotation_matrix();
     let t = pose.position_mm();
     let mut out = [T::zero(); STRUTS];
-    for ((l, b), p) in out
-        .iter_mut()
-        .zip(hex.base_joints_m())
-        .zip(hex.platform_joints_s())
-    {
+    for ((l, b), p) in out.iter_mut().zip(hex.base_joints_m()).zip(hex.platform_joints_s()) {
         *l = (r * p.coords + t - b.coords).norm();
     }
     out
@@ -65,21 +61,14 @@ pub fn strut_lengths_mm<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> [T; STRUTS
 pub fn inverse<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> Result<StrutLengths<T>, IkError> {
     let lengths_mm = strut_lengths_mm(hex, pose);
     let mut displacements_mm = [T::zero(); STRUTS];
-    for (strut, ((d, l), l0)) in displacements_mm
-        .iter_mut()
-        .zip(&lengths_mm)
-        .zip(hex.initial_lengths_mm())
-        .enumerate()
+    for (strut, ((d, l), l0)) in displacements_mm.iter_mut().zip(&lengths_mm).zip(hex.initial_lengths_mm()).enumerate()
     {
         if !(*l > T::zero()) {
             return Err(IkError::ZeroLength { strut });
         }
         *d = *l - *l0;
     }
-    Ok(StrutLengths {
-        lengths_mm,
-        displacements_mm,
-    })
+    Ok(StrutLengths { lengths_mm, displacements_mm })
 }
 
 #[cfg(test)]
@@ -94,20 +83,8 @@ mod tests {
     /// joints on a circle of radius 50 mm in S, at the same angles; pose straight up 100 mm.
     fn hand_machine() -> Hexapod<f64> {
         let angles = [0.0_f64, 60.0, 120.0, 180.0, 240.0, 300.0];
-        let base = angles.map(|a| {
-            Point3::new(
-                100.0 * a.to_radians().cos(),
-                100.0 * a.to_radians().sin(),
-                0.0,
-            )
-        });
-        let plat = angles.map(|a| {
-            Point3::new(
-                50.0 * a.to_radians().cos(),
-                50.0 * a.to_radians().sin(),
-                0.0,
-            )
-        });
+        let base = angles.map(|a| Point3::new(100.0 * a.to_radians().cos(), 100.0 * a.to_radians().sin(), 0.0));
+        let plat = angles.map(|a| Point3::new(50.0 * a.to_radians().cos(), 50.0 * a.to_radians().sin(), 0.0));
         Hexapod::new(base, plat, [100.0; 6], Point3::origin(), Vector3::z()).unwrap()
     }
 
@@ -126,11 +103,7 @@ mod tests {
         let pose = Pose::from_xyz_abc_deg(50.0, 0.0, 100.0, 0.0, 0.0, 0.0).unwrap();
         let ik = inverse(&hex, &pose).unwrap();
         assert_relative_eq!(ik.lengths_mm[0], 100.0, epsilon = 1e-12);
-        assert_relative_eq!(
-            ik.lengths_mm[3],
-            (100.0_f64 * 100.0 + 100.0 * 100.0).sqrt(),
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(ik.lengths_mm[3], (100.0_f64 * 100.0 + 100.0 * 100.0).sqrt(), epsilon = 1e-12);
         // Yaw 60°: platform joint i lands above base angle i + 60°; strut 0 from (100,0,0)
         // to (25, 43.30, 100): length² = 75² + 43.30² + 100² = 17500.
         let pose = Pose::from_xyz_abc_deg(0.0, 0.0, 100.0, 0.0, 0.0, 60.0).unwrap();

@@ -18,10 +18,7 @@ pub type StrutJacobian<T> = Matrix6<T>;
 /// A strut of zero length has no direction; its row is left zero, which makes the Jacobian
 /// singular, as the geometry is.
 #[must_use]
-pub fn lengths_and_jacobian<T: Real>(
-    hex: &Hexapod<T>,
-    pose: &Pose<T>,
-) -> (Vector6<T>, StrutJacobian<T>) {
+pub fn lengths_and_jacobian<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> (Vector6<T>, StrutJacobian<T>) {
     let r = pose.rotation_matrix();
     let t = pose.position_mm();
     let mut lengths = Vector6::zeros();

@@ -37,15 +37,7 @@ fn run() -> Option<()> {
     controller.load_parameters(&bytes).ok()?;
     for k in 0..360 {
         let a = (k as f32).to_radians();
-        let target = Pose::from_xyz_abc_deg(
-            150.0 * libm::cosf(a),
-            150.0 * libm::sinf(a),
-            400.0,
-            0.0,
-            0.0,
-            0.0,
-        )
-        .ok()?;
+        let target = Pose::from_xyz_abc_deg(150.0 * libm::cosf(a), 150.0 * libm::sinf(a), 400.0, 0.0, 0.0, 0.0).ok()?;
         controller.enqueue(target).ok()?;
         controller.tick(&[20.0; 6], |cmd| cmd.sensor_mm).ok()?;
     }

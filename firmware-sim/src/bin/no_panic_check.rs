@@ -19,11 +19,7 @@ fn main() {
     };
     let cmd = checked::command(&correction, &hex, &pose, &[20.0; 6]);
     let fk = checked::forward(&hex, &lengths, &pose);
-    let block = ParameterBlock {
-        hexapod: hex,
-        correction,
-    }
-    .encode();
+    let block = ParameterBlock { hexapod: hex, correction }.encode();
     let decoded = checked::decode(black_box(&block));
     println!(
         "no-panic entry points linked: IK {:?}, correction {:?}, FK {:?}, decode {:?}",

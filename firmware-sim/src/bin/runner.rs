@@ -20,11 +20,7 @@ fn main() -> ExitCode {
     let Ok(correction) = StrutCorrection::ideal(nominal::stroke()) else {
         return ExitCode::FAILURE;
     };
-    let block = ParameterBlock {
-        hexapod: nominal::hexapod::<f32>(),
-        correction,
-    }
-    .encode();
+    let block = ParameterBlock { hexapod: nominal::hexapod::<f32>(), correction }.encode();
     let mut controller: Controller<32> = Controller::new(nominal::home_pose());
     if let Err(e) = controller.load_parameters(&block) {
         eprintln!("firmware-sim: {e}");
@@ -35,14 +31,8 @@ fn main() -> ExitCode {
     let (mut worst_length, mut worst_pose, mut worst_iterations) = (0.0_f64, 0.0_f64, 0);
     for k in 0..=ticks {
         let a = std::f64::consts::TAU * k as f64 / ticks as f64;
-        let Ok(target64) = Pose::from_xyz_abc_deg(
-            RADIUS_MM * a.cos(),
-            RADIUS_MM * a.sin(),
-            home.z,
-            0.0,
-            0.0,
-            0.0,
-        ) else {
+        let Ok(target64) = Pose::from_xyz_abc_deg(RADIUS_MM * a.cos(), RADIUS_MM * a.sin(), home.z, 0.0, 0.0, 0.0)
+        else {
             return ExitCode::FAILURE;
         };
         let Ok(target32) = Pose::from_xyz_abc_deg(
@@ -72,10 +62,8 @@ fn main() -> ExitCode {
         }
         let p = tick.measured.position_mm();
         let t = target64.position_mm();
-        let d = ((f64::from(p.x) - t.x).powi(2)
-            + (f64::from(p.y) - t.y).powi(2)
-            + (f64::from(p.z) - t.z).powi(2))
-        .sqrt();
+        let d =
+            ((f64::from(p.x) - t.x).powi(2) + (f64::from(p.y) - t.y).powi(2) + (f64::from(p.z) - t.z).powi(2)).sqrt();
         worst_pose = worst_pose.max(d);
         if k > 0 {
             // Tick 0 starts from home, 150 mm from the circle.
@@ -86,16 +74,8 @@ fn main() -> ExitCode {
         "ball-bar circle: {} ticks at {SERVO_RATE_HZ} Hz, radius {RADIUS_MM} mm, {FEED_MM_PER_MIN} mm/min",
         ticks + 1
     );
-    println!(
-        "largest f32 − f64 commanded strut length: {:.3} µm",
-        worst_length * 1e3
-    );
-    println!(
-        "largest f32 forward-kinematics pose − f64 target: {:.3} µm",
-        worst_pose * 1e3
-    );
-    println!(
-        "largest forward-kinematics iterations per tick after the first (warm start): {worst_iterations}"
-    );
+    println!("largest f32 − f64 commanded strut length: {:.3} µm", worst_length * 1e3);
+    println!("largest f32 forward-kinematics pose − f64 target: {:.3} µm", worst_pose * 1e3);
+    println!("largest forward-kinematics iterations per tick after the first (warm start): {worst_iterations}");
     ExitCode::SUCCESS
 }
