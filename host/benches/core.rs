@@ -118,4 +118,18 @@ fn calibration(c: &mut Criterion) {
 }
 
 criterion_group!(benches, kinematics, fits, calibration);
-criterion_main!(benches);
+criterion_main!(benches, solve_benches);
+
+#[allow(dead_code)]
+fn solvers(c: &mut Criterion) {
+    let hex = nominal::hexapod::<f64>();
+    let pose = Pose::from_xyz_abc_deg(80.0, -120.0, 420.0, 7.0, -11.0, 25.0).unwrap();
+    let j = jacobian(&hex, &pose);
+    let b = nalgebra::Vector6::new(0.1, -0.2, 0.3, 0.05, 0.0, -0.1);
+    c.bench_function("solve6_core", |bn| bn.iter(|| hexcal_core::linalg::lu_solve(black_box(j), black_box(b), 1e-12)));
+    c.bench_function("solve6_unrolled", |bn| {
+        bn.iter(|| hexcal_core::linalg::solve6(&black_box(j), &black_box(b), 1e-12))
+    });
+    c.bench_function("solve6_nalgebra_lu", |bn| bn.iter(|| black_box(j).lu().solve(&black_box(b))));
+}
+criterion_group!(solve_benches, solvers);

@@ -20,7 +20,7 @@ use nalgebra::Vector3;
 
 use super::jacobian::{StrutJacobian, lengths_and_jacobian};
 use crate::hexapod::{Hexapod, STRUTS};
-use crate::linalg::lu_solve;
+use crate::linalg::solve6;
 use crate::pose::Pose;
 use crate::real::Real;
 
@@ -140,7 +140,6 @@ pub fn forward_with<T: Real>(
     if !lengths_mm.iter().all(|l| l.is_finite() && *l > T::zero()) {
         return Err(FkError::NonFinite);
     }
-    check_triangle_inequalities(hex, lengths_mm)?;
     let longest = lengths_mm.iter().fold(T::zero(), |a, &b| a.max(b));
     let tolerance_mm = options.relative_tolerance * longest;
     let target = nalgebra::Vector6::from_row_slice(lengths_mm);
@@ -156,10 +155,12 @@ pub fn forward_with<T: Real>(
         if residual_mm <= tolerance_mm {
             return finish(hex, pose, iterations, residual_mm);
         }
-        let step = newton_step(&jac, &f, options.min_pivot_ratio)
-            .map_err(|pivot_ratio| FkError::Singular { iterations, pivot_ratio })?;
+        let step = match newton_step(&jac, &f, options.min_pivot_ratio) {
+            Ok(step) => step,
+            Err(pivot_ratio) => return Err(diagnose(hex, lengths_mm, FkError::Singular { iterations, pivot_ratio })),
+        };
         let Some((next, next_l, next_jac)) = line_search(hex, &pose, &step, &target, f.norm()) else {
-            return Err(FkError::Unreachable { strut: STRUTS, residual_mm });
+            return Err(diagnose(hex, lengths_mm, FkError::Unreachable { strut: STRUTS, residual_mm }));
         };
         pose = next;
         l = next_l;
@@ -170,7 +171,13 @@ pub fn forward_with<T: Real>(
     if residual_mm <= tolerance_mm {
         return finish(hex, pose, options.max_iterations, residual_mm);
     }
-    Err(FkError::NotConverged { iterations: options.max_iterations, residual_mm })
+    Err(diagnose(hex, lengths_mm, FkError::NotConverged { iterations: options.max_iterations, residual_mm }))
+}
+
+/// On failure, lengths that violate a triangle inequality are reported as unreachable
+/// (checked only here, off the converging path).
+fn diagnose<T: Real>(hex: &Hexapod<T>, lengths_mm: &[T; STRUTS], error: FkError<T>) -> FkError<T> {
+    check_triangle_inequalities(hex, lengths_mm).err().unwrap_or(error)
 }
 
 /// Solves J·δ = −f; on a singular Jacobian returns its pivot ratio.
@@ -179,7 +186,7 @@ fn newton_step<T: Real>(
     f: &nalgebra::Vector6<T>,
     min_pivot_ratio: T,
 ) -> Result<nalgebra::Vector6<T>, T> {
-    lu_solve(*jac, -f, min_pivot_ratio).map(|(x, _)| x).map_err(|s| s.pivot_ratio)
+    solve6(jac, &-f, min_pivot_ratio).map(|(x, _)| x).map_err(|s| s.pivot_ratio)
 }
 
 type Iterate<T> = (Pose<T>, nalgebra::Vector6<T>, StrutJacobian<T>);

@@ -1,8 +1,8 @@
 //! The 6×6 Jacobian of the strut lengths with respect to a small pose change.
 
-use nalgebra::{Matrix6, RowVector6, Vector6};
+use nalgebra::{Matrix6, Vector6};
 
-use crate::hexapod::Hexapod;
+use crate::hexapod::{Hexapod, STRUTS};
 use crate::pose::Pose;
 use crate::real::Real;
 
@@ -21,21 +21,26 @@ pub type StrutJacobian<T> = Matrix6<T>;
 pub fn lengths_and_jacobian<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> (Vector6<T>, StrutJacobian<T>) {
     let r = pose.rotation_matrix();
     let t = pose.position_mm();
-    let mut lengths = Vector6::zeros();
-    let mut jac = Matrix6::zeros();
-    let struts = hex.base_joints_m().iter().zip(hex.platform_joints_s());
-    for (((b, p), length), mut row) in struts.zip(lengths.iter_mut()).zip(jac.row_iter_mut()) {
+    let mut lengths = [T::zero(); STRUTS];
+    // Column-major storage, as nalgebra keeps it: cols[c][strut].
+    let mut cols = [[T::zero(); STRUTS]; 6];
+    let struts = hex.base_joints_m().iter().zip(hex.platform_joints_s()).zip(lengths.iter_mut());
+    for (i, ((b, p), length)) in struts.enumerate() {
         let rp = r * p.coords;
         let v = rp + t - b.coords;
         let l = v.norm();
         *length = l;
         if l > T::zero() {
-            let n = v / l;
+            let n = v * (T::one() / l);
             let m = rp.cross(&n);
-            row.copy_from(&RowVector6::new(n.x, n.y, n.z, m.x, m.y, m.z));
+            for (col, value) in cols.iter_mut().zip([n.x, n.y, n.z, m.x, m.y, m.z]) {
+                if let Some(slot) = col.get_mut(i) {
+                    *slot = value;
+                }
+            }
         }
     }
-    (lengths, jac)
+    (Vector6::from_data(nalgebra::ArrayStorage([lengths])), Matrix6::from_data(nalgebra::ArrayStorage(cols)))
 }
 
 /// The 6×6 strut Jacobian at `pose` (see [`StrutJacobian`]).
