@@ -8,7 +8,7 @@
 
 use core::fmt;
 
-use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, IsometryMatrix3, Matrix3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::fit::Plane;
 use crate::real::Real;
@@ -44,9 +44,15 @@ impl<T: fmt::Debug + fmt::Display> core::error::Error for FrameError<T> {}
 /// Smallest accepted sine of the angle between the frame's construction vectors.
 pub const MIN_FRAME_SINE: f64 = 1e-6;
 
-fn isometry<T: Real>(origin: Vector3<T>, x: Vector3<T>, y: Vector3<T>, z: Vector3<T>) -> Isometry3<T> {
+fn isometry<T: Real>(origin: Vector3<T>, x: Vector3<T>, y: Vector3<T>, z: Vector3<T>) -> IsometryMatrix3<T> {
     let rot = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
-    Isometry3::from_parts(Translation3::from(origin), UnitQuaternion::from_rotation_matrix(&rot))
+    IsometryMatrix3::from_parts(Translation3::from(origin), rot)
+}
+
+/// An [`IsometryMatrix3`] as an [`Isometry3`] (unit quaternion).
+#[must_use]
+pub fn to_quaternion_isometry<T: Real>(m: &IsometryMatrix3<T>) -> Isometry3<T> {
+    Isometry3::from_parts(m.translation, UnitQuaternion::from_rotation_matrix(&m.rotation))
 }
 
 /// The frame of three gauge points (paper eq. 1): origin r1, x along r2 − r1, z along
@@ -61,6 +67,19 @@ pub fn frame_from_three_points<T: Real>(
     r2: &Point3<T>,
     r3: &Point3<T>,
 ) -> Result<Isometry3<T>, FrameError<T>> {
+    frame_matrix_from_three_points(r1, r2, r3).map(|m| to_quaternion_isometry(&m))
+}
+
+/// [`frame_from_three_points`] with the rotation kept as a matrix (no conversion to a
+/// quaternion; cheaper to build and to apply, for the calibration's inner loops).
+///
+/// # Errors
+/// As [`frame_from_three_points`].
+pub fn frame_matrix_from_three_points<T: Real>(
+    r1: &Point3<T>,
+    r2: &Point3<T>,
+    r3: &Point3<T>,
+) -> Result<IsometryMatrix3<T>, FrameError<T>> {
     if ![r1, r2, r3].iter().all(|p| p.iter().all(|v| v.is_finite())) {
         return Err(FrameError::NonFinite);
     }
@@ -94,6 +113,18 @@ pub fn machine_frame<T: Real>(
     x_direction: &Vector3<T>,
     origin: &Point3<T>,
 ) -> Result<Isometry3<T>, FrameError<T>> {
+    machine_frame_matrix(plane, x_direction, origin).map(|m| to_quaternion_isometry(&m))
+}
+
+/// [`machine_frame`] with the rotation kept as a matrix.
+///
+/// # Errors
+/// As [`machine_frame`].
+pub fn machine_frame_matrix<T: Real>(
+    plane: &Plane<T>,
+    x_direction: &Vector3<T>,
+    origin: &Point3<T>,
+) -> Result<IsometryMatrix3<T>, FrameError<T>> {
     let finite = x_direction
         .iter()
         .chain(origin.iter())

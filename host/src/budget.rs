@@ -20,13 +20,17 @@ pub fn standard_uncertainty_mm(c: &Component) -> f64 {
     u_of(c.bound_mm, c.distribution)
 }
 
-/// Draws one error within `bound` from `distribution`.
+/// Draws one error within `bound` from `distribution`. Uniform draws take the top 53 bits of
+/// one `u64` (x = bound·(2u − 1), u in [0, 1) on the 2⁻⁵³ grid).
 pub fn sample(bound: f64, distribution: Distribution, rng: &mut impl Rng) -> f64 {
     if bound <= 0.0 {
         return 0.0;
     }
     match distribution {
-        Distribution::Uniform => rng.random_range(-bound..=bound),
+        Distribution::Uniform => {
+            let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+            bound * (2.0 * u - 1.0)
+        }
         Distribution::Normal => {
             let z: f64 = StandardNormal.sample(rng);
             z * bound / 2.0
@@ -47,17 +51,13 @@ impl Tracker {
         self.transverse_a_mm + self.transverse_b_mm_per_m * range_mm / 1000.0
     }
 
-    /// One measurement error of the point `p_meas` (tracker frame, the tracker at its origin),
-    /// mm: along the beam within the distance MPE, and in the two transverse directions within
-    /// the transverse MPE, each drawn independently (METROLOGY: model in the spherical frame).
-    pub fn sample_error(&self, p_meas: &Vector3<f64>, rng: &mut impl Rng) -> Vector3<f64> {
-        let range = p_meas.norm();
-        let radial = p_meas / range;
-        let helper = if radial.z.abs() < 0.9 { Vector3::z() } else { Vector3::x() };
-        let t1 = radial.cross(&helper).normalize();
-        let t2 = radial.cross(&t1);
-        let d = sample(self.distance_mpe_mm(range), self.distribution, rng);
-        let transverse = self.transverse_mpe_mm(range);
+    /// One measurement error along `beam`, mm: along the beam within the distance MPE, and in
+    /// the two transverse directions within the transverse MPE, each drawn independently
+    /// (METROLOGY: model the error in the tracker's spherical frame).
+    pub fn sample_error(&self, beam: &Beam, rng: &mut impl Rng) -> Vector3<f64> {
+        let [radial, t1, t2] = &beam.frame;
+        let d = sample(self.distance_mpe_mm(beam.range_mm), self.distribution, rng);
+        let transverse = self.transverse_mpe_mm(beam.range_mm);
         let a = sample(transverse, self.distribution, rng);
         let b = sample(transverse, self.distribution, rng);
         radial * d + t1 * a + t2 * b
@@ -124,8 +124,8 @@ impl ErrorModel {
 
 /// The source of every error a simulated calibration contains, drawn in a fixed order.
 pub trait Draw {
-    /// The tracker's error for a point at `p_meas` in its frame, mm.
-    fn tracker(&mut self, p_meas: &Vector3<f64>) -> Vector3<f64>;
+    /// The tracker's error for a reading along `beam`, mm.
+    fn tracker(&mut self, beam: &Beam) -> Vector3<f64>;
     /// The fixed strut's base-half length error at one pause, mm.
     fn base_half_mm(&mut self) -> f64;
     /// The fixed strut's platform-half length error at one pause, mm.
@@ -136,7 +136,7 @@ pub trait Draw {
 pub struct NoErrors;
 
 impl Draw for NoErrors {
-    fn tracker(&mut self, _: &Vector3<f64>) -> Vector3<f64> {
+    fn tracker(&mut self, _: &Beam) -> Vector3<f64> {
         Vector3::zeros()
     }
     fn base_half_mm(&mut self) -> f64 {
@@ -156,9 +156,9 @@ pub struct Sampler<'a, R> {
 }
 
 impl<R: Rng> Draw for Sampler<'_, R> {
-    fn tracker(&mut self, p_meas: &Vector3<f64>) -> Vector3<f64> {
+    fn tracker(&mut self, beam: &Beam) -> Vector3<f64> {
         match &self.model.tracker {
-            Some(t) => t.sample_error(p_meas, self.rng),
+            Some(t) => t.sample_error(beam, self.rng),
             None => Vector3::zeros(),
         }
     }
@@ -170,14 +170,28 @@ impl<R: Rng> Draw for Sampler<'_, R> {
     }
 }
 
-/// The local frame of a tracker measurement: unit vectors along the beam and across it.
-#[must_use]
-pub fn beam_frame(p_meas: &Vector3<f64>) -> [Vector3<f64>; 3] {
-    let radial = p_meas.normalize();
-    let helper = if radial.z.abs() < 0.9 { Vector3::z() } else { Vector3::x() };
-    let t1 = radial.cross(&helper).normalize();
-    let t2 = radial.cross(&t1);
-    [radial, t1, t2]
+/// The geometry of one tracker reading: the range and the unit vectors along the beam and
+/// across it. Computed once from the perfect position: the errors move a point by
+/// micrometres, which changes the range and directions by parts in 10⁶ at most.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Beam {
+    /// Distance from the tracker, mm.
+    pub range_mm: f64,
+    /// Along the beam, then two transverse directions.
+    pub frame: [Vector3<f64>; 3],
+}
+
+impl Beam {
+    /// The beam to `p_meas` (tracker frame, the tracker at its origin).
+    #[must_use]
+    pub fn to(p_meas: &Vector3<f64>) -> Self {
+        let range_mm = p_meas.norm();
+        let radial = p_meas / range_mm;
+        let helper = if radial.z.abs() < 0.9 { Vector3::z() } else { Vector3::x() };
+        let t1 = radial.cross(&helper).normalize();
+        let t2 = radial.cross(&t1);
+        Self { range_mm, frame: [radial, t1, t2] }
+    }
 }
 
 impl ErrorModel {
@@ -275,9 +289,9 @@ mod tests {
         let inst = ErrorModel::new(&b, Sources::InstrumentOnly);
         assert_eq!(inst.base_half_mm(&mut rng), 0.0);
         let p = Vector3::new(2000.0, 500.0, 300.0);
-        assert_ne!(Sampler { model: &inst, rng: &mut rng }.tracker(&p), Vector3::zeros());
+        assert_ne!(Sampler { model: &inst, rng: &mut rng }.tracker(&Beam::to(&p)), Vector3::zeros());
         let mach = ErrorModel::new(&b, Sources::MachineOnly);
-        assert_eq!(Sampler { model: &mach, rng: &mut rng }.tracker(&p), Vector3::zeros());
+        assert_eq!(Sampler { model: &mach, rng: &mut rng }.tracker(&Beam::to(&p)), Vector3::zeros());
         let one = ErrorModel::new(&b, Sources::BaseComponent(0));
         for _ in 0..100 {
             assert!(one.base_half_mm(&mut rng).abs() <= 0.013);

@@ -12,14 +12,15 @@
 //! is of the order δL²/L ≈ 1e-7 mm for δL = 16 µm), and the fixed strut's base half changes
 //! the gauge fixture's distance from the base joint.
 
-use hexcal_core::calibration::{DefaultCalibrationInput, HomeMeasurement, Measured, SpindleCircle, SweepPose};
+use hexcal_core::calibration::DefaultCalibrationInput;
 use hexcal_core::kinematics::{forward, inverse, lengths_and_jacobian};
 use hexcal_core::{Hexapod, Pose};
-use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector6};
 
 use crate::budget::Draw;
 use crate::config::{MachineConfig, Plan};
 use crate::machine::Machine;
+use crate::measure::Measurements;
 use crate::plan::{PlanError, sweeps};
 
 /// One physical sweep pose.
@@ -68,6 +69,8 @@ pub struct PerfectDataset {
     pub strut_gauge_offset_mm: f64,
     /// Spindle fixture offset, mm.
     pub fixture_offset_mm: f64,
+    /// The measurement geometry, precomputed for the trials.
+    pub measurements: Measurements,
 }
 
 /// Why the perfect dataset could not be built.
@@ -168,7 +171,7 @@ impl PerfectDataset {
                 )
             })
             .collect();
-        Ok(Self {
+        let mut data = Self {
             stations: plan.stations.iter().map(station_frame).collect(),
             r_points_m: plan.r_gauge_points_mm.map(|p| Point3::new(p[0], p[1], p[2])),
             table_m: table_points(plan),
@@ -186,83 +189,19 @@ impl PerfectDataset {
             fixture_offset_mm: plan.fixture_offset_mm,
             truth,
             nominal,
-        })
-    }
-
-    /// A point of M as station `station` measures it.
-    fn measure(&self, station: usize, p_m: &Point3<f64>, draw: &mut impl Draw) -> Point3<f64> {
-        let p = self.stations[station].inverse_transform_point(p_m);
-        Point3::from(p.coords + draw.tracker(&p.coords))
-    }
-
-    fn platform_points(&self, pose: &Pose<f64>, station: usize, draw: &mut impl Draw) -> [Point3<f64>; 3] {
-        self.truth.platform_gauge_s.map(|g| self.measure(station, &pose.transform_point(&g), draw))
-    }
-
-    /// The two strut gauge points of `strut` at `pose`, with the base half `base_extra_mm`
-    /// longer than nominal: at the fixture distance along the strut, ± the offset across it.
-    fn strut_points(&self, strut: usize, pose: &Pose<f64>, base_extra_mm: f64) -> [Point3<f64>; 2] {
-        let b = self.truth.hexapod.base_joints_m()[strut];
-        let p = pose.transform_point(&self.truth.hexapod.platform_joints_s()[strut]);
-        let n = (p - b).normalize();
-        let across = n.cross(&Vector3::z()).normalize() * self.strut_gauge_offset_mm;
-        let along = b + n * (self.gauge_fixture_mm + base_extra_mm);
-        [along + across, along - across]
+            measurements: Measurements::empty(),
+        };
+        data.measurements = Measurements::new(&data);
+        Ok(data)
     }
 
     /// The calibration input one trial measures: the perfect data with the errors `draw`
     /// gives (a random trial, a single-input probe for the linear method, or none at all).
-    /// The order of the draws is fixed, so that input i of one call is input i of every call.
     pub fn input(&self, draw: &mut impl Draw) -> DefaultCalibrationInput<f64> {
         let mut input = DefaultCalibrationInput::new();
-        for s in 0..self.stations.len() {
-            let pts = self.r_points_m.map(|p| self.measure(s, &p, draw));
-            let _ = input.stations.push(pts);
-        }
-        for p in &self.table_m {
-            let _ = input.table_points.push(Measured { station: 0, point: self.measure(0, p, draw) });
-        }
-        for p in &self.x_axis_m {
-            let _ = input.x_axis_points.push(Measured { station: 0, point: self.measure(0, p, draw) });
-        }
-        input.origin = Some(Measured { station: 0, point: self.measure(0, &self.origin_m, draw) });
-        for (strut, samples) in self.sweeps.iter().enumerate() {
-            let station = self.sweep_station[strut];
-            for sample in samples {
-                let db = draw.base_half_mm();
-                let dp = draw.platform_half_mm();
-                let pose = displaced(&sample.pose, &(sample.pose_per_length * (db + dp)));
-                let strut_points = self.strut_points(strut, &pose, db).map(|g| self.measure(station, &g, draw));
-                let platform_points = self.platform_points(&pose, station, draw);
-                let _ = input.sweeps[strut].push(SweepPose { station: station as u8, strut_points, platform_points });
-            }
-        }
-        let mut gauge = heapless::Vec::new();
-        for p in &self.spindle_s {
-            let _ = gauge.push(self.measure(0, &self.home.transform_point(p), draw));
-        }
-        let platform_points = self.platform_points(&self.home, 0, draw);
-        input.spindle = Some(SpindleCircle {
-            station: 0,
-            platform_points,
-            gauge_points: gauge,
-            fixture_offset_mm: self.fixture_offset_mm,
-        });
-        for _ in 0..self.home_repeats {
-            let mut dl = Vector6::zeros();
-            for v in dl.iter_mut() {
-                *v = draw.base_half_mm() + draw.platform_half_mm();
-            }
-            let pose = displaced(&self.home, &(self.home_pose_per_length * dl));
-            let _ =
-                input.home.push(HomeMeasurement { station: 0, platform_points: self.platform_points(&pose, 0, draw) });
-        }
+        self.measurements.fill(&mut input, draw);
         input
     }
-}
-
-fn displaced(pose: &Pose<f64>, d: &Vector6<f64>) -> Pose<f64> {
-    pose.displaced(&Vector3::new(d[0], d[1], d[2]), &Vector3::new(d[3], d[4], d[5]))
 }
 
 #[cfg(test)]

@@ -6,12 +6,14 @@
 //! (Jokiel, Ziegert, Bieg 2001, §2 steps 1–6; GUM Supplement 1), and independent reference
 //! solvers that cross-check the embedded arithmetic of `hexcal-core`.
 
+pub mod bench;
 pub mod budget;
 pub mod config;
 pub mod dataset;
 pub mod export;
 pub mod linear;
 pub mod machine;
+pub mod measure;
 pub mod montecarlo;
 pub mod output;
 pub mod params;

@@ -12,7 +12,7 @@ use hexcal_core::hexapod::PARAMETER_COUNT;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use crate::budget::{Draw, ErrorModel, beam_frame};
+use crate::budget::{Beam, Draw, ErrorModel};
 use crate::dataset::PerfectDataset;
 
 /// A draw that is zero everywhere but at input `target`, where it is `sign` × u; it counts
@@ -37,9 +37,9 @@ impl Probe<'_> {
 }
 
 impl Draw for Probe<'_> {
-    fn tracker(&mut self, p_meas: &Vector3<f64>) -> Vector3<f64> {
-        let (ud, ut) = self.model.tracker_u_mm(p_meas.norm());
-        let frame = beam_frame(p_meas);
+    fn tracker(&mut self, beam: &Beam) -> Vector3<f64> {
+        let (ud, ut) = self.model.tracker_u_mm(beam.range_mm);
+        let frame = beam.frame;
         frame[0] * self.scalar(ud) + frame[1] * self.scalar(ut) + frame[2] * self.scalar(ut)
     }
     fn base_half_mm(&mut self) -> f64 {

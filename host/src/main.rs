@@ -63,6 +63,19 @@ enum Command {
         #[arg(long)]
         machine: Option<PathBuf>,
     },
+    /// Measure Monte Carlo throughput (calibration trials only) on 1 thread and on every
+    /// core, in one run, and print trials per second and the speed-up.
+    Bench {
+        /// Machine description (TOML).
+        #[arg(long)]
+        machine: Option<PathBuf>,
+        /// Trials per measurement.
+        #[arg(long, default_value_t = 50_000)]
+        trials: u64,
+        /// Repetitions (the median is reported).
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+    },
     /// Combine shard outputs into the result of one run.
     Merge {
         /// Shard output directories.
@@ -152,6 +165,10 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                     }
                 }
             }
+        }
+        Command::Bench { machine, trials, repeat } => {
+            let config = load(machine.as_ref())?;
+            hexcal::bench::run(&config, trials, repeat)?;
         }
         Command::Merge { shards, out } => {
             let summary = merge(&shards, out.as_deref(), true)?;

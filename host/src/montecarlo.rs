@@ -8,7 +8,7 @@
 
 use std::ops::Range;
 
-use hexcal_core::calibration::calibrate;
+use hexcal_core::calibration::{DefaultCalibrationInput, calibrate};
 use hexcal_core::hexapod::PARAMETER_COUNT;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
@@ -29,9 +29,21 @@ pub fn trial_rng(seed: u64, index: u64) -> Pcg64 {
 
 /// One trial: corrupt, calibrate, compare with the truth.
 pub fn trial(data: &PerfectDataset, model: &ErrorModel, seed: u64, index: u64) -> TrialResult {
+    trial_in(data, model, seed, index, &mut DefaultCalibrationInput::new())
+}
+
+/// [`trial`] with the caller's input buffer (one per worker thread: the input is large, and
+/// refilling it costs less than building it anew).
+pub fn trial_in(
+    data: &PerfectDataset,
+    model: &ErrorModel,
+    seed: u64,
+    index: u64,
+    input: &mut DefaultCalibrationInput<f64>,
+) -> TrialResult {
     let mut rng = trial_rng(seed, index);
-    let input = data.input(&mut Sampler { model, rng: &mut rng });
-    let cal = calibrate(&input).map_err(|e| e.to_string())?;
+    data.measurements.fill(input, &mut Sampler { model, rng: &mut rng });
+    let cal = calibrate(input).map_err(|e| e.to_string())?;
     let got = cal.hexapod.to_parameters();
     let want = data.truth.hexapod.to_parameters();
     let mut out = [0.0; PARAMETER_COUNT];
@@ -55,7 +67,10 @@ pub fn run_range(
     let mut start = range.start;
     while start < range.end {
         let end = (start + CHUNK).min(range.end);
-        let chunk: Vec<TrialResult> = (start..end).into_par_iter().map(|i| trial(data, model, seed, i)).collect();
+        let chunk: Vec<TrialResult> = (start..end)
+            .into_par_iter()
+            .map_init(DefaultCalibrationInput::new, |input, i| trial_in(data, model, seed, i, input))
+            .collect();
         out.extend(chunk);
         progress(end - range.start);
         start = end;

@@ -3,14 +3,14 @@
 use core::fmt;
 
 use heapless::Vec;
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, IsometryMatrix3, Point3, Vector3};
 
 use super::input::{CalibrationInput, MAX_STATIONS, Measured, SweepPose};
 use crate::fit::{
     CircleStats, ConcentricSpheres, FitError, FitStats, fit_circle, fit_concentric_spheres, fit_line, fit_plane,
     fit_sphere,
 };
-use crate::frame::{FrameError, frame_from_three_points, machine_frame};
+use crate::frame::{FrameError, frame_matrix_from_three_points, machine_frame_matrix, to_quaternion_isometry};
 use crate::hexapod::{Hexapod, HexapodError, STRUTS, spindle_frame_in_pr};
 use crate::real::Real;
 
@@ -138,7 +138,7 @@ pub struct Calibration<T: Real> {
 type Result<V, T> = core::result::Result<V, CalibrationError<T>>;
 
 struct Stations<T: Real> {
-    r_t_meas: Vec<Isometry3<T>, MAX_STATIONS>,
+    r_t_meas: Vec<IsometryMatrix3<T>, MAX_STATIONS>,
 }
 
 impl<T: Real> Stations<T> {
@@ -149,15 +149,15 @@ impl<T: Real> Stations<T> {
             .ok_or(CalibrationError::UnknownStation { step, station: m.station })
     }
 
-    fn transform(&self, step: Step, station: u8) -> Result<&Isometry3<T>, T> {
+    fn transform(&self, step: Step, station: u8) -> Result<&IsometryMatrix3<T>, T> {
         self.r_t_meas.get(usize::from(station)).ok_or(CalibrationError::UnknownStation { step, station })
     }
 
     /// R T PR from three platform gauge points measured by `station`.
-    fn platform_frame(&self, step: Step, station: u8, points: &[Point3<T>; 3]) -> Result<Isometry3<T>, T> {
+    fn platform_frame(&self, step: Step, station: u8, points: &[Point3<T>; 3]) -> Result<IsometryMatrix3<T>, T> {
         let t = self.transform(step, station)?;
         let [a, b, c] = points.map(|p| t * p);
-        frame_from_three_points(&a, &b, &c).map_err(|error| CalibrationError::Frame { step, error })
+        frame_matrix_from_three_points(&a, &b, &c).map_err(|error| CalibrationError::Frame { step, error })
     }
 }
 
@@ -221,7 +221,7 @@ pub fn calibrate_with<T: Real, const N: usize>(
     let initial = home_lengths(input, &stations, &m_t_r, &base_joints_m, &platform_joints_pr, &mut diag)?;
     let hexapod = Hexapod::new(base_joints_m, platform_joints_s, initial, nose_pr, axis_pr.into_inner())
         .map_err(CalibrationError::Parameters)?;
-    Ok(Calibration { hexapod, m_t_r, diagnostics: diag })
+    Ok(Calibration { hexapod, m_t_r: to_quaternion_isometry(&m_t_r), diagnostics: diag })
 }
 
 fn tie_stations<T: Real, const N: usize>(input: &CalibrationInput<T, N>) -> Result<Stations<T>, T> {
@@ -231,7 +231,8 @@ fn tie_stations<T: Real, const N: usize>(input: &CalibrationInput<T, N>) -> Resu
     let mut r_t_meas = Vec::new();
     for (i, [a, b, c]) in input.stations.iter().enumerate() {
         let step = Step::Station(i as u8);
-        let meas_t_r = frame_from_three_points(a, b, c).map_err(|error| CalibrationError::Frame { step, error })?;
+        let meas_t_r =
+            frame_matrix_from_three_points(a, b, c).map_err(|error| CalibrationError::Frame { step, error })?;
         // Capacities match (MAX_STATIONS both), so the push cannot fail.
         r_t_meas.push(meas_t_r.inverse()).map_err(|_| CalibrationError::MissingStep(step))?;
     }
@@ -253,7 +254,7 @@ fn collect_in_r<T: Real, const N: usize>(
 }
 
 /// M T R with the plane and line fit statistics.
-type MachineFrameFit<T> = (Isometry3<T>, FitStats<T>, FitStats<T>);
+type MachineFrameFit<T> = (IsometryMatrix3<T>, FitStats<T>, FitStats<T>);
 
 fn machine_frame_in_r<T: Real, const N: usize>(
     input: &CalibrationInput<T, N>,
@@ -267,7 +268,7 @@ fn machine_frame_in_r<T: Real, const N: usize>(
     let (line, axis_stats) = fit_line(&axis).map_err(|error| CalibrationError::Fit { step: Step::XAxis, error })?;
     let origin = input.origin.as_ref().ok_or(CalibrationError::MissingStep(Step::Origin))?;
     let origin = stations.to_r(Step::Origin, origin)?;
-    let r_t_m = machine_frame(&plane, &line.direction, &origin)
+    let r_t_m = machine_frame_matrix(&plane, &line.direction, &origin)
         .map_err(|error| CalibrationError::Frame { step: Step::XAxis, error })?;
     Ok((r_t_m.inverse(), table_stats, axis_stats))
 }
@@ -286,7 +287,7 @@ struct JointResult<T: Real> {
 fn joint_centres<T: Real, const N: usize>(
     sweep: &Vec<SweepPose<T>, N>,
     stations: &Stations<T>,
-    m_t_r: &Isometry3<T>,
+    m_t_r: &IsometryMatrix3<T>,
     strut: u8,
     how: JointFit,
 ) -> Result<JointResult<T>, T> {
@@ -401,7 +402,7 @@ fn spindle<T: Real, const N: usize>(
 fn home_lengths<T: Real, const N: usize>(
     input: &CalibrationInput<T, N>,
     stations: &Stations<T>,
-    m_t_r: &Isometry3<T>,
+    m_t_r: &IsometryMatrix3<T>,
     base_m: &[Point3<T>; STRUTS],
     platform_pr: &[Point3<T>; STRUTS],
     diag: &mut Diagnostics<T>,
@@ -461,7 +462,7 @@ fn home_lengths<T: Real, const N: usize>(
 
 fn home_once<T: Real>(
     stations: &Stations<T>,
-    m_t_r: &Isometry3<T>,
+    m_t_r: &IsometryMatrix3<T>,
     base_m: &[Point3<T>; STRUTS],
     platform_pr: &[Point3<T>; STRUTS],
     station: u8,

@@ -56,7 +56,7 @@ fn normal_at<T: Real, const D: usize, const K: usize>(
         for p in set.iter() {
             let d = map(p) - c;
             let dist = d.norm();
-            let u = if dist > T::zero() { d / dist } else { SVector::zeros() };
+            let u = if dist > T::zero() { d * (T::one() / dist) } else { SVector::zeros() };
             let e = dist - *rk;
             n.uu += u * u.transpose();
             *gk += u;
@@ -108,16 +108,20 @@ fn algebraic_start<T: Real, const D: usize, const K: usize>(
     let mut bc = SVector::<T, D>::zeros();
     let mut g = [SVector::<T, D>::zeros(); K];
     let mut bk = [T::zero(); K];
+    // Plain sums in the loop; the factors 4, 2 and 2 of the normal equations applied once.
     for ((set, gk), b) in sets.iter().zip(g.iter_mut()).zip(bk.iter_mut()) {
         for p in set.iter() {
             let q = map(p);
             let q2 = q.norm_squared();
-            a += q * q.transpose() * (two * two);
-            bc += q * (two * q2);
-            *gk += q * two;
+            a += q * q.transpose();
+            bc += q * q2;
+            *gk += q;
             *b += q2;
         }
+        *gk *= two;
     }
+    a *= two * two;
+    bc *= two;
     let mut reduced = a;
     let mut rhs = bc;
     for ((gk, b), nk) in g.iter().zip(&bk).zip(counts) {
@@ -155,6 +159,7 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
     let mut n = normal_at(sets, map, &c, &r);
     let mut lambda = T::zero();
     let mut iterations = 0;
+    let mut last_norm: Option<T> = None;
     while iterations < MAX_ITERATIONS {
         iterations += 1;
         let Some((dc, dr)) = step(&n, &counts, lambda) else {
@@ -166,6 +171,17 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
         for (rn, d) in r_new.iter_mut().zip(&dr) {
             *rn += *d;
         }
+        // In the contracting phase (ρ = |δₖ|/|δₖ₋₁| < ½, undamped) the rest of the geometric
+        // series this step starts, |δₖ|·ρ/(1 − ρ), bounds the distance to the minimum: when it
+        // is within tolerance the step is taken without another pass over the points, and the
+        // residual statistics are those of the last evaluated iterate (they differ by O(|δₖ|)).
+        let predicted =
+            last_norm.map(|last| norm / last).filter(|rho| *rho < T::lit(0.5)).map(|rho| norm * rho / (T::one() - rho));
+        if lambda == T::zero() && predicted.is_some_and(|rest| rest <= tol) {
+            c = c_new;
+            r = r_new;
+            break;
+        }
         let n_new = normal_at(sets, map, &c_new, &r_new);
         if n_new.cost <= n.cost * slack {
             c = c_new;
@@ -175,6 +191,7 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
             if norm <= tol {
                 break;
             }
+            last_norm = Some(norm);
         } else if norm <= floor {
             // A rejected step this short is at the rounding floor of the minimum: converged.
             break;

@@ -1,0 +1,42 @@
+//! `hexcal bench`: Monte Carlo throughput, calibration trials only, on one thread and on
+//! every core in the same run (so the speed-up is a ratio of one run's medians).
+
+use std::time::Instant;
+
+use crate::budget::{ErrorModel, Sources};
+use crate::config::MachineConfig;
+use crate::dataset::PerfectDataset;
+use crate::montecarlo::run_range;
+
+/// Trials per second of `trials` calibration trials on `threads` threads, median of `repeat`.
+fn rate(data: &PerfectDataset, model: &ErrorModel, trials: u64, threads: usize, repeat: usize) -> Result<f64, rayon::ThreadPoolBuildError> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let mut rates: Vec<f64> = (0..repeat.max(1))
+        .map(|k| {
+            let start = Instant::now();
+            let results = pool.install(|| run_range(data, model, 1 + k as u64, 0..trials, |_| {}));
+            let seconds = start.elapsed().as_secs_f64();
+            std::hint::black_box(results);
+            trials as f64 / seconds
+        })
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    Ok(rates[rates.len() / 2])
+}
+
+/// Runs the benchmark and prints the figures.
+///
+/// # Errors
+/// A dataset that cannot be built or a thread pool that cannot start.
+pub fn run(config: &MachineConfig, trials: u64, repeat: usize) -> Result<(), Box<dyn std::error::Error>> {
+    let data = PerfectDataset::build(config)?;
+    let model = ErrorModel::new(&config.budget, Sources::All);
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let one = rate(&data, &model, trials, 1, repeat)?;
+    let all = rate(&data, &model, trials, cores, repeat)?;
+    println!("calibration trials, default plan, {trials} trials × {repeat} runs (median):");
+    println!("  1 thread:   {one:>9.0} trials/s  ({:.1} µs per trial)", 1e6 / one);
+    println!("  {cores} threads:  {all:>9.0} trials/s");
+    println!("  speed-up:   {:.2}×", all / one);
+    Ok(())
+}

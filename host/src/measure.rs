@@ -1,0 +1,241 @@
+//! The measurement geometry of the perfect dataset, precomputed once so that each Monte Carlo
+//! trial only adds errors: every reading's tracker-frame position and beam, and, for points
+//! the machine's strut errors move, their displacement per millimetre of strut length.
+
+use hexcal_core::calibration::{DefaultCalibrationInput, HomeMeasurement, Measured, SpindleCircle, SweepPose};
+use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
+
+use crate::budget::{Beam, Draw};
+use crate::dataset::PerfectDataset;
+
+/// A tracker station as a rotation and translation: p_meas = R⁻¹·(p_M − t).
+#[derive(Clone, Debug, PartialEq)]
+struct Station {
+    r_inv: Matrix3<f64>,
+    t: Vector3<f64>,
+}
+
+impl Station {
+    fn new(m_t_meas: &Isometry3<f64>) -> Self {
+        Self { r_inv: m_t_meas.rotation.to_rotation_matrix().into_inner().transpose(), t: m_t_meas.translation.vector }
+    }
+
+    fn to_meas(&self, p_m: &Point3<f64>) -> Vector3<f64> {
+        self.r_inv * (p_m.coords - self.t)
+    }
+}
+
+/// A reading of a point that does not move: its perfect position and beam.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Fixed {
+    meas: Vector3<f64>,
+    beam: Beam,
+}
+
+impl Fixed {
+    fn new(station: &Station, p_m: &Point3<f64>) -> Self {
+        let meas = station.to_meas(p_m);
+        Self { meas, beam: Beam::to(&meas) }
+    }
+
+    fn read(&self, draw: &mut impl Draw) -> Point3<f64> {
+        Point3::from(self.meas + draw.tracker(&self.beam))
+    }
+}
+
+/// One sweep pause: the swept strut's joints and the platform gauge points in M, with their
+/// motion per mm of the strut's length.
+#[derive(Clone, Debug, PartialEq)]
+struct Pause {
+    base_m: Point3<f64>,
+    joint_m: Point3<f64>,
+    joint_per_mm: Vector3<f64>,
+    gauge: [Point3<f64>; 3],
+    gauge_per_mm: [Vector3<f64>; 3],
+    strut_beams: [Beam; 2],
+    gauge_beams: [Beam; 3],
+}
+
+/// The home measurement: the platform gauge points and their motion per mm of each strut.
+#[derive(Clone, Debug, PartialEq)]
+struct Home {
+    gauge: [Point3<f64>; 3],
+    gauge_per_mm: [[Vector3<f64>; 6]; 3],
+    beams: [Beam; 3],
+}
+
+/// The precomputed measurement geometry of a [`PerfectDataset`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measurements {
+    stations: Vec<Station>,
+    r_points: Vec<[Fixed; 3]>,
+    table: Vec<Fixed>,
+    x_axis: Vec<Fixed>,
+    origin: Fixed,
+    sweeps: Vec<(u8, Vec<Pause>)>,
+    spindle: Vec<Fixed>,
+    spindle_platform: [Fixed; 3],
+    home: Home,
+    home_repeats: usize,
+    fixture_mm: f64,
+    offset_mm: f64,
+    fixture_offset_mm: f64,
+}
+
+fn point_motion(pose: &hexcal_core::Pose<f64>, p_s: &Point3<f64>, per_mm: &nalgebra::Vector6<f64>) -> Vector3<f64> {
+    let rp = pose.rotation_matrix() * p_s.coords;
+    Vector3::new(per_mm[0], per_mm[1], per_mm[2]) + Vector3::new(per_mm[3], per_mm[4], per_mm[5]).cross(&rp)
+}
+
+impl Measurements {
+    /// No geometry (a placeholder while the dataset is assembled).
+    #[must_use]
+    pub(crate) fn empty() -> Self {
+        let f = Fixed { meas: Vector3::zeros(), beam: Beam::to(&Vector3::x()) };
+        let home = Home { gauge: [Point3::origin(); 3], gauge_per_mm: [[Vector3::zeros(); 6]; 3], beams: [f.beam; 3] };
+        Self {
+            stations: Vec::new(),
+            r_points: Vec::new(),
+            table: Vec::new(),
+            x_axis: Vec::new(),
+            origin: f,
+            sweeps: Vec::new(),
+            spindle: Vec::new(),
+            spindle_platform: [f; 3],
+            home,
+            home_repeats: 0,
+            fixture_mm: 0.0,
+            offset_mm: 0.0,
+            fixture_offset_mm: 0.0,
+        }
+    }
+
+    /// Precomputes the geometry of `data`.
+    #[must_use]
+    pub fn new(data: &PerfectDataset) -> Self {
+        let stations: Vec<Station> = data.stations.iter().map(Station::new).collect();
+        let s0 = &stations[0];
+        let hex = &data.truth.hexapod;
+        let gauge_s = data.truth.platform_gauge_s;
+        let sweeps = data
+            .sweeps
+            .iter()
+            .enumerate()
+            .map(|(strut, samples)| {
+                let station = &stations[data.sweep_station[strut]];
+                let pauses = samples
+                    .iter()
+                    .map(|s| {
+                        let base_m = hex.base_joints_m()[strut];
+                        let joint_m = s.pose.transform_point(&hex.platform_joints_s()[strut]);
+                        let gauge = gauge_s.map(|g| s.pose.transform_point(&g));
+                        let strut_beams =
+                            strut_points(base_m, joint_m, data.gauge_fixture_mm, data.strut_gauge_offset_mm)
+                                .map(|g| Beam::to(&station.to_meas(&g)));
+                        Pause {
+                            base_m,
+                            joint_m,
+                            joint_per_mm: point_motion(&s.pose, &hex.platform_joints_s()[strut], &s.pose_per_length),
+                            gauge,
+                            gauge_per_mm: gauge_s.map(|g| point_motion(&s.pose, &g, &s.pose_per_length)),
+                            strut_beams,
+                            gauge_beams: gauge.map(|g| Beam::to(&station.to_meas(&g))),
+                        }
+                    })
+                    .collect();
+                (data.sweep_station[strut] as u8, pauses)
+            })
+            .collect();
+        let home_gauge = gauge_s.map(|g| data.home.transform_point(&g));
+        let home = Home {
+            gauge: home_gauge,
+            gauge_per_mm: gauge_s.map(|g| {
+                core::array::from_fn(|i| {
+                    point_motion(&data.home, &g, &data.home_pose_per_length.column(i).into_owned())
+                })
+            }),
+            beams: home_gauge.map(|g| Beam::to(&s0.to_meas(&g))),
+        };
+        Self {
+            r_points: stations.iter().map(|s| data.r_points_m.map(|p| Fixed::new(s, &p))).collect(),
+            table: data.table_m.iter().map(|p| Fixed::new(s0, p)).collect(),
+            x_axis: data.x_axis_m.iter().map(|p| Fixed::new(s0, p)).collect(),
+            origin: Fixed::new(s0, &data.origin_m),
+            sweeps,
+            spindle: data.spindle_s.iter().map(|p| Fixed::new(s0, &data.home.transform_point(p))).collect(),
+            spindle_platform: home_gauge.map(|g| Fixed::new(s0, &g)),
+            home,
+            home_repeats: data.home_repeats,
+            fixture_mm: data.gauge_fixture_mm,
+            offset_mm: data.strut_gauge_offset_mm,
+            fixture_offset_mm: data.fixture_offset_mm,
+            stations,
+        }
+    }
+
+    fn read(&self, station: usize, p_m: &Point3<f64>, beam: &Beam, draw: &mut impl Draw) -> Point3<f64> {
+        Point3::from(self.stations[station].to_meas(p_m) + draw.tracker(beam))
+    }
+
+    /// Fills `input` with one set of readings, the errors drawn from `draw` in a fixed order.
+    pub fn fill(&self, input: &mut DefaultCalibrationInput<f64>, draw: &mut impl Draw) {
+        input.stations.clear();
+        for pts in &self.r_points {
+            let _ = input.stations.push(pts.map(|f| f.read(draw)));
+        }
+        input.table_points.clear();
+        for f in &self.table {
+            let _ = input.table_points.push(Measured { station: 0, point: f.read(draw) });
+        }
+        input.x_axis_points.clear();
+        for f in &self.x_axis {
+            let _ = input.x_axis_points.push(Measured { station: 0, point: f.read(draw) });
+        }
+        input.origin = Some(Measured { station: 0, point: self.origin.read(draw) });
+        for ((station, pauses), out) in self.sweeps.iter().zip(input.sweeps.iter_mut()) {
+            out.clear();
+            let s = usize::from(*station);
+            for p in pauses {
+                let db = draw.base_half_mm();
+                let dl = db + draw.platform_half_mm();
+                let joint = p.joint_m + p.joint_per_mm * dl;
+                let [g0, g1] = strut_points(p.base_m, joint, self.fixture_mm + db, self.offset_mm);
+                let strut_points =
+                    [self.read(s, &g0, &p.strut_beams[0], draw), self.read(s, &g1, &p.strut_beams[1], draw)];
+                let platform_points: [Point3<f64>; 3] = core::array::from_fn(|k| {
+                    self.read(s, &(p.gauge[k] + p.gauge_per_mm[k] * dl), &p.gauge_beams[k], draw)
+                });
+                let _ = out.push(SweepPose { station: *station, strut_points, platform_points });
+            }
+        }
+        let mut gauge = heapless::Vec::new();
+        for f in &self.spindle {
+            let _ = gauge.push(f.read(draw));
+        }
+        let platform_points = self.spindle_platform.map(|f| f.read(draw));
+        input.spindle = Some(SpindleCircle {
+            station: 0,
+            platform_points,
+            gauge_points: gauge,
+            fixture_offset_mm: self.fixture_offset_mm,
+        });
+        input.home.clear();
+        for _ in 0..self.home_repeats {
+            let dl: [f64; 6] = core::array::from_fn(|_| draw.base_half_mm() + draw.platform_half_mm());
+            let platform_points: [Point3<f64>; 3] = core::array::from_fn(|k| {
+                let moved = self.home.gauge_per_mm[k].iter().zip(&dl).fold(self.home.gauge[k], |a, (d, l)| a + d * *l);
+                self.read(0, &moved, &self.home.beams[k], draw)
+            });
+            let _ = input.home.push(HomeMeasurement { station: 0, platform_points });
+        }
+    }
+}
+
+/// The two strut gauge points: `fixture_mm` from the base joint along the strut towards the
+/// platform joint, ± `offset_mm` across it (horizontally, n × z).
+fn strut_points(base_m: Point3<f64>, joint_m: Point3<f64>, fixture_mm: f64, offset_mm: f64) -> [Point3<f64>; 2] {
+    let n = (joint_m - base_m).normalize();
+    let across = n.cross(&Vector3::z()).normalize() * offset_mm;
+    let along = base_m + n * fixture_mm;
+    [along + across, along - across]
+}
