@@ -89,30 +89,24 @@ pub struct Analysis {
     pub parameters: Vec<Summary>,
 }
 
-/// Splits trial results into the per-parameter columns and the failures.
+/// The failed trials: index and reason.
 #[must_use]
-pub fn columns(results: &[TrialResult], first_index: u64) -> (Vec<Vec<f64>>, Vec<(u64, String)>) {
-    let mut cols: Vec<Vec<f64>> = (0..PARAMETER_COUNT).map(|_| Vec::with_capacity(results.len())).collect();
-    let mut failures = Vec::new();
-    for (i, r) in results.iter().enumerate() {
-        match r {
-            Ok(v) => {
-                for (c, x) in cols.iter_mut().zip(v) {
-                    c.push(*x);
-                }
-            }
-            Err(e) => failures.push((first_index + i as u64, e.clone())),
-        }
-    }
-    (cols, failures)
+pub fn failures(results: &[TrialResult], first_index: u64) -> Vec<(u64, String)> {
+    results.iter().enumerate().filter_map(|(i, r)| r.as_ref().err().map(|e| (first_index + i as u64, e.clone()))).collect()
 }
 
-/// Summarises trial results (sequentially, in index order).
+/// Parameter `k`'s errors over the successful trials, in index order.
+#[must_use]
+pub fn column(results: &[TrialResult], k: usize) -> Vec<f64> {
+    results.iter().filter_map(|r| r.as_ref().ok().map(|v| v[k])).collect()
+}
+
+/// Summarises trial results (sequentially, in index order), one parameter column at a time
+/// so that a run of 10⁶ trials needs one column (8 MB) beside the trials themselves.
 #[must_use]
 pub fn analyse(results: &[TrialResult], first_index: u64) -> Analysis {
-    let (mut cols, failures) = columns(results, first_index);
-    let parameters = cols.iter_mut().map(|c| summarise(c)).collect();
-    Analysis { trials: results.len(), failures, parameters }
+    let parameters = (0..PARAMETER_COUNT).map(|k| summarise(&mut column(results, k))).collect();
+    Analysis { trials: results.len(), failures: failures(results, first_index), parameters }
 }
 
 /// Outcome of the adaptive procedure.

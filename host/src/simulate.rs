@@ -197,8 +197,7 @@ fn write_outputs(dir: &Path, summary: &RunSummary, results: &[TrialResult]) -> R
         ])?;
     }
     csv.flush()?;
-    let ok: Vec<Vec<f64>> = results.iter().filter_map(|r| r.as_ref().ok().map(|v| v.to_vec())).collect();
-    let corr = correlation(&ok, PARAMETER_COUNT);
+    let corr = correlation(results.iter().filter_map(|r| r.as_ref().ok()));
     let mut csv = csv::Writer::from_path(dir.join("correlation.csv"))?;
     let mut head = vec![String::from("parameter")];
     head.extend(crate::params::names());
@@ -229,7 +228,7 @@ pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSumm
         let range = shard_range(opts.trials, k, n);
         let results = run_streaming(&data, &model, opts, range.clone())?;
         if let Some(dir) = &opts.out {
-            write_json(&dir.join("failures.json"), &analyse(&results, range.start).failures)?;
+            write_json(&dir.join("failures.json"), &crate::montecarlo::failures(&results, range.start))?;
         }
         return Ok(None);
     }

@@ -103,23 +103,33 @@ pub fn numerical_tolerance(u: f64, n_dig: u32) -> f64 {
     0.5 * 10f64.powi(l)
 }
 
-/// The correlation matrix of K outputs over M trials, given row-major trial vectors.
+/// The correlation matrix of K outputs over the trial vectors `rows` (two passes: means, then
+/// centred cross-products).
 #[must_use]
-pub fn correlation(rows: &[Vec<f64>], k: usize) -> Vec<Vec<f64>> {
-    let m = rows.len() as f64;
-    let means: Vec<f64> = (0..k).map(|j| rows.iter().map(|r| r[j]).sum::<f64>() / m).collect();
-    let mut cov = vec![vec![0.0; k]; k];
+pub fn correlation<'a, const K: usize>(rows: impl Iterator<Item = &'a [f64; K]> + Clone) -> Vec<Vec<f64>> {
+    let mut m = 0.0;
+    let mut means = [0.0; K];
+    for r in rows.clone() {
+        m += 1.0;
+        for (a, x) in means.iter_mut().zip(r) {
+            *a += x;
+        }
+    }
+    for a in &mut means {
+        *a /= m;
+    }
+    let mut cov = vec![[0.0; K]; K];
     for r in rows {
-        for i in 0..k {
-            let di = r[i] - means[i];
-            for j in i..k {
-                cov[i][j] += di * (r[j] - means[j]);
+        let d: [f64; K] = core::array::from_fn(|i| r[i] - means[i]);
+        for i in 0..K {
+            for j in i..K {
+                cov[i][j] += d[i] * d[j];
             }
         }
     }
-    let mut out = vec![vec![0.0; k]; k];
-    for i in 0..k {
-        for j in i..k {
+    let mut out = vec![vec![0.0; K]; K];
+    for i in 0..K {
+        for j in i..K {
             let d = (cov[i][i] * cov[j][j]).sqrt();
             let c = if d > 0.0 {
                 cov[i][j] / d
