@@ -9,7 +9,13 @@ use crate::dataset::PerfectDataset;
 use crate::montecarlo::run_range;
 
 /// Trials per second of `trials` calibration trials on `threads` threads, median of `repeat`.
-fn rate(data: &PerfectDataset, model: &ErrorModel, trials: u64, threads: usize, repeat: usize) -> Result<f64, rayon::ThreadPoolBuildError> {
+fn rate(
+    data: &PerfectDataset,
+    model: &ErrorModel,
+    trials: u64,
+    threads: usize,
+    repeat: usize,
+) -> Result<f64, rayon::ThreadPoolBuildError> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     let mut rates: Vec<f64> = (0..repeat.max(1))
         .map(|k| {

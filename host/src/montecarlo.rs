@@ -92,7 +92,11 @@ pub struct Analysis {
 /// The failed trials: index and reason.
 #[must_use]
 pub fn failures(results: &[TrialResult], first_index: u64) -> Vec<(u64, String)> {
-    results.iter().enumerate().filter_map(|(i, r)| r.as_ref().err().map(|e| (first_index + i as u64, e.clone()))).collect()
+    results
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.as_ref().err().map(|e| (first_index + i as u64, e.clone())))
+        .collect()
 }
 
 /// Parameter `k`'s errors over the successful trials, in index order.
