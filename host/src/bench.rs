@@ -3,24 +3,20 @@
 
 use std::time::Instant;
 
+use crate::acceptance::Acceptance;
 use crate::budget::{ErrorModel, Sources};
 use crate::config::MachineConfig;
 use crate::dataset::PerfectDataset;
-use crate::montecarlo::run_range;
+use crate::montecarlo::{Job, run_range};
 
 /// Trials per second of `trials` calibration trials on `threads` threads, median of `repeat`.
-fn rate(
-    data: &PerfectDataset,
-    model: &ErrorModel,
-    trials: u64,
-    threads: usize,
-    repeat: usize,
-) -> Result<f64, rayon::ThreadPoolBuildError> {
+fn rate(job: &Job<'_>, trials: u64, threads: usize, repeat: usize) -> Result<f64, rayon::ThreadPoolBuildError> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     let mut rates: Vec<f64> = (0..repeat.max(1))
         .map(|k| {
             let start = Instant::now();
-            let results = pool.install(|| run_range(data, model, 1 + k as u64, 0..trials, |_| {}));
+            let job = Job { seed: 1 + k as u64, ..*job };
+            let results = pool.install(|| run_range(&job, 0..trials, |_| {}));
             let seconds = start.elapsed().as_secs_f64();
             std::hint::black_box(results);
             trials as f64 / seconds
@@ -38,9 +34,28 @@ pub fn run(config: &MachineConfig, trials: u64, repeat: usize) -> Result<(), Box
     let data = PerfectDataset::build(config)?;
     let model = ErrorModel::new(&config.budget, Sources::All);
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    let one = rate(&data, &model, trials, 1, repeat)?;
-    let all = rate(&data, &model, trials, cores, repeat)?;
-    println!("calibration trials, default plan, {trials} trials × {repeat} runs (median):");
+    let calibration = Job { data: &data, model: &model, acceptance: None, seed: 1 };
+    report("calibration trials", &calibration, trials, cores, repeat)?;
+    // Full trials: calibration plus the XY ball-bar test (2 × 360 points).
+    let mut xy = config.tests.clone();
+    xy.ball_bar.truncate(1);
+    let acceptance = Acceptance::new(&xy, &data.truth)?;
+    let circle_only = Acceptance::circles_only(acceptance);
+    let full = Job { acceptance: Some(&circle_only), ..calibration };
+    report("full trials (calibration + XY ball bar, 2 × 360 points)", &full, trials, cores, repeat)?;
+    Ok(())
+}
+
+fn report(
+    label: &str,
+    job: &Job<'_>,
+    trials: u64,
+    cores: usize,
+    repeat: usize,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let one = rate(job, trials, 1, repeat)?;
+    let all = rate(job, trials, cores, repeat)?;
+    println!("{label}, {trials} trials × {repeat} runs (median):");
     println!("  1 thread:   {one:>9.0} trials/s  ({:.1} µs per trial)", 1e6 / one);
     println!("  {cores} threads:  {all:>9.0} trials/s");
     println!("  speed-up:   {:.2}×", all / one);

@@ -130,6 +130,12 @@ pub trait Draw {
     fn base_half_mm(&mut self) -> f64;
     /// The fixed strut's platform-half length error at one pause, mm.
     fn platform_half_mm(&mut self) -> f64;
+    /// One reading error of an acceptance-test instrument (ball bar, interferometer) within
+    /// ± `bound_mm` (uniform), mm; zero when the instrument's errors are off.
+    fn instrument_mm(&mut self, bound_mm: f64) -> f64 {
+        let _ = bound_mm;
+        0.0
+    }
 }
 
 /// No errors: the perfect dataset.
@@ -167,6 +173,9 @@ impl<R: Rng> Draw for Sampler<'_, R> {
     }
     fn platform_half_mm(&mut self) -> f64 {
         self.model.platform_half_mm(self.rng)
+    }
+    fn instrument_mm(&mut self, bound_mm: f64) -> f64 {
+        if self.model.tracker.is_some() { sample(bound_mm, Distribution::Uniform, self.rng) } else { 0.0 }
     }
 }
 

@@ -24,6 +24,77 @@ pub struct MachineConfig {
     pub plan: Plan,
     /// The error budgets (paper steps 1–3).
     pub budget: Budget,
+    /// The acceptance tests simulated with every trial's recovered parameters (steps 7–8).
+    pub tests: Tests,
+}
+
+/// A plane of the circular test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CirclePlane {
+    /// The XY plane (about Z).
+    XY,
+    /// The YZ plane (about X).
+    YZ,
+    /// The ZX plane (about Y).
+    ZX,
+}
+
+/// One circular (ball-bar) test in the manner of ISO 230-4.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallBar {
+    /// The plane of the circle.
+    pub plane: CirclePlane,
+    /// Circle centre (the centre pivot) in M, mm.
+    pub centre_mm: [f64; 3],
+}
+
+/// The acceptance tests.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Tests {
+    /// The circular tests; each runs clockwise and counter-clockwise.
+    pub ball_bar: Vec<BallBar>,
+    /// Ball-bar length (circle radius), mm.
+    pub ball_bar_radius_mm: f64,
+    /// Readings per direction (one per 360/n degrees).
+    pub ball_bar_points: usize,
+    /// ± bound of one ball-bar reading's error, mm (uniform; an assumption, docs/ACCEPTANCE.md).
+    pub ball_bar_reading_mm: f64,
+    /// Half-length of the X and Y positioning tests about the home position, mm.
+    pub linear_half_travel_mm: f64,
+    /// Half-length of the Z positioning test about the home height, mm.
+    pub linear_half_travel_z_mm: f64,
+    /// Targets per axis (ISO 230-2: at least five per metre, and at least five).
+    pub linear_targets: usize,
+    /// Bidirectional runs (ISO 230-2: five).
+    pub linear_runs: usize,
+    /// Laser interferometer: constant term of its ± (a + b·L) error, mm.
+    pub interferometer_a_mm: f64,
+    /// Laser interferometer: term proportional to the measured distance, mm per metre.
+    pub interferometer_b_mm_per_m: f64,
+}
+
+impl Default for Tests {
+    fn default() -> Self {
+        let home = nominal::HOME_HEIGHT_MM;
+        Self {
+            ball_bar: vec![
+                BallBar { plane: CirclePlane::XY, centre_mm: [0.0, 0.0, home] },
+                BallBar { plane: CirclePlane::YZ, centre_mm: [0.0, 0.0, home] },
+                BallBar { plane: CirclePlane::ZX, centre_mm: [0.0, 0.0, home] },
+            ],
+            ball_bar_radius_mm: 150.0,
+            ball_bar_points: 360,
+            ball_bar_reading_mm: 0.0005,
+            linear_half_travel_mm: 200.0,
+            linear_half_travel_z_mm: 140.0,
+            linear_targets: 11,
+            linear_runs: 5,
+            interferometer_a_mm: 0.0005,
+            interferometer_b_mm_per_m: 0.0005,
+        }
+    }
 }
 
 /// Nominal geometry (mm, degrees), as in `hexcal_core::nominal`.
@@ -175,6 +246,7 @@ impl Default for MachineConfig {
             true_machine: TrueMachine::default(),
             plan: Plan::default(),
             budget: Budget::default(),
+            tests: Tests::default(),
         }
     }
 }
@@ -384,6 +456,23 @@ impl MachineConfig {
                     format!("component `{}` has bound {} mm; bounds are ≥ 0", c.name, c.bound_mm),
                 ));
             }
+        }
+        let tests = &self.tests;
+        if !(tests.ball_bar_radius_mm.is_finite() && tests.ball_bar_radius_mm > 0.0) {
+            return Err(invalid("tests.ball_bar_radius_mm", "must be a positive length in mm"));
+        }
+        if tests.ball_bar_points < 8 || tests.linear_targets < 2 || tests.linear_runs < 1 {
+            return Err(invalid("tests", "need ≥ 8 ball-bar points, ≥ 2 linear targets and ≥ 1 run"));
+        }
+        let bounds = [
+            tests.ball_bar_reading_mm,
+            tests.interferometer_a_mm,
+            tests.interferometer_b_mm_per_m,
+            tests.linear_half_travel_mm,
+            tests.linear_half_travel_z_mm,
+        ];
+        if !bounds.iter().all(|v| v.is_finite() && *v >= 0.0) {
+            return Err(invalid("tests", "instrument bounds and travels must be finite and ≥ 0"));
         }
         let t = &b.tracker;
         if ![t.distance_a_mm, t.distance_b_mm_per_m, t.transverse_a_mm, t.transverse_b_mm_per_m]

@@ -6,6 +6,7 @@
 //! (Jokiel, Ziegert, Bieg 2001, §2 steps 1–6; GUM Supplement 1), and independent reference
 //! solvers that cross-check the embedded arithmetic of `hexcal-core`.
 
+pub mod acceptance;
 pub mod bench;
 pub mod budget;
 pub mod config;
@@ -18,6 +19,7 @@ pub mod montecarlo;
 pub mod output;
 pub mod params;
 pub mod plan;
+pub mod plots;
 pub mod reference;
 pub mod report;
 pub mod simulate;

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use hexcal::budget::render;
 use hexcal::config::MachineConfig;
-use hexcal::report::{render_contributions, render_parameters};
+use hexcal::report::{render_acceptance, render_contributions, render_parameters};
 use hexcal::simulate::{Options, merge, simulate};
 
 /// Calibration uncertainty of hexapod machine tools (Jokiel, Ziegert & Bieg 2001; GUM S1).
@@ -47,6 +47,9 @@ enum Command {
         /// Skip the contribution runs.
         #[arg(long)]
         no_contributions: bool,
+        /// Skip the simulated acceptance tests (ball bar, laser interferometer).
+        #[arg(long)]
+        no_acceptance: bool,
         /// Write the perfect dataset, the true parameters and the budget as JSON, then stop.
         #[arg(long)]
         export_dataset: Option<PathBuf>,
@@ -117,6 +120,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
             out,
             shard,
             no_contributions,
+            no_acceptance,
             export_dataset,
         } => {
             if trials == 0 && !adaptive {
@@ -138,6 +142,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                 shard,
                 out: out.clone(),
                 contributions: !no_contributions && shard.is_none(),
+                acceptance: !no_acceptance,
                 progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
                 ..Options::default()
             };
@@ -158,6 +163,9 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                     println!("\n{}", render_parameters(&summary));
                     if let Some(c) = &summary.contributions {
                         println!("{}", render_contributions(c));
+                    }
+                    if let Some(a) = &summary.acceptance {
+                        println!("{}", render_acceptance(a, summary.contributions.as_ref()));
                     }
                     println!("{} trials in {:.1} s", summary.trials, started.elapsed().as_secs_f64());
                     if let Some(dir) = out {

@@ -14,12 +14,36 @@ use rand_pcg::Pcg64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::acceptance::{Acceptance, Traces};
 use crate::budget::{ErrorModel, Sampler};
 use crate::dataset::PerfectDataset;
 use crate::stats::{Summary, numerical_tolerance, summarise};
 
-/// The parameter errors of one trial, or why its calibration failed.
-pub type TrialResult = Result<[f64; PARAMETER_COUNT], String>;
+/// What one trial gives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// The 47 parameter errors (recovered − true).
+    pub params: [f64; PARAMETER_COUNT],
+    /// The acceptance-test figures with the recovered model (empty when the tests are off),
+    /// in the order of `acceptance::figure_names`, mm.
+    pub figures: Vec<f64>,
+}
+
+/// One trial's outcome, or why its calibration (or a test command) failed.
+pub type TrialResult = Result<Outcome, String>;
+
+/// What a trial runs: the error model, and the acceptance tests if any.
+#[derive(Clone, Copy)]
+pub struct Job<'a> {
+    /// The perfect dataset.
+    pub data: &'a PerfectDataset,
+    /// The error sources.
+    pub model: &'a ErrorModel,
+    /// The acceptance tests run with each recovered model.
+    pub acceptance: Option<&'a Acceptance>,
+    /// Master seed.
+    pub seed: u64,
+}
 
 /// The generator of trial `index` under `seed`.
 #[must_use]
@@ -27,41 +51,60 @@ pub fn trial_rng(seed: u64, index: u64) -> Pcg64 {
     Pcg64::new(u128::from(seed), u128::from(index))
 }
 
-/// One trial: corrupt, calibrate, compare with the truth.
-pub fn trial(data: &PerfectDataset, model: &ErrorModel, seed: u64, index: u64) -> TrialResult {
-    trial_in(data, model, seed, index, &mut DefaultCalibrationInput::new())
+/// One trial: corrupt, calibrate, compare with the truth, run the acceptance tests.
+pub fn trial(job: &Job<'_>, index: u64) -> TrialResult {
+    trial_in(job, index, &mut DefaultCalibrationInput::new()).map(|(o, _)| o)
 }
 
 /// [`trial`] with the caller's input buffer (one per worker thread: the input is large, and
-/// refilling it costs less than building it anew).
-pub fn trial_in(
-    data: &PerfectDataset,
-    model: &ErrorModel,
-    seed: u64,
+/// refilling it costs less than building it anew), optionally keeping the circular traces.
+/// The same random stream serves the calibration data and then the tests, so a trial is
+/// reproduced exactly from (seed, index).
+pub fn trial_with(
+    job: &Job<'_>,
     index: u64,
     input: &mut DefaultCalibrationInput<f64>,
-) -> TrialResult {
-    let mut rng = trial_rng(seed, index);
-    data.measurements.fill(input, &mut Sampler { model, rng: &mut rng });
+    traces: bool,
+) -> Result<(Outcome, Option<Traces>), String> {
+    let mut rng = trial_rng(job.seed, index);
+    let mut draw = Sampler { model: job.model, rng: &mut rng };
+    job.data.measurements.fill(input, &mut draw);
     let cal = calibrate(input).map_err(|e| e.to_string())?;
     let got = cal.hexapod.to_parameters();
-    let want = data.truth.hexapod.to_parameters();
-    let mut out = [0.0; PARAMETER_COUNT];
-    for ((o, g), w) in out.iter_mut().zip(&got).zip(&want) {
+    let want = job.data.truth.hexapod.to_parameters();
+    let mut params = [0.0; PARAMETER_COUNT];
+    for ((o, g), w) in params.iter_mut().zip(&got).zip(&want) {
         *o = g - w;
     }
-    Ok(out)
+    let (figures, traces) = match job.acceptance {
+        Some(a) => a.run(&job.data.truth, &cal.hexapod, &mut draw, traces)?,
+        None => (Vec::new(), None),
+    };
+    Ok((Outcome { params, figures }, traces))
+}
+
+fn trial_in(
+    job: &Job<'_>,
+    index: u64,
+    input: &mut DefaultCalibrationInput<f64>,
+) -> Result<(Outcome, Option<Traces>), String> {
+    trial_with(job, index, input, false)
+}
+
+/// The acceptance tests with the nominal (uncalibrated) model, trial `index`'s errors: what
+/// the calibration buys.
+///
+/// # Errors
+/// A test command outside the stroke.
+pub fn nominal_trial(job: &Job<'_>, acceptance: &Acceptance, index: u64) -> Result<Vec<f64>, String> {
+    let mut rng = trial_rng(job.seed ^ 0x6e6f_6d69_6e61_6c00, index);
+    let mut draw = Sampler { model: job.model, rng: &mut rng };
+    acceptance.run(&job.data.truth, &job.data.nominal.hexapod, &mut draw, false).map(|(f, _)| f)
 }
 
 /// Trials `range` in parallel, in index order; `progress` is called after each chunk with
 /// the number of trials done so far.
-pub fn run_range(
-    data: &PerfectDataset,
-    model: &ErrorModel,
-    seed: u64,
-    range: Range<u64>,
-    mut progress: impl FnMut(u64),
-) -> Vec<TrialResult> {
+pub fn run_range(job: &Job<'_>, range: Range<u64>, mut progress: impl FnMut(u64)) -> Vec<TrialResult> {
     const CHUNK: u64 = 4096;
     let mut out = Vec::with_capacity(usize::try_from(range.end - range.start).unwrap_or(0));
     let mut start = range.start;
@@ -69,7 +112,7 @@ pub fn run_range(
         let end = (start + CHUNK).min(range.end);
         let chunk: Vec<TrialResult> = (start..end)
             .into_par_iter()
-            .map_init(DefaultCalibrationInput::new, |input, i| trial_in(data, model, seed, i, input))
+            .map_init(DefaultCalibrationInput::new, |input, i| trial_in(job, i, input).map(|(o, _)| o))
             .collect();
         out.extend(chunk);
         progress(end - range.start);
@@ -87,6 +130,8 @@ pub struct Analysis {
     pub failures: Vec<(u64, String)>,
     /// Per parameter, over the successful trials.
     pub parameters: Vec<Summary>,
+    /// Per acceptance figure, over the successful trials (empty when the tests are off).
+    pub figures: Vec<Summary>,
 }
 
 /// The failed trials: index and reason.
@@ -102,7 +147,13 @@ pub fn failures(results: &[TrialResult], first_index: u64) -> Vec<(u64, String)>
 /// Parameter `k`'s errors over the successful trials, in index order.
 #[must_use]
 pub fn column(results: &[TrialResult], k: usize) -> Vec<f64> {
-    results.iter().filter_map(|r| r.as_ref().ok().map(|v| v[k])).collect()
+    results.iter().filter_map(|r| r.as_ref().ok().map(|v| v.params[k])).collect()
+}
+
+/// Acceptance figure `k` over the successful trials, in index order.
+#[must_use]
+pub fn figure_column(results: &[TrialResult], k: usize) -> Vec<f64> {
+    results.iter().filter_map(|r| r.as_ref().ok().and_then(|v| v.figures.get(k).copied())).collect()
 }
 
 /// Summarises trial results (sequentially, in index order), one parameter column at a time
@@ -110,7 +161,9 @@ pub fn column(results: &[TrialResult], k: usize) -> Vec<f64> {
 #[must_use]
 pub fn analyse(results: &[TrialResult], first_index: u64) -> Analysis {
     let parameters = (0..PARAMETER_COUNT).map(|k| summarise(&mut column(results, k))).collect();
-    Analysis { trials: results.len(), failures: failures(results, first_index), parameters }
+    let count = results.iter().find_map(|r| r.as_ref().ok().map(|o| o.figures.len())).unwrap_or(0);
+    let figures = (0..count).map(|k| summarise(&mut figure_column(results, k))).collect();
+    Analysis { trials: results.len(), failures: failures(results, first_index), parameters, figures }
 }
 
 /// Outcome of the adaptive procedure.
@@ -161,9 +214,7 @@ pub fn adaptive_ratio(blocks: &[Vec<Summary>], n_dig: u32) -> f64 {
 /// within the tolerance δ for `n_dig` significant digits, or `max_blocks` is reached. All
 /// h·M trials are returned, in index order.
 pub fn run_adaptive(
-    data: &PerfectDataset,
-    model: &ErrorModel,
-    seed: u64,
+    job: &Job<'_>,
     n_dig: u32,
     max_blocks: usize,
     mut progress: impl FnMut(u64),
@@ -175,7 +226,7 @@ pub fn run_adaptive(
     let mut converged = false;
     while blocks.len() < max_blocks {
         let start = all.len() as u64;
-        let block = run_range(data, model, seed, start..start + m, |d| progress(start + d));
+        let block = run_range(job, start..start + m, |d| progress(start + d));
         blocks.push(analyse(&block, start).parameters);
         all.extend(block);
         if blocks.len() >= 2 {
@@ -203,14 +254,15 @@ mod tests {
         let model = ErrorModel::new(&config.budget, Sources::All);
         let run = |threads| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| run_range(&data, &model, 42, 0..600, |_| {}))
+            let job = Job { data: &data, model: &model, acceptance: None, seed: 42 };
+            pool.install(|| run_range(&job, 0..600, |_| {}))
         };
         let one = run(1);
         let three = run(3);
         assert_eq!(one.len(), 600);
         for (a, b) in one.iter().zip(&three) {
             let (a, b) = (a.as_ref().unwrap(), b.as_ref().unwrap());
-            assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert!(a.params.iter().zip(&b.params).all(|(x, y)| x.to_bits() == y.to_bits()));
         }
     }
 
@@ -219,8 +271,10 @@ mod tests {
         let config = MachineConfig::default();
         let data = PerfectDataset::build(&config).unwrap();
         let model = ErrorModel::new(&config.budget, Sources::All);
-        let whole = run_range(&data, &model, 9, 0..100, |_| {});
-        let tail = run_range(&data, &model, 9, 60..100, |_| {});
+        let acceptance = crate::acceptance::Acceptance::new(&config.tests, &data.truth).unwrap();
+        let job = Job { data: &data, model: &model, acceptance: Some(&acceptance), seed: 9 };
+        let whole = run_range(&job, 0..100, |_| {});
+        let tail = run_range(&job, 60..100, |_| {});
         assert_eq!(&whole[60..], &tail[..]);
     }
 

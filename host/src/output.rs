@@ -28,10 +28,12 @@ pub struct RawHeader {
     pub values: u32,
 }
 
-/// Streams trial rows to `trials.bin`: per trial, 47 little-endian f64 parameter errors
-/// (recovered − true; mm, rad for the axis); a failed trial is a row of NaN.
+/// Streams trial rows to a raw file: `trials.bin` holds per trial the 47 parameter errors
+/// (recovered − true; mm, rad for the axis), `acceptance.bin` the acceptance figures; each
+/// little-endian f64, a failed trial a row of NaN.
 pub struct RawWriter {
     out: BufWriter<File>,
+    values: usize,
 }
 
 impl RawWriter {
@@ -47,7 +49,7 @@ impl RawWriter {
         out.write_all(&header.seed.to_le_bytes())?;
         out.write_all(&header.first_index.to_le_bytes())?;
         out.write_all(&header.total_trials.to_le_bytes())?;
-        Ok(Self { out })
+        Ok(Self { out, values: header.values as usize })
     }
 
     /// Appends trials and flushes them to the file.
@@ -55,9 +57,26 @@ impl RawWriter {
     /// # Errors
     /// I/O errors.
     pub fn append(&mut self, rows: &[TrialResult]) -> io::Result<()> {
+        self.append_with(rows, |o| o.params.to_vec())
+    }
+
+    /// Appends the acceptance figures of `rows` (a file created with `values` = the figure
+    /// count).
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn append_figures(&mut self, rows: &[TrialResult]) -> io::Result<()> {
+        self.append_with(rows, |o| o.figures.clone())
+    }
+
+    fn append_with(
+        &mut self,
+        rows: &[TrialResult],
+        values: impl Fn(&crate::montecarlo::Outcome) -> Vec<f64>,
+    ) -> io::Result<()> {
         for r in rows {
-            let values = r.as_ref().map_or([f64::NAN; PARAMETER_COUNT], |v| *v);
-            for v in values {
+            let row = r.as_ref().map_or_else(|_| vec![f64::NAN; self.values], &values);
+            for v in row.iter().chain(std::iter::repeat(&f64::NAN)).take(self.values) {
                 self.out.write_all(&v.to_le_bytes())?;
             }
         }
@@ -70,6 +89,23 @@ impl RawWriter {
 /// # Errors
 /// I/O errors, or `InvalidData` for a wrong magic, version, width or a truncated row.
 pub fn read_raw(path: &Path) -> io::Result<(RawHeader, Vec<[f64; PARAMETER_COUNT]>)> {
+    let (header, rows) = read_rows(path, Some(PARAMETER_COUNT))?;
+    let rows = rows
+        .into_iter()
+        .map(|r| {
+            let mut a = [0.0; PARAMETER_COUNT];
+            a.copy_from_slice(&r);
+            a
+        })
+        .collect();
+    Ok((header, rows))
+}
+
+/// Reads a raw file of any width (`expect`: the width it must have, if known).
+///
+/// # Errors
+/// As [`read_raw`].
+pub fn read_rows(path: &Path, expect: Option<usize>) -> io::Result<(RawHeader, Vec<Vec<f64>>)> {
     let mut bytes = Vec::new();
     BufReader::new(File::open(path)?).read_to_end(&mut bytes)?;
     let bad = |m: &str| io::Error::new(io::ErrorKind::InvalidData, format!("{}: {m}", path.display()));
@@ -82,23 +118,18 @@ pub fn read_raw(path: &Path) -> io::Result<(RawHeader, Vec<[f64; PARAMETER_COUNT
         return Err(bad("unsupported version"));
     }
     let header = RawHeader { values: u32_at(12), seed: u64_at(16), first_index: u64_at(24), total_trials: u64_at(32) };
-    if header.values as usize != PARAMETER_COUNT {
+    let width = header.values as usize;
+    if expect.is_some_and(|w| w != width) || width == 0 {
         return Err(bad("wrong number of values per trial"));
     }
     let body = &bytes[40..];
-    let row = 8 * PARAMETER_COUNT;
+    let row = 8 * width;
     if body.len() % row != 0 {
         return Err(bad("truncated trial row"));
     }
     let rows = body
         .chunks_exact(row)
-        .map(|chunk| {
-            let mut r = [0.0; PARAMETER_COUNT];
-            for (v, b) in r.iter_mut().zip(chunk.chunks_exact(8)) {
-                *v = f64::from_le_bytes(b.try_into().unwrap_or([0; 8]));
-            }
-            r
-        })
+        .map(|chunk| chunk.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap_or([0; 8]))).collect())
         .collect();
     Ok((header, rows))
 }
@@ -123,7 +154,10 @@ mod tests {
         let path = dir.join("trials.bin");
         let header = RawHeader { seed: 5, first_index: 10, total_trials: 30, values: PARAMETER_COUNT as u32 };
         let mut w = RawWriter::create(&path, header).unwrap();
-        let rows: Vec<TrialResult> = vec![Ok([1.5; PARAMETER_COUNT]), Err("failed".into())];
+        let rows: Vec<TrialResult> = vec![
+            Ok(crate::montecarlo::Outcome { params: [1.5; PARAMETER_COUNT], figures: vec![] }),
+            Err("failed".into()),
+        ];
         w.append(&rows).unwrap();
         drop(w);
         let (h, r) = read_raw(&path).unwrap();

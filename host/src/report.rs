@@ -39,6 +39,41 @@ pub struct Contributions {
     pub sources: Vec<String>,
     /// u[source][parameter].
     pub u: Vec<Vec<f64>>,
+    /// u[source][acceptance figure] (empty lists when the tests are off).
+    pub figures_u: Vec<Vec<f64>>,
+}
+
+/// The spread of one circular test's trace across trials, for the polar plot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Envelope {
+    /// Plane and direction, e.g. "XY clockwise".
+    pub name: String,
+    /// Trials the envelope comes from.
+    pub trials: usize,
+    /// Median radial deviation (reading − nominal radius) at each commanded angle, mm.
+    pub median_mm: Vec<f64>,
+    /// 2.5 % quantile at each angle, mm.
+    pub low_mm: Vec<f64>,
+    /// 97.5 % quantile at each angle, mm.
+    pub high_mm: Vec<f64>,
+}
+
+/// The simulated acceptance tests (paper steps 7–8).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AcceptanceReport {
+    /// Figure names (mm), in the order of the lists below.
+    pub names: Vec<String>,
+    /// Each figure over the Monte Carlo trials, with each trial's recovered model.
+    pub calibrated: Vec<Summary>,
+    /// Each figure with the nominal (uncalibrated) model, the machine and instrument errors
+    /// drawn afresh.
+    pub nominal: Vec<Summary>,
+    /// Trials of the nominal comparison.
+    pub nominal_trials: usize,
+    /// Nominal-model trials that failed (a command outside the stroke).
+    pub nominal_failures: usize,
+    /// Median and 95 % envelope of each circular trace.
+    pub envelopes: Vec<Envelope>,
 }
 
 /// Everything a run reports.
@@ -64,6 +99,8 @@ pub struct RunSummary {
     pub parameters: Vec<ParameterRow>,
     /// The contribution runs, if made.
     pub contributions: Option<Contributions>,
+    /// The acceptance tests, if run.
+    pub acceptance: Option<AcceptanceReport>,
 }
 
 /// Assembles the per-parameter rows.
@@ -168,6 +205,53 @@ pub fn render_contributions(c: &Contributions) -> String {
             let _ = write!(out, " {:>8.2} ({:>5.1}%)", v * scale, share);
         }
         let _ = writeln!(out);
+    }
+    out
+}
+
+/// The acceptance figures (without the per-target errors): calibrated mean, u and 95th
+/// percentile beside the nominal model's, in µm, and the instrument's and machine's shares.
+#[must_use]
+pub fn render_acceptance(a: &AcceptanceReport, contributions: Option<&Contributions>) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Acceptance tests (ISO 230-4 circular, ISO 230-2 linear), µm: {} calibrated trials, {} with the nominal model ({} failed)",
+        a.calibrated.first().map_or(0, |s| s.trials),
+        a.nominal_trials,
+        a.nominal_failures
+    );
+    let _ = writeln!(
+        out,
+        "{:<32} {:>9} {:>9} {:>9}   {:>9} {:>9} {:>9}   {:>8} {:>8}",
+        "figure", "cal mean", "cal u", "cal p95", "nom mean", "nom u", "nom p95", "instr %", "mach %"
+    );
+    for (k, name) in a.names.iter().enumerate() {
+        if name.contains("mean_error_") {
+            continue;
+        }
+        let (c, n) = (&a.calibrated[k], &a.nominal[k]);
+        let shares = contributions.and_then(|c| {
+            let inst = c.figures_u.first()?.get(k)?.powi(2);
+            let mach = c.figures_u.get(1)?.get(k)?.powi(2);
+            let total = inst + mach;
+            (total > 0.0).then(|| (100.0 * inst / total, 100.0 * mach / total))
+        });
+        let (si, sm) =
+            shares.map_or(("-".to_string(), "-".to_string()), |(i, m)| (format!("{i:.0}"), format!("{m:.0}")));
+        let _ = writeln!(
+            out,
+            "{:<32} {:>9.2} {:>9.2} {:>9.2}   {:>9.2} {:>9.2} {:>9.2}   {:>8} {:>8}",
+            name,
+            c.mean * 1e3,
+            c.std * 1e3,
+            c.p95 * 1e3,
+            n.mean * 1e3,
+            n.std * 1e3,
+            n.p95 * 1e3,
+            si,
+            sm
+        );
     }
     out
 }

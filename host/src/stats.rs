@@ -24,6 +24,8 @@ pub struct Summary {
     pub shortest_high: f64,
     /// Largest absolute value.
     pub max_abs: f64,
+    /// 95th percentile (the value y(⌈0.95·M⌉) of the sorted sample).
+    pub p95: f64,
 }
 
 /// Mean and standard deviation by two passes (METROLOGY: not the naive sum of squares).
@@ -67,6 +69,7 @@ pub fn summarise(values: &mut [f64]) -> Summary {
             shortest_low: f64::NAN,
             shortest_high: f64::NAN,
             max_abs: f64::NAN,
+            p95: f64::NAN,
         };
     }
     let (lo, hi) = symmetric_indices(m, COVERAGE);
@@ -89,6 +92,7 @@ pub fn summarise(values: &mut [f64]) -> Summary {
         shortest_low: values[best_r],
         shortest_high: values[best_r + q],
         max_abs,
+        p95: values[((0.95 * m as f64).ceil() as usize).clamp(1, m) - 1],
     }
 }
 

@@ -1,0 +1,201 @@
+//! Simulated acceptance tests (paper steps 7–8): the controller drives the test path with a
+//! trial's recovered model; the true machine executes the commanded strut displacements with
+//! fresh strut errors — the machine's uncertainty applied a second time (paper §2) — and the
+//! test instrument reads the result with its own uncertainty.
+//!
+//! The physical tool position comes from one Newton step of the true machine's forward
+//! kinematics from the commanded pose: the commanded and actual poses differ by the model's
+//! error (tenths of a millimetre), so the step's neglected second-order term is of the order
+//! of (0.3 mm)²/(1 m) ≈ 0.1 µm; `tests::one_newton_step_matches_full_forward_kinematics`
+//! measures it against the full warm-started solve. The step's Jacobian depends only on the
+//! true machine and the path, so it is factored once for all trials.
+
+mod circular;
+mod path;
+mod positioning;
+
+pub use circular::{CircleFigures, circle_figures};
+pub use path::{PathPoint, TestPath};
+pub use positioning::{AxisFigures, axis_figures};
+
+use hexcal_core::Hexapod;
+use hexcal_core::correction::StrutCorrection;
+use nalgebra::Vector3;
+
+use crate::budget::Draw;
+use crate::config::{CirclePlane, Tests};
+use crate::machine::Machine;
+
+/// Where the true machine puts the tool for each point of `path` when `model` commands it.
+///
+/// # Errors
+/// A command outside the stroke (the reason names the strut).
+pub fn execute(
+    path: &TestPath,
+    truth: &Machine,
+    model: &Hexapod<f64>,
+    correction: &StrutCorrection<f64>,
+    draw: &mut impl Draw,
+) -> Result<Vec<Vector3<f64>>, String> {
+    path.points.iter().map(|p| p.actual(truth, model, correction, draw)).collect()
+}
+
+/// The acceptance tests of a machine, with everything that does not depend on the trial
+/// precomputed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Acceptance {
+    /// One path per circular test and direction: (test index, clockwise, path).
+    circles: Vec<(usize, bool, TestPath)>,
+    /// One path per axis: the targets run up then down, `runs` times.
+    axes: Vec<(usize, TestPath)>,
+    config: Tests,
+    correction: StrutCorrection<f64>,
+}
+
+/// Names of the per-trial figures, in the order [`Acceptance::run`] returns them; lengths in
+/// mm.
+#[must_use]
+pub fn figure_names(tests: &Tests) -> Vec<String> {
+    let mut names = Vec::new();
+    for b in &tests.ball_bar {
+        let p = plane_name(b.plane);
+        for f in ["G_cw", "G_ccw", "G_bidirectional", "mean_radial_deviation", "centre_offset"] {
+            names.push(format!("circle_{p}.{f}"));
+        }
+    }
+    for axis in ["X", "Y", "Z"] {
+        for f in ["A", "R", "B", "E", "M"] {
+            names.push(format!("axis_{axis}.{f}"));
+        }
+        for i in 0..tests.linear_targets {
+            names.push(format!("axis_{axis}.mean_error_{i}"));
+        }
+    }
+    names
+}
+
+/// "XY", "YZ" or "ZX".
+#[must_use]
+pub fn plane_name(p: CirclePlane) -> &'static str {
+    match p {
+        CirclePlane::XY => "XY",
+        CirclePlane::YZ => "YZ",
+        CirclePlane::ZX => "ZX",
+    }
+}
+
+/// The traces of one trial's circular tests, for the polar plot: per test and direction, the
+/// radial deviation (reading minus nominal radius) at each commanded angle, mm.
+pub type Traces = Vec<Vec<f64>>;
+
+impl Acceptance {
+    /// Plans the tests of `tests` on the physical machine `truth`.
+    ///
+    /// # Errors
+    /// A path point where the true machine's Jacobian is singular.
+    pub fn new(tests: &Tests, truth: &Machine) -> Result<Self, String> {
+        let mut circles = Vec::new();
+        for (i, b) in tests.ball_bar.iter().enumerate() {
+            for clockwise in [true, false] {
+                circles.push((
+                    i,
+                    clockwise,
+                    TestPath::circle(truth, b, tests.ball_bar_radius_mm, tests.ball_bar_points, clockwise)?,
+                ));
+            }
+        }
+        let home = truth.home.position_mm();
+        let axes = (0..3)
+            .map(|axis| {
+                let half = if axis == 2 { tests.linear_half_travel_z_mm } else { tests.linear_half_travel_mm };
+                TestPath::line(
+                    truth,
+                    &Vector3::new(0.0, 0.0, home.z),
+                    axis,
+                    half,
+                    tests.linear_targets,
+                    tests.linear_runs,
+                )
+                .map(|p| (axis, p))
+            })
+            .collect::<Result<_, _>>()?;
+        let correction = StrutCorrection::ideal(truth.stroke).map_err(|e| e.to_string())?;
+        Ok(Self { circles, axes, config: tests.clone(), correction })
+    }
+
+    /// The same tests without the linear positioning tests (for the throughput benchmark).
+    #[must_use]
+    pub fn circles_only(mut self) -> Self {
+        self.axes.clear();
+        self
+    }
+
+    /// Number of figures [`Acceptance::run`] returns.
+    #[must_use]
+    pub fn figure_count(&self) -> usize {
+        5 * self.config.ball_bar.len() + self.axes.len() * (5 + self.config.linear_targets)
+    }
+
+    /// Runs every test with the controller's `model` on the true machine, errors from `draw`.
+    /// Returns the figures (order of [`figure_names`]) and, if `traces`, the circular traces.
+    ///
+    /// # Errors
+    /// A commanded pose outside the stroke.
+    pub fn run(
+        &self,
+        truth: &Machine,
+        model: &Hexapod<f64>,
+        draw: &mut impl Draw,
+        traces: bool,
+    ) -> Result<(Vec<f64>, Option<Traces>), String> {
+        let r0 = self.config.ball_bar_radius_mm;
+        let reading = self.config.ball_bar_reading_mm;
+        let mut figures = Vec::with_capacity(self.figure_count());
+        let mut trace_out = traces.then(Vec::new);
+        for pair in self.circles.chunks(2) {
+            let mut readings = Vec::with_capacity(2);
+            for (test, _, path) in pair {
+                let centre = Vector3::from(self.config.ball_bar[*test].centre_mm);
+                let r: Vec<f64> = execute(path, truth, model, &self.correction, draw)?
+                    .iter()
+                    .map(|p| (p - centre).norm() + draw.instrument_mm(reading))
+                    .collect();
+                if let Some(t) = trace_out.as_mut() {
+                    t.push(r.iter().map(|v| v - r0).collect());
+                }
+                readings.push((path.angles_rad.clone(), r));
+            }
+            if let [(a_cw, r_cw), (a_ccw, r_ccw)] = &readings[..] {
+                let f = circle_figures(a_cw, r_cw, a_ccw, r_ccw, r0);
+                figures.extend([
+                    f.g_cw_mm,
+                    f.g_ccw_mm,
+                    f.g_bidirectional_mm,
+                    f.mean_radial_deviation_mm,
+                    f.centre_offset_mm,
+                ]);
+            }
+        }
+        for (axis, path) in &self.axes {
+            let actual = execute(path, truth, model, &self.correction, draw)?;
+            let zero = actual.first().map_or(0.0, |p| p[*axis]);
+            let start = path.targets_mm.first().copied().unwrap_or(0.0);
+            let measured: Vec<f64> = actual
+                .iter()
+                .map(|p| {
+                    let travel = p[*axis] - zero;
+                    let bound =
+                        self.config.interferometer_a_mm + self.config.interferometer_b_mm_per_m * travel.abs() / 1000.0;
+                    start + travel + draw.instrument_mm(bound)
+                })
+                .collect();
+            let f = axis_figures(&path.targets_mm, &measured, self.config.linear_targets, self.config.linear_runs);
+            figures.extend([f.accuracy_mm, f.repeatability_mm, f.reversal_mm, f.systematic_mm, f.mean_error_range_mm]);
+            figures.extend(&f.mean_error_mm);
+        }
+        Ok((figures, trace_out))
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,146 @@
+//! Test paths: commanded poses with the true machine's lengths and tool sensitivity at each.
+
+use hexcal_core::correction::StrutCorrection;
+use hexcal_core::kinematics::lengths_and_jacobian;
+use hexcal_core::{Hexapod, Pose};
+use nalgebra::{Matrix3x6, Vector3, Vector6};
+
+use crate::budget::Draw;
+use crate::config::{BallBar, CirclePlane};
+use crate::machine::Machine;
+
+/// One commanded pose of a test, with what the true machine does near it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathPoint {
+    /// The commanded pose (S parallel to M).
+    pub pose: Pose<f64>,
+    /// The true machine's strut lengths at that pose, mm.
+    pub true_lengths_mm: [f64; 6],
+    /// The tool (spindle nose) displacement per mm of each strut's length on the true
+    /// machine: the translation rows of J⁻¹ at the pose.
+    pub nose_per_length: Matrix3x6<f64>,
+}
+
+impl PathPoint {
+    fn new(truth: &Machine, pose: Pose<f64>) -> Result<Self, String> {
+        let (l, j) = lengths_and_jacobian(&truth.hexapod, &pose);
+        let inv = j.try_inverse().ok_or("singular true-machine Jacobian on a test path")?;
+        Ok(Self { pose, true_lengths_mm: l.into(), nose_per_length: inv.fixed_rows::<3>(0).into_owned() })
+    }
+
+    /// Where the true machine's spindle nose goes (in M) when `model` commands this pose:
+    /// displacements from the model, the true machine's initial lengths, a fresh strut error
+    /// per strut (both half-strut budgets), then one Newton step of the true forward
+    /// kinematics from the commanded pose.
+    ///
+    /// # Errors
+    /// A command outside the stroke.
+    pub fn actual(
+        &self,
+        truth: &Machine,
+        model: &Hexapod<f64>,
+        correction: &StrutCorrection<f64>,
+        draw: &mut impl Draw,
+    ) -> Result<Vector3<f64>, String> {
+        let command = correction.command(model, &self.pose, &[20.0; 6]).map_err(|e| e.to_string())?;
+        let l0 = truth.hexapod.initial_lengths_mm();
+        let dl = Vector6::from_fn(|i, _| {
+            let machine = draw.base_half_mm() + draw.platform_half_mm();
+            l0[i] + command.displacements_mm[i] + machine - self.true_lengths_mm[i]
+        });
+        Ok(self.pose.position_mm() + self.nose_per_length * dl)
+    }
+
+    /// The same by the full warm-started forward kinematics, for checking the one-step model.
+    ///
+    /// # Errors
+    /// As [`PathPoint::actual`], or a forward-kinematics failure.
+    pub fn actual_exact(
+        &self,
+        truth: &Machine,
+        model: &Hexapod<f64>,
+        correction: &StrutCorrection<f64>,
+        strut_error_mm: &[f64; 6],
+    ) -> Result<Vector3<f64>, String> {
+        let command = correction.command(model, &self.pose, &[20.0; 6]).map_err(|e| e.to_string())?;
+        let l0 = truth.hexapod.initial_lengths_mm();
+        let lengths: [f64; 6] = core::array::from_fn(|i| l0[i] + command.displacements_mm[i] + strut_error_mm[i]);
+        hexcal_core::kinematics::forward(&truth.hexapod, &lengths, &self.pose)
+            .map(|s| s.pose.position_mm())
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// A test's commanded path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TestPath {
+    /// The points, in the order the machine runs them.
+    pub points: Vec<PathPoint>,
+    /// For a circle: the commanded angle of each point, rad.
+    pub angles_rad: Vec<f64>,
+    /// For a line: the target coordinate along the axis of each point, mm.
+    pub targets_mm: Vec<f64>,
+}
+
+fn pose_at(p: Vector3<f64>) -> Result<Pose<f64>, String> {
+    Pose::from_xyz_abc_rad(p.x, p.y, p.z, 0.0, 0.0, 0.0).map_err(|e| e.to_string())
+}
+
+impl TestPath {
+    /// A ball-bar circle of `points` stops starting at angle 0, counter-clockwise seen from
+    /// the positive normal axis (Z for XY, X for YZ, Y for ZX) or clockwise.
+    ///
+    /// # Errors
+    /// A singular Jacobian on the path.
+    pub fn circle(
+        truth: &Machine,
+        test: &BallBar,
+        radius_mm: f64,
+        points: usize,
+        clockwise: bool,
+    ) -> Result<Self, String> {
+        let c = Vector3::from(test.centre_mm);
+        let (u, v) = match test.plane {
+            CirclePlane::XY => (Vector3::x(), Vector3::y()),
+            CirclePlane::YZ => (Vector3::y(), Vector3::z()),
+            CirclePlane::ZX => (Vector3::z(), Vector3::x()),
+        };
+        let sign = if clockwise { -1.0 } else { 1.0 };
+        let angles_rad: Vec<f64> =
+            (0..points).map(|k| sign * std::f64::consts::TAU * k as f64 / points as f64).collect();
+        let points = angles_rad
+            .iter()
+            .map(|a| PathPoint::new(truth, pose_at(c + (u * a.cos() + v * a.sin()) * radius_mm)?))
+            .collect::<Result<_, _>>()?;
+        Ok(Self { points, angles_rad, targets_mm: Vec::new() })
+    }
+
+    /// A linear positioning test along `axis` (0 = X, 1 = Y, 2 = Z) through `centre`:
+    /// `targets` equally spaced over ± `half_travel_mm`, approached up then down, `runs`
+    /// times (ISO 230-2's bidirectional cycle).
+    ///
+    /// # Errors
+    /// A singular Jacobian on the path.
+    pub fn line(
+        truth: &Machine,
+        centre: &Vector3<f64>,
+        axis: usize,
+        half_travel_mm: f64,
+        targets: usize,
+        runs: usize,
+    ) -> Result<Self, String> {
+        let step = 2.0 * half_travel_mm / (targets - 1) as f64;
+        let target = |i: usize| centre[axis] - half_travel_mm + step * i as f64;
+        let order: Vec<usize> = (0..runs).flat_map(|_| (0..targets).chain((0..targets).rev())).collect();
+        let targets_mm: Vec<f64> = order.iter().map(|i| target(*i)).collect();
+        let points = targets_mm
+            .iter()
+            .map(|t| {
+                let mut p = *centre;
+                p[axis] = *t;
+                PathPoint::new(truth, pose_at(p)?)
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Self { points, angles_rad: Vec::new(), targets_mm })
+    }
+}

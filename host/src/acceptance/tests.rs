@@ -1,0 +1,95 @@
+use super::*;
+use crate::budget::{ErrorModel, NoErrors, Sampler, Sources};
+use crate::config::MachineConfig;
+use crate::dataset::PerfectDataset;
+use hexcal_core::calibration::calibrate;
+
+fn setup() -> (MachineConfig, PerfectDataset, Acceptance) {
+    let config = MachineConfig::default();
+    let data = PerfectDataset::build(&config).unwrap();
+    let acc = Acceptance::new(&config.tests, &data.truth).unwrap();
+    (config, data, acc)
+}
+
+fn noisy_model(config: &MachineConfig, data: &PerfectDataset, seed: u64) -> Hexapod<f64> {
+    let model = ErrorModel::new(&config.budget, Sources::All);
+    let mut rng = crate::montecarlo::trial_rng(seed, 0);
+    calibrate(&data.input(&mut Sampler { model: &model, rng: &mut rng })).unwrap().hexapod
+}
+
+#[test]
+fn one_newton_step_matches_full_forward_kinematics() {
+    let (config, data, acc) = setup();
+    let mut worst: f64 = 0.0;
+    for seed in 0..3 {
+        let model = noisy_model(&config, &data, seed);
+        for (_, _, path) in &acc.circles {
+            for p in &path.points {
+                let one = p.actual(&data.truth, &model, &acc.correction, &mut NoErrors).unwrap();
+                let exact = p.actual_exact(&data.truth, &model, &acc.correction, &[0.0; 6]).unwrap();
+                worst = worst.max((one - exact).norm());
+            }
+        }
+    }
+    println!("one Newton step vs full FK on the ball-bar paths: largest difference {:.3e} mm", worst);
+    assert!(worst < 1e-3, "{worst:e} mm");
+}
+
+#[test]
+fn the_true_model_with_no_errors_passes_every_test_perfectly() {
+    let (_, data, acc) = setup();
+    let (figures, traces) = acc.run(&data.truth, &data.truth.hexapod, &mut NoErrors, true).unwrap();
+    assert_eq!(figures.len(), acc.figure_count());
+    assert_eq!(figures.len(), figure_names(&acc.config).len());
+    for (name, f) in figure_names(&acc.config).iter().zip(&figures) {
+        assert!(f.abs() < 1e-9, "{name} = {f:e}");
+    }
+    assert_eq!(traces.unwrap().len(), 6);
+}
+
+#[test]
+fn calibration_beats_the_nominal_model() {
+    let (config, data, acc) = setup();
+    let calibrated = noisy_model(&config, &data, 1);
+    let (cal, _) = acc.run(&data.truth, &calibrated, &mut NoErrors, false).unwrap();
+    let (nom, _) = acc.run(&data.truth, &data.nominal.hexapod, &mut NoErrors, false).unwrap();
+    // G of the XY circle, clockwise.
+    assert!(cal[0] < nom[0], "calibrated G {} mm, nominal {} mm", cal[0], nom[0]);
+}
+
+#[test]
+fn circle_figures_of_a_known_trace() {
+    let n = 360;
+    let angles: Vec<f64> = (0..n).map(|k| std::f64::consts::TAU * k as f64 / n as f64).collect();
+    // 150 mm bar, centre offset (3, −4) µm, 2 µm of ovality, radius 5 µm long.
+    let r: Vec<f64> =
+        angles.iter().map(|t| 150.005 + 0.003 * t.cos() - 0.004 * t.sin() + 0.001 * (2.0 * t).cos()).collect();
+    let f = circle_figures(&angles, &r, &angles, &r, 150.0);
+    assert!((f.g_cw_mm - 0.002).abs() < 1e-12 && (f.g_bidirectional_mm - 0.002).abs() < 1e-12);
+    assert!((f.centre_offset_mm - 0.005).abs() < 1e-12);
+    assert!((f.mean_radial_deviation_mm - 0.005).abs() < 1e-12);
+}
+
+#[test]
+fn axis_figures_of_a_known_cycle() {
+    // 3 targets, 2 runs; up errors +1 µm, down −1 µm everywhere: B = 2 µm, E = 2 µm, M = 0.
+    let targets = [0.0, 100.0, 200.0];
+    let mut t = Vec::new();
+    let mut m = Vec::new();
+    for _ in 0..2 {
+        for x in targets {
+            t.push(x);
+            m.push(x + 0.001);
+        }
+        for x in targets.iter().rev() {
+            t.push(*x);
+            m.push(x - 0.001);
+        }
+    }
+    let f = axis_figures(&t, &m, 3, 2);
+    assert!((f.reversal_mm - 0.002).abs() < 1e-12);
+    assert!((f.systematic_mm - 0.002).abs() < 1e-12);
+    assert!(f.mean_error_range_mm.abs() < 1e-12);
+    assert!((f.repeatability_mm - 0.002).abs() < 1e-12);
+    assert!((f.accuracy_mm - 0.002).abs() < 1e-12);
+}
