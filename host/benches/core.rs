@@ -8,7 +8,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use hexcal::budget::{ErrorModel, NoErrors, Sources};
 use hexcal::config::MachineConfig;
 use hexcal::dataset::PerfectDataset;
-use hexcal::montecarlo::trial;
+use hexcal::acceptance::{Acceptance, TestPath};
+use hexcal::montecarlo::{Job, trial};
 use hexcal_core::calibration::calibrate;
 use hexcal_core::fit::{fit_circle, fit_concentric_spheres, fit_sphere};
 use hexcal_core::kinematics::{forward, jacobian, strut_lengths_mm};
@@ -108,12 +109,34 @@ fn calibration(c: &mut Criterion) {
             data.input(&mut hexcal::budget::Sampler { model: &model, rng: &mut rng })
         })
     });
+    let job = Job { data: &data, model: &model, acceptance: None, seed: 1 };
     c.bench_function("monte_carlo_trial", |b| {
         let mut i = 0;
         b.iter(|| {
             i += 1;
-            trial(&data, &model, 1, i)
+            trial(&job, i)
         })
+    });
+    let mut xy = config.tests.clone();
+    xy.ball_bar.truncate(1);
+    let acceptance = Acceptance::new(&xy, &data.truth).unwrap().circles_only();
+    let full = Job { acceptance: Some(&acceptance), ..job };
+    c.bench_function("monte_carlo_trial_with_xy_ballbar", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i += 1;
+            trial(&full, i)
+        })
+    });
+    let path = TestPath::circle(&data.truth, &xy.ball_bar[0], 150.0, 360, false).unwrap();
+    let point = &path.points[37];
+    let model = hexcal_core::calibration::calibrate(&input).unwrap().hexapod;
+    let correction = hexcal_core::correction::StrutCorrection::ideal(data.truth.stroke).unwrap();
+    c.bench_function("ballbar_point_one_newton_step", |b| {
+        b.iter(|| point.actual(&data.truth, black_box(&model), &correction, &mut NoErrors))
+    });
+    c.bench_function("ballbar_point_full_fk", |b| {
+        b.iter(|| point.actual_exact(&data.truth, black_box(&model), &correction, &[0.0; 6]))
     });
 }
 

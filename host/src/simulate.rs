@@ -483,6 +483,16 @@ mod tests {
         let merged = merge(&dirs, Some(&base.join("merged")), false).unwrap();
         assert_eq!(merged, whole);
         assert!(merged.acceptance.is_some());
+        for plot in [
+            "ballbar_XY.svg",
+            "ballbar_YZ.svg",
+            "ballbar_ZX.svg",
+            "histogram_circular_deviation.svg",
+            "histogram_parameters.svg",
+        ] {
+            let text = std::fs::read_to_string(base.join("whole").join(plot)).unwrap();
+            assert!(text.starts_with("<svg") && text.contains("µm"), "{plot}");
+        }
         let err = merge(&dirs[..2], None, false).unwrap_err().to_string();
         assert!(err.contains("gap") || err.contains("of the run"), "{err}");
     }
