@@ -5,10 +5,10 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use hexcal::acceptance::{Acceptance, TestPath};
 use hexcal::budget::{ErrorModel, NoErrors, Sources};
 use hexcal::config::MachineConfig;
 use hexcal::dataset::PerfectDataset;
-use hexcal::acceptance::{Acceptance, TestPath};
 use hexcal::montecarlo::{Job, trial};
 use hexcal_core::calibration::calibrate;
 use hexcal_core::fit::{fit_circle, fit_concentric_spheres, fit_sphere};

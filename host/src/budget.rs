@@ -22,6 +22,7 @@ pub fn standard_uncertainty_mm(c: &Component) -> f64 {
 
 /// Draws one error within `bound` from `distribution`. Uniform draws take the top 53 bits of
 /// one `u64` (x = bound·(2u − 1), u in [0, 1) on the 2⁻⁵³ grid).
+#[inline]
 pub fn sample(bound: f64, distribution: Distribution, rng: &mut impl Rng) -> f64 {
     if bound <= 0.0 {
         return 0.0;
@@ -87,6 +88,10 @@ pub struct ErrorModel {
     base_half: Vec<(f64, Distribution)>,
     platform_half: Vec<(f64, Distribution)>,
     tracker: Option<Tracker>,
+    /// Bounds of every component of both halves, for [`ErrorModel::strut_mm`].
+    strut_bounds: Vec<f64>,
+    /// Whether all of those components are uniform.
+    strut_all_uniform: bool,
 }
 
 impl ErrorModel {
@@ -104,11 +109,12 @@ impl ErrorModel {
             Sources::InstrumentOnly | Sources::None => (Box::new(|_| false), Box::new(|_| false)),
         };
         let tracker = matches!(sources, Sources::All | Sources::InstrumentOnly).then(|| budget.tracker.clone());
-        Self {
-            base_half: keep(&budget.base_half, &*machine_base),
-            platform_half: keep(&budget.platform_half, &*machine_plat),
-            tracker,
-        }
+        let base_half: Vec<(f64, Distribution)> = keep(&budget.base_half, &*machine_base);
+        let platform_half: Vec<(f64, Distribution)> = keep(&budget.platform_half, &*machine_plat);
+        let all = base_half.iter().chain(&platform_half);
+        let strut_all_uniform = all.clone().all(|(_, d)| *d == Distribution::Uniform);
+        let strut_bounds = all.map(|(b, _)| b.max(0.0)).collect();
+        Self { base_half, platform_half, tracker, strut_bounds, strut_all_uniform }
     }
 
     /// One draw of the base-joint half-strut length error, mm (sum of its components).
@@ -119,6 +125,26 @@ impl ErrorModel {
     /// One draw of the platform-joint half-strut length error, mm.
     pub fn platform_half_mm(&self, rng: &mut impl Rng) -> f64 {
         self.platform_half.iter().map(|(b, d)| sample(*b, *d, rng)).sum()
+    }
+
+    /// One draw of a whole strut's error (every component of both halves), mm. When every
+    /// component is uniform (the paper's choice) each takes 32 bits, two from one `u64`
+    /// (resolution 2⁻³² of the bound, far below anything measurable): this halves the
+    /// generator calls of the acceptance tests' hot loop. Otherwise each is drawn by [`sample`].
+    pub fn strut_mm(&self, rng: &mut impl Rng) -> f64 {
+        if !self.strut_all_uniform {
+            return self.base_half_mm(rng) + self.platform_half_mm(rng);
+        }
+        let scale = 1.0 / 4_294_967_296.0;
+        let mut total = 0.0;
+        for pair in self.strut_bounds.chunks(2) {
+            let x = rng.next_u64();
+            let halves = [x as u32, (x >> 32) as u32];
+            for (bound, bits) in pair.iter().zip(halves) {
+                total += bound * (2.0 * f64::from(bits) * scale - 1.0);
+            }
+        }
+        total
     }
 }
 
@@ -135,6 +161,10 @@ pub trait Draw {
     fn instrument_mm(&mut self, bound_mm: f64) -> f64 {
         let _ = bound_mm;
         0.0
+    }
+    /// One whole strut's length error in operation (both half-strut budgets), mm.
+    fn strut_mm(&mut self) -> f64 {
+        self.base_half_mm() + self.platform_half_mm()
     }
 }
 
@@ -176,6 +206,9 @@ impl<R: Rng> Draw for Sampler<'_, R> {
     }
     fn instrument_mm(&mut self, bound_mm: f64) -> f64 {
         if self.model.tracker.is_some() { sample(bound_mm, Distribution::Uniform, self.rng) } else { 0.0 }
+    }
+    fn strut_mm(&mut self) -> f64 {
+        self.model.strut_mm(self.rng)
     }
 }
 
@@ -284,6 +317,22 @@ mod tests {
         let text = render(&b);
         assert!(text.contains("RSS                               0.016"), "{text}");
         assert!(text.contains("RSS                               0.015"), "{text}");
+    }
+
+    #[test]
+    fn whole_strut_draws_have_the_budgets_variance() {
+        let b = Budget::default();
+        let model = ErrorModel::new(&b, Sources::All);
+        let mut rng = rand_pcg::Pcg64::new(7, 7);
+        let bound: f64 = b.base_half.iter().chain(&b.platform_half).map(|c| c.bound_mm).sum();
+        let draws: Vec<f64> = (0..200_000).map(|_| model.strut_mm(&mut rng)).collect();
+        assert!(draws.iter().all(|d| d.abs() <= bound));
+        let (mean, std) = crate::stats::mean_std(&draws);
+        // Σ b²/3 over both halves: (253 + 227)e-6 / 3 mm².
+        let expected = (480e-6_f64 / 3.0).sqrt();
+        assert!(mean.abs() < 1e-4, "{mean}");
+        assert!((std / expected - 1.0).abs() < 0.01, "{std} vs {expected}");
+        assert_eq!(ErrorModel::new(&b, Sources::InstrumentOnly).strut_mm(&mut rng), 0.0);
     }
 
     #[test]

@@ -19,41 +19,43 @@ pub struct CircleFigures {
 /// Least-squares centre offset (a, b) and radius R of readings r(θ) ≈ R + a·cos θ + b·sin θ
 /// (the ball bar's small-offset model), for readings equally spaced over whole turns, where
 /// the three functions are orthogonal: R = mean r, a = (2/N)·Σ r cos θ, b = (2/N)·Σ r sin θ.
-fn fit(angles: &[f64], r: &[f64]) -> (f64, f64, f64) {
+/// `angles` are given as (cos θ, sin θ).
+fn fit(angles: &[(f64, f64)], r: &[f64]) -> (f64, f64, f64) {
     let n = r.len() as f64;
     let (mut s0, mut sc, mut ss) = (0.0, 0.0, 0.0);
-    for (a, v) in angles.iter().zip(r) {
+    for ((c, s), v) in angles.iter().zip(r) {
         s0 += v;
-        sc += v * a.cos();
-        ss += v * a.sin();
+        sc += v * c;
+        ss += v * s;
     }
     (s0 / n, 2.0 * sc / n, 2.0 * ss / n)
 }
 
-/// Largest minus smallest radial deviation about the centre (a, b).
-fn band(angles: &[f64], r: &[f64], a: f64, b: f64) -> (f64, f64) {
-    angles.iter().zip(r).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (t, v)| {
-        let d = v - a * t.cos() - b * t.sin();
+/// Smallest and largest radial deviation about the centre (a, b).
+fn band(angles: &[(f64, f64)], r: &[f64], a: f64, b: f64) -> (f64, f64) {
+    angles.iter().zip(r).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), ((c, s), v)| {
+        let d = v - a * c - b * s;
         (lo.min(d), hi.max(d))
     })
 }
 
-/// The ISO 230-4 figures from both directions' readings at their commanded angles.
+/// The ISO 230-4 figures from both directions' readings at their commanded angles, each
+/// angle given as (cos θ, sin θ).
 #[must_use]
 pub fn circle_figures(
-    angles_cw: &[f64],
+    angles_cw: &[(f64, f64)],
     r_cw: &[f64],
-    angles_ccw: &[f64],
+    angles_ccw: &[(f64, f64)],
     r_ccw: &[f64],
     nominal_radius_mm: f64,
 ) -> CircleFigures {
     let (_, a1, b1) = fit(angles_cw, r_cw);
     let (_, a2, b2) = fit(angles_ccw, r_ccw);
-    let g = |angles: &[f64], r: &[f64], a: f64, b: f64| {
+    let g = |angles: &[(f64, f64)], r: &[f64], a: f64, b: f64| {
         let (lo, hi) = band(angles, r, a, b);
         hi - lo
     };
-    let all_angles: Vec<f64> = angles_cw.iter().chain(angles_ccw).copied().collect();
+    let all_angles: Vec<(f64, f64)> = angles_cw.iter().chain(angles_ccw).copied().collect();
     let all_r: Vec<f64> = r_cw.iter().chain(r_ccw).copied().collect();
     let (radius, a, b) = fit(&all_angles, &all_r);
     CircleFigures {

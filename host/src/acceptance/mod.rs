@@ -163,7 +163,7 @@ impl Acceptance {
                 if let Some(t) = trace_out.as_mut() {
                     t.push(r.iter().map(|v| v - r0).collect());
                 }
-                readings.push((path.angles_rad.clone(), r));
+                readings.push((&path.cos_sin, r));
             }
             if let [(a_cw, r_cw), (a_ccw, r_ccw)] = &readings[..] {
                 let f = circle_figures(a_cw, r_cw, a_ccw, r_ccw, r0);

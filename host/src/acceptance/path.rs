@@ -45,7 +45,7 @@ impl PathPoint {
         let command = correction.command(model, &self.pose, &[20.0; 6]).map_err(|e| e.to_string())?;
         let l0 = truth.hexapod.initial_lengths_mm();
         let dl = Vector6::from_fn(|i, _| {
-            let machine = draw.base_half_mm() + draw.platform_half_mm();
+            let machine = draw.strut_mm();
             l0[i] + command.displacements_mm[i] + machine - self.true_lengths_mm[i]
         });
         Ok(self.pose.position_mm() + self.nose_per_length * dl)
@@ -78,6 +78,8 @@ pub struct TestPath {
     pub points: Vec<PathPoint>,
     /// For a circle: the commanded angle of each point, rad.
     pub angles_rad: Vec<f64>,
+    /// For a circle: (cos θ, sin θ) of each commanded angle.
+    pub cos_sin: Vec<(f64, f64)>,
     /// For a line: the target coordinate along the axis of each point, mm.
     pub targets_mm: Vec<f64>,
 }
@@ -112,7 +114,8 @@ impl TestPath {
             .iter()
             .map(|a| PathPoint::new(truth, pose_at(c + (u * a.cos() + v * a.sin()) * radius_mm)?))
             .collect::<Result<_, _>>()?;
-        Ok(Self { points, angles_rad, targets_mm: Vec::new() })
+        let cos_sin = angles_rad.iter().map(|a| (a.cos(), a.sin())).collect();
+        Ok(Self { points, angles_rad, cos_sin, targets_mm: Vec::new() })
     }
 
     /// A linear positioning test along `axis` (0 = X, 1 = Y, 2 = Z) through `centre`:
@@ -141,6 +144,6 @@ impl TestPath {
                 PathPoint::new(truth, pose_at(p)?)
             })
             .collect::<Result<_, _>>()?;
-        Ok(Self { points, angles_rad: Vec::new(), targets_mm })
+        Ok(Self { points, angles_rad: Vec::new(), cos_sin: Vec::new(), targets_mm })
     }
 }

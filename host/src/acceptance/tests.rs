@@ -60,10 +60,11 @@ fn calibration_beats_the_nominal_model() {
 #[test]
 fn circle_figures_of_a_known_trace() {
     let n = 360;
-    let angles: Vec<f64> = (0..n).map(|k| std::f64::consts::TAU * k as f64 / n as f64).collect();
+    let theta: Vec<f64> = (0..n).map(|k| std::f64::consts::TAU * k as f64 / n as f64).collect();
+    let angles: Vec<(f64, f64)> = theta.iter().map(|t| (t.cos(), t.sin())).collect();
     // 150 mm bar, centre offset (3, −4) µm, 2 µm of ovality, radius 5 µm long.
     let r: Vec<f64> =
-        angles.iter().map(|t| 150.005 + 0.003 * t.cos() - 0.004 * t.sin() + 0.001 * (2.0 * t).cos()).collect();
+        theta.iter().map(|t| 150.005 + 0.003 * t.cos() - 0.004 * t.sin() + 0.001 * (2.0 * t).cos()).collect();
     let f = circle_figures(&angles, &r, &angles, &r, 150.0);
     assert!((f.g_cw_mm - 0.002).abs() < 1e-12 && (f.g_bidirectional_mm - 0.002).abs() < 1e-12);
     assert!((f.centre_offset_mm - 0.005).abs() < 1e-12);
