@@ -1,9 +1,9 @@
 //! The machine description: a TOML file, or the built-in default.
 //!
-//! Every table and key is documented on its field; unknown keys are errors (naming the key
-//! and line), missing tables take the built-in default, and [`MachineConfig::validate`]
-//! refuses impossible values with the key's name. `hexcal machine` prints the default as TOML
-//! to start from.
+//! Every table and key is documented on its field. A machine file gives every key: unknown
+//! and missing keys and values of the wrong type are errors naming the key and line, and
+//! [`MachineConfig::validate`] refuses impossible values with the key's name. Nothing is
+//! filled in silently: `hexcal machine` prints the complete default as TOML to start from.
 
 use std::fmt;
 
@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 /// A whole machine description.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct MachineConfig {
     /// Free-text name shown in reports.
     pub name: String,
@@ -51,7 +51,7 @@ pub struct BallBar {
 
 /// The acceptance tests.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct Tests {
     /// The circular tests; each runs clockwise and counter-clockwise.
     pub ball_bar: Vec<BallBar>,
@@ -99,7 +99,7 @@ impl Default for Tests {
 
 /// Nominal geometry (mm, degrees), as in `hexcal_core::nominal`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct Geometry {
     /// Radius of the base-joint circle, mm.
     pub base_radius_mm: f64,
@@ -126,7 +126,7 @@ pub struct Geometry {
 /// Manufacturing deviations of the simulated physical machine from nominal, each drawn
 /// uniformly within ± its tolerance from `seed` (or zero when the tolerance is 0).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct TrueMachine {
     /// Seed of the deviations (independent of the Monte Carlo seed).
     pub seed: u64,
@@ -152,7 +152,7 @@ pub struct Station {
 
 /// The measurement plan (paper §3).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct Plan {
     /// Tracker stations; station 0 measures step 1, the spindle and home.
     pub stations: Vec<Station>,
@@ -228,7 +228,7 @@ pub struct Tracker {
 
 /// The error budgets.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct Budget {
     /// Base-joint half strut (paper Table 1): joint to gauge fixture.
     pub base_half: Vec<Component>,
@@ -489,32 +489,47 @@ impl MachineConfig {
 mod tests {
     use super::*;
 
+    fn default_toml() -> String {
+        MachineConfig::default().to_toml().unwrap()
+    }
+
     #[test]
     fn default_round_trips_through_toml() {
         let c = MachineConfig::default();
-        let text = c.to_toml().unwrap();
-        assert_eq!(MachineConfig::from_toml(&text).unwrap(), c);
+        assert_eq!(MachineConfig::from_toml(&default_toml()).unwrap(), c);
     }
 
     #[test]
     fn unknown_key_is_named_with_its_line() {
-        let err = MachineConfig::from_toml("name = \"x\"\n[plan]\nsweep_posez = 3\n").unwrap_err().to_string();
-        assert!(err.contains("sweep_posez") && err.contains("line 3"), "{err}");
+        let text = default_toml().replace("sweep_poses = 24", "sweep_posez = 24");
+        let line = text.lines().position(|l| l.starts_with("sweep_posez")).unwrap() + 1;
+        let err = MachineConfig::from_toml(&text).unwrap_err().to_string();
+        assert!(err.contains("sweep_posez") && err.contains(&format!("line {line}")), "{err}");
+    }
+
+    #[test]
+    fn missing_key_is_named() {
+        let text: String = default_toml().lines().filter(|l| !l.starts_with("home_repeats")).map(|l| format!("{l}\n")).collect();
+        let err = MachineConfig::from_toml(&text).unwrap_err().to_string();
+        assert!(err.contains("missing field `home_repeats`"), "{err}");
+        let err = MachineConfig::from_toml("name = \"partial\"\n").unwrap_err().to_string();
+        assert!(err.contains("missing field"), "{err}");
     }
 
     #[test]
     fn wrong_type_is_named() {
-        let err = MachineConfig::from_toml("[plan]\nsweep_poses = \"many\"\n").unwrap_err().to_string();
+        let err = MachineConfig::from_toml(&default_toml().replace("sweep_poses = 24", "sweep_poses = \"many\"")).unwrap_err().to_string();
         assert!(err.contains("sweep_poses"), "{err}");
     }
 
     #[test]
     fn impossible_values_are_named() {
-        let err = MachineConfig::from_toml("[plan]\nsweep_poses = 2\n").unwrap_err().to_string();
+        let err = MachineConfig::from_toml(&default_toml().replace("sweep_poses = 24", "sweep_poses = 2")).unwrap_err().to_string();
         assert!(err.contains("plan.sweep_poses"), "{err}");
-        let err = MachineConfig::from_toml("[geometry]\nbase_radius_mm = -5.0\n").unwrap_err().to_string();
+        let err = MachineConfig::from_toml(&default_toml().replace("base_radius_mm = 700.0", "base_radius_mm = -5.0")).unwrap_err().to_string();
         assert!(err.contains("geometry.base_radius_mm"), "{err}");
-        let err = MachineConfig::from_toml("[plan]\nsweep_station = [0, 0, 0, 5, 1, 1]\n").unwrap_err().to_string();
+        let err =
+            MachineConfig::from_toml(&default_toml().replace("sweep_station = [\n    0,\n    0,\n    0,\n    1,", "sweep_station = [\n    0,\n    0,\n    0,\n    5,")).unwrap_err().to_string();
         assert!(err.contains("plan.sweep_station"), "{err}");
     }
 }

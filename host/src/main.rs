@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use hexcal::budget::render;
 use hexcal::config::MachineConfig;
-use hexcal::report::{render_acceptance, render_contributions, render_parameters};
+use hexcal::report::{render_acceptance, render_contributions, render_parameters, render_residuals};
 use hexcal::simulate::{Options, merge, simulate};
 
 /// Calibration uncertainty of hexapod machine tools (Jokiel, Ziegert & Bieg 2001; GUM S1).
@@ -161,6 +161,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                         );
                     }
                     println!("\n{}", render_parameters(&summary));
+                    println!("{}", render_residuals(&summary));
                     if let Some(c) = &summary.contributions {
                         println!("{}", render_contributions(c));
                     }

@@ -27,6 +27,34 @@ pub struct Outcome {
     /// The acceptance-test figures with the recovered model (empty when the tests are off),
     /// in the order of `acceptance::figure_names`, mm.
     pub figures: Vec<f64>,
+    /// The calibration's fit residuals, in the order of [`RESIDUAL_NAMES`], mm.
+    pub residuals: [f64; RESIDUALS],
+}
+
+/// Number of fit-residual figures recorded per trial.
+pub const RESIDUALS: usize = 6;
+
+/// Names of the fit-residual figures (RMS orthogonal residuals, mm; the last is the largest
+/// standard deviation of a strut's repeated home lengths).
+pub const RESIDUAL_NAMES: [&str; RESIDUALS] = [
+    "worktable plane RMS",
+    "X-axis line RMS",
+    "base-joint spheres RMS (mean of 6)",
+    "platform-joint spheres RMS (mean of 6)",
+    "spindle circle RMS (in plane)",
+    "home length std (largest of 6)",
+];
+
+fn residuals(d: &hexcal_core::calibration::Diagnostics<f64>) -> [f64; RESIDUALS] {
+    let mean = |s: &[hexcal_core::fit::FitStats<f64>]| s.iter().map(|f| f.rms_mm).sum::<f64>() / s.len() as f64;
+    [
+        d.table_plane.rms_mm,
+        d.x_axis.rms_mm,
+        mean(&d.base_joints),
+        mean(&d.platform_joints),
+        d.spindle.in_plane.rms_mm,
+        d.home_std_mm.iter().fold(0.0, |a, b| a.max(*b)),
+    ]
 }
 
 /// One trial's outcome, or why its calibration (or a test command) failed.
@@ -80,7 +108,7 @@ pub fn trial_with(
         Some(a) => a.run(&job.data.truth, &cal.hexapod, &mut draw, traces)?,
         None => (Vec::new(), None),
     };
-    Ok((Outcome { params, figures }, traces))
+    Ok((Outcome { params, figures, residuals: residuals(&cal.diagnostics) }, traces))
 }
 
 fn trial_in(
@@ -132,6 +160,8 @@ pub struct Analysis {
     pub parameters: Vec<Summary>,
     /// Per acceptance figure, over the successful trials (empty when the tests are off).
     pub figures: Vec<Summary>,
+    /// The spread of the calibration's fit residuals, in the order of [`RESIDUAL_NAMES`].
+    pub residuals: Vec<Summary>,
 }
 
 /// The failed trials: index and reason.
@@ -163,7 +193,10 @@ pub fn analyse(results: &[TrialResult], first_index: u64) -> Analysis {
     let parameters = (0..PARAMETER_COUNT).map(|k| summarise(&mut column(results, k))).collect();
     let count = results.iter().find_map(|r| r.as_ref().ok().map(|o| o.figures.len())).unwrap_or(0);
     let figures = (0..count).map(|k| summarise(&mut figure_column(results, k))).collect();
-    Analysis { trials: results.len(), failures: failures(results, first_index), parameters, figures }
+    let residuals = (0..RESIDUALS)
+        .map(|k| summarise(&mut results.iter().filter_map(|r| r.as_ref().ok().map(|o| o.residuals[k])).collect::<Vec<_>>()))
+        .collect();
+    Analysis { trials: results.len(), failures: failures(results, first_index), parameters, figures, residuals }
 }
 
 /// Outcome of the adaptive procedure.

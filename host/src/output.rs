@@ -60,6 +60,14 @@ impl RawWriter {
         self.append_with(rows, |o| o.params.to_vec())
     }
 
+    /// Appends the fit residuals of `rows` (a file created with `values` = 6).
+    ///
+    /// # Errors
+    /// I/O errors.
+    pub fn append_residuals(&mut self, rows: &[TrialResult]) -> io::Result<()> {
+        self.append_with(rows, |o| o.residuals.to_vec())
+    }
+
     /// Appends the acceptance figures of `rows` (a file created with `values` = the figure
     /// count).
     ///
@@ -155,7 +163,7 @@ mod tests {
         let header = RawHeader { seed: 5, first_index: 10, total_trials: 30, values: PARAMETER_COUNT as u32 };
         let mut w = RawWriter::create(&path, header).unwrap();
         let rows: Vec<TrialResult> = vec![
-            Ok(crate::montecarlo::Outcome { params: [1.5; PARAMETER_COUNT], figures: vec![] }),
+            Ok(crate::montecarlo::Outcome { params: [1.5; PARAMETER_COUNT], figures: vec![], residuals: [0.0; 6] }),
             Err("failed".into()),
         ];
         w.append(&rows).unwrap();

@@ -97,6 +97,8 @@ pub struct RunSummary {
     pub linear_inputs: Option<usize>,
     /// Per parameter.
     pub parameters: Vec<ParameterRow>,
+    /// The spread of the calibration's fit residuals over the trials: (name, summary), mm.
+    pub fit_residuals: Vec<(String, Summary)>,
     /// The contribution runs, if made.
     pub contributions: Option<Contributions>,
     /// The acceptance tests, if run.
@@ -252,6 +254,16 @@ pub fn render_acceptance(a: &AcceptanceReport, contributions: Option<&Contributi
             si,
             sm
         );
+    }
+    out
+}
+
+/// The spread of the fit residuals over the trials, µm.
+#[must_use]
+pub fn render_residuals(summary: &RunSummary) -> String {
+    let mut out = String::from("Fit residuals over the trials, µm (mean, standard deviation, 95th percentile)\n");
+    for (name, s) in &summary.fit_residuals {
+        let _ = writeln!(out, "  {name:<40} {:>8.2} {:>8.2} {:>8.2}", s.mean * 1e3, s.std * 1e3, s.p95 * 1e3);
     }
     out
 }

@@ -12,7 +12,7 @@ use crate::budget::{ErrorModel, Sources};
 use crate::config::MachineConfig;
 use crate::dataset::PerfectDataset;
 use crate::linear::propagate;
-use crate::montecarlo::{
+use crate::montecarlo::{RESIDUALS, 
     Analysis, Job, Outcome, TrialResult, analyse, nominal_trial, run_adaptive, run_range, trial_with,
 };
 use crate::output::{RawHeader, RawWriter, read_raw, read_rows, write_json};
@@ -91,6 +91,7 @@ pub fn shard_range(trials: u64, k: u64, n: u64) -> std::ops::Range<u64> {
 
 struct Writers {
     params: RawWriter,
+    residuals: RawWriter,
     figures: Option<RawWriter>,
 }
 
@@ -99,6 +100,7 @@ impl Writers {
         let header = |values: usize| RawHeader { seed, first_index, total_trials: total, values: values as u32 };
         Ok(Self {
             params: RawWriter::create(&dir.join("trials.bin"), header(PARAMETER_COUNT))?,
+            residuals: RawWriter::create(&dir.join("residuals.bin"), header(RESIDUALS))?,
             figures: if figures > 0 {
                 Some(RawWriter::create(&dir.join("acceptance.bin"), header(figures))?)
             } else {
@@ -109,6 +111,7 @@ impl Writers {
 
     fn append(&mut self, rows: &[TrialResult]) -> Result<()> {
         self.params.append(rows)?;
+        self.residuals.append_residuals(rows)?;
         if let Some(f) = self.figures.as_mut() {
             f.append_figures(rows)?;
         }
@@ -258,6 +261,7 @@ fn summarise_run(config: &MachineConfig, job: &Job<'_>, analysis: &Analysis, opt
         adaptive: None,
         linear_inputs: linear.as_ref().map(|l| l.inputs),
         parameters: rows(analysis, &job.data.truth.hexapod.to_parameters(), linear.as_ref()),
+        fit_residuals: crate::montecarlo::RESIDUAL_NAMES.iter().map(|n| n.to_string()).zip(analysis.residuals.iter().copied()).collect(),
         contributions,
         acceptance,
     })
@@ -402,8 +406,9 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<Run
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
             Err(e) => return Err(e.into()),
         };
+        let (_, residuals) = read_rows(&dir.join("residuals.bin"), Some(RESIDUALS))?;
         let failures: Vec<(u64, String)> = serde_json::from_str(&std::fs::read_to_string(dir.join("failures.json"))?)?;
-        parts.push((h, rows, figures, failures));
+        parts.push((h, rows, figures, residuals, failures));
     }
     parts.sort_by_key(|(h, ..)| h.first_index);
     let seed = parts[0].0.seed;
@@ -411,7 +416,7 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<Run
     let with_tests = parts.iter().all(|p| p.2.is_some());
     let mut next = 0;
     let mut results: Vec<TrialResult> = Vec::new();
-    for (h, rows, figures, failures) in &parts {
+    for (h, rows, figures, residuals, failures) in &parts {
         if h.seed != seed || h.total_trials != total {
             return Err("shards come from different runs (seed or trial count differ)".into());
         }
@@ -424,7 +429,7 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<Run
                 Some((_, why)) => results.push(Err(why.clone())),
                 None => {
                     let f = figures.as_ref().and_then(|f| f.get(i).cloned()).unwrap_or_default();
-                    results.push(Ok(Outcome { params: *r, figures: f }));
+                    results.push(Ok(Outcome { params: *r, figures: f, residuals: residuals.get(i).and_then(|r| r.as_slice().try_into().ok()).unwrap_or([f64::NAN; RESIDUALS]) }));
                 }
             }
         }
