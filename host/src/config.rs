@@ -509,7 +509,8 @@ mod tests {
 
     #[test]
     fn missing_key_is_named() {
-        let text: String = default_toml().lines().filter(|l| !l.starts_with("home_repeats")).map(|l| format!("{l}\n")).collect();
+        let text: String =
+            default_toml().lines().filter(|l| !l.starts_with("home_repeats")).map(|l| format!("{l}\n")).collect();
         let err = MachineConfig::from_toml(&text).unwrap_err().to_string();
         assert!(err.contains("missing field `home_repeats`"), "{err}");
         let err = MachineConfig::from_toml("name = \"partial\"\n").unwrap_err().to_string();
@@ -518,18 +519,28 @@ mod tests {
 
     #[test]
     fn wrong_type_is_named() {
-        let err = MachineConfig::from_toml(&default_toml().replace("sweep_poses = 24", "sweep_poses = \"many\"")).unwrap_err().to_string();
+        let err = MachineConfig::from_toml(&default_toml().replace("sweep_poses = 24", "sweep_poses = \"many\""))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("sweep_poses"), "{err}");
     }
 
     #[test]
     fn impossible_values_are_named() {
-        let err = MachineConfig::from_toml(&default_toml().replace("sweep_poses = 24", "sweep_poses = 2")).unwrap_err().to_string();
+        let err = MachineConfig::from_toml(&default_toml().replace("sweep_poses = 24", "sweep_poses = 2"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("plan.sweep_poses"), "{err}");
-        let err = MachineConfig::from_toml(&default_toml().replace("base_radius_mm = 700.0", "base_radius_mm = -5.0")).unwrap_err().to_string();
+        let err = MachineConfig::from_toml(&default_toml().replace("base_radius_mm = 700.0", "base_radius_mm = -5.0"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("geometry.base_radius_mm"), "{err}");
-        let err =
-            MachineConfig::from_toml(&default_toml().replace("sweep_station = [\n    0,\n    0,\n    0,\n    1,", "sweep_station = [\n    0,\n    0,\n    0,\n    5,")).unwrap_err().to_string();
+        let err = MachineConfig::from_toml(&default_toml().replace(
+            "sweep_station = [\n    0,\n    0,\n    0,\n    1,",
+            "sweep_station = [\n    0,\n    0,\n    0,\n    5,",
+        ))
+        .unwrap_err()
+        .to_string();
         assert!(err.contains("plan.sweep_station"), "{err}");
     }
 }

@@ -194,7 +194,9 @@ pub fn analyse(results: &[TrialResult], first_index: u64) -> Analysis {
     let count = results.iter().find_map(|r| r.as_ref().ok().map(|o| o.figures.len())).unwrap_or(0);
     let figures = (0..count).map(|k| summarise(&mut figure_column(results, k))).collect();
     let residuals = (0..RESIDUALS)
-        .map(|k| summarise(&mut results.iter().filter_map(|r| r.as_ref().ok().map(|o| o.residuals[k])).collect::<Vec<_>>()))
+        .map(|k| {
+            summarise(&mut results.iter().filter_map(|r| r.as_ref().ok().map(|o| o.residuals[k])).collect::<Vec<_>>())
+        })
         .collect();
     Analysis { trials: results.len(), failures: failures(results, first_index), parameters, figures, residuals }
 }
@@ -309,6 +311,28 @@ mod tests {
         let whole = run_range(&job, 0..100, |_| {});
         let tail = run_range(&job, 60..100, |_| {});
         assert_eq!(&whole[60..], &tail[..]);
+    }
+
+    #[test]
+    fn adaptive_runs_whole_blocks_and_reports_its_ratio() {
+        let config = MachineConfig::default();
+        let data = PerfectDataset::build(&config).unwrap();
+        let model = ErrorModel::new(&config.budget, Sources::All);
+        let job = Job { data: &data, model: &model, acceptance: None, seed: 3 };
+        let (results, info) = run_adaptive(&job, 1, 2, |_| {});
+        assert_eq!(info.block_size, 10_000);
+        assert_eq!(results.len(), info.blocks * 10_000);
+        assert!(info.worst_ratio.is_finite() && info.worst_ratio > 0.0);
+        // With one significant digit two blocks of 10⁴ already meet the tolerance on this
+        // machine, or the cap of two stopped it: either way the verdict matches the ratio.
+        assert_eq!(info.converged, info.worst_ratio <= 1.0);
+    }
+
+    #[test]
+    fn adaptive_ratio_of_identical_blocks_is_zero() {
+        let s = crate::stats::summarise(&mut (0..1000).map(f64::from).collect::<Vec<_>>());
+        let block = vec![s; PARAMETER_COUNT];
+        assert_eq!(adaptive_ratio(&[block.clone(), block], 2), 0.0);
     }
 
     #[test]

@@ -12,8 +12,8 @@ use crate::budget::{ErrorModel, Sources};
 use crate::config::MachineConfig;
 use crate::dataset::PerfectDataset;
 use crate::linear::propagate;
-use crate::montecarlo::{RESIDUALS, 
-    Analysis, Job, Outcome, TrialResult, analyse, nominal_trial, run_adaptive, run_range, trial_with,
+use crate::montecarlo::{
+    Analysis, Job, Outcome, RESIDUALS, TrialResult, analyse, nominal_trial, run_adaptive, run_range, trial_with,
 };
 use crate::output::{RawHeader, RawWriter, read_raw, read_rows, write_json};
 use crate::report::{AcceptanceReport, Contributions, Envelope, RunSummary, rows};
@@ -261,7 +261,11 @@ fn summarise_run(config: &MachineConfig, job: &Job<'_>, analysis: &Analysis, opt
         adaptive: None,
         linear_inputs: linear.as_ref().map(|l| l.inputs),
         parameters: rows(analysis, &job.data.truth.hexapod.to_parameters(), linear.as_ref()),
-        fit_residuals: crate::montecarlo::RESIDUAL_NAMES.iter().map(|n| n.to_string()).zip(analysis.residuals.iter().copied()).collect(),
+        fit_residuals: crate::montecarlo::RESIDUAL_NAMES
+            .iter()
+            .map(|n| n.to_string())
+            .zip(analysis.residuals.iter().copied())
+            .collect(),
         contributions,
         acceptance,
     })
@@ -429,7 +433,14 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<Run
                 Some((_, why)) => results.push(Err(why.clone())),
                 None => {
                     let f = figures.as_ref().and_then(|f| f.get(i).cloned()).unwrap_or_default();
-                    results.push(Ok(Outcome { params: *r, figures: f, residuals: residuals.get(i).and_then(|r| r.as_slice().try_into().ok()).unwrap_or([f64::NAN; RESIDUALS]) }));
+                    results.push(Ok(Outcome {
+                        params: *r,
+                        figures: f,
+                        residuals: residuals
+                            .get(i)
+                            .and_then(|r| r.as_slice().try_into().ok())
+                            .unwrap_or([f64::NAN; RESIDUALS]),
+                    }));
                 }
             }
         }

@@ -1,0 +1,80 @@
+//! The `hexcal` command line: bad inputs give a clear error and a non-zero exit; the export
+//! writes the documented schema.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code: failures should stop loudly
+
+use std::process::Command;
+
+fn hexcal(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hexcal")).args(args).output().unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("hexcal-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn zero_trials_is_refused() {
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "0"]);
+    assert!(!ok);
+    assert!(err.contains("--trials must be at least 1"), "{err}");
+}
+
+#[test]
+fn a_bad_machine_file_names_the_key_and_line() {
+    let (ok, text, _) = hexcal(&["machine"]);
+    assert!(ok);
+    let path = temp("bad.toml");
+    std::fs::write(&path, text.replace("table_grid = 4", "table_gird = 4")).unwrap();
+    let (ok, _, err) = hexcal(&["budget", "--machine", path.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(err.contains("table_gird") && err.contains("line"), "{err}");
+    std::fs::write(&path, "this is = not [toml").unwrap();
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "10", "--machine", path.to_str().unwrap()]);
+    assert!(!ok && err.starts_with("hexcal: machine file"), "{err}");
+    let (ok, _, err) = hexcal(&["simulate", "--machine", "/nonexistent/machine.toml"]);
+    assert!(!ok && err.contains("cannot read machine file"), "{err}");
+}
+
+#[test]
+fn an_impossible_plan_is_refused() {
+    let (_, text, _) = hexcal(&["machine"]);
+    let path = temp("reach.toml");
+    std::fs::write(&path, text.replace("sweep_reach_mm = 200.0", "sweep_reach_mm = 20000.0")).unwrap();
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "10", "--machine", path.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(err.contains("sweep of strut"), "{err}");
+}
+
+#[test]
+fn budget_prints_the_papers_tables() {
+    let (ok, out, _) = hexcal(&["budget"]);
+    assert!(ok);
+    assert!(out.contains("Table 1") && out.contains("0.016") && out.contains("0.015"), "{out}");
+}
+
+#[test]
+fn a_bad_shard_is_refused() {
+    let (ok, _, err) = hexcal(&["simulate", "--shard", "3/3"]);
+    assert!(!ok);
+    assert!(err.contains("need 0 ≤ k < n"), "{err}");
+}
+
+#[test]
+fn export_writes_the_documented_schema() {
+    let path = temp("dataset.json");
+    let (ok, _, err) = hexcal(&["simulate", "--export-dataset", path.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(v["schema"], "hexcal-dataset/1");
+    assert_eq!(v["sweeps"].as_array().unwrap().len(), 6);
+    assert_eq!(v["sweeps"][0].as_array().unwrap().len(), 24);
+    assert_eq!(v["true_parameters"].as_array().unwrap().len(), 47);
+    assert_eq!(v["home"].as_array().unwrap().len(), 10);
+}
