@@ -90,13 +90,14 @@ pub fn frame_matrix_from_three_points<T: Real>(
     if !(na > spread * T::lit(MIN_FRAME_SINE)) || !(nb > spread * T::lit(MIN_FRAME_SINE)) {
         return Err(FrameError::Collinear { ratio: na.min(nb) / spread.max(T::min_value().unwrap_or(T::zero())) });
     }
-    let x = a / na;
-    let zc = x.cross(&(b / nb));
+    // One division per length, then multiplications (this runs 150 times a calibration).
+    let x = a * (T::one() / na);
+    let zc = x.cross(&(b * (T::one() / nb)));
     let sine = zc.norm();
     if !(sine > T::lit(MIN_FRAME_SINE)) {
         return Err(FrameError::Collinear { ratio: sine });
     }
-    let z = zc / sine;
+    let z = zc * (T::one() / sine);
     let y = z.cross(&x);
     Ok(isometry(r1.coords, x, y, z))
 }

@@ -296,13 +296,17 @@ fn joint_centres<T: Real, const N: usize>(
     let mut in_m: [Vec<Point3<T>, N>; 2] = [Vec::new(), Vec::new()];
     let mut in_pr: [Vec<Point3<T>, N>; 2] = [Vec::new(), Vec::new()];
     for pose in sweep {
-        let r_t_meas = stations.transform(base_step, pose.station)?;
-        let pr_t_r = stations.platform_frame(plat_step, pose.station, &pose.platform_points)?.inverse();
+        // M T Meas for the station, and PR T Meas straight from the platform points as the
+        // station measured them (the three-point frame commutes with the rigid Meas → R map).
+        let m_t_meas = m_t_r * stations.transform(base_step, pose.station)?;
+        let [a, b, c] = &pose.platform_points;
+        let pr_t_meas = frame_matrix_from_three_points(a, b, c)
+            .map_err(|error| CalibrationError::Frame { step: plat_step, error })?
+            .inverse();
         for ((gauge, m_set), pr_set) in pose.strut_points.iter().zip(in_m.iter_mut()).zip(in_pr.iter_mut()) {
-            let p_r = r_t_meas * gauge;
             // The sweep holds at most N poses, so neither push can fail.
-            m_set.push(m_t_r * p_r).map_err(|_| CalibrationError::MissingStep(base_step))?;
-            pr_set.push(pr_t_r * p_r).map_err(|_| CalibrationError::MissingStep(plat_step))?;
+            m_set.push(m_t_meas * gauge).map_err(|_| CalibrationError::MissingStep(base_step))?;
+            pr_set.push(pr_t_meas * gauge).map_err(|_| CalibrationError::MissingStep(plat_step))?;
         }
     }
     let (base, base_stats) = joint_fit(&in_m, how).map_err(|error| CalibrationError::Fit { step: base_step, error })?;

@@ -2,7 +2,7 @@
 
 use nalgebra::{Point3, SVector, Unit, Vector2, Vector3};
 
-use super::radial::fit_radial;
+use super::radial::{PointMap, fit_radial};
 use super::{FitError, FitStats, fit_plane};
 use crate::real::Real;
 
@@ -40,14 +40,27 @@ pub fn fit_circle<T: Real>(points: &[Point3<T>]) -> Result<(Circle3<T>, CircleSt
     let u = n.cross(&helper).normalize();
     let v = n.cross(&u);
     let origin = plane.point;
-    let map = |p: &Point3<T>| -> SVector<T, 2> {
-        let d = p - origin;
-        Vector2::new(d.dot(&u), d.dot(&v))
-    };
-    let fit = fit_radial(&[points], &map)?;
+    let fit = fit_radial(&[points], &InPlane { origin: origin.coords, u, v })?;
     let [radius_mm] = fit.radii_mm;
     let centre = origin + u * fit.centre.x + v * fit.centre.y;
     Ok((Circle3 { centre, radius_mm, normal: n }, CircleStats { in_plane: fit.stats, out_of_plane }))
+}
+
+/// Points projected into the plane spanned by the orthonormal `u`, `v` through `origin`.
+struct InPlane<T: Real> {
+    origin: Vector3<T>,
+    u: Vector3<T>,
+    v: Vector3<T>,
+}
+
+impl<T: Real> PointMap<T, 2> for InPlane<T> {
+    fn map(&self, p: &Point3<T>) -> SVector<T, 2> {
+        let d = p.coords - self.origin;
+        Vector2::new(d.dot(&self.u), d.dot(&self.v))
+    }
+    fn shifted(&self, c: &SVector<T, 2>) -> Self {
+        Self { origin: self.origin + self.u * c.x + self.v * c.y, u: self.u, v: self.v }
+    }
 }
 
 #[cfg(test)]

@@ -18,6 +18,16 @@ use super::{FitError, FitStats};
 use crate::linalg::lu_solve;
 use crate::real::Real;
 
+/// How a fit sees the caller's points: as centred D-vectors.
+pub(crate) trait PointMap<T: Real, const D: usize> {
+    /// The point in the fit's coordinates.
+    fn map(&self, p: &Point3<T>) -> SVector<T, D>;
+    /// The map whose output is `map(p) − c`, with `c` folded into the map's own origin so that
+    /// the per-point cost does not grow.
+    #[must_use]
+    fn shifted(&self, c: &SVector<T, D>) -> Self;
+}
+
 /// Iteration cap of the refinement.
 pub(crate) const MAX_ITERATIONS: u32 = 60;
 
@@ -40,10 +50,11 @@ struct Normal<T, const D: usize, const K: usize> {
 
 fn normal_at<T: Real, const D: usize, const K: usize>(
     sets: &[&[Point3<T>]; K],
-    map: &impl Fn(&Point3<T>) -> SVector<T, D>,
+    map: &impl PointMap<T, D>,
     c: &SVector<T, D>,
     r: &[T; K],
 ) -> Normal<T, D, K> {
+    let about_c = map.shifted(c);
     let mut n = Normal {
         uu: SMatrix::zeros(),
         g: [SVector::zeros(); K],
@@ -54,7 +65,7 @@ fn normal_at<T: Real, const D: usize, const K: usize>(
     };
     for (((set, rk), gk), ek) in sets.iter().zip(r).zip(n.g.iter_mut()).zip(n.e_sum.iter_mut()) {
         for p in set.iter() {
-            let d = map(p) - c;
+            let d = about_c.map(p);
             let dist = d.norm();
             let u = if dist > T::zero() { d * (T::one() / dist) } else { SVector::zeros() };
             let e = dist - *rk;
@@ -100,7 +111,7 @@ fn step<T: Real, const D: usize, const K: usize>(
 /// Algebraic start (see the module docs); `Degenerate` when the centre is undetermined.
 fn algebraic_start<T: Real, const D: usize, const K: usize>(
     sets: &[&[Point3<T>]; K],
-    map: &impl Fn(&Point3<T>) -> SVector<T, D>,
+    map: &impl PointMap<T, D>,
     counts: &[T; K],
 ) -> Result<(SVector<T, D>, [T; K]), FitError<T>> {
     let two = T::lit(2.0);
@@ -111,7 +122,7 @@ fn algebraic_start<T: Real, const D: usize, const K: usize>(
     // Plain sums in the loop; the factors 4, 2 and 2 of the normal equations applied once.
     for ((set, gk), b) in sets.iter().zip(g.iter_mut()).zip(bk.iter_mut()) {
         for p in set.iter() {
-            let q = map(p);
+            let q = map.map(p);
             let q2 = q.norm_squared();
             a += q * q.transpose();
             bc += q * q2;
@@ -145,7 +156,7 @@ fn algebraic_start<T: Real, const D: usize, const K: usize>(
 /// Fits K concentric D-spheres to `sets`, each point mapped to centred D coordinates by `map`.
 pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
     sets: &[&[Point3<T>]; K],
-    map: &impl Fn(&Point3<T>) -> SVector<T, D>,
+    map: &impl PointMap<T, D>,
 ) -> Result<Radial<T, D, K>, FitError<T>> {
     let counts = sets.map(|s| T::lit(s.len() as f64));
     let total: usize = sets.iter().map(|s| s.len()).sum();

@@ -2,7 +2,7 @@
 
 use nalgebra::{Point3, SVector};
 
-use super::radial::fit_radial;
+use super::radial::{PointMap, fit_radial};
 use super::{FitError, FitStats, check_points};
 use crate::real::Real;
 
@@ -55,18 +55,39 @@ pub fn fit_concentric_spheres<T: Real, const K: usize>(
     let mut total = 0;
     let mut sum = nalgebra::Vector3::zeros();
     for set in sets {
-        check_points(set, 1)?;
+        if set.is_empty() {
+            return Err(FitError::TooFewPoints { needed: 1, got: 0 });
+        }
         total += set.len();
         sum = set.iter().fold(sum, |a, p| a + p.coords);
+    }
+    // A NaN or infinity anywhere makes the sum non-finite: only then look for it.
+    if !sum.iter().all(|v| v.is_finite()) {
+        for set in sets {
+            check_points(set, 1)?;
+        }
     }
     if total < 3 + K || K == 0 {
         return Err(FitError::TooFewPoints { needed: 3 + K, got: total });
     }
     let origin = sum / T::lit(total as f64);
-    let map = |p: &Point3<T>| -> SVector<T, 3> { p.coords - origin };
-    let fit = fit_radial(sets, &map)?;
+    let fit = fit_radial(sets, &Centred { origin })?;
     let spheres = ConcentricSpheres { centre: Point3::from(fit.centre + origin), radii_mm: fit.radii_mm };
     Ok((spheres, fit.stats))
+}
+
+/// Points relative to an origin (the centroid, for the algebraic start's conditioning).
+struct Centred<T: Real> {
+    origin: SVector<T, 3>,
+}
+
+impl<T: Real> PointMap<T, 3> for Centred<T> {
+    fn map(&self, p: &Point3<T>) -> SVector<T, 3> {
+        p.coords - self.origin
+    }
+    fn shifted(&self, c: &SVector<T, 3>) -> Self {
+        Self { origin: self.origin + c }
+    }
 }
 
 #[cfg(test)]
