@@ -80,6 +80,24 @@ pub struct Stroke<T> {
     pub max_mm: T,
 }
 
+impl<T: Real> Stroke<T> {
+    /// `Ok` if `displacement_mm` is within the stroke of `strut`.
+    ///
+    /// # Errors
+    /// [`CorrectionError::StrokeExceeded`] naming the strut, the value and the limits.
+    pub fn check(&self, strut: usize, displacement_mm: T) -> Result<(), CorrectionError<T>> {
+        if displacement_mm < self.min_mm || displacement_mm > self.max_mm {
+            return Err(CorrectionError::StrokeExceeded {
+                strut,
+                displacement_mm,
+                min_mm: self.min_mm,
+                max_mm: self.max_mm,
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Per-strut correction parameters, validated by [`StrutCorrection::new`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StrutCorrection<T> {
@@ -200,14 +218,7 @@ impl<T: Real> StrutCorrection<T> {
                 continue;
             };
             let d = *l - *l0 - *alpha * *l * (*temp - self.reference_temperature_c);
-            if d < stroke.min_mm || d > stroke.max_mm {
-                return Err(CorrectionError::StrokeExceeded {
-                    strut,
-                    displacement_mm: d,
-                    min_mm: stroke.min_mm,
-                    max_mm: stroke.max_mm,
-                });
-            }
+            stroke.check(strut, d)?;
             if let (Some(ds), Some(ss)) = (displacements_mm.get_mut(strut), sensor_mm.get_mut(strut)) {
                 *ds = d;
                 *ss = *offset + *scale * d;
@@ -241,14 +252,7 @@ impl<T: Real> StrutCorrection<T> {
             .zip(self.expansion_per_c.iter().zip(&self.sensor_offset_mm).zip(&self.sensor_scale).zip(&self.stroke));
         for (strut, ((((l, s), temp), l0), (((alpha, offset), scale), stroke))) in rows.enumerate() {
             let d = (*s - *offset) / *scale;
-            if d < stroke.min_mm || d > stroke.max_mm {
-                return Err(CorrectionError::StrokeExceeded {
-                    strut,
-                    displacement_mm: d,
-                    min_mm: stroke.min_mm,
-                    max_mm: stroke.max_mm,
-                });
-            }
+            stroke.check(strut, d)?;
             *l = (*l0 + d) / (T::one() - *alpha * (*temp - self.reference_temperature_c));
         }
         Ok(lengths)

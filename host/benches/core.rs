@@ -16,20 +16,10 @@ use hexcal_core::kinematics::{forward, jacobian, strut_lengths_mm};
 use hexcal_core::{Pose, nominal};
 use nalgebra::{Point3, Vector3};
 
+/// 10 µm of noise on a ±`cap_deg` cap, so the fits iterate as on real data.
 fn cap(centre: Point3<f64>, r: f64, cap_deg: f64, n: usize, phase: f64) -> Vec<Point3<f64>> {
-    let a = Vector3::new(0.2, 0.1, -1.0).normalize();
-    let u = a.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
-    let v = a.cross(&u);
-    (0..n)
-        .map(|i| {
-            let t = (i as f64 + 0.5) / n as f64;
-            let polar = cap_deg.to_radians() * t.sqrt();
-            let az = i as f64 * 2.399_963 + phase;
-            // 10 µm of deterministic "noise" so the fits iterate as on real data.
-            let wiggle = 0.01 * ((i * 7919) % 13) as f64 / 13.0;
-            centre + (a * polar.cos() + (u * az.cos() + v * az.sin()) * polar.sin()) * (r + wiggle)
-        })
-        .collect()
+    let mut rng = hexcal::montecarlo::trial_rng(5, 0);
+    hexcal::synthetic::cap_points(centre, r, Vector3::new(0.2, 0.1, -1.0), cap_deg, n, phase, 0.01, &mut rng)
 }
 
 fn kinematics(c: &mut Criterion) {

@@ -8,23 +8,10 @@
 use hexcal_core::fit::{fit_concentric_spheres, fit_sphere};
 use nalgebra::{Point3, Vector3};
 use rand::SeedableRng;
-use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64;
 
 fn cap(rng: &mut Pcg64, r: f64, cap_deg: f64, n: usize, phase: f64, sigma: f64) -> Vec<Point3<f64>> {
-    let noise = Normal::new(0.0, sigma).unwrap_or_else(|_| unreachable!("σ > 0"));
-    let a = Vector3::new(0.2, 0.1, -1.0).normalize();
-    let u = a.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
-    let v = a.cross(&u);
-    (0..n)
-        .map(|i| {
-            let t = (i as f64 + 0.5) / n as f64;
-            let polar = cap_deg.to_radians() * t.sqrt();
-            let az = i as f64 * 2.399_963 + phase;
-            let p = Point3::origin() + (a * polar.cos() + (u * az.cos() + v * az.sin()) * polar.sin()) * r;
-            p + Vector3::new(noise.sample(rng), noise.sample(rng), noise.sample(rng))
-        })
-        .collect()
+    hexcal::synthetic::cap_points(Point3::origin(), r, Vector3::new(0.2, 0.1, -1.0), cap_deg, n, phase, sigma, rng)
 }
 
 fn main() {

@@ -24,3 +24,4 @@ pub mod reference;
 pub mod report;
 pub mod simulate;
 pub mod stats;
+pub mod synthetic;

@@ -38,6 +38,24 @@ pub fn write_all(dir: &Path, summary: &RunSummary, results: &[TrialResult]) -> R
     Ok(())
 }
 
+type Chart<'a> = ChartContext<
+    'a,
+    SVGBackend<'a>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Draws the series labels of `chart` in a white box at `position`.
+fn legend<'a>(chart: &mut Chart<'a>, position: SeriesLabelPosition, size: u32) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, size))
+        .draw()?;
+    Ok(())
+}
+
 /// A "nice" step (1, 2 or 5 × 10ⁿ) for about `target` divisions of `span`.
 fn nice_step(span: f64, target: f64) -> f64 {
     let raw = (span / target).max(f64::MIN_POSITIVE);
@@ -125,13 +143,7 @@ fn ballbar(path: &Path, plane: &str, envelopes: &[Envelope]) -> Result<()> {
             .draw_series(LineSeries::new(curve(&e.median_mm), RED.stroke_width(2)))?
             .label("median")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 13)?;
     }
     root.present()?;
     Ok(())
@@ -191,13 +203,7 @@ fn histogram(
             .draw_series(LineSeries::new([(m, 0.0), (m, top)], RED.stroke_width(2)))?
             .label("nominal model (mean)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 12))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 12)?;
     }
     Ok(())
 }
@@ -300,13 +306,7 @@ fn contributions(path: &Path, c: &Contributions, acceptance: Option<&AcceptanceR
         )?
         .label("machine (strut budgets, Tables 1–2)")
         .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], RED.mix(0.7).filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 13))
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
     root.present()?;
     Ok(())
 }
