@@ -293,25 +293,40 @@ fn joint_centres<T: Real, const N: usize>(
 ) -> Result<JointResult<T>, T> {
     let base_step = Step::BaseJoint(strut);
     let plat_step = Step::PlatformJoint(strut);
-    let mut in_m: [Vec<Point3<T>, N>; 2] = [Vec::new(), Vec::new()];
-    let mut in_pr: [Vec<Point3<T>, N>; 2] = [Vec::new(), Vec::new()];
-    for pose in sweep {
-        // M T Meas for the station, and PR T Meas straight from the platform points as the
-        // station measured them (the three-point frame commutes with the rigid Meas → R map).
-        let m_t_meas = m_t_r * stations.transform(base_step, pose.station)?;
+    // Fixed arrays filled in place (cheaper than pushes); `count` of each is valid.
+    let mut in_m = [[Point3::origin(); N]; 2];
+    let mut in_pr = [[Point3::origin(); N]; 2];
+    let mut count = 0;
+    let mut station_frame: Option<(u8, IsometryMatrix3<T>)> = None;
+    for (k, pose) in sweep.iter().enumerate() {
+        // M T Meas for the station (computed once per station), and PR T Meas straight from
+        // the platform points as the station measured them (the three-point frame commutes
+        // with the rigid Meas → R map).
+        let m_t_meas = match station_frame {
+            Some((s, t)) if s == pose.station => t,
+            _ => {
+                let t = m_t_r * stations.transform(base_step, pose.station)?;
+                station_frame = Some((pose.station, t));
+                t
+            }
+        };
         let [a, b, c] = &pose.platform_points;
         let pr_t_meas = frame_matrix_from_three_points(a, b, c)
             .map_err(|error| CalibrationError::Frame { step: plat_step, error })?
             .inverse();
         for ((gauge, m_set), pr_set) in pose.strut_points.iter().zip(in_m.iter_mut()).zip(in_pr.iter_mut()) {
-            // The sweep holds at most N poses, so neither push can fail.
-            m_set.push(m_t_meas * gauge).map_err(|_| CalibrationError::MissingStep(base_step))?;
-            pr_set.push(pr_t_meas * gauge).map_err(|_| CalibrationError::MissingStep(plat_step))?;
+            // The sweep holds at most N poses, so both slots exist.
+            if let (Some(m), Some(pr)) = (m_set.get_mut(k), pr_set.get_mut(k)) {
+                *m = m_t_meas * gauge;
+                *pr = pr_t_meas * gauge;
+            }
         }
+        count = k + 1;
     }
-    let (base, base_stats) = joint_fit(&in_m, how).map_err(|error| CalibrationError::Fit { step: base_step, error })?;
+    let (base, base_stats) =
+        joint_fit(first(&in_m, count), how).map_err(|error| CalibrationError::Fit { step: base_step, error })?;
     let (plat, platform_stats) =
-        joint_fit(&in_pr, how).map_err(|error| CalibrationError::Fit { step: plat_step, error })?;
+        joint_fit(first(&in_pr, count), how).map_err(|error| CalibrationError::Fit { step: plat_step, error })?;
     Ok(JointResult {
         base_m: base.centre,
         base_stats,
@@ -322,14 +337,20 @@ fn joint_centres<T: Real, const N: usize>(
     })
 }
 
+/// The first `count` points of each of the two sets.
+fn first<T: Real, const N: usize>(sets: &[[Point3<T>; N]; 2], count: usize) -> [&[Point3<T>]; 2] {
+    let [a, b] = sets;
+    [a.get(..count).unwrap_or(&[]), b.get(..count).unwrap_or(&[])]
+}
+
 /// One joint from its two gauge-point sets, concentric or as the paper's separate fits.
-fn joint_fit<T: Real, const N: usize>(
-    sets: &[Vec<Point3<T>, N>; 2],
+fn joint_fit<T: Real>(
+    sets: [&[Point3<T>]; 2],
     how: JointFit,
 ) -> core::result::Result<(ConcentricSpheres<T, 2>, FitStats<T>), FitError<T>> {
     let [a, b] = sets;
     match how {
-        JointFit::Concentric => fit_concentric_spheres(&[&a[..], &b[..]]),
+        JointFit::Concentric => fit_concentric_spheres(&[a, b]),
         JointFit::Separate => {
             let (sa, qa) = fit_sphere(a)?;
             let (sb, qb) = fit_sphere(b)?;
