@@ -161,8 +161,14 @@ fn contributions(config: &MachineConfig, job: &Job<'_>, opts: &Options) -> Contr
     }
     let trials = opts.trials.min(CONTRIBUTION_TRIALS);
     let pb = bar(trials * sources.len() as u64, opts.progress, "contribution trials");
-    let (mut u, mut figures_u) = (Vec::new(), Vec::new());
+    let (mut u, mut figures_u): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (Vec::new(), Vec::new());
     for (k, (_, s)) in sources.iter().enumerate() {
+        // The tracker is the only instrument: its row repeats the instrument-only run.
+        if let Some(same) = sources.iter().take(k).position(|(_, t)| t == s) {
+            u.push(u[same].clone());
+            figures_u.push(figures_u[same].clone());
+            continue;
+        }
         let model = ErrorModel::new(b, *s);
         let one = Job { model: &model, ..*job };
         let results = run_range(&one, 0..trials, |d| pb.set_position(k as u64 * trials + d));
