@@ -53,25 +53,28 @@ pub fn fit_concentric_spheres<T: Real, const K: usize>(
     sets: &[&[Point3<T>]; K],
 ) -> Result<(ConcentricSpheres<T, K>, FitStats<T>), FitError<T>> {
     let mut total = 0;
-    let mut sum = nalgebra::Vector3::zeros();
     for set in sets {
         if set.is_empty() {
             return Err(FitError::TooFewPoints { needed: 1, got: 0 });
         }
         total += set.len();
-        sum = set.iter().fold(sum, |a, p| a + p.coords);
-    }
-    // A NaN or infinity anywhere makes the sum non-finite: only then look for it.
-    if !sum.iter().all(|v| v.is_finite()) {
-        for set in sets {
-            check_points(set, 1)?;
-        }
     }
     if total < 3 + K || K == 0 {
         return Err(FitError::TooFewPoints { needed: 3 + K, got: total });
     }
-    let origin = sum / T::lit(total as f64);
-    let fit = fit_radial(sets, &Centred { origin })?;
+    // Coordinates relative to the first point (within a cap's size of every other, which is
+    // all the algebraic start's conditioning needs) spare a pass for the centroid. A NaN or
+    // infinity anywhere makes the fit fail; only then are the points scanned for it.
+    let origin = sets.first().and_then(|s| s.first()).map_or(nalgebra::Vector3::zeros(), |p| p.coords);
+    let fit = match fit_radial(sets, &Centred { origin }) {
+        Ok(fit) => fit,
+        Err(e) => {
+            for set in sets {
+                check_points(set, 1)?;
+            }
+            return Err(e);
+        }
+    };
     let spheres = ConcentricSpheres { centre: Point3::from(fit.centre + origin), radii_mm: fit.radii_mm };
     Ok((spheres, fit.stats))
 }
