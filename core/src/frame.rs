@@ -182,6 +182,15 @@ mod tests {
     }
 
     #[test]
+    fn f32_three_point_frame() {
+        let truth = Isometry3::new(Vector3::new(100.0_f32, -40.0, 3.0), Vector3::new(0.1, -0.3, 1.2));
+        let local = [Point3::new(0.0, 0.0, 0.0), Point3::new(500.0, 0.0, 0.0), Point3::new(120.0, 300.0, 0.0)];
+        let [a, b, c] = local.map(|p| truth * p);
+        let f = frame_from_three_points(&a, &b, &c).unwrap();
+        assert_relative_eq!(f.to_homogeneous(), truth.to_homogeneous(), epsilon = 1e-4);
+    }
+
+    #[test]
     fn errors() {
         let p = Point3::new(0.0, 0.0, 0.0);
         let q = Point3::new(1.0, 0.0, 0.0);

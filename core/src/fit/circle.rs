@@ -103,6 +103,16 @@ mod tests {
     }
 
     #[test]
+    fn f32_circle() {
+        let c = Point3::new(10.0, -20.0, -180.0);
+        let pts: Vec<Point3<f32>> =
+            ring(c, 75.0, Vector3::new(0.01, -0.02, 1.0), 360.0, 12).iter().map(|p| p.cast()).collect();
+        let (circle, _) = fit_circle(&pts).unwrap();
+        assert!((circle.centre.cast::<f64>() - c).norm() < 1e-3);
+        assert!((f64::from(circle.radius_mm) - 75.0).abs() < 1e-3);
+    }
+
+    #[test]
     fn collinear_points_are_degenerate() {
         let pts: Vec<_> = (0..5).map(|i| Point3::new(i as f64, 0.0, 1.0)).collect();
         assert!(matches!(fit_circle(&pts), Err(FitError::Degenerate { .. })));

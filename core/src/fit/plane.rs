@@ -88,6 +88,18 @@ mod tests {
     }
 
     #[test]
+    fn f32_plane() {
+        let pts: std::vec::Vec<Point3<f32>> = (0..20)
+            .map(|i| Point3::new(i as f32 * 20.0, ((i * 7) % 5) as f32 * 30.0, 100.0 + i as f32 * 2.0))
+            .collect();
+        let (plane, st) = fit_plane(&pts).unwrap();
+        let n = Vector3::new(0.0, 0.0, 1.0) - Vector3::new(0.1, 0.0, 0.0);
+        let n = n.normalize();
+        assert!((plane.oriented(&Vector3::z()).normal.into_inner() - n).norm() < 1e-5);
+        assert!(st.max_mm < 1e-3);
+    }
+
+    #[test]
     fn errors() {
         let line: std::vec::Vec<Point3<f64>> = (0..5).map(|i| Point3::new(i as f64, 2.0 * i as f64, 0.0)).collect();
         assert!(matches!(fit_plane(&line), Err(FitError::Degenerate { .. })));

@@ -157,6 +157,18 @@ mod tests {
     }
 
     #[test]
+    fn f32_concentric_spheres() {
+        let c = Point3::new(-50.0, 80.0, 600.0);
+        let a: Vec<Point3<f32>> =
+            cap(c, 402.0, Vector3::new(0.0, 0.3, -1.0), 20.0, 24).iter().map(|p| p.cast()).collect();
+        let b: Vec<Point3<f32>> =
+            cap(c, 398.0, Vector3::new(0.05, 0.3, -1.0), 20.0, 24).iter().map(|p| p.cast()).collect();
+        let (s, _) = fit_concentric_spheres(&[&a[..], &b[..]]).unwrap();
+        let err = (s.centre.cast::<f64>() - c).norm();
+        assert!(err < 0.05, "f32 centre error {err} mm");
+    }
+
+    #[test]
     fn errors() {
         let c = Point3::new(0.0, 0.0, 0.0);
         let pts = cap(c, 100.0, Vector3::z(), 30.0, 10);
