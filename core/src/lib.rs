@@ -36,8 +36,8 @@
 //! No function in this crate panics. Fallible operations return a small `Copy` error enum
 //! specific to the operation, carrying diagnostics (`NotConverged { iterations, residual_mm }`).
 //! Clippy's `unwrap_used`, `expect_used`, `panic`, `indexing_slicing`, `unreachable`, `todo`
-//! and `unimplemented` are denied outside tests. Indexing that remains is into nalgebra
-//! fixed-size matrices with loop counters bounded by the same const dimension; the
+//! and `unimplemented` are denied outside tests. Indexing that remains (in `linalg`) is
+//! into fixed-size arrays and matrices with loop counters bounded by their const dimension; the
 //! `no-panic-check` binary of `hexcal-firmware-sim` proves at link time that the entry points
 //! a controller calls contain no panic path (see `docs/NO_STD.md`).
 #![no_std]
