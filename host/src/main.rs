@@ -126,6 +126,9 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
             if trials == 0 && !adaptive {
                 return Err("--trials must be at least 1".into());
             }
+            if shard.is_some() && out.is_none() {
+                return Err("--shard writes its trials for `hexcal merge`: give --out DIR".into());
+            }
             if let Some(t) = threads {
                 rayon::ThreadPoolBuilder::new().num_threads(t).build_global()?;
             }

@@ -64,6 +64,9 @@ fn a_bad_shard_is_refused() {
     let (ok, _, err) = hexcal(&["simulate", "--shard", "3/3"]);
     assert!(!ok);
     assert!(err.contains("need 0 ≤ k < n"), "{err}");
+    let (ok, _, err) = hexcal(&["simulate", "--shard", "0/3", "--trials", "30"]);
+    assert!(!ok);
+    assert!(err.contains("give --out DIR"), "{err}");
 }
 
 #[test]
