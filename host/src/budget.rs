@@ -14,12 +14,6 @@ pub fn rss_mm(components: &[Component]) -> f64 {
     components.iter().map(|c| c.bound_mm * c.bound_mm).sum::<f64>().sqrt()
 }
 
-/// Standard uncertainty of one component, mm: bound/√3 for uniform, bound/2 for normal.
-#[must_use]
-pub fn standard_uncertainty_mm(c: &Component) -> f64 {
-    u_of(c.bound_mm, c.distribution)
-}
-
 /// Draws one error within `bound` from `distribution`. Uniform draws take the top 53 bits of
 /// one `u64` (x = bound·(2u − 1), u in [0, 1) on the 2⁻⁵³ grid).
 #[inline]
@@ -78,8 +72,6 @@ pub enum Sources {
     BaseComponent(usize),
     /// One component of the platform-joint half-strut budget alone.
     PlatformComponent(usize),
-    /// Nothing: the perfect dataset.
-    None,
 }
 
 /// The budget with a choice of sources switched on: what a trial samples from.
@@ -106,7 +98,7 @@ impl ErrorModel {
             Sources::All | Sources::MachineOnly => (Box::new(|_| true), Box::new(|_| true)),
             Sources::BaseComponent(k) => (Box::new(move |i| i == k), Box::new(|_| false)),
             Sources::PlatformComponent(k) => (Box::new(|_| false), Box::new(move |i| i == k)),
-            Sources::InstrumentOnly | Sources::None => (Box::new(|_| false), Box::new(|_| false)),
+            Sources::InstrumentOnly => (Box::new(|_| false), Box::new(|_| false)),
         };
         let tracker = matches!(sources, Sources::All | Sources::InstrumentOnly).then(|| budget.tracker.clone());
         let base_half: Vec<(f64, Distribution)> = keep(&budget.base_half, &*machine_base);
