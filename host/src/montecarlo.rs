@@ -81,7 +81,7 @@ pub fn trial_rng(seed: u64, index: u64) -> Pcg64 {
 
 /// One trial: corrupt, calibrate, compare with the truth, run the acceptance tests.
 pub fn trial(job: &Job<'_>, index: u64) -> TrialResult {
-    trial_in(job, index, &mut DefaultCalibrationInput::new()).map(|(o, _)| o)
+    trial_with(job, index, &mut DefaultCalibrationInput::new(), false).map(|(o, _)| o)
 }
 
 /// [`trial`] with the caller's input buffer (one per worker thread: the input is large, and
@@ -111,14 +111,6 @@ pub fn trial_with(
     Ok((Outcome { params, figures, residuals: residuals(&cal.diagnostics) }, traces))
 }
 
-fn trial_in(
-    job: &Job<'_>,
-    index: u64,
-    input: &mut DefaultCalibrationInput<f64>,
-) -> Result<(Outcome, Option<Traces>), String> {
-    trial_with(job, index, input, false)
-}
-
 /// The acceptance tests with the nominal (uncalibrated) model, trial `index`'s errors: what
 /// the calibration buys.
 ///
@@ -140,7 +132,7 @@ pub fn run_range(job: &Job<'_>, range: Range<u64>, mut progress: impl FnMut(u64)
         let end = (start + CHUNK).min(range.end);
         let chunk: Vec<TrialResult> = (start..end)
             .into_par_iter()
-            .map_init(DefaultCalibrationInput::new, |input, i| trial_in(job, i, input).map(|(o, _)| o))
+            .map_init(DefaultCalibrationInput::new, |input, i| trial_with(job, i, input, false).map(|(o, _)| o))
             .collect();
         out.extend(chunk);
         progress(end - range.start);

@@ -42,7 +42,9 @@ impl PathPoint {
         correction: &StrutCorrection<f64>,
         draw: &mut impl Draw,
     ) -> Result<Vector3<f64>, String> {
-        let command = correction.command(model, &self.pose, &[20.0; 6]).map_err(|e| e.to_string())?;
+        let command = correction
+            .command(model, &self.pose, &[correction.reference_temperature_c(); 6])
+            .map_err(|e| e.to_string())?;
         let l0 = truth.hexapod.initial_lengths_mm();
         let dl = Vector6::from_fn(|i, _| {
             let machine = draw.strut_mm();
@@ -62,7 +64,9 @@ impl PathPoint {
         correction: &StrutCorrection<f64>,
         strut_error_mm: &[f64; 6],
     ) -> Result<Vector3<f64>, String> {
-        let command = correction.command(model, &self.pose, &[20.0; 6]).map_err(|e| e.to_string())?;
+        let command = correction
+            .command(model, &self.pose, &[correction.reference_temperature_c(); 6])
+            .map_err(|e| e.to_string())?;
         let l0 = truth.hexapod.initial_lengths_mm();
         let lengths: [f64; 6] = core::array::from_fn(|i| l0[i] + command.displacements_mm[i] + strut_error_mm[i]);
         hexcal_core::kinematics::forward(&truth.hexapod, &lengths, &self.pose)
@@ -76,9 +80,7 @@ impl PathPoint {
 pub struct TestPath {
     /// The points, in the order the machine runs them.
     pub points: Vec<PathPoint>,
-    /// For a circle: the commanded angle of each point, rad.
-    pub angles_rad: Vec<f64>,
-    /// For a circle: (cos θ, sin θ) of each commanded angle.
+    /// For a circle: (cos θ, sin θ) of each commanded angle θ.
     pub cos_sin: Vec<(f64, f64)>,
     /// For a line: the target coordinate along the axis of each point, mm.
     pub targets_mm: Vec<f64>,
@@ -115,7 +117,7 @@ impl TestPath {
             .map(|a| PathPoint::new(truth, pose_at(c + (u * a.cos() + v * a.sin()) * radius_mm)?))
             .collect::<Result<_, _>>()?;
         let cos_sin = angles_rad.iter().map(|a| (a.cos(), a.sin())).collect();
-        Ok(Self { points, angles_rad, cos_sin, targets_mm: Vec::new() })
+        Ok(Self { points, cos_sin, targets_mm: Vec::new() })
     }
 
     /// A linear positioning test along `axis` (0 = X, 1 = Y, 2 = Z) through `centre`:
@@ -144,6 +146,6 @@ impl TestPath {
                 PathPoint::new(truth, pose_at(p)?)
             })
             .collect::<Result<_, _>>()?;
-        Ok(Self { points, angles_rad: Vec::new(), cos_sin: Vec::new(), targets_mm })
+        Ok(Self { points, cos_sin: Vec::new(), targets_mm })
     }
 }
