@@ -13,7 +13,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::montecarlo::{TrialResult, column, figure_column};
-use crate::report::{AcceptanceReport, Contributions, Envelope, GROUPS, RunSummary};
+use crate::report::{AcceptanceReport, Contributions, Envelope, GROUPS, RunSummary, group_rms};
 
 type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
 
@@ -240,13 +240,10 @@ fn parameter_histograms(path: &Path, results: &[TrialResult]) -> Result<()> {
 }
 
 fn contributions(path: &Path, c: &Contributions, acceptance: Option<&AcceptanceReport>) -> Result<()> {
-    let rms = |u: &[f64], r: std::ops::Range<usize>| {
-        (u[r.clone()].iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt()
-    };
     let mut groups: Vec<(String, f64, f64)> = Vec::new();
     if let (Some(inst), Some(mach)) = (c.u.first(), c.u.get(1)) {
         for (name, r) in GROUPS.iter() {
-            groups.push((name.to_string(), rms(inst, r.clone()).powi(2), rms(mach, r.clone()).powi(2)));
+            groups.push((name.to_string(), group_rms(inst, r).powi(2), group_rms(mach, r).powi(2)));
         }
     }
     if let (Some(a), Some(inst), Some(mach)) = (acceptance, c.figures_u.first(), c.figures_u.get(1)) {

@@ -177,6 +177,13 @@ pub const GROUPS: [(&str, std::ops::Range<usize>); 5] = [
     ("spindle axis", 45..47),
 ];
 
+/// RMS of the standard uncertainties `u` over the parameter group `range`.
+#[must_use]
+pub fn group_rms(u: &[f64], range: &std::ops::Range<usize>) -> f64 {
+    let group = u.get(range.clone()).unwrap_or(&[]);
+    (group.iter().map(|x| x * x).sum::<f64>() / group.len().max(1) as f64).sqrt()
+}
+
 /// The contribution table: per source, the RMS standard uncertainty over each parameter group,
 /// and its share of the variance summed over the sources.
 #[must_use]
@@ -192,9 +199,6 @@ pub fn render_contributions(c: &Contributions) -> String {
         let _ = write!(out, " {g:>17}");
     }
     let _ = writeln!(out);
-    let group_rms = |u: &[f64], r: &std::ops::Range<usize>| {
-        (u[r.clone()].iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt()
-    };
     // Shares are relative to the sum over the single-component sources (all but the first two).
     let totals: Vec<f64> =
         GROUPS.iter().map(|(_, r)| c.u.iter().skip(2).map(|u| group_rms(u, r).powi(2)).sum()).collect();
