@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use nalgebra::Vector3;
-use rand::Rng;
+use rand_core::RngCore;
 use rand_distr::{Distribution as _, StandardNormal};
 
 use crate::config::{Budget, Component, Distribution, Tracker};
@@ -17,7 +17,7 @@ pub fn rss_mm(components: &[Component]) -> f64 {
 /// Draws one error within `bound` from `distribution`. Uniform draws take the top 53 bits of
 /// one `u64` (x = bound·(2u − 1), u in [0, 1) on the 2⁻⁵³ grid).
 #[inline]
-pub fn sample(bound: f64, distribution: Distribution, rng: &mut impl Rng) -> f64 {
+pub fn sample(bound: f64, distribution: Distribution, rng: &mut impl RngCore) -> f64 {
     if bound <= 0.0 {
         return 0.0;
     }
@@ -49,7 +49,7 @@ impl Tracker {
     /// One measurement error along `beam`, mm: along the beam within the distance MPE, and in
     /// the two transverse directions within the transverse MPE, each drawn independently
     /// (METROLOGY: model the error in the tracker's spherical frame).
-    pub fn sample_error(&self, beam: &Beam, rng: &mut impl Rng) -> Vector3<f64> {
+    pub fn sample_error(&self, beam: &Beam, rng: &mut impl RngCore) -> Vector3<f64> {
         let [radial, t1, t2] = &beam.frame;
         let d = sample(self.distance_mpe_mm(beam.range_mm), self.distribution, rng);
         let transverse = self.transverse_mpe_mm(beam.range_mm);
@@ -110,12 +110,12 @@ impl ErrorModel {
     }
 
     /// One draw of the base-joint half-strut length error, mm (sum of its components).
-    pub fn base_half_mm(&self, rng: &mut impl Rng) -> f64 {
+    pub fn base_half_mm(&self, rng: &mut impl RngCore) -> f64 {
         self.base_half.iter().map(|(b, d)| sample(*b, *d, rng)).sum()
     }
 
     /// One draw of the platform-joint half-strut length error, mm.
-    pub fn platform_half_mm(&self, rng: &mut impl Rng) -> f64 {
+    pub fn platform_half_mm(&self, rng: &mut impl RngCore) -> f64 {
         self.platform_half.iter().map(|(b, d)| sample(*b, *d, rng)).sum()
     }
 
@@ -123,7 +123,7 @@ impl ErrorModel {
     /// component is uniform (the paper's choice) each takes 32 bits, two from one `u64`
     /// (resolution 2⁻³² of the bound, far below anything measurable): this halves the
     /// generator calls of the acceptance tests' hot loop. Otherwise each is drawn by [`sample`].
-    pub fn strut_mm(&self, rng: &mut impl Rng) -> f64 {
+    pub fn strut_mm(&self, rng: &mut impl RngCore) -> f64 {
         if !self.strut_all_uniform {
             return self.base_half_mm(rng) + self.platform_half_mm(rng);
         }
@@ -183,7 +183,7 @@ pub struct Sampler<'a, R> {
     pub rng: &'a mut R,
 }
 
-impl<R: Rng> Draw for Sampler<'_, R> {
+impl<R: RngCore> Draw for Sampler<'_, R> {
     fn tracker(&mut self, beam: &Beam) -> Vector3<f64> {
         match &self.model.tracker {
             Some(t) => t.sample_error(beam, self.rng),

@@ -2,10 +2,10 @@
 //! caps and circles, with normal noise.
 
 use nalgebra::{Point3, Vector3};
-use rand::Rng;
+use rand_core::RngCore;
 use rand_distr::{Distribution, Normal};
 
-fn noisy(p: Point3<f64>, sigma_mm: f64, rng: &mut impl Rng) -> Point3<f64> {
+fn noisy(p: Point3<f64>, sigma_mm: f64, rng: &mut impl RngCore) -> Point3<f64> {
     match Normal::new(0.0, sigma_mm) {
         Ok(d) if sigma_mm > 0.0 => p + Vector3::new(d.sample(rng), d.sample(rng), d.sample(rng)),
         _ => p,
@@ -24,7 +24,7 @@ pub fn cap_points(
     n: usize,
     phase_rad: f64,
     sigma_mm: f64,
-    rng: &mut impl Rng,
+    rng: &mut impl RngCore,
 ) -> Vec<Point3<f64>> {
     let a = axis.normalize();
     let u = a.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
@@ -49,7 +49,7 @@ pub fn circle_points(
     normal: Vector3<f64>,
     n: usize,
     sigma_mm: f64,
-    rng: &mut impl Rng,
+    rng: &mut impl RngCore,
 ) -> Vec<Point3<f64>> {
     let nn = normal.normalize();
     let u = nn.cross(&Vector3::new(1.0, 0.2, 0.1)).normalize();
