@@ -14,7 +14,7 @@
 
 use core::fmt;
 
-use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 use crate::real::Real;
 
@@ -122,6 +122,19 @@ impl<T: Real> Pose<T> {
         let rotation = dq * self.iso.rotation;
         let translation = self.iso.translation.vector + dt_mm;
         Self { iso: Isometry3::from_parts(Translation3::from(translation), rotation) }
+    }
+
+    /// The pose moved by `dt_mm` (added to the nose position) and turned by the Cayley
+    /// rotation of `dtheta_rad` (M's axes): the unit quaternion (1, δθ/2) / √(1 + |δθ/2|²),
+    /// a rotation by 2·atan(|δθ|/2) about δθ. It agrees with [`Pose::displaced`]'s exp(δθ)
+    /// to second order in |δθ| and needs no sine or cosine: all a Newton step needs.
+    #[must_use]
+    pub(crate) fn displaced_cayley(&self, dt_mm: &Vector3<T>, dtheta_rad: &Vector3<T>) -> Self {
+        let w = dtheta_rad * T::lit(0.5);
+        let s = T::one() / (T::one() + w.norm_squared()).sqrt();
+        let dq = UnitQuaternion::new_unchecked(Quaternion::new(s, w.x * s, w.y * s, w.z * s));
+        let translation = self.iso.translation.vector + dt_mm;
+        Self { iso: Isometry3::from_parts(Translation3::from(translation), dq * self.iso.rotation) }
     }
 
     /// Position (mm) and orientation (rad) differences to `other`: the distance between the

@@ -18,9 +18,9 @@ use core::fmt;
 
 use nalgebra::Vector3;
 
-use super::jacobian::{StrutJacobian, lengths_and_jacobian};
+use super::jacobian::StrutGeometry;
+use super::newton_step::newton_step;
 use crate::hexapod::{Hexapod, STRUTS};
-use crate::linalg::solve6;
 use crate::pose::Pose;
 use crate::real::Real;
 
@@ -142,99 +142,98 @@ pub fn forward_with<T: Real>(
     }
     let longest = lengths_mm.iter().fold(T::zero(), |a, &b| a.max(b));
     let tolerance_mm = options.relative_tolerance * longest;
-    let target = nalgebra::Vector6::from_row_slice(lengths_mm);
 
-    let mut pose = *warm_start;
-    let (mut l, mut jac) = lengths_and_jacobian(hex, &pose);
-    let mut f = l - target;
+    let mut iterate = Iterate::at(hex, *warm_start, lengths_mm);
     for iterations in 0..options.max_iterations {
-        let residual_mm = f.amax();
+        let residual_mm = iterate.largest_residual_mm();
         if !residual_mm.is_finite() {
             return Err(FkError::NonFinite);
         }
         if residual_mm <= tolerance_mm {
-            return finish(hex, pose, iterations, residual_mm);
+            return finish(&iterate, iterations, residual_mm);
         }
-        let step = match newton_step(&jac, &f, options.min_pivot_ratio) {
+        let g = iterate.residuals_mm.map(|r| -r);
+        let step = match newton_step(&iterate.geometry.jacobian_rows(), &g, options.min_pivot_ratio) {
             Ok(step) => step,
-            Err(pivot_ratio) => return Err(diagnose(hex, lengths_mm, FkError::Singular { iterations, pivot_ratio })),
+            Err(s) => {
+                let error = FkError::Singular { iterations, pivot_ratio: s.pivot_ratio };
+                return Err(diagnose(hex, lengths_mm, error));
+            }
         };
-        let Some((next, next_l, next_jac)) = line_search(hex, &pose, &step, &target, f.norm()) else {
+        if !iterate.line_search(hex, &step, lengths_mm) {
             return Err(diagnose(hex, lengths_mm, FkError::Unreachable { strut: STRUTS, residual_mm }));
-        };
-        pose = next;
-        l = next_l;
-        jac = next_jac;
-        f = l - target;
+        }
     }
-    let residual_mm = f.amax();
+    let residual_mm = iterate.largest_residual_mm();
     if residual_mm <= tolerance_mm {
-        return finish(hex, pose, options.max_iterations, residual_mm);
+        return finish(&iterate, options.max_iterations, residual_mm);
     }
     Err(diagnose(hex, lengths_mm, FkError::NotConverged { iterations: options.max_iterations, residual_mm }))
+}
+
+/// A Newton iterate: the pose, its strut vectors and its residuals lᵢ(x) − Lᵢ (mm).
+struct Iterate<T: Real> {
+    pose: Pose<T>,
+    geometry: StrutGeometry<T>,
+    residuals_mm: [T; STRUTS],
+}
+
+impl<T: Real> Iterate<T> {
+    fn at(hex: &Hexapod<T>, pose: Pose<T>, lengths_mm: &[T; STRUTS]) -> Self {
+        let mut iterate = Self { pose, geometry: StrutGeometry::new(hex, &pose), residuals_mm: [T::zero(); STRUTS] };
+        iterate.update_residuals(lengths_mm);
+        iterate
+    }
+
+    fn update_residuals(&mut self, lengths_mm: &[T; STRUTS]) {
+        for ((r, l), target) in self.residuals_mm.iter_mut().zip(&self.geometry.lengths_mm).zip(lengths_mm) {
+            *r = *l - *target;
+        }
+    }
+
+    fn largest_residual_mm(&self) -> T {
+        self.residuals_mm.iter().fold(T::zero(), |a, r| a.max(r.abs()))
+    }
+
+    fn squared_norm_mm2(&self) -> T {
+        self.residuals_mm.iter().fold(T::zero(), |a, r| a + *r * *r)
+    }
+
+    /// Backtracking on the 2-norm of the residual: moves to the full step, or to the first of
+    /// its halves (down to 1/1024) that reduces the residual. Returns `false`, with the
+    /// iterate left at its pose but its residuals no longer valid, when none does.
+    fn line_search(&mut self, hex: &Hexapod<T>, step: &[T; 6], lengths_mm: &[T; STRUTS]) -> bool {
+        let norm_now = self.squared_norm_mm2();
+        let start = self.pose;
+        let [tx, ty, tz, rx, ry, rz] = *step;
+        let mut fraction = T::one();
+        for _ in 0..11 {
+            let dt = Vector3::new(tx, ty, tz) * fraction;
+            let dr = Vector3::new(rx, ry, rz) * fraction;
+            self.pose = start.displaced_cayley(&dt, &dr);
+            self.geometry.update(hex, &self.pose);
+            self.update_residuals(lengths_mm);
+            if self.squared_norm_mm2() < norm_now {
+                return true;
+            }
+            fraction *= T::lit(0.5);
+        }
+        self.pose = start;
+        false
+    }
+}
+
+fn finish<T: Real>(iterate: &Iterate<T>, iterations: u32, residual_mm: T) -> Result<FkSolution<T>, FkError<T>> {
+    if iterate.geometry.is_mirror_assembly() {
+        return Err(FkError::MirrorAssembly);
+    }
+    Ok(FkSolution { pose: iterate.pose, iterations, residual_mm })
 }
 
 /// On failure, lengths that violate a triangle inequality are reported as unreachable
 /// (checked only here, off the converging path).
 fn diagnose<T: Real>(hex: &Hexapod<T>, lengths_mm: &[T; STRUTS], error: FkError<T>) -> FkError<T> {
     check_triangle_inequalities(hex, lengths_mm).err().unwrap_or(error)
-}
-
-/// Solves J·δ = −f; on a singular Jacobian returns its pivot ratio.
-fn newton_step<T: Real>(
-    jac: &StrutJacobian<T>,
-    f: &nalgebra::Vector6<T>,
-    min_pivot_ratio: T,
-) -> Result<nalgebra::Vector6<T>, T> {
-    solve6(jac, &-f, min_pivot_ratio).map(|(x, _)| x).map_err(|s| s.pivot_ratio)
-}
-
-type Iterate<T> = (Pose<T>, nalgebra::Vector6<T>, StrutJacobian<T>);
-
-/// Backtracking on the 2-norm of the residual: the full step, then halves, up to 1/1024.
-/// Returns `None` when no fraction of the step reduces the residual.
-fn line_search<T: Real>(
-    hex: &Hexapod<T>,
-    pose: &Pose<T>,
-    step: &nalgebra::Vector6<T>,
-    target: &nalgebra::Vector6<T>,
-    norm_now: T,
-) -> Option<Iterate<T>> {
-    let mut fraction = T::one();
-    let half = T::lit(0.5);
-    for _ in 0..11 {
-        let dt = Vector3::new(step[0], step[1], step[2]) * fraction;
-        let dr = Vector3::new(step[3], step[4], step[5]) * fraction;
-        let next = pose.displaced(&dt, &dr);
-        let (l, jac) = lengths_and_jacobian(hex, &next);
-        if (l - target).norm() < norm_now {
-            return Some((next, l, jac));
-        }
-        fraction *= half;
-    }
-    None
-}
-
-fn finish<T: Real>(
-    hex: &Hexapod<T>,
-    pose: Pose<T>,
-    iterations: u32,
-    residual_mm: T,
-) -> Result<FkSolution<T>, FkError<T>> {
-    if is_mirror_assembly(hex, &pose) {
-        return Err(FkError::MirrorAssembly);
-    }
-    Ok(FkSolution { pose, iterations, residual_mm })
-}
-
-/// The machine's assembly mode: the platform hangs below its base joints (the spindle points
-/// down at the worktable). The mirror solution puts the platform joints' centroid above the
-/// base joints' centroid (M's z).
-fn is_mirror_assembly<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> bool {
-    let six = T::lit(6.0);
-    let base_z = hex.base_joints_m().iter().fold(T::zero(), |a, b| a + b.z) / six;
-    let plat_z = hex.platform_joints_s().iter().fold(T::zero(), |a, p| a + pose.transform_point(p).z) / six;
-    plat_z >= base_z
 }
 
 /// |Lᵢ − Lⱼ| ≤ |bᵢ − bⱼ| + |pᵢ − pⱼ| for every pair, a necessary condition for any pose.

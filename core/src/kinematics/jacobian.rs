@@ -1,6 +1,6 @@
 //! The 6×6 Jacobian of the strut lengths with respect to a small pose change.
 
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::hexapod::{Hexapod, STRUTS};
 use crate::pose::Pose;
@@ -13,34 +13,75 @@ use crate::real::Real;
 /// columns are dimensionless, the last three in mm/rad.
 pub type StrutJacobian<T> = Matrix6<T>;
 
+/// The strut vectors of one pose, from which both the lengths and the Jacobian follow:
+/// forward kinematics computes these once per iterate and forms the Jacobian only when the
+/// iterate has not yet converged.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct StrutGeometry<T> {
+    /// R·pᵢ: platform joint i relative to the nose, in M's axes, mm.
+    arms_mm: [Vector3<T>; STRUTS],
+    /// vᵢ = R·pᵢ + t − bᵢ, mm.
+    struts_mm: [Vector3<T>; STRUTS],
+    /// lᵢ = |vᵢ|, mm.
+    pub lengths_mm: [T; STRUTS],
+}
+
+impl<T: Real> StrutGeometry<T> {
+    /// The strut vectors of `pose`.
+    #[inline]
+    pub(crate) fn new(hex: &Hexapod<T>, pose: &Pose<T>) -> Self {
+        let zero = Vector3::zeros();
+        let mut out = Self { arms_mm: [zero; STRUTS], struts_mm: [zero; STRUTS], lengths_mm: [T::zero(); STRUTS] };
+        out.update(hex, pose);
+        out
+    }
+
+    /// Recomputes the strut vectors in place for `pose`.
+    #[inline]
+    pub(crate) fn update(&mut self, hex: &Hexapod<T>, pose: &Pose<T>) {
+        let (r, t_mm): (Matrix3<T>, _) = (pose.rotation_matrix(), pose.position_mm());
+        let slots = self.arms_mm.iter_mut().zip(self.struts_mm.iter_mut()).zip(self.lengths_mm.iter_mut());
+        for (((arm, strut), length), (b, p)) in slots.zip(hex.base_joints_m().iter().zip(hex.platform_joints_s())) {
+            *arm = r * p.coords;
+            *strut = *arm + t_mm - b.coords;
+            *length = strut.norm();
+        }
+    }
+
+    /// The machine's assembly mode has the platform hanging below its base joints (the
+    /// spindle points down at the worktable); the mirror solution puts the platform joints'
+    /// centroid above the base joints' centroid (M's z). The difference of the two centroids'
+    /// heights is the mean of the struts' z components.
+    pub(crate) fn is_mirror_assembly(&self) -> bool {
+        self.struts_mm.iter().fold(T::zero(), |a, v| a + v.z) >= T::zero()
+    }
+
+    /// The Jacobian's rows (see [`StrutJacobian`]). A strut of zero length has no direction;
+    /// its row is left zero, which makes the Jacobian singular, as the geometry is.
+    #[inline]
+    pub(crate) fn jacobian_rows(&self) -> [[T; 6]; STRUTS] {
+        let mut rows = [[T::zero(); 6]; STRUTS];
+        let struts = self.arms_mm.iter().zip(&self.struts_mm).zip(&self.lengths_mm);
+        for (row, ((arm, strut), &l)) in rows.iter_mut().zip(struts) {
+            if l > T::zero() {
+                let n = strut * (T::one() / l);
+                let m = arm.cross(&n);
+                *row = [n.x, n.y, n.z, m.x, m.y, m.z];
+            }
+        }
+        rows
+    }
+}
+
 /// The strut lengths (mm) of `pose` and their Jacobian, in one pass.
 ///
 /// A strut of zero length has no direction; its row is left zero, which makes the Jacobian
 /// singular, as the geometry is.
 #[must_use]
 pub fn lengths_and_jacobian<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> (Vector6<T>, StrutJacobian<T>) {
-    let r = pose.rotation_matrix();
-    let t = pose.position_mm();
-    let mut lengths = [T::zero(); STRUTS];
-    // Column-major storage, as nalgebra keeps it: cols[c][strut].
-    let mut cols = [[T::zero(); STRUTS]; 6];
-    let struts = hex.base_joints_m().iter().zip(hex.platform_joints_s()).zip(lengths.iter_mut());
-    for (i, ((b, p), length)) in struts.enumerate() {
-        let rp = r * p.coords;
-        let v = rp + t - b.coords;
-        let l = v.norm();
-        *length = l;
-        if l > T::zero() {
-            let n = v * (T::one() / l);
-            let m = rp.cross(&n);
-            for (col, value) in cols.iter_mut().zip([n.x, n.y, n.z, m.x, m.y, m.z]) {
-                if let Some(slot) = col.get_mut(i) {
-                    *slot = value;
-                }
-            }
-        }
-    }
-    (Vector6::from_data(nalgebra::ArrayStorage([lengths])), Matrix6::from_data(nalgebra::ArrayStorage(cols)))
+    let geometry = StrutGeometry::new(hex, pose);
+    let rows = Matrix6::from_data(nalgebra::ArrayStorage(geometry.jacobian_rows()));
+    (Vector6::from_data(nalgebra::ArrayStorage([geometry.lengths_mm])), rows.transpose())
 }
 
 /// The 6×6 strut Jacobian at `pose` (see [`StrutJacobian`]).
@@ -55,7 +96,6 @@ mod tests {
     use super::*;
     use crate::kinematics::strut_lengths_mm;
     use crate::nominal;
-    use nalgebra::Vector3;
 
     #[test]
     fn analytic_jacobian_matches_central_differences() {
@@ -79,5 +119,13 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn lengths_agree_with_inverse_kinematics() {
+        let hex = nominal::hexapod::<f64>();
+        let pose = Pose::from_xyz_abc_deg(-60.0, 140.0, 300.0, -9.0, 4.0, -20.0).unwrap();
+        let (l, _) = lengths_and_jacobian(&hex, &pose);
+        assert_eq!(l.data.0[0], strut_lengths_mm(&hex, &pose));
     }
 }

@@ -6,6 +6,7 @@
 mod forward;
 mod inverse;
 mod jacobian;
+mod newton_step;
 
 pub use forward::{FkError, FkOptions, FkSolution, forward, forward_with};
 pub use inverse::{IkError, StrutLengths, inverse, strut_lengths_mm};

@@ -10,6 +10,9 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
+mod lu6;
+pub use lu6::Lu6;
+
 use crate::real::Real;
 
 /// A linear system whose matrix is singular or too ill-conditioned to solve.
