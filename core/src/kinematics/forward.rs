@@ -1,18 +1,22 @@
 //! Forward kinematics: six strut lengths → pose, by Newton–Raphson on the rotation group.
 //!
-//! Each iteration solves J·δ = −(l(x) − L) with the analytic [`StrutJacobian`] and moves the
-//! pose by x ⊕ δ ([`Pose::displaced`]): the translation adds, the rotation is multiplied by
-//! exp(δθ). Because the update lives on the rotation group instead of on roll/pitch/yaw
-//! angles, the Jacobian is exact at every orientation and convergence stays quadratic at any
-//! yaw or pitch (genhexkins, which adds the angular step to the Euler angles, is only linear
-//! away from zero yaw and pitch and fails at |yaw| ≥ 60°). A backtracking line search on
-//! |l(x) − L| keeps a long first step from overshooting.
+//! Each iteration solves J·δ = −(l(x) − L) with the analytic [`StrutJacobian`]
+//! ([`super::newton_step`]: block elimination on the Jacobian's structure, pivoted LU where
+//! that does not apply) and moves the pose by x ⊕ δ: the translation adds, the rotation is
+//! multiplied by the Cayley rotation of δθ, which agrees with exp(δθ) to second order and
+//! needs no sine or cosine. Because the update lives on the rotation group instead of on
+//! roll/pitch/yaw angles, the Jacobian is exact at every orientation and convergence stays
+//! quadratic at any yaw or pitch (genhexkins, which adds the angular step to the Euler
+//! angles, is only linear away from zero yaw and pitch and fails at |yaw| ≥ 60°). A
+//! backtracking line search on |l(x) − L| keeps a long first step from overshooting. The
+//! strut vectors of each iterate are computed once and give the residual, the convergence
+//! test, the Jacobian and the assembly-mode test.
 //!
 //! The solver also refuses what genhexkins accepts: a singular Jacobian is an error carrying
 //! its pivot ratio, never a NaN pose; the mirror assembly (platform above the base joints) is
-//! an error; strut lengths that violate the rigid-body triangle inequalities are reported as
-//! unreachable before any iteration. Tolerances are relative to the longest strut, so the
-//! solver behaves the same in millimetres and inches.
+//! an error; when the solve fails, strut lengths that violate the rigid-body triangle
+//! inequalities are reported as unreachable. Tolerances are relative to the longest strut, so
+//! the solver behaves the same in millimetres and inches.
 
 use core::fmt;
 
@@ -137,10 +141,14 @@ pub fn forward_with<T: Real>(
     warm_start: &Pose<T>,
     options: &FkOptions<T>,
 ) -> Result<FkSolution<T>, FkError<T>> {
-    if !lengths_mm.iter().all(|l| l.is_finite() && *l > T::zero()) {
+    // NaN fails every comparison, so this also refuses NaN; +∞ is caught by `longest`.
+    if !lengths_mm.iter().all(|l| *l > T::zero()) {
         return Err(FkError::NonFinite);
     }
     let longest = lengths_mm.iter().fold(T::zero(), |a, &b| a.max(b));
+    if !longest.is_finite() {
+        return Err(FkError::NonFinite);
+    }
     let tolerance_mm = options.relative_tolerance * longest;
 
     let mut iterate = Iterate::at(hex, *warm_start, lengths_mm);
@@ -180,7 +188,8 @@ struct Iterate<T: Real> {
 
 impl<T: Real> Iterate<T> {
     fn at(hex: &Hexapod<T>, pose: Pose<T>, lengths_mm: &[T; STRUTS]) -> Self {
-        let mut iterate = Self { pose, geometry: StrutGeometry::new(hex, &pose), residuals_mm: [T::zero(); STRUTS] };
+        let mut iterate = Self { pose, geometry: StrutGeometry::zeros(), residuals_mm: [T::zero(); STRUTS] };
+        iterate.geometry.update(hex, &pose);
         iterate.update_residuals(lengths_mm);
         iterate
     }
@@ -191,8 +200,13 @@ impl<T: Real> Iterate<T> {
         }
     }
 
+    /// max |rᵢ|, NaN when any residual is NaN: a NaN must never pass the convergence test.
+    /// (The running maximum is never negative, so `a >= 0` fails only once it is NaN.)
     fn largest_residual_mm(&self) -> T {
-        self.residuals_mm.iter().fold(T::zero(), |a, r| a.max(r.abs()))
+        self.residuals_mm.iter().fold(T::zero(), |a, r| {
+            let v = r.abs();
+            if a >= T::zero() && !(v <= a) { v } else { a }
+        })
     }
 
     fn squared_norm_mm2(&self) -> T {
@@ -356,6 +370,11 @@ mod tests {
         assert_eq!(forward(&hex, &l, &home), Err(FkError::NonFinite));
         l[2] = -5.0;
         assert_eq!(forward(&hex, &l, &home), Err(FkError::NonFinite));
+        l[2] = f64::INFINITY;
+        assert_eq!(forward(&hex, &l, &home), Err(FkError::NonFinite));
+        l[2] = 1000.0;
+        let warm = Pose::new_unchecked(nalgebra::Isometry3::translation(0.0, f64::NAN, 400.0));
+        assert_eq!(forward(&hex, &l, &warm), Err(FkError::NonFinite));
     }
 
     #[test]

@@ -30,10 +30,15 @@ impl<T: Real> StrutGeometry<T> {
     /// The strut vectors of `pose`.
     #[inline]
     pub(crate) fn new(hex: &Hexapod<T>, pose: &Pose<T>) -> Self {
-        let zero = Vector3::zeros();
-        let mut out = Self { arms_mm: [zero; STRUTS], struts_mm: [zero; STRUTS], lengths_mm: [T::zero(); STRUTS] };
+        let mut out = Self::zeros();
         out.update(hex, pose);
         out
+    }
+
+    /// All zeros, to be filled by [`StrutGeometry::update`].
+    pub(crate) fn zeros() -> Self {
+        let zero = Vector3::zeros();
+        Self { arms_mm: [zero; STRUTS], struts_mm: [zero; STRUTS], lengths_mm: [T::zero(); STRUTS] }
     }
 
     /// Recomputes the strut vectors in place for `pose`.
