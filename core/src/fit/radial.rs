@@ -15,7 +15,7 @@
 use nalgebra::{Point3, SMatrix, SVector};
 
 use super::{FitError, FitStats};
-use crate::linalg::lu_solve;
+use crate::linalg::{lu_solve, solve_spd_adjugate};
 use crate::real::Real;
 
 /// How a fit sees the caller's points: as centred D-vectors.
@@ -27,6 +27,15 @@ pub(crate) trait PointMap<T: Real, const D: usize> {
     #[must_use]
     fn shifted(&self, c: &SVector<T, D>) -> Self;
 }
+
+/// Smallest Hadamard ratio at which a step's reduced D×D system is solved by its adjugate
+/// ([`solve_spd_adjugate`]) rather than the pivoted elimination (in the algebraic start too,
+/// where the system is the scatter of the points themselves). The step's system is the scatter
+/// of the points' unit normals about each set's mean; on caps of 48 points its ratio is
+/// 1.4·10⁻² at ±5°, 5.4·10⁻² at ±10° and 0.89 at ±90° (`caps_down_to_ten_degrees_take_the_adjugate_solve`),
+/// so the adjugate serves every sweep of a real plan. Below 10⁻⁸ it could lose more than
+/// half the digits of the step, and the pivoted solve, which also judges degeneracy, takes over.
+const ADJUGATE_MIN_RATIO: f64 = 1e-8;
 
 /// Iteration cap of the refinement.
 pub(crate) const MAX_ITERATIONS: u32 = 60;
@@ -74,7 +83,10 @@ fn normal_at<T: Real, const D: usize, const K: usize>(
             *ek += e;
             n.ue += u * e;
             n.cost += e * e;
-            n.max_abs = n.max_abs.max(e.abs());
+            let abs = e.abs();
+            if !(abs <= n.max_abs) {
+                n.max_abs = abs;
+            }
         }
     }
     n
@@ -100,7 +112,10 @@ fn step<T: Real, const D: usize, const K: usize>(
         a -= g * g.transpose() / dk;
         rhs -= g * (*e / dk);
     }
-    let (dc, _) = lu_solve(a, rhs, T::eps()).ok()?;
+    let dc = match solve_spd_adjugate(&a, &rhs, T::lit(ADJUGATE_MIN_RATIO)) {
+        Some(dc) => dc,
+        None => lu_solve(a, rhs, T::eps()).ok()?.0,
+    };
     let mut dr = [T::zero(); K];
     for (((d, g), e), nk) in dr.iter_mut().zip(&n.g).zip(&n.e_sum).zip(counts) {
         *d = (*e - g.dot(&dc)) / (*nk * scale);
@@ -139,8 +154,14 @@ fn algebraic_start<T: Real, const D: usize, const K: usize>(
         reduced -= gk * gk.transpose() / *nk;
         rhs -= gk * (*b / *nk);
     }
-    let c =
-        lu_solve(reduced, rhs, T::eps() * T::lit(1000.0)).map_err(|s| FitError::Degenerate { ratio: s.pivot_ratio })?.0;
+    let c = match solve_spd_adjugate(&reduced, &rhs, T::lit(ADJUGATE_MIN_RATIO)) {
+        Some(c) => c,
+        None => {
+            lu_solve(reduced, rhs, T::eps() * T::lit(1000.0))
+                .map_err(|s| FitError::Degenerate { ratio: s.pivot_ratio })?
+                .0
+        }
+    };
     let mut radii = [T::zero(); K];
     for (((r, gk), b), nk) in radii.iter_mut().zip(&g).zip(&bk).zip(counts) {
         let rho = (*b - gk.dot(&c)) / *nk;
@@ -219,4 +240,38 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
     }
     let stats = FitStats { points: total, rms_mm: rms, max_mm: n.max_abs, iterations };
     Ok(Radial { centre: c, radii_mm: r, stats })
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use nalgebra::{Matrix3, Vector3};
+
+    /// The Hadamard ratio of the undamped reduced system at the centre of a ±`cap_deg` cap of
+    /// 48 points (the scatter of their unit normals), as `step` forms it.
+    fn reduced_ratio(cap_deg: f64) -> f64 {
+        let axis = Vector3::new(0.2, 0.1, -1.0).normalize();
+        let u0 = axis.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
+        let v0 = axis.cross(&u0);
+        let n = 48;
+        let (mut uu, mut g) = (Matrix3::<f64>::zeros(), Vector3::zeros());
+        for i in 0..n {
+            let polar = cap_deg.to_radians() * ((i as f64 + 0.5) / n as f64).sqrt();
+            let az = i as f64 * 2.399963;
+            let u = axis * polar.cos() + (u0 * az.cos() + v0 * az.sin()) * polar.sin();
+            uu += u * u.transpose();
+            g += u;
+        }
+        let a = uu - g * g.transpose() / n as f64;
+        a.determinant() / (a[(0, 0)] * a[(1, 1)] * a[(2, 2)])
+    }
+
+    #[test]
+    fn caps_down_to_ten_degrees_take_the_adjugate_solve() {
+        for cap_deg in [5.0, 10.0, 20.0, 90.0] {
+            std::println!("±{cap_deg}° cap: Hadamard ratio {:.1e}", reduced_ratio(cap_deg));
+        }
+        assert!(reduced_ratio(5.0) > 1e4 * ADJUGATE_MIN_RATIO);
+    }
 }

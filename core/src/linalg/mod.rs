@@ -86,6 +86,55 @@ pub fn lu_solve<T: Real, const N: usize>(
     Ok((SVector::from_data(nalgebra::ArrayStorage([x])), ratio))
 }
 
+/// Solves a·x = b for a symmetric positive definite 2×2 or 3×3 matrix by its adjugate (the
+/// cofactors over the determinant: about 40 flops and one division, no pivoting), when the
+/// matrix is well enough conditioned for that: its Hadamard ratio det a / (a₀₀·a₁₁·…) — 1
+/// for a diagonal matrix, → 0 as it becomes singular — is at least `min_ratio`. Otherwise,
+/// and for other sizes, `None`, for the caller to use [`lu_solve`]. Only the upper triangle
+/// is read.
+#[must_use]
+pub fn solve_spd_adjugate<T: Real, const D: usize>(
+    a: &SMatrix<T, D, D>,
+    b: &SVector<T, D>,
+    min_ratio: T,
+) -> Option<SVector<T, D>> {
+    let m = |i: usize, j: usize| a.get((i, j)).copied();
+    let mut x = SVector::<T, D>::zeros();
+    match D {
+        2 => {
+            let (a00, a01, a11) = (m(0, 0)?, m(0, 1)?, m(1, 1)?);
+            let det = a00 * a11 - a01 * a01;
+            if !(det >= min_ratio * a00 * a11) || !(det > T::zero()) {
+                return None;
+            }
+            let inv = T::one() / det;
+            let (b0, b1) = (*b.get(0)?, *b.get(1)?);
+            *x.get_mut(0)? = (a11 * b0 - a01 * b1) * inv;
+            *x.get_mut(1)? = (a00 * b1 - a01 * b0) * inv;
+        }
+        3 => {
+            let (a00, a01, a02, a11, a12, a22) = (m(0, 0)?, m(0, 1)?, m(0, 2)?, m(1, 1)?, m(1, 2)?, m(2, 2)?);
+            let c00 = a11 * a22 - a12 * a12;
+            let c01 = a02 * a12 - a01 * a22;
+            let c02 = a01 * a12 - a02 * a11;
+            let det = a00 * c00 + a01 * c01 + a02 * c02;
+            if !(det >= min_ratio * a00 * a11 * a22) || !(det > T::zero()) {
+                return None;
+            }
+            let c11 = a00 * a22 - a02 * a02;
+            let c12 = a01 * a02 - a00 * a12;
+            let c22 = a00 * a11 - a01 * a01;
+            let inv = T::one() / det;
+            let (b0, b1, b2) = (*b.get(0)?, *b.get(1)?, *b.get(2)?);
+            *x.get_mut(0)? = (c00 * b0 + c01 * b1 + c02 * b2) * inv;
+            *x.get_mut(1)? = (c01 * b0 + c11 * b1 + c12 * b2) * inv;
+            *x.get_mut(2)? = (c02 * b0 + c12 * b1 + c22 * b2) * inv;
+        }
+        _ => return None,
+    }
+    Some(x)
+}
+
 /// One Gauss–Jordan step on column `K` of a 6×6 system with partial pivoting; returns the
 /// pivot's magnitude (0 when the column is zero below the diagonal). `K` is a constant so
 /// that every loop has a fixed trip count and unrolls.
@@ -246,6 +295,23 @@ mod tests {
         let mut s = Matrix6::<f64>::identity();
         s.set_row(4, &s.row(2).clone_owned());
         assert!(solve6(&s, &Vector6::zeros(), 1e-12).is_err());
+    }
+
+    #[test]
+    fn adjugate_solve_matches_lu_and_refuses_ill_conditioned_systems() {
+        let m = Matrix3::new(4.0, 1.0, -2.0, 1.0, 3.0, 0.5, -2.0, 0.5, 5.0_f64);
+        let b = Vector3::new(1.0, -2.0, 0.5);
+        let x = solve_spd_adjugate(&m, &b, 1e-6).unwrap();
+        assert_relative_eq!(x, lu_solve(m, b, 1e-12).unwrap().0, epsilon = 1e-14);
+        let m2 = nalgebra::Matrix2::new(2.0, 0.5, 0.5, 1.0_f64);
+        let b2 = nalgebra::Vector2::new(1.0, 3.0);
+        assert_relative_eq!(solve_spd_adjugate(&m2, &b2, 1e-6).unwrap(), m2.lu().solve(&b2).unwrap(), epsilon = 1e-14);
+        // Nearly singular (ratio ≈ 1e-9), indefinite, NaN: all left to the pivoted LU.
+        let near = Matrix3::new(1.0, 1.0, 0.0, 1.0, 1.0 + 1e-9, 0.0, 0.0, 0.0, 1.0_f64);
+        assert!(solve_spd_adjugate(&near, &b, 1e-6).is_none());
+        assert!(solve_spd_adjugate(&-m, &b, 1e-6).is_none());
+        assert!(solve_spd_adjugate(&(m * f64::NAN), &b, 1e-6).is_none());
+        assert!(solve_spd_adjugate(&Matrix6::<f64>::identity(), &Vector6::zeros(), 1e-6).is_none());
     }
 
     #[test]
