@@ -140,8 +140,10 @@ fn solvers(c: &mut Criterion) {
     let j = jacobian(&hex, &pose);
     let b = nalgebra::Vector6::new(0.1, -0.2, 0.3, 0.05, 0.0, -0.1);
     c.bench_function("solve6_core", |bn| bn.iter(|| hexcal_core::linalg::lu_solve(black_box(j), black_box(b), 1e-12)));
-    c.bench_function("solve6_unrolled", |bn| {
-        bn.iter(|| hexcal_core::linalg::solve6(&black_box(j), &black_box(b), 1e-12))
+    let rows = j.transpose().data.0;
+    let rhs = b.data.0[0];
+    c.bench_function("lu6_factor_solve", |bn| {
+        bn.iter(|| hexcal_core::linalg::Lu6::factor(&black_box(rows), 1e-12).map(|lu| lu.solve(&black_box(rhs))))
     });
     c.bench_function("solve6_nalgebra_lu", |bn| bn.iter(|| black_box(j).lu().solve(&black_box(b))));
 }

@@ -153,10 +153,12 @@ pub fn forward_with<T: Real>(
 
     let mut iterate = Iterate::at(hex, *warm_start, lengths_mm);
     for iterations in 0..options.max_iterations {
-        let residual_mm = iterate.largest_residual_mm();
-        if !residual_mm.is_finite() {
+        // The squared norm carries any NaN or infinity in the residuals; the maximum may not.
+        let norm_mm2 = iterate.squared_norm_mm2();
+        if !norm_mm2.is_finite() {
             return Err(FkError::NonFinite);
         }
+        let residual_mm = iterate.largest_residual_mm();
         if residual_mm <= tolerance_mm {
             return finish(&iterate, iterations, residual_mm);
         }
@@ -168,7 +170,7 @@ pub fn forward_with<T: Real>(
                 return Err(diagnose(hex, lengths_mm, error));
             }
         };
-        if !iterate.line_search(hex, &step, lengths_mm) {
+        if !iterate.line_search(hex, &step, lengths_mm, norm_mm2) {
             return Err(diagnose(hex, lengths_mm, FkError::Unreachable { strut: STRUTS, residual_mm }));
         }
     }
@@ -200,12 +202,12 @@ impl<T: Real> Iterate<T> {
         }
     }
 
-    /// max |rᵢ|, NaN when any residual is NaN: a NaN must never pass the convergence test.
-    /// (The running maximum is never negative, so `a >= 0` fails only once it is NaN.)
+    /// max |rᵢ|. A NaN may be passed over here: the caller checks the squared norm, which
+    /// carries any NaN or infinity, before trusting this.
     fn largest_residual_mm(&self) -> T {
         self.residuals_mm.iter().fold(T::zero(), |a, r| {
             let v = r.abs();
-            if a >= T::zero() && !(v <= a) { v } else { a }
+            if v > a { v } else { a }
         })
     }
 
@@ -216,8 +218,7 @@ impl<T: Real> Iterate<T> {
     /// Backtracking on the 2-norm of the residual: moves to the full step, or to the first of
     /// its halves (down to 1/1024) that reduces the residual. Returns `false`, with the
     /// iterate left at its pose but its residuals no longer valid, when none does.
-    fn line_search(&mut self, hex: &Hexapod<T>, step: &[T; 6], lengths_mm: &[T; STRUTS]) -> bool {
-        let norm_now = self.squared_norm_mm2();
+    fn line_search(&mut self, hex: &Hexapod<T>, step: &[T; 6], lengths_mm: &[T; STRUTS], norm_now: T) -> bool {
         let start = self.pose;
         let [tx, ty, tz, rx, ry, rz] = *step;
         let mut fraction = T::one();

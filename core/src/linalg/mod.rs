@@ -2,8 +2,9 @@
 //!
 //! nalgebra's generic decompositions are general but slow at these sizes (DESIGN §9: a 6×6
 //! `lu().solve` ≈ 170 ns, a 3×3 `symmetric_eigen` ≈ 380 ns); the forward-kinematics Newton
-//! step, the sphere fit's normal equations and the plane fit each need one small solve, so
-//! they get these specialised ones. Indices are loop counters bounded by the const dimension
+//! step (its fallback, [`Lu6`]), the sphere fit's normal equations ([`solve_spd_adjugate`],
+//! [`lu_solve`]) and the plane fit ([`symmetric_eigen3`]) each need one small solve, so they
+//! get these specialised ones. Indices are loop counters bounded by the const dimension
 //! of the fixed-size matrix they index, so no index is ever out of bounds; the
 //! `no-panic-check` link check proves the optimiser sees that too (docs/NO_STD.md).
 #![allow(clippy::indexing_slicing)]
@@ -135,72 +136,6 @@ pub fn solve_spd_adjugate<T: Real, const D: usize>(
     Some(x)
 }
 
-/// One Gauss–Jordan step on column `K` of a 6×6 system with partial pivoting; returns the
-/// pivot's magnitude (0 when the column is zero below the diagonal). `K` is a constant so
-/// that every loop has a fixed trip count and unrolls.
-#[inline(always)]
-fn gauss_jordan_step<T: Real, const K: usize>(m: &mut [[T; 6]; 6], x: &mut [T; 6]) -> T {
-    let mut p = K;
-    let mut best = m[K][K].abs();
-    for i in (K + 1)..6 {
-        let v = m[i][K].abs();
-        if v > best {
-            best = v;
-            p = i;
-        }
-    }
-    if !(best > T::zero()) {
-        return T::zero();
-    }
-    m.swap(K, p);
-    x.swap(K, p);
-    let pivot_row = m[K];
-    let xk = x[K];
-    let inv = T::one() / pivot_row[K];
-    for i in 0..6 {
-        if i != K {
-            let f = m[i][K] * inv;
-            for j in 0..6 {
-                m[i][j] -= f * pivot_row[j];
-            }
-            x[i] -= f * xk;
-        }
-    }
-    best
-}
-
-/// [`lu_solve`] for 6×6 systems (the forward-kinematics Newton step), with each elimination
-/// step's column fixed at compile time so that the whole solve unrolls.
-///
-/// # Errors
-/// [`Singular`] as [`lu_solve`].
-pub fn solve6<T: Real>(
-    a: &SMatrix<T, 6, 6>,
-    b: &SVector<T, 6>,
-    min_pivot_ratio: T,
-) -> Result<(SVector<T, 6>, T), Singular<T>> {
-    let mut m = a.transpose().data.0;
-    let mut x = b.data.0[0];
-    let pivots = [
-        gauss_jordan_step::<T, 0>(&mut m, &mut x),
-        gauss_jordan_step::<T, 1>(&mut m, &mut x),
-        gauss_jordan_step::<T, 2>(&mut m, &mut x),
-        gauss_jordan_step::<T, 3>(&mut m, &mut x),
-        gauss_jordan_step::<T, 4>(&mut m, &mut x),
-        gauss_jordan_step::<T, 5>(&mut m, &mut x),
-    ];
-    let max = pivots.iter().fold(T::zero(), |a, b| a.max(*b));
-    let min = pivots.iter().fold(max, |a, b| a.min(*b));
-    let ratio = if max > T::zero() { min / max } else { T::zero() };
-    if !(ratio >= min_pivot_ratio) || !ratio.is_finite() || !(min > T::zero()) {
-        return Err(Singular { pivot_ratio: if ratio.is_finite() { ratio } else { T::zero() } });
-    }
-    for i in 0..6 {
-        x[i] /= m[i][i];
-    }
-    Ok((SVector::from_data(nalgebra::ArrayStorage([x])), ratio))
-}
-
 /// Eigen-decomposition of a symmetric 3×3 matrix by cyclic Jacobi rotations (Golub & Van
 /// Loan, algorithm 8.5.3): eigenvalues ascending and the matching unit eigenvectors as the
 /// columns of the returned matrix.
@@ -282,19 +217,6 @@ mod tests {
         let reference = a.lu().solve(&b).unwrap();
         assert_relative_eq!(x, reference, epsilon = 1e-12);
         assert!(ratio > 0.0 && ratio <= 1.0);
-    }
-
-    #[test]
-    fn solve6_matches_the_generic_solver() {
-        let a = Matrix6::<f64>::from_fn(|i, j| ((i * 5 + j * 7) % 13) as f64 - 6.0 + if i == j { 9.0 } else { 0.0 });
-        let b = Vector6::from_fn(|i, _| 1.5 - i as f64);
-        let (x6, r6) = solve6(&a, &b, 1e-12).unwrap();
-        let (x, r) = lu_solve(a, b, 1e-12).unwrap();
-        assert_relative_eq!(x6, x, epsilon = 1e-13);
-        assert_relative_eq!(r6, r, epsilon = 1e-15);
-        let mut s = Matrix6::<f64>::identity();
-        s.set_row(4, &s.row(2).clone_owned());
-        assert!(solve6(&s, &Vector6::zeros(), 1e-12).is_err());
     }
 
     #[test]
