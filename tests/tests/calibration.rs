@@ -94,7 +94,7 @@ fn perfect_data_in_f32_within_measured_bound() {
     let got = cal.hexapod.to_parameters().map(f64::from);
     let (i, e) = worst_error(&got, &data.truth.hexapod.to_parameters());
     println!("f32: largest parameter error {e:e} ({})", hexcal::params::name(i));
-    // Measured 3.9e-3 mm (L0_1; docs/ACCURACY.md): f32 rounding of coordinates ~2 m from
+    // Measured 2.5e-3 mm (L0_1; docs/ACCURACY.md): f32 rounding of coordinates ~2 m from
     // the tracker (≈1e-4 mm) magnified by the small-cap sphere fits. Bound with 4× margin.
     assert!(e <= 0.015, "parameter {i}: {e:e}");
 }
