@@ -163,7 +163,7 @@ pub fn forward_with<T: Real>(
             return finish(&iterate, iterations, residual_mm);
         }
         let g = iterate.residuals_mm.map(|r| -r);
-        let step = match newton_step(&iterate.geometry.jacobian_rows(), &g, options.min_pivot_ratio) {
+        let step = match newton_step(&iterate.geometry, &g, options.min_pivot_ratio) {
             Ok(step) => step,
             Err(s) => {
                 let error = FkError::Singular { iterations, pivot_ratio: s.pivot_ratio };

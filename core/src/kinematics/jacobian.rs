@@ -61,6 +61,18 @@ impl<T: Real> StrutGeometry<T> {
         self.struts_mm.iter().fold(T::zero(), |a, v| a + v.z) >= T::zero()
     }
 
+    /// The Jacobian's rows each multiplied by its strut's length, (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ): the
+    /// same system up to row scaling, formed without a division.
+    #[inline]
+    pub(crate) fn length_scaled_rows(&self) -> [[T; 6]; STRUTS] {
+        let mut rows = [[T::zero(); 6]; STRUTS];
+        for (row, (arm, strut)) in rows.iter_mut().zip(self.arms_mm.iter().zip(&self.struts_mm)) {
+            let m = arm.cross(strut);
+            *row = [strut.x, strut.y, strut.z, m.x, m.y, m.z];
+        }
+        rows
+    }
+
     /// The Jacobian's rows (see [`StrutJacobian`]). A strut of zero length has no direction;
     /// its row is left zero, which makes the Jacobian singular, as the geometry is.
     #[inline]

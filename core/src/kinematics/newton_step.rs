@@ -26,6 +26,7 @@
 
 use nalgebra::Vector3;
 
+use super::jacobian::StrutGeometry;
 use crate::linalg::{Lu6, Singular};
 use crate::real::Real;
 
@@ -36,16 +37,43 @@ use crate::real::Real;
 /// (`block_volumes_over_the_workspace`).
 pub(crate) const BLOCK_VOLUME_MIN: f64 = 0.05;
 
-/// The solution δ of J·δ = g for the strut Jacobian given by its rows (see
-/// [`super::StrutJacobian`]).
+/// The solution δ of J·δ = g for the strut Jacobian of `geometry` (see
+/// [`super::StrutJacobian`]). The block elimination works on the rows scaled by the strut
+/// lengths, (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ)·δ = lᵢ·gᵢ, which needs no division to form.
 ///
 /// # Errors
 /// [`Singular`] when the block elimination does not apply and the pivoted LU finds the
 /// pivot ratio below `min_pivot_ratio`.
-pub(crate) fn newton_step<T: Real>(rows: &[[T; 6]; 6], g: &[T; 6], min_pivot_ratio: T) -> Result<[T; 6], Singular<T>> {
-    match BlockFactors::new(rows, T::lit(BLOCK_VOLUME_MIN)) {
-        Some(blocks) => Ok(blocks.solve(g)),
-        None => Lu6::factor(rows, min_pivot_ratio).map(|lu| lu.solve(g)),
+pub(crate) fn newton_step<T: Real>(
+    geometry: &StrutGeometry<T>,
+    g: &[T; 6],
+    min_pivot_ratio: T,
+) -> Result<[T; 6], Singular<T>> {
+    let l = geometry.lengths_mm;
+    let mut scaled_g = *g;
+    for (gi, li) in scaled_g.iter_mut().zip(&l) {
+        *gi *= *li;
+    }
+    let [l0, _, l2, _, l4, _] = l;
+    let det_min = T::lit(BLOCK_VOLUME_MIN) * l0 * l2 * l4;
+    let unit_rows = || geometry.jacobian_rows();
+    blocks_or_lu(&geometry.length_scaled_rows(), &scaled_g, det_min, unit_rows, g, min_pivot_ratio)
+}
+
+/// The block elimination of `block_rows`·δ = `block_g` (the rows possibly scaled), or, when
+/// it does not apply, the pivoted LU of the unit-direction rows.
+#[inline(always)]
+fn blocks_or_lu<T: Real>(
+    block_rows: &[[T; 6]; 6],
+    block_g: &[T; 6],
+    det_min: T,
+    unit_rows: impl FnOnce() -> [[T; 6]; 6],
+    g: &[T; 6],
+    min_pivot_ratio: T,
+) -> Result<[T; 6], Singular<T>> {
+    match BlockFactors::new(block_rows, T::lit(BLOCK_VOLUME_MIN), det_min) {
+        Some(blocks) => Ok(blocks.solve(block_g)),
+        None => Lu6::factor(&unit_rows(), min_pivot_ratio).map(|lu| lu.solve(g)),
     }
 }
 
@@ -79,8 +107,9 @@ struct BlockFactors<T> {
 
 impl<T: Real> BlockFactors<T> {
     /// The block elimination, or `None` when an acceptance measure is below `volume_min` (or
-    /// not finite).
-    fn new(rows: &[[T; 6]; 6], volume_min: T) -> Option<Self> {
+    /// not finite); |det N₁| is compared with `det_min`, which is `volume_min` for unit
+    /// directions and `volume_min`·l₀·l₂·l₄ for length-scaled rows.
+    fn new(rows: &[[T; 6]; 6], volume_min: T, det_min: T) -> Option<Self> {
         // Struts 0, 2, 4 (one of each base pair) first: their directions span the most volume.
         let [r0, r3, r1, r4, r2, r5] = rows;
         let ((n0, m0), (n1, m1), (n2, m2)) = (split(r0), split(r1), split(r2));
@@ -89,7 +118,7 @@ impl<T: Real> BlockFactors<T> {
         // N₁⁻¹ = [c₀ c₁ c₂] / det N₁.
         let (c0, c1, c2) = (n1.cross(&n2), n2.cross(&n0), n0.cross(&n1));
         let det_n = n0.dot(&c0);
-        if !(det_n.abs() >= volume_min) {
+        if !(det_n.abs() >= det_min) {
             return None;
         }
         let inv_det_n = T::one() / det_n;
@@ -172,7 +201,7 @@ mod tests {
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..40 {
             let mid = 0.5 * (lo + hi);
-            if BlockFactors::new(rows, mid).is_some() { lo = mid } else { hi = mid }
+            if BlockFactors::new(rows, mid, mid).is_some() { lo = mid } else { hi = mid }
         }
         lo
     }
@@ -192,13 +221,28 @@ mod tests {
         for _ in 0..2_000 {
             let rows = rows_at(&random_pose(&mut rng));
             let g = [0.3, -1.2, 0.7, 2.0, -0.4, 0.9];
-            let block = BlockFactors::new(&rows, BLOCK_VOLUME_MIN).unwrap().solve(&g);
+            let block = BlockFactors::new(&rows, BLOCK_VOLUME_MIN, BLOCK_VOLUME_MIN).unwrap().solve(&g);
             let lu = Lu6::factor(&rows, 1e-12).unwrap().solve(&g);
             let scale = lu.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
             worst = worst.max(block.iter().zip(&lu).fold(0.0_f64, |a, (b, l)| a.max((b - l).abs())) / scale);
         }
         std::println!("block elimination vs pivoted LU: {worst:e} relative");
         assert!(worst < 1e-13, "{worst}");
+    }
+
+    #[test]
+    fn length_scaled_rows_give_the_unit_rows_step() {
+        let hex = nominal::hexapod::<f64>();
+        let mut rng = Pcg64::seed_from_u64(23);
+        for _ in 0..200 {
+            let geometry = StrutGeometry::new(&hex, &random_pose(&mut rng));
+            let g = [0.3, -1.2, 0.7, 2.0, -0.4, 0.9];
+            let scaled = newton_step(&geometry, &g, 1e-12).unwrap();
+            let unit = Lu6::factor(&geometry.jacobian_rows(), 1e-12).unwrap().solve(&g);
+            for (a, b) in scaled.iter().zip(&unit) {
+                assert!((a - b).abs() <= 1e-13 * (1.0 + b.abs()), "{a} vs {b}");
+            }
+        }
     }
 
     #[test]
@@ -214,8 +258,8 @@ mod tests {
             [0.0, 0.6, 0.8, 0.0, 1.0, 1.0],
         ];
         let g = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
-        assert!(BlockFactors::new(&rows, BLOCK_VOLUME_MIN).is_none());
-        let step = newton_step(&rows, &g, 1e-12).unwrap();
+        assert!(BlockFactors::new(&rows, BLOCK_VOLUME_MIN, BLOCK_VOLUME_MIN).is_none());
+        let step = blocks_or_lu(&rows, &g, BLOCK_VOLUME_MIN, || rows, &g, 1e-12).unwrap();
         for (row, gi) in rows.iter().zip(g) {
             let lhs: f64 = row.iter().zip(&step).map(|(a, x)| a * x).sum();
             assert!((lhs - gi).abs() < 1e-10, "{lhs} vs {gi}");
@@ -226,9 +270,9 @@ mod tests {
     fn singular_jacobian_is_refused_by_either_path() {
         let mut rows = rows_at(&nominal::home_pose());
         rows[4] = rows[3];
-        let err = newton_step(&rows, &[1.0; 6], 1e-10).unwrap_err();
+        let err = blocks_or_lu(&rows, &[1.0; 6], BLOCK_VOLUME_MIN, || rows, &[1.0; 6], 1e-10).unwrap_err();
         assert!(err.pivot_ratio < 1e-10, "{err:?}");
         rows[4] = [f64::NAN; 6];
-        assert!(newton_step(&rows, &[1.0; 6], 1e-10).is_err());
+        assert!(blocks_or_lu(&rows, &[1.0; 6], BLOCK_VOLUME_MIN, || rows, &[1.0; 6], 1e-10).is_err());
     }
 }
