@@ -131,7 +131,15 @@ impl<T: Real> Pose<T> {
     #[must_use]
     pub(crate) fn displaced_cayley(&self, dt_mm: &Vector3<T>, dtheta_rad: &Vector3<T>) -> Self {
         let w = dtheta_rad * T::lit(0.5);
-        let s = T::one() / (T::one() + w.norm_squared()).sqrt();
+        let x = w.norm_squared();
+        // 1/√(1 + x): for x < 10⁻⁴ (|δθ| < 0.02 rad, every step of a converging solve) the
+        // series to x³ is exact to rounding (the next term is 35x⁴/128 < 3·10⁻¹⁷) and spares
+        // the square root and the division.
+        let s = if x < T::lit(1e-4) {
+            T::one() - x * (T::lit(0.5) - x * (T::lit(0.375) - x * T::lit(0.3125)))
+        } else {
+            T::one() / (T::one() + x).sqrt()
+        };
         let dq = UnitQuaternion::new_unchecked(Quaternion::new(s, w.x * s, w.y * s, w.z * s));
         let translation = self.iso.translation.vector + dt_mm;
         Self { iso: Isometry3::from_parts(Translation3::from(translation), dq * self.iso.rotation) }
@@ -165,6 +173,21 @@ mod tests {
         let pose = Pose::from_xyz_abc_deg(10.0, 20.0, 30.0, 90.0, 0.0, 0.0).unwrap();
         let p = pose.transform_point(&Point3::new(0.0, 100.0, 0.0));
         assert_relative_eq!(p, Point3::new(10.0, 20.0, 130.0), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn cayley_step_is_a_unit_rotation_on_both_sides_of_the_series_switch() {
+        let pose = Pose::<f64>::from_xyz_abc_deg(10.0, 20.0, 30.0, 5.0, -3.0, 40.0).unwrap();
+        // |δθ/2|² just below and above the switch at 1e-4, a tiny and a large step.
+        for angle in [0.019_999_f64, 0.020_001, 1e-6, 0.5] {
+            let axis = Vector3::new(0.3, -0.8, 0.5).normalize();
+            let moved = pose.displaced_cayley(&Vector3::zeros(), &(axis * angle));
+            let q = moved.isometry().rotation;
+            assert!((q.coords.norm() - 1.0).abs() < 4e-16, "angle {angle}: |q| − 1 = {:e}", q.coords.norm() - 1.0);
+            // The Cayley rotation turns by 2·atan(|δθ|/2) about δθ.
+            let expected = 2.0 * (angle / 2.0).atan();
+            assert_relative_eq!(q.angle_to(&pose.isometry().rotation), expected, epsilon = 1e-14);
+        }
     }
 
     #[test]
