@@ -150,75 +150,111 @@ pub fn forward_with<T: Real>(
         return Err(FkError::NonFinite);
     }
     let tolerance_mm = options.relative_tolerance * longest;
+    let target = Target::new(lengths_mm, tolerance_mm);
 
-    let mut iterate = Iterate::at(hex, *warm_start, lengths_mm);
+    let mut iterate = Iterate::at(hex, *warm_start, &target);
     for iterations in 0..options.max_iterations {
-        // The squared norm carries any NaN or infinity in the residuals; the maximum may not.
-        let norm_mm2 = iterate.squared_norm_mm2();
-        if !norm_mm2.is_finite() {
+        // The squared norm carries any NaN or infinity in the residuals.
+        let norm = iterate.squared_norm();
+        if !norm.is_finite() {
             return Err(FkError::NonFinite);
         }
-        let residual_mm = iterate.largest_residual_mm();
-        if residual_mm <= tolerance_mm {
-            return finish(&iterate, iterations, residual_mm);
+        if iterate.converged(&target) {
+            return finish(&iterate, lengths_mm, iterations);
         }
-        let g = iterate.residuals_mm.map(|r| -r);
-        let step = match newton_step(&iterate.geometry, &g, options.min_pivot_ratio) {
+        let g = iterate.residuals.map(|r| -r);
+        let step = match newton_step(&iterate.geometry, &g, target.det_min, options.min_pivot_ratio) {
             Ok(step) => step,
             Err(s) => {
                 let error = FkError::Singular { iterations, pivot_ratio: s.pivot_ratio };
                 return Err(diagnose(hex, lengths_mm, error));
             }
         };
-        if !iterate.line_search(hex, &step, lengths_mm, norm_mm2) {
+        if !iterate.line_search(hex, &step, &target, norm) {
+            let residual_mm = iterate.largest_residual_mm(lengths_mm);
             return Err(diagnose(hex, lengths_mm, FkError::Unreachable { strut: STRUTS, residual_mm }));
         }
     }
-    let residual_mm = iterate.largest_residual_mm();
-    if residual_mm <= tolerance_mm {
-        return finish(&iterate, options.max_iterations, residual_mm);
+    if iterate.converged(&target) {
+        return finish(&iterate, lengths_mm, options.max_iterations);
     }
+    let residual_mm = iterate.largest_residual_mm(lengths_mm);
     Err(diagnose(hex, lengths_mm, FkError::NotConverged { iterations: options.max_iterations, residual_mm }))
 }
 
-/// A Newton iterate: the pose, its strut vectors and its residuals lᵢ(x) − Lᵢ (mm).
+/// What the iteration aims at, prepared once per solve.
+///
+/// Newton's method runs on the half squared lengths, hᵢ(x) = (lᵢ(x)² − Lᵢ²)/2, whose
+/// gradient is the strut Jacobian's row times lᵢ: the same zero, the same quadratic
+/// convergence (3 steps from 1 mm / 0.01 rad, as on the lengths themselves), and no square
+/// root or division in the loop. Since |lᵢ − Lᵢ| = 2|hᵢ|/(lᵢ + Lᵢ) ≤ 2|hᵢ|/Lᵢ, the test
+/// |hᵢ| ≤ tol·Lᵢ/2 guarantees |lᵢ − Lᵢ| ≤ tol; the reported residual is the exact one.
+struct Target<T> {
+    /// Lᵢ²/2, mm².
+    half_squared_mm2: [T; STRUTS],
+    /// tol·Lᵢ/2, mm².
+    accept_mm2: [T; STRUTS],
+    /// The block elimination's smallest accepted |det| for the length-scaled rows:
+    /// [`super::newton_step::BLOCK_VOLUME_MIN`]·L₀·L₂·L₄ (the commanded lengths standing in
+    /// for the iterate's in this conditioning threshold).
+    det_min: T,
+}
+
+impl<T: Real> Target<T> {
+    fn new(lengths_mm: &[T; STRUTS], tolerance_mm: T) -> Self {
+        let half = T::lit(0.5);
+        let [l0, _, l2, _, l4, _] = *lengths_mm;
+        Self {
+            half_squared_mm2: lengths_mm.map(|l| l * l * half),
+            accept_mm2: lengths_mm.map(|l| l * tolerance_mm * half),
+            det_min: T::lit(super::newton_step::BLOCK_VOLUME_MIN) * l0 * l2 * l4,
+        }
+    }
+}
+
+/// A Newton iterate: the pose, its strut vectors and its residuals hᵢ = (lᵢ² − Lᵢ²)/2 (mm²).
 struct Iterate<T: Real> {
     pose: Pose<T>,
     geometry: StrutGeometry<T>,
-    residuals_mm: [T; STRUTS],
+    residuals: [T; STRUTS],
 }
 
 impl<T: Real> Iterate<T> {
-    fn at(hex: &Hexapod<T>, pose: Pose<T>, lengths_mm: &[T; STRUTS]) -> Self {
-        let mut iterate = Self { pose, geometry: StrutGeometry::zeros(), residuals_mm: [T::zero(); STRUTS] };
+    fn at(hex: &Hexapod<T>, pose: Pose<T>, target: &Target<T>) -> Self {
+        let mut iterate = Self { pose, geometry: StrutGeometry::zeros(), residuals: [T::zero(); STRUTS] };
         iterate.geometry.update(hex, &pose);
-        iterate.update_residuals(lengths_mm);
+        iterate.update_residuals(target);
         iterate
     }
 
-    fn update_residuals(&mut self, lengths_mm: &[T; STRUTS]) {
-        for ((r, l), target) in self.residuals_mm.iter_mut().zip(&self.geometry.lengths_mm).zip(lengths_mm) {
-            *r = *l - *target;
+    fn update_residuals(&mut self, target: &Target<T>) {
+        let squares = self.geometry.squared_lengths_mm2.iter().zip(&target.half_squared_mm2);
+        for (r, (l2, half_target)) in self.residuals.iter_mut().zip(squares) {
+            *r = *l2 * T::lit(0.5) - *half_target;
         }
     }
 
-    /// max |rᵢ|. A NaN may be passed over here: the caller checks the squared norm, which
-    /// carries any NaN or infinity, before trusting this.
-    fn largest_residual_mm(&self) -> T {
-        self.residuals_mm.iter().fold(T::zero(), |a, r| {
-            let v = r.abs();
+    /// Every |hᵢ| ≤ tol·Lᵢ/2 (see [`Target`]); false for NaN.
+    fn converged(&self, target: &Target<T>) -> bool {
+        self.residuals.iter().zip(&target.accept_mm2).all(|(r, a)| r.abs() <= *a)
+    }
+
+    /// max |lᵢ − Lᵢ|, mm, from the strut vectors (six square roots: once per solve).
+    fn largest_residual_mm(&self, lengths_mm: &[T; STRUTS]) -> T {
+        self.geometry.lengths_mm().iter().zip(lengths_mm).fold(T::zero(), |a, (l, target)| {
+            let v = (*l - *target).abs();
             if v > a { v } else { a }
         })
     }
 
-    fn squared_norm_mm2(&self) -> T {
-        self.residuals_mm.iter().fold(T::zero(), |a, r| a + *r * *r)
+    fn squared_norm(&self) -> T {
+        self.residuals.iter().fold(T::zero(), |a, r| a + *r * *r)
     }
 
     /// Backtracking on the 2-norm of the residual: moves to the full step, or to the first of
     /// its halves (down to 1/1024) that reduces the residual. Returns `false`, with the
     /// iterate left at its pose but its residuals no longer valid, when none does.
-    fn line_search(&mut self, hex: &Hexapod<T>, step: &[T; 6], lengths_mm: &[T; STRUTS], norm_now: T) -> bool {
+    fn line_search(&mut self, hex: &Hexapod<T>, step: &[T; 6], target: &Target<T>, norm_now: T) -> bool {
         let start = self.pose;
         let [tx, ty, tz, rx, ry, rz] = *step;
         let mut fraction = T::one();
@@ -227,8 +263,8 @@ impl<T: Real> Iterate<T> {
             let dr = Vector3::new(rx, ry, rz) * fraction;
             self.pose = start.displaced_cayley(&dt, &dr);
             self.geometry.update(hex, &self.pose);
-            self.update_residuals(lengths_mm);
-            if self.squared_norm_mm2() < norm_now {
+            self.update_residuals(target);
+            if self.squared_norm() < norm_now {
                 return true;
             }
             fraction *= T::lit(0.5);
@@ -238,11 +274,15 @@ impl<T: Real> Iterate<T> {
     }
 }
 
-fn finish<T: Real>(iterate: &Iterate<T>, iterations: u32, residual_mm: T) -> Result<FkSolution<T>, FkError<T>> {
+fn finish<T: Real>(
+    iterate: &Iterate<T>,
+    lengths_mm: &[T; STRUTS],
+    iterations: u32,
+) -> Result<FkSolution<T>, FkError<T>> {
     if iterate.geometry.is_mirror_assembly() {
         return Err(FkError::MirrorAssembly);
     }
-    Ok(FkSolution { pose: iterate.pose, iterations, residual_mm })
+    Ok(FkSolution { pose: iterate.pose, iterations, residual_mm: iterate.largest_residual_mm(lengths_mm) })
 }
 
 /// On failure, lengths that violate a triangle inequality are reported as unreachable

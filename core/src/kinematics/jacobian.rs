@@ -22,8 +22,8 @@ pub(crate) struct StrutGeometry<T> {
     arms_mm: [Vector3<T>; STRUTS],
     /// vᵢ = R·pᵢ + t − bᵢ, mm.
     struts_mm: [Vector3<T>; STRUTS],
-    /// lᵢ = |vᵢ|, mm.
-    pub lengths_mm: [T; STRUTS],
+    /// lᵢ² = |vᵢ|², mm²: forward kinematics iterates on these, without square roots.
+    pub squared_lengths_mm2: [T; STRUTS],
 }
 
 impl<T: Real> StrutGeometry<T> {
@@ -38,19 +38,24 @@ impl<T: Real> StrutGeometry<T> {
     /// All zeros, to be filled by [`StrutGeometry::update`].
     pub(crate) fn zeros() -> Self {
         let zero = Vector3::zeros();
-        Self { arms_mm: [zero; STRUTS], struts_mm: [zero; STRUTS], lengths_mm: [T::zero(); STRUTS] }
+        Self { arms_mm: [zero; STRUTS], struts_mm: [zero; STRUTS], squared_lengths_mm2: [T::zero(); STRUTS] }
     }
 
     /// Recomputes the strut vectors in place for `pose`.
     #[inline]
     pub(crate) fn update(&mut self, hex: &Hexapod<T>, pose: &Pose<T>) {
         let (r, t_mm): (Matrix3<T>, _) = (pose.rotation_matrix(), pose.position_mm());
-        let slots = self.arms_mm.iter_mut().zip(self.struts_mm.iter_mut()).zip(self.lengths_mm.iter_mut());
-        for (((arm, strut), length), (b, p)) in slots.zip(hex.base_joints_m().iter().zip(hex.platform_joints_s())) {
+        let slots = self.arms_mm.iter_mut().zip(self.struts_mm.iter_mut()).zip(self.squared_lengths_mm2.iter_mut());
+        for (((arm, strut), length2), (b, p)) in slots.zip(hex.base_joints_m().iter().zip(hex.platform_joints_s())) {
             *arm = r * p.coords;
             *strut = *arm + t_mm - b.coords;
-            *length = strut.norm();
+            *length2 = strut.norm_squared();
         }
+    }
+
+    /// lᵢ = |vᵢ|, mm.
+    pub(crate) fn lengths_mm(&self) -> [T; STRUTS] {
+        self.squared_lengths_mm2.map(|l2| l2.sqrt())
     }
 
     /// The machine's assembly mode has the platform hanging below its base joints (the
@@ -62,7 +67,7 @@ impl<T: Real> StrutGeometry<T> {
     }
 
     /// The Jacobian's rows each multiplied by its strut's length, (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ): the
-    /// same system up to row scaling, formed without a division.
+    /// gradient of ½lᵢ², formed without a square root or a division.
     #[inline]
     pub(crate) fn length_scaled_rows(&self) -> [[T; 6]; STRUTS] {
         let mut rows = [[T::zero(); 6]; STRUTS];
@@ -78,8 +83,8 @@ impl<T: Real> StrutGeometry<T> {
     #[inline]
     pub(crate) fn jacobian_rows(&self) -> [[T; 6]; STRUTS] {
         let mut rows = [[T::zero(); 6]; STRUTS];
-        let struts = self.arms_mm.iter().zip(&self.struts_mm).zip(&self.lengths_mm);
-        for (row, ((arm, strut), &l)) in rows.iter_mut().zip(struts) {
+        let struts = self.arms_mm.iter().zip(&self.struts_mm).zip(self.lengths_mm());
+        for (row, ((arm, strut), l)) in rows.iter_mut().zip(struts) {
             if l > T::zero() {
                 let n = strut * (T::one() / l);
                 let m = arm.cross(&n);
@@ -98,7 +103,7 @@ impl<T: Real> StrutGeometry<T> {
 pub fn lengths_and_jacobian<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> (Vector6<T>, StrutJacobian<T>) {
     let geometry = StrutGeometry::new(hex, pose);
     let rows = Matrix6::from_data(nalgebra::ArrayStorage(geometry.jacobian_rows()));
-    (Vector6::from_data(nalgebra::ArrayStorage([geometry.lengths_mm])), rows.transpose())
+    (Vector6::from_data(nalgebra::ArrayStorage([geometry.lengths_mm()])), rows.transpose())
 }
 
 /// The 6×6 strut Jacobian at `pose` (see [`StrutJacobian`]).

@@ -37,9 +37,12 @@ use crate::real::Real;
 /// (`block_volumes_over_the_workspace`).
 pub(crate) const BLOCK_VOLUME_MIN: f64 = 0.05;
 
-/// The solution δ of J·δ = g for the strut Jacobian of `geometry` (see
-/// [`super::StrutJacobian`]). The block elimination works on the rows scaled by the strut
-/// lengths, (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ)·δ = lᵢ·gᵢ, which needs no division to form.
+/// The Newton step of the half squared strut lengths: the solution δ of
+/// (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ)·δ = gᵢ for every strut i, whose rows are the strut Jacobian's (see
+/// [`super::StrutJacobian`]) scaled by the strut lengths and need no square root or division
+/// to form. `det_min` is the smallest accepted |det| of the top block ([`BLOCK_VOLUME_MIN`]
+/// times the product of struts 0, 2 and 4's lengths, for these length-scaled rows). The
+/// pivoted-LU fallback factors the unit rows, so that its pivot ratio keeps its meaning.
 ///
 /// # Errors
 /// [`Singular`] when the block elimination does not apply and the pivoted LU finds the
@@ -47,33 +50,35 @@ pub(crate) const BLOCK_VOLUME_MIN: f64 = 0.05;
 pub(crate) fn newton_step<T: Real>(
     geometry: &StrutGeometry<T>,
     g: &[T; 6],
+    det_min: T,
     min_pivot_ratio: T,
 ) -> Result<[T; 6], Singular<T>> {
-    let l = geometry.lengths_mm;
-    let mut scaled_g = *g;
-    for (gi, li) in scaled_g.iter_mut().zip(&l) {
-        *gi *= *li;
-    }
-    let [l0, _, l2, _, l4, _] = l;
-    let det_min = T::lit(BLOCK_VOLUME_MIN) * l0 * l2 * l4;
-    let unit_rows = || geometry.jacobian_rows();
-    blocks_or_lu(&geometry.length_scaled_rows(), &scaled_g, det_min, unit_rows, g, min_pivot_ratio)
+    let unit_system = || {
+        let mut unit_g = *g;
+        for (gi, l) in unit_g.iter_mut().zip(geometry.lengths_mm()) {
+            *gi /= l;
+        }
+        (geometry.jacobian_rows(), unit_g)
+    };
+    blocks_or_lu(&geometry.length_scaled_rows(), g, det_min, unit_system, min_pivot_ratio)
 }
 
 /// The block elimination of `block_rows`·δ = `block_g` (the rows possibly scaled), or, when
-/// it does not apply, the pivoted LU of the unit-direction rows.
+/// it does not apply, the pivoted LU of the unit-direction system `unit_system` returns.
 #[inline(always)]
 fn blocks_or_lu<T: Real>(
     block_rows: &[[T; 6]; 6],
     block_g: &[T; 6],
     det_min: T,
-    unit_rows: impl FnOnce() -> [[T; 6]; 6],
-    g: &[T; 6],
+    unit_system: impl FnOnce() -> ([[T; 6]; 6], [T; 6]),
     min_pivot_ratio: T,
 ) -> Result<[T; 6], Singular<T>> {
     match BlockFactors::new(block_rows, T::lit(BLOCK_VOLUME_MIN), det_min) {
         Some(blocks) => Ok(blocks.solve(block_g)),
-        None => Lu6::factor(&unit_rows(), min_pivot_ratio).map(|lu| lu.solve(g)),
+        None => {
+            let (rows, g) = unit_system();
+            Lu6::factor(&rows, min_pivot_ratio).map(|lu| lu.solve(&g))
+        }
     }
 }
 
@@ -237,7 +242,9 @@ mod tests {
         for _ in 0..200 {
             let geometry = StrutGeometry::new(&hex, &random_pose(&mut rng));
             let g = [0.3, -1.2, 0.7, 2.0, -0.4, 0.9];
-            let scaled = newton_step(&geometry, &g, 1e-12).unwrap();
+            let l = geometry.lengths_mm();
+            let scaled_g: [f64; 6] = core::array::from_fn(|i| g[i] * l[i]);
+            let scaled = newton_step(&geometry, &scaled_g, BLOCK_VOLUME_MIN * l[0] * l[2] * l[4], 1e-12).unwrap();
             let unit = Lu6::factor(&geometry.jacobian_rows(), 1e-12).unwrap().solve(&g);
             for (a, b) in scaled.iter().zip(&unit) {
                 assert!((a - b).abs() <= 1e-13 * (1.0 + b.abs()), "{a} vs {b}");
@@ -259,7 +266,7 @@ mod tests {
         ];
         let g = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
         assert!(BlockFactors::new(&rows, BLOCK_VOLUME_MIN, BLOCK_VOLUME_MIN).is_none());
-        let step = blocks_or_lu(&rows, &g, BLOCK_VOLUME_MIN, || rows, &g, 1e-12).unwrap();
+        let step = blocks_or_lu(&rows, &g, BLOCK_VOLUME_MIN, || (rows, g), 1e-12).unwrap();
         for (row, gi) in rows.iter().zip(g) {
             let lhs: f64 = row.iter().zip(&step).map(|(a, x)| a * x).sum();
             assert!((lhs - gi).abs() < 1e-10, "{lhs} vs {gi}");
@@ -270,9 +277,9 @@ mod tests {
     fn singular_jacobian_is_refused_by_either_path() {
         let mut rows = rows_at(&nominal::home_pose());
         rows[4] = rows[3];
-        let err = blocks_or_lu(&rows, &[1.0; 6], BLOCK_VOLUME_MIN, || rows, &[1.0; 6], 1e-10).unwrap_err();
+        let err = blocks_or_lu(&rows, &[1.0; 6], BLOCK_VOLUME_MIN, || (rows, [1.0; 6]), 1e-10).unwrap_err();
         assert!(err.pivot_ratio < 1e-10, "{err:?}");
         rows[4] = [f64::NAN; 6];
-        assert!(blocks_or_lu(&rows, &[1.0; 6], BLOCK_VOLUME_MIN, || rows, &[1.0; 6], 1e-10).is_err());
+        assert!(blocks_or_lu(&rows, &[1.0; 6], BLOCK_VOLUME_MIN, || (rows, [1.0; 6]), 1e-10).is_err());
     }
 }
