@@ -152,7 +152,9 @@ pub fn forward_with<T: Real>(
     let tolerance_mm = options.relative_tolerance * longest;
     let target = Target::new(lengths_mm, tolerance_mm);
 
-    let mut iterate = Iterate::at(hex, *warm_start, &target);
+    let mut iterate = Iterate { pose: *warm_start, geometry: StrutGeometry::zeros(), residuals: [T::zero(); STRUTS] };
+    iterate.geometry.update(hex, warm_start);
+    iterate.update_residuals(&target);
     for iterations in 0..options.max_iterations {
         // The squared norm carries any NaN or infinity in the residuals.
         let norm = iterate.squared_norm();
@@ -220,13 +222,6 @@ struct Iterate<T: Real> {
 }
 
 impl<T: Real> Iterate<T> {
-    fn at(hex: &Hexapod<T>, pose: Pose<T>, target: &Target<T>) -> Self {
-        let mut iterate = Self { pose, geometry: StrutGeometry::zeros(), residuals: [T::zero(); STRUTS] };
-        iterate.geometry.update(hex, &pose);
-        iterate.update_residuals(target);
-        iterate
-    }
-
     fn update_residuals(&mut self, target: &Target<T>) {
         let squares = self.geometry.squared_lengths_mm2.iter().zip(&target.half_squared_mm2);
         for (r, (l2, half_target)) in self.residuals.iter_mut().zip(squares) {
