@@ -6,7 +6,7 @@
 //! scale, non-finite input, or no convergence.
 //!
 //! - [`plane`]: centroid and the smallest eigenvector of the 3×3 scatter matrix.
-//! - [`line`]: centroid and the largest eigenvector (the measured X-axis direction).
+//! - [`mod@line`]: centroid and the largest eigenvector (the measured X-axis direction).
 //! - [`sphere`]: one sphere, and K concentric spheres with one radius each (the two gauge
 //!   points on a strut trace two spheres about the same joint, paper §3.2).
 //! - [`circle`]: a plane fit, projection, then a geometric circle fit in the plane (paper

@@ -1,6 +1,9 @@
 //! Forward kinematics: six strut lengths → pose, by Newton–Raphson on the rotation group.
 //!
-//! Each iteration solves J·δ = −(l(x) − L) with the analytic [`StrutJacobian`]
+//! Newton's method runs on the half squared strut lengths hᵢ(x) = (lᵢ(x)² − Lᵢ²)/2, which
+//! have the same zero as the lengths and converge the same way (3 steps from 1 mm / 0.01 rad)
+//! but need no square root: their gradient rows (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ) are the analytic
+//! [`super::StrutJacobian`]'s rows times lᵢ. Each step solves those rows·δ = −h
 //! ([`super::newton_step`]: block elimination on the Jacobian's structure, pivoted LU where
 //! that does not apply) and moves the pose by x ⊕ δ: the translation adds, the rotation is
 //! multiplied by the Cayley rotation of δθ, which agrees with exp(δθ) to second order and
@@ -8,9 +11,10 @@
 //! roll/pitch/yaw angles, the Jacobian is exact at every orientation and convergence stays
 //! quadratic at any yaw or pitch (genhexkins, which adds the angular step to the Euler
 //! angles, is only linear away from zero yaw and pitch and fails at |yaw| ≥ 60°). A
-//! backtracking line search on |l(x) − L| keeps a long first step from overshooting. The
-//! strut vectors of each iterate are computed once and give the residual, the convergence
-//! test, the Jacobian and the assembly-mode test.
+//! backtracking line search on |h| keeps a long first step from overshooting. The strut
+//! vectors of each iterate are computed once and give the residual, the convergence test,
+//! the Jacobian and the assembly-mode test; the converged pose's exact length residual is
+//! computed once, at the end.
 //!
 //! The solver also refuses what genhexkins accepts: a singular Jacobian is an error carrying
 //! its pivot ratio, never a NaN pose; the mirror assembly (platform above the base joints) is

@@ -6,23 +6,27 @@
 //! a pair are the most nearly parallel), and the step into δ = (δt, δθ):
 //!
 //! ```text
-//! [N₁ A₁] [δt]   [g₁]        N₁, N₂: unit strut directions of struts 0, 2, 4 and 1, 3, 5
-//! [N₂ A₂] [δθ] = [g₂]        A₁, A₂: their moment rows (R·pᵢ) × nᵢ, mm/rad
+//! [N₁ A₁] [δt]   [g₁]        N₁, N₂: strut directions of struts 0, 2, 4 and 1, 3, 5
+//! [N₂ A₂] [δθ] = [g₂]        A₁, A₂: their moment rows (R·pᵢ) × nᵢ
 //! ```
 //!
-//! N₁'s rows are unit vectors, so its inverse is its adjugate (columns n₁×n₂, n₂×n₀, n₀×n₁)
-//! over det N₁, and |det N₁| ≤ 1 is the volume the three directions span: a direct measure of
-//! how well they fix a translation. Eliminating δt leaves the 3×3 Schur complement
-//! S = A₂ − N₂N₁⁻¹A₁ for δθ, solved the same way. That is about 200 flops with two
-//! divisions and no data-dependent branching, against the pivoted LU's row searches and
-//! exchanges: block LU without pivoting, which is as accurate as the pivoted one as long as
-//! both blocks are well conditioned (Higham, *Accuracy and Stability of Numerical
-//! Algorithms*, 2nd ed., §13.1). So the blocks are accepted only when three measures are
-//! all at least [`BLOCK_VOLUME_MIN`]: |det N₁|; for each row sⱼ of S, max|sⱼ| over
+//! Forward kinematics hands over the rows scaled by the strut lengths (nᵢ·lᵢ = vᵢ, the
+//! gradient of ½lᵢ²), which need no division to form; row scaling leaves the solution as it
+//! is. N₁'s inverse is its adjugate (columns n₁×n₂, n₂×n₀, n₀×n₁) over det N₁, and for unit
+//! rows |det N₁| ≤ 1 is the volume the three directions span: a direct measure of how well
+//! they fix a translation (for the length-scaled rows it is compared with the threshold
+//! times l₀·l₂·l₄). Eliminating δt leaves the 3×3 Schur complement S = A₂ − N₂N₁⁻¹A₁ for δθ,
+//! solved the same way. That is about 200 flops with two divisions and no data-dependent
+//! branching, against the pivoted LU's row searches and exchanges: block LU without
+//! pivoting, which is as accurate as the pivoted one as long as both blocks are well
+//! conditioned (Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed., §13.1).
+//! So the blocks are accepted only when three measures are all at least
+//! [`BLOCK_VOLUME_MIN`]: |det N₁| of the unit directions; for each row sⱼ of S, max|sⱼ| over
 //! max|aⱼ| + Σₖ |Pⱼₖ|·max|aₖ| (how much of the magnitudes it was formed from survives the
 //! subtraction, so cancellation cannot pass off rounding as a row); and S's Hadamard ratio
-//! |det S| / (|s₀|·|s₁|·|s₂|). Any other system goes to [`Lu6`], which also decides (by its
-//! pivot ratio) whether the Jacobian is too close to singular to step at all.
+//! |det S| / (|s₀|·|s₁|·|s₂|) — the last two are unchanged by row scaling. Any other system
+//! goes to [`Lu6`] on the unit rows, which also decides (by its pivot ratio) whether the
+//! Jacobian is too close to singular to step at all.
 
 use nalgebra::Vector3;
 
