@@ -82,8 +82,14 @@ impl<T: Real> StrutGeometry<T> {
     /// its row is left zero, which makes the Jacobian singular, as the geometry is.
     #[inline]
     pub(crate) fn jacobian_rows(&self) -> [[T; 6]; STRUTS] {
+        self.jacobian_rows_with(&self.lengths_mm())
+    }
+
+    /// [`StrutGeometry::jacobian_rows`] with the lengths already at hand.
+    #[inline]
+    fn jacobian_rows_with(&self, lengths_mm: &[T; STRUTS]) -> [[T; 6]; STRUTS] {
         let mut rows = [[T::zero(); 6]; STRUTS];
-        let struts = self.arms_mm.iter().zip(&self.struts_mm).zip(self.lengths_mm());
+        let struts = self.arms_mm.iter().zip(&self.struts_mm).zip(lengths_mm.iter().copied());
         for (row, ((arm, strut), l)) in rows.iter_mut().zip(struts) {
             if l > T::zero() {
                 let n = strut * (T::one() / l);
@@ -102,8 +108,9 @@ impl<T: Real> StrutGeometry<T> {
 #[must_use]
 pub fn lengths_and_jacobian<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> (Vector6<T>, StrutJacobian<T>) {
     let geometry = StrutGeometry::new(hex, pose);
-    let rows = Matrix6::from_data(nalgebra::ArrayStorage(geometry.jacobian_rows()));
-    (Vector6::from_data(nalgebra::ArrayStorage([geometry.lengths_mm()])), rows.transpose())
+    let lengths_mm = geometry.lengths_mm();
+    let rows = Matrix6::from_data(nalgebra::ArrayStorage(geometry.jacobian_rows_with(&lengths_mm)));
+    (Vector6::from_data(nalgebra::ArrayStorage([lengths_mm])), rows.transpose())
 }
 
 /// The 6×6 strut Jacobian at `pose` (see [`StrutJacobian`]).
