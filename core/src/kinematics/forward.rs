@@ -362,7 +362,7 @@ mod tests {
     fn round_trip_f32_over_ten_thousand_poses() {
         let (p, a, _) = round_trip::<f32>(10_000, 8);
         std::println!("f32 round trip: position {p:e} mm, orientation {a:e} rad");
-        // Measured: 5.3e-4 mm and 1.5e-6 rad (docs/ACCURACY.md); the bound keeps ≥ 3.7× margin.
+        // Measured: 4.4e-4 mm and 1.4e-6 rad (docs/ACCURACY.md); the bound keeps ≥ 4× margin.
         assert!(p <= 2e-3, "position error {p} mm");
         assert!(a <= 6e-6, "orientation error {a} rad");
     }
