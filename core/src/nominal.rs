@@ -61,6 +61,24 @@ pub struct Workspace {
 pub const WORKSPACE: Workspace =
     Workspace { half_x_mm: 200.0, half_y_mm: 200.0, z_min_mm: 250.0, z_max_mm: 550.0, tilt_deg: 15.0, yaw_deg: 30.0 };
 
+#[cfg(test)]
+impl Workspace {
+    /// A pose drawn uniformly over the workspace box (tests only).
+    pub(crate) fn random_pose<T: Real>(&self, rng: &mut impl rand::Rng) -> Pose<T> {
+        let v = [
+            rng.random_range(-self.half_x_mm..=self.half_x_mm),
+            rng.random_range(-self.half_y_mm..=self.half_y_mm),
+            rng.random_range(self.z_min_mm..=self.z_max_mm),
+            rng.random_range(-self.tilt_deg..=self.tilt_deg),
+            rng.random_range(-self.tilt_deg..=self.tilt_deg),
+            rng.random_range(-self.yaw_deg..=self.yaw_deg),
+        ]
+        .map(T::lit);
+        let [x, y, z, a, b, c] = v;
+        Pose::from_xyz_abc_deg(x, y, z, a, b, c).expect("workspace poses are finite")
+    }
+}
+
 /// The three platform (PR) gauge points in S, mm: r1, r2, r3 of the PR frame (paper eq. 1).
 /// r2 − r1 has no y component in S, so PR's x projects onto S's x, as DESIGN §3 requires.
 pub const PLATFORM_GAUGE_POINTS_S: [[f64; 3]; 3] =

@@ -310,22 +310,8 @@ mod tests {
     use super::*;
     use crate::kinematics::strut_lengths_mm;
     use crate::nominal::{self, WORKSPACE};
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
     use rand_pcg::Pcg64;
-
-    fn random_pose<T: Real>(rng: &mut Pcg64) -> Pose<T> {
-        let w = WORKSPACE;
-        let v = [
-            rng.random_range(-w.half_x_mm..=w.half_x_mm),
-            rng.random_range(-w.half_y_mm..=w.half_y_mm),
-            rng.random_range(w.z_min_mm..=w.z_max_mm),
-            rng.random_range(-w.tilt_deg..=w.tilt_deg),
-            rng.random_range(-w.tilt_deg..=w.tilt_deg),
-            rng.random_range(-w.yaw_deg..=w.yaw_deg),
-        ]
-        .map(T::lit);
-        Pose::from_xyz_abc_deg(v[0], v[1], v[2], v[3], v[4], v[5]).unwrap()
-    }
 
     /// Largest position (mm) and orientation (rad) error of IK → FK over `n` random
     /// workspace poses, each solved from a warm start 1 mm / 0.01 rad away.
@@ -334,7 +320,7 @@ mod tests {
         let mut rng = Pcg64::seed_from_u64(seed);
         let (mut worst_p, mut worst_a, mut worst_it) = (0.0_f64, 0.0_f64, 0);
         for _ in 0..n {
-            let pose = random_pose::<T>(&mut rng);
+            let pose = WORKSPACE.random_pose::<T>(&mut rng);
             let lengths = strut_lengths_mm(&hex, &pose);
             let warm = pose.displaced(
                 &Vector3::new(T::lit(0.6), T::lit(-0.5), T::lit(0.6)),
@@ -374,7 +360,7 @@ mod tests {
         let mut rng = Pcg64::seed_from_u64(11);
         let mut failures = 0;
         for _ in 0..2_000 {
-            let pose = random_pose::<f64>(&mut rng);
+            let pose = WORKSPACE.random_pose::<f64>(&mut rng);
             match forward(&hex, &strut_lengths_mm(&hex, &pose), &home) {
                 Ok(sol) => assert!(sol.pose.distance_to(&pose).0 < 1e-9),
                 Err(_) => failures += 1,

@@ -183,25 +183,12 @@ mod tests {
     use crate::kinematics::jacobian::StrutGeometry;
     use crate::nominal::{self, WORKSPACE};
     use crate::pose::Pose;
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
     use rand_pcg::Pcg64;
 
     fn rows_at(pose: &Pose<f64>) -> [[f64; 6]; 6] {
         let hex = nominal::hexapod::<f64>();
         StrutGeometry::new(&hex, pose).jacobian_rows()
-    }
-
-    fn random_pose(rng: &mut Pcg64) -> Pose<f64> {
-        let w = WORKSPACE;
-        let v = [
-            rng.random_range(-w.half_x_mm..=w.half_x_mm),
-            rng.random_range(-w.half_y_mm..=w.half_y_mm),
-            rng.random_range(w.z_min_mm..=w.z_max_mm),
-            rng.random_range(-w.tilt_deg..=w.tilt_deg),
-            rng.random_range(-w.tilt_deg..=w.tilt_deg),
-            rng.random_range(-w.yaw_deg..=w.yaw_deg),
-        ];
-        Pose::from_xyz_abc_deg(v[0], v[1], v[2], v[3], v[4], v[5]).unwrap()
     }
 
     /// The smallest acceptance measure: the largest `volume_min` the block elimination still
@@ -218,7 +205,8 @@ mod tests {
     #[test]
     fn block_volumes_over_the_workspace() {
         let mut rng = Pcg64::seed_from_u64(21);
-        let worst = (0..5_000).map(|_| block_volume(&rows_at(&random_pose(&mut rng)))).fold(1.0, f64::min);
+        let worst =
+            (0..5_000).map(|_| block_volume(&rows_at(&WORKSPACE.random_pose::<f64>(&mut rng)))).fold(1.0, f64::min);
         std::println!("smallest block volume over the workspace: {worst:.3}");
         assert!(worst > 0.3, "{worst}");
     }
@@ -228,7 +216,7 @@ mod tests {
         let mut rng = Pcg64::seed_from_u64(22);
         let mut worst = 0.0_f64;
         for _ in 0..2_000 {
-            let rows = rows_at(&random_pose(&mut rng));
+            let rows = rows_at(&WORKSPACE.random_pose::<f64>(&mut rng));
             let g = [0.3, -1.2, 0.7, 2.0, -0.4, 0.9];
             let block = BlockFactors::new(&rows, BLOCK_VOLUME_MIN, BLOCK_VOLUME_MIN).unwrap().solve(&g);
             let lu = Lu6::factor(&rows, 1e-12).unwrap().solve(&g);
@@ -244,7 +232,7 @@ mod tests {
         let hex = nominal::hexapod::<f64>();
         let mut rng = Pcg64::seed_from_u64(23);
         for _ in 0..200 {
-            let geometry = StrutGeometry::new(&hex, &random_pose(&mut rng));
+            let geometry = StrutGeometry::new(&hex, &WORKSPACE.random_pose::<f64>(&mut rng));
             let g = [0.3, -1.2, 0.7, 2.0, -0.4, 0.9];
             let l = geometry.lengths_mm();
             let scaled_g: [f64; 6] = core::array::from_fn(|i| g[i] * l[i]);
