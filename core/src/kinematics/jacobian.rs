@@ -23,7 +23,7 @@ pub(crate) struct StrutGeometry<T> {
     /// vᵢ = R·pᵢ + t − bᵢ, mm.
     struts_mm: [Vector3<T>; STRUTS],
     /// lᵢ² = |vᵢ|², mm²: forward kinematics iterates on these, without square roots.
-    pub squared_lengths_mm2: [T; STRUTS],
+    pub(crate) squared_lengths_mm2: [T; STRUTS],
 }
 
 impl<T: Real> StrutGeometry<T> {
@@ -85,16 +85,15 @@ impl<T: Real> StrutGeometry<T> {
         self.jacobian_rows_with(&self.lengths_mm())
     }
 
-    /// [`StrutGeometry::jacobian_rows`] with the lengths already at hand.
+    /// [`StrutGeometry::jacobian_rows`] with the lengths already at hand: the length-scaled
+    /// rows over the lengths.
     #[inline]
     fn jacobian_rows_with(&self, lengths_mm: &[T; STRUTS]) -> [[T; 6]; STRUTS] {
-        let mut rows = [[T::zero(); 6]; STRUTS];
-        let struts = self.arms_mm.iter().zip(&self.struts_mm).zip(lengths_mm.iter().copied());
-        for (row, ((arm, strut), l)) in rows.iter_mut().zip(struts) {
-            if l > T::zero() {
-                let n = strut * (T::one() / l);
-                let m = arm.cross(&n);
-                *row = [n.x, n.y, n.z, m.x, m.y, m.z];
+        let mut rows = self.length_scaled_rows();
+        for (row, l) in rows.iter_mut().zip(lengths_mm) {
+            let inverse = if *l > T::zero() { T::one() / *l } else { T::zero() };
+            for v in row.iter_mut() {
+                *v *= inverse;
             }
         }
         rows
