@@ -16,10 +16,11 @@
 //! rows |det N₁| ≤ 1 is the volume the three directions span: a direct measure of how well
 //! they fix a translation (for the length-scaled rows it is compared with the threshold
 //! times l₀·l₂·l₄). Eliminating δt leaves the 3×3 Schur complement S = A₂ − N₂N₁⁻¹A₁ for δθ,
-//! solved the same way. That is about 200 flops with two divisions and no data-dependent
-//! branching, against the pivoted LU's row searches and exchanges: block LU without
-//! pivoting, which is as accurate as the pivoted one as long as both blocks are well
-//! conditioned (Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed., §13.1).
+//! solved the same way. That is about 340 flops, the conditioning tests included, with two
+//! divisions and no data-dependent branching, against the pivoted LU's row searches and
+//! exchanges: block LU without pivoting, which is as accurate as the pivoted one as long as
+//! both blocks are well conditioned (Higham, *Accuracy and Stability of Numerical
+//! Algorithms*, 2nd ed., §13.1).
 //! So the blocks are accepted only when three measures are all at least
 //! [`BLOCK_VOLUME_MIN`]: |det N₁| of the unit directions; for each row sⱼ of S, max|sⱼ| over
 //! max|aⱼ| + Σₖ |Pⱼₖ|·max|aₖ| (how much of the magnitudes it was formed from survives the
