@@ -14,8 +14,8 @@
 //! gradient of ½lᵢ²), which need no division to form; row scaling leaves the solution as it
 //! is. N₁'s inverse is its adjugate (columns n₁×n₂, n₂×n₀, n₀×n₁) over det N₁, and for unit
 //! rows |det N₁| ≤ 1 is the volume the three directions span: a direct measure of how well
-//! they fix a translation (for the length-scaled rows it is compared with the threshold
-//! times l₀·l₂·l₄). Eliminating δt leaves the 3×3 Schur complement S = A₂ − N₂N₁⁻¹A₁ for δθ,
+//! they fix a translation (for the length-scaled rows forward kinematics compares it with
+//! the threshold times L₀·L₂·L₄, the commanded lengths standing in for the iterate's). Eliminating δt leaves the 3×3 Schur complement S = A₂ − N₂N₁⁻¹A₁ for δθ,
 //! solved the same way. That is about 340 flops, the conditioning tests included, with two
 //! divisions and no data-dependent branching, against the pivoted LU's row searches and
 //! exchanges: block LU without pivoting, which is as accurate as the pivoted one as long as
