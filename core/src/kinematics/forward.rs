@@ -327,6 +327,14 @@ mod tests {
                 &Vector3::new(T::lit(0.006), T::lit(0.005), T::lit(-0.006)),
             );
             let sol = forward(&hex, &lengths, &warm).unwrap();
+            // The test on the half squared lengths guarantees the length tolerance, and the
+            // reported residual is the pose's own.
+            let tolerance =
+                FkOptions::<T>::default().relative_tolerance * lengths.iter().fold(T::zero(), |a, l| a.max(*l));
+            assert!(sol.residual_mm <= tolerance, "residual {} > tolerance {}", sol.residual_mm, tolerance);
+            let recomputed = strut_lengths_mm(&hex, &sol.pose);
+            let actual = recomputed.iter().zip(&lengths).fold(T::zero(), |a, (r, l)| a.max((*r - *l).abs()));
+            assert!(actual <= tolerance * T::lit(2.0), "recomputed residual {actual}");
             let (dp, da) = sol.pose.distance_to(&pose);
             worst_p = worst_p.max(dp.to_f64());
             worst_a = worst_a.max(da.to_f64());
