@@ -92,7 +92,11 @@ pub struct FkOptions<T> {
     pub relative_tolerance: T,
     /// Iteration cap (Newton steps).
     pub max_iterations: u32,
-    /// Smallest accepted LU pivot ratio of the Jacobian (≈ 1 / condition number).
+    /// Smallest accepted LU pivot ratio of the Jacobian (≈ 1 / condition number), applied
+    /// where the pivoted LU factorises it. Most steps are taken by the block elimination
+    /// instead, which accepts only Jacobians that pass its own fixed conditioning tests; over
+    /// the nominal machine's workspace the pivot ratio is at least 6.9e-4
+    /// (`lu_pivot_ratios_over_the_workspace`), so a bound raised above that may not be seen.
     pub min_pivot_ratio: T,
 }
 

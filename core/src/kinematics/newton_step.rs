@@ -213,6 +213,16 @@ mod tests {
     }
 
     #[test]
+    fn lu_pivot_ratios_over_the_workspace() {
+        let mut rng = Pcg64::seed_from_u64(24);
+        let worst = (0..5_000)
+            .map(|_| Lu6::factor(&rows_at(&WORKSPACE.random_pose::<f64>(&mut rng)), 0.0).unwrap().pivot_ratio())
+            .fold(1.0, f64::min);
+        std::println!("smallest pivot ratio of the unit-row Jacobian over the workspace: {worst:.2e}");
+        assert!(worst > 1e-4, "{worst}");
+    }
+
+    #[test]
     fn block_elimination_agrees_with_pivoted_lu() {
         let mut rng = Pcg64::seed_from_u64(22);
         let mut worst = 0.0_f64;
