@@ -92,11 +92,13 @@ pub struct FkOptions<T> {
     pub relative_tolerance: T,
     /// Iteration cap (Newton steps).
     pub max_iterations: u32,
-    /// Smallest accepted LU pivot ratio of the Jacobian (≈ 1 / condition number), applied
-    /// where the pivoted LU factorises it. Most steps are taken by the block elimination
-    /// instead, which accepts only Jacobians that pass its own fixed conditioning tests; over
-    /// the nominal machine's workspace the pivot ratio is at least 6.9e-4
-    /// (`lu_pivot_ratios_over_the_workspace`), so a bound raised above that may not be seen.
+    /// Smallest accepted LU pivot ratio of the Jacobian (≈ 1 / condition number). It is
+    /// checked on the steps the pivoted LU takes; steps the block elimination takes pass its
+    /// own fixed conditioning tests instead and are not compared with this bound. With the
+    /// default the difference never shows, because the block tests accept only Jacobians far
+    /// from it (over the nominal workspace the pivot ratio is at least 6.9e-4,
+    /// `lu_pivot_ratios_over_the_workspace`); a bound raised above what they guarantee is
+    /// enforced on LU steps only.
     pub min_pivot_ratio: T,
 }
 
