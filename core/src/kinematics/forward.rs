@@ -27,7 +27,7 @@ use core::fmt;
 use nalgebra::Vector3;
 
 use super::jacobian::StrutGeometry;
-use super::newton_step::newton_step;
+use super::newton_step::{BLOCK_VOLUME_MIN, StepLimits, newton_step};
 use crate::hexapod::{Hexapod, STRUTS};
 use crate::pose::Pose;
 use crate::real::Real;
@@ -160,7 +160,7 @@ pub fn forward_with<T: Real>(
         return Err(FkError::NonFinite);
     }
     let tolerance_mm = options.relative_tolerance * longest;
-    let target = Target::new(lengths_mm, tolerance_mm);
+    let target = Target::new(lengths_mm, tolerance_mm, options.min_pivot_ratio);
 
     let mut iterate = Iterate { pose: *warm_start, geometry: StrutGeometry::zeros(), residuals: [T::zero(); STRUTS] };
     iterate.geometry.update(hex, warm_start);
@@ -175,7 +175,7 @@ pub fn forward_with<T: Real>(
             return finish(&iterate, lengths_mm, iterations);
         }
         let g = iterate.residuals.map(|r| -r);
-        let step = match newton_step(&iterate.geometry, &g, target.det_min, options.min_pivot_ratio) {
+        let step = match newton_step(&iterate.geometry, &g, &target.limits) {
             Ok(step) => step,
             Err(s) => {
                 let error = FkError::Singular { iterations, pivot_ratio: s.pivot_ratio };
@@ -206,20 +206,26 @@ struct Target<T> {
     half_squared_mm2: [T; STRUTS],
     /// tol·Lᵢ/2, mm².
     accept_mm2: [T; STRUTS],
-    /// The block elimination's smallest accepted |det| for the length-scaled rows:
-    /// [`super::newton_step::BLOCK_VOLUME_MIN`]·L₀·L₂·L₄ (the commanded lengths standing in
-    /// for the iterate's in this conditioning threshold).
-    det_min: T,
+    /// What the Newton step is judged against (its block threshold uses the commanded
+    /// lengths L₀·L₂·L₄ for the iterate's).
+    limits: StepLimits<T>,
 }
 
 impl<T: Real> Target<T> {
-    fn new(lengths_mm: &[T; STRUTS], tolerance_mm: T) -> Self {
+    fn new(lengths_mm: &[T; STRUTS], tolerance_mm: T, min_pivot_ratio: T) -> Self {
         let half = T::lit(0.5);
         let [l0, _, l2, _, l4, _] = *lengths_mm;
+        let shortest = lengths_mm.iter().fold(l0, |a, l| a.min(*l));
+        let limits = StepLimits {
+            det_min: T::lit(BLOCK_VOLUME_MIN) * l0 * l2 * l4,
+            // A quarter of the smallest acceptance tol·Lᵢ/2.
+            negligible_mm2: tolerance_mm * shortest * T::lit(0.125),
+            min_pivot_ratio,
+        };
         Self {
             half_squared_mm2: lengths_mm.map(|l| l * l * half),
             accept_mm2: lengths_mm.map(|l| l * tolerance_mm * half),
-            det_min: T::lit(super::newton_step::BLOCK_VOLUME_MIN) * l0 * l2 * l4,
+            limits,
         }
     }
 }
@@ -355,7 +361,8 @@ mod tests {
         std::println!("f64 round trip: position {p:e} mm, orientation {a:e} rad, ≤ {it} iterations");
         assert!(p <= 1e-9, "position error {p} mm");
         assert!(a <= 1e-12, "orientation error {a} rad");
-        assert!(it <= 4, "{it} iterations");
+        // Chebyshev steps converge with order three: 2 steps from 1 mm / 0.01 rad (≤ 4 asked).
+        assert!(it <= 2, "{it} iterations");
     }
 
     #[test]

@@ -78,6 +78,24 @@ impl<T: Real> StrutGeometry<T> {
         rows
     }
 
+    /// The second-order term of the half squared lengths along a step δ = (δt, δθ):
+    /// ½lᵢ²(x ⊕ δ) = ½lᵢ² + rowᵢ·δ + cᵢ + O(|δ|³) with
+    /// cᵢ = ½vᵢ·(δθ × (δθ × aᵢ)) + ½|δt + δθ × aᵢ|², aᵢ = R·pᵢ (the Cayley and the exponential
+    /// rotation agree to this order).
+    #[inline]
+    pub(crate) fn second_order(&self, step: &[T; 6]) -> [T; STRUTS] {
+        let [tx, ty, tz, rx, ry, rz] = *step;
+        let (dt, dr) = (Vector3::new(tx, ty, tz), Vector3::new(rx, ry, rz));
+        let half = T::lit(0.5);
+        let mut c = [T::zero(); STRUTS];
+        for (ci, (arm, strut)) in c.iter_mut().zip(self.arms_mm.iter().zip(&self.struts_mm)) {
+            let turn = dr.cross(arm);
+            let first = dt + turn;
+            *ci = (strut.dot(&dr.cross(&turn)) + first.norm_squared()) * half;
+        }
+        c
+    }
+
     /// The Jacobian's rows (see [`StrutJacobian`]). A strut of zero length has no direction;
     /// its row is left zero, which makes the Jacobian singular, as the geometry is.
     #[inline]

@@ -42,49 +42,67 @@ use crate::real::Real;
 /// (`block_volumes_over_the_workspace`).
 pub(crate) const BLOCK_VOLUME_MIN: f64 = 0.05;
 
-/// The Newton step of the half squared strut lengths: the solution δ of
-/// (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ)·δ = gᵢ for every strut i, whose rows are the strut Jacobian's (see
-/// [`super::StrutJacobian`]) scaled by the strut lengths and need no square root or division
-/// to form. `det_min` is the smallest accepted |det| of the top block ([`BLOCK_VOLUME_MIN`]
-/// times the product of struts 0, 2 and 4's lengths, for these length-scaled rows). The
-/// pivoted-LU fallback factors the unit rows, so that its pivot ratio keeps its meaning.
+/// What a step is judged against, prepared once per solve.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct StepLimits<T> {
+    /// Smallest accepted |det| of the top block of the length-scaled rows
+    /// ([`BLOCK_VOLUME_MIN`] times the product of struts 0, 2 and 4's lengths).
+    pub(crate) det_min: T,
+    /// A second-order term c(δ) with |c| below this (mm²) already leaves the Newton step
+    /// within the convergence tolerance, so Chebyshev's correction is not computed.
+    pub(crate) negligible_mm2: T,
+    /// Smallest accepted pivot ratio of the pivoted-LU fallback.
+    pub(crate) min_pivot_ratio: T,
+}
+
+/// The step of the half squared strut lengths h (mm²) from the rows
+/// (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ) — the strut Jacobian's ([`super::StrutJacobian`]) scaled by the
+/// strut lengths, formed without a square root or a division — and g = −h.
+///
+/// The Newton step δ solves rows·δ = g. The half squared lengths are exactly quadratic in the
+/// translation and, with the rotation's second-order term, hᵢ(x ⊕ δ) = hᵢ + rowᵢ·δ + cᵢ(δ) +
+/// O(|δ|³) ([`StrutGeometry::second_order`]), so Chebyshev's method — δ − J⁻¹c(δ), one more
+/// solve with the same factorisation — converges with order three: 2 steps from 1 mm /
+/// 0.01 rad where Newton needs 3. The correction is applied when |c| is at most half of |g|
+/// (the Taylor model holds) and above `negligible_mm2` (otherwise the Newton step already
+/// lands within tolerance); the pivoted-LU fallback takes plain Newton steps on the unit
+/// rows, so that its pivot ratio keeps its meaning.
 ///
 /// # Errors
 /// [`Singular`] when the block elimination does not apply and the pivoted LU finds the
-/// pivot ratio below `min_pivot_ratio`.
+/// pivot ratio below `limits.min_pivot_ratio`.
 pub(crate) fn newton_step<T: Real>(
     geometry: &StrutGeometry<T>,
     g: &[T; 6],
-    det_min: T,
-    min_pivot_ratio: T,
+    limits: &StepLimits<T>,
 ) -> Result<[T; 6], Singular<T>> {
-    let unit_system = || {
-        let mut unit_g = *g;
-        for (gi, l) in unit_g.iter_mut().zip(geometry.lengths_mm()) {
-            *gi /= l;
-        }
-        (geometry.jacobian_rows(), unit_g)
+    let Some(blocks) = BlockFactors::new(&geometry.length_scaled_rows(), T::lit(BLOCK_VOLUME_MIN), limits.det_min)
+    else {
+        return unit_rows_step(geometry, g, limits.min_pivot_ratio);
     };
-    blocks_or_lu(&geometry.length_scaled_rows(), g, det_min, unit_system, min_pivot_ratio)
+    let step = blocks.solve(g);
+    let c = geometry.second_order(&step);
+    let squared = |v: &[T; 6]| v.iter().fold(T::zero(), |a, x| a + *x * *x);
+    let c2 = squared(&c);
+    if !(c2 <= T::lit(0.25) * squared(g)) || c2 <= limits.negligible_mm2 * limits.negligible_mm2 {
+        return Ok(step);
+    }
+    let correction = blocks.solve(&c.map(|ci| -ci));
+    let mut out = step;
+    for (o, d) in out.iter_mut().zip(&correction) {
+        *o += *d;
+    }
+    Ok(out)
 }
 
-/// The block elimination of `block_rows`·δ = `block_g` (the rows possibly scaled), or, when
-/// it does not apply, the pivoted LU of the unit-direction system `unit_system` returns.
-#[inline(always)]
-fn blocks_or_lu<T: Real>(
-    block_rows: &[[T; 6]; 6],
-    block_g: &[T; 6],
-    det_min: T,
-    unit_system: impl FnOnce() -> ([[T; 6]; 6], [T; 6]),
-    min_pivot_ratio: T,
-) -> Result<[T; 6], Singular<T>> {
-    match BlockFactors::new(block_rows, T::lit(BLOCK_VOLUME_MIN), det_min) {
-        Some(blocks) => Ok(blocks.solve(block_g)),
-        None => {
-            let (rows, g) = unit_system();
-            Lu6::factor(&rows, min_pivot_ratio).map(|lu| lu.solve(&g))
-        }
+/// The plain Newton step from the pivoted LU of the unit rows (rows and g divided by the
+/// strut lengths).
+fn unit_rows_step<T: Real>(geometry: &StrutGeometry<T>, g: &[T; 6], min_pivot_ratio: T) -> Result<[T; 6], Singular<T>> {
+    let mut unit_g = *g;
+    for (gi, l) in unit_g.iter_mut().zip(geometry.lengths_mm()) {
+        *gi /= l;
     }
+    Lu6::factor(&geometry.jacobian_rows(), min_pivot_ratio).map(|lu| lu.solve(&unit_g))
 }
 
 fn split<T: Real>(row: &[T; 6]) -> (Vector3<T>, Vector3<T>) {
@@ -247,10 +265,38 @@ mod tests {
             let g = [0.3, -1.2, 0.7, 2.0, -0.4, 0.9];
             let l = geometry.lengths_mm();
             let scaled_g: [f64; 6] = core::array::from_fn(|i| g[i] * l[i]);
-            let scaled = newton_step(&geometry, &scaled_g, BLOCK_VOLUME_MIN * l[0] * l[2] * l[4], 1e-12).unwrap();
+            let det_min = BLOCK_VOLUME_MIN * l[0] * l[2] * l[4];
+            let blocks = BlockFactors::new(&geometry.length_scaled_rows(), BLOCK_VOLUME_MIN, det_min).unwrap();
+            let scaled = blocks.solve(&scaled_g);
             let unit = Lu6::factor(&geometry.jacobian_rows(), 1e-12).unwrap().solve(&g);
             for (a, b) in scaled.iter().zip(&unit) {
                 assert!((a - b).abs() <= 1e-13 * (1.0 + b.abs()), "{a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn second_order_term_leaves_a_third_order_remainder() {
+        let hex = nominal::hexapod::<f64>();
+        let pose = WORKSPACE.random_pose::<f64>(&mut Pcg64::seed_from_u64(25));
+        let geometry = StrutGeometry::new(&hex, &pose);
+        for scale in [1.0, 0.1] {
+            let step = [0.8 * scale, -0.5 * scale, 0.6 * scale, 0.006 * scale, 0.005 * scale, -0.004 * scale];
+            let moved = pose
+                .displaced_cayley(&Vector3::new(step[0], step[1], step[2]), &Vector3::new(step[3], step[4], step[5]));
+            let after = StrutGeometry::new(&hex, &moved);
+            let c = geometry.second_order(&step);
+            for (i, row) in geometry.length_scaled_rows().iter().enumerate() {
+                let linear: f64 = row.iter().zip(&step).map(|(a, d)| a * d).sum();
+                let exact = 0.5 * (after.squared_lengths_mm2[i] - geometry.squared_lengths_mm2[i]);
+                let remainder = (exact - linear - c[i]).abs();
+                // Third order: |δ|³·(arm ≈ 350 mm) at most, against c itself of order |δ|².
+                assert!(
+                    remainder < 1.0 * scale.powi(3),
+                    "scale {scale}, strut {i}: remainder {remainder:e}, c {:e}",
+                    c[i]
+                );
+                assert!(c[i].abs() > 100.0 * remainder, "strut {i}: c {:e} vs remainder {remainder:e}", c[i]);
             }
         }
     }
@@ -269,7 +315,8 @@ mod tests {
         ];
         let g = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
         assert!(BlockFactors::new(&rows, BLOCK_VOLUME_MIN, BLOCK_VOLUME_MIN).is_none());
-        let step = blocks_or_lu(&rows, &g, BLOCK_VOLUME_MIN, || (rows, g), 1e-12).unwrap();
+        // What `newton_step` then does: the pivoted LU of the rows.
+        let step = Lu6::factor(&rows, 1e-12).unwrap().solve(&g);
         for (row, gi) in rows.iter().zip(g) {
             let lhs: f64 = row.iter().zip(&step).map(|(a, x)| a * x).sum();
             assert!((lhs - gi).abs() < 1e-10, "{lhs} vs {gi}");
@@ -280,9 +327,11 @@ mod tests {
     fn singular_jacobian_is_refused_by_either_path() {
         let mut rows = rows_at(&nominal::home_pose());
         rows[4] = rows[3];
-        let err = blocks_or_lu(&rows, &[1.0; 6], BLOCK_VOLUME_MIN, || (rows, [1.0; 6]), 1e-10).unwrap_err();
+        assert!(BlockFactors::new(&rows, BLOCK_VOLUME_MIN, BLOCK_VOLUME_MIN).is_none());
+        let err = Lu6::factor(&rows, 1e-10).unwrap_err();
         assert!(err.pivot_ratio < 1e-10, "{err:?}");
         rows[4] = [f64::NAN; 6];
-        assert!(blocks_or_lu(&rows, &[1.0; 6], BLOCK_VOLUME_MIN, || (rows, [1.0; 6]), 1e-10).is_err());
+        assert!(BlockFactors::new(&rows, BLOCK_VOLUME_MIN, BLOCK_VOLUME_MIN).is_none());
+        assert!(Lu6::factor(&rows, 1e-10).is_err());
     }
 }
