@@ -1,20 +1,21 @@
-//! Forward kinematics: six strut lengths → pose, by Newton–Raphson on the rotation group.
+//! Forward kinematics: six strut lengths → pose, by Chebyshev's method on the rotation group.
 //!
-//! Newton's method runs on the half squared strut lengths hᵢ(x) = (lᵢ(x)² − Lᵢ²)/2, which
-//! have the same zero as the lengths and converge the same way (3 steps from 1 mm / 0.01 rad)
-//! but need no square root: their gradient rows (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ) are the analytic
-//! [`super::StrutJacobian`]'s rows times lᵢ. Each step solves those rows·δ = −h
-//! ([`super::newton_step`]: block elimination on the Jacobian's structure, pivoted LU where
-//! that does not apply) and moves the pose by x ⊕ δ: the translation adds, the rotation is
-//! multiplied by the Cayley rotation of δθ, which agrees with exp(δθ) to second order and
-//! needs no sine or cosine. Because the update lives on the rotation group instead of on
-//! roll/pitch/yaw angles, the Jacobian is exact at every orientation and convergence stays
-//! quadratic at any yaw or pitch (genhexkins, which adds the angular step to the Euler
-//! angles, is only linear away from zero yaw and pitch and fails at |yaw| ≥ 60°). A
-//! backtracking line search on |h| keeps a long first step from overshooting. The strut
-//! vectors of each iterate are computed once and give the residual, the convergence test,
-//! the Jacobian and the assembly-mode test; the converged pose's exact length residual is
-//! computed once, at the end.
+//! The iteration runs on the half squared strut lengths hᵢ(x) = (lᵢ(x)² − Lᵢ²)/2, which have
+//! the same zero as the lengths but need no square root: their gradient rows
+//! (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ) are the analytic [`super::StrutJacobian`]'s rows times lᵢ, and they
+//! are exactly quadratic in the translation. Each step ([`super::newton_step`]) solves those
+//! rows·δ = −h by block elimination on the Jacobian's structure (pivoted LU where that does
+//! not apply) and adds Chebyshev's correction for the exact second-order term, with the same
+//! factorisation: convergence of order three, 2 steps from 1 mm / 0.01 rad and 1 from 1 µm.
+//! The pose moves by x ⊕ δ: the translation adds, the rotation is multiplied by the Cayley
+//! rotation of δθ, which agrees with exp(δθ) to second order and needs no sine or cosine.
+//! Because the update lives on the rotation group instead of on roll/pitch/yaw angles, the
+//! Jacobian is exact at every orientation and convergence keeps its order at any yaw or pitch
+//! (genhexkins, which adds the angular step to the Euler angles, is only linear away from
+//! zero yaw and pitch and fails at |yaw| ≥ 60°). A backtracking line search on |h| keeps a
+//! long first step from overshooting. The strut vectors of each iterate are computed once and
+//! give the residual, the convergence test, the Jacobian and the assembly-mode test; the
+//! converged pose's exact length residual is computed once, at the end.
 //!
 //! The solver also refuses what genhexkins accepts: a singular Jacobian is an error carrying
 //! its pivot ratio, never a NaN pose; the mirror assembly (platform above the base joints) is
@@ -53,9 +54,9 @@ pub enum FkError<T> {
         pivot_ratio: T,
     },
     /// No pose realises these lengths: a pair of struts violates the triangle inequality
-    /// |Lᵢ − Lⱼ| ≤ |bᵢ − bⱼ| + |pᵢ − pⱼ|, or Newton stalled far from a solution.
+    /// |Lᵢ − Lⱼ| ≤ |bᵢ − bⱼ| + |pᵢ − pⱼ|, or the iteration stalled far from a solution.
     Unreachable {
-        /// First strut of the violated pair, or 6 when Newton stalled.
+        /// First strut of the violated pair, or 6 when the iteration stalled.
         strut: usize,
         /// Largest strut-length residual where the search stopped (or the violation), mm.
         residual_mm: T,
@@ -90,7 +91,7 @@ pub struct FkOptions<T> {
     /// Residual tolerance relative to the longest commanded strut: converged when every
     /// |lᵢ(x) − Lᵢ| ≤ `relative_tolerance` × max Lᵢ. Unit-free.
     pub relative_tolerance: T,
-    /// Iteration cap (Newton steps).
+    /// Iteration cap (steps).
     pub max_iterations: u32,
     /// Smallest accepted LU pivot ratio of the Jacobian (≈ 1 / condition number). It is
     /// checked on the steps the pivoted LU takes; steps the block elimination takes pass its
@@ -121,7 +122,7 @@ impl<T: Real> Default for FkOptions<T> {
 pub struct FkSolution<T: Real> {
     /// The pose of S in M.
     pub pose: Pose<T>,
-    /// Newton steps taken (0 when the warm start already met the tolerance).
+    /// Steps taken (0 when the warm start already met the tolerance).
     pub iterations: u32,
     /// Largest strut-length residual |lᵢ(pose) − Lᵢ| at the solution, mm.
     pub residual_mm: T,
@@ -139,8 +140,9 @@ pub fn forward<T: Real>(
     forward_with(hex, lengths_mm, warm_start, &FkOptions::default())
 }
 
-/// Forward kinematics: the pose whose strut lengths are `lengths_mm`, by Newton–Raphson from
-/// `warm_start` (on a controller, the previous servo tick's pose).
+/// Forward kinematics: the pose whose strut lengths are `lengths_mm`, by Chebyshev steps
+/// (Newton steps with the second-order correction) from `warm_start` (on a controller, the
+/// previous servo tick's pose).
 ///
 /// # Errors
 /// [`FkError::NonFinite`], [`FkError::Unreachable`], [`FkError::Singular`],
@@ -196,17 +198,16 @@ pub fn forward_with<T: Real>(
 
 /// What the iteration aims at, prepared once per solve.
 ///
-/// Newton's method runs on the half squared lengths, hᵢ(x) = (lᵢ(x)² − Lᵢ²)/2, whose
-/// gradient is the strut Jacobian's row times lᵢ: the same zero, the same quadratic
-/// convergence (3 steps from 1 mm / 0.01 rad, as on the lengths themselves), and no square
-/// root or division in the loop. Since |lᵢ − Lᵢ| = 2|hᵢ|/(lᵢ + Lᵢ) ≤ 2|hᵢ|/Lᵢ, the test
+/// The iteration runs on the half squared lengths, hᵢ(x) = (lᵢ(x)² − Lᵢ²)/2, whose
+/// gradient is the strut Jacobian's row times lᵢ: the same zero and no square root or
+/// division in the loop. Since |lᵢ − Lᵢ| = 2|hᵢ|/(lᵢ + Lᵢ) ≤ 2|hᵢ|/Lᵢ, the test
 /// |hᵢ| ≤ tol·Lᵢ/2 guarantees |lᵢ − Lᵢ| ≤ tol; the reported residual is the exact one.
 struct Target<T> {
     /// Lᵢ²/2, mm².
     half_squared_mm2: [T; STRUTS],
     /// tol·Lᵢ/2, mm².
     accept_mm2: [T; STRUTS],
-    /// What the Newton step is judged against (its block threshold uses the commanded
+    /// What a step is judged against (its block threshold uses the commanded
     /// lengths L₀·L₂·L₄ for the iterate's).
     limits: StepLimits<T>,
 }
@@ -230,7 +231,7 @@ impl<T: Real> Target<T> {
     }
 }
 
-/// A Newton iterate: the pose, its strut vectors and its residuals hᵢ = (lᵢ² − Lᵢ²)/2 (mm²).
+/// An iterate: the pose, its strut vectors and its residuals hᵢ = (lᵢ² − Lᵢ²)/2 (mm²).
 struct Iterate<T: Real> {
     pose: Pose<T>,
     geometry: StrutGeometry<T>,
@@ -369,7 +370,7 @@ mod tests {
     fn round_trip_f32_over_ten_thousand_poses() {
         let (p, a, _) = round_trip::<f32>(10_000, 8);
         std::println!("f32 round trip: position {p:e} mm, orientation {a:e} rad");
-        // Measured: 4.4e-4 mm and 1.4e-6 rad (docs/ACCURACY.md); the bound keeps ≥ 4× margin.
+        // Measured: 5.6e-4 mm and 1.8e-6 rad (docs/ACCURACY.md); the bound keeps ≥ 3.3× margin.
         assert!(p <= 2e-3, "position error {p} mm");
         assert!(a <= 6e-6, "orientation error {a} rad");
     }
