@@ -1,5 +1,6 @@
-//! The Newton step J·δ = g of forward kinematics, by block elimination on the strut
-//! Jacobian's structure, with the pivoted LU factorisation as the general fallback.
+//! The step of forward kinematics: the Newton step J·δ = g by block elimination on the strut
+//! Jacobian's structure, with the pivoted LU factorisation as the general fallback, and
+//! Chebyshev's second-order correction solved with the same factorisation ([`newton_step`]).
 //!
 //! Split the six struts into two groups of three, one strut of each base-joint pair in each
 //! (struts 0, 2, 4 and 1, 3, 5: on a machine whose struts all lean alike, the two struts of
