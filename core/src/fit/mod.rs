@@ -20,6 +20,36 @@ pub mod plane;
 mod radial;
 pub mod sphere;
 
+/// Exact cap points shared by the fits' tests.
+#[cfg(test)]
+pub(crate) mod test_caps {
+    extern crate std;
+    use nalgebra::{Point3, Vector3};
+    use std::vec::Vec;
+
+    /// `n` points on a cap of half-angle `cap_deg` about `axis` of the sphere (`centre`,
+    /// `radius`), on a golden-angle spiral.
+    pub(crate) fn cap(
+        centre: Point3<f64>,
+        radius: f64,
+        axis: Vector3<f64>,
+        cap_deg: f64,
+        n: usize,
+    ) -> Vec<Point3<f64>> {
+        let a = axis.normalize();
+        let u = a.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
+        let v = a.cross(&u);
+        (0..n)
+            .map(|i| {
+                let t = (i as f64 + 0.5) / n as f64;
+                let polar = cap_deg.to_radians() * t.sqrt();
+                let az = i as f64 * 2.399963;
+                centre + (a * polar.cos() + (u * az.cos() + v * az.sin()) * polar.sin()) * radius
+            })
+            .collect()
+    }
+}
+
 pub use circle::{Circle3, CircleStats, fit_circle};
 pub use line::{Line3, fit_line};
 pub use plane::{Plane, fit_plane};

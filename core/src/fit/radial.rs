@@ -246,24 +246,19 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
 mod tests {
     extern crate std;
     use super::*;
+    use crate::fit::test_caps::cap;
     use nalgebra::{Matrix3, Vector3};
 
     /// The Hadamard ratio of the undamped reduced system at the centre of a ±`cap_deg` cap of
     /// 48 points (the scatter of their unit normals), as `step` forms it.
     fn reduced_ratio(cap_deg: f64) -> f64 {
-        let axis = Vector3::new(0.2, 0.1, -1.0).normalize();
-        let u0 = axis.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
-        let v0 = axis.cross(&u0);
-        let n = 48;
+        let points = cap(Point3::origin(), 1.0, Vector3::new(0.2, 0.1, -1.0), cap_deg, 48);
         let (mut uu, mut g) = (Matrix3::<f64>::zeros(), Vector3::zeros());
-        for i in 0..n {
-            let polar = cap_deg.to_radians() * ((i as f64 + 0.5) / n as f64).sqrt();
-            let az = i as f64 * 2.399963;
-            let u = axis * polar.cos() + (u0 * az.cos() + v0 * az.sin()) * polar.sin();
+        for u in points.iter().map(|p| p.coords) {
             uu += u * u.transpose();
             g += u;
         }
-        let a = uu - g * g.transpose() / n as f64;
+        let a = uu - g * g.transpose() / points.len() as f64;
         a.determinant() / (a[(0, 0)] * a[(1, 1)] * a[(2, 2)])
     }
 

@@ -97,30 +97,10 @@ impl<T: Real> PointMap<T, 3> for Centred<T> {
 mod tests {
     extern crate std;
     use super::*;
+    use crate::fit::test_caps::cap;
     use approx::assert_relative_eq;
     use nalgebra::Vector3;
     use std::vec::Vec;
-
-    /// Points on a cap of half-angle `cap_deg` about `axis`, on a spiral.
-    pub(crate) fn cap(
-        centre: Point3<f64>,
-        radius: f64,
-        axis: Vector3<f64>,
-        cap_deg: f64,
-        n: usize,
-    ) -> Vec<Point3<f64>> {
-        let a = axis.normalize();
-        let u = a.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
-        let v = a.cross(&u);
-        (0..n)
-            .map(|i| {
-                let t = (i as f64 + 0.5) / n as f64;
-                let polar = cap_deg.to_radians() * t.sqrt();
-                let az = i as f64 * 2.399963;
-                centre + (a * polar.cos() + (u * az.cos() + v * az.sin()) * polar.sin()) * radius
-            })
-            .collect()
-    }
 
     #[test]
     fn exact_sphere_on_small_cap_is_recovered() {
