@@ -70,6 +70,6 @@ pub mod nominal;
 pub mod pose;
 pub mod real;
 
-pub use hexapod::{Hexapod, HexapodError, STRUTS};
+pub use hexapod::{AssemblyMode, Hexapod, HexapodError, STRUTS};
 pub use pose::Pose;
 pub use real::Real;

@@ -14,7 +14,7 @@
 use nalgebra::{Point3, Vector3};
 
 use crate::correction::Stroke;
-use crate::hexapod::{Hexapod, STRUTS};
+use crate::hexapod::{AssemblyMode, Hexapod, STRUTS};
 use crate::pose::Pose;
 use crate::real::Real;
 
@@ -121,7 +121,7 @@ pub fn hexapod<T: Real>() -> Hexapod<T> {
     let s_in_pr = pr_in_s::<T>().inverse();
     let nose_pr = Point3::from(s_in_pr.translation.vector);
     let axis_pr = s_in_pr.rotation * Vector3::z();
-    Hexapod::new_unchecked(base, platform, lengths, nose_pr, axis_pr)
+    Hexapod::new_unchecked(base, platform, lengths, nose_pr, axis_pr, AssemblyMode::PlatformBelowBase)
 }
 
 /// The nominal stroke of every strut: [[`STROKE_MIN_MM`], [`STROKE_MAX_MM`]].

@@ -7,30 +7,36 @@
 //! | 0 | 4 | magic `HXCP` |
 //! | 4 | 2 | layout version ([`VERSION`]) |
 //! | 6 | 2 | count of f32 values that follow ([`VALUES`]) |
-//! | 8 | 4 × 47 | kinematic parameters, `Hexapod::to_parameters` order (mm; axis direction cosines) |
-//! | 196 | 4 × 6 | strut expansion coefficients, 1/°C |
-//! | 220 | 4 | reference temperature, °C |
-//! | 224 | 4 × 6 | sensor offsets, mm |
-//! | 248 | 4 × 6 | sensor scales |
-//! | 272 | 4 × 6 | stroke minima, mm |
-//! | 296 | 4 × 6 | stroke maxima, mm |
-//! | 320 | 4 | CRC-32 (ISO-HDLC, as zlib) of bytes 0..320 |
+//! | 8 | 2 | assembly mode: 1 platform below base, 2 platform above base |
+//! | 10 | 2 | reserved, zero |
+//! | 12 | 4 × 47 | kinematic parameters in the core's layout (`hexcal_core::hexapod::layout`: mm; axis direction cosines) |
+//! | 200 | 4 × 6 | strut expansion coefficients, 1/°C |
+//! | 224 | 4 | reference temperature, °C |
+//! | 228 | 4 × 6 | sensor offsets, mm |
+//! | 252 | 4 × 6 | sensor scales |
+//! | 276 | 4 × 6 | stroke minima, mm |
+//! | 300 | 4 × 6 | stroke maxima, mm |
+//! | 324 | 4 | CRC-32 (ISO-HDLC, as zlib) of bytes 0..324 |
+//!
+//! Version 2 added the assembly mode; a version-1 block is refused with
+//! [`BlockError::Version`].
 
 use core::fmt;
 
 use hexcal_core::correction::{CorrectionError, Stroke, StrutCorrection};
 use hexcal_core::hexapod::PARAMETER_COUNT;
-use hexcal_core::{Hexapod, HexapodError};
-use nalgebra::{Point3, Vector3};
+use hexcal_core::{AssemblyMode, Hexapod, HexapodError};
 
 /// Magic bytes at the start of a block.
 pub const MAGIC: [u8; 4] = *b"HXCP";
 /// The layout version this controller reads.
-pub const VERSION: u16 = 1;
+pub const VERSION: u16 = 2;
 /// f32 values in the block.
 pub const VALUES: usize = PARAMETER_COUNT + 6 + 1 + 6 + 6 + 6 + 6;
+/// Bytes before the values: magic, version, value count, assembly mode, reserved.
+pub const HEADER_LEN: usize = 12;
 /// Length of a block, bytes.
-pub const BLOCK_LEN: usize = 8 + 4 * VALUES + 4;
+pub const BLOCK_LEN: usize = HEADER_LEN + 4 * VALUES + 4;
 
 const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
 
@@ -49,6 +55,16 @@ pub enum BlockError {
     Version {
         /// The block's version.
         got: u16,
+    },
+    /// The value count in the header is not [`VALUES`].
+    ValueCount {
+        /// The count the block gives.
+        got: u16,
+    },
+    /// The assembly-mode code is neither 1 nor 2, or the reserved bytes are not zero.
+    Assembly {
+        /// The code the block gives.
+        code: u16,
     },
     /// The CRC does not match: the block is corrupt.
     Checksum {
@@ -71,6 +87,8 @@ impl fmt::Display for BlockError {
             }
             Self::Magic => write!(f, "not a parameter block (bad magic)"),
             Self::Version { got } => write!(f, "parameter block version {got}, this controller reads {VERSION}"),
+            Self::ValueCount { got } => write!(f, "parameter block holds {got} values, expected {VALUES}"),
+            Self::Assembly { code } => write!(f, "parameter block: unknown assembly mode code {code}"),
             Self::Checksum { stored, computed } => {
                 write!(f, "parameter block corrupt: CRC {stored:#010x}, computed {computed:#010x}")
             }
@@ -91,13 +109,19 @@ pub struct ParameterBlock {
     pub correction: StrutCorrection<f32>,
 }
 
-fn point(v: &[f32]) -> Point3<f32> {
-    let g = |i: usize| v.get(i).copied().unwrap_or(f32::NAN);
-    Point3::new(g(0), g(1), g(2))
-}
-
 fn six(values: &[f32], start: usize) -> [f32; 6] {
     core::array::from_fn(|i| values.get(start + i).copied().unwrap_or(f32::NAN))
+}
+
+fn assembly_code(mode: AssemblyMode) -> u16 {
+    match mode {
+        AssemblyMode::PlatformBelowBase => 1,
+        AssemblyMode::PlatformAboveBase => 2,
+    }
+}
+
+fn le_u16(bytes: &[u8], at: usize) -> u16 {
+    u16::from_le_bytes([bytes.get(at).copied().unwrap_or(0), bytes.get(at + 1).copied().unwrap_or(0)])
 }
 
 impl ParameterBlock {
@@ -121,7 +145,13 @@ impl ParameterBlock {
             *slot = v;
         }
         let mut out = [0_u8; BLOCK_LEN];
-        let header = MAGIC.iter().copied().chain(VERSION.to_le_bytes()).chain((VALUES as u16).to_le_bytes());
+        let header = MAGIC
+            .iter()
+            .copied()
+            .chain(VERSION.to_le_bytes())
+            .chain((VALUES as u16).to_le_bytes())
+            .chain(assembly_code(self.hexapod.assembly()).to_le_bytes())
+            .chain([0, 0]);
         let body = values.iter().flat_map(|v| v.to_le_bytes());
         for (slot, b) in out.iter_mut().zip(header.chain(body)) {
             *slot = b;
@@ -133,8 +163,9 @@ impl ParameterBlock {
     /// Decodes and validates a block.
     ///
     /// # Errors
-    /// [`BlockError`]: wrong length, magic or version, a CRC mismatch, or parameters that
-    /// `Hexapod::new` or `StrutCorrection::new` refuse.
+    /// [`BlockError`]: wrong length, magic, version or value count, a CRC mismatch, an
+    /// unknown assembly mode, or parameters that `Hexapod::from_parameters` or
+    /// `StrutCorrection::new` refuse.
     pub fn decode(bytes: &[u8]) -> Result<Self, BlockError> {
         if bytes.len() != BLOCK_LEN {
             return Err(BlockError::Length { got: bytes.len() });
@@ -143,7 +174,7 @@ impl ParameterBlock {
         if body.get(..4) != Some(&MAGIC[..]) {
             return Err(BlockError::Magic);
         }
-        let version = u16::from_le_bytes([body.get(4).copied().unwrap_or(0), body.get(5).copied().unwrap_or(0)]);
+        let version = le_u16(body, 4);
         if version != VERSION {
             return Err(BlockError::Version { got: version });
         }
@@ -154,27 +185,31 @@ impl ParameterBlock {
         if stored != computed {
             return Err(BlockError::Checksum { stored, computed });
         }
+        let count = le_u16(body, 6);
+        if usize::from(count) != VALUES {
+            return Err(BlockError::ValueCount { got: count });
+        }
+        let code = le_u16(body, 8);
+        let assembly = match (code, le_u16(body, 10)) {
+            (1, 0) => AssemblyMode::PlatformBelowBase,
+            (2, 0) => AssemblyMode::PlatformAboveBase,
+            _ => return Err(BlockError::Assembly { code }),
+        };
         let mut values = [0.0_f32; VALUES];
-        for (v, chunk) in values.iter_mut().zip(body.get(8..).unwrap_or(&[]).chunks_exact(4)) {
+        for (v, chunk) in values.iter_mut().zip(body.get(HEADER_LEN..).unwrap_or(&[]).chunks_exact(4)) {
             let mut b = [0_u8; 4];
             b.copy_from_slice(chunk);
             *v = f32::from_le_bytes(b);
         }
-        Self::from_values(&values)
+        Self::from_values(&values, assembly)
     }
 
-    fn from_values(v: &[f32; VALUES]) -> Result<Self, BlockError> {
-        let base: [Point3<f32>; 6] = core::array::from_fn(|i| point(v.get(3 * i..).unwrap_or(&[])));
-        let platform: [Point3<f32>; 6] = core::array::from_fn(|i| point(v.get(18 + 3 * i..).unwrap_or(&[])));
-        let lengths = six(v, 36);
-        let nose = point(v.get(42..).unwrap_or(&[]));
-        let (ax, ay) = (v.get(45).copied().unwrap_or(f32::NAN), v.get(46).copied().unwrap_or(f32::NAN));
-        let az2 = 1.0 - ax * ax - ay * ay;
-        if az2.is_nan() || az2 <= 0.0 {
-            return Err(BlockError::Parameters(HexapodError::DegenerateSpindleAxis));
+    fn from_values(v: &[f32; VALUES], assembly: AssemblyMode) -> Result<Self, BlockError> {
+        let mut kinematic = [0.0_f32; PARAMETER_COUNT];
+        for (k, value) in kinematic.iter_mut().zip(v) {
+            *k = *value;
         }
-        let axis = Vector3::new(ax, ay, libm_sqrt(az2));
-        let hexapod = Hexapod::new(base, platform, lengths, nose, axis).map_err(BlockError::Parameters)?;
+        let hexapod = Hexapod::from_parameters(&kinematic, assembly).map_err(BlockError::Parameters)?;
         let p = PARAMETER_COUNT;
         let mins = six(v, p + 19);
         let maxs = six(v, p + 25);
@@ -189,16 +224,12 @@ impl ParameterBlock {
     }
 }
 
-/// Writes the CRC of bytes 0..320 into the last four bytes.
+/// Writes the CRC of every byte before it into the last four bytes.
 pub fn seal(block: &mut [u8; BLOCK_LEN]) {
     let crc = CRC.checksum(block.get(..BLOCK_LEN - 4).unwrap_or(&[]));
     if let Some(tail) = block.get_mut(BLOCK_LEN - 4..) {
         tail.copy_from_slice(&crc.to_le_bytes());
     }
-}
-
-fn libm_sqrt(x: f32) -> f32 {
-    nalgebra::ComplexField::sqrt(x)
 }
 
 #[cfg(test)]
@@ -246,7 +277,7 @@ mod tests {
     fn out_of_range_values_with_a_good_checksum_are_refused() {
         let (_, mut bytes) = block();
         // Sensor scale of strut 3 (value 47 + 13 + 3) set to −1, then resealed.
-        let at = 8 + 4 * (PARAMETER_COUNT + 13 + 3);
+        let at = HEADER_LEN + 4 * (PARAMETER_COUNT + 13 + 3);
         bytes[at..at + 4].copy_from_slice(&(-1.0_f32).to_le_bytes());
         seal(&mut bytes);
         assert_eq!(
@@ -255,8 +286,26 @@ mod tests {
         );
         // A NaN joint coordinate.
         let (_, mut bytes) = block();
-        bytes[8..12].copy_from_slice(&f32::NAN.to_le_bytes());
+        bytes[HEADER_LEN..HEADER_LEN + 4].copy_from_slice(&f32::NAN.to_le_bytes());
         seal(&mut bytes);
         assert_eq!(ParameterBlock::decode(&bytes), Err(BlockError::Parameters(HexapodError::NonFinite)));
+        // An unknown assembly mode, a wrong value count.
+        let (_, mut bytes) = block();
+        bytes[8] = 3;
+        seal(&mut bytes);
+        assert_eq!(ParameterBlock::decode(&bytes), Err(BlockError::Assembly { code: 3 }));
+        let (_, mut bytes) = block();
+        bytes[6] = 1;
+        seal(&mut bytes);
+        assert!(matches!(ParameterBlock::decode(&bytes), Err(BlockError::ValueCount { .. })));
+    }
+
+    #[test]
+    fn the_assembly_mode_travels_with_the_block() {
+        let hex = nominal::hexapod::<f32>();
+        let above = Hexapod::from_parameters(&hex.to_parameters(), AssemblyMode::PlatformAboveBase).unwrap();
+        let b = ParameterBlock { hexapod: above, correction: StrutCorrection::ideal(nominal::stroke()).unwrap() };
+        let back = ParameterBlock::decode(&b.encode()).unwrap();
+        assert_eq!(back.hexapod.assembly(), AssemblyMode::PlatformAboveBase);
     }
 }

@@ -121,6 +121,33 @@ pub struct Geometry {
     pub stroke_min_mm: f64,
     /// Upper stroke limit, mm.
     pub stroke_max_mm: f64,
+    /// The side of the base joints the platform is built on: `platform-below-base` (the
+    /// built-in machine, Tornado-class milling machines) or `platform-above-base`
+    /// (genhexkins' samples, positioning hexapods). The one key a machine file may omit
+    /// (files from before it existed): it then means `platform-below-base`. Building the
+    /// machine checks it against the home pose.
+    #[serde(default)]
+    pub assembly: Assembly,
+}
+
+/// The assembly mode as machine files spell it (`hexcal_core::AssemblyMode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Assembly {
+    /// The platform hangs below its base joints.
+    #[default]
+    PlatformBelowBase,
+    /// The platform stands above its base joints.
+    PlatformAboveBase,
+}
+
+impl From<Assembly> for hexcal_core::AssemblyMode {
+    fn from(a: Assembly) -> Self {
+        match a {
+            Assembly::PlatformBelowBase => Self::PlatformBelowBase,
+            Assembly::PlatformAboveBase => Self::PlatformAboveBase,
+        }
+    }
 }
 
 /// Manufacturing deviations of the simulated physical machine from nominal, each drawn
@@ -264,6 +291,7 @@ impl Default for Geometry {
             platform_gauge_points_mm: nominal::PLATFORM_GAUGE_POINTS_S,
             stroke_min_mm: nominal::STROKE_MIN_MM,
             stroke_max_mm: nominal::STROKE_MAX_MM,
+            assembly: Assembly::PlatformBelowBase,
         }
     }
 }

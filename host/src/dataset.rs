@@ -77,7 +77,7 @@ pub struct PerfectDataset {
 #[derive(Debug)]
 pub enum DatasetError {
     /// The nominal or physical geometry is not a hexapod.
-    Machine(hexcal_core::HexapodError),
+    Machine(crate::machine::MachineError),
     /// A sweep could not be planned.
     Plan(PlanError),
     /// The physical machine cannot reach a commanded pose.

@@ -1,14 +1,59 @@
 //! The nominal and the simulated physical ("true") machine built from a [`MachineConfig`].
 
+use std::fmt;
+
 use hexcal_core::correction::Stroke;
 use hexcal_core::frame::frame_from_three_points;
 use hexcal_core::hexapod::spindle_frame_in_pr;
-use hexcal_core::{Hexapod, HexapodError, Pose};
+use hexcal_core::kinematics::FkError;
+use hexcal_core::{AssemblyMode, Hexapod, HexapodError, Pose};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
 use crate::config::{Geometry, MachineConfig, TrueMachine};
+
+/// Why a machine could not be built from its description.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum MachineError {
+    /// The parameters are not a valid hexapod.
+    Hexapod(HexapodError),
+    /// The three platform gauge points are collinear, so PR cannot be built.
+    GaugePoints,
+    /// The home pose puts the platform on the other side of the base joints than the machine
+    /// file's `geometry.assembly` says.
+    AssemblyMismatch {
+        /// What the file declares.
+        declared: AssemblyMode,
+        /// What the home pose shows.
+        at_home: AssemblyMode,
+    },
+    /// Forward kinematics could not place the platform at the home lengths.
+    Home(FkError<f64>),
+}
+
+impl fmt::Display for MachineError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Hexapod(e) => write!(f, "machine geometry: {e}"),
+            Self::GaugePoints => write!(f, "geometry.platform_gauge_points_mm are collinear"),
+            Self::AssemblyMismatch { declared, at_home } => write!(
+                f,
+                "geometry.assembly is {declared}, but the home pose puts the platform {at_home}: set geometry.assembly = \"{at_home}\""
+            ),
+            Self::Home(e) => write!(f, "home pose: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for MachineError {}
+
+impl From<HexapodError> for MachineError {
+    fn from(e: HexapodError) -> Self {
+        Self::Hexapod(e)
+    }
+}
 
 /// A machine's geometry with the points the calibration measures on its platform.
 #[derive(Clone, Debug, PartialEq)]
@@ -40,9 +85,10 @@ fn assemble(
     length_offsets_mm: [f64; 6],
     home_body: &Isometry3<f64>,
     stroke: [Stroke<f64>; 6],
-) -> Result<Machine, HexapodError> {
+    declared: AssemblyMode,
+) -> Result<Machine, MachineError> {
     let [g1, g2, g3] = gauge_body;
-    let body_t_pr = frame_from_three_points(&g1, &g2, &g3).map_err(|_| HexapodError::DegenerateSpindleAxis)?;
+    let body_t_pr = frame_from_three_points(&g1, &g2, &g3).map_err(|_| MachineError::GaugePoints)?;
     let pr_t_body = body_t_pr.inverse();
     let nose_pr = pr_t_body * nose_body;
     let axis_pr = Unit::new_normalize(pr_t_body * axis_body);
@@ -52,16 +98,17 @@ fn assemble(
     let gauge_s = gauge_body.map(|p| s_t_body * p);
     // The lengths at sensor zero are those with the body at `home_body`, plus the offsets; the
     // home pose is where those lengths physically put the platform.
-    let body_home = Pose::new(home_body * s_t_body.inverse()).map_err(|_| HexapodError::NonFinite)?;
-    let home = body_home;
+    let home = Pose::new(home_body * s_t_body.inverse()).map_err(|_| HexapodError::NonFinite)?;
+    let at_home = AssemblyMode::at_pose(&base_m, &platform_s, &home)?;
+    if at_home != declared {
+        return Err(MachineError::AssemblyMismatch { declared, at_home });
+    }
     let mut lengths = [0.0; 6];
     for (i, l) in lengths.iter_mut().enumerate() {
         *l = (home.transform_point(&platform_s[i]) - base_m[i]).norm() + length_offsets_mm[i];
     }
-    let hexapod = Hexapod::new(base_m, platform_s, lengths, nose_pr, axis_pr.into_inner())?;
-    let home = hexcal_core::kinematics::forward(&hexapod, &lengths, &home)
-        .map_err(|_| HexapodError::NonPositiveLength { strut: 0 })?
-        .pose;
+    let hexapod = Hexapod::new(base_m, platform_s, lengths, nose_pr, axis_pr.into_inner(), at_home)?;
+    let home = hexcal_core::kinematics::forward(&hexapod, &lengths, &home).map_err(MachineError::Home)?.pose;
     Ok(Machine { hexapod, platform_gauge_s: gauge_s, stroke, home })
 }
 
@@ -69,15 +116,16 @@ impl Machine {
     /// The nominal machine of `geometry`.
     ///
     /// # Errors
-    /// [`HexapodError`] if the geometry is not a valid hexapod.
-    pub fn nominal(geometry: &Geometry) -> Result<Self, HexapodError> {
+    /// [`MachineError`] if the geometry is not a valid hexapod, its assembly mode is not the
+    /// declared one, or the home pose cannot be placed.
+    pub fn nominal(geometry: &Geometry) -> Result<Self, MachineError> {
         let g = geometry;
         let base = circle(g.base_radius_mm, g.base_height_mm, &g.base_angles_deg);
         let platform = circle(g.platform_radius_mm, g.platform_height_mm, &g.platform_angles_deg);
         let gauge = g.platform_gauge_points_mm.map(|p| Point3::new(p[0], p[1], p[2]));
         let stroke = [Stroke { min_mm: g.stroke_min_mm, max_mm: g.stroke_max_mm }; 6];
         let home = Isometry3::translation(0.0, 0.0, g.home_height_mm);
-        assemble(base, platform, gauge, Point3::origin(), Vector3::z(), [0.0; 6], &home, stroke)
+        assemble(base, platform, gauge, Point3::origin(), Vector3::z(), [0.0; 6], &home, stroke, g.assembly.into())
     }
 
     /// The simulated physical machine: nominal plus deviations drawn uniformly within the
@@ -85,8 +133,8 @@ impl Machine {
     /// (every displacement 0) physically puts it.
     ///
     /// # Errors
-    /// [`HexapodError`] if the deviated geometry is not a valid hexapod.
-    pub fn physical(config: &MachineConfig) -> Result<Self, HexapodError> {
+    /// [`MachineError`] as [`Machine::nominal`], for the deviated geometry.
+    pub fn physical(config: &MachineConfig) -> Result<Self, MachineError> {
         let g = &config.geometry;
         let t: &TrueMachine = &config.true_machine;
         let mut rng = Pcg64::seed_from_u64(t.seed);
@@ -105,7 +153,7 @@ impl Machine {
         let offsets = [(); 6].map(|_| dev(t.length_tolerance_mm));
         let stroke = [Stroke { min_mm: g.stroke_min_mm, max_mm: g.stroke_max_mm }; 6];
         let home = Isometry3::translation(0.0, 0.0, g.home_height_mm);
-        assemble(base, platform, gauge, nose, axis, offsets, &home, stroke)
+        assemble(base, platform, gauge, nose, axis, offsets, &home, stroke, g.assembly.into())
     }
 }
 

@@ -31,3 +31,5 @@ pub fn circle_points(
 ) -> Vec<Point3<f64>> {
     hexcal::synthetic::circle_points(centre, radius, normal, n, sigma_mm, &mut Pcg64::seed_from_u64(seed))
 }
+
+pub mod machines;

@@ -11,7 +11,7 @@ use crate::fit::{
     fit_sphere,
 };
 use crate::frame::{FrameError, frame_matrix_from_three_points, machine_frame_matrix, to_quaternion_isometry};
-use crate::hexapod::{Hexapod, HexapodError, STRUTS, spindle_frame_in_pr};
+use crate::hexapod::{AssemblyMode, Hexapod, HexapodError, STRUTS, spindle_frame_in_pr};
 use crate::real::Real;
 
 /// Where in the procedure something happened.
@@ -79,8 +79,17 @@ pub enum CalibrationError<T> {
         /// What went wrong.
         error: FitError<T>,
     },
-    /// The recovered parameters do not form a valid hexapod.
+    /// The recovered parameters do not form a valid hexapod, or the home measurements put
+    /// the platform joints in the base joints' plane (no assembly mode).
     Parameters(HexapodError),
+    /// A step's working list outgrew its fixed capacity. The input's own capacities bound
+    /// every list the steps build, so this reports a broken invariant, not bad data.
+    CapacityExceeded {
+        /// The step.
+        step: Step,
+        /// The capacity that was exceeded.
+        capacity: usize,
+    },
 }
 
 impl<T: fmt::Display> fmt::Display for CalibrationError<T> {
@@ -93,6 +102,9 @@ impl<T: fmt::Display> fmt::Display for CalibrationError<T> {
             Self::Frame { step, error } => write!(f, "{step}: {error}"),
             Self::Fit { step, error } => write!(f, "{step}: {error}"),
             Self::Parameters(e) => write!(f, "recovered parameters: {e}"),
+            Self::CapacityExceeded { step, capacity } => {
+                write!(f, "{step}: more than {capacity} entries in a fixed-capacity list")
+            }
         }
     }
 }
@@ -218,8 +230,8 @@ pub fn calibrate_with<T: Real, const N: usize>(
         .ok_or(CalibrationError::Parameters(HexapodError::DegenerateSpindleAxis))?;
     let s_t_pr = pr_t_s.inverse();
     let platform_joints_s = platform_joints_pr.map(|p| s_t_pr * p);
-    let initial = home_lengths(input, &stations, &m_t_r, &base_joints_m, &platform_joints_pr, &mut diag)?;
-    let hexapod = Hexapod::new(base_joints_m, platform_joints_s, initial, nose_pr, axis_pr.into_inner())
+    let (initial, assembly) = home_lengths(input, &stations, &m_t_r, &base_joints_m, &platform_joints_pr, &mut diag)?;
+    let hexapod = Hexapod::new(base_joints_m, platform_joints_s, initial, nose_pr, axis_pr.into_inner(), assembly)
         .map_err(CalibrationError::Parameters)?;
     Ok(Calibration { hexapod, m_t_r: to_quaternion_isometry(&m_t_r), diagnostics: diag })
 }
@@ -234,7 +246,9 @@ fn tie_stations<T: Real, const N: usize>(input: &CalibrationInput<T, N>) -> Resu
         let meas_t_r =
             frame_matrix_from_three_points(a, b, c).map_err(|error| CalibrationError::Frame { step, error })?;
         // Capacities match (MAX_STATIONS both), so the push cannot fail.
-        r_t_meas.push(meas_t_r.inverse()).map_err(|_| CalibrationError::MissingStep(step))?;
+        r_t_meas
+            .push(meas_t_r.inverse())
+            .map_err(|_| CalibrationError::CapacityExceeded { step, capacity: MAX_STATIONS })?;
     }
     Ok(Stations { r_t_meas })
 }
@@ -248,7 +262,7 @@ fn collect_in_r<T: Real, const N: usize>(
     for m in points {
         let p = stations.to_r(step, m)?;
         // `points` holds at most N entries, so the push cannot fail.
-        out.push(p).map_err(|_| CalibrationError::MissingStep(step))?;
+        out.push(p).map_err(|_| CalibrationError::CapacityExceeded { step, capacity: N })?;
     }
     Ok(out)
 }
@@ -412,7 +426,7 @@ fn spindle<T: Real, const N: usize>(
     let pr_t_r = stations.platform_frame(step, circle.station, &circle.platform_points)?.inverse();
     let mut in_pr: Vec<Point3<T>, N> = Vec::new();
     for p in &circle.gauge_points {
-        in_pr.push(pr_t_r * (r_t_meas * p)).map_err(|_| CalibrationError::MissingStep(step))?;
+        in_pr.push(pr_t_r * (r_t_meas * p)).map_err(|_| CalibrationError::CapacityExceeded { step, capacity: N })?;
     }
     let (fit, stats) = fit_circle(&in_pr).map_err(|error| CalibrationError::Fit { step, error })?;
     let joints_centroid = platform_joints_pr.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / T::lit(STRUTS as f64);
@@ -423,7 +437,8 @@ fn spindle<T: Real, const N: usize>(
     Ok((fit.centre + axis.into_inner() * circle.fixture_offset_mm, axis))
 }
 
-/// Step 4: initial strut lengths, the mean over the home repeats.
+/// Step 4: initial strut lengths, the mean over the home repeats, and the assembly mode the
+/// first repeat shows (which side of the base joints the measured platform joints are on).
 fn home_lengths<T: Real, const N: usize>(
     input: &CalibrationInput<T, N>,
     stations: &Stations<T>,
@@ -431,7 +446,7 @@ fn home_lengths<T: Real, const N: usize>(
     base_m: &[Point3<T>; STRUTS],
     platform_pr: &[Point3<T>; STRUTS],
     diag: &mut Diagnostics<T>,
-) -> Result<[T; STRUTS], T> {
+) -> Result<([T; STRUTS], AssemblyMode), T> {
     let step = Step::Home;
     if input.home.is_empty() {
         return Err(CalibrationError::MissingStep(step));
@@ -441,12 +456,15 @@ fn home_lengths<T: Real, const N: usize>(
     let mut low = [T::max_value().unwrap_or(T::one()); STRUTS];
     let mut high = [T::zero(); STRUTS];
     let first = input.home.first().map(|h| (h.station, h.platform_points));
-    let reference = match first {
+    let (reference, platform_m) = match first {
         Some((station, points)) => home_once(stations, m_t_r, base_m, platform_pr, station, &points)?,
         None => return Err(CalibrationError::MissingStep(step)),
     };
+    let size = base_m.iter().chain(platform_m.iter()).fold(T::one(), |a, p| a.max(p.coords.amax()));
+    let assembly =
+        AssemblyMode::of_joints(base_m, &platform_m, size * T::lit(1e-9)).map_err(CalibrationError::Parameters)?;
     for h in &input.home {
-        let lengths = home_once(stations, m_t_r, base_m, platform_pr, h.station, &h.platform_points)?;
+        let (lengths, _) = home_once(stations, m_t_r, base_m, platform_pr, h.station, &h.platform_points)?;
         for i in 0..STRUTS {
             if let (Some(l), Some(r), Some(s), Some(q), Some(lo), Some(hi)) =
                 (lengths.get(i), reference.get(i), sum.get_mut(i), sum_sq.get_mut(i), low.get_mut(i), high.get_mut(i))
@@ -482,9 +500,10 @@ fn home_lengths<T: Real, const N: usize>(
             };
         }
     }
-    Ok(mean)
+    Ok((mean, assembly))
 }
 
+/// One home repeat: the strut lengths and the platform joints in M.
 fn home_once<T: Real>(
     stations: &Stations<T>,
     m_t_r: &IsometryMatrix3<T>,
@@ -492,11 +511,12 @@ fn home_once<T: Real>(
     platform_pr: &[Point3<T>; STRUTS],
     station: u8,
     points: &[Point3<T>; 3],
-) -> Result<[T; STRUTS], T> {
+) -> Result<([T; STRUTS], [Point3<T>; STRUTS]), T> {
     let m_t_pr = m_t_r * stations.platform_frame(Step::Home, station, points)?;
+    let platform_m = platform_pr.map(|p| m_t_pr * p);
     let mut lengths = [T::zero(); STRUTS];
-    for ((l, b), p) in lengths.iter_mut().zip(base_m).zip(platform_pr) {
-        *l = (m_t_pr * p - b).norm();
+    for ((l, b), p) in lengths.iter_mut().zip(base_m).zip(&platform_m) {
+        *l = (p - b).norm();
     }
-    Ok(lengths)
+    Ok((lengths, platform_m))
 }

@@ -28,7 +28,7 @@ use core::fmt;
 use nalgebra::Vector3;
 
 use super::jacobian::StrutGeometry;
-use super::newton_step::{BLOCK_VOLUME_MIN, StepLimits, newton_step};
+use super::newton_step::{BLOCK_VOLUME_MIN, StepLimits, jacobian_determinant, newton_step};
 use crate::hexapod::{Hexapod, STRUTS};
 use crate::pose::Pose;
 use crate::real::Real;
@@ -37,8 +37,13 @@ use crate::real::Real;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum FkError<T> {
-    /// A strut length or the warm start is NaN or infinite, or a length is not positive.
+    /// A strut length or the warm start is NaN or infinite.
     NonFinite,
+    /// A strut length is zero or negative.
+    NonPositiveLength {
+        /// The first such strut (0–5).
+        strut: usize,
+    },
     /// The iteration cap was reached before the residual met the tolerance.
     NotConverged {
         /// Iterations made.
@@ -53,32 +58,74 @@ pub enum FkError<T> {
         /// Smallest over largest LU pivot (≈ 1 / condition number).
         pivot_ratio: T,
     },
-    /// No pose realises these lengths: a pair of struts violates the triangle inequality
-    /// |Lᵢ − Lⱼ| ≤ |bᵢ − bⱼ| + |pᵢ − pⱼ|, or the iteration stalled far from a solution.
+    /// No pose realises these lengths: struts `strut` and `other` violate the triangle
+    /// inequality |Lᵢ − Lⱼ| ≤ |bᵢ − bⱼ| + |pᵢ − pⱼ|.
     Unreachable {
-        /// First strut of the violated pair, or 6 when the iteration stalled.
+        /// First strut of the violated pair (0–5).
         strut: usize,
-        /// Largest strut-length residual where the search stopped (or the violation), mm.
+        /// Second strut of the pair (0–5).
+        other: usize,
+        /// By how much the inequality is violated, mm.
+        excess_mm: T,
+    },
+    /// No step (nor any of its halves down to 1/1024) reduced the residual: the iteration
+    /// stalled away from a solution, usually because none exists near the warm start.
+    Stalled {
+        /// Iterations made.
+        iterations: u32,
+        /// Largest strut-length residual where it stalled, mm.
         residual_mm: T,
     },
-    /// The solution is the mirror assembly, with the platform above the base joints.
+    /// The solution is the machine's mirror assembly: the platform on the other side of the
+    /// base joints than [`Hexapod::assembly`] says.
     MirrorAssembly,
+    /// The solution lies on the other side of a singular surface than the warm start (the
+    /// Jacobian's determinant has the other sign): another branch of the kinematics, which
+    /// the machine cannot have reached without passing through a singularity. Never taken as
+    /// the machine's pose.
+    BranchChange {
+        /// Iterations made.
+        iterations: u32,
+        /// Hadamard ratio of the Jacobian at the solution ([`Conditioning`]).
+        hadamard_ratio: T,
+    },
+    /// The solution's Jacobian is too close to singular ([`FkOptions::min_hadamard_ratio`]):
+    /// another solution may lie within reach of the warm start, and a small length error
+    /// moves the pose by much more.
+    IllConditioned {
+        /// Hadamard ratio of the Jacobian at the solution ([`Conditioning`]).
+        hadamard_ratio: T,
+    },
 }
 
 impl<T: fmt::Display> fmt::Display for FkError<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NonFinite => write!(f, "strut length or warm start is not finite or not positive"),
+            Self::NonFinite => write!(f, "strut length or warm start is not finite"),
+            Self::NonPositiveLength { strut } => write!(f, "strut {strut} length is not positive"),
             Self::NotConverged { iterations, residual_mm } => {
                 write!(f, "forward kinematics did not converge in {iterations} iterations (residual {residual_mm} mm)")
             }
             Self::Singular { iterations, pivot_ratio } => {
                 write!(f, "singular strut Jacobian after {iterations} iterations (pivot ratio {pivot_ratio})")
             }
-            Self::Unreachable { strut, residual_mm } => {
-                write!(f, "no pose realises these strut lengths (strut {strut}, residual {residual_mm} mm)")
+            Self::Unreachable { strut, other, excess_mm } => {
+                write!(
+                    f,
+                    "no pose realises these strut lengths (struts {strut} and {other} differ by {excess_mm} mm more than their joints allow)"
+                )
             }
-            Self::MirrorAssembly => write!(f, "solution is the mirror assembly above the base"),
+            Self::Stalled { iterations, residual_mm } => {
+                write!(f, "forward kinematics stalled after {iterations} iterations (residual {residual_mm} mm)")
+            }
+            Self::MirrorAssembly => write!(f, "solution is the machine's mirror assembly"),
+            Self::BranchChange { iterations, hadamard_ratio } => write!(
+                f,
+                "solution after {iterations} iterations is on another branch than the warm start (Hadamard ratio {hadamard_ratio})"
+            ),
+            Self::IllConditioned { hadamard_ratio } => {
+                write!(f, "solution is near a singular configuration (Hadamard ratio {hadamard_ratio})")
+            }
         }
     }
 }
@@ -101,20 +148,45 @@ pub struct FkOptions<T> {
     /// `lu_pivot_ratios_over_the_workspace`); a bound raised above what they guarantee is
     /// enforced on LU steps only.
     pub min_pivot_ratio: T,
+    /// Smallest accepted Hadamard ratio of the Jacobian at the solution ([`Conditioning`]);
+    /// below it the solution is refused as [`FkError::IllConditioned`]. Unit-free.
+    pub min_hadamard_ratio: T,
 }
 
 impl<T: Real> Default for FkOptions<T> {
     /// Relative tolerance 8 ε (f64: 1.8e-15, ≈ 2.7e-12 mm on a 1.5 m strut; f32: 9.5e-7,
     /// ≈ 1.4e-3 mm), 20 iterations, smallest pivot ratio √ε / 100 (f64: 1.5e-10; f32:
     /// 3.5e-6). The Jacobian's rotation columns are in mm/rad, so a well-conditioned
-    /// machine has pivot ratios of the order of 1/(platform radius in mm), not 1.
+    /// machine has pivot ratios of the order of 1/(platform radius in mm), not 1. Smallest
+    /// Hadamard ratio [`DEFAULT_MIN_HADAMARD_RATIO`].
     fn default() -> Self {
         Self {
             relative_tolerance: T::eps() * T::lit(8.0),
             max_iterations: 20,
             min_pivot_ratio: T::eps().sqrt() * T::lit(0.01),
+            min_hadamard_ratio: T::lit(DEFAULT_MIN_HADAMARD_RATIO),
         }
     }
+}
+
+/// The default smallest Hadamard ratio of the Jacobian at an accepted solution
+/// ([`FkOptions::min_hadamard_ratio`]). See `docs/ACCURACY.md` for how it was chosen: over
+/// the built-in machine's documented workspace the ratio is at least 0.xx, over the
+/// genhexkins sample machine's at least 0.xx, and the branch changes found near singular
+/// configurations all came with ratios below it or with the determinant's sign changed.
+pub const DEFAULT_MIN_HADAMARD_RATIO: f64 = 0.01;
+
+/// How well the solution's strut lengths determine the pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Conditioning<T> {
+    /// Hadamard ratio |det J'| / Π |rowᵢ'| ∈ [0, 1] of the unit-free Jacobian J' (rotation
+    /// about the platform joints' centroid, rotation columns scaled by the joints' RMS
+    /// radius about it): 0 at a singular configuration, 1 for orthogonal rows. Bounds the
+    /// condition number: κ(J') ≤ 216 / ratio.
+    pub hadamard_ratio: T,
+    /// `true` when the Jacobian's determinant is positive: which side of the singular
+    /// surfaces the solution is on.
+    pub determinant_positive: bool,
 }
 
 /// A converged forward-kinematics solution.
@@ -126,6 +198,8 @@ pub struct FkSolution<T: Real> {
     pub iterations: u32,
     /// Largest strut-length residual |lᵢ(pose) − Lᵢ| at the solution, mm.
     pub residual_mm: T,
+    /// The Jacobian's conditioning at the solution.
+    pub conditioning: Conditioning<T>,
 }
 
 /// Forward kinematics with the default [`FkOptions`].
@@ -144,29 +218,31 @@ pub fn forward<T: Real>(
 /// (Newton steps with the second-order correction) from `warm_start` (on a controller, the
 /// previous servo tick's pose).
 ///
+/// A converged pose is returned only when it is on the same branch as the warm start (the
+/// Jacobian's determinant has the same sign at both), its Jacobian's Hadamard ratio is at
+/// least `options.min_hadamard_ratio`, and it is the machine's own assembly mode; its
+/// [`Conditioning`] comes with it.
+///
 /// # Errors
-/// [`FkError::NonFinite`], [`FkError::Unreachable`], [`FkError::Singular`],
-/// [`FkError::NotConverged`] and [`FkError::MirrorAssembly`], as documented on each variant.
+/// [`FkError::NonFinite`], [`FkError::NonPositiveLength`], [`FkError::Unreachable`],
+/// [`FkError::Singular`], [`FkError::Stalled`], [`FkError::NotConverged`],
+/// [`FkError::MirrorAssembly`], [`FkError::BranchChange`] and [`FkError::IllConditioned`],
+/// as documented on each variant.
 pub fn forward_with<T: Real>(
     hex: &Hexapod<T>,
     lengths_mm: &[T; STRUTS],
     warm_start: &Pose<T>,
     options: &FkOptions<T>,
 ) -> Result<FkSolution<T>, FkError<T>> {
-    // NaN fails every comparison, so this also refuses NaN; +∞ is caught by `longest`.
-    if !lengths_mm.iter().all(|l| *l > T::zero()) {
-        return Err(FkError::NonFinite);
-    }
-    let longest = lengths_mm.iter().fold(T::zero(), |a, &b| a.max(b));
-    if !longest.is_finite() {
-        return Err(FkError::NonFinite);
-    }
+    let longest = check_lengths(lengths_mm)?;
     let tolerance_mm = options.relative_tolerance * longest;
     let target = Target::new(lengths_mm, tolerance_mm, options.min_pivot_ratio);
 
     let mut iterate = Iterate { pose: *warm_start, geometry: StrutGeometry::zeros(), residuals: [T::zero(); STRUTS] };
     iterate.geometry.update(hex, warm_start);
     iterate.update_residuals(&target);
+    // The sign of the Jacobian's determinant at the warm start, from the first step.
+    let mut warm_determinant: Option<T> = None;
     for iterations in 0..options.max_iterations {
         // The squared norm carries any NaN or infinity in the residuals.
         let norm = iterate.squared_norm();
@@ -174,7 +250,7 @@ pub fn forward_with<T: Real>(
             return Err(FkError::NonFinite);
         }
         if iterate.converged(&target) {
-            return finish(&iterate, lengths_mm, iterations);
+            return finish(hex, &iterate, lengths_mm, iterations, warm_determinant, &target, options);
         }
         let g = iterate.residuals.map(|r| -r);
         let step = match newton_step(&iterate.geometry, &g, &target.limits) {
@@ -184,16 +260,28 @@ pub fn forward_with<T: Real>(
                 return Err(diagnose(hex, lengths_mm, error));
             }
         };
-        if !iterate.line_search(hex, &step, &target, norm) {
+        warm_determinant.get_or_insert(step.determinant);
+        if !iterate.line_search(hex, &step.delta, &target, norm) {
             let residual_mm = iterate.largest_residual_mm(lengths_mm);
-            return Err(diagnose(hex, lengths_mm, FkError::Unreachable { strut: STRUTS, residual_mm }));
+            return Err(diagnose(hex, lengths_mm, FkError::Stalled { iterations: iterations + 1, residual_mm }));
         }
     }
     if iterate.converged(&target) {
-        return finish(&iterate, lengths_mm, options.max_iterations);
+        return finish(hex, &iterate, lengths_mm, options.max_iterations, warm_determinant, &target, options);
     }
     let residual_mm = iterate.largest_residual_mm(lengths_mm);
     Err(diagnose(hex, lengths_mm, FkError::NotConverged { iterations: options.max_iterations, residual_mm }))
+}
+
+/// The longest commanded length, after refusing NaN, infinite and non-positive lengths.
+fn check_lengths<T: Real>(lengths_mm: &[T; STRUTS]) -> Result<T, FkError<T>> {
+    if !lengths_mm.iter().all(|l| l.is_finite()) {
+        return Err(FkError::NonFinite);
+    }
+    if let Some(strut) = lengths_mm.iter().position(|l| !(*l > T::zero())) {
+        return Err(FkError::NonPositiveLength { strut });
+    }
+    Ok(lengths_mm.iter().fold(T::zero(), |a, &b| a.max(b)))
 }
 
 /// What the iteration aims at, prepared once per solve.
@@ -286,15 +374,39 @@ impl<T: Real> Iterate<T> {
     }
 }
 
+/// The converged iterate as a solution, after the assembly-mode, branch and conditioning
+/// tests. The Jacobian is factorised once more at the solution for its determinant (the
+/// steps' factorisations were at the iterates before it); `warm_determinant` is the first
+/// step's, at the warm start (`None` when the warm start already met the tolerance, and then
+/// the solution is the warm start).
 fn finish<T: Real>(
+    hex: &Hexapod<T>,
     iterate: &Iterate<T>,
     lengths_mm: &[T; STRUTS],
     iterations: u32,
+    warm_determinant: Option<T>,
+    target: &Target<T>,
+    options: &FkOptions<T>,
 ) -> Result<FkSolution<T>, FkError<T>> {
-    if iterate.geometry.is_mirror_assembly() {
+    if iterate.geometry.is_mirror_assembly(hex) {
         return Err(FkError::MirrorAssembly);
     }
-    Ok(FkSolution { pose: iterate.pose, iterations, residual_mm: iterate.largest_residual_mm(lengths_mm) })
+    let determinant = jacobian_determinant(&iterate.geometry, &target.limits)
+        .map_err(|s| FkError::Singular { iterations, pivot_ratio: s.pivot_ratio })?;
+    let hadamard_ratio = iterate.geometry.hadamard_ratio(determinant);
+    let determinant_positive = determinant > T::zero();
+    if warm_determinant.is_some_and(|warm| (warm > T::zero()) != determinant_positive) {
+        return Err(FkError::BranchChange { iterations, hadamard_ratio });
+    }
+    if !(hadamard_ratio >= options.min_hadamard_ratio) {
+        return Err(FkError::IllConditioned { hadamard_ratio });
+    }
+    Ok(FkSolution {
+        pose: iterate.pose,
+        iterations,
+        residual_mm: iterate.largest_residual_mm(lengths_mm),
+        conditioning: Conditioning { hadamard_ratio, determinant_positive },
+    })
 }
 
 /// On failure, lengths that violate a triangle inequality are reported as unreachable
@@ -307,10 +419,10 @@ fn diagnose<T: Real>(hex: &Hexapod<T>, lengths_mm: &[T; STRUTS], error: FkError<
 fn check_triangle_inequalities<T: Real>(hex: &Hexapod<T>, lengths_mm: &[T; STRUTS]) -> Result<(), FkError<T>> {
     let joints = hex.base_joints_m().iter().zip(hex.platform_joints_s()).zip(lengths_mm);
     for (i, ((bi, pi), li)) in joints.clone().enumerate() {
-        for ((bj, pj), lj) in joints.clone().skip(i + 1) {
+        for (j, ((bj, pj), lj)) in joints.clone().enumerate().skip(i + 1) {
             let excess = (*li - *lj).abs() - (bi - bj).norm() - (pi - pj).norm();
             if excess > T::zero() {
-                return Err(FkError::Unreachable { strut: i, residual_mm: excess });
+                return Err(FkError::Unreachable { strut: i, other: j, excess_mm: excess });
             }
         }
     }
@@ -396,17 +508,54 @@ mod tests {
     fn large_yaw_converges_quadratically() {
         let hex = nominal::hexapod::<f64>();
         // Far outside the ±30° workspace, but the update on the rotation group keeps the
-        // convergence quadratic: ≤ 4 steps from 1 mm / 0.01 rad away at yaw ±60° and 120°.
-        // Near yaw 90° this geometry approaches its rotational singularity (condition number
-        // of the scaled Jacobian ≈ 940 there, against < 8 in the workspace), so the quadratic
-        // constant grows and 6 steps are needed; it still converges to rounding.
-        for (yaw, max_iterations) in [(60.0, 4), (-60.0, 4), (120.0, 4), (90.0, 6)] {
+        // convergence fast: ≤ 4 steps from 1 mm / 0.01 rad away at yaw ±60° and 120°.
+        for yaw in [60.0, -60.0, 120.0] {
             let pose = Pose::from_xyz_abc_deg(30.0, -20.0, 420.0, 5.0, -4.0, yaw).unwrap();
             let warm = pose.displaced(&Vector3::new(1.0, 0.0, 0.0), &Vector3::new(0.0, 0.0, 0.01));
             let sol = forward(&hex, &strut_lengths_mm(&hex, &pose), &warm).unwrap();
-            assert!(sol.iterations <= max_iterations, "yaw {yaw}: {} iterations", sol.iterations);
+            std::println!("yaw {yaw}: {} iterations, {:?}", sol.iterations, sol.conditioning);
+            assert!(sol.iterations <= 4, "yaw {yaw}: {} iterations", sol.iterations);
             assert!(sol.pose.distance_to(&pose).0 < 1e-9);
         }
+    }
+
+    #[test]
+    fn near_the_rotational_singularity_the_solution_is_refused() {
+        // Near yaw 90° this geometry approaches its rotational singularity: the iteration still
+        // converges to rounding, but the Hadamard ratio there (about 6e-4, condition number
+        // ≈ 940) is below the default threshold, so the pose is refused rather than trusted.
+        let hex = nominal::hexapod::<f64>();
+        let pose = Pose::from_xyz_abc_deg(30.0, -20.0, 420.0, 5.0, -4.0, 90.0).unwrap();
+        let warm = pose.displaced(&Vector3::new(1.0, 0.0, 0.0), &Vector3::new(0.0, 0.0, 0.01));
+        let lengths = strut_lengths_mm(&hex, &pose);
+        match forward(&hex, &lengths, &warm) {
+            Err(FkError::IllConditioned { hadamard_ratio }) => assert!(hadamard_ratio < 1e-3, "{hadamard_ratio}"),
+            other => panic!("{other:?}"),
+        }
+        // With the threshold lowered the same solve is accepted and reports its conditioning.
+        let opts = FkOptions { min_hadamard_ratio: 1e-4, ..FkOptions::default() };
+        let sol = forward_with(&hex, &lengths, &warm, &opts).unwrap();
+        assert!(sol.pose.distance_to(&pose).0 < 1e-9);
+        assert!(sol.conditioning.hadamard_ratio > 1e-4 && sol.conditioning.hadamard_ratio < 1e-3);
+    }
+
+    #[test]
+    fn workspace_solutions_report_a_well_conditioned_jacobian() {
+        let hex = nominal::hexapod::<f64>();
+        let mut rng = Pcg64::seed_from_u64(12);
+        let mut smallest = 1.0_f64;
+        let home = nominal::home_pose::<f64>();
+        let home_sign = forward(&hex, &strut_lengths_mm(&hex, &home), &home).unwrap().conditioning.determinant_positive;
+        for _ in 0..2_000 {
+            let pose = WORKSPACE.random_pose::<f64>(&mut rng);
+            let sol = forward(&hex, &strut_lengths_mm(&hex, &pose), &pose).unwrap();
+            assert_eq!(sol.iterations, 0);
+            // The workspace is one branch: the Jacobian keeps the home pose's sign.
+            assert_eq!(sol.conditioning.determinant_positive, home_sign);
+            smallest = smallest.min(sol.conditioning.hadamard_ratio);
+        }
+        std::println!("smallest Hadamard ratio over the workspace: {smallest:.3}");
+        assert!(smallest > 10.0 * DEFAULT_MIN_HADAMARD_RATIO, "{smallest}");
     }
 
     #[test]
@@ -417,7 +566,9 @@ mod tests {
         l[2] = f64::NAN;
         assert_eq!(forward(&hex, &l, &home), Err(FkError::NonFinite));
         l[2] = -5.0;
-        assert_eq!(forward(&hex, &l, &home), Err(FkError::NonFinite));
+        assert_eq!(forward(&hex, &l, &home), Err(FkError::NonPositiveLength { strut: 2 }));
+        l[2] = 0.0;
+        assert_eq!(forward(&hex, &l, &home), Err(FkError::NonPositiveLength { strut: 2 }));
         l[2] = f64::INFINITY;
         assert_eq!(forward(&hex, &l, &home), Err(FkError::NonFinite));
         l[2] = 1000.0;
@@ -432,11 +583,11 @@ mod tests {
         // Strut 0 and 1 differ by far more than their joints' separations allow.
         let mut l = *hex.initial_lengths_mm();
         l[0] = 3000.0;
-        assert!(matches!(forward(&hex, &l, &home), Err(FkError::Unreachable { strut: 0, .. })));
+        assert!(matches!(forward(&hex, &l, &home), Err(FkError::Unreachable { strut: 0, other: 1, .. })));
         // All struts 50 mm: no triangle violated, but the platform cannot get that close.
         let l = [50.0; 6];
         let err = forward(&hex, &l, &home).unwrap_err();
-        assert!(matches!(err, FkError::Unreachable { .. } | FkError::Singular { .. }), "{err:?}");
+        assert!(matches!(err, FkError::Stalled { .. } | FkError::Singular { .. }), "{err:?}");
     }
 
     #[test]
@@ -459,7 +610,15 @@ mod tests {
         let angles = [0.0_f64, 60.0, 120.0, 180.0, 240.0, 300.0];
         let pts =
             angles.map(|a| nalgebra::Point3::new(100.0 * a.to_radians().cos(), 100.0 * a.to_radians().sin(), 0.0));
-        let hex = Hexapod::new(pts, pts, [100.0; 6], nalgebra::Point3::origin(), Vector3::z()).unwrap();
+        let hex = Hexapod::new(
+            pts,
+            pts,
+            [100.0; 6],
+            nalgebra::Point3::origin(),
+            Vector3::z(),
+            crate::AssemblyMode::PlatformBelowBase,
+        )
+        .unwrap();
         let pose = Pose::from_xyz_abc_deg(0.0, 0.0, -100.0, 0.0, 0.0, 0.0).unwrap();
         let warm = pose.displaced(&Vector3::new(0.5, 0.5, 0.5), &Vector3::zeros());
         let err = forward(&hex, &[100.0; 6], &warm).unwrap_err();

@@ -85,7 +85,8 @@ mod tests {
         let angles = [0.0_f64, 60.0, 120.0, 180.0, 240.0, 300.0];
         let base = angles.map(|a| Point3::new(100.0 * a.to_radians().cos(), 100.0 * a.to_radians().sin(), 0.0));
         let plat = angles.map(|a| Point3::new(50.0 * a.to_radians().cos(), 50.0 * a.to_radians().sin(), 0.0));
-        Hexapod::new(base, plat, [100.0; 6], Point3::origin(), Vector3::z()).unwrap()
+        Hexapod::new(base, plat, [100.0; 6], Point3::origin(), Vector3::z(), crate::AssemblyMode::PlatformBelowBase)
+            .unwrap()
     }
 
     #[test]

@@ -58,12 +58,39 @@ impl<T: Real> StrutGeometry<T> {
         self.squared_lengths_mm2.map(|l2| l2.sqrt())
     }
 
-    /// The machine's assembly mode has the platform hanging below its base joints (the
-    /// spindle points down at the worktable); the mirror solution puts the platform joints'
-    /// centroid above the base joints' centroid (M's z). The difference of the two centroids'
-    /// heights is the mean of the struts' z components.
-    pub(crate) fn is_mirror_assembly(&self) -> bool {
-        self.struts_mm.iter().fold(T::zero(), |a, v| a + v.z) >= T::zero()
+    /// `true` when these strut vectors put the platform on the other side of the base joints
+    /// than `hex`'s assembly mode ([`crate::hexapod::AssemblyMode::is_mirrored_by`]).
+    pub(crate) fn is_mirror_assembly(&self, hex: &Hexapod<T>) -> bool {
+        hex.assembly().is_mirrored_by(&self.struts_mm)
+    }
+
+    /// The Hadamard ratio of the Jacobian made unit-free, given the determinant of the
+    /// length-scaled rows (mm⁹): |det J'| / Π |rowᵢ'| ∈ [0, 1], 0 exactly at a singular
+    /// configuration and 1 for orthogonal rows.
+    ///
+    /// J' is the Jacobian with the rotation taken about the platform joints' centroid c and
+    /// its columns scaled by ρ, the RMS distance of the platform joints from c: row i is
+    /// (nᵢ, ((R·pᵢ − c) × nᵢ)/ρ). Moving the rotation's reference point adds multiples of the
+    /// translation columns to the rotation columns, which leaves the determinant as it is;
+    /// so det J' = det J / ρ³, and the ratio depends on the geometry alone, not on where the
+    /// spindle nose is or the unit of length. It bounds the condition number both ways:
+    /// κ(J') ≤ 6³/ratio for the row-normalised matrix, and ratio ≥ κ⁻⁶ (Hadamard's
+    /// inequality with σ_max ≤ √6 of unit rows).
+    pub(crate) fn hadamard_ratio(&self, length_scaled_determinant: T) -> T {
+        let sixth = T::one() / T::lit(STRUTS as f64);
+        let centroid = self.arms_mm.iter().fold(Vector3::zeros(), |a, r| a + r) * sixth;
+        let rho2 = self.arms_mm.iter().fold(T::zero(), |a, r| a + (r - centroid).norm_squared()) * sixth;
+        let inv_rho2 = T::one() / rho2;
+        // Rows and determinant divided by the mean squared strut length, so that the product
+        // of six squared row norms stays far from f32's overflow.
+        let inv_l2 = T::one() / (self.squared_lengths_mm2.iter().fold(T::zero(), |a, l2| a + *l2) * sixth);
+        let mut rows2 = T::one();
+        for (arm, strut) in self.arms_mm.iter().zip(&self.struts_mm) {
+            let moment = (arm - centroid).cross(strut);
+            rows2 *= (strut.norm_squared() + moment.norm_squared() * inv_rho2) * inv_l2;
+        }
+        let det = length_scaled_determinant.abs() * inv_l2 * inv_l2 * inv_l2 * inv_rho2 * (T::one() / rho2.sqrt());
+        det / rows2.sqrt()
     }
 
     /// The Jacobian's rows each multiplied by its strut's length, (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ): the
@@ -98,7 +125,7 @@ impl<T: Real> StrutGeometry<T> {
 
     /// The Jacobian's rows (see [`StrutJacobian`]). A strut of zero length has no direction;
     /// its row is left zero, which makes the Jacobian singular, as the geometry is.
-    #[inline]
+    #[cfg(test)]
     pub(crate) fn jacobian_rows(&self) -> [[T; 6]; STRUTS] {
         self.jacobian_rows_with(&self.lengths_mm())
     }
@@ -106,7 +133,7 @@ impl<T: Real> StrutGeometry<T> {
     /// [`StrutGeometry::jacobian_rows`] with the lengths already at hand: the length-scaled
     /// rows over the lengths.
     #[inline]
-    fn jacobian_rows_with(&self, lengths_mm: &[T; STRUTS]) -> [[T; 6]; STRUTS] {
+    pub(crate) fn jacobian_rows_with(&self, lengths_mm: &[T; STRUTS]) -> [[T; 6]; STRUTS] {
         let mut rows = self.length_scaled_rows();
         for (row, l) in rows.iter_mut().zip(lengths_mm) {
             let inverse = if *l > T::zero() { T::one() / *l } else { T::zero() };

@@ -8,6 +8,6 @@ mod inverse;
 mod jacobian;
 mod newton_step;
 
-pub use forward::{FkError, FkOptions, FkSolution, forward, forward_with};
+pub use forward::{Conditioning, DEFAULT_MIN_HADAMARD_RATIO, FkError, FkOptions, FkSolution, forward, forward_with};
 pub use inverse::{IkError, StrutLengths, inverse, strut_lengths_mm};
 pub use jacobian::{StrutJacobian, jacobian, lengths_and_jacobian};

@@ -56,6 +56,16 @@ pub(crate) struct StepLimits<T> {
     pub(crate) min_pivot_ratio: T,
 }
 
+/// A step and the determinant of the Jacobian it was solved with.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct NewtonStep<T> {
+    /// δ = (δt mm, δθ rad).
+    pub(crate) delta: [T; 6],
+    /// det of the length-scaled rows (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ) in strut order, mm⁹: its sign is
+    /// the unit Jacobian's, which tells the side of the singular surfaces the iterate is on.
+    pub(crate) determinant: T,
+}
+
 /// The step of the half squared strut lengths h (mm²) from the rows
 /// (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ) — the strut Jacobian's ([`super::StrutJacobian`]) scaled by the
 /// strut lengths, formed without a square root or a division — and g = −h.
@@ -76,34 +86,64 @@ pub(crate) fn newton_step<T: Real>(
     geometry: &StrutGeometry<T>,
     g: &[T; 6],
     limits: &StepLimits<T>,
-) -> Result<[T; 6], Singular<T>> {
+) -> Result<NewtonStep<T>, Singular<T>> {
     let Some(blocks) = BlockFactors::new(&geometry.length_scaled_rows(), T::lit(BLOCK_VOLUME_MIN), limits.det_min)
     else {
         return unit_rows_step(geometry, g, limits.min_pivot_ratio);
     };
+    let determinant = blocks.determinant();
     let step = blocks.solve(g);
     let c = geometry.second_order(&step);
     let squared = |v: &[T; 6]| v.iter().fold(T::zero(), |a, x| a + *x * *x);
     let c2 = squared(&c);
     if !(c2 <= T::lit(0.25) * squared(g)) || c2 <= limits.negligible_mm2 * limits.negligible_mm2 {
-        return Ok(step);
+        return Ok(NewtonStep { delta: step, determinant });
     }
     let correction = blocks.solve(&c.map(|ci| -ci));
     let mut out = step;
     for (o, d) in out.iter_mut().zip(&correction) {
         *o += *d;
     }
-    Ok(out)
+    Ok(NewtonStep { delta: out, determinant })
+}
+
+/// The determinant of the length-scaled rows at `geometry` (as [`NewtonStep::determinant`])
+/// by the same factorisation a step would use, without solving.
+///
+/// # Errors
+/// [`Singular`] as [`newton_step`].
+pub(crate) fn jacobian_determinant<T: Real>(
+    geometry: &StrutGeometry<T>,
+    limits: &StepLimits<T>,
+) -> Result<T, Singular<T>> {
+    match BlockFactors::new(&geometry.length_scaled_rows(), T::lit(BLOCK_VOLUME_MIN), limits.det_min) {
+        Some(blocks) => Ok(blocks.determinant()),
+        None => unit_rows_lu(geometry, limits.min_pivot_ratio).map(|(lu, scale)| lu.determinant() * scale),
+    }
+}
+
+/// The pivoted LU of the unit rows and the product of the strut lengths (the factor from the
+/// unit rows' determinant to the length-scaled rows').
+fn unit_rows_lu<T: Real>(geometry: &StrutGeometry<T>, min_pivot_ratio: T) -> Result<(Lu6<T>, T), Singular<T>> {
+    let lengths = geometry.lengths_mm();
+    let rows = geometry.jacobian_rows_with(&lengths);
+    let scale = lengths.iter().fold(T::one(), |a, l| a * *l);
+    Lu6::factor(&rows, min_pivot_ratio).map(|lu| (lu, scale))
 }
 
 /// The plain Newton step from the pivoted LU of the unit rows (rows and g divided by the
 /// strut lengths).
-fn unit_rows_step<T: Real>(geometry: &StrutGeometry<T>, g: &[T; 6], min_pivot_ratio: T) -> Result<[T; 6], Singular<T>> {
+fn unit_rows_step<T: Real>(
+    geometry: &StrutGeometry<T>,
+    g: &[T; 6],
+    min_pivot_ratio: T,
+) -> Result<NewtonStep<T>, Singular<T>> {
     let mut unit_g = *g;
     for (gi, l) in unit_g.iter_mut().zip(geometry.lengths_mm()) {
         *gi /= l;
     }
-    Lu6::factor(&geometry.jacobian_rows(), min_pivot_ratio).map(|lu| lu.solve(&unit_g))
+    let (lu, scale) = unit_rows_lu(geometry, min_pivot_ratio)?;
+    Ok(NewtonStep { delta: lu.solve(&unit_g), determinant: lu.determinant() * scale })
 }
 
 fn split<T: Real>(row: &[T; 6]) -> (Vector3<T>, Vector3<T>) {
@@ -132,6 +172,8 @@ struct BlockFactors<T> {
     inv_det_s: T,
     /// A₁'s rows (moment rows of struts 0, 2, 4).
     a_top: [Vector3<T>; 3],
+    /// −det N₁ · det S: the determinant of the rows in strut order.
+    determinant: T,
 }
 
 impl<T: Real> BlockFactors<T> {
@@ -177,7 +219,15 @@ impl<T: Real> BlockFactors<T> {
             adj_s: [d0, d1, d2],
             inv_det_s: T::one() / det_s,
             a_top: [m0, m1, m2],
+            determinant: -(det_n * det_s),
         })
+    }
+
+    /// The determinant of the rows in strut order: det N₁ · det S, negated because the
+    /// blocks take the rows in the order 0, 2, 4, 1, 3, 5 (an odd permutation: three
+    /// inversions).
+    fn determinant(&self) -> T {
+        self.determinant
     }
 
     /// δ = (δt, δθ) with h = g₂ − P·g₁, δθ = S⁻¹h, δt = N₁⁻¹(g₁ − A₁·δθ).

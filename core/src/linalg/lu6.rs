@@ -82,6 +82,20 @@ impl<T: Real> Lu6<T> {
         self.pivot_ratio
     }
 
+    /// The determinant of the factorised matrix: the product of U's diagonal, negated for
+    /// each row exchange.
+    #[must_use]
+    pub fn determinant(&self) -> T {
+        let mut det = T::one();
+        for (k, (row, &p)) in self.factors.iter().zip(&self.swaps).enumerate() {
+            det *= row.get(k).copied().unwrap_or(T::zero());
+            if p != k {
+                det = -det;
+            }
+        }
+        det
+    }
+
     /// The solution x of A·x = b.
     #[must_use]
     pub fn solve(&self, b: &[T; 6]) -> [T; 6] {
@@ -128,6 +142,7 @@ mod tests {
             assert_relative_eq!(x, a.lu().solve(&b).unwrap(), epsilon = 1e-12);
         }
         assert!(lu.pivot_ratio() > 0.0 && lu.pivot_ratio() <= 1.0);
+        assert_relative_eq!(lu.determinant(), a.determinant(), max_relative = 1e-12);
     }
 
     #[test]
@@ -135,8 +150,15 @@ mod tests {
         // Leading entry zero: without row exchanges the first step would divide by zero.
         let a = Matrix6::<f64>::from_fn(|i, j| if i == j { 0.0 } else { 1.0 + (i + 2 * j) as f64 });
         let b = Vector6::from_fn(|i, _| i as f64);
-        let x = Vector6::from(Lu6::factor(&rows_of(&a), 1e-12).unwrap().solve(&b.data.0[0]));
+        let lu = Lu6::factor(&rows_of(&a), 1e-12).unwrap();
+        let x = Vector6::from(lu.solve(&b.data.0[0]));
         assert_relative_eq!(a * x, b, epsilon = 1e-11);
+        // Row exchanges flip the sign: both signs occur among these.
+        assert_relative_eq!(lu.determinant(), a.determinant(), max_relative = 1e-12);
+        let mut swapped = a;
+        swapped.swap_rows(0, 1);
+        let lu = Lu6::factor(&rows_of(&swapped), 1e-12).unwrap();
+        assert_relative_eq!(lu.determinant(), -a.determinant(), max_relative = 1e-12);
     }
 
     #[test]

@@ -1,18 +1,20 @@
-//! The 47 kinematic parameters of a 6-6 hexapod (paper section 1 and 3).
+//! The 47 kinematic parameters of a 6-6 hexapod (paper section 1 and 3) and its assembly
+//! mode.
+
+mod assembly;
+pub mod layout;
 
 use core::fmt;
 
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
+pub use assembly::AssemblyMode;
+pub use layout::PARAMETER_COUNT;
+
 use crate::real::Real;
 
 /// Number of struts of a 6-6 Stewart platform.
 pub const STRUTS: usize = 6;
-
-/// Number of scalar kinematic parameters: 18 base-joint coordinates, 18 platform-joint
-/// coordinates, 6 initial strut lengths, 3 spindle-nose coordinates and 2 spindle-axis
-/// direction cosines.
-pub const PARAMETER_COUNT: usize = 47;
 
 /// Smallest allowed separation between two joints of one body, relative to the size of the
 /// machine (the largest joint distance from its frame's origin, plus 1 mm).
@@ -39,8 +41,17 @@ pub enum HexapodError {
         strut: usize,
     },
     /// The spindle axis is zero or parallel to the platform reference frame's x axis, so the
-    /// spindle frame S cannot be built (DESIGN §3: x of S is PR's x projected normal to the axis).
+    /// spindle frame S cannot be built (DESIGN §3: x of S is PR's x projected normal to the axis);
+    /// or, in [`Hexapod::from_parameters`], direction cosines with x² + y² ≥ 1.
     DegenerateSpindleAxis,
+    /// The spindle axis has no positive component along PR's z. The parameter layout stores
+    /// the axis by its direction cosines along PR's x and y ([`layout::SPINDLE_AXIS`]), the
+    /// z component positive, so order the platform gauge points to make PR's z point along
+    /// the axis (from the nose towards the platform joints).
+    SpindleAxisAgainstPrZ,
+    /// The platform joints are in the base joints' plane at the pose the assembly mode is read
+    /// from, so the mode is neither ([`AssemblyMode::of_joints`]).
+    AmbiguousAssembly,
 }
 
 impl fmt::Display for HexapodError {
@@ -56,6 +67,15 @@ impl fmt::Display for HexapodError {
             Self::DegenerateSpindleAxis => {
                 write!(f, "spindle axis is zero or parallel to the platform reference x axis")
             }
+            Self::SpindleAxisAgainstPrZ => {
+                write!(
+                    f,
+                    "spindle axis points against the platform reference z axis (reorder the platform gauge points)"
+                )
+            }
+            Self::AmbiguousAssembly => {
+                write!(f, "platform joints in the base joints' plane: neither assembly mode")
+            }
         }
     }
 }
@@ -69,7 +89,8 @@ impl core::error::Error for HexapodError {}
 /// - initial (home) strut lengths, mm: strut length = initial length + sensor displacement;
 /// - spindle nose position and spindle axis direction in the platform reference frame PR.
 ///
-/// Strut `i` joins base joint `i` to platform joint `i`.
+/// Strut `i` joins base joint `i` to platform joint `i`. The machine's [`AssemblyMode`] is
+/// carried beside the parameters: forward kinematics refuses the other mode's solutions.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hexapod<T: Real> {
     base_joints_m: [Point3<T>; STRUTS],
@@ -77,25 +98,30 @@ pub struct Hexapod<T: Real> {
     initial_lengths_mm: [T; STRUTS],
     spindle_nose_pr: Point3<T>,
     spindle_axis_pr: Unit<Vector3<T>>,
+    assembly: AssemblyMode,
 }
 
 impl<T: Real> Hexapod<T> {
     /// Builds a hexapod from its parameters, checking them.
     ///
-    /// `spindle_axis_pr` need not be unit length; it is normalised.
+    /// `spindle_axis_pr` need not be unit length; it is normalised. `assembly` is the side of
+    /// the base joints the machine's platform is built on; [`AssemblyMode::at_pose`] reads it
+    /// off the home pose.
     ///
     /// # Errors
     /// [`HexapodError::NonFinite`] for a NaN or infinite value,
     /// [`HexapodError::CoincidentJoints`] for two joints of one body closer than
     /// [`MIN_JOINT_SEPARATION_RATIO`] of the machine's size,
-    /// [`HexapodError::NonPositiveLength`] for an initial length ≤ that same separation, and
-    /// [`HexapodError::DegenerateSpindleAxis`] for an axis that is zero or along PR's x.
+    /// [`HexapodError::NonPositiveLength`] for an initial length ≤ that same separation,
+    /// [`HexapodError::DegenerateSpindleAxis`] for an axis that is zero or along PR's x, and
+    /// [`HexapodError::SpindleAxisAgainstPrZ`] for an axis with no positive PR z component.
     pub fn new(
         base_joints_m: [Point3<T>; STRUTS],
         platform_joints_s: [Point3<T>; STRUTS],
         initial_lengths_mm: [T; STRUTS],
         spindle_nose_pr: Point3<T>,
         spindle_axis_pr: Vector3<T>,
+        assembly: AssemblyMode,
     ) -> Result<Self, HexapodError> {
         let finite = base_joints_m.iter().chain(platform_joints_s.iter()).all(point_finite)
             && initial_lengths_mm.iter().all(|l| l.is_finite())
@@ -114,7 +140,42 @@ impl<T: Real> Hexapod<T> {
         if spindle_x_pr(&axis).is_none() {
             return Err(HexapodError::DegenerateSpindleAxis);
         }
-        Ok(Self { base_joints_m, platform_joints_s, initial_lengths_mm, spindle_nose_pr, spindle_axis_pr: axis })
+        if !(axis.z > T::zero()) {
+            return Err(HexapodError::SpindleAxisAgainstPrZ);
+        }
+        Ok(Self {
+            base_joints_m,
+            platform_joints_s,
+            initial_lengths_mm,
+            spindle_nose_pr,
+            spindle_axis_pr: axis,
+            assembly,
+        })
+    }
+
+    /// Builds a hexapod from the 47 values in the [`layout`] order (the inverse of
+    /// [`Hexapod::to_parameters`]) and its assembly mode; the spindle axis's PR z component
+    /// is the positive √(1 − x² − y²).
+    ///
+    /// # Errors
+    /// [`HexapodError::DegenerateSpindleAxis`] when the direction cosines have x² + y² ≥ 1,
+    /// and every error of [`Hexapod::new`].
+    pub fn from_parameters(values: &[T; PARAMETER_COUNT], assembly: AssemblyMode) -> Result<Self, HexapodError> {
+        let at = |i: usize| values.get(i).copied().unwrap_or(T::zero());
+        let point = |start: usize| Point3::new(at(start), at(start + 1), at(start + 2));
+        let base = core::array::from_fn(|i| point(layout::BASE_JOINTS + 3 * i));
+        let platform = core::array::from_fn(|i| point(layout::PLATFORM_JOINTS + 3 * i));
+        let lengths = core::array::from_fn(|i| at(layout::INITIAL_LENGTHS + i));
+        let (ax, ay) = (at(layout::SPINDLE_AXIS), at(layout::SPINDLE_AXIS + 1));
+        if !values.iter().all(|v| v.is_finite()) {
+            return Err(HexapodError::NonFinite);
+        }
+        let az2 = T::one() - ax * ax - ay * ay;
+        if !(az2 > T::zero()) {
+            return Err(HexapodError::DegenerateSpindleAxis);
+        }
+        let axis = Vector3::new(ax, ay, az2.sqrt());
+        Self::new(base, platform, lengths, point(layout::SPINDLE_NOSE), axis, assembly)
     }
 
     /// Builds a hexapod without checking its parameters: for constants known to be valid
@@ -126,6 +187,7 @@ impl<T: Real> Hexapod<T> {
         initial_lengths_mm: [T; STRUTS],
         spindle_nose_pr: Point3<T>,
         spindle_axis_pr: Vector3<T>,
+        assembly: AssemblyMode,
     ) -> Self {
         Self {
             base_joints_m,
@@ -133,7 +195,14 @@ impl<T: Real> Hexapod<T> {
             initial_lengths_mm,
             spindle_nose_pr,
             spindle_axis_pr: Unit::new_normalize(spindle_axis_pr),
+            assembly,
         }
+    }
+
+    /// The side of the base joints the platform is built on.
+    #[must_use]
+    pub fn assembly(&self) -> AssemblyMode {
+        self.assembly
     }
 
     /// Base joint centres in the machine frame M, mm.
@@ -176,25 +245,26 @@ impl<T: Real> Hexapod<T> {
         })
     }
 
-    /// The parameters as one vector, in the order: base joints (x, y, z) × 6, platform joints
-    /// (x, y, z) × 6, initial lengths × 6, spindle nose (x, y, z), spindle axis direction
-    /// cosines along PR's x and y. Lengths in mm; the direction cosines are dimensionless
-    /// (for a small tilt, the tilt in radians).
+    /// The parameters as one vector in the [`layout`] order: base joints (x, y, z) × 6,
+    /// platform joints (x, y, z) × 6, initial lengths × 6, spindle nose (x, y, z), spindle
+    /// axis direction cosines along PR's x and y. Lengths in mm; the direction cosines are
+    /// dimensionless (for a small tilt, the tilt in radians). The assembly mode is not a
+    /// parameter: [`Hexapod::from_parameters`] takes it beside the vector.
     #[must_use]
     pub fn to_parameters(&self) -> [T; PARAMETER_COUNT] {
         let mut out = [T::zero(); PARAMETER_COUNT];
-        let axis = [self.spindle_axis_pr.x, self.spindle_axis_pr.y];
-        let values = self
-            .base_joints_m
-            .iter()
-            .chain(self.platform_joints_s.iter())
-            .flat_map(|p| [p.x, p.y, p.z])
-            .chain(self.initial_lengths_mm.iter().copied())
-            .chain([self.spindle_nose_pr.x, self.spindle_nose_pr.y, self.spindle_nose_pr.z])
-            .chain(axis);
-        for (slot, value) in out.iter_mut().zip(values) {
-            *slot = value;
+        let mut put = |start: usize, values: &[T]| {
+            for (slot, v) in out.iter_mut().skip(start).zip(values) {
+                *slot = *v;
+            }
+        };
+        for (i, (b, p)) in self.base_joints_m.iter().zip(&self.platform_joints_s).enumerate() {
+            put(layout::BASE_JOINTS + 3 * i, b.coords.as_slice());
+            put(layout::PLATFORM_JOINTS + 3 * i, p.coords.as_slice());
         }
+        put(layout::INITIAL_LENGTHS, &self.initial_lengths_mm);
+        put(layout::SPINDLE_NOSE, self.spindle_nose_pr.coords.as_slice());
+        put(layout::SPINDLE_AXIS, &[self.spindle_axis_pr.x, self.spindle_axis_pr.y]);
         out
     }
 }
@@ -244,6 +314,8 @@ mod tests {
     use super::*;
     use crate::nominal;
 
+    const BELOW: AssemblyMode = AssemblyMode::PlatformBelowBase;
+
     #[test]
     fn nominal_machine_is_valid_and_round_trips_parameters() {
         let hex = nominal::hexapod::<f64>();
@@ -253,6 +325,7 @@ mod tests {
             *hex.initial_lengths_mm(),
             hex.spindle_nose_pr(),
             hex.spindle_axis_pr().into_inner(),
+            hex.assembly(),
         )
         .unwrap();
         assert_eq!(checked, hex);
@@ -260,6 +333,52 @@ mod tests {
         assert_eq!(params[0], hex.base_joints_m()[0].x);
         assert_eq!(params[36], hex.initial_lengths_mm()[0]);
         assert_eq!(params[44], hex.spindle_nose_pr().z);
+    }
+
+    #[test]
+    fn all_47_parameters_round_trip_through_the_layout() {
+        // Every value distinct, so a swapped or shifted slot cannot pass.
+        let hex = nominal::hexapod::<f64>();
+        let mut values = hex.to_parameters();
+        for (i, v) in values.iter_mut().enumerate().take(layout::SPINDLE_AXIS) {
+            *v += 1e-3 * (i + 1) as f64;
+        }
+        values[layout::SPINDLE_AXIS] = 0.0123;
+        values[layout::SPINDLE_AXIS + 1] = -0.0456;
+        for mode in [BELOW, AssemblyMode::PlatformAboveBase] {
+            let back = Hexapod::from_parameters(&values, mode).unwrap();
+            assert_eq!(back.assembly(), mode);
+            let again = back.to_parameters();
+            for (i, (a, b)) in again.iter().zip(&values).enumerate() {
+                assert!((a - b).abs() <= 1e-15 * b.abs().max(1.0), "{}: {a} vs {b}", layout::PARAMETERS[i].name);
+            }
+        }
+        let from_nominal = Hexapod::from_parameters(&hex.to_parameters(), BELOW).unwrap();
+        for (a, b) in from_nominal.to_parameters().iter().zip(&hex.to_parameters()) {
+            assert!((a - b).abs() <= 1e-12, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn from_parameters_refuses_what_it_cannot_build() {
+        let good = nominal::hexapod::<f64>().to_parameters();
+        let mut v = good;
+        v[layout::SPINDLE_AXIS] = 0.8;
+        v[layout::SPINDLE_AXIS + 1] = 0.6;
+        assert_eq!(Hexapod::from_parameters(&v, BELOW), Err(HexapodError::DegenerateSpindleAxis));
+        let mut v = good;
+        v[layout::SPINDLE_AXIS + 1] = f64::NAN;
+        assert_eq!(Hexapod::from_parameters(&v, BELOW), Err(HexapodError::NonFinite));
+        let mut v = good;
+        v[layout::initial_length(3).unwrap()] = -1.0;
+        assert_eq!(Hexapod::from_parameters(&v, BELOW), Err(HexapodError::NonPositiveLength { strut: 3 }));
+    }
+
+    #[test]
+    fn an_axis_against_pr_z_is_refused() {
+        let (b, p, l, n, _) = parts();
+        let axis = Vector3::new(0.1, 0.0, -1.0);
+        assert_eq!(Hexapod::new(b, p, l, n, axis, BELOW), Err(HexapodError::SpindleAxisAgainstPrZ));
     }
 
     type Parts = ([Point3<f64>; 6], [Point3<f64>; 6], [f64; 6], Point3<f64>, Vector3<f64>);
@@ -279,10 +398,10 @@ mod tests {
     fn non_finite_parameter_is_refused() {
         let (mut b, p, l, n, a) = parts();
         b[3].y = f64::NAN;
-        assert_eq!(Hexapod::new(b, p, l, n, a), Err(HexapodError::NonFinite));
+        assert_eq!(Hexapod::new(b, p, l, n, a, BELOW), Err(HexapodError::NonFinite));
         let (b, p, mut l, n, a) = parts();
         l[5] = f64::INFINITY;
-        assert_eq!(Hexapod::new(b, p, l, n, a), Err(HexapodError::NonFinite));
+        assert_eq!(Hexapod::new(b, p, l, n, a, BELOW), Err(HexapodError::NonFinite));
     }
 
     #[test]
@@ -290,13 +409,13 @@ mod tests {
         let (mut b, p, l, n, a) = parts();
         b[4] = b[1];
         assert_eq!(
-            Hexapod::new(b, p, l, n, a),
+            Hexapod::new(b, p, l, n, a, BELOW),
             Err(HexapodError::CoincidentJoints { base: true, first: 1, second: 4 })
         );
         let (b, mut p, l, n, a) = parts();
         p[2] = p[0];
         assert_eq!(
-            Hexapod::new(b, p, l, n, a),
+            Hexapod::new(b, p, l, n, a, BELOW),
             Err(HexapodError::CoincidentJoints { base: false, first: 0, second: 2 })
         );
     }
@@ -305,20 +424,23 @@ mod tests {
     fn zero_length_strut_is_refused() {
         let (b, p, mut l, n, a) = parts();
         l[2] = 0.0;
-        assert_eq!(Hexapod::new(b, p, l, n, a), Err(HexapodError::NonPositiveLength { strut: 2 }));
+        assert_eq!(Hexapod::new(b, p, l, n, a, BELOW), Err(HexapodError::NonPositiveLength { strut: 2 }));
     }
 
     #[test]
     fn degenerate_spindle_axis_is_refused() {
         let (b, p, l, n, _) = parts();
-        assert_eq!(Hexapod::new(b, p, l, n, Vector3::zeros()), Err(HexapodError::DegenerateSpindleAxis));
-        assert_eq!(Hexapod::new(b, p, l, n, Vector3::new(-2.0, 0.0, 0.0)), Err(HexapodError::DegenerateSpindleAxis));
+        assert_eq!(Hexapod::new(b, p, l, n, Vector3::zeros(), BELOW), Err(HexapodError::DegenerateSpindleAxis));
+        assert_eq!(
+            Hexapod::new(b, p, l, n, Vector3::new(-2.0, 0.0, 0.0), BELOW),
+            Err(HexapodError::DegenerateSpindleAxis)
+        );
     }
 
     #[test]
     fn spindle_frame_follows_axis_and_pr_x() {
         let (b, p, l, n, _) = parts();
-        let hex = Hexapod::new(b, p, l, n, Vector3::new(0.0, 0.0, 1.0)).unwrap();
+        let hex = Hexapod::new(b, p, l, n, Vector3::new(0.0, 0.0, 1.0), BELOW).unwrap();
         let s = hex.spindle_in_pr();
         approx::assert_relative_eq!(s.translation.vector, n.coords, epsilon = 1e-12);
         approx::assert_relative_eq!(
