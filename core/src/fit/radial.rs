@@ -174,6 +174,43 @@ fn algebraic_start<T: Real, const D: usize, const K: usize>(
     Ok((c, radii))
 }
 
+/// How much of a cost difference rounding can account for: the acceptance test of the
+/// refinement (Levenberg–Marquardt takes a step that does not raise the cost).
+///
+/// Near the minimum on a small cap a step moves the centre mostly along the cap's axis, which
+/// changes each residual by only |δc|·(1 − cos θ); in f32 that is below the rounding of the
+/// residuals themselves, so a plain comparison of two computed costs rejects good
+/// Gauss–Newton steps on noise. Each residual eᵢ = |qᵢ − c| − rₖ carries a rounding error
+/// |ηᵢ| ≤ δ = 4ε·r (the norm's and the subtraction's, about a radius r), and the sum of N
+/// squares a relative error of N·ε, so the computed cost differs from the exact one by at
+/// most N·ε·S + 2δ·Σ|eᵢ| + N·δ² ≤ N·ε·S + 2δ·√(N·S) + N·δ² (Cauchy–Schwarz). A step is
+/// taken when its cost exceeds the current one by no more than the two costs' bounds
+/// together: within rounding it is no worse, and the Gauss–Newton direction, computed from
+/// the normal equations, carries the information the costs cannot.
+struct CostFloor<T> {
+    points: T,
+    delta_mm: T,
+}
+
+impl<T: Real> CostFloor<T> {
+    fn new(points: usize, radius_mm: T) -> Self {
+        Self { points: T::lit(points as f64), delta_mm: T::lit(4.0) * T::eps() * radius_mm }
+    }
+
+    /// The bound on the rounding error of a computed cost `cost_mm2` (type docs).
+    fn bound(&self, cost_mm2: T) -> T {
+        let n = self.points;
+        let d = self.delta_mm;
+        n * T::eps() * cost_mm2 + T::lit(2.0) * d * (n * cost_mm2.max(T::zero())).sqrt() + n * d * d
+    }
+
+    /// `true` when `new_mm2` is no larger than `old_mm2` within the rounding of both; false
+    /// for NaN.
+    fn no_worse(&self, new_mm2: T, old_mm2: T) -> bool {
+        new_mm2 <= old_mm2 + self.bound(old_mm2) + self.bound(new_mm2)
+    }
+}
+
 /// Fits K concentric D-spheres to `sets`, each point mapped to centred D coordinates by `map`.
 pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
     sets: &[&[Point3<T>]; K],
@@ -184,10 +221,7 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
     let (mut c, mut r) = algebraic_start(sets, map, &counts)?;
     let scale = r.iter().fold(T::one(), |a, b| a.max(*b));
     let tol = T::eps().sqrt() * T::eps().sqrt().sqrt() * scale;
-    let floor = tol * T::lit(16.0);
-    // Residuals |q − c| − r lose digits to cancellation, so near the minimum the cost is only
-    // known to a relative ε^(2/3): a step that raises it by less than that is not a worse step.
-    let slack = T::one() + T::eps().powf(T::lit(2.0 / 3.0));
+    let floor = CostFloor::new(total, scale);
     let mut n = normal_at(sets, map, &c, &r);
     let mut lambda = T::zero();
     let mut iterations = 0;
@@ -215,7 +249,7 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
             break;
         }
         let n_new = normal_at(sets, map, &c_new, &r_new);
-        if n_new.cost <= n.cost * slack {
+        if floor.no_worse(n_new.cost, n.cost) {
             c = c_new;
             r = r_new;
             n = n_new;
@@ -224,14 +258,15 @@ pub(crate) fn fit_radial<T: Real, const D: usize, const K: usize>(
                 break;
             }
             last_norm = Some(norm);
-        } else if norm <= floor {
-            // A rejected step this short is at the rounding floor of the minimum: converged.
+        } else if norm <= tol {
+            // A rejected step within tolerance: the minimum is as close as the tolerance.
             break;
         } else {
             lambda = if lambda > T::zero() { lambda * T::lit(10.0) } else { T::lit(1e-3) };
         }
         if !n.cost.is_finite() {
-            return Err(FitError::NotConverged { iterations, residual_mm: n.cost });
+            let rms_mm = (n.cost / T::lit(total as f64)).sqrt();
+            return Err(FitError::NotConverged { iterations, residual_mm: rms_mm });
         }
     }
     let rms = (n.cost / T::lit(total as f64)).sqrt();

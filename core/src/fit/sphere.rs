@@ -126,26 +126,67 @@ mod tests {
         assert_eq!(st.points, 48);
     }
 
-    #[test]
-    fn f32_sphere_on_cap() {
-        let c = Point3::new(412.0, -233.0, 1560.0);
-        let pts: Vec<Point3<f32>> =
-            cap(c, 400.0, Vector3::new(0.2, 0.1, -1.0), 20.0, 48).iter().map(|p| p.cast()).collect();
-        let (s, _) = fit_sphere(&pts).unwrap();
-        let err = (s.centre.cast::<f64>() - c).norm();
-        assert!(err < 0.05, "f32 centre error {err} mm");
+    /// The f32 fit of points rounded to f32 against the f64 fit of the same rounded points:
+    /// centre difference in mm, and the f32 fit's iterations. A single set when the second is
+    /// empty, else the concentric fit of both.
+    fn f32_against_f64(sets: &[Vec<Point3<f64>>; 2]) -> (f64, u32) {
+        let rounded = |v: &Vec<Point3<f64>>| -> (Vec<Point3<f32>>, Vec<Point3<f64>>) {
+            let p32: Vec<Point3<f32>> = v.iter().map(|p| p.cast()).collect();
+            let p64 = p32.iter().map(|p| p.cast()).collect();
+            (p32, p64)
+        };
+        let ((a32, a64), (b32, b64)) = (rounded(&sets[0]), rounded(&sets[1]));
+        if b32.is_empty() {
+            let (s32, st) = fit_sphere(&a32).unwrap();
+            let (s64, _) = fit_sphere(&a64).unwrap();
+            return ((s32.centre.cast::<f64>() - s64.centre).norm(), st.iterations);
+        }
+        let (s32, st) = fit_concentric_spheres(&[&a32[..], &b32[..]]).unwrap();
+        let (s64, _) = fit_concentric_spheres(&[&a64[..], &b64[..]]).unwrap();
+        ((s32.centre.cast::<f64>() - s64.centre).norm(), st.iterations)
+    }
+
+    /// Uniform noise of σ = 10 µm (±17.3 µm) on every coordinate, from a fixed seed.
+    fn noisy(points: Vec<Point3<f64>>, seed: u64) -> Vec<Point3<f64>> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        let half = 0.010 * 3f64.sqrt();
+        points.into_iter().map(|p| p + Vector3::from_fn(|_, _| rng.random_range(-half..=half))).collect()
     }
 
     #[test]
-    fn f32_concentric_spheres() {
-        let c = Point3::new(-50.0, 80.0, 600.0);
-        let a: Vec<Point3<f32>> =
-            cap(c, 402.0, Vector3::new(0.0, 0.3, -1.0), 20.0, 24).iter().map(|p| p.cast()).collect();
-        let b: Vec<Point3<f32>> =
-            cap(c, 398.0, Vector3::new(0.05, 0.3, -1.0), 20.0, 24).iter().map(|p| p.cast()).collect();
-        let (s, _) = fit_concentric_spheres(&[&a[..], &b[..]]).unwrap();
-        let err = (s.centre.cast::<f64>() - c).norm();
-        assert!(err < 0.05, "f32 centre error {err} mm");
+    fn f32_fits_converge_past_their_algebraic_start() {
+        // Where a base joint of the built-in machine sits, so that f32 rounds coordinates of
+        // the size a calibration sees. Over 100 caps each (turned about the axis, exact and
+        // with σ = 10 µm noise), the f32 fit must come within 2.5 µm of the f64 fit of the same
+        // rounded points: an iteration that stops at the algebraic start (or is stopped by
+        // rounding noise in the cost) is up to 18 µm away on a ±10° cap (docs/FITS.md).
+        let c = Point3::new(700.0, 0.0, 1560.0);
+        let axis = Vector3::new(0.2, 0.1, -1.0);
+        let turned = |k: u64, radius: f64, n: usize| {
+            let a = axis + Vector3::new(0.01 * (k % 7) as f64, -0.01 * (k % 5) as f64, 0.0);
+            cap(c, radius, a, 10.0, n)
+        };
+        let mut worst = [0.0_f64; 3];
+        for k in 0..100 {
+            let cases = [
+                [turned(k, 400.0, 48), Vec::new()],
+                [noisy(turned(k, 400.0, 48), k), Vec::new()],
+                [noisy(turned(k, 402.0, 24), k), noisy(turned(k + 1, 398.0, 24), k + 500)],
+            ];
+            for (w, sets) in worst.iter_mut().zip(&cases) {
+                *w = w.max(f32_against_f64(sets).0);
+            }
+        }
+        std::println!(
+            "±10° caps, f32 − f64 centre, largest of 100: exact {:.2} µm, noisy {:.2} µm, concentric noisy {:.2} µm",
+            worst[0] * 1e3,
+            worst[1] * 1e3,
+            worst[2] * 1e3
+        );
+        for w in worst {
+            assert!(w < 2.5e-3, "{w} mm");
+        }
     }
 
     #[test]
