@@ -18,10 +18,56 @@
 //!   origin (paper eq. 2).
 //! - [`fit`]: plane, sphere, concentric spheres and 3-D circle fits on orthogonal distance.
 //! - [`calibration`]: the four sequential steps, producing a [`Hexapod`].
-//! - [`hexapod`] and [`pose`]: the 47 kinematic parameters and the tool pose.
+//! - [`hexapod`] and [`pose`]: the 47 kinematic parameters (one layout:
+//!   [`hexapod::layout`]), the machine's assembly mode, and the tool pose.
 //! - [`kinematics`]: inverse kinematics, the strut Jacobian and forward kinematics.
 //! - [`correction`]: the sensor displacement a controller commands, with thermal elongation,
 //!   sensor offset and scale, and stroke limits.
+//!
+//! ## Quick start
+//!
+//! Build a machine (here a platform-above 6-6 layout, its assembly mode read off its home
+//! pose), then make the calls a servo tick makes: inverse kinematics and the strut
+//! correction for the commanded pose, and forward kinematics of the measured lengths warm
+//! started from the previous tick's pose.
+//!
+//! ```
+//! use hexcal_core::correction::{Stroke, StrutCorrection};
+//! use hexcal_core::kinematics::{forward, inverse};
+//! use hexcal_core::{AssemblyMode, Hexapod, Pose};
+//! use nalgebra::{Point3, Vector3};
+//!
+//! # fn main() -> Result<(), Box<dyn core::error::Error>> {
+//! // Base joints in M (mm), platform joints in S (mm): pairs on two circles.
+//! let on_circle = |r: f64, z: f64, deg: [f64; 6]| {
+//!     deg.map(|a: f64| Point3::new(r * a.to_radians().cos(), r * a.to_radians().sin(), z))
+//! };
+//! let base = on_circle(600.0, 0.0, [-50.0, 50.0, 70.0, 170.0, 190.0, 290.0]);
+//! let platform = on_circle(250.0, 0.0, [-10.0, 10.0, 110.0, 130.0, 230.0, 250.0]);
+//! let home = Pose::from_xyz_abc_deg(0.0, 0.0, 500.0, 0.0, 0.0, 0.0)?;
+//! let assembly = AssemblyMode::at_pose(&base, &platform, &home)?;
+//! assert_eq!(assembly, AssemblyMode::PlatformAboveBase);
+//! let lengths_at_home =
+//!     core::array::from_fn(|i| (home.transform_point(&platform[i]) - base[i]).norm());
+//! // Spindle nose at PR's origin, axis along PR's z (here PR = S).
+//! let hex = Hexapod::new(base, platform, lengths_at_home, Point3::origin(), Vector3::z(), assembly)?;
+//!
+//! // The commanded pose: inverse kinematics, then the sensor values to command.
+//! let pose = Pose::from_xyz_abc_deg(20.0, -15.0, 520.0, 2.0, -1.0, 5.0)?;
+//! let ik = inverse(&hex, &pose)?;
+//! let correction = StrutCorrection::ideal([Stroke { min_mm: -200.0, max_mm: 200.0 }; 6])?;
+//! let command = correction.command(&hex, &pose, &[20.0; 6])?;
+//! assert!((command.lengths_mm[0] - ik.lengths_mm[0]).abs() < 1e-12);
+//!
+//! // The measured lengths back to a pose, warm started from the previous tick.
+//! let lengths = correction.lengths_from_readings(&hex, &command.sensor_mm, &[20.0; 6])?;
+//! let previous = Pose::from_xyz_abc_deg(19.9, -15.0, 520.0, 2.0, -1.0, 5.0)?;
+//! let solution = forward(&hex, &lengths, &previous)?;
+//! assert!(solution.pose.distance_to(&pose).0 < 1e-9);
+//! assert!(solution.conditioning.hadamard_ratio > 0.01);
+//! # Ok(())
+//! # }
+//! ```
 //!
 //! ## Frames and units
 //!

@@ -71,6 +71,15 @@ pub enum FitError<T> {
         /// Index of the first offending point (within its set).
         index: usize,
     },
+    /// A coordinate is so large that the fit's sums of squares and cubes would overflow the
+    /// scalar: larger than [`max_coordinate_mm`] (the fourth root of the largest finite value:
+    /// f64 1.3e77 mm, f32 1.4e9 mm).
+    OutOfRange {
+        /// Index of the first offending point (within its set).
+        index: usize,
+        /// Its largest absolute coordinate, mm.
+        magnitude_mm: T,
+    },
     /// The points do not determine the feature: collinear points for a plane or circle,
     /// coplanar points for a sphere, coincident points for a line. `ratio` is the smallest
     /// over the largest eigenvalue (or pivot) that decided it.
@@ -92,6 +101,9 @@ impl<T: fmt::Display> fmt::Display for FitError<T> {
         match self {
             Self::TooFewPoints { needed, got } => write!(f, "fit needs {needed} points, got {got}"),
             Self::NonFinite { index } => write!(f, "point {index} is not finite"),
+            Self::OutOfRange { index, magnitude_mm } => {
+                write!(f, "point {index} has a coordinate of {magnitude_mm} mm, too large to fit without overflow")
+            }
             Self::Degenerate { ratio } => {
                 write!(f, "degenerate point geometry (eigenvalue ratio {ratio})")
             }
@@ -121,10 +133,23 @@ use nalgebra::Point3;
 
 use crate::real::Real;
 
-/// Checks that every point is finite and there are at least `needed`.
+/// The largest coordinate magnitude a fit accepts, mm: the fourth root of the scalar's
+/// largest finite value, so that sums of squares and cubes of many points stay finite.
+#[must_use]
+pub fn max_coordinate_mm<T: Real>() -> T {
+    T::max_value().map_or(T::one(), |m| m.sqrt().sqrt())
+}
+
+/// Checks that every point is finite and within [`max_coordinate_mm`], and there are at least
+/// `needed`.
 pub(crate) fn check_points<T: Real>(points: &[Point3<T>], needed: usize) -> Result<(), FitError<T>> {
     if let Some(index) = points.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
         return Err(FitError::NonFinite { index });
+    }
+    let limit = max_coordinate_mm::<T>();
+    if let Some(index) = points.iter().position(|p| !(p.coords.amax() <= limit)) {
+        let magnitude_mm = points.get(index).map_or(T::zero(), |p| p.coords.amax());
+        return Err(FitError::OutOfRange { index, magnitude_mm });
     }
     if points.len() < needed {
         return Err(FitError::TooFewPoints { needed, got: points.len() });

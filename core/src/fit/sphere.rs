@@ -46,7 +46,9 @@ pub fn fit_sphere<T: Real>(points: &[Point3<T>]) -> Result<(Sphere<T>, FitStats<
 /// the same joint, and fitting them together is better conditioned than each alone.
 ///
 /// # Errors
-/// [`FitError::NonFinite`] (index within its set), [`FitError::TooFewPoints`] when a set is
+/// [`FitError::NonFinite`] (index within its set), [`FitError::OutOfRange`] when the fit
+/// fails and a coordinate exceeds [`super::max_coordinate_mm`] (the cause is then overflow),
+/// [`FitError::TooFewPoints`] when a set is
 /// empty or all sets together have fewer than 3 + K points (needed 3 + K, got the total),
 /// [`FitError::Degenerate`] for coplanar points, [`FitError::NotConverged`].
 pub fn fit_concentric_spheres<T: Real, const K: usize>(
@@ -199,6 +201,10 @@ mod tests {
         let mut bad = pts.clone();
         bad[7].x = f64::INFINITY;
         assert_eq!(fit_sphere(&bad), Err(FitError::NonFinite { index: 7 }));
+        // Coordinates of 1e150 mm would overflow the sums (1e600): refused for what they are.
+        let huge: Vec<_> = pts.iter().map(|p| p * 1e150).collect();
+        assert!(matches!(fit_sphere(&huge), Err(FitError::OutOfRange { index: 0, .. })));
+        assert!(matches!(crate::fit::fit_plane(&huge), Err(FitError::OutOfRange { index: 0, .. })));
         let empty: [Point3<f64>; 0] = [];
         assert_eq!(fit_concentric_spheres(&[&pts[..], &empty[..]]), Err(FitError::TooFewPoints { needed: 1, got: 0 }));
     }
