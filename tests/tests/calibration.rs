@@ -7,8 +7,8 @@ use hexcal::budget::NoErrors;
 use hexcal::config::MachineConfig;
 use hexcal::dataset::PerfectDataset;
 use hexcal_core::calibration::{
-    CalibrationError, CalibrationInput, DefaultCalibrationInput, HomeMeasurement, Measured, SpindleCircle, Step,
-    SweepPose, calibrate,
+    CalibrationError, CalibrationInput, CalibrationOptions, DefaultCalibrationInput, HomeMeasurement, JointFit,
+    Measured, SpindleCircle, Step, SweepPose, calibrate, calibrate_with,
 };
 use hexcal_core::fit::FitError;
 use hexcal_core::frame::FrameError;
@@ -164,4 +164,52 @@ fn non_finite_measurement_is_named() {
         calibrate(&input).unwrap_err(),
         CalibrationError::Fit { step: Step::TablePlane, error: FitError::NonFinite { index: 5 } }
     );
+}
+
+/// A genhexkins-style machine with the platform above its base (`hexcal_tests::machines`),
+/// as a machine file would describe it: joints on circles, the base pairs split.
+fn platform_above_config() -> MachineConfig {
+    use hexcal::config::Assembly;
+    let mut config = MachineConfig::default();
+    config.name = "genhexkins-style, platform above the base".into();
+    let g = &mut config.geometry;
+    g.base_radius_mm = 26.5 * 25.4;
+    g.base_height_mm = 50.0;
+    g.base_angles_deg = [148.72, 31.28, 28.72, 271.28, 268.72, 151.28];
+    g.platform_radius_mm = 11.543 * 25.4;
+    g.platform_height_mm = 100.0;
+    g.platform_angles_deg = [94.97, 85.03, -25.03, -34.97, 214.97, 205.03];
+    g.home_height_mm = 20.0 * 25.4 + 50.0 - 100.0;
+    g.platform_gauge_points_mm = [[-150.0, -100.0, 120.0], [150.0, -100.0, 150.0], [0.0, 180.0, 130.0]];
+    g.stroke_min_mm = -200.0;
+    g.stroke_max_mm = 250.0;
+    g.assembly = Assembly::PlatformAboveBase;
+    config.plan.sweep_reach_mm = 120.0;
+    config.plan.sweep_tilt_deg = 8.0;
+    config
+}
+
+#[test]
+fn perfect_data_calibrates_a_platform_above_machine() {
+    let config = platform_above_config();
+    config.validate().unwrap();
+    let data = PerfectDataset::build(&config).unwrap();
+    assert_eq!(data.truth.hexapod.assembly(), hexcal_core::AssemblyMode::PlatformAboveBase);
+    let input = data.input(&mut NoErrors);
+    for options in [JointFit::Concentric, JointFit::Separate] {
+        let cal = calibrate_with(&input, &CalibrationOptions { joint_fit: options }).unwrap();
+        assert_eq!(cal.hexapod.assembly(), hexcal_core::AssemblyMode::PlatformAboveBase);
+        let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.truth.hexapod.to_parameters());
+        println!("platform above, {options:?}: largest parameter error {e:e} ({})", hexcal::params::name(i));
+        assert!(e <= 1e-9, "parameter {i}: {e:e}");
+    }
+}
+
+#[test]
+fn a_machine_file_whose_assembly_contradicts_its_home_pose_is_refused() {
+    let mut config = platform_above_config();
+    config.geometry.assembly = hexcal::config::Assembly::PlatformBelowBase;
+    let err = hexcal::machine::Machine::nominal(&config.geometry).unwrap_err();
+    assert!(matches!(err, hexcal::machine::MachineError::AssemblyMismatch { .. }), "{err:?}");
+    assert!(err.to_string().contains("platform-above-base"), "{err}");
 }
