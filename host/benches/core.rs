@@ -12,7 +12,7 @@ use hexcal::dataset::PerfectDataset;
 use hexcal::montecarlo::{Job, trial};
 use hexcal_core::calibration::calibrate;
 use hexcal_core::fit::{fit_circle, fit_concentric_spheres, fit_sphere};
-use hexcal_core::kinematics::{forward, jacobian, strut_lengths_mm};
+use hexcal_core::kinematics::{FkOptions, forward, forward_with, jacobian, strut_lengths_mm};
 use hexcal_core::{Pose, nominal};
 use nalgebra::{Point3, Vector3};
 
@@ -50,14 +50,17 @@ fn kinematics(c: &mut Criterion) {
         println!("{name}: {it} iterations");
         c.bench_function(name, |b| b.iter(|| forward(black_box(&hex), black_box(&lengths), black_box(&warm))));
     }
+    // Yaw 90° is near the rotational singularity (Hadamard ratio 6e-4): timed with the
+    // conditioning threshold lowered below it, as a controller that must run there would.
+    let near_singular = FkOptions { min_hadamard_ratio: 1e-4, ..FkOptions::default() };
     for yaw in [60.0, 90.0] {
         let p = Pose::from_xyz_abc_deg(30.0, -20.0, 420.0, 5.0, -4.0, yaw).unwrap();
         let l = strut_lengths_mm(&hex, &p);
         let warm = p.displaced(&Vector3::new(1.0, 0.0, 0.0), &Vector3::new(0.0, 0.0, 0.01));
-        let it = forward(&hex, &l, &warm).unwrap().iterations;
+        let it = forward_with(&hex, &l, &warm, &near_singular).unwrap().iterations;
         println!("fk_f64_yaw{yaw}: {it} iterations");
         c.bench_function(&format!("fk_f64_yaw{yaw}_1mm"), |b| {
-            b.iter(|| forward(black_box(&hex), black_box(&l), black_box(&warm)))
+            b.iter(|| forward_with(black_box(&hex), black_box(&l), black_box(&warm), black_box(&near_singular)))
         });
     }
 }

@@ -198,7 +198,8 @@ pub struct FkSolution<T: Real> {
     pub iterations: u32,
     /// Largest strut-length residual |lᵢ(pose) − Lᵢ| at the solution, mm.
     pub residual_mm: T,
-    /// The Jacobian's conditioning at the solution.
+    /// The Jacobian's conditioning at the solution (its determinant from the last step's
+    /// factorisation, one converging step away: see `finish` in the source).
     pub conditioning: Conditioning<T>,
 }
 
@@ -241,8 +242,9 @@ pub fn forward_with<T: Real>(
     let mut iterate = Iterate { pose: *warm_start, geometry: StrutGeometry::zeros(), residuals: [T::zero(); STRUTS] };
     iterate.geometry.update(hex, warm_start);
     iterate.update_residuals(&target);
-    // The sign of the Jacobian's determinant at the warm start, from the first step.
-    let mut warm_determinant: Option<T> = None;
+    // The Jacobian's determinant at the warm start (the first step's) and at the last iterate
+    // (the last step's).
+    let mut determinants: Option<(T, T)> = None;
     for iterations in 0..options.max_iterations {
         // The squared norm carries any NaN or infinity in the residuals.
         let norm = iterate.squared_norm();
@@ -250,7 +252,7 @@ pub fn forward_with<T: Real>(
             return Err(FkError::NonFinite);
         }
         if iterate.converged(&target) {
-            return finish(hex, &iterate, lengths_mm, iterations, warm_determinant, &target, options);
+            return finish(hex, &iterate, lengths_mm, iterations, determinants, &target, options);
         }
         let g = iterate.residuals.map(|r| -r);
         let step = match newton_step(&iterate.geometry, &g, &target.limits) {
@@ -260,14 +262,14 @@ pub fn forward_with<T: Real>(
                 return Err(diagnose(hex, lengths_mm, error));
             }
         };
-        warm_determinant.get_or_insert(step.determinant);
+        determinants = Some((determinants.map_or(step.determinant, |(warm, _)| warm), step.determinant));
         if !iterate.line_search(hex, &step.delta, &target, norm) {
             let residual_mm = iterate.largest_residual_mm(lengths_mm);
             return Err(diagnose(hex, lengths_mm, FkError::Stalled { iterations: iterations + 1, residual_mm }));
         }
     }
     if iterate.converged(&target) {
-        return finish(hex, &iterate, lengths_mm, options.max_iterations, warm_determinant, &target, options);
+        return finish(hex, &iterate, lengths_mm, options.max_iterations, determinants, &target, options);
     }
     let residual_mm = iterate.largest_residual_mm(lengths_mm);
     Err(diagnose(hex, lengths_mm, FkError::NotConverged { iterations: options.max_iterations, residual_mm }))
@@ -375,27 +377,40 @@ impl<T: Real> Iterate<T> {
 }
 
 /// The converged iterate as a solution, after the assembly-mode, branch and conditioning
-/// tests. The Jacobian is factorised once more at the solution for its determinant (the
-/// steps' factorisations were at the iterates before it); `warm_determinant` is the first
-/// step's, at the warm start (`None` when the warm start already met the tolerance, and then
-/// the solution is the warm start).
+/// tests. `determinants` are the Jacobian's at the warm start and at the last iterate, from
+/// the first and the last step's factorisations (`None` when the warm start already met the
+/// tolerance: the solution is then the warm start, and its Jacobian is factorised here).
+///
+/// The last iterate is one converging step from the solution (at most about 1e-3 mm and
+/// 1e-5 rad from a start 1 mm / 0.01 rad away, with the order-three convergence), so its
+/// determinant stands for the solution's: the relative difference is of the order of that
+/// step over the platform radius. The two could differ in sign only with the singular
+/// surface within that step of the solution, where the Hadamard ratio is of the same small
+/// order and the ratio test refuses the solution anyway. Using it spares a factorisation per
+/// solve; the ratio itself is formed from the solution's own strut vectors.
 fn finish<T: Real>(
     hex: &Hexapod<T>,
     iterate: &Iterate<T>,
     lengths_mm: &[T; STRUTS],
     iterations: u32,
-    warm_determinant: Option<T>,
+    determinants: Option<(T, T)>,
     target: &Target<T>,
     options: &FkOptions<T>,
 ) -> Result<FkSolution<T>, FkError<T>> {
     if iterate.geometry.is_mirror_assembly(hex) {
         return Err(FkError::MirrorAssembly);
     }
-    let determinant = jacobian_determinant(&iterate.geometry, &target.limits)
-        .map_err(|s| FkError::Singular { iterations, pivot_ratio: s.pivot_ratio })?;
+    let (warm, determinant) = match determinants {
+        Some(pair) => pair,
+        None => {
+            let at_warm = jacobian_determinant(&iterate.geometry, &target.limits)
+                .map_err(|s| FkError::Singular { iterations, pivot_ratio: s.pivot_ratio })?;
+            (at_warm, at_warm)
+        }
+    };
     let hadamard_ratio = iterate.geometry.hadamard_ratio(determinant);
     let determinant_positive = determinant > T::zero();
-    if warm_determinant.is_some_and(|warm| (warm > T::zero()) != determinant_positive) {
+    if (warm > T::zero()) != determinant_positive {
         return Err(FkError::BranchChange { iterations, hadamard_ratio });
     }
     if !(hadamard_ratio >= options.min_hadamard_ratio) {
