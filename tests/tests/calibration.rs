@@ -170,8 +170,8 @@ fn non_finite_measurement_is_named() {
 /// as a machine file would describe it: joints on circles, the base pairs split.
 fn platform_above_config() -> MachineConfig {
     use hexcal::config::Assembly;
-    let mut config = MachineConfig::default();
-    config.name = "genhexkins-style, platform above the base".into();
+    let mut config =
+        MachineConfig { name: "genhexkins-style, platform above the base".into(), ..MachineConfig::default() };
     let g = &mut config.geometry;
     g.base_radius_mm = 26.5 * 25.4;
     g.base_height_mm = 50.0;
