@@ -170,10 +170,12 @@ impl<T: Real> Default for FkOptions<T> {
 }
 
 /// The default smallest Hadamard ratio of the Jacobian at an accepted solution
-/// ([`FkOptions::min_hadamard_ratio`]). See `docs/ACCURACY.md` for how it was chosen: over
-/// the built-in machine's documented workspace the ratio is at least 0.xx, over the
-/// genhexkins sample machine's at least 0.xx, and the branch changes found near singular
-/// configurations all came with ratios below it or with the determinant's sign changed.
+/// ([`FkOptions::min_hadamard_ratio`]), chosen from measurements (`docs/ACCURACY.md`): over
+/// the built-in machine's documented workspace the ratio is at least 0.142, over the
+/// genhexkins-style test machine's at least 0.662, and every other exact solution that forward
+/// kinematics found near the genhexkins-style machine's yaw-90° singular surface from a start
+/// 1 mm / 0.01 rad away had a ratio below 0.005. It refuses poses within about 0.8° of that
+/// surface, and the built-in machine at yaw 90° (ratio 6e-4).
 pub const DEFAULT_MIN_HADAMARD_RATIO: f64 = 0.01;
 
 /// How well the solution's strut lengths determine the pose.
