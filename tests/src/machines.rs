@@ -13,7 +13,6 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test support: failures stop loudly
 
 use hexcal_core::hexapod::AssemblyMode;
-use hexcal_core::kinematics::strut_lengths_mm;
 use hexcal_core::{Hexapod, Pose, nominal};
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rand::Rng;
@@ -161,14 +160,5 @@ pub fn built_in() -> TestMachine {
 }
 
 fn home_lengths(base: &[Point3<f64>; 6], platform: &[Point3<f64>; 6], home: &Pose<f64>) -> [f64; 6] {
-    // A provisional model only to evaluate the home lengths with the core's own IK.
-    let provisional = Hexapod::new_unchecked(
-        *base,
-        *platform,
-        [1.0; 6],
-        Point3::origin(),
-        Vector3::z(),
-        AssemblyMode::PlatformAboveBase,
-    );
-    strut_lengths_mm(&provisional, home)
+    core::array::from_fn(|i| (home.transform_point(&platform[i]) - base[i]).norm())
 }
