@@ -20,8 +20,6 @@ pub mod output;
 pub mod params;
 pub mod plan;
 pub mod plots;
-pub mod reference;
 pub mod report;
 pub mod simulate;
 pub mod stats;
-pub mod synthetic;

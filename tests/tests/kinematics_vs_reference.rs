@@ -2,7 +2,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code: failures should stop loudly
 
-use hexcal::reference;
+use hexcal_tests::reference;
 use hexcal_core::kinematics::{forward, strut_lengths_mm};
 use hexcal_core::{Pose, nominal};
 

@@ -1,5 +1,5 @@
 //! How sphere-fit accuracy degrades with the cap angle (docs/FITS.md):
-//! `cargo run --release -p hexcal --example cap_accuracy`.
+//! `cargo run --release -p hexcal-tests --example cap_accuracy`.
 //!
 //! 48 points on a golden-angle spiral over a cap of radius 400 mm (the gauge fixture's
 //! distance from its base joint), normal noise of σ = 10 µm per coordinate, 2000 repetitions
@@ -11,7 +11,7 @@ use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
 fn cap(rng: &mut Pcg64, r: f64, cap_deg: f64, n: usize, phase: f64, sigma: f64) -> Vec<Point3<f64>> {
-    hexcal::synthetic::cap_points(Point3::origin(), r, Vector3::new(0.2, 0.1, -1.0), cap_deg, n, phase, sigma, rng)
+    hexcal_tests::synthetic::cap_points(Point3::origin(), r, Vector3::new(0.2, 0.1, -1.0), cap_deg, n, phase, sigma, rng)
 }
 
 fn main() {

@@ -1,5 +1,5 @@
 //! How far the f32 fits are from the f64 fits of the same points, against cap angle
-//! (docs/FITS.md): `cargo run --release -p hexcal --example f32_fit_accuracy`.
+//! (docs/FITS.md): `cargo run --release -p hexcal-tests --example f32_fit_accuracy`.
 //!
 //! 48 points on a golden-angle spiral over a cap of a 400 mm sphere centred where a base joint
 //! of the built-in machine sits ((700, 0, 1560) mm, so that f32 rounds coordinates of the size
@@ -26,7 +26,7 @@ fn sphere_row(centre: Point3<f64>, cap_deg: f64, sigma: f64, reps: u32) -> (f64,
     let (mut worst, mut sum2, mut worst_cc, mut sum2_cc, mut failures) = (0.0_f64, 0.0, 0.0_f64, 0.0, 0);
     for k in 0..reps {
         let phase = f64::from(k) * 0.37;
-        let pts = hexcal::synthetic::cap_points(centre, 400.0, axis, cap_deg, 48, phase, sigma, &mut rng);
+        let pts = hexcal_tests::synthetic::cap_points(centre, 400.0, axis, cap_deg, 48, phase, sigma, &mut rng);
         let (p32, p64) = to_f32(&pts);
         match (fit_sphere(&p32), fit_sphere(&p64)) {
             (Ok((a, _)), Ok((b, _))) => {
@@ -36,8 +36,8 @@ fn sphere_row(centre: Point3<f64>, cap_deg: f64, sigma: f64, reps: u32) -> (f64,
             }
             _ => failures += 1,
         }
-        let a = hexcal::synthetic::cap_points(centre, 402.0, axis, cap_deg, 24, phase, sigma, &mut rng);
-        let b = hexcal::synthetic::cap_points(centre, 398.0, axis, cap_deg, 24, phase + 1.3, sigma, &mut rng);
+        let a = hexcal_tests::synthetic::cap_points(centre, 402.0, axis, cap_deg, 24, phase, sigma, &mut rng);
+        let b = hexcal_tests::synthetic::cap_points(centre, 398.0, axis, cap_deg, 24, phase + 1.3, sigma, &mut rng);
         let ((a32, a64), (b32, b64)) = (to_f32(&a), to_f32(&b));
         match (fit_concentric_spheres(&[&a32[..], &b32[..]]), fit_concentric_spheres(&[&a64[..], &b64[..]])) {
             (Ok((x, _)), Ok((y, _))) => {
@@ -76,7 +76,7 @@ fn main() {
     let mut rng = Pcg64::seed_from_u64(7);
     let (mut worst, mut failures) = (0.0_f64, 0);
     for _ in 0..reps {
-        let pts = hexcal::synthetic::circle_points(
+        let pts = hexcal_tests::synthetic::circle_points(
             Point3::new(120.0, -80.0, 650.0),
             60.0,
             Vector3::new(0.05, -0.02, 1.0),

@@ -1,6 +1,6 @@
 #![allow(missing_docs, clippy::unwrap_used)] // criterion macros generate undocumented items
 //! Benchmarks of the core's hot paths and the Monte Carlo trial (docs/BENCHMARKS.md):
-//! `cargo bench -p hexcal --bench core`.
+//! `cargo bench -p hexcal-tests --bench core`.
 
 use std::hint::black_box;
 
@@ -19,7 +19,7 @@ use nalgebra::{Point3, Vector3};
 /// 10 µm of noise on a ±`cap_deg` cap, so the fits iterate as on real data.
 fn cap(centre: Point3<f64>, r: f64, cap_deg: f64, n: usize, phase: f64) -> Vec<Point3<f64>> {
     let mut rng = hexcal::montecarlo::trial_rng(5, 0);
-    hexcal::synthetic::cap_points(centre, r, Vector3::new(0.2, 0.1, -1.0), cap_deg, n, phase, 0.01, &mut rng)
+    hexcal_tests::synthetic::cap_points(centre, r, Vector3::new(0.2, 0.1, -1.0), cap_deg, n, phase, 0.01, &mut rng)
 }
 
 fn kinematics(c: &mut Criterion) {
