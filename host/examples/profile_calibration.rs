@@ -7,9 +7,9 @@
 use std::hint::black_box;
 use std::process::ExitCode;
 
-use hexcal::budget::{ErrorModel, Sampler, Sources};
 use hexcal::config::MachineConfig;
-use hexcal::dataset::PerfectDataset;
+use hexcal::procedure::budget::{ErrorModel, Sampler, Sources};
+use hexcal::procedure::dataset::PerfectDataset;
 use hexcal_core::calibration::calibrate;
 
 fn main() -> ExitCode {
@@ -30,7 +30,7 @@ fn main() -> ExitCode {
         }
     };
     let model = ErrorModel::new(&config.budget, Sources::All);
-    let mut rng = hexcal::montecarlo::trial_rng(1, 1);
+    let mut rng = hexcal::propagation::montecarlo::trial_rng(1, 1);
     let input = data.input(&mut Sampler { model: &model, rng: &mut rng });
     let start = std::time::Instant::now();
     for _ in 0..calibrations {

@@ -3,23 +3,24 @@
 //! The std side of hexcal: machine descriptions, error budgets, the simulation of the
 //! calibration procedure on a physical machine, the Monte Carlo propagation of the
 //! instrument's and the machine's uncertainty through the sequential calibration
-//! (Jokiel, Ziegert, Bieg 2001, §2 steps 1–6; GUM Supplement 1), and independent reference
-//! solvers that cross-check the embedded arithmetic of `hexcal-core`.
+//! (Jokiel, Ziegert, Bieg 2001, §2 steps 1–6; GUM Supplement 1), the simulated acceptance
+//! tests, and the outputs.
+//!
+//! The modules follow the path the data takes:
+//!
+//! - [`config`]: the machine file (TOML) and its validation;
+//! - [`machine`]: the nominal and the physical machine, and the plan's strut sweeps;
+//! - [`procedure`]: the error budgets and the error model, the perfect dataset of the plan
+//!   executed on the physical machine, and the measurement geometry that corrupts it;
+//! - [`propagation`]: the Monte Carlo engine, its statistics, the linearised propagation,
+//!   and the runs the `hexcal` command makes (shards, merge, adaptive, contributions);
+//! - [`acceptance`]: the ISO 230-4 circular and ISO 230-2 positioning tests;
+//! - [`output`]: raw trial streams, tables, JSON and CSV, plots, the dataset export, and the
+//!   parameter names.
 
 pub mod acceptance;
-pub mod bench;
-pub mod budget;
 pub mod config;
-pub mod dataset;
-pub mod export;
-pub mod linear;
 pub mod machine;
-pub mod measure;
-pub mod montecarlo;
 pub mod output;
-pub mod params;
-pub mod plan;
-pub mod plots;
-pub mod report;
-pub mod simulate;
-pub mod stats;
+pub mod procedure;
+pub mod propagation;

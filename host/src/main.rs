@@ -4,10 +4,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use hexcal::budget::render;
 use hexcal::config::MachineConfig;
-use hexcal::report::{render_acceptance, render_contributions, render_parameters, render_residuals};
-use hexcal::simulate::{Options, merge, simulate};
+use hexcal::output::report::{render_acceptance, render_contributions, render_parameters, render_residuals};
+use hexcal::procedure::budget::render;
+use hexcal::propagation::run::{Options, merge, simulate};
 
 /// Calibration uncertainty of hexapod machine tools (Jokiel, Ziegert & Bieg 2001; GUM S1).
 #[derive(Parser)]
@@ -134,7 +134,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
             }
             let config = load(machine.as_ref())?;
             if let Some(path) = export_dataset {
-                hexcal::export::write_dataset(&config, &path)?;
+                hexcal::output::export::write_dataset(&config, &path)?;
                 println!("perfect dataset written to {}", path.display());
                 return Ok(());
             }
@@ -180,7 +180,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         }
         Command::Bench { machine, trials, repeat } => {
             let config = load(machine.as_ref())?;
-            hexcal::bench::run(&config, trials, repeat)?;
+            hexcal::propagation::bench::run(&config, trials, repeat)?;
         }
         Command::Merge { shards, out } => {
             let summary = merge(&shards, out.as_deref(), true)?;

@@ -6,10 +6,10 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hexcal::acceptance::{Acceptance, TestPath};
-use hexcal::budget::{ErrorModel, NoErrors, Sources};
 use hexcal::config::MachineConfig;
-use hexcal::dataset::PerfectDataset;
-use hexcal::montecarlo::{Job, trial};
+use hexcal::procedure::budget::{ErrorModel, NoErrors, Sources};
+use hexcal::procedure::dataset::PerfectDataset;
+use hexcal::propagation::montecarlo::{Job, trial};
 use hexcal_core::calibration::calibrate;
 use hexcal_core::fit::{fit_circle, fit_concentric_spheres, fit_sphere};
 use hexcal_core::kinematics::{FkOptions, forward, forward_with, jacobian, strut_lengths_mm};
@@ -18,7 +18,7 @@ use nalgebra::{Point3, Vector3};
 
 /// 10 µm of noise on a ±`cap_deg` cap, so the fits iterate as on real data.
 fn cap(centre: Point3<f64>, r: f64, cap_deg: f64, n: usize, phase: f64) -> Vec<Point3<f64>> {
-    let mut rng = hexcal::montecarlo::trial_rng(5, 0);
+    let mut rng = hexcal::propagation::montecarlo::trial_rng(5, 0);
     hexcal_tests::synthetic::cap_points(centre, r, Vector3::new(0.2, 0.1, -1.0), cap_deg, n, phase, 0.01, &mut rng)
 }
 
@@ -89,8 +89,8 @@ fn calibration(c: &mut Criterion) {
     let config = MachineConfig::default();
     let data = PerfectDataset::build(&config).unwrap();
     let model = ErrorModel::new(&config.budget, Sources::All);
-    let mut rng = hexcal::montecarlo::trial_rng(1, 1);
-    let input = data.input(&mut hexcal::budget::Sampler { model: &model, rng: &mut rng });
+    let mut rng = hexcal::propagation::montecarlo::trial_rng(1, 1);
+    let input = data.input(&mut hexcal::procedure::budget::Sampler { model: &model, rng: &mut rng });
     c.bench_function("calibration_default_plan", |b| b.iter(|| calibrate(black_box(&input))));
     let perfect = data.input(&mut NoErrors);
     c.bench_function("calibration_default_plan_perfect", |b| b.iter(|| calibrate(black_box(&perfect))));
@@ -98,8 +98,8 @@ fn calibration(c: &mut Criterion) {
         let mut i = 0;
         b.iter(|| {
             i += 1;
-            let mut rng = hexcal::montecarlo::trial_rng(1, i);
-            data.input(&mut hexcal::budget::Sampler { model: &model, rng: &mut rng })
+            let mut rng = hexcal::propagation::montecarlo::trial_rng(1, i);
+            data.input(&mut hexcal::procedure::budget::Sampler { model: &model, rng: &mut rng })
         })
     });
     let job = Job { data: &data, model: &model, acceptance: None, seed: 1 };
@@ -112,7 +112,7 @@ fn calibration(c: &mut Criterion) {
     });
     let mut xy = config.tests.clone();
     xy.ball_bar.truncate(1);
-    let acceptance = Acceptance::new(&xy, &data.truth).unwrap().circles_only();
+    let acceptance = Acceptance::new(&xy, &data.procedure.truth).unwrap().circles_only();
     let full = Job { acceptance: Some(&acceptance), ..job };
     c.bench_function("monte_carlo_trial_with_xy_ballbar", |b| {
         let mut i = 0;
@@ -121,15 +121,15 @@ fn calibration(c: &mut Criterion) {
             trial(&full, i)
         })
     });
-    let path = TestPath::circle(&data.truth, &xy.ball_bar[0], 150.0, 360, false).unwrap();
+    let path = TestPath::circle(&data.procedure.truth, &xy.ball_bar[0], 150.0, 360, false).unwrap();
     let point = &path.points[37];
     let model = hexcal_core::calibration::calibrate(&input).unwrap().hexapod;
-    let correction = hexcal_core::correction::StrutCorrection::ideal(data.truth.stroke).unwrap();
+    let correction = hexcal_core::correction::StrutCorrection::ideal(data.procedure.truth.stroke).unwrap();
     c.bench_function("ballbar_point_one_newton_step", |b| {
-        b.iter(|| point.actual(&data.truth, black_box(&model), &correction, &mut NoErrors))
+        b.iter(|| point.actual(&data.procedure.truth, black_box(&model), &correction, &mut NoErrors))
     });
     c.bench_function("ballbar_point_full_fk", |b| {
-        b.iter(|| point.actual_exact(&data.truth, black_box(&model), &correction, &[0.0; 6]))
+        b.iter(|| point.actual_exact(&data.procedure.truth, black_box(&model), &correction, &[0.0; 6]))
     });
 }
 

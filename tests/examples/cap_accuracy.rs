@@ -11,7 +11,16 @@ use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
 fn cap(rng: &mut Pcg64, r: f64, cap_deg: f64, n: usize, phase: f64, sigma: f64) -> Vec<Point3<f64>> {
-    hexcal_tests::synthetic::cap_points(Point3::origin(), r, Vector3::new(0.2, 0.1, -1.0), cap_deg, n, phase, sigma, rng)
+    hexcal_tests::synthetic::cap_points(
+        Point3::origin(),
+        r,
+        Vector3::new(0.2, 0.1, -1.0),
+        cap_deg,
+        n,
+        phase,
+        sigma,
+        rng,
+    )
 }
 
 fn main() {

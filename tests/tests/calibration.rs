@@ -3,9 +3,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code: failures should stop loudly
 
-use hexcal::budget::NoErrors;
 use hexcal::config::MachineConfig;
-use hexcal::dataset::PerfectDataset;
+use hexcal::procedure::budget::NoErrors;
+use hexcal::procedure::dataset::PerfectDataset;
 use hexcal_core::calibration::{
     CalibrationError, CalibrationInput, CalibrationOptions, DefaultCalibrationInput, HomeMeasurement, JointFit,
     Measured, SpindleCircle, Step, SweepPose, calibrate, calibrate_with,
@@ -32,8 +32,8 @@ fn worst_error(got: &[f64; 47], want: &[f64; 47]) -> (usize, f64) {
 fn perfect_data_gives_every_parameter_to_rounding_in_f64() {
     let (data, input) = perfect();
     let cal = calibrate(&input).unwrap();
-    let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.truth.hexapod.to_parameters());
-    println!("f64: largest parameter error {e:e} ({})", hexcal::params::name(i));
+    let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.procedure.truth.hexapod.to_parameters());
+    println!("f64: largest parameter error {e:e} ({})", hexcal::output::params::name(i));
     assert!(e <= 1e-9, "parameter {i}: {e:e}");
     // Diagnostics reflect perfect data.
     assert!(cal.diagnostics.base_joints.iter().all(|s| s.rms_mm < 1e-9 && s.points == 48));
@@ -45,7 +45,7 @@ fn the_papers_separate_joint_fits_also_recover_perfect_data() {
     use hexcal_core::calibration::{CalibrationOptions, JointFit, calibrate_with};
     let (data, input) = perfect();
     let cal = calibrate_with(&input, &CalibrationOptions { joint_fit: JointFit::Separate }).unwrap();
-    let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.truth.hexapod.to_parameters());
+    let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.procedure.truth.hexapod.to_parameters());
     assert!(e <= 1e-9, "parameter {i}: {e:e}");
 }
 
@@ -92,8 +92,8 @@ fn perfect_data_in_f32_within_measured_bound() {
     let (data, input) = perfect();
     let cal = calibrate(&to_f32(&input)).unwrap();
     let got = cal.hexapod.to_parameters().map(f64::from);
-    let (i, e) = worst_error(&got, &data.truth.hexapod.to_parameters());
-    println!("f32: largest parameter error {e:e} ({})", hexcal::params::name(i));
+    let (i, e) = worst_error(&got, &data.procedure.truth.hexapod.to_parameters());
+    println!("f32: largest parameter error {e:e} ({})", hexcal::output::params::name(i));
     // Measured 2.5e-3 mm (L0_1; docs/ACCURACY.md): f32 rounding of coordinates ~2 m from
     // the tracker (≈1e-4 mm) magnified by the small-cap sphere fits. Bound with 4× margin.
     assert!(e <= 0.015, "parameter {i}: {e:e}");
@@ -194,13 +194,13 @@ fn perfect_data_calibrates_a_platform_above_machine() {
     let config = platform_above_config();
     config.validate().unwrap();
     let data = PerfectDataset::build(&config).unwrap();
-    assert_eq!(data.truth.hexapod.assembly(), hexcal_core::AssemblyMode::PlatformAboveBase);
+    assert_eq!(data.procedure.truth.hexapod.assembly(), hexcal_core::AssemblyMode::PlatformAboveBase);
     let input = data.input(&mut NoErrors);
     for options in [JointFit::Concentric, JointFit::Separate] {
         let cal = calibrate_with(&input, &CalibrationOptions { joint_fit: options }).unwrap();
         assert_eq!(cal.hexapod.assembly(), hexcal_core::AssemblyMode::PlatformAboveBase);
-        let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.truth.hexapod.to_parameters());
-        println!("platform above, {options:?}: largest parameter error {e:e} ({})", hexcal::params::name(i));
+        let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.procedure.truth.hexapod.to_parameters());
+        println!("platform above, {options:?}: largest parameter error {e:e} ({})", hexcal::output::params::name(i));
         assert!(e <= 1e-9, "parameter {i}: {e:e}");
     }
 }

@@ -3,8 +3,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code: failures should stop loudly
 
-use hexcal_tests::reference;
 use hexcal_core::fit::{fit_circle, fit_concentric_spheres, fit_plane, fit_sphere};
+use hexcal_tests::reference;
 use hexcal_tests::{cap_points, circle_points};
 use nalgebra::{Point3, Vector3};
 

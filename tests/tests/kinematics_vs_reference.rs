@@ -2,9 +2,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code: failures should stop loudly
 
-use hexcal_tests::reference;
 use hexcal_core::kinematics::{forward, strut_lengths_mm};
 use hexcal_core::{Pose, nominal};
+use hexcal_tests::reference;
 
 #[test]
 fn forward_kinematics_agrees_with_reference() {

@@ -22,9 +22,9 @@ use hexcal_core::Hexapod;
 use hexcal_core::correction::StrutCorrection;
 use nalgebra::Vector3;
 
-use crate::budget::Draw;
 use crate::config::{CirclePlane, Tests};
 use crate::machine::Machine;
+use crate::procedure::budget::Draw;
 
 /// Where the true machine puts the tool for each point of `path` when `model` commands it.
 ///

@@ -5,9 +5,9 @@ use hexcal_core::kinematics::lengths_and_jacobian;
 use hexcal_core::{Hexapod, Pose};
 use nalgebra::{Matrix3x6, Vector3, Vector6};
 
-use crate::budget::Draw;
 use crate::config::{BallBar, CirclePlane};
 use crate::machine::Machine;
+use crate::procedure::budget::Draw;
 
 /// One commanded pose of a test, with what the true machine does near it.
 #[derive(Clone, Debug, PartialEq)]

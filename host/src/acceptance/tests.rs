@@ -1,19 +1,19 @@
 use super::*;
-use crate::budget::{ErrorModel, NoErrors, Sampler, Sources};
 use crate::config::MachineConfig;
-use crate::dataset::PerfectDataset;
+use crate::procedure::budget::{ErrorModel, NoErrors, Sampler, Sources};
+use crate::procedure::dataset::PerfectDataset;
 use hexcal_core::calibration::calibrate;
 
 fn setup() -> (MachineConfig, PerfectDataset, Acceptance) {
     let config = MachineConfig::default();
     let data = PerfectDataset::build(&config).unwrap();
-    let acc = Acceptance::new(&config.tests, &data.truth).unwrap();
+    let acc = Acceptance::new(&config.tests, &data.procedure.truth).unwrap();
     (config, data, acc)
 }
 
 fn noisy_model(config: &MachineConfig, data: &PerfectDataset, seed: u64) -> Hexapod<f64> {
     let model = ErrorModel::new(&config.budget, Sources::All);
-    let mut rng = crate::montecarlo::trial_rng(seed, 0);
+    let mut rng = crate::propagation::montecarlo::trial_rng(seed, 0);
     calibrate(&data.input(&mut Sampler { model: &model, rng: &mut rng })).unwrap().hexapod
 }
 
@@ -25,8 +25,8 @@ fn one_newton_step_matches_full_forward_kinematics() {
         let model = noisy_model(&config, &data, seed);
         for (_, _, path) in &acc.circles {
             for p in &path.points {
-                let one = p.actual(&data.truth, &model, &acc.correction, &mut NoErrors).unwrap();
-                let exact = p.actual_exact(&data.truth, &model, &acc.correction, &[0.0; 6]).unwrap();
+                let one = p.actual(&data.procedure.truth, &model, &acc.correction, &mut NoErrors).unwrap();
+                let exact = p.actual_exact(&data.procedure.truth, &model, &acc.correction, &[0.0; 6]).unwrap();
                 worst = worst.max((one - exact).norm());
             }
         }
@@ -38,7 +38,7 @@ fn one_newton_step_matches_full_forward_kinematics() {
 #[test]
 fn the_true_model_with_no_errors_passes_every_test_perfectly() {
     let (_, data, acc) = setup();
-    let (figures, traces) = acc.run(&data.truth, &data.truth.hexapod, &mut NoErrors, true).unwrap();
+    let (figures, traces) = acc.run(&data.procedure.truth, &data.procedure.truth.hexapod, &mut NoErrors, true).unwrap();
     assert_eq!(figures.len(), acc.figure_count());
     assert_eq!(figures.len(), figure_names(&acc.config).len());
     for (name, f) in figure_names(&acc.config).iter().zip(&figures) {
@@ -51,8 +51,8 @@ fn the_true_model_with_no_errors_passes_every_test_perfectly() {
 fn calibration_beats_the_nominal_model() {
     let (config, data, acc) = setup();
     let calibrated = noisy_model(&config, &data, 1);
-    let (cal, _) = acc.run(&data.truth, &calibrated, &mut NoErrors, false).unwrap();
-    let (nom, _) = acc.run(&data.truth, &data.nominal.hexapod, &mut NoErrors, false).unwrap();
+    let (cal, _) = acc.run(&data.procedure.truth, &calibrated, &mut NoErrors, false).unwrap();
+    let (nom, _) = acc.run(&data.procedure.truth, &data.procedure.nominal.hexapod, &mut NoErrors, false).unwrap();
     // G of the XY circle, clockwise.
     assert!(cal[0] < nom[0], "calibrated G {} mm, nominal {} mm", cal[0], nom[0]);
 }

@@ -5,8 +5,8 @@
 use hexcal_core::calibration::{DefaultCalibrationInput, HomeMeasurement, Measured, SpindleCircle, SweepPose};
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 
-use crate::budget::{Beam, Draw};
-use crate::dataset::PerfectDataset;
+use crate::procedure::budget::{Beam, Draw};
+use crate::procedure::physical::PhysicalProcedure;
 
 /// A tracker station as a rotation and translation: p_meas = R⁻¹·(p_M − t).
 #[derive(Clone, Debug, PartialEq)]
@@ -64,7 +64,7 @@ struct Home {
     beams: [Beam; 3],
 }
 
-/// The precomputed measurement geometry of a [`PerfectDataset`].
+/// The precomputed measurement geometry of a [`PhysicalProcedure`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Measurements {
     stations: Vec<Station>,
@@ -88,31 +88,9 @@ fn point_motion(pose: &hexcal_core::Pose<f64>, p_s: &Point3<f64>, per_mm: &nalge
 }
 
 impl Measurements {
-    /// No geometry (a placeholder while the dataset is assembled).
-    #[must_use]
-    pub(crate) fn empty() -> Self {
-        let f = Fixed { meas: Vector3::zeros(), beam: Beam::to(&Vector3::x()) };
-        let home = Home { gauge: [Point3::origin(); 3], gauge_per_mm: [[Vector3::zeros(); 6]; 3], beams: [f.beam; 3] };
-        Self {
-            stations: Vec::new(),
-            r_points: Vec::new(),
-            table: Vec::new(),
-            x_axis: Vec::new(),
-            origin: f,
-            sweeps: Vec::new(),
-            spindle: Vec::new(),
-            spindle_platform: [f; 3],
-            home,
-            home_repeats: 0,
-            fixture_mm: 0.0,
-            offset_mm: 0.0,
-            fixture_offset_mm: 0.0,
-        }
-    }
-
     /// Precomputes the geometry of `data`.
     #[must_use]
-    pub fn new(data: &PerfectDataset) -> Self {
+    pub fn new(data: &PhysicalProcedure) -> Self {
         let stations: Vec<Station> = data.stations.iter().map(Station::new).collect();
         let s0 = &stations[0];
         let hex = &data.truth.hexapod;

@@ -1,5 +1,7 @@
 //! The nominal and the simulated physical ("true") machine built from a [`MachineConfig`].
 
+pub mod plan;
+
 use std::fmt;
 
 use hexcal_core::correction::Stroke;

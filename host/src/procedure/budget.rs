@@ -319,7 +319,7 @@ mod tests {
         let bound: f64 = b.base_half.iter().chain(&b.platform_half).map(|c| c.bound_mm).sum();
         let draws: Vec<f64> = (0..200_000).map(|_| model.strut_mm(&mut rng)).collect();
         assert!(draws.iter().all(|d| d.abs() <= bound));
-        let (mean, std) = crate::stats::mean_std(&draws);
+        let (mean, std) = crate::propagation::stats::mean_std(&draws);
         // Σ b²/3 over both halves: (253 + 227)e-6 / 3 mm².
         let expected = (480e-6_f64 / 3.0).sqrt();
         assert!(mean.abs() < 1e-4, "{mean}");

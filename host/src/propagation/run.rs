@@ -8,16 +8,16 @@ use hexcal_core::hexapod::PARAMETER_COUNT;
 use rayon::prelude::*;
 
 use crate::acceptance::{Acceptance, figure_names};
-use crate::budget::{ErrorModel, Sources};
 use crate::config::MachineConfig;
-use crate::dataset::PerfectDataset;
-use crate::linear::propagate;
-use crate::montecarlo::{
+use crate::output::raw::{RawHeader, RawWriter, read_raw, read_rows, write_json};
+use crate::output::report::{AcceptanceReport, Contributions, Envelope, RunSummary, rows};
+use crate::procedure::budget::{ErrorModel, Sources};
+use crate::procedure::dataset::PerfectDataset;
+use crate::propagation::linear::propagate;
+use crate::propagation::montecarlo::{
     Analysis, Job, Outcome, RESIDUALS, TrialResult, analyse, nominal_trial, run_adaptive, run_range, trial_with,
 };
-use crate::output::{RawHeader, RawWriter, read_raw, read_rows, write_json};
-use crate::report::{AcceptanceReport, Contributions, Envelope, RunSummary, rows};
-use crate::stats::{COVERAGE, correlation, summarise};
+use crate::propagation::stats::{COVERAGE, correlation, quantile_nearest_rank, summarise};
 
 /// Trials whose circular traces make the polar plot's median and 95 % envelope.
 pub const TRACE_TRIALS: u64 = 1000;
@@ -201,10 +201,9 @@ fn envelopes(job: &Job<'_>, trials: u64, names: Vec<String>) -> Vec<Envelope> {
             for k in 0..points {
                 let mut v: Vec<f64> = traces.iter().map(|tr| tr[t][k]).collect();
                 v.sort_by(f64::total_cmp);
-                let q = |p: f64| v[((p * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)];
-                median.push(q(0.5));
-                low.push(q(0.025));
-                high.push(q(0.975));
+                median.push(quantile_nearest_rank(&v, 0.5));
+                low.push(quantile_nearest_rank(&v, 0.025));
+                high.push(quantile_nearest_rank(&v, 0.975));
             }
             Envelope {
                 name: names.get(t).cloned().unwrap_or_default(),
@@ -263,11 +262,11 @@ fn summarise_run(config: &MachineConfig, job: &Job<'_>, analysis: &Analysis, opt
         trials: analysis.trials,
         failures: analysis.failures.clone(),
         coverage_probability: COVERAGE,
-        cap_half_angle_deg: job.data.cap_half_angle_deg,
+        cap_half_angle_deg: job.data.procedure.cap_half_angle_deg,
         adaptive: None,
         linear_inputs: linear.as_ref().map(|l| l.inputs),
-        parameters: rows(analysis, &job.data.truth.hexapod.to_parameters(), linear.as_ref()),
-        fit_residuals: crate::montecarlo::RESIDUAL_NAMES
+        parameters: rows(analysis, &job.data.procedure.truth.hexapod.to_parameters(), linear.as_ref()),
+        fit_residuals: crate::propagation::montecarlo::RESIDUAL_NAMES
             .iter()
             .map(|n| n.to_string())
             .zip(analysis.residuals.iter().copied())
@@ -277,7 +276,7 @@ fn summarise_run(config: &MachineConfig, job: &Job<'_>, analysis: &Analysis, opt
     })
 }
 
-fn summary_csv_row(name: &str, unit: &str, m: &crate::stats::Summary) -> Vec<String> {
+fn summary_csv_row(name: &str, unit: &str, m: &crate::propagation::stats::Summary) -> Vec<String> {
     vec![
         name.to_string(),
         unit.to_string(),
@@ -340,16 +339,16 @@ fn write_outputs(dir: &Path, summary: &RunSummary, results: &[TrialResult]) -> R
     let corr = correlation(results.iter().filter_map(|r| r.as_ref().ok().map(|o| &o.params)));
     let mut csv = csv::Writer::from_path(dir.join("correlation.csv"))?;
     let mut head = vec![String::from("parameter")];
-    head.extend(crate::params::names());
+    head.extend(crate::output::params::names());
     csv.write_record(&head)?;
     for (k, row) in corr.iter().enumerate() {
-        let mut rec = vec![crate::params::name(k)];
+        let mut rec = vec![crate::output::params::name(k)];
         rec.extend(row.iter().map(|c| format!("{c:.6}")));
         csv.write_record(&rec)?;
     }
     csv.flush()?;
     write_json(&dir.join("failures.json"), &summary.failures)?;
-    crate::plots::write_all(dir, summary, results)?;
+    crate::output::plots::write_all(dir, summary, results)?;
     Ok(())
 }
 
@@ -365,13 +364,13 @@ pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSumm
         std::fs::write(dir.join("machine.toml"), config.to_toml()?)?;
     }
     let model = ErrorModel::new(&config.budget, Sources::All);
-    let acceptance = if opts.acceptance { Some(Acceptance::new(&config.tests, &data.truth)?) } else { None };
+    let acceptance = if opts.acceptance { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
     let job = Job { data: &data, model: &model, acceptance: acceptance.as_ref(), seed: opts.seed };
     if let Some((k, n)) = opts.shard {
         let range = shard_range(opts.trials, k, n);
         let results = run_streaming(&job, opts, range.clone())?;
         if let Some(dir) = &opts.out {
-            write_json(&dir.join("failures.json"), &crate::montecarlo::failures(&results, range.start))?;
+            write_json(&dir.join("failures.json"), &crate::propagation::montecarlo::failures(&results, range.start))?;
         }
         return Ok(None);
     }
@@ -457,7 +456,7 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<Run
     }
     let data = PerfectDataset::build(&config)?;
     let model = ErrorModel::new(&config.budget, Sources::All);
-    let acceptance = if with_tests { Some(Acceptance::new(&config.tests, &data.truth)?) } else { None };
+    let acceptance = if with_tests { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
     let job = Job { data: &data, model: &model, acceptance: acceptance.as_ref(), seed };
     let opts = Options {
         trials: total,

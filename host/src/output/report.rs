@@ -5,10 +5,10 @@ use std::fmt::Write as _;
 use hexcal_core::hexapod::PARAMETER_COUNT;
 use serde::{Deserialize, Serialize};
 
-use crate::linear::Linear;
-use crate::montecarlo::{Adaptive, Analysis};
-use crate::params;
-use crate::stats::{Summary, Validation, validate_linear};
+use crate::output::params;
+use crate::propagation::linear::Linear;
+use crate::propagation::montecarlo::{Adaptive, Analysis};
+use crate::propagation::stats::{Summary, Validation, validate_linear};
 
 /// Significant digits of u(y) that set the numerical tolerance of the §8 validation.
 pub const VALIDATION_DIGITS: u32 = 1;

@@ -12,8 +12,8 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::montecarlo::{TrialResult, column, figure_column};
-use crate::report::{AcceptanceReport, Contributions, Envelope, GROUPS, RunSummary, group_rms};
+use crate::output::report::{AcceptanceReport, Contributions, Envelope, GROUPS, RunSummary, group_rms};
+use crate::propagation::montecarlo::{TrialResult, column, figure_column};
 
 type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
 

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use hexcal_core::hexapod::PARAMETER_COUNT;
 
-use crate::montecarlo::TrialResult;
+use crate::propagation::montecarlo::TrialResult;
 
 /// Magic bytes opening a raw trial file.
 pub const RAW_MAGIC: &[u8; 8] = b"HEXCALMC";
@@ -80,7 +80,7 @@ impl RawWriter {
     fn append_with(
         &mut self,
         rows: &[TrialResult],
-        values: impl Fn(&crate::montecarlo::Outcome) -> Vec<f64>,
+        values: impl Fn(&crate::propagation::montecarlo::Outcome) -> Vec<f64>,
     ) -> io::Result<()> {
         for r in rows {
             let row = r.as_ref().map_or_else(|_| vec![f64::NAN; self.values], &values);
@@ -163,7 +163,11 @@ mod tests {
         let header = RawHeader { seed: 5, first_index: 10, total_trials: 30, values: PARAMETER_COUNT as u32 };
         let mut w = RawWriter::create(&path, header).unwrap();
         let rows: Vec<TrialResult> = vec![
-            Ok(crate::montecarlo::Outcome { params: [1.5; PARAMETER_COUNT], figures: vec![], residuals: [0.0; 6] }),
+            Ok(crate::propagation::montecarlo::Outcome {
+                params: [1.5; PARAMETER_COUNT],
+                figures: vec![],
+                residuals: [0.0; 6],
+            }),
             Err("failed".into()),
         ];
         w.append(&rows).unwrap();

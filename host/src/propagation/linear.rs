@@ -12,8 +12,8 @@ use hexcal_core::hexapod::PARAMETER_COUNT;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use crate::budget::{Beam, Draw, ErrorModel};
-use crate::dataset::PerfectDataset;
+use crate::procedure::budget::{Beam, Draw, ErrorModel};
+use crate::procedure::dataset::PerfectDataset;
 
 /// A draw that is zero everywhere but at input `target`, where it is `sign` × u; it counts
 /// inputs in draw order and can record each input's standard uncertainty.

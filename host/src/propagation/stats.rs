@@ -53,6 +53,16 @@ fn symmetric_indices(m: usize, p: f64) -> (usize, usize) {
     (low, (low + q).min(m - 1))
 }
 
+/// The p-quantile of an ascending `sorted` sample by the nearest rank on the 0-based scale,
+/// y(round(p·(M − 1))): the rule of the ball-bar envelopes (median and 2.5 % / 97.5 %
+/// traces). NaN for an empty sample.
+#[must_use]
+pub fn quantile_nearest_rank(sorted: &[f64], p: f64) -> f64 {
+    let Some(last) = sorted.len().checked_sub(1) else { return f64::NAN };
+    let k = ((p * last as f64).round() as usize).min(last);
+    sorted.get(k).copied().unwrap_or(f64::NAN)
+}
+
 /// Summary of `values` (sorted in place).
 #[must_use]
 pub fn summarise(values: &mut [f64]) -> Summary {

@@ -4,10 +4,10 @@
 use std::time::Instant;
 
 use crate::acceptance::Acceptance;
-use crate::budget::{ErrorModel, Sources};
 use crate::config::MachineConfig;
-use crate::dataset::PerfectDataset;
-use crate::montecarlo::{Job, run_range};
+use crate::procedure::budget::{ErrorModel, Sources};
+use crate::procedure::dataset::PerfectDataset;
+use crate::propagation::montecarlo::{Job, run_range};
 
 /// Trials per second of `trials` calibration trials on `threads` threads, median of `repeat`.
 fn rate(job: &Job<'_>, trials: u64, threads: usize, repeat: usize) -> Result<f64, rayon::ThreadPoolBuildError> {
@@ -39,7 +39,7 @@ pub fn run(config: &MachineConfig, trials: u64, repeat: usize) -> Result<(), Box
     // Full trials: calibration plus the XY ball-bar test (2 × 360 points).
     let mut xy = config.tests.clone();
     xy.ball_bar.truncate(1);
-    let acceptance = Acceptance::new(&xy, &data.truth)?;
+    let acceptance = Acceptance::new(&xy, &data.procedure.truth)?;
     let circle_only = Acceptance::circles_only(acceptance);
     let full = Job { acceptance: Some(&circle_only), ..calibration };
     report("full trials (calibration + XY ball bar, 2 × 360 points)", &full, trials, cores, repeat)?;

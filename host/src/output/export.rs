@@ -8,9 +8,9 @@ use hexcal_core::calibration::{DefaultCalibrationInput, Measured};
 use nalgebra::Point3;
 use serde::Serialize;
 
-use crate::budget::NoErrors;
 use crate::config::{Budget, MachineConfig};
-use crate::dataset::PerfectDataset;
+use crate::procedure::budget::NoErrors;
+use crate::procedure::dataset::PerfectDataset;
 
 fn xyz(p: &Point3<f64>) -> [f64; 3] {
     [p.x, p.y, p.z]
@@ -96,7 +96,7 @@ fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, 
             .iter()
             .map(|h| Home { station: h.station, platform_points_mm: h.platform_points.map(|q| xyz(&q)) })
             .collect(),
-        true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::params::name(i), *v)).collect(),
+        true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::output::params::name(i), *v)).collect(),
         budget: &config.budget,
     }
 }
@@ -108,7 +108,7 @@ fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, 
 pub fn write_dataset(config: &MachineConfig, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let data = PerfectDataset::build(config)?;
     let input = data.input(&mut NoErrors);
-    let json = dataset(config, &input, data.truth.hexapod.to_parameters());
-    crate::output::write_json(path, &json)?;
+    let json = dataset(config, &input, data.procedure.truth.hexapod.to_parameters());
+    crate::output::raw::write_json(path, &json)?;
     Ok(())
 }

@@ -15,9 +15,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::acceptance::{Acceptance, Traces};
-use crate::budget::{ErrorModel, Sampler};
-use crate::dataset::PerfectDataset;
-use crate::stats::{Summary, numerical_tolerance, summarise};
+use crate::procedure::budget::{ErrorModel, Sampler};
+use crate::procedure::dataset::PerfectDataset;
+use crate::propagation::stats::{Summary, numerical_tolerance, summarise};
 
 /// What one trial gives.
 #[derive(Clone, Debug, PartialEq)]
@@ -99,13 +99,13 @@ pub fn trial_with(
     job.data.measurements.fill(input, &mut draw);
     let cal = calibrate(input).map_err(|e| e.to_string())?;
     let got = cal.hexapod.to_parameters();
-    let want = job.data.truth.hexapod.to_parameters();
+    let want = job.data.procedure.truth.hexapod.to_parameters();
     let mut params = [0.0; PARAMETER_COUNT];
     for ((o, g), w) in params.iter_mut().zip(&got).zip(&want) {
         *o = g - w;
     }
     let (figures, traces) = match job.acceptance {
-        Some(a) => a.run(&job.data.truth, &cal.hexapod, &mut draw, traces)?,
+        Some(a) => a.run(&job.data.procedure.truth, &cal.hexapod, &mut draw, traces)?,
         None => (Vec::new(), None),
     };
     Ok((Outcome { params, figures, residuals: residuals(&cal.diagnostics) }, traces))
@@ -119,7 +119,7 @@ pub fn trial_with(
 pub fn nominal_trial(job: &Job<'_>, acceptance: &Acceptance, index: u64) -> Result<Vec<f64>, String> {
     let mut rng = trial_rng(job.seed ^ 0x6e6f_6d69_6e61_6c00, index);
     let mut draw = Sampler { model: job.model, rng: &mut rng };
-    acceptance.run(&job.data.truth, &job.data.nominal.hexapod, &mut draw, false).map(|(f, _)| f)
+    acceptance.run(&job.data.procedure.truth, &job.data.procedure.nominal.hexapod, &mut draw, false).map(|(f, _)| f)
 }
 
 /// Trials `range` in parallel, in index order; `progress` is called after each chunk with
@@ -223,7 +223,7 @@ pub fn adaptive_ratio(blocks: &[Vec<Summary>], n_dig: u32) -> f64 {
     for k in 0..PARAMETER_COUNT {
         let get = |f: &dyn Fn(&Summary) -> f64| -> f64 {
             let v: Vec<f64> = blocks.iter().map(|b| f(&b[k])).collect();
-            crate::stats::mean_std(&v).1 / h.sqrt()
+            crate::propagation::stats::mean_std(&v).1 / h.sqrt()
         };
         let u_all = blocks.iter().map(|b| b[k].std).sum::<f64>() / h;
         let delta = numerical_tolerance(u_all, n_dig);
@@ -246,7 +246,7 @@ pub fn run_adaptive(
     max_blocks: usize,
     mut progress: impl FnMut(u64),
 ) -> (Vec<TrialResult>, Adaptive) {
-    let m = adaptive_block_size(crate::stats::COVERAGE) as u64;
+    let m = adaptive_block_size(crate::propagation::stats::COVERAGE) as u64;
     let mut all = Vec::new();
     let mut blocks = Vec::new();
     let mut worst = f64::INFINITY;
@@ -271,8 +271,8 @@ pub fn run_adaptive(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::budget::Sources;
     use crate::config::MachineConfig;
+    use crate::procedure::budget::Sources;
 
     #[test]
     fn results_do_not_depend_on_thread_count() {
@@ -298,7 +298,7 @@ mod tests {
         let config = MachineConfig::default();
         let data = PerfectDataset::build(&config).unwrap();
         let model = ErrorModel::new(&config.budget, Sources::All);
-        let acceptance = crate::acceptance::Acceptance::new(&config.tests, &data.truth).unwrap();
+        let acceptance = crate::acceptance::Acceptance::new(&config.tests, &data.procedure.truth).unwrap();
         let job = Job { data: &data, model: &model, acceptance: Some(&acceptance), seed: 9 };
         let whole = run_range(&job, 0..100, |_| {});
         let tail = run_range(&job, 60..100, |_| {});
@@ -322,7 +322,7 @@ mod tests {
 
     #[test]
     fn adaptive_ratio_of_identical_blocks_is_zero() {
-        let s = crate::stats::summarise(&mut (0..1000).map(f64::from).collect::<Vec<_>>());
+        let s = crate::propagation::stats::summarise(&mut (0..1000).map(f64::from).collect::<Vec<_>>());
         let block = vec![s; PARAMETER_COUNT];
         assert_eq!(adaptive_ratio(&[block.clone(), block], 2), 0.0);
     }

@@ -1,27 +1,19 @@
-//! The calibration procedure simulated on the physical machine (paper step 4), and its
-//! corruption by the error model in each Monte Carlo trial (step 5).
+//! The calibration procedure executed on the physical machine (paper step 4): physics first.
 //!
-//! Physics first, then measurement. The controller commands each pose of the plan with the
-//! nominal model; the physical machine turns the commanded displacements into its own strut
-//! lengths (its true initial lengths plus the displacements) and its platform goes where its
-//! true geometry puts it (forward kinematics). The gauge points are where the physical struts
-//! and platform carry them; only then does the tracker measure them, in its own frame.
-//!
-//! In a trial the machine's strut-length errors move the platform by J⁻¹·δL (the pose
-//! sensitivity stored with each pose, exact to first order: the neglected second-order term
-//! is of the order δL²/L ≈ 1e-7 mm for δL = 16 µm), and the fixed strut's base half changes
-//! the gauge fixture's distance from the base joint.
+//! The controller commands each pose of the plan with the nominal model; the physical machine
+//! turns the commanded displacements into its own strut lengths (its true initial lengths
+//! plus the displacements) and its platform goes where its true geometry puts it (forward
+//! kinematics). The gauge points are where the physical struts and platform carry them; the
+//! tracker measures them afterwards ([`super::measure`]). Each pose also keeps its
+//! sensitivity to the strut lengths, J⁻¹, through which a trial's strut errors move it.
 
-use hexcal_core::calibration::DefaultCalibrationInput;
 use hexcal_core::kinematics::{forward, inverse, lengths_and_jacobian};
 use hexcal_core::{Hexapod, Pose};
 use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector6};
 
-use crate::budget::Draw;
 use crate::config::{MachineConfig, Plan};
 use crate::machine::Machine;
-use crate::measure::Measurements;
-use crate::plan::{PlanError, sweeps};
+use crate::machine::plan::{PlanError, sweeps};
 
 /// One physical sweep pose.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,9 +24,10 @@ pub struct SweepSample {
     pub pose_per_length: Vector6<f64>,
 }
 
-/// The perfect dataset: everything the plan measures, free of error, and the truth.
+/// The plan executed on the physical machine: where everything the plan measures physically
+/// is, free of error, and the truth.
 #[derive(Clone, Debug, PartialEq)]
-pub struct PerfectDataset {
+pub struct PhysicalProcedure {
     /// The physical machine (the truth the calibration should recover).
     pub truth: Machine,
     /// The nominal machine the controller commands with.
@@ -69,13 +62,11 @@ pub struct PerfectDataset {
     pub strut_gauge_offset_mm: f64,
     /// Spindle fixture offset, mm.
     pub fixture_offset_mm: f64,
-    /// The measurement geometry, precomputed for the trials.
-    pub measurements: Measurements,
 }
 
 /// Why the perfect dataset could not be built.
 #[derive(Debug)]
-pub enum DatasetError {
+pub enum ProcedureError {
     /// The nominal or physical geometry is not a hexapod.
     Machine(crate::machine::MachineError),
     /// A sweep could not be planned.
@@ -84,7 +75,7 @@ pub enum DatasetError {
     Physics(String),
 }
 
-impl std::fmt::Display for DatasetError {
+impl std::fmt::Display for ProcedureError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::Machine(e) => write!(f, "machine geometry: {e}"),
@@ -94,7 +85,7 @@ impl std::fmt::Display for DatasetError {
     }
 }
 
-impl std::error::Error for DatasetError {}
+impl std::error::Error for ProcedureError {}
 
 fn station_frame(s: &crate::config::Station) -> Isometry3<f64> {
     let [x, y, z] = s.position_mm;
@@ -105,18 +96,18 @@ fn station_frame(s: &crate::config::Station) -> Isometry3<f64> {
 }
 
 /// Where the physical machine goes for a pose commanded on the nominal model.
-fn execute(nominal: &Machine, truth: &Machine, commanded: &Pose<f64>) -> Result<Pose<f64>, DatasetError> {
-    let ik = inverse(&nominal.hexapod, commanded).map_err(|e| DatasetError::Physics(e.to_string()))?;
+fn execute(nominal: &Machine, truth: &Machine, commanded: &Pose<f64>) -> Result<Pose<f64>, ProcedureError> {
+    let ik = inverse(&nominal.hexapod, commanded).map_err(|e| ProcedureError::Physics(e.to_string()))?;
     let mut lengths = *truth.hexapod.initial_lengths_mm();
     for (l, d) in lengths.iter_mut().zip(&ik.displacements_mm) {
         *l += d;
     }
-    forward(&truth.hexapod, &lengths, commanded).map(|s| s.pose).map_err(|e| DatasetError::Physics(e.to_string()))
+    forward(&truth.hexapod, &lengths, commanded).map(|s| s.pose).map_err(|e| ProcedureError::Physics(e.to_string()))
 }
 
-fn pose_per_length(hex: &Hexapod<f64>, pose: &Pose<f64>) -> Result<Matrix6<f64>, DatasetError> {
+fn pose_per_length(hex: &Hexapod<f64>, pose: &Pose<f64>) -> Result<Matrix6<f64>, ProcedureError> {
     let (_, j) = lengths_and_jacobian(hex, pose);
-    j.try_inverse().ok_or_else(|| DatasetError::Physics("singular Jacobian at a plan pose".into()))
+    j.try_inverse().ok_or_else(|| ProcedureError::Physics("singular Jacobian at a plan pose".into()))
 }
 
 fn table_points(plan: &Plan) -> Vec<Point3<f64>> {
@@ -132,16 +123,16 @@ fn table_points(plan: &Plan) -> Vec<Point3<f64>> {
     out
 }
 
-impl PerfectDataset {
+impl PhysicalProcedure {
     /// Simulates the whole plan of `config` on its physical machine.
     ///
     /// # Errors
-    /// [`DatasetError`].
-    pub fn build(config: &MachineConfig) -> Result<Self, DatasetError> {
-        let nominal = Machine::nominal(&config.geometry).map_err(DatasetError::Machine)?;
-        let truth = Machine::physical(config).map_err(DatasetError::Machine)?;
+    /// [`ProcedureError`].
+    pub fn build(config: &MachineConfig) -> Result<Self, ProcedureError> {
+        let nominal = Machine::nominal(&config.geometry).map_err(ProcedureError::Machine)?;
+        let truth = Machine::physical(config).map_err(ProcedureError::Machine)?;
         let plan = &config.plan;
-        let planned = sweeps(&nominal, plan).map_err(DatasetError::Plan)?;
+        let planned = sweeps(&nominal, plan).map_err(ProcedureError::Plan)?;
         let mut all = Vec::with_capacity(6);
         let mut caps = [0.0; 6];
         for (s, cap) in planned.iter().zip(caps.iter_mut()) {
@@ -171,7 +162,7 @@ impl PerfectDataset {
                 )
             })
             .collect();
-        let mut data = Self {
+        Ok(Self {
             stations: plan.stations.iter().map(station_frame).collect(),
             r_points_m: plan.r_gauge_points_mm.map(|p| Point3::new(p[0], p[1], p[2])),
             table_m: table_points(plan),
@@ -189,37 +180,6 @@ impl PerfectDataset {
             fixture_offset_mm: plan.fixture_offset_mm,
             truth,
             nominal,
-            measurements: Measurements::empty(),
-        };
-        data.measurements = Measurements::new(&data);
-        Ok(data)
-    }
-
-    /// The calibration input one trial measures: the perfect data with the errors `draw`
-    /// gives (a random trial, a single-input probe for the linear method, or none at all).
-    pub fn input(&self, draw: &mut impl Draw) -> DefaultCalibrationInput<f64> {
-        let mut input = DefaultCalibrationInput::new();
-        self.measurements.fill(&mut input, draw);
-        input
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::budget::NoErrors;
-    use hexcal_core::calibration::calibrate;
-
-    #[test]
-    fn perfect_data_returns_the_true_parameters() {
-        let config = MachineConfig::default();
-        let data = PerfectDataset::build(&config).unwrap();
-        let input = data.input(&mut NoErrors);
-        let cal = calibrate(&input).unwrap();
-        let got = cal.hexapod.to_parameters();
-        let want = data.truth.hexapod.to_parameters();
-        let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        println!("perfect data: largest parameter error {worst:e}");
-        assert!(worst <= 1e-9, "largest parameter error {worst:e}");
+        })
     }
 }

@@ -1,0 +1,8 @@
+//! The calibration procedure on the physical machine: the error budgets and the error model
+//! ([`budget`]), the perfect dataset of the plan ([`dataset`]), and the measurement geometry
+//! through which each trial's errors reach the calibration input ([`measure`]).
+
+pub mod budget;
+pub mod dataset;
+pub mod measure;
+pub mod physical;
