@@ -1,0 +1,101 @@
+//! The `[tests]` section: the simulated acceptance tests (ISO 230-4 circles, ISO 230-2 axes).
+
+use hexcal_core::nominal;
+use serde::{Deserialize, Serialize};
+
+use super::{ConfigError, invalid};
+
+/// A plane of the circular test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CirclePlane {
+    /// The XY plane (about Z).
+    XY,
+    /// The YZ plane (about X).
+    YZ,
+    /// The ZX plane (about Y).
+    ZX,
+}
+
+/// One circular (ball-bar) test in the manner of ISO 230-4.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallBar {
+    /// The plane of the circle.
+    pub plane: CirclePlane,
+    /// Circle centre (the centre pivot) in M, mm.
+    pub centre_mm: [f64; 3],
+}
+
+/// The acceptance tests.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tests {
+    /// The circular tests; each runs clockwise and counter-clockwise.
+    pub ball_bar: Vec<BallBar>,
+    /// Ball-bar length (circle radius), mm.
+    pub ball_bar_radius_mm: f64,
+    /// Readings per direction (one per 360/n degrees).
+    pub ball_bar_points: usize,
+    /// ± bound of one ball-bar reading's error, mm (uniform; an assumption, docs/ACCEPTANCE.md).
+    pub ball_bar_reading_mm: f64,
+    /// Half-length of the X and Y positioning tests about the home position, mm.
+    pub linear_half_travel_mm: f64,
+    /// Half-length of the Z positioning test about the home height, mm.
+    pub linear_half_travel_z_mm: f64,
+    /// Targets per axis (ISO 230-2: at least five per metre, and at least five).
+    pub linear_targets: usize,
+    /// Bidirectional runs (ISO 230-2: five).
+    pub linear_runs: usize,
+    /// Laser interferometer: constant term of its ± (a + b·L) error, mm.
+    pub interferometer_a_mm: f64,
+    /// Laser interferometer: term proportional to the measured distance, mm per metre.
+    pub interferometer_b_mm_per_m: f64,
+}
+
+impl Default for Tests {
+    fn default() -> Self {
+        let home = nominal::HOME_HEIGHT_MM;
+        Self {
+            ball_bar: vec![
+                BallBar { plane: CirclePlane::XY, centre_mm: [0.0, 0.0, home] },
+                BallBar { plane: CirclePlane::YZ, centre_mm: [0.0, 0.0, home] },
+                BallBar { plane: CirclePlane::ZX, centre_mm: [0.0, 0.0, home] },
+            ],
+            ball_bar_radius_mm: 150.0,
+            ball_bar_points: 360,
+            ball_bar_reading_mm: 0.0005,
+            linear_half_travel_mm: 200.0,
+            linear_half_travel_z_mm: 140.0,
+            linear_targets: 11,
+            linear_runs: 5,
+            interferometer_a_mm: 0.0005,
+            interferometer_b_mm_per_m: 0.0005,
+        }
+    }
+}
+
+impl Tests {
+    /// Checks the section's values.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(self.ball_bar_radius_mm.is_finite() && self.ball_bar_radius_mm > 0.0) {
+            return Err(invalid("tests.ball_bar_radius_mm", "must be a positive length in mm"));
+        }
+        if self.ball_bar_points < 8 || self.linear_targets < 2 || self.linear_runs < 1 {
+            return Err(invalid("tests", "need ≥ 8 ball-bar points, ≥ 2 linear targets and ≥ 1 run"));
+        }
+        let bounds = [
+            self.ball_bar_reading_mm,
+            self.interferometer_a_mm,
+            self.interferometer_b_mm_per_m,
+            self.linear_half_travel_mm,
+            self.linear_half_travel_z_mm,
+        ];
+        if !bounds.iter().all(|v| v.is_finite() && *v >= 0.0) {
+            return Err(invalid("tests", "instrument bounds and travels must be finite and ≥ 0"));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,134 @@
+//! The `[geometry]` and `[true_machine]` sections: the nominal machine and how the simulated
+//! physical machine departs from it.
+
+use hexcal_core::nominal;
+use serde::{Deserialize, Serialize};
+
+use super::{ConfigError, invalid};
+
+/// Nominal geometry (mm, degrees), as in `hexcal_core::nominal`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    /// Radius of the base-joint circle, mm.
+    pub base_radius_mm: f64,
+    /// Height of the base joints above the worktable, mm.
+    pub base_height_mm: f64,
+    /// Angles of the six base joints about M's z, degrees.
+    pub base_angles_deg: [f64; 6],
+    /// Radius of the platform-joint circle in S, mm.
+    pub platform_radius_mm: f64,
+    /// Height of the platform joints above the spindle nose, mm.
+    pub platform_height_mm: f64,
+    /// Angles of the six platform joints about S's z, degrees.
+    pub platform_angles_deg: [f64; 6],
+    /// Spindle-nose height above the worktable at home, mm.
+    pub home_height_mm: f64,
+    /// The three platform gauge points in S, mm.
+    pub platform_gauge_points_mm: [[f64; 3]; 3],
+    /// Lower stroke limit of every strut (displacement from home), mm.
+    pub stroke_min_mm: f64,
+    /// Upper stroke limit, mm.
+    pub stroke_max_mm: f64,
+    /// The side of the base joints the platform is built on: `platform-below-base` (the
+    /// built-in machine, Tornado-class milling machines) or `platform-above-base`
+    /// (genhexkins' samples, positioning hexapods). The one key a machine file may omit
+    /// (files from before it existed): it then means `platform-below-base`. Building the
+    /// machine checks it against the home pose.
+    #[serde(default)]
+    pub assembly: Assembly,
+}
+
+/// The assembly mode as machine files spell it (`hexcal_core::AssemblyMode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Assembly {
+    /// The platform hangs below its base joints.
+    #[default]
+    PlatformBelowBase,
+    /// The platform stands above its base joints.
+    PlatformAboveBase,
+}
+
+impl From<Assembly> for hexcal_core::AssemblyMode {
+    fn from(a: Assembly) -> Self {
+        match a {
+            Assembly::PlatformBelowBase => Self::PlatformBelowBase,
+            Assembly::PlatformAboveBase => Self::PlatformAboveBase,
+        }
+    }
+}
+
+/// Manufacturing deviations of the simulated physical machine from nominal, each drawn
+/// uniformly within ± its tolerance from `seed` (or zero when the tolerance is 0).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrueMachine {
+    /// Seed of the deviations (independent of the Monte Carlo seed).
+    pub seed: u64,
+    /// ± tolerance on each joint-centre coordinate, mm.
+    pub joint_tolerance_mm: f64,
+    /// ± tolerance on each initial strut length, mm.
+    pub length_tolerance_mm: f64,
+    /// ± tolerance on each platform gauge-point coordinate and the spindle nose, mm.
+    pub platform_point_tolerance_mm: f64,
+    /// ± tolerance on each tilt of the spindle axis, rad.
+    pub spindle_tilt_tolerance_rad: f64,
+}
+
+impl Default for Geometry {
+    fn default() -> Self {
+        Self {
+            base_radius_mm: nominal::BASE_RADIUS_MM,
+            base_height_mm: nominal::BASE_HEIGHT_MM,
+            base_angles_deg: nominal::BASE_ANGLES_DEG,
+            platform_radius_mm: nominal::PLATFORM_RADIUS_MM,
+            platform_height_mm: nominal::PLATFORM_HEIGHT_MM,
+            platform_angles_deg: nominal::PLATFORM_ANGLES_DEG,
+            home_height_mm: nominal::HOME_HEIGHT_MM,
+            platform_gauge_points_mm: nominal::PLATFORM_GAUGE_POINTS_S,
+            stroke_min_mm: nominal::STROKE_MIN_MM,
+            stroke_max_mm: nominal::STROKE_MAX_MM,
+            assembly: Assembly::PlatformBelowBase,
+        }
+    }
+}
+
+impl Default for TrueMachine {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            joint_tolerance_mm: 0.5,
+            length_tolerance_mm: 0.5,
+            platform_point_tolerance_mm: 0.2,
+            spindle_tilt_tolerance_rad: 2e-4,
+        }
+    }
+}
+
+impl Geometry {
+    /// Checks the section's values.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        positive_mm(&[
+            ("geometry.base_radius_mm", self.base_radius_mm),
+            ("geometry.platform_radius_mm", self.platform_radius_mm),
+        ])?;
+        if !(self.stroke_min_mm < 0.0 && self.stroke_max_mm > 0.0) {
+            return Err(invalid("geometry.stroke_min_mm", "and stroke_max_mm must bracket 0 (home)"));
+        }
+        Ok(())
+    }
+}
+
+/// Each value must be a finite, positive length.
+pub(super) fn positive_mm(values: &[(&'static str, f64)]) -> Result<(), ConfigError> {
+    for (key, v) in values {
+        if !(v.is_finite() && *v > 0.0) {
+            return Err(invalid(key, format!("must be a positive length in mm, got {v}")));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,122 @@
+//! The `[plan]` section: the measurement plan (paper §3).
+
+use hexcal_core::calibration::{DEFAULT_CAPACITY, MAX_STATIONS};
+use hexcal_core::nominal;
+use serde::{Deserialize, Serialize};
+
+use super::geometry::positive_mm;
+use super::{ConfigError, invalid};
+
+/// A tracker station: where the laser tracker stands, in M.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Station {
+    /// The tracker head's position in M, mm.
+    pub position_mm: [f64; 3],
+    /// Rotation of the tracker's own frame about M's z, degrees.
+    pub yaw_deg: f64,
+}
+
+/// The measurement plan (paper §3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    /// Tracker stations; station 0 measures step 1, the spindle and home.
+    pub stations: Vec<Station>,
+    /// The three R gauge points on the worktable, in M, mm (R's z must point up).
+    pub r_gauge_points_mm: [[f64; 3]; 3],
+    /// Worktable points measured for the plane: a square grid of this many per side.
+    pub table_grid: usize,
+    /// Half-size of the worktable grid, mm.
+    pub table_half_size_mm: f64,
+    /// Points measured along the X axis.
+    pub x_axis_points: usize,
+    /// Length of the measured X-axis line, mm.
+    pub x_axis_length_mm: f64,
+    /// Poses per strut sweep.
+    pub sweep_poses: usize,
+    /// Station that measures each strut's sweep.
+    pub sweep_station: [usize; 6],
+    /// Largest lateral nose excursion during a sweep, mm.
+    pub sweep_reach_mm: f64,
+    /// Largest tilt during a sweep, degrees.
+    pub sweep_tilt_deg: f64,
+    /// Distance of the strut gauge fixture from the base joint, mm (paper §4.1: 400).
+    pub gauge_fixture_mm: f64,
+    /// Offset of each of the two strut gauge points from the strut axis, mm.
+    pub strut_gauge_offset_mm: f64,
+    /// Stops of the spindle gauge point.
+    pub spindle_points: usize,
+    /// Radius of the spindle gauge point's circle, mm.
+    pub spindle_radius_mm: f64,
+    /// Distance from the gauge point's plane to the spindle nose, mm.
+    pub fixture_offset_mm: f64,
+    /// Home measurements repeated.
+    pub home_repeats: usize,
+}
+
+impl Default for Plan {
+    fn default() -> Self {
+        Self {
+            stations: vec![
+                Station { position_mm: [2200.0, -1400.0, 900.0], yaw_deg: 140.0 },
+                Station { position_mm: [-2000.0, 1500.0, 900.0], yaw_deg: -40.0 },
+            ],
+            r_gauge_points_mm: [[-300.0, -300.0, 20.0], [300.0, -300.0, 20.0], [0.0, 300.0, 20.0]],
+            table_grid: 4,
+            table_half_size_mm: 400.0,
+            x_axis_points: 5,
+            x_axis_length_mm: 600.0,
+            sweep_poses: 24,
+            sweep_station: [0, 0, 0, 1, 1, 1],
+            sweep_reach_mm: 200.0,
+            sweep_tilt_deg: 10.0,
+            gauge_fixture_mm: nominal::GAUGE_FIXTURE_MM,
+            strut_gauge_offset_mm: 40.0,
+            spindle_points: 12,
+            spindle_radius_mm: 50.0,
+            fixture_offset_mm: 100.0,
+            home_repeats: 10,
+        }
+    }
+}
+
+impl Plan {
+    /// Checks the section's values.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        positive_mm(&[
+            ("plan.gauge_fixture_mm", self.gauge_fixture_mm),
+            ("plan.spindle_radius_mm", self.spindle_radius_mm),
+            ("plan.table_half_size_mm", self.table_half_size_mm),
+            ("plan.x_axis_length_mm", self.x_axis_length_mm),
+        ])?;
+        if self.stations.is_empty() || self.stations.len() > MAX_STATIONS {
+            return Err(invalid("plan.stations", format!("must list 1 to {MAX_STATIONS} stations")));
+        }
+        if let Some(s) = self.sweep_station.iter().find(|s| **s >= self.stations.len()) {
+            return Err(invalid(
+                "plan.sweep_station",
+                format!("names station {s}, but only {} are listed", self.stations.len()),
+            ));
+        }
+        let counts = [
+            ("plan.sweep_poses", self.sweep_poses, 4),
+            ("plan.spindle_points", self.spindle_points, 3),
+            ("plan.home_repeats", self.home_repeats, 1),
+            ("plan.x_axis_points", self.x_axis_points, 2),
+            ("plan.table_grid", self.table_grid * self.table_grid, 3),
+        ];
+        for (key, n, min) in counts {
+            if n < min || n > DEFAULT_CAPACITY {
+                return Err(invalid(
+                    key,
+                    format!("gives {n} measurements; between {min} and {DEFAULT_CAPACITY} are possible"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
