@@ -9,16 +9,19 @@
 //! The modules follow the path the data takes:
 //!
 //! - [`config`]: the machine file (TOML) and its validation;
-//! - [`machine`]: the nominal and the physical machine, and the plan's strut sweeps;
+//! - [`machine`]: the nominal and the physical machine, the plan's strut sweeps and the
+//!   parameter names;
 //! - [`procedure`]: the error budgets and the error model, the perfect dataset of the plan
 //!   executed on the physical machine, and the measurement geometry that corrupts it;
-//! - [`propagation`]: the Monte Carlo engine, its statistics, the linearised propagation,
-//!   and the runs the `hexcal` command makes (shards, merge, adaptive, contributions);
+//! - [`propagation`]: the Monte Carlo engine and its failed trials, the statistics, the
+//!   linearised propagation, the contribution runs and the run summary;
 //! - [`acceptance`]: the ISO 230-4 circular and ISO 230-2 positioning tests;
-//! - [`output`]: raw trial streams, tables, JSON and CSV, plots, the dataset export, and the
-//!   parameter names.
+//! - [`output`]: raw trial streams, tables, JSON and CSV, plots, the merge of shards and the
+//!   dataset export;
+//! - [`cli`]: the `hexcal` commands, one file each.
 
 pub mod acceptance;
+pub mod cli;
 pub mod config;
 pub mod machine;
 pub mod output;

@@ -33,7 +33,7 @@ fn perfect_data_gives_every_parameter_to_rounding_in_f64() {
     let (data, input) = perfect();
     let cal = calibrate(&input).unwrap();
     let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.procedure.truth.hexapod.to_parameters());
-    println!("f64: largest parameter error {e:e} ({})", hexcal::output::params::name(i));
+    println!("f64: largest parameter error {e:e} ({})", hexcal::machine::params::name(i));
     assert!(e <= 1e-9, "parameter {i}: {e:e}");
     // Diagnostics reflect perfect data.
     assert!(cal.diagnostics.base_joints.iter().all(|s| s.rms_mm < 1e-9 && s.points == 48));
@@ -93,7 +93,7 @@ fn perfect_data_in_f32_within_measured_bound() {
     let cal = calibrate(&to_f32(&input)).unwrap();
     let got = cal.hexapod.to_parameters().map(f64::from);
     let (i, e) = worst_error(&got, &data.procedure.truth.hexapod.to_parameters());
-    println!("f32: largest parameter error {e:e} ({})", hexcal::output::params::name(i));
+    println!("f32: largest parameter error {e:e} ({})", hexcal::machine::params::name(i));
     // Measured 2.5e-3 mm (L0_1; docs/ACCURACY.md): f32 rounding of coordinates ~2 m from
     // the tracker (≈1e-4 mm) magnified by the small-cap sphere fits. Bound with 4× margin.
     assert!(e <= 0.015, "parameter {i}: {e:e}");
@@ -200,7 +200,7 @@ fn perfect_data_calibrates_a_platform_above_machine() {
         let cal = calibrate_with(&input, &CalibrationOptions { joint_fit: options }).unwrap();
         assert_eq!(cal.hexapod.assembly(), hexcal_core::AssemblyMode::PlatformAboveBase);
         let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.procedure.truth.hexapod.to_parameters());
-        println!("platform above, {options:?}: largest parameter error {e:e} ({})", hexcal::output::params::name(i));
+        println!("platform above, {options:?}: largest parameter error {e:e} ({})", hexcal::machine::params::name(i));
         assert!(e <= 1e-9, "parameter {i}: {e:e}");
     }
 }

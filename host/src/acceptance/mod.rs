@@ -11,10 +11,12 @@
 //! true machine and the path, so it is factored once for all trials.
 
 mod circular;
+mod error;
 mod path;
 mod positioning;
 
 pub use circular::{CircleFigures, circle_figures};
+pub use error::AcceptanceError;
 pub use path::{PathPoint, TestPath};
 pub use positioning::{AxisFigures, axis_figures};
 
@@ -36,7 +38,7 @@ pub fn execute(
     model: &Hexapod<f64>,
     correction: &StrutCorrection<f64>,
     draw: &mut impl Draw,
-) -> Result<Vec<Vector3<f64>>, String> {
+) -> Result<Vec<Vector3<f64>>, AcceptanceError> {
     path.points.iter().map(|p| p.actual(truth, model, correction, draw)).collect()
 }
 
@@ -93,7 +95,7 @@ impl Acceptance {
     ///
     /// # Errors
     /// A path point where the true machine's Jacobian is singular.
-    pub fn new(tests: &Tests, truth: &Machine) -> Result<Self, String> {
+    pub fn new(tests: &Tests, truth: &Machine) -> Result<Self, AcceptanceError> {
         let mut circles = Vec::new();
         for (i, b) in tests.ball_bar.iter().enumerate() {
             for clockwise in [true, false] {
@@ -119,7 +121,7 @@ impl Acceptance {
                 .map(|p| (axis, p))
             })
             .collect::<Result<_, _>>()?;
-        let correction = StrutCorrection::ideal(truth.stroke).map_err(|e| e.to_string())?;
+        let correction = StrutCorrection::ideal(truth.stroke)?;
         Ok(Self { circles, axes, config: tests.clone(), correction })
     }
 
@@ -147,7 +149,7 @@ impl Acceptance {
         model: &Hexapod<f64>,
         draw: &mut impl Draw,
         traces: bool,
-    ) -> Result<(Vec<f64>, Option<Traces>), String> {
+    ) -> Result<(Vec<f64>, Option<Traces>), AcceptanceError> {
         let r0 = self.config.ball_bar_radius_mm;
         let reading = self.config.ball_bar_reading_mm;
         let mut figures = Vec::with_capacity(self.figure_count());

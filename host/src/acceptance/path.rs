@@ -1,5 +1,6 @@
 //! Test paths: commanded poses with the true machine's lengths and tool sensitivity at each.
 
+use super::error::AcceptanceError;
 use hexcal_core::correction::StrutCorrection;
 use hexcal_core::kinematics::lengths_and_jacobian;
 use hexcal_core::{Hexapod, Pose};
@@ -22,9 +23,9 @@ pub struct PathPoint {
 }
 
 impl PathPoint {
-    fn new(truth: &Machine, pose: Pose<f64>) -> Result<Self, String> {
+    fn new(truth: &Machine, pose: Pose<f64>) -> Result<Self, AcceptanceError> {
         let (l, j) = lengths_and_jacobian(&truth.hexapod, &pose);
-        let inv = j.try_inverse().ok_or("singular true-machine Jacobian on a test path")?;
+        let inv = j.try_inverse().ok_or(AcceptanceError::SingularPath)?;
         Ok(Self { pose, true_lengths_mm: l.into(), nose_per_length: inv.fixed_rows::<3>(0).into_owned() })
     }
 
@@ -41,10 +42,8 @@ impl PathPoint {
         model: &Hexapod<f64>,
         correction: &StrutCorrection<f64>,
         draw: &mut impl Draw,
-    ) -> Result<Vector3<f64>, String> {
-        let command = correction
-            .command(model, &self.pose, &[correction.reference_temperature_c(); 6])
-            .map_err(|e| e.to_string())?;
+    ) -> Result<Vector3<f64>, AcceptanceError> {
+        let command = correction.command(model, &self.pose, &[correction.reference_temperature_c(); 6])?;
         let l0 = truth.hexapod.initial_lengths_mm();
         let dl = Vector6::from_fn(|i, _| {
             let machine = draw.strut_mm();
@@ -63,15 +62,11 @@ impl PathPoint {
         model: &Hexapod<f64>,
         correction: &StrutCorrection<f64>,
         strut_error_mm: &[f64; 6],
-    ) -> Result<Vector3<f64>, String> {
-        let command = correction
-            .command(model, &self.pose, &[correction.reference_temperature_c(); 6])
-            .map_err(|e| e.to_string())?;
+    ) -> Result<Vector3<f64>, AcceptanceError> {
+        let command = correction.command(model, &self.pose, &[correction.reference_temperature_c(); 6])?;
         let l0 = truth.hexapod.initial_lengths_mm();
         let lengths: [f64; 6] = core::array::from_fn(|i| l0[i] + command.displacements_mm[i] + strut_error_mm[i]);
-        hexcal_core::kinematics::forward(&truth.hexapod, &lengths, &self.pose)
-            .map(|s| s.pose.position_mm())
-            .map_err(|e| e.to_string())
+        Ok(hexcal_core::kinematics::forward(&truth.hexapod, &lengths, &self.pose)?.pose.position_mm())
     }
 }
 
@@ -86,8 +81,8 @@ pub struct TestPath {
     pub targets_mm: Vec<f64>,
 }
 
-fn pose_at(p: Vector3<f64>) -> Result<Pose<f64>, String> {
-    Pose::from_xyz_abc_rad(p.x, p.y, p.z, 0.0, 0.0, 0.0).map_err(|e| e.to_string())
+fn pose_at(p: Vector3<f64>) -> Result<Pose<f64>, AcceptanceError> {
+    Ok(Pose::from_xyz_abc_rad(p.x, p.y, p.z, 0.0, 0.0, 0.0)?)
 }
 
 impl TestPath {
@@ -102,7 +97,7 @@ impl TestPath {
         radius_mm: f64,
         points: usize,
         clockwise: bool,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, AcceptanceError> {
         let c = Vector3::from(test.centre_mm);
         let (u, v) = match test.plane {
             CirclePlane::XY => (Vector3::x(), Vector3::y()),
@@ -133,7 +128,7 @@ impl TestPath {
         half_travel_mm: f64,
         targets: usize,
         runs: usize,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, AcceptanceError> {
         let step = 2.0 * half_travel_mm / (targets - 1) as f64;
         let target = |i: usize| centre[axis] - half_travel_mm + step * i as f64;
         let order: Vec<usize> = (0..runs).flat_map(|_| (0..targets).chain((0..targets).rev())).collect();

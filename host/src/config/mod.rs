@@ -56,10 +56,20 @@ impl Default for MachineConfig {
 #[derive(Debug)]
 pub enum ConfigError {
     /// The file could not be read.
-    Io(std::io::Error),
+    Io {
+        /// The machine file.
+        path: std::path::PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
     /// The TOML is malformed, has an unknown key, or a value of the wrong type (the message
     /// names the key and line).
-    Parse(String),
+    Parse {
+        /// The machine file, when the text came from one.
+        path: Option<std::path::PathBuf>,
+        /// The TOML parser's error (boxed: it is large).
+        source: Box<toml::de::Error>,
+    },
     /// A value is impossible: `key` names it.
     Invalid {
         /// Dotted key, e.g. `plan.sweep_poses`.
@@ -72,14 +82,23 @@ pub enum ConfigError {
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::Io(e) => write!(f, "cannot read machine file: {e}"),
-            Self::Parse(e) => write!(f, "machine file: {e}"),
+            Self::Io { path, source } => write!(f, "cannot read machine file {}: {source}", path.display()),
+            Self::Parse { path: Some(path), source } => write!(f, "machine file {}: {source}", path.display()),
+            Self::Parse { path: None, source } => write!(f, "machine file: {source}"),
             Self::Invalid { key, reason } => write!(f, "machine file: `{key}` {reason}"),
         }
     }
 }
 
-impl std::error::Error for ConfigError {}
+impl std::error::Error for ConfigError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Io { source, .. } => Some(source),
+            Self::Parse { source, .. } => Some(source.as_ref()),
+            Self::Invalid { .. } => None,
+        }
+    }
+}
 
 fn invalid(key: &'static str, reason: impl Into<String>) -> ConfigError {
     ConfigError::Invalid { key, reason: reason.into() }
@@ -91,7 +110,8 @@ impl MachineConfig {
     /// # Errors
     /// [`ConfigError::Parse`] or [`ConfigError::Invalid`].
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        let config: Self =
+            toml::from_str(text).map_err(|source| ConfigError::Parse { path: None, source: Box::new(source) })?;
         config.validate()?;
         Ok(config)
     }
@@ -101,7 +121,12 @@ impl MachineConfig {
     /// # Errors
     /// [`ConfigError`].
     pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
-        Self::from_toml(&std::fs::read_to_string(path).map_err(ConfigError::Io)?)
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: path.to_path_buf(), source })?;
+        Self::from_toml(&text).map_err(|e| match e {
+            ConfigError::Parse { source, .. } => ConfigError::Parse { path: Some(path.to_path_buf()), source },
+            other => other,
+        })
     }
 
     /// The description as TOML.

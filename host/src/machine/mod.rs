@@ -1,5 +1,6 @@
 //! The nominal and the simulated physical ("true") machine built from a [`MachineConfig`].
 
+pub mod params;
 pub mod plan;
 
 use std::fmt;

@@ -9,8 +9,10 @@ use nalgebra::Point3;
 use serde::Serialize;
 
 use crate::config::{Budget, MachineConfig};
+use crate::output::error::OutputError;
 use crate::procedure::budget::NoErrors;
 use crate::procedure::dataset::PerfectDataset;
+use crate::procedure::physical::ProcedureError;
 
 fn xyz(p: &Point3<f64>) -> [f64; 3] {
     [p.x, p.y, p.z]
@@ -96,16 +98,28 @@ fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, 
             .iter()
             .map(|h| Home { station: h.station, platform_points_mm: h.platform_points.map(|q| xyz(&q)) })
             .collect(),
-        true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::output::params::name(i), *v)).collect(),
+        true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::machine::params::name(i), *v)).collect(),
         budget: &config.budget,
     }
+}
+
+/// Why the perfect dataset could not be exported.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ExportError {
+    /// The perfect dataset cannot be built.
+    #[error(transparent)]
+    Procedure(#[from] ProcedureError),
+    /// The file cannot be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
 }
 
 /// Writes the perfect dataset of `config` to `path`.
 ///
 /// # Errors
-/// A dataset that cannot be built, or I/O errors.
-pub fn write_dataset(config: &MachineConfig, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+/// [`ExportError`]: a dataset that cannot be built, or a file that cannot be written.
+pub fn write_dataset(config: &MachineConfig, path: &Path) -> Result<(), ExportError> {
     let data = PerfectDataset::build(config)?;
     let input = data.input(&mut NoErrors);
     let json = dataset(config, &input, data.procedure.truth.hexapod.to_parameters());

@@ -1,9 +1,12 @@
 //! What a run writes and prints: raw per-trial streams ([`raw`]), the terminal tables and the
-//! run summary ([`report`]), SVG plots ([`plots`]), the perfect-dataset export ([`export`])
-//! and the parameter names ([`params`]).
+//! run summary ([`report`]), SVG plots ([`plots`]), the files of a finished run ([`files`]), the merge of shards
+//! ([`merge`]), and the perfect-dataset export ([`export`]); errors name their file
+//! ([`error`]).
 
+pub mod error;
 pub mod export;
-pub mod params;
+pub mod files;
+pub mod merge;
 pub mod plots;
 pub mod raw;
 pub mod report;

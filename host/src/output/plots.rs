@@ -12,28 +12,40 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::output::report::{AcceptanceReport, Contributions, Envelope, GROUPS, RunSummary, group_rms};
-use crate::propagation::montecarlo::{TrialResult, column, figure_column};
+use crate::output::error::OutputError;
+use crate::output::report::{GROUPS, group_rms};
+use crate::propagation::montecarlo::{Outcome, column, figure_column};
+use crate::propagation::summary::{AcceptanceReport, Contributions, Envelope, RunSummary};
 
-type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
+/// The drawing functions' result: plotters' errors are generic over the backend, so they are
+/// boxed here and named with their file by [`write_all`].
+type Drawn = std::result::Result<(), Box<dyn std::error::Error>>;
 
 const FONT: &str = "sans-serif";
 
 /// Writes every plot the summary has data for into `dir`.
 ///
 /// # Errors
-/// I/O or drawing errors.
-pub fn write_all(dir: &Path, summary: &RunSummary, results: &[TrialResult]) -> Result<()> {
+/// [`OutputError::Plot`] naming the file that could not be drawn or written.
+pub fn write_all<E>(dir: &Path, summary: &RunSummary, results: &[Result<Outcome, E>]) -> Result<(), OutputError> {
+    let at = |path: &Path| {
+        let path = path.to_path_buf();
+        move |e: Box<dyn std::error::Error>| OutputError::Plot { path, message: e.to_string() }
+    };
     if let Some(a) = &summary.acceptance {
         for pair in a.envelopes.chunks(2) {
             let plane = pair.first().and_then(|e| e.name.split(' ').next()).unwrap_or("circle");
-            ballbar(&dir.join(format!("ballbar_{plane}.svg")), plane, pair)?;
+            let path = dir.join(format!("ballbar_{plane}.svg"));
+            ballbar(&path, plane, pair).map_err(at(&path))?;
         }
-        circular_histograms(&dir.join("histogram_circular_deviation.svg"), a, results)?;
+        let path = dir.join("histogram_circular_deviation.svg");
+        circular_histograms(&path, a, results).map_err(at(&path))?;
     }
-    parameter_histograms(&dir.join("histogram_parameters.svg"), results)?;
+    let path = dir.join("histogram_parameters.svg");
+    parameter_histograms(&path, results).map_err(at(&path))?;
     if let Some(c) = &summary.contributions {
-        contributions(&dir.join("contributions.svg"), c, summary.acceptance.as_ref())?;
+        let path = dir.join("contributions.svg");
+        contributions(&path, c, summary.acceptance.as_ref()).map_err(at(&path))?;
     }
     Ok(())
 }
@@ -45,7 +57,7 @@ type Chart<'a> = ChartContext<
 >;
 
 /// Draws the series labels of `chart` in a white box at `position`.
-fn legend<'a>(chart: &mut Chart<'a>, position: SeriesLabelPosition, size: u32) -> Result<()> {
+fn legend<'a>(chart: &mut Chart<'a>, position: SeriesLabelPosition, size: u32) -> Drawn {
     chart
         .configure_series_labels()
         .position(position)
@@ -65,7 +77,7 @@ fn nice_step(span: f64, target: f64) -> f64 {
 
 /// Polar plot of one plane: the deviation in µm drawn at radius `base + dev`, so the rings are
 /// deviation levels; both directions side by side.
-fn ballbar(path: &Path, plane: &str, envelopes: &[Envelope]) -> Result<()> {
+fn ballbar(path: &Path, plane: &str, envelopes: &[Envelope]) -> Drawn {
     let root = SVGBackend::new(path, (1100, 600)).into_drawing_area();
     root.fill(&WHITE)?;
     let (title, body) = root.split_vertically(50);
@@ -168,7 +180,7 @@ fn histogram(
     x_desc: &str,
     values_um: &[f64],
     marker_um: Option<f64>,
-) -> Result<()> {
+) -> Drawn {
     if values_um.is_empty() {
         return Ok(());
     }
@@ -208,7 +220,7 @@ fn histogram(
     Ok(())
 }
 
-fn circular_histograms(path: &Path, a: &AcceptanceReport, results: &[TrialResult]) -> Result<()> {
+fn circular_histograms<E>(path: &Path, a: &AcceptanceReport, results: &[Result<Outcome, E>]) -> Drawn {
     let picks: Vec<usize> = a.names.iter().enumerate().filter(|(_, n)| n.ends_with(".G_cw")).map(|(i, _)| i).collect();
     let root = SVGBackend::new(path, (500 * picks.len().max(1) as u32, 420)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -227,7 +239,7 @@ fn circular_histograms(path: &Path, a: &AcceptanceReport, results: &[TrialResult
     Ok(())
 }
 
-fn parameter_histograms(path: &Path, results: &[TrialResult]) -> Result<()> {
+fn parameter_histograms<E>(path: &Path, results: &[Result<Outcome, E>]) -> Drawn {
     let picks = [(2, "base0.z"), (20, "platform0.z"), (36, "L0_0"), (44, "nose.z")];
     let root = SVGBackend::new(path, (1000, 760)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -239,7 +251,7 @@ fn parameter_histograms(path: &Path, results: &[TrialResult]) -> Result<()> {
     Ok(())
 }
 
-fn contributions(path: &Path, c: &Contributions, acceptance: Option<&AcceptanceReport>) -> Result<()> {
+fn contributions(path: &Path, c: &Contributions, acceptance: Option<&AcceptanceReport>) -> Drawn {
     let mut groups: Vec<(String, f64, f64)> = Vec::new();
     if let (Some(inst), Some(mach)) = (c.u.first(), c.u.get(1)) {
         for (name, r) in GROUPS.iter() {

@@ -3,12 +3,13 @@
 //! correlation matrix and the failures. Formats are documented in `docs/OUTPUT.md`.
 
 use std::fs::File;
-use std::io::{self, BufReader, BufWriter, Read, Write};
-use std::path::Path;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 
 use hexcal_core::hexapod::PARAMETER_COUNT;
 
-use crate::propagation::montecarlo::TrialResult;
+use crate::output::error::OutputError;
+use crate::propagation::montecarlo::Outcome;
 
 /// Magic bytes opening a raw trial file.
 pub const RAW_MAGIC: &[u8; 8] = b"HEXCALMC";
@@ -34,37 +35,41 @@ pub struct RawHeader {
 pub struct RawWriter {
     out: BufWriter<File>,
     values: usize,
+    path: PathBuf,
 }
 
 impl RawWriter {
     /// Creates the file and writes the header.
     ///
     /// # Errors
-    /// I/O errors.
-    pub fn create(path: &Path, header: RawHeader) -> io::Result<Self> {
-        let mut out = BufWriter::new(File::create(path)?);
-        out.write_all(RAW_MAGIC)?;
-        out.write_all(&RAW_VERSION.to_le_bytes())?;
-        out.write_all(&header.values.to_le_bytes())?;
-        out.write_all(&header.seed.to_le_bytes())?;
-        out.write_all(&header.first_index.to_le_bytes())?;
-        out.write_all(&header.total_trials.to_le_bytes())?;
-        Ok(Self { out, values: header.values as usize })
+    /// [`OutputError::Io`] naming the file.
+    pub fn create(path: &Path, header: RawHeader) -> Result<Self, OutputError> {
+        let file = File::create(path).map_err(OutputError::io("creating", path))?;
+        let mut out = BufWriter::new(file);
+        let mut bytes = Vec::with_capacity(40);
+        bytes.extend_from_slice(RAW_MAGIC);
+        bytes.extend_from_slice(&RAW_VERSION.to_le_bytes());
+        bytes.extend_from_slice(&header.values.to_le_bytes());
+        bytes.extend_from_slice(&header.seed.to_le_bytes());
+        bytes.extend_from_slice(&header.first_index.to_le_bytes());
+        bytes.extend_from_slice(&header.total_trials.to_le_bytes());
+        out.write_all(&bytes).map_err(OutputError::io("writing", path))?;
+        Ok(Self { out, values: header.values as usize, path: path.to_path_buf() })
     }
 
     /// Appends trials and flushes them to the file.
     ///
     /// # Errors
-    /// I/O errors.
-    pub fn append(&mut self, rows: &[TrialResult]) -> io::Result<()> {
+    /// [`OutputError::Io`] naming the file.
+    pub fn append<E>(&mut self, rows: &[Result<Outcome, E>]) -> Result<(), OutputError> {
         self.append_with(rows, |o| o.params.to_vec())
     }
 
     /// Appends the fit residuals of `rows` (a file created with `values` = 6).
     ///
     /// # Errors
-    /// I/O errors.
-    pub fn append_residuals(&mut self, rows: &[TrialResult]) -> io::Result<()> {
+    /// [`OutputError::Io`] naming the file.
+    pub fn append_residuals<E>(&mut self, rows: &[Result<Outcome, E>]) -> Result<(), OutputError> {
         self.append_with(rows, |o| o.residuals.to_vec())
     }
 
@@ -72,31 +77,35 @@ impl RawWriter {
     /// count).
     ///
     /// # Errors
-    /// I/O errors.
-    pub fn append_figures(&mut self, rows: &[TrialResult]) -> io::Result<()> {
+    /// [`OutputError::Io`] naming the file.
+    pub fn append_figures<E>(&mut self, rows: &[Result<Outcome, E>]) -> Result<(), OutputError> {
         self.append_with(rows, |o| o.figures.clone())
     }
 
-    fn append_with(
+    fn append_with<E>(
         &mut self,
-        rows: &[TrialResult],
-        values: impl Fn(&crate::propagation::montecarlo::Outcome) -> Vec<f64>,
-    ) -> io::Result<()> {
-        for r in rows {
-            let row = r.as_ref().map_or_else(|_| vec![f64::NAN; self.values], &values);
-            for v in row.iter().chain(std::iter::repeat(&f64::NAN)).take(self.values) {
-                self.out.write_all(&v.to_le_bytes())?;
+        rows: &[Result<Outcome, E>],
+        values: impl Fn(&Outcome) -> Vec<f64>,
+    ) -> Result<(), OutputError> {
+        let mut write = || -> std::io::Result<()> {
+            for r in rows {
+                let row = r.as_ref().map_or_else(|_| vec![f64::NAN; self.values], &values);
+                for v in row.iter().chain(std::iter::repeat(&f64::NAN)).take(self.values) {
+                    self.out.write_all(&v.to_le_bytes())?;
+                }
             }
-        }
-        self.out.flush()
+            self.out.flush()
+        };
+        write().map_err(OutputError::io("writing", &self.path))
     }
 }
 
 /// Reads a raw trial file: its header and rows (a NaN row is a failed trial).
 ///
 /// # Errors
-/// I/O errors, or `InvalidData` for a wrong magic, version, width or a truncated row.
-pub fn read_raw(path: &Path) -> io::Result<(RawHeader, Vec<[f64; PARAMETER_COUNT]>)> {
+/// [`OutputError::Io`] naming the file, or [`OutputError::Format`] for a wrong magic,
+/// version, width or a truncated row.
+pub fn read_raw(path: &Path) -> Result<(RawHeader, Vec<[f64; PARAMETER_COUNT]>), OutputError> {
     let (header, rows) = read_rows(path, Some(PARAMETER_COUNT))?;
     let rows = rows
         .into_iter()
@@ -113,10 +122,9 @@ pub fn read_raw(path: &Path) -> io::Result<(RawHeader, Vec<[f64; PARAMETER_COUNT
 ///
 /// # Errors
 /// As [`read_raw`].
-pub fn read_rows(path: &Path, expect: Option<usize>) -> io::Result<(RawHeader, Vec<Vec<f64>>)> {
-    let mut bytes = Vec::new();
-    BufReader::new(File::open(path)?).read_to_end(&mut bytes)?;
-    let bad = |m: &str| io::Error::new(io::ErrorKind::InvalidData, format!("{}: {m}", path.display()));
+pub fn read_rows(path: &Path, expect: Option<usize>) -> Result<(RawHeader, Vec<Vec<f64>>), OutputError> {
+    let bytes = std::fs::read(path).map_err(OutputError::io("reading", path))?;
+    let bad = |reason: &'static str| OutputError::Format { path: path.to_path_buf(), reason };
     if bytes.len() < 40 || &bytes[..8] != RAW_MAGIC {
         return Err(bad("not a hexcal trial file"));
     }
@@ -146,9 +154,26 @@ pub fn read_rows(path: &Path, expect: Option<usize>) -> io::Result<(RawHeader, V
 ///
 /// # Errors
 /// I/O or serialisation errors.
-pub fn write_json(path: &Path, value: &impl serde::Serialize) -> io::Result<()> {
-    let text = serde_json::to_string_pretty(value).map_err(io::Error::other)?;
-    std::fs::write(path, text + "\n")
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), OutputError> {
+    let text = serde_json::to_string_pretty(value).map_err(|source| OutputError::Json {
+        action: "writing",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    std::fs::write(path, text + "\n").map_err(OutputError::io("writing", path))
+}
+
+/// Reads a JSON file written by [`write_json`].
+///
+/// # Errors
+/// [`OutputError::Io`] or [`OutputError::Json`] naming the file.
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, OutputError> {
+    let text = std::fs::read_to_string(path).map_err(OutputError::io("reading", path))?;
+    serde_json::from_str(&text).map_err(|source| OutputError::Json {
+        action: "reading",
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 #[cfg(test)]
@@ -162,13 +187,9 @@ mod tests {
         let path = dir.join("trials.bin");
         let header = RawHeader { seed: 5, first_index: 10, total_trials: 30, values: PARAMETER_COUNT as u32 };
         let mut w = RawWriter::create(&path, header).unwrap();
-        let rows: Vec<TrialResult> = vec![
-            Ok(crate::propagation::montecarlo::Outcome {
-                params: [1.5; PARAMETER_COUNT],
-                figures: vec![],
-                residuals: [0.0; 6],
-            }),
-            Err("failed".into()),
+        let rows: Vec<crate::propagation::montecarlo::TrialResult> = vec![
+            Ok(Outcome { params: [1.5; PARAMETER_COUNT], figures: vec![], residuals: [0.0; 6] }),
+            Err(hexcal_core::calibration::CalibrationError::MissingStep(hexcal_core::calibration::Step::Home).into()),
         ];
         w.append(&rows).unwrap();
         drop(w);

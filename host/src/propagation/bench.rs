@@ -3,11 +3,27 @@
 
 use std::time::Instant;
 
-use crate::acceptance::Acceptance;
+use crate::acceptance::{Acceptance, AcceptanceError};
 use crate::config::MachineConfig;
 use crate::procedure::budget::{ErrorModel, Sources};
 use crate::procedure::dataset::PerfectDataset;
+use crate::procedure::physical::ProcedureError;
 use crate::propagation::montecarlo::{Job, run_range};
+
+/// Why the benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum BenchError {
+    /// The perfect dataset cannot be built.
+    #[error(transparent)]
+    Procedure(#[from] ProcedureError),
+    /// The XY ball-bar test cannot be planned.
+    #[error(transparent)]
+    Acceptance(#[from] AcceptanceError),
+    /// A thread pool cannot start.
+    #[error("starting a thread pool: {0}")]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
+}
 
 /// Trials per second of `trials` calibration trials on `threads` threads, median of `repeat`.
 fn rate(job: &Job<'_>, trials: u64, threads: usize, repeat: usize) -> Result<f64, rayon::ThreadPoolBuildError> {
@@ -29,8 +45,8 @@ fn rate(job: &Job<'_>, trials: u64, threads: usize, repeat: usize) -> Result<f64
 /// Runs the benchmark and prints the figures.
 ///
 /// # Errors
-/// A dataset that cannot be built or a thread pool that cannot start.
-pub fn run(config: &MachineConfig, trials: u64, repeat: usize) -> Result<(), Box<dyn std::error::Error>> {
+/// [`BenchError`]: a dataset that cannot be built or a thread pool that cannot start.
+pub fn run(config: &MachineConfig, trials: u64, repeat: usize) -> Result<(), BenchError> {
     let data = PerfectDataset::build(config)?;
     let model = ErrorModel::new(&config.budget, Sources::All);
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
@@ -46,13 +62,7 @@ pub fn run(config: &MachineConfig, trials: u64, repeat: usize) -> Result<(), Box
     Ok(())
 }
 
-fn report(
-    label: &str,
-    job: &Job<'_>,
-    trials: u64,
-    cores: usize,
-    repeat: usize,
-) -> Result<(), Box<dyn std::error::Error>> {
+fn report(label: &str, job: &Job<'_>, trials: u64, cores: usize, repeat: usize) -> Result<(), BenchError> {
     let one = rate(job, trials, 1, repeat)?;
     let all = rate(job, trials, cores, repeat)?;
     println!("{label}, {trials} trials × {repeat} runs (median):");

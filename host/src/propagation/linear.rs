@@ -7,7 +7,7 @@
 //! difference gives that input's contribution cᵢ·u(xᵢ) to every parameter. The inputs are
 //! independent, so u²(yₖ) = Σᵢ (cₖᵢ·u(xᵢ))².
 
-use hexcal_core::calibration::calibrate;
+use hexcal_core::calibration::{CalibrationError, calibrate};
 use hexcal_core::hexapod::PARAMETER_COUNT;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -61,21 +61,27 @@ pub struct Linear {
     pub u: [f64; PARAMETER_COUNT],
 }
 
-fn parameters(data: &PerfectDataset, probe: &mut Probe<'_>) -> Result<[f64; PARAMETER_COUNT], String> {
+/// A perturbed calibration of the linearised propagation failed; the calibration's error is
+/// the source.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("linearised propagation: {0}")]
+pub struct LinearError(#[from] pub CalibrationError<f64>);
+
+fn parameters(data: &PerfectDataset, probe: &mut Probe<'_>) -> Result<[f64; PARAMETER_COUNT], LinearError> {
     let input = data.input(probe);
-    calibrate(&input).map(|c| c.hexapod.to_parameters()).map_err(|e| e.to_string())
+    Ok(calibrate(&input)?.hexapod.to_parameters())
 }
 
 /// Runs the linearised propagation of `model` through the calibration of `data`.
 ///
 /// # Errors
-/// The calibration's error, if a perturbed calibration fails.
-pub fn propagate(data: &PerfectDataset, model: &ErrorModel) -> Result<Linear, String> {
+/// [`LinearError`] with the calibration's error, if a perturbed calibration fails.
+pub fn propagate(data: &PerfectDataset, model: &ErrorModel) -> Result<Linear, LinearError> {
     let mut us = Vec::new();
     let mut probe = Probe { model, target: usize::MAX, sign: 0.0, count: 0, record: Some(&mut us) };
     parameters(data, &mut probe)?;
     let active: Vec<(usize, f64)> = us.iter().copied().enumerate().filter(|(_, u)| *u > 0.0).collect();
-    let contributions: Vec<Result<[f64; PARAMETER_COUNT], String>> = active
+    let contributions: Vec<Result<[f64; PARAMETER_COUNT], LinearError>> = active
         .par_iter()
         .map(|&(target, _)| {
             let plus = parameters(data, &mut Probe { model, target, sign: 1.0, count: 0, record: None })?;

@@ -14,9 +14,10 @@ use rand_pcg::Pcg64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::acceptance::{Acceptance, Traces};
+use crate::acceptance::{Acceptance, AcceptanceError, Traces};
 use crate::procedure::budget::{ErrorModel, Sampler};
 use crate::procedure::dataset::PerfectDataset;
+use crate::propagation::failure::{Failure, TrialError, TrialFailure, failures};
 use crate::propagation::stats::{Summary, numerical_tolerance, summarise};
 
 /// What one trial gives.
@@ -58,7 +59,7 @@ fn residuals(d: &hexcal_core::calibration::Diagnostics<f64>) -> [f64; RESIDUALS]
 }
 
 /// One trial's outcome, or why its calibration (or a test command) failed.
-pub type TrialResult = Result<Outcome, String>;
+pub type TrialResult = Result<Outcome, TrialError>;
 
 /// What a trial runs: the error model, and the acceptance tests if any.
 #[derive(Clone, Copy)]
@@ -93,11 +94,11 @@ pub fn trial_with(
     index: u64,
     input: &mut DefaultCalibrationInput<f64>,
     traces: bool,
-) -> Result<(Outcome, Option<Traces>), String> {
+) -> Result<(Outcome, Option<Traces>), TrialError> {
     let mut rng = trial_rng(job.seed, index);
     let mut draw = Sampler { model: job.model, rng: &mut rng };
     job.data.measurements.fill(input, &mut draw);
-    let cal = calibrate(input).map_err(|e| e.to_string())?;
+    let cal = calibrate(input)?;
     let got = cal.hexapod.to_parameters();
     let want = job.data.procedure.truth.hexapod.to_parameters();
     let mut params = [0.0; PARAMETER_COUNT];
@@ -116,7 +117,7 @@ pub fn trial_with(
 ///
 /// # Errors
 /// A test command outside the stroke.
-pub fn nominal_trial(job: &Job<'_>, acceptance: &Acceptance, index: u64) -> Result<Vec<f64>, String> {
+pub fn nominal_trial(job: &Job<'_>, acceptance: &Acceptance, index: u64) -> Result<Vec<f64>, AcceptanceError> {
     let mut rng = trial_rng(job.seed ^ 0x6e6f_6d69_6e61_6c00, index);
     let mut draw = Sampler { model: job.model, rng: &mut rng };
     acceptance.run(&job.data.procedure.truth, &job.data.procedure.nominal.hexapod, &mut draw, false).map(|(f, _)| f)
@@ -146,8 +147,9 @@ pub fn run_range(job: &Job<'_>, range: Range<u64>, mut progress: impl FnMut(u64)
 pub struct Analysis {
     /// Trials run.
     pub trials: usize,
-    /// Trials whose calibration failed, with the index and the reason (never dropped silently).
-    pub failures: Vec<(u64, String)>,
+    /// Trials whose calibration failed, with the index, cause and reason (never dropped
+    /// silently).
+    pub failures: Vec<Failure>,
     /// Per parameter, over the successful trials.
     pub parameters: Vec<Summary>,
     /// Per acceptance figure, over the successful trials (empty when the tests are off).
@@ -156,32 +158,22 @@ pub struct Analysis {
     pub residuals: Vec<Summary>,
 }
 
-/// The failed trials: index and reason.
-#[must_use]
-pub fn failures(results: &[TrialResult], first_index: u64) -> Vec<(u64, String)> {
-    results
-        .iter()
-        .enumerate()
-        .filter_map(|(i, r)| r.as_ref().err().map(|e| (first_index + i as u64, e.clone())))
-        .collect()
-}
-
 /// Parameter `k`'s errors over the successful trials, in index order.
 #[must_use]
-pub fn column(results: &[TrialResult], k: usize) -> Vec<f64> {
+pub fn column<E>(results: &[Result<Outcome, E>], k: usize) -> Vec<f64> {
     results.iter().filter_map(|r| r.as_ref().ok().map(|v| v.params[k])).collect()
 }
 
 /// Acceptance figure `k` over the successful trials, in index order.
 #[must_use]
-pub fn figure_column(results: &[TrialResult], k: usize) -> Vec<f64> {
+pub fn figure_column<E>(results: &[Result<Outcome, E>], k: usize) -> Vec<f64> {
     results.iter().filter_map(|r| r.as_ref().ok().and_then(|v| v.figures.get(k).copied())).collect()
 }
 
 /// Summarises trial results (sequentially, in index order), one parameter column at a time
 /// so that a run of 10⁶ trials needs one column (8 MB) beside the trials themselves.
 #[must_use]
-pub fn analyse(results: &[TrialResult], first_index: u64) -> Analysis {
+pub fn analyse<E: TrialFailure>(results: &[Result<Outcome, E>], first_index: u64) -> Analysis {
     let parameters = (0..PARAMETER_COUNT).map(|k| summarise(&mut column(results, k))).collect();
     let count = results.iter().find_map(|r| r.as_ref().ok().map(|o| o.figures.len())).unwrap_or(0);
     let figures = (0..count).map(|k| summarise(&mut figure_column(results, k))).collect();

@@ -1,0 +1,27 @@
+//! `hexcal merge`: shards of one run combined into that run's result.
+
+use std::path::PathBuf;
+
+use crate::cli::CliError;
+use crate::output::report::render_parameters;
+
+/// Arguments of `hexcal merge`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct Args {
+    /// Shard output directories.
+    #[arg(required = true)]
+    pub shards: Vec<PathBuf>,
+    /// Output directory of the merged run.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Merges the shards and prints the parameter table.
+///
+/// # Errors
+/// [`CliError`] for shards that are not one run's slices, or outputs that cannot be written.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let summary = crate::output::merge::merge(&args.shards, args.out.as_deref(), true)?;
+    println!("{}", render_parameters(&summary));
+    Ok(())
+}

@@ -1,0 +1,105 @@
+//! The `hexcal` command line: one file per subcommand, each with its arguments (clap) and a
+//! `run` function; `src/main.rs` parses and dispatches. Errors reach the user as one line,
+//! `hexcal: <message>`, the message naming the file or key at fault.
+
+pub mod bench;
+pub mod budget;
+pub mod machine;
+pub mod merge;
+pub mod simulate;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use crate::config::{ConfigError, MachineConfig};
+
+/// Calibration uncertainty of hexapod machine tools (Jokiel, Ziegert & Bieg 2001; GUM S1).
+#[derive(Parser)]
+#[command(name = "hexcal", version, about)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Monte Carlo propagation of the instrument's and the machine's uncertainty through the
+    /// sequential calibration.
+    Simulate(simulate::Args),
+    /// Print the built-in default machine (or FILE, validated) as TOML.
+    Machine(machine::Args),
+    /// Print the error budgets (paper Tables 1 and 2, the tracker) and per-point uncertainty.
+    Budget(budget::Args),
+    /// Measure Monte Carlo throughput (calibration trials only) on 1 thread and on every
+    /// core, in one run, and print trials per second and the speed-up.
+    Bench(bench::Args),
+    /// Combine shard outputs into the result of one run.
+    Merge(merge::Args),
+}
+
+/// Why a command failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CliError {
+    /// The machine file is unusable.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The machine cannot be printed as TOML.
+    #[error("printing the machine file: {0}")]
+    Toml(toml::ser::Error),
+    /// `hexcal simulate` failed (boxed: the core's errors make it large).
+    #[error(transparent)]
+    Simulate(Box<simulate::SimulateError>),
+    /// `hexcal merge` failed.
+    #[error(transparent)]
+    Merge(Box<crate::output::merge::MergeError>),
+    /// `hexcal bench` failed.
+    #[error(transparent)]
+    Bench(Box<crate::propagation::bench::BenchError>),
+}
+
+impl From<simulate::SimulateError> for CliError {
+    fn from(e: simulate::SimulateError) -> Self {
+        Self::Simulate(Box::new(e))
+    }
+}
+
+impl From<crate::output::merge::MergeError> for CliError {
+    fn from(e: crate::output::merge::MergeError) -> Self {
+        Self::Merge(Box::new(e))
+    }
+}
+
+impl From<crate::propagation::bench::BenchError> for CliError {
+    fn from(e: crate::propagation::bench::BenchError) -> Self {
+        Self::Bench(Box::new(e))
+    }
+}
+
+/// The machine file at `path`, or the built-in default machine.
+///
+/// # Errors
+/// [`CliError::Config`] naming the file.
+pub fn load(path: Option<&PathBuf>) -> Result<MachineConfig, CliError> {
+    Ok(match path {
+        Some(p) => MachineConfig::from_file(p)?,
+        None => MachineConfig::default(),
+    })
+}
+
+/// Runs the parsed command line.
+///
+/// # Errors
+/// [`CliError`] from the subcommand.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Simulate(args) => simulate::run(args),
+        Command::Machine(args) => machine::run(&args),
+        Command::Budget(args) => budget::run(&args),
+        Command::Bench(args) => bench::run(&args),
+        Command::Merge(args) => merge::run(&args),
+    }
+}

@@ -1,0 +1,136 @@
+//! The files a finished run writes: `summary.json`, `parameters.csv`, `acceptance.csv`,
+//! `correlation.csv`, `failures.json` and the plots, and the raw trial streams written chunk
+//! by chunk as it runs. Formats in `docs/OUTPUT.md`.
+
+use std::path::Path;
+
+use hexcal_core::hexapod::PARAMETER_COUNT;
+
+use crate::output::error::OutputError;
+use crate::output::raw::{RawHeader, RawWriter, write_json};
+use crate::propagation::montecarlo::{Outcome, RESIDUALS};
+use crate::propagation::stats::correlation;
+use crate::propagation::summary::RunSummary;
+
+/// The raw trial streams of one run: parameters, fit residuals and, with the acceptance
+/// tests, their figures.
+pub struct Writers {
+    params: RawWriter,
+    residuals: RawWriter,
+    figures: Option<RawWriter>,
+}
+
+impl Writers {
+    /// Creates `trials.bin`, `residuals.bin` and (for `figures` > 0) `acceptance.bin` in `dir`
+    /// with their headers.
+    ///
+    /// # Errors
+    /// [`OutputError`] naming the file.
+    pub fn create(dir: &Path, seed: u64, first_index: u64, total: u64, figures: usize) -> Result<Self, OutputError> {
+        let header = |values: usize| RawHeader { seed, first_index, total_trials: total, values: values as u32 };
+        Ok(Self {
+            params: RawWriter::create(&dir.join("trials.bin"), header(PARAMETER_COUNT))?,
+            residuals: RawWriter::create(&dir.join("residuals.bin"), header(RESIDUALS))?,
+            figures: if figures > 0 {
+                Some(RawWriter::create(&dir.join("acceptance.bin"), header(figures))?)
+            } else {
+                None
+            },
+        })
+    }
+
+    /// Appends the rows of `rows` to every stream and flushes them.
+    ///
+    /// # Errors
+    /// [`OutputError`] naming the file.
+    pub fn append<E>(&mut self, rows: &[Result<Outcome, E>]) -> Result<(), OutputError> {
+        self.params.append(rows)?;
+        self.residuals.append_residuals(rows)?;
+        if let Some(f) = self.figures.as_mut() {
+            f.append_figures(rows)?;
+        }
+        Ok(())
+    }
+}
+
+fn summary_csv_row(name: &str, unit: &str, m: &crate::propagation::stats::Summary) -> Vec<String> {
+    vec![
+        name.to_string(),
+        unit.to_string(),
+        format!("{}", m.trials),
+        format!("{:e}", m.mean),
+        format!("{:e}", m.std),
+        format!("{:e}", m.symmetric_low),
+        format!("{:e}", m.symmetric_high),
+        format!("{:e}", m.shortest_low),
+        format!("{:e}", m.shortest_high),
+        format!("{:e}", m.max_abs),
+        format!("{:e}", m.p95),
+    ]
+}
+
+const SUMMARY_COLUMNS: [&str; 11] = [
+    "name",
+    "unit",
+    "trials",
+    "mean",
+    "u",
+    "symmetric_low",
+    "symmetric_high",
+    "shortest_low",
+    "shortest_high",
+    "max_abs",
+    "p95",
+];
+
+/// Writes the summary, the per-parameter and acceptance CSVs, the correlation matrix, the
+/// failures and the plots.
+///
+/// # Errors
+/// [`OutputError`] naming the file.
+pub fn write_outputs<E>(dir: &Path, summary: &RunSummary, results: &[Result<Outcome, E>]) -> Result<(), OutputError> {
+    write_json(&dir.join("summary.json"), summary)?;
+    let path = dir.join("parameters.csv");
+    let mut csv = csv::Writer::from_path(&path).map_err(OutputError::csv(&path))?;
+    let mut head: Vec<String> = SUMMARY_COLUMNS.iter().map(|s| s.to_string()).collect();
+    head.extend(["true_value".into(), "linear_u".into(), "validated".into()]);
+    csv.write_record(&head).map_err(OutputError::csv(&path))?;
+    for r in &summary.parameters {
+        let mut row = summary_csv_row(&r.name, &r.unit, &r.monte_carlo);
+        row.push(format!("{}", r.true_value));
+        row.push(r.linear_u.map_or(String::new(), |u| format!("{u:e}")));
+        row.push(r.validation.map_or(String::new(), |v| v.validated.to_string()));
+        csv.write_record(&row).map_err(OutputError::csv(&path))?;
+    }
+    csv.flush().map_err(OutputError::io("writing", &path))?;
+    if let Some(a) = &summary.acceptance {
+        let path = dir.join("acceptance.csv");
+        let mut csv = csv::Writer::from_path(&path).map_err(OutputError::csv(&path))?;
+        let mut head = vec!["model".to_string()];
+        head.extend(SUMMARY_COLUMNS.iter().map(|s| s.to_string()));
+        csv.write_record(&head).map_err(OutputError::csv(&path))?;
+        for (label, list) in [("calibrated", &a.calibrated), ("nominal", &a.nominal)] {
+            for (name, m) in a.names.iter().zip(list) {
+                let mut row = vec![label.to_string()];
+                row.extend(summary_csv_row(name, "mm", m));
+                csv.write_record(&row).map_err(OutputError::csv(&path))?;
+            }
+        }
+        csv.flush().map_err(OutputError::io("writing", &path))?;
+    }
+    let corr = correlation(results.iter().filter_map(|r| r.as_ref().ok().map(|o| &o.params)));
+    let path = dir.join("correlation.csv");
+    let mut csv = csv::Writer::from_path(&path).map_err(OutputError::csv(&path))?;
+    let mut head = vec![String::from("parameter")];
+    head.extend(crate::machine::params::names());
+    csv.write_record(&head).map_err(OutputError::csv(&path))?;
+    for (k, row) in corr.iter().enumerate() {
+        let mut rec = vec![crate::machine::params::name(k)];
+        rec.extend(row.iter().map(|c| format!("{c:.6}")));
+        csv.write_record(&rec).map_err(OutputError::csv(&path))?;
+    }
+    csv.flush().map_err(OutputError::io("writing", &path))?;
+    write_json(&dir.join("failures.json"), &summary.failures)?;
+    crate::output::plots::write_all(dir, summary, results)?;
+    Ok(())
+}

@@ -1,0 +1,168 @@
+//! `hexcal merge`: the shards of one run, read back and stitched into that run's result.
+
+use std::path::{Path, PathBuf};
+
+use hexcal_core::hexapod::PARAMETER_COUNT;
+
+use crate::acceptance::{Acceptance, AcceptanceError};
+use crate::config::{ConfigError, MachineConfig};
+use crate::output::error::OutputError;
+use crate::output::files::{Writers, write_outputs};
+use crate::output::raw::{RawHeader, read_json, read_raw, read_rows};
+use crate::procedure::budget::{ErrorModel, Sources};
+use crate::procedure::dataset::PerfectDataset;
+use crate::procedure::physical::ProcedureError;
+use crate::propagation::failure::Failure;
+use crate::propagation::linear::LinearError;
+use crate::propagation::montecarlo::{Job, Outcome, RESIDUALS, analyse};
+use crate::propagation::run::{Options, summarise_run};
+use crate::propagation::summary::RunSummary;
+
+/// Why shards could not be merged.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MergeError {
+    /// No shard directory was given.
+    #[error("merge needs at least one shard directory")]
+    NoShards,
+    /// The shards' machine file is unusable.
+    #[error("{}: {source}", path.display())]
+    Machine {
+        /// The shard's `machine.toml`.
+        path: PathBuf,
+        /// What is wrong with it.
+        #[source]
+        source: ConfigError,
+    },
+    /// A shard's file could not be read, or a merged file written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The shards are not slices of one run.
+    #[error("shards come from different runs (seed or trial count differ)")]
+    DifferentRuns,
+    /// The shards leave trials out or repeat some.
+    #[error("shards leave a gap or overlap at trial {trial}")]
+    GapOrOverlap {
+        /// The first trial index not covered exactly once.
+        trial: u64,
+    },
+    /// The shards together hold fewer trials than the run.
+    #[error("shards hold {held} of the run's {total} trials")]
+    Incomplete {
+        /// Trials the shards hold.
+        held: u64,
+        /// Trials of the run.
+        total: u64,
+    },
+    /// The perfect dataset of the shards' machine cannot be built.
+    #[error(transparent)]
+    Procedure(#[from] ProcedureError),
+    /// The acceptance tests of the shards' machine cannot be planned.
+    #[error(transparent)]
+    Acceptance(#[from] AcceptanceError),
+    /// The linearised propagation failed.
+    #[error(transparent)]
+    Linear(#[from] LinearError),
+}
+
+/// One shard as read back: header, parameter rows, figures (when the tests ran), residuals
+/// and failures.
+struct Shard {
+    header: RawHeader,
+    rows: Vec<[f64; PARAMETER_COUNT]>,
+    figures: Option<Vec<Vec<f64>>>,
+    residuals: Vec<Vec<f64>>,
+    failures: Vec<Failure>,
+}
+
+fn read_shard(dir: &Path) -> Result<Shard, OutputError> {
+    let (header, rows) = read_raw(&dir.join("trials.bin"))?;
+    let acceptance = dir.join("acceptance.bin");
+    let figures = if acceptance.exists() { Some(read_rows(&acceptance, None)?.1) } else { None };
+    let (_, residuals) = read_rows(&dir.join("residuals.bin"), Some(RESIDUALS))?;
+    let failures = read_json(&dir.join("failures.json"))?;
+    Ok(Shard { header, rows, figures, residuals, failures })
+}
+
+/// The trial results of contiguous `shards` (sorted by first index) of a run of `total`.
+fn stitch(shards: &[Shard], total: u64) -> Result<Vec<Result<Outcome, Failure>>, MergeError> {
+    let mut next = 0;
+    let mut results = Vec::new();
+    for s in shards {
+        if s.header.first_index != next {
+            return Err(MergeError::GapOrOverlap { trial: next });
+        }
+        for (i, r) in s.rows.iter().enumerate() {
+            let index = s.header.first_index + i as u64;
+            match s.failures.iter().find(|f| f.trial == index) {
+                Some(f) => results.push(Err(f.clone())),
+                None => {
+                    let figures = s.figures.as_ref().and_then(|f| f.get(i).cloned()).unwrap_or_default();
+                    let residuals =
+                        s.residuals.get(i).and_then(|r| r.as_slice().try_into().ok()).unwrap_or([f64::NAN; RESIDUALS]);
+                    results.push(Ok(Outcome { params: *r, figures, residuals }));
+                }
+            }
+        }
+        next += s.rows.len() as u64;
+    }
+    if next != total {
+        return Err(MergeError::Incomplete { held: next, total });
+    }
+    Ok(results)
+}
+
+/// Runs `hexcal merge`: reads the shards' raw trials, checks that they are one run's
+/// contiguous slices, and produces exactly the summary of that run (without contributions),
+/// written to `out` when given.
+///
+/// # Errors
+/// [`MergeError`]: unreadable or inconsistent shards (different seeds, gaps, overlaps), or
+/// outputs that cannot be written.
+pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<RunSummary, MergeError> {
+    let first = shards.first().ok_or(MergeError::NoShards)?;
+    let machine_file = first.join("machine.toml");
+    let config = MachineConfig::from_file(&machine_file)
+        .map_err(|source| MergeError::Machine { path: machine_file.clone(), source })?;
+    let mut parts = shards.iter().map(|dir| read_shard(dir)).collect::<Result<Vec<_>, _>>()?;
+    parts.sort_by_key(|s| s.header.first_index);
+    let (seed, total) = parts.first().map_or((0, 0), |s| (s.header.seed, s.header.total_trials));
+    if parts.iter().any(|s| s.header.seed != seed || s.header.total_trials != total) {
+        return Err(MergeError::DifferentRuns);
+    }
+    let with_tests = parts.iter().all(|s| s.figures.is_some());
+    let results = stitch(&parts, total)?;
+    let data = PerfectDataset::build(&config)?;
+    let model = ErrorModel::new(&config.budget, Sources::All);
+    let acceptance = if with_tests { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
+    let job = Job { data: &data, model: &model, acceptance: acceptance.as_ref(), seed };
+    let opts = Options {
+        trials: total,
+        seed,
+        contributions: false,
+        linear,
+        acceptance: with_tests,
+        out: out.map(Path::to_path_buf),
+        ..Options::default()
+    };
+    let analysis = analyse(&results, 0);
+    let summary = summarise_run(&config, &job, &analysis, &opts)?;
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(OutputError::io("creating the directory", dir))?;
+        let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);
+        Writers::create(dir, seed, 0, total, figures)?.append(&results)?;
+        write_machine_file(dir, &config)?;
+        write_outputs(dir, &summary, &results)?;
+    }
+    Ok(summary)
+}
+
+/// Writes `config` as `dir/machine.toml`.
+///
+/// # Errors
+/// [`OutputError`] naming the file.
+pub fn write_machine_file(dir: &Path, config: &MachineConfig) -> Result<(), OutputError> {
+    let path = dir.join("machine.toml");
+    let text = config.to_toml().map_err(|source| OutputError::Toml { path: path.clone(), source })?;
+    std::fs::write(&path, text).map_err(OutputError::io("writing", &path))
+}

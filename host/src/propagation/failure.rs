@@ -1,0 +1,147 @@
+//! Why a trial failed, kept typed for counting by step and cause, and as a record for the
+//! outputs and for merging shards.
+
+use hexcal_core::calibration::{CalibrationError, Step};
+use hexcal_core::fit::FitError;
+use serde::{Deserialize, Serialize};
+
+use crate::acceptance::AcceptanceError;
+
+/// Why one trial failed; the core's error is the source.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrialError {
+    /// The calibration of the trial's corrupted data failed.
+    #[error("{0}")]
+    Calibration(#[from] CalibrationError<f64>),
+    /// An acceptance test with the recovered model could not run (a command outside the
+    /// stroke, for example).
+    #[error("{0}")]
+    Acceptance(#[from] AcceptanceError),
+}
+
+/// A failed trial as the outputs record it (`failures.json`, `summary.json`).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Failure {
+    /// The trial's index.
+    pub trial: u64,
+    /// The step and kind of failure it is counted under, e.g.
+    /// `calibration: base joint of strut 3: fit did not converge`.
+    pub cause: String,
+    /// The full message.
+    pub reason: String,
+}
+
+/// What the statistics need of a failed trial: its cause and its message. Implemented by the
+/// typed [`TrialError`] of a fresh run and by the [`Failure`] records read back from shards.
+pub trait TrialFailure {
+    /// The step and kind of failure (see [`Failure::cause`]).
+    fn cause(&self) -> String;
+    /// The full message.
+    fn reason(&self) -> String;
+}
+
+impl TrialFailure for TrialError {
+    fn cause(&self) -> String {
+        match self {
+            Self::Calibration(e) => format!("calibration: {}", calibration_cause(e)),
+            Self::Acceptance(e) => format!("acceptance test: {}", acceptance_cause(e)),
+        }
+    }
+
+    fn reason(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl TrialFailure for Failure {
+    fn cause(&self) -> String {
+        self.cause.clone()
+    }
+
+    fn reason(&self) -> String {
+        self.reason.clone()
+    }
+}
+
+fn calibration_cause(e: &CalibrationError<f64>) -> String {
+    let (step, kind): (Option<Step>, &str) = match e {
+        CalibrationError::MissingStep(s) => (Some(*s), "missing measurements"),
+        CalibrationError::UnknownStation { step, .. } => (Some(*step), "unknown station"),
+        CalibrationError::Frame { step, .. } => (Some(*step), "degenerate frame"),
+        CalibrationError::Fit { step, error } => (Some(*step), fit_cause(error)),
+        CalibrationError::Parameters(_) => (None, "invalid recovered parameters"),
+        CalibrationError::CapacityExceeded { step, .. } => (Some(*step), "capacity exceeded"),
+        _ => (None, "other"),
+    };
+    match step {
+        Some(s) => format!("{s}: {kind}"),
+        None => kind.to_owned(),
+    }
+}
+
+fn fit_cause(e: &FitError<f64>) -> &'static str {
+    match e {
+        FitError::TooFewPoints { .. } => "too few points",
+        FitError::NonFinite { .. } => "non-finite point",
+        FitError::OutOfRange { .. } => "coordinate out of range",
+        FitError::Degenerate { .. } => "degenerate geometry",
+        FitError::NotConverged { .. } => "fit did not converge",
+        _ => "fit failed",
+    }
+}
+
+fn acceptance_cause(e: &AcceptanceError) -> &'static str {
+    match e {
+        AcceptanceError::SingularPath => "singular path",
+        AcceptanceError::Pose(_) => "invalid pose",
+        AcceptanceError::Command(_) => "command refused",
+        AcceptanceError::Kinematics(_) => "forward kinematics failed",
+    }
+}
+
+/// The failed trials of `results` (trial `first_index` first) as records.
+#[must_use]
+pub fn failures<T, E: TrialFailure>(results: &[Result<T, E>], first_index: u64) -> Vec<Failure> {
+    results
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| {
+            r.as_ref().err().map(|e| Failure { trial: first_index + i as u64, cause: e.cause(), reason: e.reason() })
+        })
+        .collect()
+}
+
+/// How many failures each cause has, in the order of the causes' names.
+#[must_use]
+pub fn count_by_cause(failures: &[Failure]) -> std::collections::BTreeMap<String, usize> {
+    let mut counts = std::collections::BTreeMap::new();
+    for f in failures {
+        *counts.entry(f.cause.clone()).or_insert(0) += 1;
+    }
+    counts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_calibration_is_counted_by_step_and_cause() {
+        let fit = CalibrationError::Fit {
+            step: Step::BaseJoint(3),
+            error: FitError::NotConverged { iterations: 60, residual_mm: 0.1 },
+        };
+        let missing = CalibrationError::MissingStep(Step::Spindle);
+        let results: Vec<Result<(), TrialError>> = vec![Ok(()), Err(fit.into()), Err(missing.into()), Err(fit.into())];
+        let records = failures(&results, 100);
+        assert_eq!(records.iter().map(|f| f.trial).collect::<Vec<_>>(), vec![101, 102, 103]);
+        assert_eq!(records[0].reason, fit.to_string());
+        let counts = count_by_cause(&records);
+        assert_eq!(counts.get("calibration: base joint of strut 3: fit did not converge"), Some(&2));
+        assert_eq!(counts.get("calibration: spindle circle: missing measurements"), Some(&1));
+        // Read back from a shard, a record counts the same.
+        let back: Vec<Result<(), Failure>> = records.iter().cloned().map(Err).collect();
+        assert_eq!(failures(&back, 101), records);
+    }
+}

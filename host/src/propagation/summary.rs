@@ -1,0 +1,131 @@
+//! What a run reports: the per-parameter rows, the contribution runs, the acceptance tests and
+//! their envelopes, gathered in a [`RunSummary`] (written as `summary.json`, printed by
+//! `crate::output::report`).
+
+use std::collections::BTreeMap;
+
+use hexcal_core::hexapod::PARAMETER_COUNT;
+use serde::{Deserialize, Serialize};
+
+use crate::machine::params;
+use crate::propagation::failure::Failure;
+use crate::propagation::linear::Linear;
+use crate::propagation::montecarlo::{Adaptive, Analysis};
+use crate::propagation::stats::{Summary, Validation, validate_linear};
+
+/// Significant digits of u(y) that set the numerical tolerance of the §8 validation.
+pub const VALIDATION_DIGITS: u32 = 1;
+
+/// One parameter's line.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParameterRow {
+    /// Name, e.g. `base0.x`.
+    pub name: String,
+    /// Unit of the value and its errors.
+    pub unit: String,
+    /// The true value.
+    pub true_value: f64,
+    /// Monte Carlo statistics of the error (recovered − true).
+    pub monte_carlo: Summary,
+    /// Standard uncertainty from the linearised propagation.
+    pub linear_u: Option<f64>,
+    /// GUM S1 §8 validation of the linear result against the Monte Carlo interval.
+    pub validation: Option<Validation>,
+}
+
+/// Each error source's standard uncertainty in every parameter (paper §2, last paragraph).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Contributions {
+    /// Trials per source.
+    pub trials: usize,
+    /// Source names, in the order of `u`.
+    pub sources: Vec<String>,
+    /// u[source][parameter].
+    pub u: Vec<Vec<f64>>,
+    /// u[source][acceptance figure] (empty lists when the tests are off).
+    pub figures_u: Vec<Vec<f64>>,
+}
+
+/// The spread of one circular test's trace across trials, for the polar plot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Envelope {
+    /// Plane and direction, e.g. "XY clockwise".
+    pub name: String,
+    /// Trials the envelope comes from.
+    pub trials: usize,
+    /// Median radial deviation (reading − nominal radius) at each commanded angle, mm.
+    pub median_mm: Vec<f64>,
+    /// 2.5 % quantile at each angle, mm.
+    pub low_mm: Vec<f64>,
+    /// 97.5 % quantile at each angle, mm.
+    pub high_mm: Vec<f64>,
+}
+
+/// The simulated acceptance tests (paper steps 7–8).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AcceptanceReport {
+    /// Figure names (mm), in the order of the lists below.
+    pub names: Vec<String>,
+    /// Each figure over the Monte Carlo trials, with each trial's recovered model.
+    pub calibrated: Vec<Summary>,
+    /// Each figure with the nominal (uncalibrated) model, the machine and instrument errors
+    /// drawn afresh.
+    pub nominal: Vec<Summary>,
+    /// Trials of the nominal comparison.
+    pub nominal_trials: usize,
+    /// Nominal-model trials that failed (a command outside the stroke).
+    pub nominal_failures: usize,
+    /// Median and 95 % envelope of each circular trace.
+    pub envelopes: Vec<Envelope>,
+}
+
+/// Everything a run reports.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// The machine's name.
+    pub machine: String,
+    /// Master seed.
+    pub seed: u64,
+    /// Trials run.
+    pub trials: usize,
+    /// Failed trials: index, cause and reason (`failures.json` holds the same list).
+    pub failures: Vec<Failure>,
+    /// How many trials failed for each cause (absent when none failed).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub failure_counts: BTreeMap<String, usize>,
+    /// Coverage probability of the intervals.
+    pub coverage_probability: f64,
+    /// Half-angle of each strut sweep's cap, degrees.
+    pub cap_half_angle_deg: [f64; 6],
+    /// The adaptive procedure, if used.
+    pub adaptive: Option<Adaptive>,
+    /// Scalar inputs of the linearised propagation.
+    pub linear_inputs: Option<usize>,
+    /// Per parameter.
+    pub parameters: Vec<ParameterRow>,
+    /// The spread of the calibration's fit residuals over the trials: (name, summary), mm.
+    pub fit_residuals: Vec<(String, Summary)>,
+    /// The contribution runs, if made.
+    pub contributions: Option<Contributions>,
+    /// The acceptance tests, if run.
+    pub acceptance: Option<AcceptanceReport>,
+}
+
+/// Assembles the per-parameter rows.
+#[must_use]
+pub fn rows(analysis: &Analysis, truth: &[f64; PARAMETER_COUNT], linear: Option<&Linear>) -> Vec<ParameterRow> {
+    (0..PARAMETER_COUNT)
+        .map(|k| {
+            let mc = analysis.parameters[k];
+            let linear_u = linear.map(|l| l.u[k]);
+            ParameterRow {
+                name: params::name(k),
+                unit: params::unit(k).into(),
+                true_value: truth[k],
+                monte_carlo: mc,
+                linear_u,
+                validation: linear_u.map(|u| validate_linear(0.0, u, &mc, VALIDATION_DIGITS)),
+            }
+        })
+        .collect()
+}
