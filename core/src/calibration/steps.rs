@@ -213,16 +213,13 @@ pub fn calibrate_with<T: Real, const N: usize>(
     let mut base_joints_m = [Point3::origin(); STRUTS];
     let mut platform_joints_pr = [Point3::origin(); STRUTS];
     let mut diag = empty_diagnostics(table_plane, x_axis);
-    for strut in 0..STRUTS {
-        let Some(sweep) = input.sweeps.get(strut) else {
-            continue;
-        };
-        let index = strut as u8;
-        let joints = joint_centres(sweep, &stations, &m_t_r, index, options.joint_fit)?;
-        if let (Some(b), Some(p)) = (base_joints_m.get_mut(strut), platform_joints_pr.get_mut(strut)) {
-            *b = joints.base_m;
-            *p = joints.platform_pr;
-        }
+    // One sweep per strut: `input.sweeps`, `base_joints_m` and `platform_joints_pr` are all
+    // [_; STRUTS], so the zip visits every strut.
+    let slots = base_joints_m.iter_mut().zip(platform_joints_pr.iter_mut());
+    for (strut, (sweep, (b, p))) in input.sweeps.iter().zip(slots).enumerate() {
+        let joints = joint_centres(sweep, &stations, &m_t_r, strut as u8, options.joint_fit)?;
+        *b = joints.base_m;
+        *p = joints.platform_pr;
         record_joint_diagnostics(&mut diag, strut, &joints);
     }
     let (nose_pr, axis_pr) = spindle(input, &stations, &platform_joints_pr, &mut diag)?;

@@ -1,9 +1,9 @@
 //! The measurement plan's motions: the fixed-length strut sweeps (paper §3.2, Fig. 4).
 
-use std::fmt;
-
 use hexcal_core::Pose;
+use hexcal_core::kinematics::IkError;
 use hexcal_core::kinematics::{inverse, lengths_and_jacobian};
+use hexcal_core::pose::PoseError;
 use nalgebra::Vector3;
 
 use crate::config::Plan;
@@ -23,44 +23,74 @@ pub struct Sweep {
 }
 
 /// A sweep that the plan cannot realise.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("sweep of strut {strut}, pose {pose}: {cause}")]
 pub struct PlanError {
-    /// The strut.
+    /// The strut (0–5).
     pub strut: usize,
-    /// The pose index within the sweep.
+    /// The pose index within the sweep (from 0).
     pub pose: usize,
     /// Why.
-    pub reason: String,
+    pub cause: PlanCause,
 }
 
-impl fmt::Display for PlanError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "sweep of strut {}, pose {}: {}", self.strut, self.pose, self.reason)
-    }
+/// Why a sweep pose cannot be realised.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanCause {
+    /// The target pose is not finite.
+    #[error("{0}")]
+    Pose(#[from] PoseError),
+    /// The nominal model cannot command it (a strut of zero length).
+    #[error("{0}")]
+    Kinematics(#[from] IkError),
+    /// The move along the strut that holds its length did not converge.
+    #[error("holding the strut's length did not converge ({residual_mm:.3e} mm off)")]
+    HoldNotConverged {
+        /// The held strut's length error at the last iterate, mm.
+        residual_mm: f64,
+    },
+    /// Even drawn in ten times by 20 %, some strut leaves its stroke.
+    #[error("no excursion within stroke (strut {strut} displacement {displacement_mm:.1} mm)")]
+    OutsideStroke {
+        /// The first strut outside its stroke at the last attempt (0–5).
+        strut: usize,
+        /// Its displacement from home, mm.
+        displacement_mm: f64,
+    },
 }
 
-impl std::error::Error for PlanError {}
+/// Tolerance on the held strut's length, mm (a few units in the last place of a 1 m strut).
+const HOLD_TOLERANCE_MM: f64 = 1e-12;
 
 /// Moves `pose` along strut `strut`'s direction until that strut has `length_mm` (Newton on
-/// the one length: ∂l/∂t = n).
-fn hold_length(machine: &Machine, mut pose: Pose<f64>, strut: usize, length_mm: f64) -> Pose<f64> {
+/// the one length: ∂l/∂t = n; quadratic, three or four steps from a sweep's excursion).
+///
+/// # Errors
+/// [`PlanCause::HoldNotConverged`] when 12 steps do not bring the length within tolerance.
+fn hold_length(machine: &Machine, mut pose: Pose<f64>, strut: usize, length_mm: f64) -> Result<Pose<f64>, PlanCause> {
+    let tolerance_mm = HOLD_TOLERANCE_MM;
+    let mut residual_mm = f64::INFINITY;
     for _ in 0..12 {
         let (l, j) = lengths_and_jacobian(&machine.hexapod, &pose);
         let error = length_mm - l[strut];
-        if error.abs() < 1e-12 {
-            break;
+        residual_mm = error.abs();
+        if residual_mm < tolerance_mm {
+            return Ok(pose);
         }
         let n = Vector3::new(j[(strut, 0)], j[(strut, 1)], j[(strut, 2)]);
         pose = pose.displaced(&(n * error), &Vector3::zeros());
     }
-    pose
+    let (l, _) = lengths_and_jacobian(&machine.hexapod, &pose);
+    residual_mm = residual_mm.min((length_mm - l[strut]).abs());
+    if residual_mm < tolerance_mm { Ok(pose) } else { Err(PlanCause::HoldNotConverged { residual_mm }) }
 }
 
-fn within_stroke(machine: &Machine, pose: &Pose<f64>) -> Result<(), String> {
-    let ik = inverse(&machine.hexapod, pose).map_err(|e| e.to_string())?;
-    for (i, (d, s)) in ik.displacements_mm.iter().zip(&machine.stroke).enumerate() {
+fn within_stroke(machine: &Machine, pose: &Pose<f64>) -> Result<(), PlanCause> {
+    let ik = inverse(&machine.hexapod, pose)?;
+    for (strut, (d, s)) in ik.displacements_mm.iter().zip(&machine.stroke).enumerate() {
         if *d < s.min_mm || *d > s.max_mm {
-            return Err(format!("strut {i} displacement {d:.1} mm outside stroke"));
+            return Err(PlanCause::OutsideStroke { strut, displacement_mm: *d });
         }
     }
     Ok(())
@@ -83,6 +113,7 @@ pub fn sweep(machine: &Machine, plan: &Plan, strut: usize) -> Result<Sweep, Plan
         let phi = k as f64 * 2.399_963_229_728_653 + strut as f64;
         let mut scale = 1.0;
         let mut found = None;
+        let mut last = PlanCause::OutsideStroke { strut, displacement_mm: f64::NAN };
         for _ in 0..10 {
             let r = plan.sweep_reach_mm * frac * scale;
             let tilt = plan.sweep_tilt_deg * frac * scale;
@@ -94,15 +125,20 @@ pub fn sweep(machine: &Machine, plan: &Plan, strut: usize) -> Result<Sweep, Plan
                 tilt * (phi + 1.0).cos(),
                 0.0,
             )
-            .map_err(|e| PlanError { strut, pose: k, reason: e.to_string() })?;
-            let pose = hold_length(machine, target, strut, length);
-            if within_stroke(machine, &pose).is_ok() {
-                found = Some(pose);
-                break;
+            .map_err(|e| PlanError { strut, pose: k, cause: e.into() })?;
+            let pose =
+                hold_length(machine, target, strut, length).map_err(|cause| PlanError { strut, pose: k, cause })?;
+            match within_stroke(machine, &pose) {
+                Ok(()) => {
+                    found = Some(pose);
+                    break;
+                }
+                Err(e @ PlanCause::OutsideStroke { .. }) => last = e,
+                Err(cause) => return Err(PlanError { strut, pose: k, cause }),
             }
             scale *= 0.8;
         }
-        let pose = found.ok_or_else(|| PlanError { strut, pose: k, reason: "no excursion within stroke".into() })?;
+        let pose = found.ok_or(PlanError { strut, pose: k, cause: last })?;
         commanded.push(pose);
     }
     let cap_half_angle_deg = cap_half_angle(machine, strut, &commanded);
@@ -143,5 +179,20 @@ mod tests {
             }
             assert!(s.cap_half_angle_deg > 5.0, "strut {}: cap {}", s.strut, s.cap_half_angle_deg);
         }
+    }
+
+    #[test]
+    fn a_sweep_outside_the_stroke_names_the_strut_and_displacement() {
+        let mut config = MachineConfig::default();
+        config.geometry.stroke_min_mm = -0.5;
+        config.geometry.stroke_max_mm = 0.5;
+        let m = Machine::nominal(&config.geometry).unwrap();
+        let err = sweep(&m, &config.plan, 2).unwrap_err();
+        assert_eq!((err.strut, err.pose), (2, 0));
+        match err.cause {
+            PlanCause::OutsideStroke { displacement_mm, .. } => assert!(displacement_mm.abs() > 0.5),
+            other => panic!("{other:?}"),
+        }
+        assert!(err.to_string().starts_with("sweep of strut 2, pose 0: no excursion within stroke"), "{err}");
     }
 }

@@ -181,6 +181,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn errors_name_the_file_and_the_action() {
+        let path = std::path::Path::new("/nonexistent-hexcal-dir/summary.json");
+        let err = write_json(path, &1).unwrap_err().to_string();
+        assert!(err.starts_with("writing /nonexistent-hexcal-dir/summary.json: "), "{err}");
+        let err = read_raw(std::path::Path::new("/nonexistent-hexcal-dir/trials.bin")).unwrap_err().to_string();
+        assert!(err.starts_with("reading /nonexistent-hexcal-dir/trials.bin: "), "{err}");
+    }
+
+    #[test]
     fn raw_round_trip_and_corruption() {
         let dir = std::env::temp_dir().join(format!("hexcal-raw-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

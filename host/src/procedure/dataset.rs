@@ -36,7 +36,7 @@ impl PerfectDataset {
     /// [`ProcedureError`].
     pub fn build(config: &MachineConfig) -> Result<Self, ProcedureError> {
         let procedure = PhysicalProcedure::build(config)?;
-        let measurements = Measurements::new(&procedure);
+        let measurements = Measurements::new(&procedure)?;
         Ok(Self { procedure, measurements })
     }
 
@@ -66,5 +66,30 @@ mod tests {
         let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         println!("perfect data: largest parameter error {worst:e}");
         assert!(worst <= 1e-9, "largest parameter error {worst:e}");
+    }
+
+    #[test]
+    fn a_plan_larger_than_the_calibration_input_is_refused() {
+        // Through the machine file: validation names the key.
+        let mut config = MachineConfig::default();
+        config.plan.sweep_poses = 40;
+        match PerfectDataset::build(&config) {
+            Err(ProcedureError::Config(crate::config::ConfigError::Invalid { key, .. })) => {
+                assert_eq!(key, "plan.sweep_poses");
+            }
+            other => panic!("{other:?}"),
+        }
+        // A procedure assembled by hand: the measurement geometry refuses it.
+        let mut procedure = PhysicalProcedure::build(&MachineConfig::default()).unwrap();
+        procedure.table_m.extend(std::iter::repeat_n(nalgebra::Point3::origin(), 40));
+        match Measurements::new(&procedure) {
+            Err(ProcedureError::Capacity { what, count, capacity }) => {
+                assert_eq!((what, count, capacity), ("worktable points", 56, 32));
+            }
+            other => panic!("{other:?}"),
+        }
+        procedure.table_m.truncate(16);
+        procedure.sweep_station[2] = 5;
+        assert!(matches!(Measurements::new(&procedure), Err(ProcedureError::Capacity { .. })));
     }
 }

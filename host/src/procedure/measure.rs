@@ -2,11 +2,13 @@
 //! trial only adds errors: every reading's tracker-frame position and beam, and, for points
 //! the machine's strut errors move, their displacement per millimetre of strut length.
 
-use hexcal_core::calibration::{DefaultCalibrationInput, HomeMeasurement, Measured, SpindleCircle, SweepPose};
+use hexcal_core::calibration::{
+    DEFAULT_CAPACITY, DefaultCalibrationInput, HomeMeasurement, MAX_STATIONS, Measured, SpindleCircle, SweepPose,
+};
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 
 use crate::procedure::budget::{Beam, Draw};
-use crate::procedure::physical::PhysicalProcedure;
+use crate::procedure::physical::{PhysicalProcedure, ProcedureError};
 
 /// A tracker station as a rotation and translation: p_meas = R⁻¹·(p_M − t).
 #[derive(Clone, Debug, PartialEq)]
@@ -88,9 +90,14 @@ fn point_motion(pose: &hexcal_core::Pose<f64>, p_s: &Point3<f64>, per_mm: &nalge
 }
 
 impl Measurements {
-    /// Precomputes the geometry of `data`.
-    #[must_use]
-    pub fn new(data: &PhysicalProcedure) -> Self {
+    /// Precomputes the geometry of `data`, after checking that every list fits the
+    /// calibration input and every station named exists.
+    ///
+    /// # Errors
+    /// [`ProcedureError::Capacity`] for a list longer than the calibration input holds, or
+    /// no station at all, or a sweep naming a station that is not there.
+    pub fn new(data: &PhysicalProcedure) -> Result<Self, ProcedureError> {
+        check_capacities(data)?;
         let stations: Vec<Station> = data.stations.iter().map(Station::new).collect();
         let s0 = &stations[0];
         let hex = &data.truth.hexapod;
@@ -134,7 +141,7 @@ impl Measurements {
             }),
             beams: home_gauge.map(|g| Beam::to(&s0.to_meas(&g))),
         };
-        Self {
+        Ok(Self {
             r_points: stations.iter().map(|s| data.r_points_m.map(|p| Fixed::new(s, &p))).collect(),
             table: data.table_m.iter().map(|p| Fixed::new(s0, p)).collect(),
             x_axis: data.x_axis_m.iter().map(|p| Fixed::new(s0, p)).collect(),
@@ -148,7 +155,7 @@ impl Measurements {
             offset_mm: data.strut_gauge_offset_mm,
             fixture_offset_mm: data.fixture_offset_mm,
             stations,
-        }
+        })
     }
 
     fn read(&self, station: usize, p_m: &Point3<f64>, beam: &Beam, draw: &mut impl Draw) -> Point3<f64> {
@@ -159,15 +166,15 @@ impl Measurements {
     pub fn fill(&self, input: &mut DefaultCalibrationInput<f64>, draw: &mut impl Draw) {
         input.stations.clear();
         for pts in &self.r_points {
-            let _ = input.stations.push(pts.map(|f| f.read(draw)));
+            push(&mut input.stations, pts.map(|f| f.read(draw)));
         }
         input.table_points.clear();
         for f in &self.table {
-            let _ = input.table_points.push(Measured { station: 0, point: f.read(draw) });
+            push(&mut input.table_points, Measured { station: 0, point: f.read(draw) });
         }
         input.x_axis_points.clear();
         for f in &self.x_axis {
-            let _ = input.x_axis_points.push(Measured { station: 0, point: f.read(draw) });
+            push(&mut input.x_axis_points, Measured { station: 0, point: f.read(draw) });
         }
         input.origin = Some(Measured { station: 0, point: self.origin.read(draw) });
         for ((station, pauses), out) in self.sweeps.iter().zip(input.sweeps.iter_mut()) {
@@ -183,12 +190,12 @@ impl Measurements {
                 let platform_points: [Point3<f64>; 3] = core::array::from_fn(|k| {
                     self.read(s, &(p.gauge[k] + p.gauge_per_mm[k] * dl), &p.gauge_beams[k], draw)
                 });
-                let _ = out.push(SweepPose { station: *station, strut_points, platform_points });
+                push(out, SweepPose { station: *station, strut_points, platform_points });
             }
         }
         let mut gauge = heapless::Vec::new();
         for f in &self.spindle {
-            let _ = gauge.push(f.read(draw));
+            push(&mut gauge, f.read(draw));
         }
         let platform_points = self.spindle_platform.map(|f| f.read(draw));
         input.spindle = Some(SpindleCircle {
@@ -204,9 +211,46 @@ impl Measurements {
                 let moved = self.home.gauge_per_mm[k].iter().zip(&dl).fold(self.home.gauge[k], |a, (d, l)| a + d * *l);
                 self.read(0, &moved, &self.home.beams[k], draw)
             });
-            let _ = input.home.push(HomeMeasurement { station: 0, platform_points });
+            push(&mut input.home, HomeMeasurement { station: 0, platform_points });
         }
     }
+}
+
+/// Pushes `item` onto `list`. [`Measurements::new`] has checked every list against its
+/// capacity, so the push cannot fail and nothing is dropped.
+fn push<T, const N: usize>(list: &mut heapless::Vec<T, N>, item: T) {
+    let pushed = list.push(item);
+    debug_assert!(pushed.is_ok(), "capacity checked in Measurements::new");
+}
+
+/// Every list of `data` within the calibration input's capacity, and every station named
+/// present.
+fn check_capacities(data: &PhysicalProcedure) -> Result<(), ProcedureError> {
+    let capacity = |what: &'static str, count: usize, capacity: usize| {
+        if count <= capacity { Ok(()) } else { Err(ProcedureError::Capacity { what, count, capacity }) }
+    };
+    capacity("tracker stations", data.stations.len(), MAX_STATIONS)?;
+    if data.stations.is_empty() {
+        return Err(ProcedureError::Capacity {
+            what: "tracker stations (none given)",
+            count: 0,
+            capacity: MAX_STATIONS,
+        });
+    }
+    if data.sweep_station.iter().any(|s| *s >= data.stations.len()) {
+        return Err(ProcedureError::Capacity {
+            what: "tracker stations named by plan.sweep_station",
+            count: data.sweep_station.iter().max().map_or(0, |s| s + 1),
+            capacity: data.stations.len(),
+        });
+    }
+    capacity("worktable points", data.table_m.len(), DEFAULT_CAPACITY)?;
+    capacity("X-axis points", data.x_axis_m.len(), DEFAULT_CAPACITY)?;
+    for sweep in &data.sweeps {
+        capacity("sweep poses", sweep.len(), DEFAULT_CAPACITY)?;
+    }
+    capacity("spindle stops", data.spindle_s.len(), DEFAULT_CAPACITY)?;
+    capacity("home repeats", data.home_repeats, DEFAULT_CAPACITY)
 }
 
 /// The two strut gauge points: `fixture_mm` from the base joint along the strut towards the

@@ -7,7 +7,7 @@
 //! tracker measures them afterwards ([`super::measure`]). Each pose also keeps its
 //! sensitivity to the strut lengths, J⁻¹, through which a trial's strut errors move it.
 
-use hexcal_core::kinematics::{forward, inverse, lengths_and_jacobian};
+use hexcal_core::kinematics::{FkError, IkError, forward, inverse, lengths_and_jacobian};
 use hexcal_core::{Hexapod, Pose};
 use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector6};
 
@@ -64,28 +64,78 @@ pub struct PhysicalProcedure {
     pub fixture_offset_mm: f64,
 }
 
-/// Why the perfect dataset could not be built.
-#[derive(Debug)]
-pub enum ProcedureError {
-    /// The nominal or physical geometry is not a hexapod.
-    Machine(crate::machine::MachineError),
-    /// A sweep could not be planned.
-    Plan(PlanError),
-    /// The physical machine cannot reach a commanded pose.
-    Physics(String),
+/// A pose of the plan, for naming where the procedure failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlanPose {
+    /// Pose `pose` of strut `strut`'s sweep (both from 0).
+    Sweep {
+        /// The swept strut (0–5).
+        strut: usize,
+        /// The pose within the sweep (from 0).
+        pose: usize,
+    },
+    /// The home pose.
+    Home,
 }
 
-impl std::fmt::Display for ProcedureError {
+impl std::fmt::Display for PlanPose {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::Machine(e) => write!(f, "machine geometry: {e}"),
-            Self::Plan(e) => write!(f, "measurement plan: {e}"),
-            Self::Physics(e) => write!(f, "physical machine: {e}"),
+            Self::Sweep { strut, pose } => write!(f, "sweep of strut {strut}, pose {pose}"),
+            Self::Home => write!(f, "home pose"),
         }
     }
 }
 
-impl std::error::Error for ProcedureError {}
+/// Why the plan could not be executed on the physical machine; the core's error is the
+/// source.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ProcedureError {
+    /// The machine description is invalid.
+    #[error(transparent)]
+    Config(#[from] crate::config::ConfigError),
+    /// The nominal or physical geometry is not a hexapod.
+    #[error("machine geometry: {0}")]
+    Machine(#[from] crate::machine::MachineError),
+    /// A sweep could not be planned.
+    #[error("measurement plan: {0}")]
+    Plan(#[from] PlanError),
+    /// The nominal model cannot command a plan pose (a strut of zero length).
+    #[error("physical machine: {at}: {source}")]
+    Command {
+        /// The pose.
+        at: PlanPose,
+        /// The core's error.
+        #[source]
+        source: IkError,
+    },
+    /// The physical machine does not reach a commanded pose (its forward kinematics fails).
+    #[error("physical machine: {at}: {source}")]
+    Reach {
+        /// The pose.
+        at: PlanPose,
+        /// The core's error.
+        #[source]
+        source: FkError<f64>,
+    },
+    /// The physical machine's Jacobian is singular at a plan pose.
+    #[error("physical machine: {at}: singular Jacobian")]
+    Singular {
+        /// The pose.
+        at: PlanPose,
+    },
+    /// The plan measures more of something than the calibration input holds.
+    #[error("measurement plan: {count} {what}, the calibration input holds {capacity}")]
+    Capacity {
+        /// What is measured.
+        what: &'static str,
+        /// How many.
+        count: usize,
+        /// The capacity of the calibration input.
+        capacity: usize,
+    },
+}
 
 fn station_frame(s: &crate::config::Station) -> Isometry3<f64> {
     let [x, y, z] = s.position_mm;
@@ -95,19 +145,24 @@ fn station_frame(s: &crate::config::Station) -> Isometry3<f64> {
     )
 }
 
-/// Where the physical machine goes for a pose commanded on the nominal model.
-fn execute(nominal: &Machine, truth: &Machine, commanded: &Pose<f64>) -> Result<Pose<f64>, ProcedureError> {
-    let ik = inverse(&nominal.hexapod, commanded).map_err(|e| ProcedureError::Physics(e.to_string()))?;
+/// Where the physical machine goes for pose `at` commanded on the nominal model.
+fn execute(
+    nominal: &Machine,
+    truth: &Machine,
+    commanded: &Pose<f64>,
+    at: PlanPose,
+) -> Result<Pose<f64>, ProcedureError> {
+    let ik = inverse(&nominal.hexapod, commanded).map_err(|source| ProcedureError::Command { at, source })?;
     let mut lengths = *truth.hexapod.initial_lengths_mm();
     for (l, d) in lengths.iter_mut().zip(&ik.displacements_mm) {
         *l += d;
     }
-    forward(&truth.hexapod, &lengths, commanded).map(|s| s.pose).map_err(|e| ProcedureError::Physics(e.to_string()))
+    forward(&truth.hexapod, &lengths, commanded).map(|s| s.pose).map_err(|source| ProcedureError::Reach { at, source })
 }
 
-fn pose_per_length(hex: &Hexapod<f64>, pose: &Pose<f64>) -> Result<Matrix6<f64>, ProcedureError> {
+fn pose_per_length(hex: &Hexapod<f64>, pose: &Pose<f64>, at: PlanPose) -> Result<Matrix6<f64>, ProcedureError> {
     let (_, j) = lengths_and_jacobian(hex, pose);
-    j.try_inverse().ok_or_else(|| ProcedureError::Physics("singular Jacobian at a plan pose".into()))
+    j.try_inverse().ok_or(ProcedureError::Singular { at })
 }
 
 fn table_points(plan: &Plan) -> Vec<Point3<f64>> {
@@ -127,26 +182,29 @@ impl PhysicalProcedure {
     /// Simulates the whole plan of `config` on its physical machine.
     ///
     /// # Errors
-    /// [`ProcedureError`].
+    /// [`ProcedureError`]: an invalid machine description, a plan that cannot be made, or a
+    /// plan pose the physical machine does not reach.
     pub fn build(config: &MachineConfig) -> Result<Self, ProcedureError> {
-        let nominal = Machine::nominal(&config.geometry).map_err(ProcedureError::Machine)?;
-        let truth = Machine::physical(config).map_err(ProcedureError::Machine)?;
+        config.validate()?;
+        let nominal = Machine::nominal(&config.geometry)?;
+        let truth = Machine::physical(config)?;
         let plan = &config.plan;
-        let planned = sweeps(&nominal, plan).map_err(ProcedureError::Plan)?;
+        let planned = sweeps(&nominal, plan)?;
         let mut all = Vec::with_capacity(6);
         let mut caps = [0.0; 6];
         for (s, cap) in planned.iter().zip(caps.iter_mut()) {
             *cap = s.cap_half_angle_deg;
             let mut samples = Vec::with_capacity(s.commanded.len());
-            for c in &s.commanded {
-                let pose = execute(&nominal, &truth, c)?;
-                let column = pose_per_length(&truth.hexapod, &pose)?.column(s.strut).into_owned();
+            for (k, c) in s.commanded.iter().enumerate() {
+                let at = PlanPose::Sweep { strut: s.strut, pose: k };
+                let pose = execute(&nominal, &truth, c, at)?;
+                let column = pose_per_length(&truth.hexapod, &pose, at)?.column(s.strut).into_owned();
                 samples.push(SweepSample { pose, pose_per_length: column });
             }
             all.push(samples);
         }
-        let home = execute(&nominal, &truth, &nominal.home)?;
-        let home_pose_per_length = pose_per_length(&truth.hexapod, &home)?;
+        let home = execute(&nominal, &truth, &nominal.home, PlanPose::Home)?;
+        let home_pose_per_length = pose_per_length(&truth.hexapod, &home, PlanPose::Home)?;
         let spindle_s = (0..plan.spindle_points)
             .map(|k| {
                 let a = std::f64::consts::TAU * k as f64 / plan.spindle_points as f64;
