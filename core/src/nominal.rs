@@ -80,7 +80,7 @@ impl Workspace {
 }
 
 /// The three platform (PR) gauge points in S, mm: r1, r2, r3 of the PR frame (paper eq. 1).
-/// r2 − r1 has no y component in S, so PR's x projects onto S's x, as DESIGN §3 requires.
+/// r2 − r1 has no y component in S, so PR's x projects onto S's x, as the frame convention requires (docs/ARCHITECTURE.md).
 pub const PLATFORM_GAUGE_POINTS_S: [[f64; 3]; 3] =
     [[-150.0, -100.0, 150.0], [150.0, -100.0, 180.0], [0.0, 180.0, 160.0]];
 

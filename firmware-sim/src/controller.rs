@@ -59,7 +59,7 @@ pub struct Tick {
     /// The pose computed from this tick's sensor readings (forward kinematics, warm-started
     /// from the previous tick's).
     pub measured: Pose<f32>,
-    /// Newton iterations that took.
+    /// Forward-kinematics steps (Chebyshev steps, `hexcal_core::kinematics::forward`) that took.
     pub fk_iterations: u32,
 }
 

@@ -1,7 +1,7 @@
 //! Orthogonal-distance least-squares fits on the caller's points.
 //!
 //! Each fit builds fixed-size normal equations from the slice it is given, never an N×k
-//! matrix (DESIGN §4 rule 3), and returns the feature with its residual statistics, or a
+//! matrix (the crate's fixed-size rule, docs/ARCHITECTURE.md), and returns the feature with its residual statistics, or a
 //! [`FitError`] for too few points, degenerate geometry judged relative to the data's own
 //! scale, non-finite input, or no convergence.
 //!

@@ -41,7 +41,7 @@ pub enum HexapodError {
         strut: usize,
     },
     /// The spindle axis is zero or parallel to the platform reference frame's x axis, so the
-    /// spindle frame S cannot be built (DESIGN §3: x of S is PR's x projected normal to the axis);
+    /// spindle frame S cannot be built (docs/ARCHITECTURE.md, frames: x of S is PR's x projected normal to the axis);
     /// or, in [`Hexapod::from_parameters`], direction cosines with x² + y² ≥ 1.
     DegenerateSpindleAxis,
     /// The spindle axis has no positive component along PR's z. The parameter layout stores
@@ -82,7 +82,7 @@ impl fmt::Display for HexapodError {
 
 impl core::error::Error for HexapodError {}
 
-/// A 6-6 hexapod's kinematic parameters (DESIGN §3), validated.
+/// A 6-6 hexapod's kinematic parameters (docs/ARCHITECTURE.md, frames and parameters), validated.
 ///
 /// - base joint centres in the machine frame M, mm;
 /// - platform joint centres in the spindle frame S, mm;
@@ -235,7 +235,7 @@ impl<T: Real> Hexapod<T> {
         self.spindle_axis_pr
     }
 
-    /// The spindle frame S expressed in PR (DESIGN §3): origin at the spindle nose, z along
+    /// The spindle frame S expressed in PR (docs/ARCHITECTURE.md, frames): origin at the spindle nose, z along
     /// the spindle axis, x = PR's x axis projected normal to the spindle axis.
     #[must_use]
     pub fn spindle_in_pr(&self) -> Isometry3<T> {
@@ -273,7 +273,7 @@ fn point_finite<T: Real>(p: &Point3<T>) -> bool {
     p.iter().all(|v| v.is_finite())
 }
 
-/// The spindle frame S in PR from the nose position and axis (DESIGN §3): origin at the nose,
+/// The spindle frame S in PR from the nose position and axis (docs/ARCHITECTURE.md, frames): origin at the nose,
 /// z along the axis, x = PR's x projected normal to the axis; `None` when the axis is along
 /// PR's x.
 #[must_use]

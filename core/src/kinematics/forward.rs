@@ -3,7 +3,7 @@
 //! The iteration runs on the half squared strut lengths hᵢ(x) = (lᵢ(x)² − Lᵢ²)/2, which have
 //! the same zero as the lengths but need no square root: their gradient rows
 //! (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ) are the analytic [`super::StrutJacobian`]'s rows times lᵢ, and they
-//! are exactly quadratic in the translation. Each step ([`super::newton_step`]) solves those
+//! are exactly quadratic in the translation. Each step ([`super::chebyshev_step`]) solves those
 //! rows·δ = −h by block elimination on the Jacobian's structure (pivoted LU where that does
 //! not apply) and adds Chebyshev's correction for the exact second-order term, with the same
 //! factorisation: convergence of order three, 2 steps from 1 mm / 0.01 rad and 1 from 1 µm.
@@ -27,8 +27,8 @@ use core::fmt;
 
 use nalgebra::Vector3;
 
+use super::chebyshev_step::{BLOCK_VOLUME_MIN, StepLimits, chebyshev_step, jacobian_determinant};
 use super::jacobian::StrutGeometry;
-use super::newton_step::{BLOCK_VOLUME_MIN, StepLimits, jacobian_determinant, newton_step};
 use crate::hexapod::{Hexapod, STRUTS};
 use crate::pose::Pose;
 use crate::real::Real;
@@ -257,7 +257,7 @@ pub fn forward_with<T: Real>(
             return finish(hex, &iterate, lengths_mm, iterations, determinants, &target, options);
         }
         let g = iterate.residuals.map(|r| -r);
-        let step = match newton_step(&iterate.geometry, &g, &target.limits) {
+        let step = match chebyshev_step(&iterate.geometry, &g, &target.limits) {
             Ok(step) => step,
             Err(s) => {
                 let error = FkError::Singular { iterations, pivot_ratio: s.pivot_ratio };
@@ -522,7 +522,7 @@ mod tests {
     }
 
     #[test]
-    fn large_yaw_converges_quadratically() {
+    fn large_yaw_converges_in_few_steps() {
         let hex = nominal::hexapod::<f64>();
         // Far outside the ±30° workspace, but the update on the rotation group keeps the
         // convergence fast: ≤ 4 steps from 1 mm / 0.01 rad away at yaw ±60° and 120°.

@@ -3,10 +3,10 @@
 //! Strut `i` runs from base joint bᵢ (in M) to platform joint pᵢ (in S). For a pose (R, t)
 //! of S in M, the strut vector is vᵢ = R·pᵢ + t − bᵢ and its length lᵢ = |vᵢ|.
 
+mod chebyshev_step;
 mod forward;
 mod inverse;
 mod jacobian;
-mod newton_step;
 
 pub use forward::{Conditioning, DEFAULT_MIN_HADAMARD_RATIO, FkError, FkOptions, FkSolution, forward, forward_with};
 pub use inverse::{IkError, StrutLengths, inverse, strut_lengths_mm};

@@ -1,8 +1,7 @@
 //! Small fixed-size dense solvers for the hot paths.
 //!
-//! nalgebra's generic decompositions are general but slow at these sizes (DESIGN §9: a 6×6
-//! `lu().solve` ≈ 170 ns, a 3×3 `symmetric_eigen` ≈ 380 ns); the forward-kinematics Newton
-//! step (its fallback, [`Lu6`]), the sphere fit's normal equations ([`solve_spd_adjugate`],
+//! nalgebra's generic decompositions are general but slow at these sizes (docs/BENCHMARKS.md
+//! compares them); the forward-kinematics step (its fallback, [`Lu6`]), the sphere fit's normal equations ([`solve_spd_adjugate`],
 //! [`lu_solve`]) and the plane fit ([`symmetric_eigen3`]) each need one small solve, so they
 //! get these specialised ones. Indices are loop counters bounded by the const dimension
 //! of the fixed-size matrix they index, so no index is ever out of bounds; the

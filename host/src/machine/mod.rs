@@ -76,7 +76,7 @@ fn circle(radius: f64, height: f64, angles_deg: &[f64; 6]) -> [Point3<f64>; 6] {
 }
 
 /// Builds a machine from joints and platform points given in a platform "body" frame: S is
-/// then derived by the DESIGN §3 convention from the PR gauge points, the nose and the axis,
+/// then derived by the frame convention of docs/ARCHITECTURE.md from the PR gauge points, the nose and the axis,
 /// so that the parameters are exactly what a calibration recovers.
 #[allow(clippy::too_many_arguments)]
 fn assemble(

@@ -48,7 +48,7 @@ impl Tracker {
 
     /// One measurement error along `beam`, mm: along the beam within the distance MPE, and in
     /// the two transverse directions within the transverse MPE, each drawn independently
-    /// (METROLOGY: model the error in the tracker's spherical frame).
+    /// (a tracker's error is anisotropic: docs/BUDGET.md).
     pub fn sample_error(&self, beam: &Beam, rng: &mut impl RngCore) -> Vector3<f64> {
         let [radial, t1, t2] = &beam.frame;
         let d = sample(self.distance_mpe_mm(beam.range_mm), self.distribution, rng);

@@ -28,7 +28,7 @@ pub struct Summary {
     pub p95: f64,
 }
 
-/// Mean and standard deviation by two passes (METROLOGY: not the naive sum of squares).
+/// Mean and standard deviation by two passes (not the naive sum of squares; docs/ARCHITECTURE.md, statistics).
 #[must_use]
 pub fn mean_std(values: &[f64]) -> (f64, f64) {
     let n = values.len() as f64;

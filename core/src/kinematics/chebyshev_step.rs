@@ -1,6 +1,6 @@
 //! The step of forward kinematics: the Newton step J·δ = g by block elimination on the strut
 //! Jacobian's structure, with the pivoted LU factorisation as the general fallback, and
-//! Chebyshev's second-order correction solved with the same factorisation ([`newton_step`]).
+//! Chebyshev's second-order correction solved with the same factorisation ([`chebyshev_step`]).
 //!
 //! Split the six struts into two groups of three, one strut of each base-joint pair in each
 //! (struts 0, 2, 4 and 1, 3, 5: on a machine whose struts all lean alike, the two struts of
@@ -58,7 +58,7 @@ pub(crate) struct StepLimits<T> {
 
 /// A step and the determinant of the Jacobian it was solved with.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct NewtonStep<T> {
+pub(crate) struct ChebyshevStep<T> {
     /// δ = (δt mm, δθ rad).
     pub(crate) delta: [T; 6],
     /// det of the length-scaled rows (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ) in strut order, mm⁹: its sign is
@@ -82,11 +82,11 @@ pub(crate) struct NewtonStep<T> {
 /// # Errors
 /// [`Singular`] when the block elimination does not apply and the pivoted LU finds the
 /// pivot ratio below `limits.min_pivot_ratio`.
-pub(crate) fn newton_step<T: Real>(
+pub(crate) fn chebyshev_step<T: Real>(
     geometry: &StrutGeometry<T>,
     g: &[T; 6],
     limits: &StepLimits<T>,
-) -> Result<NewtonStep<T>, Singular<T>> {
+) -> Result<ChebyshevStep<T>, Singular<T>> {
     let Some(blocks) = BlockFactors::new(&geometry.length_scaled_rows(), T::lit(BLOCK_VOLUME_MIN), limits.det_min)
     else {
         return unit_rows_step(geometry, g, limits.min_pivot_ratio);
@@ -97,21 +97,21 @@ pub(crate) fn newton_step<T: Real>(
     let squared = |v: &[T; 6]| v.iter().fold(T::zero(), |a, x| a + *x * *x);
     let c2 = squared(&c);
     if !(c2 <= T::lit(0.25) * squared(g)) || c2 <= limits.negligible_mm2 * limits.negligible_mm2 {
-        return Ok(NewtonStep { delta: step, determinant });
+        return Ok(ChebyshevStep { delta: step, determinant });
     }
     let correction = blocks.solve(&c.map(|ci| -ci));
     let mut out = step;
     for (o, d) in out.iter_mut().zip(&correction) {
         *o += *d;
     }
-    Ok(NewtonStep { delta: out, determinant })
+    Ok(ChebyshevStep { delta: out, determinant })
 }
 
-/// The determinant of the length-scaled rows at `geometry` (as [`NewtonStep::determinant`])
+/// The determinant of the length-scaled rows at `geometry` (as [`ChebyshevStep::determinant`])
 /// by the same factorisation a step would use, without solving.
 ///
 /// # Errors
-/// [`Singular`] as [`newton_step`].
+/// [`Singular`] as [`chebyshev_step`].
 pub(crate) fn jacobian_determinant<T: Real>(
     geometry: &StrutGeometry<T>,
     limits: &StepLimits<T>,
@@ -137,13 +137,13 @@ fn unit_rows_step<T: Real>(
     geometry: &StrutGeometry<T>,
     g: &[T; 6],
     min_pivot_ratio: T,
-) -> Result<NewtonStep<T>, Singular<T>> {
+) -> Result<ChebyshevStep<T>, Singular<T>> {
     let mut unit_g = *g;
     for (gi, l) in unit_g.iter_mut().zip(geometry.lengths_mm()) {
         *gi /= l;
     }
     let (lu, scale) = unit_rows_lu(geometry, min_pivot_ratio)?;
-    Ok(NewtonStep { delta: lu.solve(&unit_g), determinant: lu.determinant() * scale })
+    Ok(ChebyshevStep { delta: lu.solve(&unit_g), determinant: lu.determinant() * scale })
 }
 
 fn split<T: Real>(row: &[T; 6]) -> (Vector3<T>, Vector3<T>) {
@@ -366,7 +366,7 @@ mod tests {
         ];
         let g = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
         assert!(BlockFactors::new(&rows, BLOCK_VOLUME_MIN, BLOCK_VOLUME_MIN).is_none());
-        // What `newton_step` then does: the pivoted LU of the rows.
+        // What `chebyshev_step` then does: the pivoted LU of the rows.
         let step = Lu6::factor(&rows, 1e-12).unwrap().solve(&g);
         for (row, gi) in rows.iter().zip(g) {
             let lhs: f64 = row.iter().zip(&step).map(|(a, x)| a * x).sum();
