@@ -1,7 +1,7 @@
 //! Propagation of the uncertainty through the calibration: the Monte Carlo engine
 //! ([`montecarlo`]) and its failed trials ([`failure`]), the GUM S1 statistics ([`stats`]), the linearised propagation
 //! ([`linear`]), the runs of a propagation ([`run`]) and what they report ([`summary`]) and the
-//! throughput measurement ([`bench`]).
+//! throughput measurement ([`mod@bench`]).
 
 pub mod bench;
 pub mod failure;

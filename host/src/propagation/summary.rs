@@ -40,9 +40,9 @@ pub struct Contributions {
     pub trials: usize,
     /// Source names, in the order of `u`.
     pub sources: Vec<String>,
-    /// u[source][parameter].
+    /// `u[source][parameter]`.
     pub u: Vec<Vec<f64>>,
-    /// u[source][acceptance figure] (empty lists when the tests are off).
+    /// ``u[source][acceptance figure]`` (empty lists when the tests are off).
     pub figures_u: Vec<Vec<f64>>,
 }
 
