@@ -6,16 +6,16 @@
 //! (Jokiel, Ziegert, Bieg 2001, §2 steps 1–6; GUM Supplement 1), the simulated acceptance
 //! tests, and the outputs.
 //!
-//! The modules follow the path the data takes:
+//! The modules follow the path the data takes, each importing only those before it:
 //!
 //! - [`config`]: the machine file (TOML) and its validation;
 //! - [`machine`]: the nominal and the physical machine, the plan's strut sweeps and the
 //!   parameter names;
 //! - [`procedure`]: the error budgets and the error model, the perfect dataset of the plan
 //!   executed on the physical machine, and the measurement geometry that corrupts it;
+//! - [`acceptance`]: the ISO 230-4 circular and ISO 230-2 positioning tests;
 //! - [`propagation`]: the Monte Carlo engine and its failed trials, the statistics, the
 //!   linearised propagation, the contribution runs and the run summary;
-//! - [`acceptance`]: the ISO 230-4 circular and ISO 230-2 positioning tests;
 //! - [`output`]: raw trial streams, tables, JSON and CSV, plots, the merge of shards and the
 //!   dataset export;
 //! - [`cli`]: the `hexcal` commands, one file each.
