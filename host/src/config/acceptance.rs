@@ -23,6 +23,7 @@ pub struct BallBar {
     /// The plane of the circle.
     pub plane: CirclePlane,
     /// Circle centre (the centre pivot) in M, mm.
+    #[serde(deserialize_with = "super::exact::array")]
     pub centre_mm: [f64; 3],
 }
 

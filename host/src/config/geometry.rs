@@ -15,16 +15,19 @@ pub struct Geometry {
     /// Height of the base joints above the worktable, mm.
     pub base_height_mm: f64,
     /// Angles of the six base joints about M's z, degrees.
+    #[serde(deserialize_with = "super::exact::array")]
     pub base_angles_deg: [f64; 6],
     /// Radius of the platform-joint circle in S, mm.
     pub platform_radius_mm: f64,
     /// Height of the platform joints above the spindle nose, mm.
     pub platform_height_mm: f64,
     /// Angles of the six platform joints about S's z, degrees.
+    #[serde(deserialize_with = "super::exact::array")]
     pub platform_angles_deg: [f64; 6],
     /// Spindle-nose height above the worktable at home, mm.
     pub home_height_mm: f64,
     /// The three platform gauge points in S, mm.
+    #[serde(deserialize_with = "super::exact::rows")]
     pub platform_gauge_points_mm: [[f64; 3]; 3],
     /// Lower stroke limit of every strut (displacement from home), mm.
     pub stroke_min_mm: f64,
@@ -120,6 +123,45 @@ impl Geometry {
             return Err(invalid("geometry.stroke_min_mm", "and stroke_max_mm must bracket 0 (home)"));
         }
         Ok(())
+    }
+}
+
+/// Largest manufacturing tolerance of a length accepted in `[true_machine]`, mm: a deviation
+/// beyond 100 mm is a different machine, not a tolerance.
+pub const MAX_LENGTH_TOLERANCE_MM: f64 = 100.0;
+/// Largest spindle-tilt tolerance accepted, rad (about 5.7°).
+pub const MAX_TILT_TOLERANCE_RAD: f64 = 0.1;
+
+impl TrueMachine {
+    /// The first tolerance that is not finite, negative, or above [`MAX_LENGTH_TOLERANCE_MM`]
+    /// (lengths) or [`MAX_TILT_TOLERANCE_RAD`] (the tilt): its key, value, limit and unit.
+    #[must_use]
+    pub fn invalid_tolerance(&self) -> Option<(&'static str, f64, f64, &'static str)> {
+        let tolerances = [
+            ("true_machine.joint_tolerance_mm", self.joint_tolerance_mm, MAX_LENGTH_TOLERANCE_MM, "mm"),
+            ("true_machine.length_tolerance_mm", self.length_tolerance_mm, MAX_LENGTH_TOLERANCE_MM, "mm"),
+            (
+                "true_machine.platform_point_tolerance_mm",
+                self.platform_point_tolerance_mm,
+                MAX_LENGTH_TOLERANCE_MM,
+                "mm",
+            ),
+            ("true_machine.spindle_tilt_tolerance_rad", self.spindle_tilt_tolerance_rad, MAX_TILT_TOLERANCE_RAD, "rad"),
+        ];
+        tolerances.into_iter().find(|(_, v, max, _)| !(*v >= 0.0 && *v <= *max))
+    }
+
+    /// Checks the section's values ([`TrueMachine::invalid_tolerance`]).
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] naming the first bad key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        match self.invalid_tolerance() {
+            Some((key, v, max, unit)) => {
+                Err(invalid(key, format!("must be a tolerance between 0 and {max} {unit}, got {v}")))
+            }
+            None => Ok(()),
+        }
     }
 }
 

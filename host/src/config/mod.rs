@@ -9,6 +9,7 @@
 
 mod acceptance;
 mod budget;
+mod exact;
 mod geometry;
 mod plan;
 
@@ -18,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 pub use acceptance::{BallBar, CirclePlane, Tests};
 pub use budget::{Budget, Component, Distribution, Tracker};
-pub use geometry::{Assembly, Geometry, TrueMachine};
+pub use geometry::{Assembly, Geometry, MAX_LENGTH_TOLERANCE_MM, MAX_TILT_TOLERANCE_RAD, TrueMachine};
 pub use plan::{Plan, Station};
 
 /// A whole machine description.
@@ -76,6 +77,8 @@ pub enum ConfigError {
         key: &'static str,
         /// What is wrong with it.
         reason: String,
+        /// The line (from 1) of the key in the machine file, when it is there.
+        line: Option<usize>,
     },
 }
 
@@ -85,7 +88,10 @@ impl fmt::Display for ConfigError {
             Self::Io { path, source } => write!(f, "cannot read machine file {}: {source}", path.display()),
             Self::Parse { path: Some(path), source } => write!(f, "machine file {}: {source}", path.display()),
             Self::Parse { path: None, source } => write!(f, "machine file: {source}"),
-            Self::Invalid { key, reason } => write!(f, "machine file: `{key}` {reason}"),
+            Self::Invalid { key, reason, line: Some(line) } => {
+                write!(f, "machine file: `{key}` {reason} (line {line})")
+            }
+            Self::Invalid { key, reason, line: None } => write!(f, "machine file: `{key}` {reason}"),
         }
     }
 }
@@ -101,7 +107,25 @@ impl std::error::Error for ConfigError {
 }
 
 fn invalid(key: &'static str, reason: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid { key, reason: reason.into() }
+    ConfigError::Invalid { key, reason: reason.into(), line: None }
+}
+
+/// The line (from 1) of dotted `key` (`section.name`) in the TOML `text`: the first line that
+/// sets `name` after the `[section]` header and before the next header. `None` for a key
+/// that names a whole section or is not written out.
+fn line_of(text: &str, key: &str) -> Option<usize> {
+    let (section, name) = key.rsplit_once('.')?;
+    let header = format!("[{section}]");
+    let mut in_section = false;
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            in_section = t == header;
+        } else if in_section && t.strip_prefix(name).is_some_and(|rest| rest.trim_start().starts_with('=')) {
+            return Some(i + 1);
+        }
+    }
+    None
 }
 
 impl MachineConfig {
@@ -112,7 +136,10 @@ impl MachineConfig {
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
         let config: Self =
             toml::from_str(text).map_err(|source| ConfigError::Parse { path: None, source: Box::new(source) })?;
-        config.validate()?;
+        config.validate().map_err(|e| match e {
+            ConfigError::Invalid { key, reason, .. } => ConfigError::Invalid { key, reason, line: line_of(text, key) },
+            other => other,
+        })?;
         Ok(config)
     }
 
@@ -143,6 +170,7 @@ impl MachineConfig {
     /// [`ConfigError::Invalid`] naming the first bad key.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.geometry.validate()?;
+        self.true_machine.validate()?;
         self.plan.validate()?;
         self.budget.validate()?;
         self.tests.validate()
@@ -206,5 +234,39 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(err.contains("plan.sweep_station"), "{err}");
+    }
+
+    #[test]
+    fn an_array_of_the_wrong_length_is_refused_not_truncated() {
+        let text = default_toml().replacen("    250.0,\n]", "    250.0,\n    5.0,\n]", 1);
+        let line = text.lines().position(|l| l.starts_with("base_angles_deg")).unwrap() + 1;
+        let err = MachineConfig::from_toml(&text).unwrap_err().to_string();
+        assert!(err.contains("invalid length 7") && err.contains(&format!("line {line}")), "{err}");
+        // A gauge point with four coordinates, and two R gauge points instead of three.
+        let text = default_toml().replacen(
+            "    -150.0,\n    -100.0,\n    150.0,\n]",
+            "    -150.0,\n    -100.0,\n    150.0,\n    1.0,\n]",
+            1,
+        );
+        let err = MachineConfig::from_toml(&text).unwrap_err().to_string();
+        assert!(err.contains("invalid length 4"), "{err}");
+    }
+
+    #[test]
+    fn unusable_tolerances_are_refused_with_key_and_line() {
+        for bad in ["nan", "inf", "-0.1", "1e308", "150.0"] {
+            let text = default_toml().replace("joint_tolerance_mm = 0.5", &format!("joint_tolerance_mm = {bad}"));
+            let line = text.lines().position(|l| l.starts_with("joint_tolerance_mm")).unwrap() + 1;
+            let err = MachineConfig::from_toml(&text).unwrap_err().to_string();
+            assert!(
+                err.contains("true_machine.joint_tolerance_mm") && err.contains(&format!("(line {line})")),
+                "{bad}: {err}"
+            );
+        }
+        // Built in code, past the file's validation: refused, not a panic.
+        let mut config = MachineConfig::default();
+        config.true_machine.spindle_tilt_tolerance_rad = f64::INFINITY;
+        let err = crate::machine::Machine::physical(&config).unwrap_err();
+        assert!(matches!(err, crate::machine::MachineError::Tolerance { .. }), "{err:?}");
     }
 }

@@ -12,6 +12,7 @@ use super::{ConfigError, invalid};
 #[serde(deny_unknown_fields)]
 pub struct Station {
     /// The tracker head's position in M, mm.
+    #[serde(deserialize_with = "super::exact::array")]
     pub position_mm: [f64; 3],
     /// Rotation of the tracker's own frame about M's z, degrees.
     pub yaw_deg: f64,
@@ -24,6 +25,7 @@ pub struct Plan {
     /// Tracker stations; station 0 measures step 1, the spindle and home.
     pub stations: Vec<Station>,
     /// The three R gauge points on the worktable, in M, mm (R's z must point up).
+    #[serde(deserialize_with = "super::exact::rows")]
     pub r_gauge_points_mm: [[f64; 3]; 3],
     /// Worktable points measured for the plane: a square grid of this many per side.
     pub table_grid: usize,
@@ -36,6 +38,7 @@ pub struct Plan {
     /// Poses per strut sweep.
     pub sweep_poses: usize,
     /// Station that measures each strut's sweep.
+    #[serde(deserialize_with = "super::exact::array")]
     pub sweep_station: [usize; 6],
     /// Largest lateral nose excursion during a sweep, mm.
     pub sweep_reach_mm: f64,

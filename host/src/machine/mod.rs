@@ -34,6 +34,13 @@ pub enum MachineError {
     },
     /// Forward kinematics could not place the platform at the home lengths.
     Home(FkError<f64>),
+    /// A `[true_machine]` tolerance is not finite, negative or beyond its limit.
+    Tolerance {
+        /// The key.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
 }
 
 impl fmt::Display for MachineError {
@@ -46,6 +53,7 @@ impl fmt::Display for MachineError {
                 "geometry.assembly is {declared}, but the home pose puts the platform {at_home}: set geometry.assembly = \"{at_home}\""
             ),
             Self::Home(e) => write!(f, "home pose: {e}"),
+            Self::Tolerance { key, value } => write!(f, "`{key}` = {value} is not a usable tolerance"),
         }
     }
 }
@@ -141,6 +149,11 @@ impl Machine {
         let g = &config.geometry;
         let t: &TrueMachine = &config.true_machine;
         let mut rng = Pcg64::seed_from_u64(t.seed);
+        // Tolerances finite, ≥ 0 and bounded (the machine file's validation, checked again for
+        // a configuration built in code); zero means no deviation.
+        if let Some((key, value_mm, ..)) = t.invalid_tolerance() {
+            return Err(MachineError::Tolerance { key, value: value_mm });
+        }
         let mut dev = |tol: f64| {
             if tol > 0.0 { rng.random_range(-tol..=tol) } else { 0.0 }
         };
