@@ -81,3 +81,35 @@ fn export_writes_the_documented_schema() {
     assert_eq!(v["true_parameters"].as_array().unwrap().len(), 47);
     assert_eq!(v["home"].as_array().unwrap().len(), 10);
 }
+
+/// A ball bar the machine cannot reach, and linear travels beyond the stroke: the run
+/// completes (no panic after the outputs are written), says which tests could not run, and
+/// writes every file.
+#[test]
+fn unreachable_acceptance_tests_are_reported_not_a_crash() {
+    let (_, text, _) = hexcal(&["machine"]);
+    for (name, from, to) in [
+        ("ballbar.toml", "ball_bar_radius_mm = 150.0", "ball_bar_radius_mm = 340.0"),
+        ("travel.toml", "linear_half_travel_mm = 200.0", "linear_half_travel_mm = 5000.0"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let path = temp(name);
+        std::fs::write(&path, text.replace(from, to)).unwrap();
+        let out = temp(&format!("{name}.out"));
+        let (ok, stdout, err) = hexcal(&[
+            "simulate",
+            "--trials",
+            "30",
+            "--no-contributions",
+            "--machine",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(ok, "{name}: {err}");
+        assert!(stdout.contains("could not run in 30 calibrated trials"), "{name}: {stdout}");
+        assert!(stdout.contains("over 30 trials, 0 failed"), "{name}: {stdout}");
+        let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        assert!(summary.contains("\"not_run\""), "{name}");
+    }
+}

@@ -54,6 +54,39 @@ pub struct Acceptance {
     correction: StrutCorrection<f64>,
 }
 
+/// The tests of `tests` by name (`circle_XY`, `axis_X` …) with the index of each one's first
+/// figure in [`figure_names`]' order: a test not run in a trial has that figure NaN.
+#[must_use]
+pub fn test_starts(tests: &Tests) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    let mut at = 0;
+    for b in &tests.ball_bar {
+        out.push((format!("circle_{}", plane_name(b.plane)), at));
+        at += 5;
+    }
+    for axis in ["X", "Y", "Z"] {
+        out.push((format!("axis_{axis}"), at));
+        at += 5 + tests.linear_targets;
+    }
+    out
+}
+
+/// How many of `figure_rows` (one trial's figures each) could not run each test of
+/// [`test_starts`], for the tests that failed at least once.
+#[must_use]
+pub fn not_run<'a>(
+    tests: &Tests,
+    figure_rows: impl Iterator<Item = &'a [f64]> + Clone,
+) -> std::collections::BTreeMap<String, usize> {
+    test_starts(tests)
+        .into_iter()
+        .filter_map(|(name, at)| {
+            let n = figure_rows.clone().filter(|f| f.get(at).is_some_and(|v| v.is_nan())).count();
+            (n > 0).then_some((name, n))
+        })
+        .collect()
+}
+
 /// Names of the per-trial figures, in the order [`Acceptance::run`] returns them; lengths in
 /// mm.
 #[must_use]
@@ -141,15 +174,18 @@ impl Acceptance {
     /// Runs every test with the controller's `model` on the true machine, errors from `draw`.
     /// Returns the figures (order of [`figure_names`]) and, if `traces`, the circular traces.
     ///
-    /// # Errors
-    /// A commanded pose outside the stroke.
+    /// A test that cannot be run in this trial (a commanded pose outside the stroke, say) is
+    /// reported as such — its figures NaN and its traces empty — and the others still run: an
+    /// acceptance test that cannot be run says nothing about the calibration, so it never
+    /// fails the trial ([`not_run`] counts them).
+    #[must_use]
     pub fn run(
         &self,
         truth: &Machine,
         model: &Hexapod<f64>,
         draw: &mut impl Draw,
         traces: bool,
-    ) -> Result<(Vec<f64>, Option<Traces>), AcceptanceError> {
+    ) -> (Vec<f64>, Option<Traces>) {
         let r0 = self.config.ball_bar_radius_mm;
         let reading = self.config.ball_bar_reading_mm;
         let mut figures = Vec::with_capacity(self.figure_count());
@@ -158,28 +194,28 @@ impl Acceptance {
             let mut readings = Vec::with_capacity(2);
             for (test, _, path) in pair {
                 let centre = Vector3::from(self.config.ball_bar[*test].centre_mm);
-                let r: Vec<f64> = execute(path, truth, model, &self.correction, draw)?
-                    .iter()
-                    .map(|p| (p - centre).norm() + draw.instrument_mm(reading))
-                    .collect();
+                let r: Option<Vec<f64>> = execute(path, truth, model, &self.correction, draw)
+                    .ok()
+                    .map(|points| points.iter().map(|p| (p - centre).norm() + draw.instrument_mm(reading)).collect());
                 if let Some(t) = trace_out.as_mut() {
-                    t.push(r.iter().map(|v| v - r0).collect());
+                    t.push(r.as_ref().map_or_else(Vec::new, |r| r.iter().map(|v| v - r0).collect()));
                 }
                 readings.push((&path.cos_sin, r));
             }
-            if let [(a_cw, r_cw), (a_ccw, r_ccw)] = &readings[..] {
-                let f = circle_figures(a_cw, r_cw, a_ccw, r_ccw, r0);
-                figures.extend([
-                    f.g_cw_mm,
-                    f.g_ccw_mm,
-                    f.g_bidirectional_mm,
-                    f.mean_radial_deviation_mm,
-                    f.centre_offset_mm,
-                ]);
-            }
+            let f = match &readings[..] {
+                [(a_cw, Some(r_cw)), (a_ccw, Some(r_ccw))] => {
+                    let f = circle_figures(a_cw, r_cw, a_ccw, r_ccw, r0);
+                    [f.g_cw_mm, f.g_ccw_mm, f.g_bidirectional_mm, f.mean_radial_deviation_mm, f.centre_offset_mm]
+                }
+                _ => [f64::NAN; 5],
+            };
+            figures.extend(f);
         }
         for (axis, path) in &self.axes {
-            let actual = execute(path, truth, model, &self.correction, draw)?;
+            let Ok(actual) = execute(path, truth, model, &self.correction, draw) else {
+                figures.extend(std::iter::repeat_n(f64::NAN, 5 + self.config.linear_targets));
+                continue;
+            };
             let zero = actual.first().map_or(0.0, |p| p[*axis]);
             let start = path.targets_mm.first().copied().unwrap_or(0.0);
             let measured: Vec<f64> = actual
@@ -195,7 +231,7 @@ impl Acceptance {
             figures.extend([f.accuracy_mm, f.repeatability_mm, f.reversal_mm, f.systematic_mm, f.mean_error_range_mm]);
             figures.extend(&f.mean_error_mm);
         }
-        Ok((figures, trace_out))
+        (figures, trace_out)
     }
 }
 

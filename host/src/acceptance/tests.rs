@@ -38,7 +38,7 @@ fn one_newton_step_matches_full_forward_kinematics() {
 #[test]
 fn the_true_model_with_no_errors_passes_every_test_perfectly() {
     let (_, data, acc) = setup();
-    let (figures, traces) = acc.run(&data.procedure.truth, &data.procedure.truth.hexapod, &mut NoErrors, true).unwrap();
+    let (figures, traces) = acc.run(&data.procedure.truth, &data.procedure.truth.hexapod, &mut NoErrors, true);
     assert_eq!(figures.len(), acc.figure_count());
     assert_eq!(figures.len(), figure_names(&acc.config).len());
     for (name, f) in figure_names(&acc.config).iter().zip(&figures) {
@@ -51,8 +51,8 @@ fn the_true_model_with_no_errors_passes_every_test_perfectly() {
 fn calibration_beats_the_nominal_model() {
     let (config, data, acc) = setup();
     let calibrated = noisy_model(&config, &data, 1);
-    let (cal, _) = acc.run(&data.procedure.truth, &calibrated, &mut NoErrors, false).unwrap();
-    let (nom, _) = acc.run(&data.procedure.truth, &data.procedure.nominal.hexapod, &mut NoErrors, false).unwrap();
+    let (cal, _) = acc.run(&data.procedure.truth, &calibrated, &mut NoErrors, false);
+    let (nom, _) = acc.run(&data.procedure.truth, &data.procedure.nominal.hexapod, &mut NoErrors, false);
     // G of the XY circle, clockwise.
     assert!(cal[0] < nom[0], "calibrated G {} mm, nominal {} mm", cal[0], nom[0]);
 }
@@ -93,4 +93,34 @@ fn axis_figures_of_a_known_cycle() {
     assert!(f.mean_error_range_mm.abs() < 1e-12);
     assert!((f.repeatability_mm - 0.002).abs() < 1e-12);
     assert!((f.accuracy_mm - 0.002).abs() < 1e-12);
+}
+
+/// A ball bar the machine cannot reach (340 mm radius: the YZ and ZX circles leave the
+/// stroke) is reported per test and leaves the parameter statistics as they are: the
+/// calibrations are valid samples whether or not a test could run afterwards.
+#[test]
+fn an_unreachable_test_is_reported_and_does_not_bias_the_parameters() {
+    use crate::propagation::montecarlo::{analyse, run_range};
+    let reachable = MachineConfig::default();
+    let mut unreachable = reachable.clone();
+    unreachable.tests.ball_bar_radius_mm = 340.0;
+    let mut runs = Vec::new();
+    for config in [&reachable, &unreachable] {
+        let data = PerfectDataset::build(config).unwrap();
+        let model = ErrorModel::new(&config.budget, Sources::All);
+        let acceptance = Acceptance::new(&config.tests, &data.procedure.truth).unwrap();
+        let job =
+            crate::propagation::montecarlo::Job { data: &data, model: &model, acceptance: Some(&acceptance), seed: 3 };
+        let results = run_range(&job, 0..60, |_| {});
+        runs.push(analyse(&results, 0));
+    }
+    let (good, bad) = (&runs[0], &runs[1]);
+    assert!(bad.failures.is_empty(), "{:?}", bad.failures);
+    assert_eq!(good.parameters, bad.parameters, "the parameter statistics must not depend on the tests");
+    let not_run = crate::acceptance::test_starts(&unreachable.tests);
+    let yz = not_run.iter().find(|(n, _)| n == "circle_YZ").unwrap().1;
+    assert_eq!(bad.figures_not_run[yz], 60);
+    let xy = not_run.iter().find(|(n, _)| n == "circle_XY").unwrap().1;
+    assert_eq!(bad.figures_not_run[xy], 0);
+    assert!(bad.figures[xy].trials == 60 && bad.figures[xy].mean.is_finite());
 }

@@ -100,6 +100,11 @@ fn ballbar(path: &Path, plane: &str, envelopes: &[Envelope]) -> Drawn {
             .margin(15)
             .build_cartesian_2d(-lim..lim, -lim..lim)?;
         let n = e.median_mm.len();
+        if n == 0 {
+            // The test could not run in any trial: an empty panel says so.
+            panel.draw(&Text::new("could not run in any trial", (40, 60), (FONT, 16)))?;
+            continue;
+        }
         let angle = |k: usize| {
             let a = std::f64::consts::TAU * k as f64 / n as f64;
             if e.name.contains("counter") { a } else { -a }
@@ -107,7 +112,7 @@ fn ballbar(path: &Path, plane: &str, envelopes: &[Envelope]) -> Drawn {
         let curve = |values: &[f64]| -> Vec<(f64, f64)> {
             (0..=n)
                 .map(|k| {
-                    let r = base + values[k % n] * 1e3;
+                    let r = base + values.get(k % n).copied().unwrap_or(f64::NAN) * 1e3;
                     (r * angle(k).cos(), r * angle(k).sin())
                 })
                 .collect()

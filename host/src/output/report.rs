@@ -107,6 +107,14 @@ pub fn render_acceptance(a: &AcceptanceReport, contributions: Option<&Contributi
         a.nominal_trials,
         a.nominal_failures
     );
+    for (label, not_run) in [("calibrated", &a.not_run), ("nominal", &a.nominal_not_run)] {
+        for (test, n) in not_run {
+            let _ = writeln!(
+                out,
+                "  {test} could not run in {n} {label} trials (a command outside the stroke); its figures are over the rest"
+            );
+        }
+    }
     let _ = writeln!(
         out,
         "{:<32} {:>9} {:>9} {:>9}   {:>9} {:>9} {:>9}   {:>8} {:>8}",
@@ -116,7 +124,7 @@ pub fn render_acceptance(a: &AcceptanceReport, contributions: Option<&Contributi
         if name.contains("mean_error_") {
             continue;
         }
-        let (c, n) = (&a.calibrated[k], &a.nominal[k]);
+        let (Some(c), Some(n)) = (a.calibrated.get(k), a.nominal.get(k)) else { continue };
         let shares = contributions.and_then(|c| {
             let inst = c.figures_u.first()?.get(k)?.powi(2);
             let mach = c.figures_u.get(1)?.get(k)?.powi(2);

@@ -5,19 +5,14 @@ use hexcal_core::calibration::{CalibrationError, Step};
 use hexcal_core::fit::FitError;
 use serde::{Deserialize, Serialize};
 
-use crate::acceptance::AcceptanceError;
-
 /// Why one trial failed; the core's error is the source.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum TrialError {
-    /// The calibration of the trial's corrupted data failed.
+    /// The calibration of the trial's corrupted data failed. (An acceptance test that cannot
+    /// run does not fail the trial: it is counted per test, `Analysis::figures_not_run`.)
     #[error("{0}")]
     Calibration(#[from] CalibrationError<f64>),
-    /// An acceptance test with the recovered model could not run (a command outside the
-    /// stroke, for example).
-    #[error("{0}")]
-    Acceptance(#[from] AcceptanceError),
 }
 
 /// A failed trial as the outputs record it (`failures.json`, `summary.json`).
@@ -45,7 +40,6 @@ impl TrialFailure for TrialError {
     fn cause(&self) -> String {
         match self {
             Self::Calibration(e) => format!("calibration: {}", calibration_cause(e)),
-            Self::Acceptance(e) => format!("acceptance test: {}", acceptance_cause(e)),
         }
     }
 
@@ -88,15 +82,6 @@ fn fit_cause(e: &FitError<f64>) -> &'static str {
         FitError::Degenerate { .. } => "degenerate geometry",
         FitError::NotConverged { .. } => "fit did not converge",
         _ => "fit failed",
-    }
-}
-
-fn acceptance_cause(e: &AcceptanceError) -> &'static str {
-    match e {
-        AcceptanceError::SingularPath => "singular path",
-        AcceptanceError::Pose(_) => "invalid pose",
-        AcceptanceError::Command(_) => "command refused",
-        AcceptanceError::Kinematics(_) => "forward kinematics failed",
     }
 }
 

@@ -14,7 +14,7 @@ use rand_pcg::Pcg64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::acceptance::{Acceptance, AcceptanceError, Traces};
+use crate::acceptance::{Acceptance, Traces};
 use crate::procedure::budget::{ErrorModel, Sampler};
 use crate::procedure::dataset::PerfectDataset;
 use crate::propagation::failure::{Failure, TrialError, TrialFailure, failures};
@@ -106,21 +106,19 @@ pub fn trial_with(
         *o = g - w;
     }
     let (figures, traces) = match job.acceptance {
-        Some(a) => a.run(&job.data.procedure.truth, &cal.hexapod, &mut draw, traces)?,
+        Some(a) => a.run(&job.data.procedure.truth, &cal.hexapod, &mut draw, traces),
         None => (Vec::new(), None),
     };
     Ok((Outcome { params, figures, residuals: residuals(&cal.diagnostics) }, traces))
 }
 
 /// The acceptance tests with the nominal (uncalibrated) model, trial `index`'s errors: what
-/// the calibration buys.
-///
-/// # Errors
-/// A test command outside the stroke.
-pub fn nominal_trial(job: &Job<'_>, acceptance: &Acceptance, index: u64) -> Result<Vec<f64>, AcceptanceError> {
+/// the calibration buys. A test that cannot run has its figures NaN ([`Acceptance::run`]).
+#[must_use]
+pub fn nominal_trial(job: &Job<'_>, acceptance: &Acceptance, index: u64) -> Vec<f64> {
     let mut rng = trial_rng(job.seed ^ 0x6e6f_6d69_6e61_6c00, index);
     let mut draw = Sampler { model: job.model, rng: &mut rng };
-    acceptance.run(&job.data.procedure.truth, &job.data.procedure.nominal.hexapod, &mut draw, false).map(|(f, _)| f)
+    acceptance.run(&job.data.procedure.truth, &job.data.procedure.nominal.hexapod, &mut draw, false).0
 }
 
 /// Trials `range` in parallel, in index order; `progress` is called after each chunk with
@@ -152,8 +150,12 @@ pub struct Analysis {
     pub failures: Vec<Failure>,
     /// Per parameter, over the successful trials.
     pub parameters: Vec<Summary>,
-    /// Per acceptance figure, over the successful trials (empty when the tests are off).
+    /// Per acceptance figure, over the successful trials in which its test ran (empty when
+    /// the tests are off).
     pub figures: Vec<Summary>,
+    /// Per acceptance figure, the successful trials in which its test could not run.
+    #[serde(default)]
+    pub figures_not_run: Vec<usize>,
     /// The spread of the calibration's fit residuals, in the order of [`RESIDUAL_NAMES`].
     pub residuals: Vec<Summary>,
 }
@@ -164,10 +166,15 @@ pub fn column<E>(results: &[Result<Outcome, E>], k: usize) -> Vec<f64> {
     results.iter().filter_map(|r| r.as_ref().ok().map(|v| v.params[k])).collect()
 }
 
-/// Acceptance figure `k` over the successful trials, in index order.
+/// Acceptance figure `k` over the successful trials in which its test could run (a test that
+/// could not is NaN, [`crate::acceptance::Acceptance::run`]), in index order.
 #[must_use]
 pub fn figure_column<E>(results: &[Result<Outcome, E>], k: usize) -> Vec<f64> {
-    results.iter().filter_map(|r| r.as_ref().ok().and_then(|v| v.figures.get(k).copied())).collect()
+    results
+        .iter()
+        .filter_map(|r| r.as_ref().ok().and_then(|v| v.figures.get(k).copied()))
+        .filter(|v| !v.is_nan())
+        .collect()
 }
 
 /// Summarises trial results (sequentially, in index order), one parameter column at a time
@@ -177,12 +184,21 @@ pub fn analyse<E: TrialFailure>(results: &[Result<Outcome, E>], first_index: u64
     let parameters = (0..PARAMETER_COUNT).map(|k| summarise(&mut column(results, k))).collect();
     let count = results.iter().find_map(|r| r.as_ref().ok().map(|o| o.figures.len())).unwrap_or(0);
     let figures = (0..count).map(|k| summarise(&mut figure_column(results, k))).collect();
+    let successes = results.iter().filter(|r| r.is_ok()).count();
+    let figures_not_run = (0..count).map(|k| successes - figure_column(results, k).len()).collect();
     let residuals = (0..RESIDUALS)
         .map(|k| {
             summarise(&mut results.iter().filter_map(|r| r.as_ref().ok().map(|o| o.residuals[k])).collect::<Vec<_>>())
         })
         .collect();
-    Analysis { trials: results.len(), failures: failures(results, first_index), parameters, figures, residuals }
+    Analysis {
+        trials: results.len(),
+        failures: failures(results, first_index),
+        parameters,
+        figures,
+        figures_not_run,
+        residuals,
+    }
 }
 
 /// Outcome of the adaptive procedure.

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use hexcal_core::calibration::DefaultCalibrationInput;
 use rayon::prelude::*;
 
-use crate::acceptance::{Acceptance, AcceptanceError, figure_names};
+use crate::acceptance::{Acceptance, figure_names};
 use crate::config::MachineConfig;
 use crate::procedure::budget::{ErrorModel, Sources};
 use crate::propagation::failure::count_by_cause;
@@ -132,15 +132,20 @@ fn envelopes(job: &Job<'_>, trials: u64, names: Vec<String>) -> Vec<Envelope> {
         .into_iter()
         .flatten()
         .collect();
-    let Some(first) = traces.first() else { return Vec::new() };
-    (0..first.len())
+    // Each test's trace from the trials in which it ran (a test that could not run has an
+    // empty trace, `Acceptance::run`).
+    let points = |t: usize| traces.iter().filter_map(|tr| tr.get(t)).map(Vec::len).max().unwrap_or(0);
+    let tests = traces.iter().map(Vec::len).max().unwrap_or(0);
+    (0..tests)
         .map(|t| {
-            let points = first[t].len();
-            let mut median = Vec::with_capacity(points);
-            let mut low = Vec::with_capacity(points);
-            let mut high = Vec::with_capacity(points);
-            for k in 0..points {
-                let mut v: Vec<f64> = traces.iter().map(|tr| tr[t][k]).collect();
+            let n_points = points(t);
+            let ran: Vec<&Vec<f64>> =
+                traces.iter().filter_map(|tr| tr.get(t)).filter(|v| v.len() == n_points).collect();
+            let mut median = Vec::with_capacity(n_points);
+            let mut low = Vec::with_capacity(n_points);
+            let mut high = Vec::with_capacity(n_points);
+            for k in 0..n_points {
+                let mut v: Vec<f64> = ran.iter().filter_map(|tr| tr.get(k).copied()).collect();
                 v.sort_by(f64::total_cmp);
                 median.push(quantile_nearest_rank(&v, 0.5));
                 low.push(quantile_nearest_rank(&v, 0.025));
@@ -148,7 +153,7 @@ fn envelopes(job: &Job<'_>, trials: u64, names: Vec<String>) -> Vec<Envelope> {
             }
             Envelope {
                 name: names.get(t).cloned().unwrap_or_default(),
-                trials: traces.len(),
+                trials: ran.len(),
                 median_mm: median,
                 low_mm: low,
                 high_mm: high,
@@ -177,17 +182,28 @@ fn acceptance_report(
     trials: u64,
 ) -> AcceptanceReport {
     let n = trials.min(SIDE_TRIALS);
-    let nominal: Vec<Result<Vec<f64>, AcceptanceError>> =
-        (0..n).into_par_iter().map(|i| nominal_trial(job, acceptance, i)).collect();
-    let ok: Vec<&Vec<f64>> = nominal.iter().filter_map(|r| r.as_ref().ok()).collect();
+    let nominal: Vec<Vec<f64>> = (0..n).into_par_iter().map(|i| nominal_trial(job, acceptance, i)).collect();
+    let complete = nominal.iter().filter(|f| !f.iter().any(|v| v.is_nan())).count();
     let count = acceptance.figure_count();
-    let nominal_summaries =
-        (0..count).map(|k| summarise(&mut ok.iter().filter_map(|f| f.get(k).copied()).collect::<Vec<_>>())).collect();
+    let nominal_summaries = (0..count)
+        .map(|k| {
+            summarise(&mut nominal.iter().filter_map(|f| f.get(k).copied()).filter(|v| !v.is_nan()).collect::<Vec<_>>())
+        })
+        .collect();
+    let tests = &config.tests;
+    let not_run_of = |per_figure: &[usize]| -> std::collections::BTreeMap<String, usize> {
+        crate::acceptance::test_starts(tests)
+            .into_iter()
+            .filter_map(|(name, at)| per_figure.get(at).filter(|n| **n > 0).map(|n| (name, *n)))
+            .collect()
+    };
     AcceptanceReport {
         names: figure_names(&config.tests),
         calibrated: analysis.figures.clone(),
-        nominal_trials: ok.len(),
-        nominal_failures: nominal.len() - ok.len(),
+        nominal_trials: complete,
+        nominal_failures: nominal.len() - complete,
+        not_run: not_run_of(&analysis.figures_not_run),
+        nominal_not_run: crate::acceptance::not_run(tests, nominal.iter().map(Vec::as_slice)),
         nominal: nominal_summaries,
         envelopes: envelopes(job, trials, trace_names(config)),
     }

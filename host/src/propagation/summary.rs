@@ -71,10 +71,17 @@ pub struct AcceptanceReport {
     /// Each figure with the nominal (uncalibrated) model, the machine and instrument errors
     /// drawn afresh.
     pub nominal: Vec<Summary>,
-    /// Trials of the nominal comparison.
+    /// Trials of the nominal comparison in which every test ran.
     pub nominal_trials: usize,
-    /// Nominal-model trials that failed (a command outside the stroke).
+    /// Nominal-model trials in which some test could not run (a command outside the stroke).
     pub nominal_failures: usize,
+    /// Per test (`circle_XY`, `axis_Z` …), the calibrated trials in which it could not run;
+    /// only tests that failed at least once. Those trials still count for the parameters.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub not_run: BTreeMap<String, usize>,
+    /// The same for the nominal model.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub nominal_not_run: BTreeMap<String, usize>,
     /// Median and 95 % envelope of each circular trace.
     pub envelopes: Vec<Envelope>,
 }
