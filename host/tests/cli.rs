@@ -113,3 +113,27 @@ fn unreachable_acceptance_tests_are_reported_not_a_crash() {
         assert!(summary.contains("\"not_run\""), "{name}");
     }
 }
+
+/// The column lists docs/OUTPUT.md gives are the headers the files are written with.
+#[test]
+fn the_documented_csv_headers_are_the_written_ones() {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/OUTPUT.md")).unwrap();
+    let documented = |file: &str| -> String {
+        let row = doc.lines().find(|l| l.starts_with(&format!("| `{file}`"))).unwrap();
+        let after = row.split("columns `").nth(1).unwrap();
+        after.split('`').next().unwrap().to_owned()
+    };
+    let out = temp("headers");
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "40", "--no-contributions", "--out", out.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    for file in ["parameters.csv", "acceptance.csv"] {
+        let written = std::fs::read_to_string(out.join(file)).unwrap();
+        assert_eq!(written.lines().next().unwrap(), documented(file), "{file}");
+    }
+    let correlation = std::fs::read_to_string(out.join("correlation.csv")).unwrap();
+    assert!(correlation.starts_with(&format!("{},base0.x,", documented("correlation.csv"))));
+    for file in ["residuals.bin", "acceptance.bin", "trials.bin", "failures.json", "summary.json", "machine.toml"] {
+        assert!(out.join(file).exists(), "{file}");
+        assert!(doc.contains(&format!("`{file}`")), "{file} undocumented");
+    }
+}
