@@ -137,3 +137,53 @@ fn the_documented_csv_headers_are_the_written_ones() {
         assert!(doc.contains(&format!("`{file}`")), "{file} undocumented");
     }
 }
+
+/// Options out of range, or that would do nothing in their combination, are refused naming
+/// the option; sizes that drive work or memory have limits.
+#[test]
+fn meaningless_or_unbounded_options_are_refused() {
+    let out = temp("combo");
+    let out = out.to_str().unwrap();
+    for (args, expect) in [
+        (vec!["simulate", "--trials", "1"], "--trials 1 gives no standard uncertainty"),
+        (vec!["simulate", "--trials", "20000000"], "--shard k/n"),
+        (vec!["simulate", "--adaptive", "--shard", "0/2", "--out", out], "--shard and --adaptive"),
+        (vec!["simulate", "--export-dataset", "/tmp/x.json", "--out", out], "--export-dataset writes only the dataset"),
+        (vec!["simulate", "--threads", "0"], "--threads must be at least 1"),
+        (vec!["simulate", "--threads", "100000000"], "--threads 100000000 is more than 256"),
+        (vec!["bench", "--trials", "0"], "at least 1"),
+        (vec!["bench", "--repeat", "0"], "at least 1"),
+        (vec!["machine", "--machine", "/dev/zero"], "longer than 1048576 bytes"),
+    ] {
+        let (ok, _, err) = hexcal(&args);
+        assert!(!ok, "{args:?} was accepted");
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+}
+
+/// `hexcal machine` runs the checks a run makes before its first trial: a plan the machine
+/// cannot execute is refused there too, and sizes beyond their limits are refused.
+#[test]
+fn machine_validates_what_simulate_validates() {
+    let (_, text, _) = hexcal(&["machine"]);
+    for (name, from, to, expect) in [
+        ("reach2.toml", "sweep_reach_mm = 200.0", "sweep_reach_mm = 20000.0", "sweep of strut"),
+        ("points.toml", "ball_bar_points = 360", "ball_bar_points = 1000000000", "tests.ball_bar_points"),
+        ("runs.toml", "linear_runs = 5", "linear_runs = 1000000000", "tests.linear_runs"),
+        ("targets.toml", "linear_targets = 11", "linear_targets = 100000", "tests.linear_targets"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let path = temp(name);
+        std::fs::write(&path, text.replace(from, to)).unwrap();
+        let (ok, _, err) = hexcal(&["machine", "--machine", path.to_str().unwrap()]);
+        assert!(!ok && err.contains(expect), "{name}: {err}");
+    }
+}
+
+/// Fewer trials than the interval ends need: a warning, not silence.
+#[test]
+fn few_trials_are_warned_about() {
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "50", "--no-contributions", "--no-acceptance"]);
+    assert!(ok, "{err}");
+    assert!(err.contains("warning: 50 trials") && err.contains("2000"), "{err}");
+}

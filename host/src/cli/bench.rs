@@ -23,6 +23,12 @@ pub struct Args {
 /// # Errors
 /// [`CliError`] for an unusable machine file or a benchmark that cannot run.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    if args.trials == 0 || args.repeat == 0 {
+        return Err(CliError::Usage("bench needs --trials and --repeat of at least 1".into()));
+    }
+    if args.trials > crate::cli::simulate::MAX_TRIALS {
+        return Err(CliError::Usage(format!("--trials is at most {}", crate::cli::simulate::MAX_TRIALS)));
+    }
     let config = load(args.machine.as_ref())?;
     crate::propagation::bench::run(&config, args.trials, args.repeat)?;
     Ok(())

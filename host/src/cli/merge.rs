@@ -23,5 +23,6 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<(), CliError> {
     let summary = crate::output::merge::merge(&args.shards, args.out.as_deref(), true)?;
     println!("{}", render_parameters(&summary));
+    crate::cli::simulate::check_failures(&summary)?;
     Ok(())
 }

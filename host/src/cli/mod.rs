@@ -47,6 +47,9 @@ pub enum CliError {
     /// The machine file is unusable.
     #[error(transparent)]
     Config(#[from] ConfigError),
+    /// The options are out of range.
+    #[error("{0}")]
+    Usage(String),
     /// The machine cannot be printed as TOML.
     #[error("printing the machine file: {0}")]
     Toml(toml::ser::Error),

@@ -63,7 +63,24 @@ pub struct Args {
 pub enum SimulateError {
     /// The options contradict each other or are out of range.
     #[error("{0}")]
-    Usage(&'static str),
+    Usage(String),
+    /// More trials failed than [`MAX_FAILURE_SHARE`] allows: the survivors are a biased
+    /// sample. The outputs are written, with the failures in `failures.json`.
+    #[error(
+        "{failed} of {trials} trials failed ({share:.1} %, more than {limit} %): the surviving trials are a biased sample; by cause: {causes}"
+    )]
+    TooManyFailures {
+        /// Failed trials.
+        failed: usize,
+        /// Trials run.
+        trials: usize,
+        /// The failed share, per cent.
+        share: f64,
+        /// The limit, per cent.
+        limit: f64,
+        /// Failures per cause, `cause: count` joined by "; ".
+        causes: String,
+    },
     /// The worker threads cannot start.
     #[error("starting {threads} worker threads: {source}")]
     Threads {
@@ -90,6 +107,87 @@ pub enum SimulateError {
     Export(#[from] ExportError),
 }
 
+/// Most trials one run (or one shard) holds in memory: 10⁷ trials are about 4.5 GB of results.
+pub const MAX_TRIALS: u64 = 10_000_000;
+/// Most worker threads `--threads` starts: far above any core count the Monte Carlo uses
+/// well, and below what an operating system refuses or hangs on.
+pub const MAX_THREADS: usize = 256;
+/// The share of failed trials above which a run fails: trials with large errors fail more
+/// often, so the survivors' statistics are biased low, and beyond 1 % that bias is not
+/// negligible against the numerical tolerance of two significant digits.
+pub const MAX_FAILURE_SHARE: f64 = 0.01;
+/// Fewest trials whose 95 % coverage interval ends are meaningful: GUM S1 §7.2.2 asks for
+/// M ≥ 100/(1 − p) = 2,000 at p = 95 %. Fewer give a warning.
+pub const MIN_INTERVAL_TRIALS: u64 = 2_000;
+
+/// Refuses options that are out of range or that do nothing in their combination.
+///
+/// # Errors
+/// [`SimulateError::Usage`] naming the option.
+pub fn check_args(args: &Args) -> Result<(), SimulateError> {
+    let usage = |m: String| Err(SimulateError::Usage(m));
+    if args.trials == 0 && !args.adaptive {
+        return usage("--trials must be at least 1".into());
+    }
+    if args.trials == 1 && !args.adaptive && args.shard.is_none() {
+        return usage("--trials 1 gives no standard uncertainty (it needs at least 2 trials)".into());
+    }
+    if args.trials > MAX_TRIALS {
+        return usage(format!(
+            "--trials {} is more than the {MAX_TRIALS} one run holds; split it with --shard k/n",
+            args.trials
+        ));
+    }
+    if args.shard.is_some() && args.out.is_none() {
+        return usage("--shard writes its trials for `hexcal merge`: give --out DIR".into());
+    }
+    if args.shard.is_some() && args.adaptive {
+        return usage(
+            "--shard and --adaptive cannot be combined: the adaptive procedure decides the trial count as it runs"
+                .into(),
+        );
+    }
+    if args.export_dataset.is_some() && (args.out.is_some() || args.shard.is_some() || args.adaptive) {
+        return usage(
+            "--export-dataset writes only the dataset: --out, --shard and --adaptive do nothing with it".into(),
+        );
+    }
+    match args.threads {
+        Some(0) => usage("--threads must be at least 1".into()),
+        Some(t) if t > MAX_THREADS => usage(format!("--threads {t} is more than {MAX_THREADS}")),
+        _ => Ok(()),
+    }
+}
+
+/// Fails a run whose failed share exceeds [`MAX_FAILURE_SHARE`]; below it, states the share.
+///
+/// # Errors
+/// [`SimulateError::TooManyFailures`] with the failures grouped by cause.
+pub fn check_failures(summary: &RunSummary) -> Result<(), SimulateError> {
+    let failed = summary.failures.len();
+    if failed == 0 {
+        return Ok(());
+    }
+    let share = failed as f64 / summary.trials.max(1) as f64;
+    let causes: Vec<String> = summary.failure_counts.iter().map(|(c, n)| format!("{c}: {n}")).collect();
+    if share > MAX_FAILURE_SHARE {
+        return Err(SimulateError::TooManyFailures {
+            failed,
+            trials: summary.trials,
+            share: 100.0 * share,
+            limit: 100.0 * MAX_FAILURE_SHARE,
+            causes: causes.join("; "),
+        });
+    }
+    eprintln!(
+        "warning: {failed} of {} trials failed ({:.2} %); the statistics are over the others, a slightly biased sample; by cause: {}",
+        summary.trials,
+        100.0 * share,
+        causes.join("; ")
+    );
+    Ok(())
+}
+
 /// Parses `k/n` with 0 ≤ k < n.
 ///
 /// # Errors
@@ -109,12 +207,7 @@ pub fn parse_shard(s: &str) -> Result<(u64, u64), String> {
 /// # Errors
 /// [`CliError`] from the machine file or the run.
 pub fn run(args: Args) -> Result<(), CliError> {
-    if args.trials == 0 && !args.adaptive {
-        return Err(SimulateError::Usage("--trials must be at least 1").into());
-    }
-    if args.shard.is_some() && args.out.is_none() {
-        return Err(SimulateError::Usage("--shard writes its trials for `hexcal merge`: give --out DIR").into());
-    }
+    check_args(&args)?;
     if let Some(threads) = args.threads {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -122,6 +215,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .map_err(|source| SimulateError::Threads { threads, source })?;
     }
     let config = load(args.machine.as_ref())?;
+    if !args.adaptive && args.shard.is_none() && args.export_dataset.is_none() && args.trials < MIN_INTERVAL_TRIALS {
+        eprintln!(
+            "warning: {} trials: the 95 % interval ends need at least {MIN_INTERVAL_TRIALS} (GUM S1 §7.2.2); they are indicative only",
+            args.trials
+        );
+    }
     if let Some(path) = args.export_dataset {
         write_dataset(&config, &path).map_err(SimulateError::from)?;
         println!("perfect dataset written to {}", path.display());
@@ -149,6 +248,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             if let Some(dir) = args.out {
                 println!("results written to {}", dir.display());
             }
+            check_failures(&summary)?;
         }
     }
     Ok(())
@@ -283,6 +383,73 @@ mod tests {
         }
         let err = merge(&dirs[..2], None, false).unwrap_err().to_string();
         assert!(err.contains("gap") || err.contains("of the run"), "{err}");
+    }
+
+    #[test]
+    fn too_many_failed_trials_fail_the_run_with_their_causes() {
+        let opts =
+            Options { trials: 200, contributions: false, linear: false, acceptance: false, ..Options::default() };
+        let mut summary = simulate(&MachineConfig::default(), &opts).unwrap().unwrap();
+        assert!(check_failures(&summary).is_ok());
+        let failure = |trial| crate::propagation::failure::Failure {
+            trial,
+            cause: "calibration: spindle circle: degenerate geometry".into(),
+            reason: "spindle circle: degenerate point geometry".into(),
+        };
+        // 2 of 200 (1 %) is at the limit: a warning only.
+        summary.failures = vec![failure(3), failure(9)];
+        summary.failure_counts = crate::propagation::failure::count_by_cause(&summary.failures);
+        assert!(check_failures(&summary).is_ok());
+        // 3 of 200 is above it: the run fails, naming the cause.
+        summary.failures.push(failure(17));
+        summary.failure_counts = crate::propagation::failure::count_by_cause(&summary.failures);
+        let err = check_failures(&summary).unwrap_err().to_string();
+        assert!(err.starts_with("3 of 200 trials failed (1.5 %"), "{err}");
+        assert!(err.contains("calibration: spindle circle: degenerate geometry: 3"), "{err}");
+    }
+
+    #[test]
+    fn merge_refuses_shards_that_are_not_one_run() {
+        use crate::output::merge::MergeError;
+        let base = std::env::temp_dir().join(format!("hexcal-merge-mixed-{}", std::process::id()));
+        let config = MachineConfig::default();
+        let shard = |dir: &str, k: u64, config: &MachineConfig, acceptance: bool| {
+            let opts = Options {
+                trials: 60,
+                seed: 5,
+                shard: Some((k, 2)),
+                out: Some(base.join(dir)),
+                contributions: false,
+                linear: false,
+                acceptance,
+                ..Options::default()
+            };
+            assert!(simulate(config, &opts).unwrap().is_none());
+            base.join(dir)
+        };
+        let s0 = shard("s0", 0, &config, true);
+        let s1 = shard("s1", 1, &config, true);
+        // Another machine file.
+        let mut other = config.clone();
+        other.true_machine.seed = 99;
+        let s1_other = shard("s1-other", 1, &other, true);
+        assert!(matches!(merge(&[s0.clone(), s1_other], None, false), Err(MergeError::DifferentMachine { .. })));
+        // One shard with acceptance results and one without.
+        let s1_bare = shard("s1-bare", 1, &config, false);
+        assert!(matches!(merge(&[s0.clone(), s1_bare], None, false), Err(MergeError::MixedAcceptance { .. })));
+        // A stale acceptance.bin from another run in a shard's directory.
+        let s1_stale = shard("s1-stale", 1, &config, true);
+        std::fs::copy(s0.join("acceptance.bin"), s1_stale.join("acceptance.bin")).unwrap();
+        match merge(&[s0.clone(), s1_stale], None, false) {
+            Err(MergeError::Inconsistent { path, .. }) => assert!(path.ends_with("acceptance.bin")),
+            other => panic!("{other:?}"),
+        }
+        // A residuals.bin cut to its header.
+        let s1_cut = shard("s1-cut", 1, &config, true);
+        let bytes = std::fs::read(s1_cut.join("residuals.bin")).unwrap();
+        std::fs::write(s1_cut.join("residuals.bin"), &bytes[..40]).unwrap();
+        assert!(matches!(merge(&[s0.clone(), s1_cut], None, false), Err(MergeError::Inconsistent { .. })));
+        assert!(merge(&[s0, s1], None, false).is_ok());
     }
 
     #[test]

@@ -75,6 +75,18 @@ impl Default for Tests {
     }
 }
 
+/// Most ball-bar readings per circle and direction: ten a degree, far beyond ISO 230-4's
+/// practice (a reading every degree or so), and bounded because each one costs every trial
+/// an inverse kinematics and a tool position.
+pub const MAX_BALL_BAR_POINTS: usize = 3_600;
+/// Most targets per linear axis: ISO 230-2 asks for at least five per metre; 200 over the
+/// travel is already one every few millimetres.
+pub const MAX_LINEAR_TARGETS: usize = 200;
+/// Most bidirectional runs per axis: ISO 230-2's usual cycle is five.
+pub const MAX_LINEAR_RUNS: usize = 50;
+/// Most circular tests.
+pub const MAX_BALL_BAR_TESTS: usize = 16;
+
 impl Tests {
     /// Checks the section's values.
     ///
@@ -86,6 +98,17 @@ impl Tests {
         }
         if self.ball_bar_points < 8 || self.linear_targets < 2 || self.linear_runs < 1 {
             return Err(invalid("tests", "need ≥ 8 ball-bar points, ≥ 2 linear targets and ≥ 1 run"));
+        }
+        let limits = [
+            ("tests.ball_bar_points", self.ball_bar_points, MAX_BALL_BAR_POINTS),
+            ("tests.linear_targets", self.linear_targets, MAX_LINEAR_TARGETS),
+            ("tests.linear_runs", self.linear_runs, MAX_LINEAR_RUNS),
+            ("tests.ball_bar", self.ball_bar.len(), MAX_BALL_BAR_TESTS),
+        ];
+        for (key, n, max) in limits {
+            if n > max {
+                return Err(invalid(key, format!("is {n}; at most {max} (docs/ROBUSTNESS.md says why)")));
+            }
         }
         let bounds = [
             self.ball_bar_reading_mm,

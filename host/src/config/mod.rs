@@ -53,6 +53,10 @@ impl Default for MachineConfig {
     }
 }
 
+/// Largest machine file read, bytes: the default machine is about 4 KB; 1 MiB leaves room
+/// for any hand-written file and stops a device or a wrong file being read without bound.
+pub const MAX_MACHINE_FILE_BYTES: u64 = 1 << 20;
+
 /// A machine description that cannot be used.
 #[derive(Debug)]
 pub enum ConfigError {
@@ -71,6 +75,13 @@ pub enum ConfigError {
         /// The TOML parser's error (boxed: it is large).
         source: Box<toml::de::Error>,
     },
+    /// The file is longer than [`MAX_MACHINE_FILE_BYTES`].
+    TooLarge {
+        /// The machine file.
+        path: std::path::PathBuf,
+        /// The limit, bytes.
+        limit: u64,
+    },
     /// A value is impossible: `key` names it.
     Invalid {
         /// Dotted key, e.g. `plan.sweep_poses`.
@@ -88,6 +99,9 @@ impl fmt::Display for ConfigError {
             Self::Io { path, source } => write!(f, "cannot read machine file {}: {source}", path.display()),
             Self::Parse { path: Some(path), source } => write!(f, "machine file {}: {source}", path.display()),
             Self::Parse { path: None, source } => write!(f, "machine file: {source}"),
+            Self::TooLarge { path, limit } => {
+                write!(f, "machine file {} is longer than {limit} bytes: not a machine file", path.display())
+            }
             Self::Invalid { key, reason, line: Some(line) } => {
                 write!(f, "machine file: `{key}` {reason} (line {line})")
             }
@@ -101,7 +115,7 @@ impl std::error::Error for ConfigError {
         match self {
             Self::Io { source, .. } => Some(source),
             Self::Parse { source, .. } => Some(source.as_ref()),
-            Self::Invalid { .. } => None,
+            Self::Invalid { .. } | Self::TooLarge { .. } => None,
         }
     }
 }
@@ -148,8 +162,15 @@ impl MachineConfig {
     /// # Errors
     /// [`ConfigError`].
     pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
-        let text =
-            std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: path.to_path_buf(), source })?;
+        use std::io::Read as _;
+        let io = |source| ConfigError::Io { path: path.to_path_buf(), source };
+        let mut text = String::new();
+        let file = std::fs::File::open(path).map_err(io)?;
+        // One byte past the limit tells a file that is too long from one that just fits.
+        file.take(MAX_MACHINE_FILE_BYTES + 1).read_to_string(&mut text).map_err(io)?;
+        if text.len() as u64 > MAX_MACHINE_FILE_BYTES {
+            return Err(ConfigError::TooLarge { path: path.to_path_buf(), limit: MAX_MACHINE_FILE_BYTES });
+        }
         Self::from_toml(&text).map_err(|e| match e {
             ConfigError::Parse { source, .. } => ConfigError::Parse { path: Some(path.to_path_buf()), source },
             other => other,

@@ -40,6 +40,29 @@ pub enum MergeError {
     /// The shards are not slices of one run.
     #[error("shards come from different runs (seed or trial count differ)")]
     DifferentRuns,
+    /// A shard was made with another machine file than the first shard.
+    #[error("shard {} was made with another machine file than {}", shard.display(), first.display())]
+    DifferentMachine {
+        /// The shard that differs.
+        shard: PathBuf,
+        /// The first shard.
+        first: PathBuf,
+    },
+    /// Some shards ran the acceptance tests and some did not.
+    #[error("shard {} has no acceptance results but others do: merge shards of one run", shard.display())]
+    MixedAcceptance {
+        /// A shard without `acceptance.bin`.
+        shard: PathBuf,
+    },
+    /// A shard's raw files disagree with its `trials.bin` (another run's file left in the
+    /// directory, or a file cut short).
+    #[error("{}: {reason}", path.display())]
+    Inconsistent {
+        /// The file.
+        path: PathBuf,
+        /// How it disagrees.
+        reason: &'static str,
+    },
     /// The shards leave trials out or repeat some.
     #[error("shards leave a gap or overlap at trial {trial}")]
     GapOrOverlap {
@@ -75,11 +98,30 @@ struct Shard {
     failures: Vec<Failure>,
 }
 
-fn read_shard(dir: &Path) -> Result<Shard, OutputError> {
+fn read_shard(dir: &Path) -> Result<Shard, MergeError> {
     let (header, rows) = read_raw(&dir.join("trials.bin"))?;
+    // The other raw files must be this run's and this shard's: same seed, first index and
+    // trial count in the header, and one row per trial.
+    let same = |path: PathBuf, h: &RawHeader, n: usize| {
+        if (h.seed, h.first_index, h.total_trials) != (header.seed, header.first_index, header.total_trials) {
+            return Err(MergeError::Inconsistent { path, reason: "its header is another run's than trials.bin's" });
+        }
+        if n != rows.len() {
+            return Err(MergeError::Inconsistent { path, reason: "it holds another number of trials than trials.bin" });
+        }
+        Ok(())
+    };
     let acceptance = dir.join("acceptance.bin");
-    let figures = if acceptance.exists() { Some(read_rows(&acceptance, None)?.1) } else { None };
-    let (_, residuals) = read_rows(&dir.join("residuals.bin"), Some(RESIDUALS))?;
+    let figures = if acceptance.exists() {
+        let (h, f) = read_rows(&acceptance, None)?;
+        same(acceptance, &h, f.len())?;
+        Some(f)
+    } else {
+        None
+    };
+    let residuals_path = dir.join("residuals.bin");
+    let (h, residuals) = read_rows(&residuals_path, Some(RESIDUALS))?;
+    same(residuals_path, &h, residuals.len())?;
     let failures = read_json(&dir.join("failures.json"))?;
     Ok(Shard { header, rows, figures, residuals, failures })
 }
@@ -124,7 +166,23 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<Run
     let machine_file = first.join("machine.toml");
     let config = MachineConfig::from_file(&machine_file)
         .map_err(|source| MergeError::Machine { path: machine_file.clone(), source })?;
-    let mut parts = shards.iter().map(|dir| read_shard(dir)).collect::<Result<Vec<_>, _>>()?;
+    let machine_text = std::fs::read(&machine_file).map_err(OutputError::io("reading", &machine_file))?;
+    for dir in shards.iter().skip(1) {
+        let path = dir.join("machine.toml");
+        if std::fs::read(&path).map_err(OutputError::io("reading", &path))? != machine_text {
+            return Err(MergeError::DifferentMachine { shard: dir.clone(), first: first.clone() });
+        }
+    }
+    let mut parts = Vec::with_capacity(shards.len());
+    for dir in shards {
+        parts.push((dir, read_shard(dir)?));
+    }
+    if let Some((dir, _)) = parts.iter().find(|(_, s)| s.figures.is_none())
+        && parts.iter().any(|(_, s)| s.figures.is_some())
+    {
+        return Err(MergeError::MixedAcceptance { shard: (*dir).clone() });
+    }
+    let mut parts: Vec<Shard> = parts.into_iter().map(|(_, s)| s).collect();
     parts.sort_by_key(|s| s.header.first_index);
     let (seed, total) = parts.first().map_or((0, 0), |s| (s.header.seed, s.header.total_trials));
     if parts.iter().any(|s| s.header.seed != seed || s.header.total_trials != total) {
