@@ -187,3 +187,48 @@ fn few_trials_are_warned_about() {
     assert!(ok, "{err}");
     assert!(err.contains("warning: 50 trials") && err.contains("2000"), "{err}");
 }
+
+/// A run killed part way leaves no file that looks complete and a run state saying so; a new
+/// run into that directory is refused unless forced, and then completes.
+#[test]
+fn an_interrupted_run_leaves_nothing_that_looks_complete() {
+    let dir = temp("interrupted");
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.to_str().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hexcal"))
+        .args(["simulate", "--trials", "2000000", "--no-contributions", "--no-acceptance", "--out", d])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for the raw stream to start, then a little more, then SIGKILL.
+    let started = std::time::Instant::now();
+    while !dir.join("trials.bin.partial").exists() && started.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    for complete_looking in ["summary.json", "parameters.csv", "trials.bin", "failures.json"] {
+        assert!(!dir.join(complete_looking).exists(), "{complete_looking} after a kill");
+    }
+    let state = std::fs::read_to_string(dir.join("run-state.json")).unwrap();
+    assert!(state.contains("\"running\""), "{state}");
+    // Refused without --force, naming what the directory holds.
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "30", "--no-contributions", "--no-acceptance", "--out", d]);
+    assert!(!ok && err.contains("holds an interrupted or running run") && err.contains("--force"), "{err}");
+    // Forced: the earlier partial files are removed and the run completes.
+    let (ok, _, err) =
+        hexcal(&["simulate", "--trials", "30", "--no-contributions", "--no-acceptance", "--out", d, "--force"]);
+    assert!(ok, "{err}");
+    assert!(dir.join("summary.json").exists() && dir.join("trials.bin").exists());
+    assert!(!dir.join("trials.bin.partial").exists());
+    let state = std::fs::read_to_string(dir.join("run-state.json")).unwrap();
+    assert!(state.contains("\"complete\""), "{state}");
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .filter(|n| n.ends_with(".partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}

@@ -14,6 +14,9 @@ pub struct Args {
     /// Output directory of the merged run.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace the outputs of an earlier run in the output directory.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Merges the shards and prints the parameter table.
@@ -21,7 +24,7 @@ pub struct Args {
 /// # Errors
 /// [`CliError`] for shards that are not one run's slices, or outputs that cannot be written.
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let summary = crate::output::merge::merge(&args.shards, args.out.as_deref(), true)?;
+    let summary = crate::output::merge::merge(&args.shards, args.out.as_deref(), args.force, true)?;
     println!("{}", render_parameters(&summary));
     crate::cli::simulate::check_failures(&summary)?;
     Ok(())

@@ -12,6 +12,7 @@ use crate::output::files::{Writers, write_outputs};
 use crate::output::merge::write_machine_file;
 use crate::output::raw::write_json;
 use crate::output::report::{render_acceptance, render_contributions, render_parameters, render_residuals};
+use crate::output::rundir::{self, RunState};
 use crate::procedure::budget::{ErrorModel, Sources, render};
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
@@ -43,6 +44,10 @@ pub struct Args {
     /// Output directory for summary.json, parameters.csv, correlation.csv, trials.bin.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace the outputs of an earlier run in the --out directory (without it, a directory
+    /// holding another run's outputs is refused).
+    #[arg(long)]
+    pub force: bool,
     /// Run only shard k/n of the trial indices (k from 0), for `hexcal merge`.
     #[arg(long, value_parser = parse_shard)]
     pub shard: Option<(u64, u64)>,
@@ -232,6 +237,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         adaptive: args.adaptive,
         shard: args.shard,
         out: args.out.clone(),
+        force: args.force,
         contributions: !args.no_contributions && args.shard.is_none(),
         acceptance: !args.no_acceptance,
         progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
@@ -293,6 +299,9 @@ fn run_streaming(job: &Job<'_>, opts: &Options, range: std::ops::Range<u64>) -> 
         start = end;
     }
     pb.finish_and_clear();
+    if let Some(w) = writers {
+        w.finish()?;
+    }
     Ok(all)
 }
 
@@ -306,7 +315,7 @@ fn run_streaming(job: &Job<'_>, opts: &Options, range: std::ops::Range<u64>) -> 
 pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSummary>, SimulateError> {
     let data = PerfectDataset::build(config)?;
     if let Some(dir) = &opts.out {
-        std::fs::create_dir_all(dir).map_err(OutputError::io("creating the directory", dir))?;
+        rundir::prepare(dir, opts.force)?;
         write_machine_file(dir, config)?;
     }
     let model = ErrorModel::new(&config.budget, Sources::All);
@@ -317,6 +326,7 @@ pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSumm
         let results = run_streaming(&job, opts, range.clone())?;
         if let Some(dir) = &opts.out {
             write_json(&dir.join("failures.json"), &failures(&results, range.start))?;
+            rundir::set_state(dir, RunState::Complete)?;
         }
         return Ok(None);
     }
@@ -329,7 +339,9 @@ pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSumm
         pb.finish_and_clear();
         if let Some(dir) = &opts.out {
             let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);
-            Writers::create(dir, opts.seed, 0, r.len() as u64, figures)?.append(&r)?;
+            let mut writers = Writers::create(dir, opts.seed, 0, r.len() as u64, figures)?;
+            writers.append(&r)?;
+            writers.finish()?;
         }
         (r, Some(a))
     } else {
@@ -341,6 +353,7 @@ pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSumm
     summary.adaptive = adaptive;
     if let Some(dir) = &opts.out {
         write_outputs(dir, &summary, &results)?;
+        rundir::set_state(dir, RunState::Complete)?;
     }
     Ok(Some(summary))
 }
@@ -368,7 +381,7 @@ mod tests {
             assert!(simulate(&config, &opts(base.join(format!("s{k}")), Some((k, 3)))).unwrap().is_none());
         }
         let dirs: Vec<PathBuf> = [2, 0, 1].iter().map(|k| base.join(format!("s{k}"))).collect();
-        let merged = merge(&dirs, Some(&base.join("merged")), false).unwrap();
+        let merged = merge(&dirs, Some(&base.join("merged")), false, false).unwrap();
         assert_eq!(merged, whole);
         assert!(merged.acceptance.is_some());
         for plot in [
@@ -381,7 +394,7 @@ mod tests {
             let text = std::fs::read_to_string(base.join("whole").join(plot)).unwrap();
             assert!(text.starts_with("<svg") && text.contains("µm"), "{plot}");
         }
-        let err = merge(&dirs[..2], None, false).unwrap_err().to_string();
+        let err = merge(&dirs[..2], None, false, false).unwrap_err().to_string();
         assert!(err.contains("gap") || err.contains("of the run"), "{err}");
     }
 
@@ -433,14 +446,14 @@ mod tests {
         let mut other = config.clone();
         other.true_machine.seed = 99;
         let s1_other = shard("s1-other", 1, &other, true);
-        assert!(matches!(merge(&[s0.clone(), s1_other], None, false), Err(MergeError::DifferentMachine { .. })));
+        assert!(matches!(merge(&[s0.clone(), s1_other], None, false, false), Err(MergeError::DifferentMachine { .. })));
         // One shard with acceptance results and one without.
         let s1_bare = shard("s1-bare", 1, &config, false);
-        assert!(matches!(merge(&[s0.clone(), s1_bare], None, false), Err(MergeError::MixedAcceptance { .. })));
+        assert!(matches!(merge(&[s0.clone(), s1_bare], None, false, false), Err(MergeError::MixedAcceptance { .. })));
         // A stale acceptance.bin from another run in a shard's directory.
         let s1_stale = shard("s1-stale", 1, &config, true);
         std::fs::copy(s0.join("acceptance.bin"), s1_stale.join("acceptance.bin")).unwrap();
-        match merge(&[s0.clone(), s1_stale], None, false) {
+        match merge(&[s0.clone(), s1_stale], None, false, false) {
             Err(MergeError::Inconsistent { path, .. }) => assert!(path.ends_with("acceptance.bin")),
             other => panic!("{other:?}"),
         }
@@ -448,8 +461,8 @@ mod tests {
         let s1_cut = shard("s1-cut", 1, &config, true);
         let bytes = std::fs::read(s1_cut.join("residuals.bin")).unwrap();
         std::fs::write(s1_cut.join("residuals.bin"), &bytes[..40]).unwrap();
-        assert!(matches!(merge(&[s0.clone(), s1_cut], None, false), Err(MergeError::Inconsistent { .. })));
-        assert!(merge(&[s0, s1], None, false).is_ok());
+        assert!(matches!(merge(&[s0.clone(), s1_cut], None, false, false), Err(MergeError::Inconsistent { .. })));
+        assert!(merge(&[s0, s1], None, false, false).is_ok());
     }
 
     #[test]

@@ -55,6 +55,14 @@ pub enum OutputError {
         /// What is wrong with it.
         reason: &'static str,
     },
+    /// The output directory holds another run's outputs.
+    #[error("{} holds {holds}: give another directory, or --force to replace it", path.display())]
+    DirectoryInUse {
+        /// The directory.
+        path: PathBuf,
+        /// What it holds.
+        holds: String,
+    },
     /// A plot could not be drawn.
     #[error("drawing {}: {message}", path.display())]
     Plot {

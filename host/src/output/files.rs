@@ -8,6 +8,7 @@ use hexcal_core::hexapod::PARAMETER_COUNT;
 
 use crate::output::error::OutputError;
 use crate::output::raw::{RawHeader, RawWriter, write_json};
+use crate::output::rundir::write_atomic;
 use crate::propagation::montecarlo::{Outcome, RESIDUALS};
 use crate::propagation::stats::correlation;
 use crate::propagation::summary::RunSummary;
@@ -37,6 +38,16 @@ impl Writers {
                 None
             },
         })
+    }
+
+    /// Completes every stream: flushed to disk and renamed from its partial name.
+    ///
+    /// # Errors
+    /// [`OutputError`] naming the file.
+    pub fn finish(self) -> Result<(), OutputError> {
+        self.params.finish()?;
+        self.residuals.finish()?;
+        self.figures.map_or(Ok(()), RawWriter::finish)
     }
 
     /// Appends the rows of `rows` to every stream and flushes them.
@@ -90,47 +101,58 @@ const SUMMARY_COLUMNS: [&str; 11] = [
 /// [`OutputError`] naming the file.
 pub fn write_outputs<E>(dir: &Path, summary: &RunSummary, results: &[Result<Outcome, E>]) -> Result<(), OutputError> {
     write_json(&dir.join("summary.json"), summary)?;
-    let path = dir.join("parameters.csv");
-    let mut csv = csv::Writer::from_path(&path).map_err(OutputError::csv(&path))?;
     let mut head: Vec<String> = SUMMARY_COLUMNS.iter().map(|s| s.to_string()).collect();
     head.extend(["true_value".into(), "linear_u".into(), "validated".into()]);
-    csv.write_record(&head).map_err(OutputError::csv(&path))?;
+    let mut records = vec![head];
     for r in &summary.parameters {
         let mut row = summary_csv_row(&r.name, &r.unit, &r.monte_carlo);
         row.push(format!("{}", r.true_value));
         row.push(r.linear_u.map_or(String::new(), |u| format!("{u:e}")));
         row.push(r.validation.map_or(String::new(), |v| v.validated.to_string()));
-        csv.write_record(&row).map_err(OutputError::csv(&path))?;
+        records.push(row);
     }
-    csv.flush().map_err(OutputError::io("writing", &path))?;
+    write_csv(&dir.join("parameters.csv"), &records)?;
     if let Some(a) = &summary.acceptance {
-        let path = dir.join("acceptance.csv");
-        let mut csv = csv::Writer::from_path(&path).map_err(OutputError::csv(&path))?;
         let mut head = vec!["model".to_string()];
         head.extend(SUMMARY_COLUMNS.iter().map(|s| s.to_string()));
-        csv.write_record(&head).map_err(OutputError::csv(&path))?;
+        let mut records = vec![head];
         for (label, list) in [("calibrated", &a.calibrated), ("nominal", &a.nominal)] {
             for (name, m) in a.names.iter().zip(list) {
                 let mut row = vec![label.to_string()];
                 row.extend(summary_csv_row(name, "mm", m));
-                csv.write_record(&row).map_err(OutputError::csv(&path))?;
+                records.push(row);
             }
         }
-        csv.flush().map_err(OutputError::io("writing", &path))?;
+        write_csv(&dir.join("acceptance.csv"), &records)?;
     }
     let corr = correlation(results.iter().filter_map(|r| r.as_ref().ok().map(|o| &o.params)));
-    let path = dir.join("correlation.csv");
-    let mut csv = csv::Writer::from_path(&path).map_err(OutputError::csv(&path))?;
     let mut head = vec![String::from("parameter")];
     head.extend(crate::machine::params::names());
-    csv.write_record(&head).map_err(OutputError::csv(&path))?;
+    let mut records = vec![head];
     for (k, row) in corr.iter().enumerate() {
         let mut rec = vec![crate::machine::params::name(k)];
         rec.extend(row.iter().map(|c| format!("{c:.6}")));
-        csv.write_record(&rec).map_err(OutputError::csv(&path))?;
+        records.push(rec);
     }
-    csv.flush().map_err(OutputError::io("writing", &path))?;
+    write_csv(&dir.join("correlation.csv"), &records)?;
     write_json(&dir.join("failures.json"), &summary.failures)?;
     crate::output::plots::write_all(dir, summary, results)?;
     Ok(())
+}
+
+/// Writes `records` as CSV to `path`, by way of its partial name (`rundir::write_atomic`).
+///
+/// # Errors
+/// [`OutputError`] naming the file.
+fn write_csv(path: &Path, records: &[Vec<String>]) -> Result<(), OutputError> {
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    for record in records {
+        csv.write_record(record).map_err(OutputError::csv(path))?;
+    }
+    let bytes = csv.into_inner().map_err(|e| OutputError::Io {
+        action: "writing",
+        path: path.to_path_buf(),
+        source: e.into_error(),
+    })?;
+    write_atomic(path, &bytes)
 }

@@ -9,6 +9,7 @@ use crate::config::{ConfigError, MachineConfig};
 use crate::output::error::OutputError;
 use crate::output::files::{Writers, write_outputs};
 use crate::output::raw::{RawHeader, read_json, read_raw, read_rows};
+use crate::output::rundir::{self, RunState};
 use crate::procedure::budget::{ErrorModel, Sources};
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
@@ -156,12 +157,13 @@ fn stitch(shards: &[Shard], total: u64) -> Result<Vec<Result<Outcome, Failure>>,
 
 /// Runs `hexcal merge`: reads the shards' raw trials, checks that they are one run's
 /// contiguous slices, and produces exactly the summary of that run (without contributions),
-/// written to `out` when given.
+/// written to `out` when given (a directory holding another run's outputs is refused unless
+/// `force`).
 ///
 /// # Errors
 /// [`MergeError`]: unreadable or inconsistent shards (different seeds, gaps, overlaps), or
 /// outputs that cannot be written.
-pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<RunSummary, MergeError> {
+pub fn merge(shards: &[PathBuf], out: Option<&Path>, force: bool, linear: bool) -> Result<RunSummary, MergeError> {
     let first = shards.first().ok_or(MergeError::NoShards)?;
     let machine_file = first.join("machine.toml");
     let config = MachineConfig::from_file(&machine_file)
@@ -206,11 +208,14 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<Run
     let analysis = analyse(&results, 0);
     let summary = summarise_run(&config, &job, &analysis, &opts)?;
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir).map_err(OutputError::io("creating the directory", dir))?;
+        rundir::prepare(dir, force)?;
         let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);
-        Writers::create(dir, seed, 0, total, figures)?.append(&results)?;
+        let mut writers = Writers::create(dir, seed, 0, total, figures)?;
+        writers.append(&results)?;
+        writers.finish()?;
         write_machine_file(dir, &config)?;
         write_outputs(dir, &summary, &results)?;
+        rundir::set_state(dir, RunState::Complete)?;
     }
     Ok(summary)
 }
@@ -222,5 +227,5 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, linear: bool) -> Result<Run
 pub fn write_machine_file(dir: &Path, config: &MachineConfig) -> Result<(), OutputError> {
     let path = dir.join("machine.toml");
     let text = config.to_toml().map_err(|source| OutputError::Toml { path: path.clone(), source })?;
-    std::fs::write(&path, text).map_err(OutputError::io("writing", &path))
+    crate::output::rundir::write_atomic(&path, text.as_bytes())
 }

@@ -1,6 +1,7 @@
 //! What a run writes and prints: raw per-trial streams ([`raw`]), the terminal tables and the
 //! run summary ([`report`]), SVG plots ([`plots`]), the files of a finished run ([`files`]), the merge of shards
-//! ([`merge`]), and the perfect-dataset export ([`export`]); errors name their file
+//! ([`merge`]), the perfect-dataset export ([`export`]), the directory a run owns
+//! ([`rundir`]: nothing written under its final name before it is complete); errors name their file
 //! ([`error`]).
 
 pub mod error;
@@ -10,3 +11,4 @@ pub mod merge;
 pub mod plots;
 pub mod raw;
 pub mod report;
+pub mod rundir;

@@ -28,24 +28,26 @@ const FONT: &str = "sans-serif";
 /// # Errors
 /// [`OutputError::Plot`] naming the file that could not be drawn or written.
 pub fn write_all<E>(dir: &Path, summary: &RunSummary, results: &[Result<Outcome, E>]) -> Result<(), OutputError> {
-    let at = |path: &Path| {
-        let path = path.to_path_buf();
-        move |e: Box<dyn std::error::Error>| OutputError::Plot { path, message: e.to_string() }
+    // Each plot is drawn to its partial name and renamed once the drawing is complete.
+    let place = |path: &Path, drawn: Drawn| -> Result<(), OutputError> {
+        drawn.map_err(|e| OutputError::Plot { path: path.to_path_buf(), message: e.to_string() })?;
+        crate::output::rundir::commit(path)
     };
+    let temp = crate::output::rundir::partial;
     if let Some(a) = &summary.acceptance {
         for pair in a.envelopes.chunks(2) {
             let plane = pair.first().and_then(|e| e.name.split(' ').next()).unwrap_or("circle");
             let path = dir.join(format!("ballbar_{plane}.svg"));
-            ballbar(&path, plane, pair).map_err(at(&path))?;
+            place(&path, ballbar(&temp(&path), plane, pair))?;
         }
         let path = dir.join("histogram_circular_deviation.svg");
-        circular_histograms(&path, a, results).map_err(at(&path))?;
+        place(&path, circular_histograms(&temp(&path), a, results))?;
     }
     let path = dir.join("histogram_parameters.svg");
-    parameter_histograms(&path, results).map_err(at(&path))?;
+    place(&path, parameter_histograms(&temp(&path), results))?;
     if let Some(c) = &summary.contributions {
         let path = dir.join("contributions.svg");
-        contributions(&path, c, summary.acceptance.as_ref()).map_err(at(&path))?;
+        place(&path, contributions(&temp(&path), c, summary.acceptance.as_ref()))?;
     }
     Ok(())
 }

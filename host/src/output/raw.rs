@@ -44,7 +44,8 @@ impl RawWriter {
     /// # Errors
     /// [`OutputError::Io`] naming the file.
     pub fn create(path: &Path, header: RawHeader) -> Result<Self, OutputError> {
-        let file = File::create(path).map_err(OutputError::io("creating", path))?;
+        let temp = crate::output::rundir::partial(path);
+        let file = File::create(&temp).map_err(OutputError::io("creating", &temp))?;
         let mut out = BufWriter::new(file);
         let mut bytes = Vec::with_capacity(40);
         bytes.extend_from_slice(RAW_MAGIC);
@@ -53,8 +54,24 @@ impl RawWriter {
         bytes.extend_from_slice(&header.seed.to_le_bytes());
         bytes.extend_from_slice(&header.first_index.to_le_bytes());
         bytes.extend_from_slice(&header.total_trials.to_le_bytes());
-        out.write_all(&bytes).map_err(OutputError::io("writing", path))?;
+        out.write_all(&bytes).map_err(OutputError::io("writing", &temp))?;
         Ok(Self { out, values: header.values as usize, path: path.to_path_buf() })
+    }
+
+    /// Flushes the file to disk and renames it from its partial name to its own: the stream
+    /// is complete.
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the file.
+    pub fn finish(self) -> Result<(), OutputError> {
+        let temp = crate::output::rundir::partial(&self.path);
+        let file = self.out.into_inner().map_err(|e| OutputError::Io {
+            action: "flushing",
+            path: temp.clone(),
+            source: e.into_error(),
+        })?;
+        file.sync_all().map_err(OutputError::io("flushing", &temp))?;
+        crate::output::rundir::commit(&self.path)
     }
 
     /// Appends trials and flushes them to the file.
@@ -96,7 +113,7 @@ impl RawWriter {
             }
             self.out.flush()
         };
-        write().map_err(OutputError::io("writing", &self.path))
+        write().map_err(OutputError::io("writing", &crate::output::rundir::partial(&self.path)))
     }
 }
 
@@ -160,7 +177,7 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), Outp
         path: path.to_path_buf(),
         source,
     })?;
-    std::fs::write(path, text + "\n").map_err(OutputError::io("writing", path))
+    crate::output::rundir::write_atomic(path, (text + "\n").as_bytes())
 }
 
 /// Reads a JSON file written by [`write_json`].
@@ -184,7 +201,7 @@ mod tests {
     fn errors_name_the_file_and_the_action() {
         let path = std::path::Path::new("/nonexistent-hexcal-dir/summary.json");
         let err = write_json(path, &1).unwrap_err().to_string();
-        assert!(err.starts_with("writing /nonexistent-hexcal-dir/summary.json: "), "{err}");
+        assert!(err.starts_with("creating /nonexistent-hexcal-dir/summary.json.partial: "), "{err}");
         let err = read_raw(std::path::Path::new("/nonexistent-hexcal-dir/trials.bin")).unwrap_err().to_string();
         assert!(err.starts_with("reading /nonexistent-hexcal-dir/trials.bin: "), "{err}");
     }
@@ -201,7 +218,7 @@ mod tests {
             Err(hexcal_core::calibration::CalibrationError::MissingStep(hexcal_core::calibration::Step::Home).into()),
         ];
         w.append(&rows).unwrap();
-        drop(w);
+        w.finish().unwrap();
         let (h, r) = read_raw(&path).unwrap();
         assert_eq!(h, header);
         assert_eq!(r[0], [1.5; PARAMETER_COUNT]);

@@ -39,6 +39,8 @@ pub struct Options {
     pub shard: Option<(u64, u64)>,
     /// Output directory.
     pub out: Option<PathBuf>,
+    /// Replace an earlier run's outputs in `out`.
+    pub force: bool,
     /// Run the contribution runs (instrument only, machine only, each component alone).
     pub contributions: bool,
     /// Run the linearised propagation.
@@ -58,6 +60,7 @@ impl Default for Options {
             max_blocks: 100,
             shard: None,
             out: None,
+            force: false,
             contributions: true,
             linear: true,
             acceptance: true,

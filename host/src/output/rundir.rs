@@ -1,0 +1,177 @@
+//! An output directory a run owns.
+//!
+//! - A new run refuses a directory that holds another run's outputs (or a run-state file),
+//!   unless forced; forced, it first removes those outputs — the files hexcal writes, by
+//!   name, nothing else.
+//! - `run-state.json` says what the directory holds: `running` from the start, `complete`
+//!   once every file is in place. A directory whose state is not `complete` holds an
+//!   interrupted or failed run.
+//! - Every file is written under a temporary name (`NAME.partial`), flushed to disk, and
+//!   renamed to its name only when complete: an interrupted run, or a full disk, never leaves
+//!   a file that looks complete. The raw trial streams stay `.partial` until the run's last
+//!   chunk, keeping every chunk already written.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::output::error::OutputError;
+
+/// The run-state file's name.
+pub const STATE_FILE: &str = "run-state.json";
+
+/// The suffix of a file being written.
+pub const PARTIAL_SUFFIX: &str = ".partial";
+
+/// Every file a run writes into its directory (besides [`STATE_FILE`]).
+pub const OUTPUT_FILES: [&str; 16] = [
+    "machine.toml",
+    "trials.bin",
+    "residuals.bin",
+    "acceptance.bin",
+    "summary.json",
+    "parameters.csv",
+    "acceptance.csv",
+    "correlation.csv",
+    "failures.json",
+    "ballbar_XY.svg",
+    "ballbar_YZ.svg",
+    "ballbar_ZX.svg",
+    "ballbar_circle.svg",
+    "histogram_circular_deviation.svg",
+    "histogram_parameters.svg",
+    "contributions.svg",
+];
+
+/// What an output directory holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunState {
+    /// A run is writing it, or was interrupted or failed while it did.
+    Running,
+    /// Every output of the run is in place.
+    Complete,
+}
+
+/// The run-state file's content.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StateRecord {
+    /// What the directory holds.
+    pub state: RunState,
+    /// The program that wrote it, `hexcal <version>`.
+    pub program: String,
+}
+
+/// `path` with [`PARTIAL_SUFFIX`] appended: where a file is written until it is complete.
+#[must_use]
+pub fn partial(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(PARTIAL_SUFFIX);
+    PathBuf::from(name)
+}
+
+/// Renames the complete `partial(path)` to `path`.
+///
+/// # Errors
+/// [`OutputError::Io`] naming the file.
+pub fn commit(path: &Path) -> Result<(), OutputError> {
+    std::fs::rename(partial(path), path).map_err(OutputError::io("renaming into place", path))
+}
+
+/// Writes `bytes` to `path` by way of its partial name: written, flushed to disk, renamed.
+///
+/// # Errors
+/// [`OutputError::Io`] naming the file; the partial file is left, never the final name.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let temp = partial(path);
+    let mut file = std::fs::File::create(&temp).map_err(OutputError::io("creating", &temp))?;
+    file.write_all(bytes).map_err(OutputError::io("writing", &temp))?;
+    file.sync_all().map_err(OutputError::io("flushing", &temp))?;
+    commit(path)
+}
+
+/// Prepares `dir` for a new run: creates it, refuses it when another run's outputs or state
+/// are in it (unless `force`, which removes them first), and marks it `running`.
+///
+/// # Errors
+/// [`OutputError::DirectoryInUse`] naming the directory and what it holds, or
+/// [`OutputError::Io`].
+pub fn prepare(dir: &Path, force: bool) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(OutputError::io("creating the directory", dir))?;
+    let ours: Vec<PathBuf> = OUTPUT_FILES
+        .iter()
+        .chain(std::iter::once(&STATE_FILE))
+        .flat_map(|name| {
+            let path = dir.join(name);
+            [partial(&path), path]
+        })
+        .filter(|p| p.exists())
+        .collect();
+    if !ours.is_empty() {
+        if !force {
+            return Err(OutputError::DirectoryInUse { path: dir.to_path_buf(), holds: describe(dir) });
+        }
+        for path in &ours {
+            std::fs::remove_file(path).map_err(OutputError::io("removing the earlier run's", path))?;
+        }
+    }
+    set_state(dir, RunState::Running)
+}
+
+/// Writes the run state of `dir`.
+///
+/// # Errors
+/// [`OutputError`] naming the file.
+pub fn set_state(dir: &Path, state: RunState) -> Result<(), OutputError> {
+    let record = StateRecord { state, program: format!("hexcal {}", env!("CARGO_PKG_VERSION")) };
+    let path = dir.join(STATE_FILE);
+    let text = serde_json::to_string_pretty(&record).map_err(|source| OutputError::Json {
+        action: "writing",
+        path: path.clone(),
+        source,
+    })?;
+    write_atomic(&path, (text + "\n").as_bytes())
+}
+
+/// What `dir` holds, for messages: its recorded state, or "another run's outputs".
+fn describe(dir: &Path) -> String {
+    let state: Option<StateRecord> =
+        std::fs::read_to_string(dir.join(STATE_FILE)).ok().and_then(|t| serde_json::from_str(&t).ok());
+    match state.map(|s| s.state) {
+        Some(RunState::Complete) => "a complete run".into(),
+        Some(RunState::Running) => "an interrupted or running run".into(),
+        None => "another run's outputs".into(),
+    }
+}
+
+/// The state `dir` records, if any.
+#[must_use]
+pub fn state(dir: &Path) -> Option<RunState> {
+    let text = std::fs::read_to_string(dir.join(STATE_FILE)).ok()?;
+    serde_json::from_str::<StateRecord>(&text).ok().map(|s| s.state)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_used_directory_is_refused_unless_forced() {
+        let dir = std::env::temp_dir().join(format!("hexcal-rundir-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        prepare(&dir, false).unwrap();
+        assert_eq!(state(&dir), Some(RunState::Running));
+        write_atomic(&dir.join("summary.json"), b"{}\n").unwrap();
+        assert!(!partial(&dir.join("summary.json")).exists());
+        set_state(&dir, RunState::Complete).unwrap();
+        let err = prepare(&dir, false).unwrap_err().to_string();
+        assert!(err.contains("holds a complete run") && err.contains("--force"), "{err}");
+        // A user's own file is never touched; hexcal's outputs are removed when forced.
+        std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+        prepare(&dir, true).unwrap();
+        assert!(!dir.join("summary.json").exists());
+        assert!(dir.join("notes.txt").exists());
+        assert_eq!(state(&dir), Some(RunState::Running));
+    }
+}
