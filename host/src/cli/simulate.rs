@@ -332,16 +332,24 @@ pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSumm
     }
     let (results, adaptive) = if opts.adaptive {
         let pb = bar(0, opts.progress, "adaptive trials");
-        let (r, a) = run_adaptive(&job, 2, opts.max_blocks, |d| {
+        // Streamed block by block like a fixed run; the run's trial count, unknown until it
+        // stops, is written into the headers when the streams are completed.
+        let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);
+        let mut writers = match &opts.out {
+            Some(dir) => Some(Writers::create(dir, opts.seed, 0, 0, figures)?),
+            None => None,
+        };
+        let progress = |d: u64| {
             pb.set_length(d.max(pb.length().unwrap_or(0)));
             pb.set_position(d);
-        });
+        };
+        let (r, a) = run_adaptive(&job, 2, opts.max_blocks, progress, |block| {
+            writers.as_mut().map_or(Ok(()), |w| w.append(block))
+        })?;
         pb.finish_and_clear();
-        if let Some(dir) = &opts.out {
-            let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);
-            let mut writers = Writers::create(dir, opts.seed, 0, r.len() as u64, figures)?;
-            writers.append(&r)?;
-            writers.finish()?;
+        if let Some(mut w) = writers {
+            w.set_total(r.len() as u64)?;
+            w.finish()?;
         }
         (r, Some(a))
     } else {
@@ -463,6 +471,42 @@ mod tests {
         std::fs::write(s1_cut.join("residuals.bin"), &bytes[..40]).unwrap();
         assert!(matches!(merge(&[s0.clone(), s1_cut], None, false, false), Err(MergeError::Inconsistent { .. })));
         assert!(merge(&[s0, s1], None, false, false).is_ok());
+    }
+
+    #[test]
+    fn an_adaptive_run_streams_its_trials_block_by_block() {
+        let dir = std::env::temp_dir().join(format!("hexcal-adaptive-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let opts = Options {
+            adaptive: true,
+            max_blocks: 2,
+            out: Some(dir.clone()),
+            contributions: false,
+            linear: false,
+            acceptance: false,
+            ..Options::default()
+        };
+        // Each block reaches the stream as it completes (the header's run total is 0 until
+        // the run stops), and the completed file holds every trial with the final total.
+        let data = PerfectDataset::build(&MachineConfig::default()).unwrap();
+        let model = ErrorModel::new(&MachineConfig::default().budget, Sources::All);
+        let job = Job { data: &data, model: &model, acceptance: None, seed: 1 };
+        let mut seen = Vec::new();
+        let (r, _) = run_adaptive(
+            &job,
+            2,
+            2,
+            |_| {},
+            |block| {
+                seen.push(block.len());
+                Ok::<(), ()>(())
+            },
+        )
+        .unwrap();
+        assert_eq!(seen, vec![10_000, 10_000]);
+        let summary = simulate(&MachineConfig::default(), &opts).unwrap().unwrap();
+        let (header, rows) = crate::output::raw::read_raw(&dir.join("trials.bin")).unwrap();
+        assert_eq!((header.total_trials, rows.len(), summary.trials), (20_000, 20_000, r.len()));
     }
 
     #[test]

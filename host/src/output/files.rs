@@ -40,6 +40,17 @@ impl Writers {
         })
     }
 
+    /// Writes `total` as the run's trial count into every stream's header (the adaptive
+    /// procedure knows it only when it stops).
+    ///
+    /// # Errors
+    /// [`OutputError`] naming the file.
+    pub fn set_total(&mut self, total: u64) -> Result<(), OutputError> {
+        self.params.set_total(total)?;
+        self.residuals.set_total(total)?;
+        self.figures.as_mut().map_or(Ok(()), |f| f.set_total(total))
+    }
+
     /// Completes every stream: flushed to disk and renamed from its partial name.
     ///
     /// # Errors

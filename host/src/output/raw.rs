@@ -58,6 +58,25 @@ impl RawWriter {
         Ok(Self { out, values: header.values as usize, path: path.to_path_buf() })
     }
 
+    /// Rewrites the header's count of trials in the whole run (offset 32) and returns to the
+    /// end of the file.
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the file.
+    pub fn set_total(&mut self, total: u64) -> Result<(), OutputError> {
+        use std::io::{Seek, SeekFrom};
+        let temp = crate::output::rundir::partial(&self.path);
+        let mut rewrite = || -> std::io::Result<()> {
+            self.out.flush()?;
+            let file = self.out.get_mut();
+            file.seek(SeekFrom::Start(32))?;
+            file.write_all(&total.to_le_bytes())?;
+            file.seek(SeekFrom::End(0))?;
+            Ok(())
+        };
+        rewrite().map_err(OutputError::io("writing", &temp))
+    }
+
     /// Flushes the file to disk and renames it from its partial name to its own: the stream
     /// is complete.
     ///

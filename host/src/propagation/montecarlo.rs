@@ -247,13 +247,18 @@ pub fn adaptive_ratio(blocks: &[Vec<Summary>], n_dig: u32) -> f64 {
 /// The adaptive Monte Carlo procedure (GUM S1 §7.9): blocks of M trials until twice the
 /// numerical standard uncertainty of every mean, standard uncertainty and interval end is
 /// within the tolerance δ for `n_dig` significant digits, or `max_blocks` is reached. All
-/// h·M trials are returned, in index order.
-pub fn run_adaptive(
+/// h·M trials are returned, in index order; `on_block` sees each block as it completes (to
+/// stream it to disk).
+///
+/// # Errors
+/// The first error `on_block` returns.
+pub fn run_adaptive<E>(
     job: &Job<'_>,
     n_dig: u32,
     max_blocks: usize,
     mut progress: impl FnMut(u64),
-) -> (Vec<TrialResult>, Adaptive) {
+    mut on_block: impl FnMut(&[TrialResult]) -> Result<(), E>,
+) -> Result<(Vec<TrialResult>, Adaptive), E> {
     let m = adaptive_block_size(crate::propagation::stats::COVERAGE) as u64;
     let mut all = Vec::new();
     let mut blocks = Vec::new();
@@ -262,6 +267,7 @@ pub fn run_adaptive(
     while blocks.len() < max_blocks {
         let start = all.len() as u64;
         let block = run_range(job, start..start + m, |d| progress(start + d));
+        on_block(&block)?;
         blocks.push(analyse(&block, start).parameters);
         all.extend(block);
         if blocks.len() >= 2 {
@@ -273,7 +279,7 @@ pub fn run_adaptive(
         }
     }
     let info = Adaptive { blocks: blocks.len(), block_size: m as usize, converged, worst_ratio: worst };
-    (all, info)
+    Ok((all, info))
 }
 
 #[cfg(test)]
@@ -319,7 +325,7 @@ mod tests {
         let data = PerfectDataset::build(&config).unwrap();
         let model = ErrorModel::new(&config.budget, Sources::All);
         let job = Job { data: &data, model: &model, acceptance: None, seed: 3 };
-        let (results, info) = run_adaptive(&job, 1, 2, |_| {});
+        let (results, info) = run_adaptive(&job, 1, 2, |_| {}, |_| Ok::<(), ()>(())).unwrap();
         assert_eq!(info.block_size, 10_000);
         assert_eq!(results.len(), info.blocks * 10_000);
         assert!(info.worst_ratio.is_finite() && info.worst_ratio > 0.0);
