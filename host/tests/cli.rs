@@ -232,3 +232,68 @@ fn an_interrupted_run_leaves_nothing_that_looks_complete() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+/// Every file of a directory, by name.
+fn files(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
+        })
+        .collect()
+}
+
+/// SIGKILL part way, `--resume`, and the directory is byte for byte that of an uninterrupted
+/// run with the same options.
+#[test]
+fn a_resumed_run_equals_an_uninterrupted_one() {
+    let (whole, killed) = (temp("resume-whole"), temp("resume-killed"));
+    for d in [&whole, &killed] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+    let args = |dir: &std::path::Path| {
+        vec![
+            "simulate".to_string(),
+            "--trials".into(),
+            "20000".into(),
+            "--seed".into(),
+            "9".into(),
+            "--no-contributions".into(),
+            "--out".into(),
+            dir.to_str().unwrap().into(),
+        ]
+    };
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hexcal"))
+        .args(args(&killed))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Kill once the first chunk of 16,384 trials is on disk in every stream: acceptance.bin,
+    // flushed last, has 63 figures (504 bytes) a row.
+    let chunk_bytes = 40 + 16_384 * 504;
+    let started = std::time::Instant::now();
+    let partial = killed.join("acceptance.bin.partial");
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < chunk_bytes && started.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!killed.join("summary.json").exists(), "the run finished before the kill");
+    let (ok, out, err) = hexcal(&["simulate", "--resume", killed.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(out.contains("(resumed)") && out.contains("resuming after the 16384 trials already on disk"), "{out}");
+    let refs: Vec<String> = args(&whole);
+    let refs: Vec<&str> = refs.iter().map(String::as_str).collect();
+    let (ok, _, err) = hexcal(&refs);
+    assert!(ok, "{err}");
+    let (a, b) = (files(&whole), files(&killed));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    for (name, bytes) in &a {
+        assert!(bytes == &b[name], "{name} differs after resuming");
+    }
+    // A complete run has nothing to resume.
+    let (ok, _, err) = hexcal(&["simulate", "--resume", killed.to_str().unwrap()]);
+    assert!(!ok && err.contains("nothing to resume"), "{err}");
+}

@@ -12,7 +12,7 @@ use crate::output::files::{Writers, write_outputs};
 use crate::output::merge::write_machine_file;
 use crate::output::raw::write_json;
 use crate::output::report::{render_acceptance, render_contributions, render_parameters, render_residuals};
-use crate::output::rundir::{self, RunState};
+use crate::output::rundir::{self, RunRecord, RunState};
 use crate::procedure::budget::{ErrorModel, Sources, render};
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
@@ -60,6 +60,14 @@ pub struct Args {
     /// Write the perfect dataset, the true parameters and the budget as JSON, then stop.
     #[arg(long)]
     pub export_dataset: Option<PathBuf>,
+    /// Continue the interrupted run in DIR from its last complete trial, with the options and
+    /// machine it was started with; the outputs are those of an uninterrupted run.
+    #[arg(
+        long,
+        value_name = "DIR",
+        conflicts_with_all = ["machine", "trials", "seed", "adaptive", "out", "shard", "no_contributions", "no_acceptance", "export_dataset", "force"]
+    )]
+    pub resume: Option<PathBuf>,
 }
 
 /// Why a simulation could not run.
@@ -110,6 +118,14 @@ pub enum SimulateError {
     /// The dataset export failed.
     #[error(transparent)]
     Export(#[from] ExportError),
+    /// `--resume DIR` found nothing it can continue.
+    #[error("cannot resume {}: {reason}", dir.display())]
+    Resume {
+        /// The directory.
+        dir: PathBuf,
+        /// Why not.
+        reason: &'static str,
+    },
 }
 
 /// Most trials one run (or one shard) holds in memory: 10⁷ trials are about 4.5 GB of results.
@@ -193,6 +209,20 @@ pub fn check_failures(summary: &RunSummary) -> Result<(), SimulateError> {
     Ok(())
 }
 
+/// Starts the global pool of `threads` worker threads.
+///
+/// # Errors
+/// [`SimulateError::Threads`] or, beyond [`MAX_THREADS`], [`SimulateError::Usage`].
+fn start_threads(threads: usize) -> Result<(), SimulateError> {
+    if threads == 0 || threads > MAX_THREADS {
+        return Err(SimulateError::Usage(format!("--threads must be between 1 and {MAX_THREADS}")));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build_global()
+        .map_err(|source| SimulateError::Threads { threads, source })
+}
+
 /// Parses `k/n` with 0 ≤ k < n.
 ///
 /// # Errors
@@ -212,12 +242,24 @@ pub fn parse_shard(s: &str) -> Result<(u64, u64), String> {
 /// # Errors
 /// [`CliError`] from the machine file or the run.
 pub fn run(args: Args) -> Result<(), CliError> {
+    if let Some(dir) = &args.resume {
+        if let Some(threads) = args.threads {
+            start_threads(threads)?;
+        }
+        let started = Instant::now();
+        if let Some(summary) = resume(dir, std::io::IsTerminal::is_terminal(&std::io::stderr()))? {
+            print_summary(&summary);
+            println!("{} trials in {:.1} s (resumed)", summary.trials, started.elapsed().as_secs_f64());
+            println!("results written to {}", dir.display());
+            check_failures(&summary)?;
+        } else {
+            println!("shard resumed and written to {}", dir.display());
+        }
+        return Ok(());
+    }
     check_args(&args)?;
     if let Some(threads) = args.threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build_global()
-            .map_err(|source| SimulateError::Threads { threads, source })?;
+        start_threads(threads)?;
     }
     let config = load(args.machine.as_ref())?;
     if !args.adaptive && args.shard.is_none() && args.export_dataset.is_none() && args.trials < MIN_INTERVAL_TRIALS {
@@ -276,17 +318,17 @@ fn print_summary(summary: &RunSummary) {
     }
 }
 
-/// Runs trials `range`, streaming them to `out/trials.bin` (and `acceptance.bin`) chunk by
-/// chunk when `out` is set, so an interrupted run keeps what it has written.
-fn run_streaming(job: &Job<'_>, opts: &Options, range: std::ops::Range<u64>) -> Result<Vec<TrialResult>, OutputError> {
-    let figures = job.acceptance.map_or(0, Acceptance::figure_count);
-    let mut writers = match &opts.out {
-        Some(dir) => Some(Writers::create(dir, opts.seed, range.start, opts.trials, figures)?),
-        None => None,
-    };
+/// Runs trials `range`, streaming them through `writers` chunk by chunk (so an interrupted run
+/// keeps what it has written), after the trials `kept` already has; completes the streams.
+fn run_streaming(
+    job: &Job<'_>,
+    opts: &Options,
+    range: std::ops::Range<u64>,
+    mut writers: Option<Writers>,
+    mut all: Vec<TrialResult>,
+) -> Result<Vec<TrialResult>, OutputError> {
     let pb = bar(range.end - range.start, opts.progress, "calibration trials");
     const CHUNK: u64 = 16_384;
-    let mut all = Vec::new();
     let mut start = range.start;
     while start < range.end {
         let end = (start + CHUNK).min(range.end);
@@ -305,6 +347,18 @@ fn run_streaming(job: &Job<'_>, opts: &Options, range: std::ops::Range<u64>) -> 
     Ok(all)
 }
 
+/// The options a run records in its directory's run state, for `--resume`.
+fn run_record(opts: &Options) -> RunRecord {
+    RunRecord {
+        trials: opts.trials,
+        seed: opts.seed,
+        shard: opts.shard,
+        contributions: opts.contributions,
+        acceptance: opts.acceptance,
+        linear: opts.linear,
+    }
+}
+
 /// Runs the propagation `opts` asks for on `config`, writing the outputs when `opts.out` is
 /// set. Returns `None` for a shard (its raw trials are written to the output directory for
 /// `hexcal merge`).
@@ -315,26 +369,105 @@ fn run_streaming(job: &Job<'_>, opts: &Options, range: std::ops::Range<u64>) -> 
 pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSummary>, SimulateError> {
     let data = PerfectDataset::build(config)?;
     if let Some(dir) = &opts.out {
-        rundir::prepare(dir, opts.force)?;
+        let record = (!opts.adaptive).then(|| run_record(opts));
+        rundir::prepare(dir, opts.force, record)?;
         write_machine_file(dir, config)?;
     }
+    run_with(config, opts, &data, false)
+}
+
+/// Continues the interrupted run in `dir` from its last complete trial: the options and the
+/// machine from the directory, the trials already streamed read back (a failed one run again
+/// for its error), the rest run and appended. The outputs are those of an uninterrupted run.
+///
+/// # Errors
+/// [`SimulateError::Resume`] when `dir` holds no interrupted run that can be continued, and
+/// every error of [`simulate`].
+pub fn resume(dir: &std::path::Path, progress: bool) -> Result<Option<RunSummary>, SimulateError> {
+    let refuse = |reason: &'static str| SimulateError::Resume { dir: dir.to_path_buf(), reason };
+    let record = rundir::record(dir).ok_or(refuse("it has no readable run-state.json"))?;
+    if record.state == RunState::Complete {
+        return Err(refuse("its run is complete: nothing to resume"));
+    }
+    let run = record.run.ok_or(refuse("its run state records no options (an adaptive run or a merge)"))?;
+    let config = MachineConfig::from_file(&dir.join("machine.toml"))
+        .map_err(|_| refuse("its machine.toml is missing or unusable"))?;
+    let opts = Options {
+        trials: run.trials,
+        seed: run.seed,
+        shard: run.shard,
+        contributions: run.contributions,
+        acceptance: run.acceptance,
+        linear: run.linear,
+        out: Some(dir.to_path_buf()),
+        progress,
+        ..Options::default()
+    };
+    let data = PerfectDataset::build(&config)?;
+    run_with(&config, &opts, &data, true)
+}
+
+/// The trials an interrupted run in `dir` streamed for `range`, and its streams reopened to
+/// append after them. A trial whose parameter row is NaN failed: it is run again for its
+/// error (trials are reproduced exactly from the seed and index).
+fn resume_streams(
+    dir: &std::path::Path,
+    job: &Job<'_>,
+    opts: &Options,
+    range: std::ops::Range<u64>,
+    figures: usize,
+) -> Result<(Writers, Vec<TrialResult>), SimulateError> {
+    use crate::output::raw::read_partial_rows;
+    // A stream killed before its header reached the disk holds no row.
+    let rows = |name: &str, width: usize| -> Result<Vec<Vec<f64>>, OutputError> {
+        let path = rundir::partial(&dir.join(name));
+        let length = std::fs::metadata(&path).map_err(OutputError::io("reading", &path))?.len();
+        if length < 40 { Ok(Vec::new()) } else { Ok(read_partial_rows(&path, Some(width))?.1) }
+    };
+    let params = rows("trials.bin", hexcal_core::hexapod::PARAMETER_COUNT)?;
+    let residuals = rows("residuals.bin", crate::propagation::montecarlo::RESIDUALS)?;
+    let figure_rows = if figures > 0 { Some(rows("acceptance.bin", figures)?) } else { None };
+    let span = usize::try_from(range.end - range.start).unwrap_or(usize::MAX);
+    let keep = params.len().min(residuals.len()).min(figure_rows.as_ref().map_or(usize::MAX, Vec::len)).min(span);
+    let mut input = hexcal_core::calibration::DefaultCalibrationInput::new();
+    let mut kept = Vec::with_capacity(keep);
+    for i in 0..keep {
+        let index = range.start + i as u64;
+        let p = params.get(i).map_or(&[][..], Vec::as_slice);
+        if p.first().is_none_or(|v| v.is_nan()) {
+            kept.push(crate::propagation::montecarlo::trial_with(job, index, &mut input, false).map(|(o, _)| o));
+            continue;
+        }
+        let mut array = [0.0; hexcal_core::hexapod::PARAMETER_COUNT];
+        array.copy_from_slice(p);
+        let mut res = [0.0; crate::propagation::montecarlo::RESIDUALS];
+        if let Some(r) = residuals.get(i) {
+            res.copy_from_slice(r);
+        }
+        let figs = figure_rows.as_ref().and_then(|f| f.get(i).cloned()).unwrap_or_default();
+        kept.push(Ok(crate::propagation::montecarlo::Outcome { params: array, figures: figs, residuals: res }));
+    }
+    let writers = Writers::resume(dir, opts.seed, range.start, opts.trials, figures, keep)?;
+    println!("resuming after the {keep} trials already on disk");
+    Ok((writers, kept))
+}
+
+/// The run after its directory is prepared: trials (fresh, or continuing an interrupted run
+/// when `resume`), then the summary and the outputs.
+fn run_with(
+    config: &MachineConfig,
+    opts: &Options,
+    data: &PerfectDataset,
+    resume: bool,
+) -> Result<Option<RunSummary>, SimulateError> {
     let model = ErrorModel::new(&config.budget, Sources::All);
     let acceptance = if opts.acceptance { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
-    let job = Job { data: &data, model: &model, acceptance: acceptance.as_ref(), seed: opts.seed };
-    if let Some((k, n)) = opts.shard {
-        let range = shard_range(opts.trials, k, n);
-        let results = run_streaming(&job, opts, range.clone())?;
-        if let Some(dir) = &opts.out {
-            write_json(&dir.join("failures.json"), &failures(&results, range.start))?;
-            rundir::set_state(dir, RunState::Complete)?;
-        }
-        return Ok(None);
-    }
+    let job = Job { data, model: &model, acceptance: acceptance.as_ref(), seed: opts.seed };
+    let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);
     let (results, adaptive) = if opts.adaptive {
         let pb = bar(0, opts.progress, "adaptive trials");
         // Streamed block by block like a fixed run; the run's trial count, unknown until it
         // stops, is written into the headers when the streams are completed.
-        let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);
         let mut writers = match &opts.out {
             Some(dir) => Some(Writers::create(dir, opts.seed, 0, 0, figures)?),
             None => None,
@@ -353,7 +486,25 @@ pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSumm
         }
         (r, Some(a))
     } else {
-        (run_streaming(&job, opts, 0..opts.trials)?, None)
+        let range = opts.shard.map_or(0..opts.trials, |(k, n)| shard_range(opts.trials, k, n));
+        let (writers, kept) = match &opts.out {
+            Some(dir) if resume => {
+                let (w, kept) = resume_streams(dir, &job, opts, range.clone(), figures)?;
+                (Some(w), kept)
+            }
+            Some(dir) => (Some(Writers::create(dir, opts.seed, range.start, opts.trials, figures)?), Vec::new()),
+            None => (None, Vec::new()),
+        };
+        let start = range.start + kept.len() as u64;
+        let results = run_streaming(&job, opts, start..range.end, writers, kept)?;
+        if opts.shard.is_some() {
+            if let Some(dir) = &opts.out {
+                write_json(&dir.join("failures.json"), &failures(&results, range.start))?;
+                rundir::set_state(dir, RunState::Complete)?;
+            }
+            return Ok(None);
+        }
+        (results, None)
     };
     let analysis = analyse(&results, 0);
     let opts = Options { trials: results.len() as u64, ..opts.clone() };

@@ -40,6 +40,31 @@ impl Writers {
         })
     }
 
+    /// Reopens the partial streams of an interrupted run in `dir` (same header fields as
+    /// [`Writers::create`]) to append after their first `keep` rows.
+    ///
+    /// # Errors
+    /// [`OutputError`] naming the file.
+    pub fn resume(
+        dir: &Path,
+        seed: u64,
+        first_index: u64,
+        total: u64,
+        figures: usize,
+        keep: usize,
+    ) -> Result<Self, OutputError> {
+        let header = |values: usize| RawHeader { seed, first_index, total_trials: total, values: values as u32 };
+        Ok(Self {
+            params: RawWriter::resume(&dir.join("trials.bin"), header(PARAMETER_COUNT), keep)?,
+            residuals: RawWriter::resume(&dir.join("residuals.bin"), header(RESIDUALS), keep)?,
+            figures: if figures > 0 {
+                Some(RawWriter::resume(&dir.join("acceptance.bin"), header(figures), keep)?)
+            } else {
+                None
+            },
+        })
+    }
+
     /// Writes `total` as the run's trial count into every stream's header (the adaptive
     /// procedure knows it only when it stops).
     ///

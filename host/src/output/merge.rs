@@ -208,7 +208,7 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, force: bool, linear: bool) 
     let analysis = analyse(&results, 0);
     let summary = summarise_run(&config, &job, &analysis, &opts)?;
     if let Some(dir) = out {
-        rundir::prepare(dir, force)?;
+        rundir::prepare(dir, force, None)?;
         let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);
         let mut writers = Writers::create(dir, seed, 0, total, figures)?;
         writers.append(&results)?;

@@ -54,8 +54,38 @@ impl RawWriter {
         bytes.extend_from_slice(&header.seed.to_le_bytes());
         bytes.extend_from_slice(&header.first_index.to_le_bytes());
         bytes.extend_from_slice(&header.total_trials.to_le_bytes());
-        out.write_all(&bytes).map_err(OutputError::io("writing", &temp))?;
+        out.write_all(&bytes).and_then(|()| out.flush()).map_err(OutputError::io("writing", &temp))?;
         Ok(Self { out, values: header.values as usize, path: path.to_path_buf() })
+    }
+
+    /// Reopens the partial stream of `path` written with `header` to append after its first
+    /// `keep` rows, cutting anything after them (a row the interrupted run was writing).
+    ///
+    /// # Errors
+    /// [`OutputError::Io`] naming the file, [`OutputError::Format`] when its header is not
+    /// `header`.
+    pub fn resume(path: &Path, header: RawHeader, keep: usize) -> Result<Self, OutputError> {
+        use std::io::{Seek, SeekFrom};
+        let temp = crate::output::rundir::partial(path);
+        let length_now = std::fs::metadata(&temp).map_err(OutputError::io("reading", &temp))?.len();
+        if length_now < 40 {
+            // Killed before its header reached the disk: no row either; start it afresh.
+            return if keep == 0 {
+                Self::create(path, header)
+            } else {
+                Err(OutputError::Format { path: temp, reason: "it lost its header but rows are to be kept" })
+            };
+        }
+        let (found, _) = read_partial_rows(&temp, Some(header.values as usize))?;
+        if found != header {
+            return Err(OutputError::Format { path: temp, reason: "its header is not the interrupted run's" });
+        }
+        let mut file =
+            std::fs::OpenOptions::new().write(true).open(&temp).map_err(OutputError::io("opening", &temp))?;
+        let length = 40 + (keep * header.values as usize * 8) as u64;
+        file.set_len(length).map_err(OutputError::io("cutting", &temp))?;
+        file.seek(SeekFrom::End(0)).map_err(OutputError::io("opening", &temp))?;
+        Ok(Self { out: BufWriter::new(file), values: header.values as usize, path: path.to_path_buf() })
     }
 
     /// Rewrites the header's count of trials in the whole run (offset 32) and returns to the
@@ -159,6 +189,18 @@ pub fn read_raw(path: &Path) -> Result<(RawHeader, Vec<[f64; PARAMETER_COUNT]>),
 /// # Errors
 /// As [`read_raw`].
 pub fn read_rows(path: &Path, expect: Option<usize>) -> Result<(RawHeader, Vec<Vec<f64>>), OutputError> {
+    parse_rows(path, expect, false)
+}
+
+/// As [`read_rows`] for a stream an interrupted run left: a last row cut short is dropped.
+///
+/// # Errors
+/// As [`read_raw`], except for a truncated last row.
+pub fn read_partial_rows(path: &Path, expect: Option<usize>) -> Result<(RawHeader, Vec<Vec<f64>>), OutputError> {
+    parse_rows(path, expect, true)
+}
+
+fn parse_rows(path: &Path, expect: Option<usize>, allow_cut: bool) -> Result<(RawHeader, Vec<Vec<f64>>), OutputError> {
     let bytes = std::fs::read(path).map_err(OutputError::io("reading", path))?;
     let bad = |reason: &'static str| OutputError::Format { path: path.to_path_buf(), reason };
     if bytes.len() < 40 || &bytes[..8] != RAW_MAGIC {
@@ -176,7 +218,7 @@ pub fn read_rows(path: &Path, expect: Option<usize>) -> Result<(RawHeader, Vec<V
     }
     let body = &bytes[40..];
     let row = 8 * width;
-    if body.len() % row != 0 {
+    if body.len() % row != 0 && !allow_cut {
         return Err(bad("truncated trial row"));
     }
     let rows = body

@@ -54,6 +54,23 @@ pub enum RunState {
     Complete,
 }
 
+/// The options a run was started with, so that `--resume` continues it exactly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Trials of the whole run.
+    pub trials: u64,
+    /// Master seed.
+    pub seed: u64,
+    /// Shard k of n, if a shard.
+    pub shard: Option<(u64, u64)>,
+    /// Whether the contribution runs are made.
+    pub contributions: bool,
+    /// Whether the acceptance tests run.
+    pub acceptance: bool,
+    /// Whether the linearised propagation runs.
+    pub linear: bool,
+}
+
 /// The run-state file's content.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct StateRecord {
@@ -61,6 +78,9 @@ pub struct StateRecord {
     pub state: RunState,
     /// The program that wrote it, `hexcal <version>`.
     pub program: String,
+    /// The run's options (absent for a merge).
+    #[serde(default)]
+    pub run: Option<RunRecord>,
 }
 
 /// `path` with [`PARTIAL_SUFFIX`] appended: where a file is written until it is complete.
@@ -97,7 +117,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 /// # Errors
 /// [`OutputError::DirectoryInUse`] naming the directory and what it holds, or
 /// [`OutputError::Io`].
-pub fn prepare(dir: &Path, force: bool) -> Result<(), OutputError> {
+pub fn prepare(dir: &Path, force: bool, run: Option<RunRecord>) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(OutputError::io("creating the directory", dir))?;
     let ours: Vec<PathBuf> = OUTPUT_FILES
         .iter()
@@ -116,15 +136,30 @@ pub fn prepare(dir: &Path, force: bool) -> Result<(), OutputError> {
             std::fs::remove_file(path).map_err(OutputError::io("removing the earlier run's", path))?;
         }
     }
-    set_state(dir, RunState::Running)
+    write_record(dir, &StateRecord { state: RunState::Running, program: program(), run })
 }
 
-/// Writes the run state of `dir`.
+fn program() -> String {
+    format!("hexcal {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// Writes the run state of `dir`, keeping the run's recorded options.
 ///
 /// # Errors
 /// [`OutputError`] naming the file.
 pub fn set_state(dir: &Path, state: RunState) -> Result<(), OutputError> {
-    let record = StateRecord { state, program: format!("hexcal {}", env!("CARGO_PKG_VERSION")) };
+    let run = record(dir).and_then(|r| r.run);
+    write_record(dir, &StateRecord { state, program: program(), run })
+}
+
+/// The run-state record of `dir`, if it has a readable one.
+#[must_use]
+pub fn record(dir: &Path) -> Option<StateRecord> {
+    let text = std::fs::read_to_string(dir.join(STATE_FILE)).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+fn write_record(dir: &Path, record: &StateRecord) -> Result<(), OutputError> {
     let path = dir.join(STATE_FILE);
     let text = serde_json::to_string_pretty(&record).map_err(|source| OutputError::Json {
         action: "writing",
@@ -136,9 +171,7 @@ pub fn set_state(dir: &Path, state: RunState) -> Result<(), OutputError> {
 
 /// What `dir` holds, for messages: its recorded state, or "another run's outputs".
 fn describe(dir: &Path) -> String {
-    let state: Option<StateRecord> =
-        std::fs::read_to_string(dir.join(STATE_FILE)).ok().and_then(|t| serde_json::from_str(&t).ok());
-    match state.map(|s| s.state) {
+    match state(dir) {
         Some(RunState::Complete) => "a complete run".into(),
         Some(RunState::Running) => "an interrupted or running run".into(),
         None => "another run's outputs".into(),
@@ -148,8 +181,7 @@ fn describe(dir: &Path) -> String {
 /// The state `dir` records, if any.
 #[must_use]
 pub fn state(dir: &Path) -> Option<RunState> {
-    let text = std::fs::read_to_string(dir.join(STATE_FILE)).ok()?;
-    serde_json::from_str::<StateRecord>(&text).ok().map(|s| s.state)
+    record(dir).map(|r| r.state)
 }
 
 #[cfg(test)]
@@ -160,16 +192,16 @@ mod tests {
     fn a_used_directory_is_refused_unless_forced() {
         let dir = std::env::temp_dir().join(format!("hexcal-rundir-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        prepare(&dir, false).unwrap();
+        prepare(&dir, false, None).unwrap();
         assert_eq!(state(&dir), Some(RunState::Running));
         write_atomic(&dir.join("summary.json"), b"{}\n").unwrap();
         assert!(!partial(&dir.join("summary.json")).exists());
         set_state(&dir, RunState::Complete).unwrap();
-        let err = prepare(&dir, false).unwrap_err().to_string();
+        let err = prepare(&dir, false, None).unwrap_err().to_string();
         assert!(err.contains("holds a complete run") && err.contains("--force"), "{err}");
         // A user's own file is never touched; hexcal's outputs are removed when forced.
         std::fs::write(dir.join("notes.txt"), "mine").unwrap();
-        prepare(&dir, true).unwrap();
+        prepare(&dir, true, None).unwrap();
         assert!(!dir.join("summary.json").exists());
         assert!(dir.join("notes.txt").exists());
         assert_eq!(state(&dir), Some(RunState::Running));
