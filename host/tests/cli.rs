@@ -297,3 +297,62 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
     let (ok, _, err) = hexcal(&["simulate", "--resume", killed.to_str().unwrap()]);
     assert!(!ok && err.contains("nothing to resume"), "{err}");
 }
+
+/// n shards as concurrent processes, their indices from the scheduler's variables (SLURM and
+/// Kubernetes), merged: every output byte for byte the single run's (the run state aside,
+/// which records how the directory was made).
+#[test]
+fn shards_from_the_scheduler_merge_to_the_single_run() {
+    let base = temp("scheduler");
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    let common = ["simulate", "--trials", "600", "--seed", "3", "--no-contributions"];
+    let single = base.join("single");
+    let mut args: Vec<&str> = common.to_vec();
+    args.extend(["--out", single.to_str().unwrap()]);
+    let (ok, _, err) = hexcal(&args);
+    assert!(ok, "{err}");
+    for (scheduler, envs) in [
+        ("slurm", vec![("SLURM_ARRAY_TASK_MIN", 1), ("SLURM_ARRAY_TASK_COUNT", 3)]),
+        ("k8s", vec![("HEXCAL_SHARD_COUNT", 3)]),
+    ] {
+        let pattern = base.join(format!("{scheduler}-{{k}}"));
+        let children: Vec<_> = (0..3)
+            .map(|k| {
+                let mut c = Command::new(env!("CARGO_BIN_EXE_hexcal"));
+                c.args(common).args(["--shard", scheduler, "--out", pattern.to_str().unwrap()]);
+                for (name, v) in &envs {
+                    c.env(name, v.to_string());
+                }
+                match scheduler {
+                    "slurm" => c.env("SLURM_ARRAY_TASK_ID", (k + 1).to_string()),
+                    _ => c.env("JOB_COMPLETION_INDEX", k.to_string()),
+                };
+                c.stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped()).spawn().unwrap()
+            })
+            .collect();
+        for child in children {
+            let out = child.wait_with_output().unwrap();
+            assert!(out.status.success(), "{scheduler}: {}", String::from_utf8_lossy(&out.stderr));
+        }
+        let shards: Vec<String> =
+            (0..3).map(|k| base.join(format!("{scheduler}-{k}")).to_string_lossy().into_owned()).collect();
+        let merged = base.join(format!("{scheduler}-merged"));
+        let mut args = vec!["merge"];
+        args.extend(shards.iter().map(String::as_str));
+        args.extend(["--out", merged.to_str().unwrap()]);
+        let (ok, _, err) = hexcal(&args);
+        assert!(ok, "{scheduler}: {err}");
+        let (a, mut b) = (files(&single), files(&merged));
+        b.remove("run-state.json");
+        let mut a = a;
+        a.remove("run-state.json");
+        assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>(), "{scheduler}");
+        for (name, bytes) in &a {
+            assert!(bytes == &b[name], "{scheduler}: {name} differs from the single run's");
+        }
+    }
+    // A missing variable is named.
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "10", "--shard", "k8s", "--out", "/tmp/x-{k}"]);
+    assert!(!ok && err.contains("JOB_COMPLETION_INDEX is not set"), "{err}");
+}

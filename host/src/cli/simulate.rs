@@ -48,7 +48,9 @@ pub struct Args {
     /// holding another run's outputs is refused).
     #[arg(long)]
     pub force: bool,
-    /// Run only shard k/n of the trial indices (k from 0), for `hexcal merge`.
+    /// Run only shard k/n of the trial indices (k from 0), for `hexcal merge`; `slurm` takes
+    /// k and n from a SLURM array job, `k8s` from a Kubernetes Indexed Job (docs/CLUSTER.md).
+    /// `{k}` in --out is replaced by the shard's index.
     #[arg(long, value_parser = parse_shard)]
     pub shard: Option<(u64, u64)>,
     /// Skip the contribution runs.
@@ -223,12 +225,38 @@ fn start_threads(threads: usize) -> Result<(), SimulateError> {
         .map_err(|source| SimulateError::Threads { threads, source })
 }
 
-/// Parses `k/n` with 0 ≤ k < n.
+/// Parses `k/n` with 0 ≤ k < n, or takes k and n from the cluster scheduler's environment:
+/// `slurm` — k = `SLURM_ARRAY_TASK_ID` − `SLURM_ARRAY_TASK_MIN` (0 when unset), n =
+/// `SLURM_ARRAY_TASK_COUNT`; `k8s` — k = `JOB_COMPLETION_INDEX` (an Indexed Job's), n =
+/// `HEXCAL_SHARD_COUNT` (set in the Job manifest to its `completions`).
 ///
 /// # Errors
-/// A message naming what is wrong.
+/// A message naming what is wrong or which variable is missing.
 pub fn parse_shard(s: &str) -> Result<(u64, u64), String> {
-    let (k, n) = s.split_once('/').ok_or("shard is k/n, e.g. 0/4")?;
+    let var = |name: &str| -> Result<u64, String> {
+        let v = std::env::var(name).map_err(|_| format!("--shard {s}: {name} is not set"))?;
+        v.trim().parse().map_err(|_| format!("--shard {s}: {name} = `{v}` is not a number"))
+    };
+    let (k, n) = match s {
+        "slurm" => {
+            let min = if std::env::var("SLURM_ARRAY_TASK_MIN").is_ok() { var("SLURM_ARRAY_TASK_MIN")? } else { 0 };
+            let id = var("SLURM_ARRAY_TASK_ID")?;
+            (
+                id.checked_sub(min).ok_or(format!("--shard slurm: task {id} is below the array's first, {min}"))?,
+                var("SLURM_ARRAY_TASK_COUNT")?,
+            )
+        }
+        "k8s" => (var("JOB_COMPLETION_INDEX")?, var("HEXCAL_SHARD_COUNT")?),
+        _ => return parse_shard_numbers(s),
+    };
+    if n == 0 || k >= n {
+        return Err(format!("shard {k}/{n}: need 0 ≤ k < n"));
+    }
+    Ok((k, n))
+}
+
+fn parse_shard_numbers(s: &str) -> Result<(u64, u64), String> {
+    let (k, n) = s.split_once('/').ok_or("shard is k/n, e.g. 0/4, or slurm or k8s")?;
     let k: u64 = k.parse().map_err(|_| format!("shard index `{k}` is not a number"))?;
     let n: u64 = n.parse().map_err(|_| format!("shard count `{n}` is not a number"))?;
     if n == 0 || k >= n {
@@ -273,12 +301,17 @@ pub fn run(args: Args) -> Result<(), CliError> {
         println!("perfect dataset written to {}", path.display());
         return Ok(());
     }
+    // `{k}` in the output directory names the shard's own directory.
+    let out = match (&args.out, args.shard) {
+        (Some(dir), Some((k, _))) => Some(PathBuf::from(dir.to_string_lossy().replace("{k}", &k.to_string()))),
+        (out, _) => out.clone(),
+    };
     let opts = Options {
         trials: args.trials,
         seed: args.seed,
         adaptive: args.adaptive,
         shard: args.shard,
-        out: args.out.clone(),
+        out: out.clone(),
         force: args.force,
         contributions: !args.no_contributions && args.shard.is_none(),
         acceptance: !args.no_acceptance,
@@ -289,11 +322,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
     print!("{}", render(&config.budget));
     let started = Instant::now();
     match simulate(&config, &opts)? {
-        None => println!("\nshard written to {}", args.out.map(|p| p.display().to_string()).unwrap_or_default()),
+        None => println!("\nshard written to {}", out.map(|p| p.display().to_string()).unwrap_or_default()),
         Some(summary) => {
             print_summary(&summary);
             println!("{} trials in {:.1} s", summary.trials, started.elapsed().as_secs_f64());
-            if let Some(dir) = args.out {
+            if let Some(dir) = out {
                 println!("results written to {}", dir.display());
             }
             check_failures(&summary)?;
