@@ -20,10 +20,11 @@ use proptest::prelude::*;
 
 /// A rigid motion: rotation by Euler angles (rad) and a translation up to ±2 m.
 fn motion() -> impl Strategy<Value = Isometry3<f64>> {
-    (-3.1..3.1f64, -1.5..1.5f64, -3.1..3.1f64, -2000.0..2000.0f64, -2000.0..2000.0f64, -2000.0..2000.0f64)
-        .prop_map(|(r, p, y, x, yy, z)| {
+    (-3.1..3.1f64, -1.5..1.5f64, -3.1..3.1f64, -2000.0..2000.0f64, -2000.0..2000.0f64, -2000.0..2000.0f64).prop_map(
+        |(r, p, y, x, yy, z)| {
             Isometry3::from_parts(Translation3::new(x, yy, z), UnitQuaternion::from_euler_angles(r, p, y))
-        })
+        },
+    )
 }
 
 fn moved(points: &[Point3<f64>], m: &Isometry3<f64>) -> Vec<Point3<f64>> {

@@ -14,7 +14,38 @@ use hexcal_firmware_sim::{Controller, ParameterBlock};
 const RADIUS_MM: f64 = 150.0;
 const FEED_MM_PER_MIN: f64 = 2000.0;
 
+const USAGE: &str = "\
+firmware-sim: drives the simulated f32 controller around a 150 mm ball-bar circle (XY plane,
+home height, 2000 mm/min, 1 kHz servo ticks) on the built-in machine and compares every tick
+with the f64 model; prints the largest strut-length and pose differences.
+
+usage: firmware-sim [--help]";
+
+/// `Ok(true)` to run, `Ok(false)` after printing the help, `Err` naming an argument it does
+/// not take.
+fn parse_args(args: impl Iterator<Item = String>) -> Result<bool, String> {
+    let mut run = true;
+    for arg in args {
+        match arg.as_str() {
+            "-h" | "--help" => run = false,
+            other => return Err(format!("firmware-sim: unknown argument `{other}`; it takes none but --help")),
+        }
+    }
+    Ok(run)
+}
+
 fn main() -> ExitCode {
+    match parse_args(std::env::args().skip(1)) {
+        Ok(true) => {}
+        Ok(false) => {
+            println!("{USAGE}");
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            eprintln!("{e}\n\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    }
     let hex64 = nominal::hexapod::<f64>();
     let home = nominal::home_pose::<f64>().position_mm();
     let Ok(correction) = StrutCorrection::ideal(nominal::stroke()) else {
@@ -78,4 +109,17 @@ fn main() -> ExitCode {
     println!("largest f32 forward-kinematics pose − f64 target: {:.3} µm", worst_pose * 1e3);
     println!("largest forward-kinematics iterations per tick after the first (warm start): {worst_iterations}");
     ExitCode::SUCCESS
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arguments_are_checked() {
+        let args = |a: &[&str]| parse_args(a.iter().map(|s| s.to_string()));
+        assert_eq!(args(&[]), Ok(true));
+        assert_eq!(args(&["--help"]), Ok(false));
+        assert!(args(&["--block", "x.blk"]).unwrap_err().contains("unknown argument `--block`"));
+    }
 }
