@@ -23,6 +23,8 @@
 //! - [`kinematics`]: inverse kinematics, the strut Jacobian and forward kinematics.
 //! - [`correction`]: the sensor displacement a controller commands, with thermal elongation,
 //!   sensor offset and scale, and stroke limits.
+//! - [`block`]: the calibrated parameter block, a fixed little-endian layout with a version
+//!   and a CRC-32, written by the host and loaded by the controller.
 //!
 //! ## Quick start
 //!
@@ -105,6 +107,7 @@
 // through.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod block;
 pub mod calibration;
 pub mod correction;
 pub mod fit;

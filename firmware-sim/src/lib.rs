@@ -3,9 +3,9 @@
 //! A hexapod controller built the way firmware is built, on `hexcal-core`: `#![no_std]`, no
 //! allocation, storage owned by the caller, time given by the caller's servo ticks.
 //!
-//! - [`block`]: the calibrated parameter block, a fixed little-endian layout with a version
-//!   and a CRC-32; a corrupt or out-of-range block is refused and the controller keeps its
-//!   last good parameters.
+//! - [`block`]: the calibrated parameter block (`hexcal_core::block`, the codec the host writes
+//!   with): a corrupt or out-of-range block is refused and the controller keeps its last good
+//!   parameters.
 //! - [`controller`]: the servo loop at a fixed rate: a bounded queue of target poses, inverse
 //!   kinematics and strut-length correction per tick, forward kinematics of the sensor
 //!   readings warm-started from the previous tick, stroke limits and fault states.
@@ -16,7 +16,7 @@
 #![deny(missing_docs)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
 
-pub mod block;
+pub use hexcal_core::block;
 #[cfg(feature = "no-panic-check")]
 pub mod checked;
 pub mod controller;

@@ -356,3 +356,27 @@ fn shards_from_the_scheduler_merge_to_the_single_run() {
     let (ok, _, err) = hexcal(&["simulate", "--trials", "10", "--shard", "k8s", "--out", "/tmp/x-{k}"]);
     assert!(!ok && err.contains("JOB_COMPLETION_INDEX is not set"), "{err}");
 }
+
+/// `hexcal export block` writes the controller's parameter block; `--read` checks and prints
+/// one, and refuses a corrupt one.
+#[test]
+fn the_parameter_block_is_written_and_read_back() {
+    let path = temp("machine.blk");
+    let (ok, out, err) = hexcal(&["export", "block", "-o", path.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(out.contains("written to") && out.contains("rounding to f32"), "{out}");
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(bytes.len(), hexcal_core::block::BLOCK_LEN);
+    let (ok, out, err) = hexcal(&["export", "block", "--read", path.to_str().unwrap()]);
+    assert!(ok && out.contains("layout version 2") && out.contains("platform-below-base"), "{err}");
+    let mut bad = bytes.clone();
+    bad[100] ^= 0x01;
+    let corrupt = temp("corrupt.blk");
+    std::fs::write(&corrupt, &bad).unwrap();
+    let (ok, _, err) = hexcal(&["export", "block", "--read", corrupt.to_str().unwrap()]);
+    assert!(!ok && err.contains("corrupt"), "{err}");
+    let long = temp("long.blk");
+    std::fs::write(&long, [bytes.as_slice(), &[0u8; 10]].concat()).unwrap();
+    let (ok, _, err) = hexcal(&["export", "block", "--read", long.to_str().unwrap()]);
+    assert!(!ok && err.contains("bytes, expected"), "{err}");
+}

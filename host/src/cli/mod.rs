@@ -4,6 +4,7 @@
 
 pub mod bench;
 pub mod budget;
+pub mod export;
 pub mod machine;
 pub mod merge;
 pub mod simulate;
@@ -38,6 +39,8 @@ pub enum Command {
     Bench(bench::Args),
     /// Combine shard outputs into the result of one run.
     Merge(merge::Args),
+    /// Export to a controller: the firmware parameter block.
+    Export(export::Args),
 }
 
 /// Why a command failed.
@@ -62,6 +65,15 @@ pub enum CliError {
     /// `hexcal bench` failed.
     #[error(transparent)]
     Bench(Box<crate::propagation::bench::BenchError>),
+    /// `hexcal export` failed.
+    #[error(transparent)]
+    Export(Box<export::ExportCommandError>),
+}
+
+impl From<export::ExportCommandError> for CliError {
+    fn from(e: export::ExportCommandError) -> Self {
+        Self::Export(Box::new(e))
+    }
 }
 
 impl From<simulate::SimulateError> for CliError {
@@ -104,5 +116,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Budget(args) => budget::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Merge(args) => merge::run(&args),
+        Command::Export(args) => export::run(&args),
     }
 }

@@ -4,6 +4,7 @@
 //! ([`rundir`]: nothing written under its final name before it is complete); errors name their file
 //! ([`error`]).
 
+pub mod block;
 pub mod error;
 pub mod export;
 pub mod files;

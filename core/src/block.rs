@@ -1,4 +1,5 @@
-//! The calibrated parameter block: what the host writes and the controller loads.
+//! The calibrated parameter block: what the host writes and the controller loads, one codec
+//! for both sides (`hexcal export block` writes it, `hexcal-firmware-sim` loads it).
 //!
 //! Layout (little-endian, [`BLOCK_LEN`] bytes):
 //!
@@ -23,9 +24,9 @@
 
 use core::fmt;
 
-use hexcal_core::correction::{CorrectionError, Stroke, StrutCorrection};
-use hexcal_core::hexapod::PARAMETER_COUNT;
-use hexcal_core::{AssemblyMode, Hexapod, HexapodError};
+use crate::correction::{CorrectionError, Stroke, StrutCorrection};
+use crate::hexapod::PARAMETER_COUNT;
+use crate::{AssemblyMode, Hexapod, HexapodError};
 
 /// Magic bytes at the start of a block.
 pub const MAGIC: [u8; 4] = *b"HXCP";
@@ -236,7 +237,7 @@ pub fn seal(block: &mut [u8; BLOCK_LEN]) {
 mod tests {
     extern crate std;
     use super::*;
-    use hexcal_core::nominal;
+    use crate::nominal;
 
     fn block() -> (ParameterBlock, [u8; BLOCK_LEN]) {
         let b = ParameterBlock {
@@ -298,6 +299,32 @@ mod tests {
         bytes[6] = 1;
         seal(&mut bytes);
         assert!(matches!(ParameterBlock::decode(&bytes), Err(BlockError::ValueCount { .. })));
+    }
+
+    #[test]
+    fn every_single_bit_flip_is_refused() {
+        let (_, bytes) = block();
+        for byte in 0..BLOCK_LEN {
+            for bit in 0..8 {
+                let mut bad = bytes;
+                bad[byte] ^= 1 << bit;
+                assert!(ParameterBlock::decode(&bad).is_err(), "flip of bit {bit} of byte {byte} accepted");
+            }
+        }
+    }
+
+    #[test]
+    fn truncated_oversized_and_wrong_version_blocks_have_their_own_errors() {
+        let (_, bytes) = block();
+        assert_eq!(ParameterBlock::decode(&bytes[..BLOCK_LEN - 1]), Err(BlockError::Length { got: BLOCK_LEN - 1 }));
+        let mut long = [0_u8; BLOCK_LEN + 1];
+        long[..BLOCK_LEN].copy_from_slice(&bytes);
+        assert_eq!(ParameterBlock::decode(&long), Err(BlockError::Length { got: BLOCK_LEN + 1 }));
+        assert_eq!(ParameterBlock::decode(&[]), Err(BlockError::Length { got: 0 }));
+        let mut old = bytes;
+        old[4..6].copy_from_slice(&1_u16.to_le_bytes());
+        seal(&mut old);
+        assert_eq!(ParameterBlock::decode(&old), Err(BlockError::Version { got: 1 }));
     }
 
     #[test]
