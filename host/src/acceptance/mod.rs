@@ -158,6 +158,12 @@ impl Acceptance {
         Ok(Self { circles, axes, config: tests.clone(), correction })
     }
 
+    /// The circular tests' nominal radius, mm.
+    #[must_use]
+    pub fn ball_bar_radius_mm(&self) -> f64 {
+        self.config.ball_bar_radius_mm
+    }
+
     /// The same tests without the linear positioning tests (for the throughput benchmark).
     #[must_use]
     pub fn circles_only(mut self) -> Self {

@@ -84,7 +84,10 @@ fn ballbar(path: &Path, plane: &str, envelopes: &[Envelope]) -> Drawn {
     root.fill(&WHITE)?;
     let (title, body) = root.split_vertically(50);
     title.draw(&Text::new(
-        format!("Ball bar, {plane} plane, 150 mm: radial deviation (reading − nominal radius), µm, magnified"),
+        format!(
+            "Ball bar, {plane} plane, {} mm: radial deviation (reading − nominal radius), µm, magnified",
+            envelopes.first().map_or(f64::NAN, |e| e.radius_mm)
+        ),
         (20, 15),
         (FONT, 20),
     ))?;

@@ -157,6 +157,7 @@ fn envelopes(job: &Job<'_>, trials: u64, names: Vec<String>) -> Vec<Envelope> {
             Envelope {
                 name: names.get(t).cloned().unwrap_or_default(),
                 trials: ran.len(),
+                radius_mm: job.acceptance.map_or(f64::NAN, Acceptance::ball_bar_radius_mm),
                 median_mm: median,
                 low_mm: low,
                 high_mm: high,

@@ -53,6 +53,8 @@ pub struct Envelope {
     pub name: String,
     /// Trials the envelope comes from.
     pub trials: usize,
+    /// The ball bar's nominal radius, mm.
+    pub radius_mm: f64,
     /// Median radial deviation (reading − nominal radius) at each commanded angle, mm.
     pub median_mm: Vec<f64>,
     /// 2.5 % quantile at each angle, mm.
