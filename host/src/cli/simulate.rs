@@ -654,6 +654,18 @@ mod tests {
         let bytes = std::fs::read(s1_cut.join("residuals.bin")).unwrap();
         std::fs::write(s1_cut.join("residuals.bin"), &bytes[..40]).unwrap();
         assert!(matches!(merge(&[s0.clone(), s1_cut], None, false, false), Err(MergeError::Inconsistent { .. })));
+        // A shard whose run did not complete, and one written by another program version.
+        let s1_running = shard("s1-running", 1, &config, true);
+        rundir::set_state(&s1_running, RunState::Running).unwrap();
+        assert!(matches!(merge(&[s0.clone(), s1_running], None, false, false), Err(MergeError::NotComplete { .. })));
+        let s1_other_version = shard("s1-version", 1, &config, true);
+        let state = s1_other_version.join(rundir::STATE_FILE);
+        let text = std::fs::read_to_string(&state).unwrap().replace(env!("CARGO_PKG_VERSION"), "0.0.1-other");
+        std::fs::write(&state, text).unwrap();
+        assert!(matches!(
+            merge(&[s0.clone(), s1_other_version], None, false, false),
+            Err(MergeError::DifferentProgram { .. })
+        ));
         assert!(merge(&[s0, s1], None, false, false).is_ok());
     }
 

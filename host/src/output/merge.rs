@@ -49,6 +49,24 @@ pub enum MergeError {
         /// The first shard.
         first: PathBuf,
     },
+    /// A shard's directory does not record a complete shard (interrupted, or not a shard).
+    #[error("{} is not a complete shard: its run-state.json is missing or not complete (resume it with `hexcal simulate --resume`)", shard.display())]
+    NotComplete {
+        /// The shard's directory.
+        shard: PathBuf,
+    },
+    /// A shard was written by another version of hexcal than the first shard.
+    #[error("shard {} was written by {other}, {} by {first_program}", shard.display(), first.display())]
+    DifferentProgram {
+        /// The shard that differs.
+        shard: PathBuf,
+        /// Its program.
+        other: String,
+        /// The first shard.
+        first: PathBuf,
+        /// The first shard's program.
+        first_program: String,
+    },
     /// Some shards ran the acceptance tests and some did not.
     #[error("shard {} has no acceptance results but others do: merge shards of one run", shard.display())]
     MixedAcceptance {
@@ -168,6 +186,22 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, force: bool, linear: bool) 
     let machine_file = first.join("machine.toml");
     let config = MachineConfig::from_file(&machine_file)
         .map_err(|source| MergeError::Machine { path: machine_file.clone(), source })?;
+    let complete = |dir: &PathBuf| match rundir::record(dir) {
+        Some(r) if r.state == RunState::Complete => Ok(r.program),
+        _ => Err(MergeError::NotComplete { shard: dir.clone() }),
+    };
+    let first_program = complete(first)?;
+    for dir in shards.iter().skip(1) {
+        let other = complete(dir)?;
+        if other != first_program {
+            return Err(MergeError::DifferentProgram {
+                shard: dir.clone(),
+                other,
+                first: first.clone(),
+                first_program: first_program.clone(),
+            });
+        }
+    }
     let machine_text = std::fs::read(&machine_file).map_err(OutputError::io("reading", &machine_file))?;
     for dir in shards.iter().skip(1) {
         let path = dir.join("machine.toml");
