@@ -23,7 +23,9 @@
 pub mod acceptance;
 pub mod cli;
 pub mod config;
+pub mod judge;
 pub mod machine;
 pub mod output;
 pub mod procedure;
+pub mod program;
 pub mod propagation;

@@ -4,9 +4,11 @@
 
 pub mod bench;
 pub mod budget;
+pub mod calibrate;
 pub mod export;
 pub mod machine;
 pub mod merge;
+pub mod plan;
 pub mod simulate;
 
 use std::path::PathBuf;
@@ -41,6 +43,12 @@ pub enum Command {
     Merge(merge::Args),
     /// Export to a controller: the firmware parameter block.
     Export(export::Args),
+    /// Calibrate a measured machine: the sequential calibration of a tracker measurement,
+    /// its judgement against the budgets, and the Monte Carlo around the measured machine.
+    Calibrate(calibrate::Args),
+    /// The measurement program of a machine file (CSV, LinuxCNC G-code), or a simulated
+    /// tracker export of it.
+    Plan(plan::Args),
 }
 
 /// Why a command failed.
@@ -68,6 +76,12 @@ pub enum CliError {
     /// `hexcal export` failed.
     #[error(transparent)]
     Export(Box<export::ExportCommandError>),
+    /// `hexcal calibrate` failed.
+    #[error(transparent)]
+    Calibrate(Box<calibrate::CalibrateError>),
+    /// `hexcal plan` failed.
+    #[error(transparent)]
+    Plan(Box<plan::PlanCommandError>),
 }
 
 impl From<export::ExportCommandError> for CliError {
@@ -117,5 +131,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Bench(args) => bench::run(&args),
         Command::Merge(args) => merge::run(&args),
         Command::Export(args) => export::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
+        Command::Plan(args) => plan::run(&args),
     }
 }

@@ -215,7 +215,7 @@ pub fn check_failures(summary: &RunSummary) -> Result<(), SimulateError> {
 ///
 /// # Errors
 /// [`SimulateError::Threads`] or, beyond [`MAX_THREADS`], [`SimulateError::Usage`].
-fn start_threads(threads: usize) -> Result<(), SimulateError> {
+pub fn start_threads(threads: usize) -> Result<(), SimulateError> {
     if threads == 0 || threads > MAX_THREADS {
         return Err(SimulateError::Usage(format!("--threads must be between 1 and {MAX_THREADS}")));
     }
@@ -335,7 +335,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     Ok(())
 }
 
-fn print_summary(summary: &RunSummary) {
+/// Prints the run's tables: sweep caps, parameters, fit residuals, contributions, acceptance.
+pub fn print_summary(summary: &RunSummary) {
     let caps: Vec<String> = summary.cap_half_angle_deg.iter().map(|c| format!("{c:.1}°")).collect();
     println!("\nSweep caps (half-angle about the base joint): {}", caps.join(", "));
     if let Some(a) = &summary.adaptive {

@@ -77,6 +77,11 @@ pub struct TrueMachine {
     pub platform_point_tolerance_mm: f64,
     /// ± tolerance on each tilt of the spindle axis, rad.
     pub spindle_tilt_tolerance_rad: f64,
+    /// The physical machine given exactly by its kinematic parameters (a calibrated machine
+    /// as the truth: `hexcal calibrate`'s Monte Carlo around the measured machine). With it,
+    /// every tolerance must be 0: nothing is drawn.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinematics: Option<super::Kinematics>,
 }
 
 impl Default for Geometry {
@@ -105,6 +110,7 @@ impl Default for TrueMachine {
             length_tolerance_mm: 0.5,
             platform_point_tolerance_mm: 0.2,
             spindle_tilt_tolerance_rad: 2e-4,
+            kinematics: None,
         }
     }
 }
@@ -156,10 +162,19 @@ impl TrueMachine {
     /// # Errors
     /// [`ConfigError::Invalid`] naming the first bad key.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        match self.invalid_tolerance() {
-            Some((key, v, max, unit)) => {
-                Err(invalid(key, format!("must be a tolerance between 0 and {max} {unit}, got {v}")))
-            }
+        if let Some((key, v, max, unit)) = self.invalid_tolerance() {
+            return Err(invalid(key, format!("must be a tolerance between 0 and {max} {unit}, got {v}")));
+        }
+        let Some(k) = &self.kinematics else { return Ok(()) };
+        k.validate(&super::kinematics::TRUE_KEYS)?;
+        let tolerances = [
+            ("true_machine.joint_tolerance_mm", self.joint_tolerance_mm),
+            ("true_machine.length_tolerance_mm", self.length_tolerance_mm),
+            ("true_machine.platform_point_tolerance_mm", self.platform_point_tolerance_mm),
+            ("true_machine.spindle_tilt_tolerance_rad", self.spindle_tilt_tolerance_rad),
+        ];
+        match tolerances.into_iter().find(|(_, v)| *v != 0.0) {
+            Some((key, _)) => Err(invalid(key, "must be 0 when [true_machine.kinematics] gives the machine exactly")),
             None => Ok(()),
         }
     }

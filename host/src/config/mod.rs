@@ -11,6 +11,7 @@ mod acceptance;
 mod budget;
 mod exact;
 mod geometry;
+mod kinematics;
 mod plan;
 
 use std::fmt;
@@ -20,6 +21,7 @@ use serde::{Deserialize, Serialize};
 pub use acceptance::{BallBar, CirclePlane, Tests};
 pub use budget::{Budget, Component, Distribution, Tracker};
 pub use geometry::{Assembly, Geometry, MAX_LENGTH_TOLERANCE_MM, MAX_TILT_TOLERANCE_RAD, TrueMachine};
+pub use kinematics::{GAUGE_FRAME_TOLERANCE_MM, Kinematics};
 pub use plan::{Plan, Station};
 
 /// A whole machine description.
@@ -30,6 +32,11 @@ pub struct MachineConfig {
     pub name: String,
     /// The nominal geometry the controller starts from.
     pub geometry: Geometry,
+    /// The nominal machine by its 47 kinematic parameters (a calibrated machine): when
+    /// present it is the controller's model, and of `[geometry]` only the home height (the
+    /// start of the home pose's forward kinematics), the stroke and the assembly mode are used.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinematics: Option<Kinematics>,
     /// How the simulated physical machine departs from nominal.
     pub true_machine: TrueMachine,
     /// The measurement plan.
@@ -45,6 +52,7 @@ impl Default for MachineConfig {
         Self {
             name: "hexcal nominal 1 m-class hexapod (representative of the Hexel Tornado 2000 class)".into(),
             geometry: Geometry::default(),
+            kinematics: None,
             true_machine: TrueMachine::default(),
             plan: Plan::default(),
             budget: Budget::default(),
@@ -191,6 +199,9 @@ impl MachineConfig {
     /// [`ConfigError::Invalid`] naming the first bad key.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.geometry.validate()?;
+        if let Some(k) = &self.kinematics {
+            k.validate(&kinematics::NOMINAL_KEYS)?;
+        }
         self.true_machine.validate()?;
         self.plan.validate()?;
         self.budget.validate()?;

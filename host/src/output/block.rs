@@ -40,7 +40,7 @@ pub enum BlockExportError {
 /// # Errors
 /// [`BlockExportError`].
 pub fn machine_block(config: &MachineConfig) -> Result<(ParameterBlock, f64), BlockExportError> {
-    let machine = Machine::nominal(&config.geometry)?;
+    let machine = Machine::controller(config)?;
     let values64 = machine.hexapod.to_parameters();
     let values32 = values64.map(|v| v as f32);
     let hexapod =

@@ -5,11 +5,13 @@
 //! ([`error`]).
 
 pub mod block;
+pub mod calibration;
 pub mod error;
 pub mod export;
 pub mod files;
 pub mod merge;
 pub mod plots;
+pub mod program;
 pub mod raw;
 pub mod report;
 pub mod rundir;

@@ -255,7 +255,12 @@ fn check_capacities(data: &PhysicalProcedure) -> Result<(), ProcedureError> {
 
 /// The two strut gauge points: `fixture_mm` from the base joint along the strut towards the
 /// platform joint, ± `offset_mm` across it (horizontally, n × z).
-fn strut_points(base_m: Point3<f64>, joint_m: Point3<f64>, fixture_mm: f64, offset_mm: f64) -> [Point3<f64>; 2] {
+pub(crate) fn strut_points(
+    base_m: Point3<f64>,
+    joint_m: Point3<f64>,
+    fixture_mm: f64,
+    offset_mm: f64,
+) -> [Point3<f64>; 2] {
     let n = (joint_m - base_m).normalize();
     let across = n.cross(&Vector3::z()).normalize() * offset_mm;
     let along = base_m + n * fixture_mm;

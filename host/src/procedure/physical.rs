@@ -165,7 +165,8 @@ fn pose_per_length(hex: &Hexapod<f64>, pose: &Pose<f64>, at: PlanPose) -> Result
     j.try_inverse().ok_or(ProcedureError::Singular { at })
 }
 
-fn table_points(plan: &Plan) -> Vec<Point3<f64>> {
+/// The worktable points of `plan` in M: a square grid on the table (z = 0), mm.
+pub(crate) fn table_points(plan: &Plan) -> Vec<Point3<f64>> {
     let n = plan.table_grid;
     let h = plan.table_half_size_mm;
     let step = if n > 1 { 2.0 * h / (n - 1) as f64 } else { 0.0 };
@@ -178,6 +179,36 @@ fn table_points(plan: &Plan) -> Vec<Point3<f64>> {
     out
 }
 
+/// The spindle gauge point's stops in S, mm: equally spaced on a circle of
+/// `plan.spindle_radius_mm` about the axis, `plan.fixture_offset_mm` from the nose.
+pub(crate) fn spindle_points_s(plan: &Plan) -> Vec<Point3<f64>> {
+    (0..plan.spindle_points)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / plan.spindle_points as f64;
+            Point3::new(plan.spindle_radius_mm * a.cos(), plan.spindle_radius_mm * a.sin(), -plan.fixture_offset_mm)
+        })
+        .collect()
+}
+
+/// The X-axis points in M, in the direction of +X: `plan.x_axis_points` equally spaced over
+/// `plan.x_axis_length_mm` on the table at y = −350 mm.
+pub(crate) fn x_axis_points(plan: &Plan) -> Vec<Point3<f64>> {
+    (0..plan.x_axis_points)
+        .map(|k| {
+            Point3::new(
+                -plan.x_axis_length_mm / 2.0 + plan.x_axis_length_mm * k as f64 / (plan.x_axis_points - 1) as f64,
+                -350.0,
+                0.0,
+            )
+        })
+        .collect()
+}
+
+/// Each station's frame in M (M T Meas) of `plan`.
+pub(crate) fn station_frames(plan: &Plan) -> Vec<Isometry3<f64>> {
+    plan.stations.iter().map(station_frame).collect()
+}
+
 impl PhysicalProcedure {
     /// Simulates the whole plan of `config` on its physical machine.
     ///
@@ -186,7 +217,7 @@ impl PhysicalProcedure {
     /// plan pose the physical machine does not reach.
     pub fn build(config: &MachineConfig) -> Result<Self, ProcedureError> {
         config.validate()?;
-        let nominal = Machine::nominal(&config.geometry)?;
+        let nominal = Machine::controller(config)?;
         let truth = Machine::physical(config)?;
         let plan = &config.plan;
         let planned = sweeps(&nominal, plan)?;
@@ -205,23 +236,10 @@ impl PhysicalProcedure {
         }
         let home = execute(&nominal, &truth, &nominal.home, PlanPose::Home)?;
         let home_pose_per_length = pose_per_length(&truth.hexapod, &home, PlanPose::Home)?;
-        let spindle_s = (0..plan.spindle_points)
-            .map(|k| {
-                let a = std::f64::consts::TAU * k as f64 / plan.spindle_points as f64;
-                Point3::new(plan.spindle_radius_mm * a.cos(), plan.spindle_radius_mm * a.sin(), -plan.fixture_offset_mm)
-            })
-            .collect();
-        let x_axis_m = (0..plan.x_axis_points)
-            .map(|k| {
-                Point3::new(
-                    -plan.x_axis_length_mm / 2.0 + plan.x_axis_length_mm * k as f64 / (plan.x_axis_points - 1) as f64,
-                    -350.0,
-                    0.0,
-                )
-            })
-            .collect();
+        let spindle_s = spindle_points_s(plan);
+        let x_axis_m = x_axis_points(plan);
         Ok(Self {
-            stations: plan.stations.iter().map(station_frame).collect(),
+            stations: station_frames(plan),
             r_points_m: plan.r_gauge_points_mm.map(|p| Point3::new(p[0], p[1], p[2])),
             table_m: table_points(plan),
             x_axis_m,

@@ -1,0 +1,162 @@
+//! `hexcal plan`: the measurement program of a machine file, and a simulated measurement
+//! of it (docs/MEASUREMENTS.md).
+//!
+//! `hexcal plan export --out DIR` writes `stops.csv`, `points.csv` and `program.ngc`;
+//! `hexcal plan simulate -o FILE.csv` writes what a tracker would export after running the
+//! program on the machine file's true machine with the budget's errors.
+
+use std::path::PathBuf;
+
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+
+use crate::cli::{CliError, load};
+use crate::output::error::OutputError;
+use crate::output::program::{gcode, measurements_csv, points_csv, stops_csv};
+use crate::output::rundir::write_atomic;
+use crate::procedure::budget::{ErrorModel, NoErrors, Sampler, Sources};
+use crate::procedure::dataset::PerfectDataset;
+use crate::procedure::physical::ProcedureError;
+use crate::program::intake::Units;
+use crate::program::{program, roles_of};
+use crate::propagation::montecarlo::trial_rng;
+
+/// Arguments of `hexcal plan`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct Args {
+    /// What to do.
+    #[command(subcommand)]
+    pub what: What,
+}
+
+/// The `hexcal plan` subcommands.
+#[derive(Clone, Debug, clap::Subcommand)]
+pub enum What {
+    /// Write the measurement program: stops.csv, points.csv and program.ngc (LinuxCNC).
+    Export(ExportArgs),
+    /// Write a simulated tracker export of the program run on the true machine.
+    Simulate(SimulateArgs),
+}
+
+/// Arguments of `hexcal plan export`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct ExportArgs {
+    /// Machine description (TOML); the built-in default machine when absent.
+    #[arg(long)]
+    pub machine: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Length units of the files and the G-code (G21 mm, G20 inch).
+    #[arg(long, value_enum, default_value_t = Units::Mm)]
+    pub units: Units,
+    /// Feed of the G-code moves, units per minute.
+    #[arg(long, default_value_t = 1000.0)]
+    pub feed: f64,
+}
+
+/// Arguments of `hexcal plan simulate`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// Machine description (TOML); the built-in default machine when absent.
+    #[arg(long)]
+    pub machine: Option<PathBuf>,
+    /// The CSV to write.
+    #[arg(short = 'o', long)]
+    pub out: PathBuf,
+    /// Length units of the file.
+    #[arg(long, value_enum, default_value_t = Units::Mm)]
+    pub units: Units,
+    /// Seed of the measurement's errors (the Monte Carlo's trial 0 of this seed).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Perfect measurements (no tracker or machine errors).
+    #[arg(long)]
+    pub no_errors: bool,
+    /// Shuffle the rows (as a tracker export in another order), from this seed.
+    #[arg(long)]
+    pub shuffle: Option<u64>,
+}
+
+/// Why `hexcal plan` failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanCommandError {
+    /// The options are out of range.
+    #[error("{0}")]
+    Usage(String),
+    /// The program cannot be made.
+    #[error(transparent)]
+    Procedure(#[from] ProcedureError),
+    /// A file cannot be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+impl From<PlanCommandError> for CliError {
+    fn from(e: PlanCommandError) -> Self {
+        Self::Plan(Box::new(e))
+    }
+}
+
+/// Runs the command.
+///
+/// # Errors
+/// [`CliError`] from the machine file, the program or the files.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    match &args.what {
+        What::Export(a) => export(a),
+        What::Simulate(a) => simulate(a),
+    }
+}
+
+fn export(a: &ExportArgs) -> Result<(), CliError> {
+    if !(a.feed.is_finite() && a.feed > 0.0) {
+        return Err(PlanCommandError::Usage(format!("--feed {} must be a positive feed", a.feed)).into());
+    }
+    let config = load(a.machine.as_ref())?;
+    let p = program(&config).map_err(PlanCommandError::from)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| PlanCommandError::from(OutputError::io("creating", &a.out)(e)))?;
+    let files = [
+        ("stops.csv", stops_csv(&p, a.units)),
+        ("points.csv", points_csv(&p, a.units)),
+        ("program.ngc", gcode(&p, &config.name, a.units, a.feed)),
+    ];
+    for (name, text) in files {
+        write_atomic(&a.out.join(name), text.as_bytes()).map_err(PlanCommandError::from)?;
+    }
+    let points = p.points().count();
+    println!(
+        "{} stops, {points} points; written to {} (stops.csv, points.csv, program.ngc)",
+        p.stops.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn simulate(a: &SimulateArgs) -> Result<(), CliError> {
+    if a.no_errors && a.seed != 1 {
+        return Err(PlanCommandError::Usage("--seed does nothing with --no-errors".into()).into());
+    }
+    let config = load(a.machine.as_ref())?;
+    let data = PerfectDataset::build(&config).map_err(PlanCommandError::from)?;
+    let input = if a.no_errors {
+        data.input(&mut NoErrors)
+    } else {
+        let model = ErrorModel::new(&config.budget, Sources::All);
+        let mut rng = trial_rng(a.seed, 0);
+        data.input(&mut Sampler { model: &model, rng: &mut rng })
+    };
+    let mut rows = roles_of(&input);
+    if let Some(s) = a.shuffle {
+        rows.shuffle(&mut rand_pcg::Pcg64::seed_from_u64(s));
+    }
+    let note = if a.no_errors {
+        format!("simulated measurement of {}, no errors (hexcal plan simulate)", config.name)
+    } else {
+        format!("simulated measurement of {}, errors from seed {} (hexcal plan simulate)", config.name, a.seed)
+    };
+    write_atomic(&a.out, measurements_csv(&rows, a.units, &note).as_bytes()).map_err(PlanCommandError::from)?;
+    println!("{} measured points written to {}", rows.len(), a.out.display());
+    Ok(())
+}

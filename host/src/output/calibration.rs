@@ -1,0 +1,138 @@
+//! `hexcal calibrate`'s outputs: the calibration as JSON and CSV, the residuals, and the
+//! calibrated and measured machine files (docs/MEASUREMENTS.md, "Outputs").
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::config::MachineConfig;
+use crate::judge::Judgement;
+use crate::output::error::OutputError;
+use crate::output::raw::write_json;
+use crate::output::rundir::write_atomic;
+use crate::program::intake::Repeated;
+use crate::propagation::stats::Summary;
+
+/// One recovered parameter.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ParameterResult {
+    /// Name (`base0.x`, `L0_3`, …).
+    pub name: String,
+    /// Unit (mm, or rad for the axis direction cosines).
+    pub unit: String,
+    /// The calibrated value.
+    pub calibrated: f64,
+    /// The controller's model before the calibration.
+    pub nominal: f64,
+    /// calibrated − nominal.
+    pub deviation: f64,
+    /// Standard uncertainty of the calibrated value (the Monte Carlo around this machine).
+    pub u: Option<f64>,
+    /// Probabilistically symmetric 95 % coverage interval of the true value, low end.
+    pub low95: Option<f64>,
+    /// High end.
+    pub high95: Option<f64>,
+}
+
+impl ParameterResult {
+    /// Adds the Monte Carlo figures: the error e = recovered − true has the interval
+    /// [a, b], so the true value lies in [x − b, x − a] with 95 % probability.
+    pub fn set_uncertainty(&mut self, error: &Summary) {
+        self.u = Some(error.std);
+        self.low95 = Some(self.calibrated - error.symmetric_high);
+        self.high95 = Some(self.calibrated - error.symmetric_low);
+    }
+}
+
+/// Everything `hexcal calibrate` prints.
+#[derive(Clone, Debug, Serialize)]
+pub struct CalibrationResult {
+    /// Schema of this file.
+    pub schema: &'static str,
+    /// The program.
+    pub program: String,
+    /// The command line that produced it.
+    pub command: String,
+    /// The measurement file.
+    pub measurements: String,
+    /// The machine file (or "built-in default").
+    pub machine: String,
+    /// The assembly mode the home measurements show.
+    pub assembly: String,
+    /// The 47 parameters.
+    pub parameters: Vec<ParameterResult>,
+    /// The measurement's judgement.
+    pub judgement: Judgement,
+    /// Points measured more than once (the mean is used).
+    pub repeated: Vec<Repeated>,
+    /// Program entries not used (not measured, excluded).
+    pub left_out: Vec<String>,
+    /// Points excluded on the command line.
+    pub excluded: Vec<String>,
+    /// The Monte Carlo around this machine: its output directory, when it ran.
+    pub monte_carlo: Option<String>,
+}
+
+/// The parameters as CSV.
+#[must_use]
+pub fn parameters_csv(rows: &[ParameterResult]) -> String {
+    let mut out = String::from("name,unit,calibrated,nominal,deviation,u,low95,high95\n");
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.12e}"));
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "{},{},{:.12e},{:.12e},{:.12e},{},{},{}",
+            r.name,
+            r.unit,
+            r.calibrated,
+            r.nominal,
+            r.deviation,
+            opt(r.u),
+            opt(r.low95),
+            opt(r.high95)
+        );
+    }
+    out
+}
+
+/// Every residual as CSV, largest |z| first.
+#[must_use]
+pub fn residuals_csv(j: &Judgement) -> String {
+    let mut out = String::from("name,fit,residual_mm,sigma_mm,z,flagged\n");
+    for p in &j.points {
+        let _ = writeln!(out, "{},{},{:.6e},{:.6e},{:.3},{}", p.name, p.fit, p.residual_mm, p.sigma_mm, p.z, p.flagged);
+    }
+    out
+}
+
+/// Writes the calibration's files into `dir` (each by way of its partial name).
+///
+/// # Errors
+/// [`OutputError`] naming the file.
+pub fn write(
+    dir: &Path,
+    result: &CalibrationResult,
+    calibrated: &MachineConfig,
+    measured: &MachineConfig,
+) -> Result<(), OutputError> {
+    let toml = |c: &MachineConfig, path: &Path| {
+        c.to_toml().map_err(|e| OutputError::Io {
+            action: "writing",
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e.to_string()),
+        })
+    };
+    let path = dir.join("calibrated.toml");
+    let header = format!(
+        "# The calibrated machine ({}): the recovered parameters as the controller's model.\n# {}\n",
+        result.program, result.command
+    );
+    write_atomic(&path, (header + &toml(calibrated, &path)?).as_bytes())?;
+    let path = dir.join("measured.toml");
+    let header = "# The measured configuration: the recovered machine as the truth, the stations as measured.\n";
+    write_atomic(&path, (header.to_owned() + &toml(measured, &path)?).as_bytes())?;
+    write_atomic(&dir.join("parameters.csv"), parameters_csv(&result.parameters).as_bytes())?;
+    write_atomic(&dir.join("residuals.csv"), residuals_csv(&result.judgement).as_bytes())?;
+    write_json(&dir.join("calibration.json"), result)
+}

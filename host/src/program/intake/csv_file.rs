@@ -1,0 +1,191 @@
+//! The tracker measurement CSV (docs/MEASUREMENTS.md): one row per measured point.
+//!
+//! ```text
+//! # units: in
+//! name,x,y,z,station,u
+//! ST0.R1,-11.811,-11.811,0.787,0,0.0004
+//! ```
+//!
+//! Columns `name`, `x`, `y`, `z` are required; `station` and `u` (the point's standard
+//! uncertainty, in the file's units) are optional; no other column is accepted. The units
+//! come from a comment line `# units: mm|m|in` before the header, or from `--units`; one of
+//! the two must say them, and both must agree. Lines starting with `#` are comments.
+
+use std::path::Path;
+
+use super::{IntakeError, Reading, Units, read_bounded};
+
+/// The columns a measurement file may have.
+const COLUMNS: [&str; 6] = ["name", "x", "y", "z", "station", "u"];
+
+/// The column indices of a header.
+struct Header {
+    index: [Option<usize>; 6],
+}
+
+fn header(path: &Path, line: usize, fields: &csv::StringRecord) -> Result<Header, IntakeError> {
+    let mut index = [None; 6];
+    for (i, f) in fields.iter().enumerate() {
+        let key = f.trim().to_ascii_lowercase();
+        let Some(c) = COLUMNS.iter().position(|c| *c == key) else {
+            return Err(IntakeError::Header {
+                path: path.into(),
+                line,
+                reason: format!("unknown column `{f}` (the columns are {})", COLUMNS.join(", ")),
+            });
+        };
+        if index[c].replace(i).is_some() {
+            return Err(IntakeError::Header { path: path.into(), line, reason: format!("column `{key}` twice") });
+        }
+    }
+    if let Some(c) = (0..4).find(|c| index[*c].is_none()) {
+        return Err(IntakeError::Header { path: path.into(), line, reason: format!("no `{}` column", COLUMNS[c]) });
+    }
+    Ok(Header { index })
+}
+
+/// The units stated by `# units: …` comment lines of `text`, with the line of the first.
+fn stated_units(path: &Path, text: &str) -> Result<Option<(Units, usize)>, IntakeError> {
+    let mut found: Option<(Units, usize)> = None;
+    for (i, line) in text.lines().enumerate() {
+        let Some(comment) = line.trim_start().strip_prefix('#') else { continue };
+        let Some(rest) = comment.trim_start().strip_prefix("units") else { continue };
+        let value = rest.trim_start().trim_start_matches([':', '=']).trim();
+        let units = Units::parse(value).ok_or_else(|| IntakeError::Units {
+            path: path.into(),
+            reason: format!("line {}: unknown units `{value}` (mm, m or in)", i + 1),
+        })?;
+        match found {
+            Some((u, first)) if u != units => {
+                return Err(IntakeError::Units {
+                    path: path.into(),
+                    reason: format!("line {} says {units}, line {first} says {u}", i + 1),
+                });
+            }
+            Some(_) => {}
+            None => found = Some((units, i + 1)),
+        }
+    }
+    Ok(found)
+}
+
+/// Reads a measurement CSV, converting to mm.
+///
+/// # Errors
+/// [`IntakeError`] naming the file, line and field of the first defect.
+pub fn read(path: &Path, units: Option<Units>) -> Result<Vec<Reading>, IntakeError> {
+    let text = read_bounded(path)?;
+    let units = match (stated_units(path, &text)?, units) {
+        (Some((a, line)), Some(b)) if a != b => {
+            return Err(IntakeError::Units {
+                path: path.into(),
+                reason: format!("the file says {a} (line {line}), --units says {b}"),
+            });
+        }
+        (Some((a, _)), _) => a,
+        (None, Some(b)) => b,
+        (None, None) => {
+            return Err(IntakeError::Units {
+                path: path.into(),
+                reason: "no units: add a line `# units: mm` (or m, in) or give --units".into(),
+            });
+        }
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let mut head: Option<Header> = None;
+    let mut out = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| IntakeError::Csv { path: path.into(), reason: e.to_string() })?;
+        let line = record.position().map_or(0, |p| p.line() as usize);
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        let Some(h) = &head else {
+            head = Some(header(path, line, &record)?);
+            continue;
+        };
+        let columns = h.index.iter().flatten().count();
+        if record.len() != columns {
+            return Err(IntakeError::Columns { path: path.into(), line, expected: columns, found: record.len() });
+        }
+        out.push(row(path, line, h, &record, units)?);
+    }
+    if head.is_none() {
+        return Err(IntakeError::Header { path: path.into(), line: 1, reason: "no header line".into() });
+    }
+    Ok(out)
+}
+
+fn row(path: &Path, line: usize, h: &Header, record: &csv::StringRecord, units: Units) -> Result<Reading, IntakeError> {
+    let field = |c: usize| h.index[c].and_then(|i| record.get(i));
+    let bad = |c: usize, reason: String| IntakeError::Field { path: path.into(), line, field: COLUMNS[c], reason };
+    let number = |c: usize| -> Result<f64, IntakeError> {
+        let text = field(c).unwrap_or_default();
+        let v: f64 = text.parse().map_err(|_| bad(c, format!("`{text}` is not a number")))?;
+        if v.is_finite() { Ok(v) } else { Err(bad(c, format!("`{text}` is not finite"))) }
+    };
+    let name = field(0).unwrap_or_default().to_owned();
+    if name.is_empty() {
+        return Err(bad(0, "empty name".into()));
+    }
+    let xyz_mm = [number(1)? * units.mm(), number(2)? * units.mm(), number(3)? * units.mm()];
+    let station = match field(4) {
+        None | Some("") => None,
+        Some(t) => Some(t.parse::<usize>().map_err(|_| bad(4, format!("`{t}` is not a station number")))?),
+    };
+    let u_mm = match field(5) {
+        None | Some("") => None,
+        Some(_) => {
+            let u = number(5)?;
+            if u <= 0.0 {
+                return Err(bad(5, format!("{u} is not a positive standard uncertainty")));
+            }
+            Some(u * units.mm())
+        }
+    };
+    Ok(Reading { name, xyz_mm, station, u_mm, at: format!("line {line}") })
+}
+
+/// Reads a name map (`--map FILE`): a CSV with the header `lab,hexcal`, one lab name per row
+/// and the hexcal name it stands for.
+///
+/// # Errors
+/// [`IntakeError::Map`] naming the line of a malformed row or a lab name given twice.
+pub fn read_map(path: &Path) -> Result<std::collections::BTreeMap<String, String>, IntakeError> {
+    let text = read_bounded(path)?;
+    let bad = |line: usize, reason: String| IntakeError::Map { path: path.into(), line, reason };
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let mut map = std::collections::BTreeMap::new();
+    let mut header = false;
+    for record in reader.records() {
+        let record = record.map_err(|e| bad(0, e.to_string()))?;
+        let line = record.position().map_or(0, |p| p.line() as usize);
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        if record.len() != 2 {
+            return Err(bad(line, format!("{} fields; a map row is `lab,hexcal`", record.len())));
+        }
+        if !header {
+            if !(record[0].eq_ignore_ascii_case("lab") && record[1].eq_ignore_ascii_case("hexcal")) {
+                return Err(bad(line, "the header must be `lab,hexcal`".into()));
+            }
+            header = true;
+            continue;
+        }
+        if map.insert(record[0].to_owned(), record[1].to_owned()).is_some() {
+            return Err(bad(line, format!("lab name `{}` mapped twice", &record[0])));
+        }
+    }
+    Ok(map)
+}
