@@ -6,6 +6,7 @@ pub mod bench;
 pub mod budget;
 pub mod calibrate;
 pub mod export;
+pub mod fit;
 pub mod machine;
 pub mod merge;
 pub mod plan;
@@ -49,6 +50,9 @@ pub enum Command {
     /// The measurement program of a machine file (CSV, LinuxCNC G-code), or a simulated
     /// tracker export of it.
     Plan(plan::Args),
+    /// Fit one feature (plane, line, sphere, circle) to a CSV of points with the
+    /// calibration's own fits.
+    Fit(fit::Args),
 }
 
 /// Why a command failed.
@@ -82,6 +86,9 @@ pub enum CliError {
     /// `hexcal plan` failed.
     #[error(transparent)]
     Plan(Box<plan::PlanCommandError>),
+    /// `hexcal fit` failed.
+    #[error(transparent)]
+    Fit(Box<fit::FitCommandError>),
 }
 
 impl From<export::ExportCommandError> for CliError {
@@ -133,5 +140,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Export(args) => export::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Plan(args) => plan::run(&args),
+        Command::Fit(args) => fit::run(&args),
     }
 }

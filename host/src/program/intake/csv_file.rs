@@ -23,7 +23,7 @@ struct Header {
     index: [Option<usize>; 6],
 }
 
-fn header(path: &Path, line: usize, fields: &csv::StringRecord) -> Result<Header, IntakeError> {
+fn header(path: &Path, line: usize, fields: &csv::StringRecord, name_optional: bool) -> Result<Header, IntakeError> {
     let mut index = [None; 6];
     for (i, f) in fields.iter().enumerate() {
         let key = f.trim().to_ascii_lowercase();
@@ -38,7 +38,8 @@ fn header(path: &Path, line: usize, fields: &csv::StringRecord) -> Result<Header
             return Err(IntakeError::Header { path: path.into(), line, reason: format!("column `{key}` twice") });
         }
     }
-    if let Some(c) = (0..4).find(|c| index[*c].is_none()) {
+    let first = usize::from(name_optional);
+    if let Some(c) = (first..4).find(|c| index[*c].is_none()) {
         return Err(IntakeError::Header { path: path.into(), line, reason: format!("no `{}` column", COLUMNS[c]) });
     }
     Ok(Header { index })
@@ -74,6 +75,19 @@ fn stated_units(path: &Path, text: &str) -> Result<Option<(Units, usize)>, Intak
 /// # Errors
 /// [`IntakeError`] naming the file, line and field of the first defect.
 pub fn read(path: &Path, units: Option<Units>) -> Result<Vec<Reading>, IntakeError> {
+    read_with(path, units, false).map(|(readings, _)| readings)
+}
+
+/// Reads a CSV of points for a single-feature fit: as [`read`], the `name` column optional
+/// (a row without one is named by its line). Returns the units the file is in.
+///
+/// # Errors
+/// As [`read`].
+pub fn read_points(path: &Path, units: Option<Units>) -> Result<(Vec<Reading>, Units), IntakeError> {
+    read_with(path, units, true)
+}
+
+fn read_with(path: &Path, units: Option<Units>, name_optional: bool) -> Result<(Vec<Reading>, Units), IntakeError> {
     let text = read_bounded(path)?;
     let units = match (stated_units(path, &text)?, units) {
         (Some((a, line)), Some(b)) if a != b => {
@@ -106,7 +120,7 @@ pub fn read(path: &Path, units: Option<Units>) -> Result<Vec<Reading>, IntakeErr
             continue;
         }
         let Some(h) = &head else {
-            head = Some(header(path, line, &record)?);
+            head = Some(header(path, line, &record, name_optional)?);
             continue;
         };
         let columns = h.index.iter().flatten().count();
@@ -118,7 +132,7 @@ pub fn read(path: &Path, units: Option<Units>) -> Result<Vec<Reading>, IntakeErr
     if head.is_none() {
         return Err(IntakeError::Header { path: path.into(), line: 1, reason: "no header line".into() });
     }
-    Ok(out)
+    Ok((out, units))
 }
 
 fn row(path: &Path, line: usize, h: &Header, record: &csv::StringRecord, units: Units) -> Result<Reading, IntakeError> {
@@ -129,10 +143,11 @@ fn row(path: &Path, line: usize, h: &Header, record: &csv::StringRecord, units: 
         let v: f64 = text.parse().map_err(|_| bad(c, format!("`{text}` is not a number")))?;
         if v.is_finite() { Ok(v) } else { Err(bad(c, format!("`{text}` is not finite"))) }
     };
-    let name = field(0).unwrap_or_default().to_owned();
-    if name.is_empty() {
-        return Err(bad(0, "empty name".into()));
-    }
+    let name = match (h.index[0], field(0)) {
+        (None, _) => format!("line {line}"),
+        (Some(_), Some(n)) if !n.is_empty() => n.to_owned(),
+        _ => return Err(bad(0, "empty name".into())),
+    };
     let xyz_mm = [number(1)? * units.mm(), number(2)? * units.mm(), number(3)? * units.mm()];
     let station = match field(4) {
         None | Some("") => None,

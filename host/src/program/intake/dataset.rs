@@ -37,7 +37,6 @@ struct Home {
 
 #[derive(Deserialize)]
 struct Dataset {
-    schema: String,
     stations_r_gauge_points_mm: Vec<[[f64; 3]; 3]>,
     table_points: Vec<Point>,
     x_axis_points: Vec<Point>,
@@ -71,10 +70,12 @@ impl Out {
 pub fn read(path: &Path) -> Result<Vec<Reading>, IntakeError> {
     let text = read_bounded(path)?;
     let bad = |reason: String| IntakeError::Dataset { path: path.into(), reason };
-    let d: Dataset = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
-    if d.schema != "hexcal-dataset/1" && d.schema != "hexcal-dataset/2" {
-        return Err(bad(format!("schema `{}`; this hexcal reads hexcal-dataset/1 and /2", d.schema)));
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let schema = value.get("schema").and_then(serde_json::Value::as_str).unwrap_or("(none)");
+    if schema != "hexcal-dataset/1" && schema != "hexcal-dataset/2" {
+        return Err(bad(format!("schema `{schema}`; this hexcal reads hexcal-dataset/1 and /2")));
     }
+    let d: Dataset = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
     let mut out = Out { readings: Vec::new() };
     for (station, pts) in d.stations_r_gauge_points_mm.iter().enumerate() {
         for (point, p) in pts.iter().enumerate() {
