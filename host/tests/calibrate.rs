@@ -216,7 +216,7 @@ fn every_malformed_measurement_file_is_refused_with_file_line_and_field() {
     assert!(hexcal(&["plan", "simulate", "--no-errors", "-o", s(&csv)]).0);
     let good = std::fs::read_to_string(&csv).unwrap();
     let edit = |f: &dyn Fn(&str) -> Option<String>| -> String {
-        good.lines().filter_map(|l| f(l)).map(|l| l + "\n").collect()
+        good.lines().filter_map(f).map(|l| l + "\n").collect()
     };
     let cases: Vec<(&str, String, &[&str], &str)> = vec![
         ("nounits.csv", good.replace("# units: mm\n", ""), &[], "no units"),
