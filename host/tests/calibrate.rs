@@ -215,9 +215,8 @@ fn every_malformed_measurement_file_is_refused_with_file_line_and_field() {
     let csv = d.join("good.csv");
     assert!(hexcal(&["plan", "simulate", "--no-errors", "-o", s(&csv)]).0);
     let good = std::fs::read_to_string(&csv).unwrap();
-    let edit = |f: &dyn Fn(&str) -> Option<String>| -> String {
-        good.lines().filter_map(f).map(|l| l + "\n").collect()
-    };
+    let edit =
+        |f: &dyn Fn(&str) -> Option<String>| -> String { good.lines().filter_map(f).map(|l| l + "\n").collect() };
     let cases: Vec<(&str, String, &[&str], &str)> = vec![
         ("nounits.csv", good.replace("# units: mm\n", ""), &[], "no units"),
         ("conflict.csv", good.clone(), &["--units", "in"], "--units says in"),

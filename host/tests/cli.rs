@@ -75,11 +75,44 @@ fn export_writes_the_documented_schema() {
     let (ok, _, err) = hexcal(&["simulate", "--export-dataset", path.to_str().unwrap()]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    assert_eq!(v["schema"], "hexcal-dataset/1");
+    assert_eq!(v["schema"], "hexcal-dataset/2");
     assert_eq!(v["sweeps"].as_array().unwrap().len(), 6);
     assert_eq!(v["sweeps"][0].as_array().unwrap().len(), 24);
     assert_eq!(v["true_parameters"].as_array().unwrap().len(), 47);
     assert_eq!(v["home"].as_array().unwrap().len(), 10);
+    // Schema 2 carries the procedure: from it alone an independent tool places every platform
+    // gauge reading (physical pose · gauge point in S, into the station's frame).
+    let p = &v["procedure"];
+    let f = |x: &serde_json::Value| x.as_f64().unwrap();
+    let vec3 = |x: &serde_json::Value| [f(&x[0]), f(&x[1]), f(&x[2])];
+    let mut worst = 0.0_f64;
+    for strut in 0..6 {
+        let station = &p["stations"][p["sweep_station"][strut].as_u64().unwrap() as usize];
+        let rot = |i: usize, j: usize| f(&station["rotation"][i][j]);
+        let t = vec3(&station["translation_mm"]);
+        for (k, pause) in p["sweeps"][strut].as_array().unwrap().iter().enumerate() {
+            let pos = vec3(&pause["physical"]["xyz_mm"]);
+            let [a, b, c] = vec3(&pause["physical"]["abc_deg"]).map(f64::to_radians);
+            // R = Rz(C)·Ry(B)·Rx(A)
+            let (sa, ca, sb, cb, sc, cc) = (a.sin(), a.cos(), b.sin(), b.cos(), c.sin(), c.cos());
+            let r = [
+                [cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa],
+                [sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa],
+                [-sb, cb * sa, cb * ca],
+            ];
+            for g in 0..3 {
+                let s = vec3(&p["platform_gauge_points_s_mm"][g]);
+                let m: Vec<f64> = (0..3).map(|i| pos[i] + (0..3).map(|j| r[i][j] * s[j]).sum::<f64>()).collect();
+                // p_meas = Rᵀ·(p_M − t)
+                let meas: Vec<f64> = (0..3).map(|j| (0..3).map(|i| rot(i, j) * (m[i] - t[i])).sum()).collect();
+                let want = vec3(&v["sweeps"][strut][k]["platform_points_mm"][g]);
+                worst = worst.max((0..3).map(|i| (meas[i] - want[i]).abs()).fold(0.0, f64::max));
+            }
+        }
+    }
+    assert!(worst < 1e-9, "gauge readings rebuilt from the procedure differ by {worst:e} mm");
+    assert_eq!(p["sweeps"][3].as_array().unwrap().len(), 24);
+    assert!(p["gauge_fixture_mm"].as_f64().unwrap() > 0.0 && p["home_pose_per_length"][5][5].is_number());
 }
 
 /// A ball bar the machine cannot reach, and linear travels beyond the stroke: the run

@@ -63,11 +63,122 @@ struct Dataset<'a> {
     home: Vec<Home>,
     true_parameters: Vec<(String, f64)>,
     budget: &'a Budget,
+    procedure: Procedure,
 }
 
-fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, truth: [f64; 47]) -> Dataset<'a> {
+/// A pose as the genhexkins world coordinates: nose position (mm) and A, B, C (degrees).
+#[derive(Serialize)]
+struct PoseXyzAbc {
+    xyz_mm: [f64; 3],
+    abc_deg: [f64; 3],
+}
+
+fn pose(p: &hexcal_core::Pose<f64>) -> PoseXyzAbc {
+    let (a, b, c) = p.abc_rad();
+    PoseXyzAbc {
+        xyz_mm: xyz(&Point3::from(p.position_mm())),
+        abc_deg: [a.to_degrees(), b.to_degrees(), c.to_degrees()],
+    }
+}
+
+/// One sweep pause as the machine made it.
+#[derive(Serialize)]
+struct SweepPause {
+    commanded: PoseXyzAbc,
+    physical: PoseXyzAbc,
+    /// ∂pose/∂L of the held strut: δt (mm) and δθ (rad, rotation vector in M) per mm.
+    pose_per_length: [f64; 6],
+}
+
+/// Everything the error model needs beyond the readings (schema 2): where the stations and
+/// the features are, the commanded and physical poses, and how the strut errors move them.
+#[derive(Serialize)]
+struct Procedure {
+    /// Each station's frame in M: the point p_meas maps to p_M = R·p_meas + t.
+    stations: Vec<StationFrame>,
+    r_gauge_points_m_mm: [[f64; 3]; 3],
+    table_points_m_mm: Vec<[f64; 3]>,
+    x_axis_points_m_mm: Vec<[f64; 3]>,
+    origin_m_mm: [f64; 3],
+    /// The strut held at fixed length in sweep s is strut s; its commanded length is its
+    /// nominal initial length (the controller holds displacement 0).
+    held_length_commanded_mm: [f64; 6],
+    sweep_station: [usize; 6],
+    sweeps: Vec<Vec<SweepPause>>,
+    /// The true machine's platform gauge points in S, mm.
+    platform_gauge_points_s_mm: [[f64; 3]; 3],
+    /// The spindle gauge point's stops in S, mm.
+    spindle_points_s_mm: Vec<[f64; 3]>,
+    home_commanded: PoseXyzAbc,
+    home_physical: PoseXyzAbc,
+    /// ∂pose/∂L at home, rows δt (mm) then δθ (rad), one column per strut.
+    home_pose_per_length: [[f64; 6]; 6],
+    home_repeats: usize,
+    gauge_fixture_mm: f64,
+    strut_gauge_offset_mm: f64,
+    fixture_offset_mm: f64,
+}
+
+#[derive(Serialize)]
+struct StationFrame {
+    rotation: [[f64; 3]; 3],
+    translation_mm: [f64; 3],
+}
+
+fn procedure(data: &PerfectDataset) -> Procedure {
+    let p = &data.procedure;
+    let pts = |v: &[Point3<f64>]| v.iter().map(xyz).collect();
+    let m6 = |m: &nalgebra::Matrix6<f64>| core::array::from_fn(|r| core::array::from_fn(|c| m[(r, c)]));
+    Procedure {
+        stations: p
+            .stations
+            .iter()
+            .map(|s| {
+                let r = s.rotation.to_rotation_matrix().into_inner();
+                StationFrame {
+                    rotation: core::array::from_fn(|i| core::array::from_fn(|j| r[(i, j)])),
+                    translation_mm: s.translation.vector.into(),
+                }
+            })
+            .collect(),
+        r_gauge_points_m_mm: p.r_points_m.map(|q| xyz(&q)),
+        table_points_m_mm: pts(&p.table_m),
+        x_axis_points_m_mm: pts(&p.x_axis_m),
+        origin_m_mm: xyz(&p.origin_m),
+        held_length_commanded_mm: *p.nominal.hexapod.initial_lengths_mm(),
+        sweep_station: p.sweep_station,
+        sweeps: p
+            .sweeps
+            .iter()
+            .zip(&p.commanded_sweeps)
+            .map(|(samples, commanded)| {
+                samples
+                    .iter()
+                    .zip(commanded)
+                    .map(|(s, c)| SweepPause {
+                        commanded: pose(c),
+                        physical: pose(&s.pose),
+                        pose_per_length: s.pose_per_length.into(),
+                    })
+                    .collect()
+            })
+            .collect(),
+        platform_gauge_points_s_mm: p.truth.platform_gauge_s.map(|q| xyz(&q)),
+        spindle_points_s_mm: pts(&p.spindle_s),
+        home_commanded: pose(&p.nominal.home),
+        home_physical: pose(&p.home),
+        home_pose_per_length: m6(&p.home_pose_per_length),
+        home_repeats: p.home_repeats,
+        gauge_fixture_mm: p.gauge_fixture_mm,
+        strut_gauge_offset_mm: p.strut_gauge_offset_mm,
+        fixture_offset_mm: p.fixture_offset_mm,
+    }
+}
+
+fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, data: &PerfectDataset) -> Dataset<'a> {
+    let truth = data.procedure.truth.hexapod.to_parameters();
     Dataset {
-        schema: "hexcal-dataset/1",
+        schema: "hexcal-dataset/2",
         units: "mm; every point in the frame of the station that measured it",
         machine: &config.name,
         stations_r_gauge_points_mm: input.stations.iter().map(|s| s.map(|p| xyz(&p))).collect(),
@@ -100,6 +211,7 @@ fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, 
             .collect(),
         true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::machine::params::name(i), *v)).collect(),
         budget: &config.budget,
+        procedure: procedure(data),
     }
 }
 
@@ -122,7 +234,7 @@ pub enum ExportError {
 pub fn write_dataset(config: &MachineConfig, path: &Path) -> Result<(), ExportError> {
     let data = PerfectDataset::build(config)?;
     let input = data.input(&mut NoErrors);
-    let json = dataset(config, &input, data.procedure.truth.hexapod.to_parameters());
+    let json = dataset(config, &input, &data);
     crate::output::raw::write_json(path, &json)?;
     Ok(())
 }

@@ -44,6 +44,8 @@ pub struct PhysicalProcedure {
     pub origin_m: Point3<f64>,
     /// The physical sweep poses of each strut.
     pub sweeps: Vec<Vec<SweepSample>>,
+    /// The commanded (nominal-model) sweep poses of each strut.
+    pub commanded_sweeps: Vec<Vec<Pose<f64>>>,
     /// Station measuring each strut's sweep.
     pub sweep_station: [usize; 6],
     /// Half-angle of each sweep's cap, degrees.
@@ -245,6 +247,7 @@ impl PhysicalProcedure {
             x_axis_m,
             origin_m: Point3::origin(),
             sweeps: all,
+            commanded_sweeps: planned.into_iter().map(|s| s.commanded).collect(),
             sweep_station: plan.sweep_station,
             cap_half_angle_deg: caps,
             spindle_s,
