@@ -13,9 +13,13 @@
 //!   parameter names;
 //! - [`procedure`]: the error budgets and the error model, the perfect dataset of the plan
 //!   executed on the physical machine, and the measurement geometry that corrupts it;
+//! - [`program`]: the measurement program (stops, poses, named points) and the intake of
+//!   tracker CSV files and datasets into the calibration input;
 //! - [`acceptance`]: the ISO 230-4 circular and ISO 230-2 positioning tests;
 //! - [`propagation`]: the Monte Carlo engine and its failed trials, the statistics, the
 //!   linearised propagation, the contribution runs and the run summary;
+//! - [`judge`]: a measured calibration's residuals against a simulation of the measured
+//!   machine, the outlier test, the calibrated and measured machine files;
 //! - [`output`]: raw trial streams, tables, JSON and CSV, plots, the merge of shards and the
 //!   dataset export;
 //! - [`cli`]: the `hexcal` commands, one file each.
