@@ -88,8 +88,22 @@ pub fn read_points(path: &Path, units: Option<Units>) -> Result<(Vec<Reading>, U
 }
 
 fn read_with(path: &Path, units: Option<Units>, name_optional: bool) -> Result<(Vec<Reading>, Units), IntakeError> {
-    let text = read_bounded(path)?;
-    let units = match (stated_units(path, &text)?, units) {
+    parse(path, &read_bounded(path)?, units, name_optional)
+}
+
+/// Parses the text of a measurement CSV (`path` names it in messages); with `name_optional`
+/// the `name` column may be absent (single-feature fits). Returns the readings in mm and the
+/// units the file was in.
+///
+/// # Errors
+/// As [`read`].
+pub fn parse(
+    path: &Path,
+    text: &str,
+    units: Option<Units>,
+    name_optional: bool,
+) -> Result<(Vec<Reading>, Units), IntakeError> {
+    let units = match (stated_units(path, text)?, units) {
         (Some((a, line)), Some(b)) if a != b => {
             return Err(IntakeError::Units {
                 path: path.into(),

@@ -68,9 +68,16 @@ impl Out {
 /// [`IntakeError::Dataset`] for JSON that is not a dataset, another schema, or a
 /// non-finite coordinate (naming the entry).
 pub fn read(path: &Path) -> Result<Vec<Reading>, IntakeError> {
-    let text = read_bounded(path)?;
+    parse(path, &read_bounded(path)?)
+}
+
+/// Parses the text of a dataset (`path` names it in messages).
+///
+/// # Errors
+/// As [`read`].
+pub fn parse(path: &Path, text: &str) -> Result<Vec<Reading>, IntakeError> {
     let bad = |reason: String| IntakeError::Dataset { path: path.into(), reason };
-    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
     let schema = value.get("schema").and_then(serde_json::Value::as_str).unwrap_or("(none)");
     if schema != "hexcal-dataset/1" && schema != "hexcal-dataset/2" {
         return Err(bad(format!("schema `{schema}`; this hexcal reads hexcal-dataset/1 and /2")));
