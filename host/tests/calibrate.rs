@@ -107,6 +107,9 @@ fn shuffled_inches_calibrate_exactly_as_the_dataset_and_return_the_truth() {
     let (ok, out, err) = hexcal(&["machine", "--machine", s(&machine)]);
     assert!(ok && out.contains("[kinematics]"), "{err}");
     assert!(hexcal(&["plan", "export", "--machine", s(&machine), "--out", s(&d.join("p"))]).0);
+    // The controller's block of the calibrated machine is written and reads back.
+    let (ok, out, err) = hexcal(&["export", "block", "--read", s(&d.join("a/machine.blk"))]);
+    assert!(ok && out.contains("layout version 2"), "{err}");
     // A used output directory is refused without --force.
     let (ok, _, err) = hexcal(&["calibrate", s(&csv), "--out", s(&d.join("a")), "--no-monte-carlo"]);
     assert!(!ok && err.contains("another calibration"), "{err}");

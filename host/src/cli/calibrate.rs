@@ -14,6 +14,7 @@ use crate::judge::residuals::{ResidualError, residuals};
 use crate::judge::{DEFAULT_JUDGE_TRIALS, Judgement, expected, judge};
 use crate::machine::Machine;
 use crate::machine::params;
+use crate::output::block::machine_block;
 use crate::output::calibration::{CalibrationResult, ParameterResult, write};
 use crate::output::error::OutputError;
 use crate::output::rundir::{self, RunState};
@@ -34,7 +35,8 @@ pub struct Args {
     #[arg(long)]
     pub machine: Option<PathBuf>,
     /// Output directory: calibrated.toml, measured.toml, calibration.json, parameters.csv,
-    /// residuals.csv, and the Monte Carlo's outputs in montecarlo/.
+    /// residuals.csv, machine.blk (the controller's parameter block), and the Monte Carlo's
+    /// outputs in montecarlo/.
     #[arg(long)]
     pub out: PathBuf,
     /// Replace an earlier calibration's outputs in --out.
@@ -99,6 +101,9 @@ pub enum CalibrateError {
     /// An output could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// The calibrated machine's parameter block cannot be built.
+    #[error("parameter block of the calibrated machine: {0}")]
+    Block(crate::output::block::BlockExportError),
     /// The Monte Carlo around the measured machine failed.
     #[error("Monte Carlo around the measured machine: {0}")]
     MonteCarlo(Box<SimulateError>),
@@ -225,7 +230,8 @@ fn command_line() -> String {
 
 /// Prepares the output directory: refuses one holding another calibration unless `force`.
 fn prepare(dir: &Path, force: bool) -> Result<(), OutputError> {
-    const OURS: [&str; 5] = ["calibrated.toml", "measured.toml", "calibration.json", "parameters.csv", "residuals.csv"];
+    const OURS: [&str; 6] =
+        ["calibrated.toml", "measured.toml", "calibration.json", "parameters.csv", "residuals.csv", "machine.blk"];
     std::fs::create_dir_all(dir).map_err(OutputError::io("creating the directory", dir))?;
     let used: Vec<PathBuf> = OURS.iter().map(|n| dir.join(n)).filter(|p| p.exists()).collect();
     if !used.is_empty() {
@@ -325,6 +331,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     println!("{}", render_parameters(&rows));
     result.parameters = rows;
     write(&args.out, &result, &c.calibrated, &c.measured).map_err(CalibrateError::from)?;
+    let (block, rounding) = machine_block(&c.calibrated).map_err(CalibrateError::Block)?;
+    rundir::write_atomic(&args.out.join("machine.blk"), &block.encode()).map_err(CalibrateError::from)?;
+    println!(
+        "controller parameter block: machine.blk (f32; rounding changed a parameter by at most {rounding:.1e} mm)"
+    );
     rundir::set_state(&args.out, RunState::Complete).map_err(CalibrateError::from)?;
     let flagged = c.judgement.flagged().count() + c.judgement.steps.iter().filter(|s| s.flagged).count();
     if flagged > 0 {
