@@ -110,6 +110,13 @@ fn shuffled_inches_calibrate_exactly_as_the_dataset_and_return_the_truth() {
     // The controller's block of the calibrated machine is written and reads back.
     let (ok, out, err) = hexcal(&["export", "block", "--read", s(&d.join("a/machine.blk"))]);
     assert!(ok && out.contains("layout version 2"), "{err}");
+    // And the LinuxCNC configuration of the calibrated machine, with the export's effect.
+    let (ok, out, err) = hexcal(&["export", "linuxcnc", "--machine", s(&machine), "-o", s(&d.join("cnc"))]);
+    assert!(ok && out.contains("workspace poses: tool position"), "{err}");
+    let hal = std::fs::read_to_string(d.join("cnc/hexcal-genhexkins.hal")).unwrap();
+    assert!(hal.contains("setp genhexkins.platform.5.z") && hal.contains("calibrated parameters"), "{hal}");
+    let ini = std::fs::read_to_string(d.join("cnc/hexcal-genhexkins.ini")).unwrap();
+    assert!(ini.contains("LINEAR_UNITS = inch") && ini.contains("[JOINT_5]") && ini.contains("HOME_OFFSET = "));
     // A used output directory is refused without --force.
     let (ok, _, err) = hexcal(&["calibrate", s(&csv), "--out", s(&d.join("a")), "--no-monte-carlo"]);
     assert!(!ok && err.contains("another calibration"), "{err}");

@@ -9,8 +9,10 @@ use std::path::PathBuf;
 use hexcal_core::block::{BLOCK_LEN, ParameterBlock};
 
 use crate::cli::{CliError, load};
+use crate::machine::Machine;
 use crate::output::block::{machine_block, render_block};
 use crate::output::error::OutputError;
+use crate::output::linuxcnc::{LinearUnits, approximation, export};
 
 /// Arguments of `hexcal export`.
 #[derive(Clone, Debug, clap::Args)]
@@ -26,6 +28,28 @@ pub enum What {
     /// The controller's parameter block of a machine (layout version 2, f32, CRC-32), or,
     /// with --read, a block checked and printed.
     Block(BlockArgs),
+    /// The machine as a LinuxCNC genhexkins configuration: HAL setp lines and INI values,
+    /// with the tool-position error the export's rounding causes over the workspace.
+    Linuxcnc(LinuxcncArgs),
+}
+
+/// Arguments of `hexcal export linuxcnc`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct LinuxcncArgs {
+    /// Machine description (TOML), e.g. `hexcal calibrate`'s calibrated.toml; the built-in
+    /// default machine when absent.
+    #[arg(long)]
+    pub machine: Option<PathBuf>,
+    /// LinuxCNC's linear units.
+    #[arg(long, value_enum, default_value_t = LinearUnits::Inch)]
+    pub units: LinearUnits,
+    /// Write hexcal-genhexkins.hal and hexcal-genhexkins.ini into this directory instead of
+    /// printing them.
+    #[arg(short = 'o', long)]
+    pub out: Option<PathBuf>,
+    /// Workspace poses over which the export's effect is measured.
+    #[arg(long, default_value_t = 2000)]
+    pub poses: usize,
 }
 
 /// Arguments of `hexcal export block`.
@@ -70,7 +94,10 @@ pub enum ExportCommandError {
 /// [`CliError`] for an unusable machine file, a block that cannot be built, written or read,
 /// or a refused block.
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let What::Block(b) = &args.what;
+    let b = match &args.what {
+        What::Block(b) => b,
+        What::Linuxcnc(l) => return linuxcnc(l),
+    };
     if let Some(path) = &b.read {
         return read(path).map_err(CliError::from);
     }
@@ -81,6 +108,69 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     print!("{}", render_block(&block));
     println!("largest change by rounding to f32: {rounding_mm:.2e} mm");
     println!("written to {}", out.display());
+    Ok(())
+}
+
+/// Today's date (UTC) as YYYY-MM-DD, from the system clock (days to civil date, proleptic
+/// Gregorian).
+fn today() -> String {
+    let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let z = (secs / 86_400) as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!("{year:04}-{month:02}-{day:02}")
+}
+
+fn linuxcnc(a: &LinuxcncArgs) -> Result<(), CliError> {
+    if a.poses == 0 || a.poses > 1_000_000 {
+        return Err(CliError::Usage("--poses must be between 1 and 1000000".into()));
+    }
+    let config = load(a.machine.as_ref())?;
+    let machine = Machine::controller(&config).map_err(|e| CliError::Usage(format!("machine: {e}")))?;
+    let source = a.machine.as_ref().map_or("the built-in default machine".into(), |p| p.display().to_string());
+    let provenance = vec![
+        format!("hexcal {}: exported {} from {source}", env!("CARGO_PKG_VERSION"), today()),
+        format!("machine: {}", config.name),
+        format!(
+            "model: {}",
+            if config.kinematics.is_some() {
+                "calibrated parameters ([kinematics])"
+            } else {
+                "nominal circle geometry"
+            }
+        ),
+    ];
+    let e = export(&machine, a.units, &provenance);
+    let approx = approximation(&machine, &e, a.poses);
+    match &a.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)
+                .map_err(|err| ExportCommandError::from(OutputError::io("creating", dir)(err)))?;
+            for (name, text) in [("hexcal-genhexkins.hal", &e.hal), ("hexcal-genhexkins.ini", &e.ini)] {
+                crate::output::rundir::write_atomic(&dir.join(name), text.as_bytes())
+                    .map_err(ExportCommandError::from)?;
+            }
+            println!("written to {} (hexcal-genhexkins.hal, hexcal-genhexkins.ini)", dir.display());
+        }
+        None => print!(
+            "{}
+{}",
+            e.hal, e.ini
+        ),
+    }
+    println!(
+        "export's effect over {} workspace poses: tool position {:.2e} mm, orientation {:.2e} rad, strut length {:.2e} mm (decimal rounding; genhexkins represents the model exactly otherwise: docs/LINUXCNC.md)",
+        approx.poses, approx.max_position_mm, approx.max_angle_rad, approx.max_length_mm
+    );
+    if approx.poses < a.poses {
+        println!("({} of the {} poses asked for were within every strut's stroke)", approx.poses, a.poses);
+    }
     Ok(())
 }
 

@@ -9,6 +9,7 @@ pub mod calibration;
 pub mod error;
 pub mod export;
 pub mod files;
+pub mod linuxcnc;
 pub mod merge;
 pub mod plots;
 pub mod program;
