@@ -72,7 +72,7 @@ fn genhexkins_reading_the_export_gives_hexcals_strut_lengths() {
     // The nominal machine, and the physical one (deviated as a calibration would find it:
     // no symmetry, tilted spindle axis).
     for machine in [Machine::controller(&config).unwrap(), Machine::physical(&config).unwrap()] {
-        check(&machine, LinearUnits::Inch, 1e-8);
-        check(&machine, LinearUnits::Mm, 1e-8);
+        check(&machine, LinearUnits::Inch, 1e-9);
+        check(&machine, LinearUnits::Mm, 1e-9);
     }
 }

@@ -46,11 +46,12 @@ impl LinearUnits {
         }
     }
 
-    /// Decimal places printed: 1e-10 in (2.5e-9 mm) or 1e-9 mm, far below any measurement.
+    /// Decimal places printed: 1e-12 in (2.5e-11 mm) or 1e-11 mm, so that the rounding of
+    /// the printed values stays below 1e-9 mm in every strut length.
     fn places(self) -> usize {
         match self {
-            Self::Inch => 10,
-            Self::Mm => 9,
+            Self::Inch => 12,
+            Self::Mm => 11,
         }
     }
 }
