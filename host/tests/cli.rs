@@ -180,6 +180,7 @@ fn meaningless_or_unbounded_options_are_refused() {
     for (args, expect) in [
         (vec!["simulate", "--trials", "1"], "--trials 1 gives no standard uncertainty"),
         (vec!["simulate", "--trials", "20000000"], "--shard k/n"),
+        (vec!["simulate", "--trials", "2000000"], "without --out would hold every trial in memory"),
         (vec!["simulate", "--adaptive", "--shard", "0/2", "--out", out], "--shard and --adaptive"),
         (vec!["simulate", "--export-dataset", "/tmp/x.json", "--out", out], "--export-dataset writes only the dataset"),
         (vec!["simulate", "--threads", "0"], "--threads must be at least 1"),

@@ -6,6 +6,7 @@ use std::time::Instant;
 use crate::acceptance::{Acceptance, AcceptanceError};
 use crate::cli::{CliError, load};
 use crate::config::MachineConfig;
+use crate::output::columns::DiskColumns;
 use crate::output::error::OutputError;
 use crate::output::export::{ExportError, write_dataset};
 use crate::output::files::{Writers, write_outputs};
@@ -16,6 +17,7 @@ use crate::output::rundir::{self, RunRecord, RunState};
 use crate::procedure::budget::{ErrorModel, Sources, render};
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
+use crate::propagation::columns::analyse_columns;
 use crate::propagation::failure::failures;
 use crate::propagation::linear::LinearError;
 use crate::propagation::montecarlo::{Job, TrialResult, analyse, run_adaptive, run_range};
@@ -130,8 +132,13 @@ pub enum SimulateError {
     },
 }
 
-/// Most trials one run (or one shard) holds in memory: 10⁷ trials are about 4.5 GB of results.
+/// Most trials one run (or one shard) makes: 10⁷, GUM S1's adaptive procedure's reach for the
+/// default machine with room to spare; beyond it, split the run with `--shard k/n`.
 pub const MAX_TRIALS: u64 = 10_000_000;
+/// Most trials a run without `--out` holds in memory (about 0.8 GB with the acceptance
+/// tests): with an output directory the statistics are computed from the files, one column
+/// at a time, and memory does not grow with the trial count.
+pub const MAX_IN_MEMORY_TRIALS: u64 = 1_000_000;
 /// Most worker threads `--threads` starts: far above any core count the Monte Carlo uses
 /// well, and below what an operating system refuses or hangs on.
 pub const MAX_THREADS: usize = 256;
@@ -158,6 +165,12 @@ pub fn check_args(args: &Args) -> Result<(), SimulateError> {
     if args.trials > MAX_TRIALS {
         return usage(format!(
             "--trials {} is more than the {MAX_TRIALS} one run holds; split it with --shard k/n",
+            args.trials
+        ));
+    }
+    if args.out.is_none() && args.export_dataset.is_none() && !args.adaptive && args.trials > MAX_IN_MEMORY_TRIALS {
+        return usage(format!(
+            "--trials {} without --out would hold every trial in memory; give --out DIR (the statistics are then computed from the files in bounded memory) or at most {MAX_IN_MEMORY_TRIALS} trials",
             args.trials
         ));
     }
@@ -352,17 +365,27 @@ pub fn print_summary(summary: &RunSummary) {
     }
 }
 
+/// What [`run_streaming`] ran: the trials themselves when kept in memory (a run without
+/// an output directory), and always the failed ones with their causes.
+struct Streamed {
+    results: Vec<TrialResult>,
+    failures: Vec<crate::propagation::failure::Failure>,
+}
+
 /// Runs trials `range`, streaming them through `writers` chunk by chunk (so an interrupted run
-/// keeps what it has written), after the trials `kept` already has; completes the streams.
+/// keeps what it has written); completes the streams. The trials are kept in memory only when
+/// `keep` (without an output directory): with one, the statistics are computed from the
+/// files afterwards, and memory does not grow with the trial count.
 fn run_streaming(
     job: &Job<'_>,
     opts: &Options,
     range: std::ops::Range<u64>,
     mut writers: Option<Writers>,
-    mut all: Vec<TrialResult>,
-) -> Result<Vec<TrialResult>, OutputError> {
+    keep: bool,
+) -> Result<Streamed, OutputError> {
     let pb = bar(range.end - range.start, opts.progress, "calibration trials");
     const CHUNK: u64 = 16_384;
+    let mut out = Streamed { results: Vec::new(), failures: Vec::new() };
     let mut start = range.start;
     while start < range.end {
         let end = (start + CHUNK).min(range.end);
@@ -370,7 +393,10 @@ fn run_streaming(
         if let Some(w) = writers.as_mut() {
             w.append(&chunk)?;
         }
-        all.extend(chunk);
+        out.failures.extend(failures(&chunk, start));
+        if keep {
+            out.results.extend(chunk);
+        }
         pb.set_position(end - range.start);
         start = end;
     }
@@ -378,7 +404,7 @@ fn run_streaming(
     if let Some(w) = writers {
         w.finish()?;
     }
-    Ok(all)
+    Ok(out)
 }
 
 /// The options a run records in its directory's run state, for `--resume`.
@@ -441,49 +467,35 @@ pub fn resume(dir: &std::path::Path, progress: bool) -> Result<Option<RunSummary
     run_with(&config, &opts, &data, true)
 }
 
-/// The trials an interrupted run in `dir` streamed for `range`, and its streams reopened to
-/// append after them. A trial whose parameter row is NaN failed: it is run again for its
-/// error (trials are reproduced exactly from the seed and index).
+/// How many trials an interrupted run in `dir` streamed for `range` (the rows complete in
+/// every stream), its streams reopened to append after them, and the failed ones among them:
+/// a trial whose parameter row is NaN failed and is run again for its error (trials are
+/// reproduced exactly from the seed and index). The streams are scanned, not loaded.
 fn resume_streams(
     dir: &std::path::Path,
     job: &Job<'_>,
     opts: &Options,
     range: std::ops::Range<u64>,
     figures: usize,
-) -> Result<(Writers, Vec<TrialResult>), SimulateError> {
-    use crate::output::raw::read_partial_rows;
-    // A stream killed before its header reached the disk holds no row.
-    let rows = |name: &str, width: usize| -> Result<Vec<Vec<f64>>, OutputError> {
-        let path = rundir::partial(&dir.join(name));
-        let length = std::fs::metadata(&path).map_err(OutputError::io("reading", &path))?.len();
-        if length < 40 { Ok(Vec::new()) } else { Ok(read_partial_rows(&path, Some(width))?.1) }
-    };
-    let params = rows("trials.bin", hexcal_core::hexapod::PARAMETER_COUNT)?;
-    let residuals = rows("residuals.bin", crate::propagation::montecarlo::RESIDUALS)?;
-    let figure_rows = if figures > 0 { Some(rows("acceptance.bin", figures)?) } else { None };
+) -> Result<(Writers, usize, Vec<crate::propagation::failure::Failure>), SimulateError> {
+    use crate::output::columns::{failed_rows, partial_rows};
+    let params = partial_rows(&rundir::partial(&dir.join("trials.bin")), hexcal_core::hexapod::PARAMETER_COUNT)?;
+    let residuals =
+        partial_rows(&rundir::partial(&dir.join("residuals.bin")), crate::propagation::montecarlo::RESIDUALS)?;
+    let figure_rows =
+        if figures > 0 { partial_rows(&rundir::partial(&dir.join("acceptance.bin")), figures)? } else { usize::MAX };
     let span = usize::try_from(range.end - range.start).unwrap_or(usize::MAX);
-    let keep = params.len().min(residuals.len()).min(figure_rows.as_ref().map_or(usize::MAX, Vec::len)).min(span);
+    let keep = params.min(residuals).min(figure_rows).min(span);
     let mut input = hexcal_core::calibration::DefaultCalibrationInput::new();
-    let mut kept = Vec::with_capacity(keep);
-    for i in 0..keep {
+    let mut kept_failures = Vec::new();
+    for i in failed_rows(&rundir::partial(&dir.join("trials.bin")), hexcal_core::hexapod::PARAMETER_COUNT, keep)? {
         let index = range.start + i as u64;
-        let p = params.get(i).map_or(&[][..], Vec::as_slice);
-        if p.first().is_none_or(|v| v.is_nan()) {
-            kept.push(crate::propagation::montecarlo::trial_with(job, index, &mut input, false).map(|(o, _)| o));
-            continue;
-        }
-        let mut array = [0.0; hexcal_core::hexapod::PARAMETER_COUNT];
-        array.copy_from_slice(p);
-        let mut res = [0.0; crate::propagation::montecarlo::RESIDUALS];
-        if let Some(r) = residuals.get(i) {
-            res.copy_from_slice(r);
-        }
-        let figs = figure_rows.as_ref().and_then(|f| f.get(i).cloned()).unwrap_or_default();
-        kept.push(Ok(crate::propagation::montecarlo::Outcome { params: array, figures: figs, residuals: res }));
+        let rerun = [crate::propagation::montecarlo::trial_with(job, index, &mut input, false).map(|(o, _)| o)];
+        kept_failures.extend(failures(&rerun, index));
     }
     let writers = Writers::resume(dir, opts.seed, range.start, opts.trials, figures, keep)?;
     println!("resuming after the {keep} trials already on disk");
-    Ok((writers, kept))
+    Ok((writers, keep, kept_failures))
 }
 
 /// The run after its directory is prepared: trials (fresh, or continuing an interrupted run
@@ -498,7 +510,8 @@ fn run_with(
     let acceptance = if opts.acceptance { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
     let job = Job { data, model: &model, acceptance: acceptance.as_ref(), seed: opts.seed };
     let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);
-    let (results, adaptive) = if opts.adaptive {
+    let keep = opts.out.is_none();
+    let (streamed, adaptive) = if opts.adaptive {
         let pb = bar(0, opts.progress, "adaptive trials");
         // Streamed block by block like a fixed run; the run's trial count, unknown until it
         // stops, is written into the headers when the streams are completed.
@@ -510,44 +523,62 @@ fn run_with(
             pb.set_length(d.max(pb.length().unwrap_or(0)));
             pb.set_position(d);
         };
-        let (r, a) = run_adaptive(&job, 2, opts.max_blocks, progress, |block| {
+        let mut failed = Vec::new();
+        let mut done = 0u64;
+        let (r, a) = run_adaptive(&job, 2, opts.max_blocks, keep, progress, |block| {
+            failed.extend(failures(block, done));
+            done += block.len() as u64;
             writers.as_mut().map_or(Ok(()), |w| w.append(block))
         })?;
         pb.finish_and_clear();
         if let Some(mut w) = writers {
-            w.set_total(r.len() as u64)?;
+            w.set_total(done)?;
             w.finish()?;
         }
-        (r, Some(a))
+        (Streamed { results: r, failures: failed }, Some(a))
     } else {
         let range = opts.shard.map_or(0..opts.trials, |(k, n)| shard_range(opts.trials, k, n));
-        let (writers, kept) = match &opts.out {
+        let (writers, kept, kept_failures) = match &opts.out {
             Some(dir) if resume => {
-                let (w, kept) = resume_streams(dir, &job, opts, range.clone(), figures)?;
-                (Some(w), kept)
+                let (w, kept, f) = resume_streams(dir, &job, opts, range.clone(), figures)?;
+                (Some(w), kept, f)
             }
-            Some(dir) => (Some(Writers::create(dir, opts.seed, range.start, opts.trials, figures)?), Vec::new()),
-            None => (None, Vec::new()),
+            Some(dir) => (Some(Writers::create(dir, opts.seed, range.start, opts.trials, figures)?), 0, Vec::new()),
+            None => (None, 0, Vec::new()),
         };
-        let start = range.start + kept.len() as u64;
-        let results = run_streaming(&job, opts, start..range.end, writers, kept)?;
+        let start = range.start + kept as u64;
+        let mut streamed = run_streaming(&job, opts, start..range.end, writers, keep)?;
+        streamed.failures.splice(0..0, kept_failures);
         if opts.shard.is_some() {
             if let Some(dir) = &opts.out {
-                write_json(&dir.join("failures.json"), &failures(&results, range.start))?;
+                write_json(&dir.join("failures.json"), &streamed.failures)?;
                 rundir::set_state(dir, RunState::Complete)?;
             }
             return Ok(None);
         }
-        (results, None)
+        (streamed, None)
     };
-    let analysis = analyse(&results, 0);
-    let opts = Options { trials: results.len() as u64, ..opts.clone() };
-    let mut summary = summarise_run(config, &job, &analysis, &opts)?;
-    summary.adaptive = adaptive;
-    if let Some(dir) = &opts.out {
-        write_outputs(dir, &summary, &results)?;
-        rundir::set_state(dir, RunState::Complete)?;
-    }
+    let summary = match &opts.out {
+        Some(dir) => {
+            // The statistics from the files, one column at a time.
+            let columns = DiskColumns::build(dir, figures)?;
+            let analysis = analyse_columns(&columns, streamed.failures)?;
+            let opts = Options { trials: analysis.trials as u64, ..opts.clone() };
+            let mut summary = summarise_run(config, &job, &analysis, &opts)?;
+            summary.adaptive = adaptive;
+            write_outputs(dir, &summary, &columns)?;
+            drop(columns);
+            rundir::set_state(dir, RunState::Complete)?;
+            summary
+        }
+        None => {
+            let analysis = analyse(&streamed.results, 0);
+            let opts = Options { trials: streamed.results.len() as u64, ..opts.clone() };
+            let mut summary = summarise_run(config, &job, &analysis, &opts)?;
+            summary.adaptive = adaptive;
+            summary
+        }
+    };
     Ok(Some(summary))
 }
 
@@ -693,6 +724,7 @@ mod tests {
             &job,
             2,
             2,
+            true,
             |_| {},
             |block| {
                 seen.push(block.len());

@@ -73,6 +73,12 @@ pub enum OutputError {
     },
 }
 
+impl From<std::convert::Infallible> for OutputError {
+    fn from(never: std::convert::Infallible) -> Self {
+        match never {}
+    }
+}
+
 impl OutputError {
     /// A closure that turns an I/O error into [`OutputError::Io`] for `path`.
     pub fn io<'a>(action: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> Self + 'a {

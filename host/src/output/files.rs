@@ -9,8 +9,8 @@ use hexcal_core::hexapod::PARAMETER_COUNT;
 use crate::output::error::OutputError;
 use crate::output::raw::{RawHeader, RawWriter, write_json};
 use crate::output::rundir::write_atomic;
+use crate::propagation::columns::{Columns, parameter_correlation};
 use crate::propagation::montecarlo::{Outcome, RESIDUALS};
-use crate::propagation::stats::correlation;
 use crate::propagation::summary::RunSummary;
 
 /// The raw trial streams of one run: parameters, fit residuals and, with the acceptance
@@ -135,7 +135,11 @@ const SUMMARY_COLUMNS: [&str; 11] = [
 ///
 /// # Errors
 /// [`OutputError`] naming the file.
-pub fn write_outputs<E>(dir: &Path, summary: &RunSummary, results: &[Result<Outcome, E>]) -> Result<(), OutputError> {
+pub fn write_outputs<C>(dir: &Path, summary: &RunSummary, columns: &C) -> Result<(), OutputError>
+where
+    C: Columns + ?Sized,
+    OutputError: From<C::Error>,
+{
     write_json(&dir.join("summary.json"), summary)?;
     let mut head: Vec<String> = SUMMARY_COLUMNS.iter().map(|s| s.to_string()).collect();
     head.extend(["true_value".into(), "linear_u".into(), "validated".into()]);
@@ -161,7 +165,7 @@ pub fn write_outputs<E>(dir: &Path, summary: &RunSummary, results: &[Result<Outc
         }
         write_csv(&dir.join("acceptance.csv"), &records)?;
     }
-    let corr = correlation(results.iter().filter_map(|r| r.as_ref().ok().map(|o| &o.params)));
+    let corr = parameter_correlation(columns)?;
     let mut head = vec![String::from("parameter")];
     head.extend(crate::machine::params::names());
     let mut records = vec![head];
@@ -172,7 +176,7 @@ pub fn write_outputs<E>(dir: &Path, summary: &RunSummary, results: &[Result<Outc
     }
     write_csv(&dir.join("correlation.csv"), &records)?;
     write_json(&dir.join("failures.json"), &summary.failures)?;
-    crate::output::plots::write_all(dir, summary, results)?;
+    crate::output::plots::write_all(dir, summary, columns)?;
     Ok(())
 }
 

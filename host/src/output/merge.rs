@@ -248,7 +248,7 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, force: bool, linear: bool) 
         writers.append(&results)?;
         writers.finish()?;
         write_machine_file(dir, &config)?;
-        write_outputs(dir, &summary, &results)?;
+        write_outputs(dir, &summary, results.as_slice())?;
         rundir::set_state(dir, RunState::Complete)?;
     }
     Ok(summary)

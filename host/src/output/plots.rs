@@ -14,7 +14,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::output::error::OutputError;
 use crate::output::report::{GROUPS, group_rms};
-use crate::propagation::montecarlo::{Outcome, column, figure_column};
+use crate::propagation::columns::Columns;
 use crate::propagation::summary::{AcceptanceReport, Contributions, Envelope, RunSummary};
 
 /// The drawing functions' result: plotters' errors are generic over the backend, so they are
@@ -27,7 +27,11 @@ const FONT: &str = "sans-serif";
 ///
 /// # Errors
 /// [`OutputError::Plot`] naming the file that could not be drawn or written.
-pub fn write_all<E>(dir: &Path, summary: &RunSummary, results: &[Result<Outcome, E>]) -> Result<(), OutputError> {
+pub fn write_all<C>(dir: &Path, summary: &RunSummary, columns: &C) -> Result<(), OutputError>
+where
+    C: Columns + ?Sized,
+    OutputError: From<C::Error>,
+{
     // Each plot is drawn to its partial name and renamed once the drawing is complete.
     let place = |path: &Path, drawn: Drawn| -> Result<(), OutputError> {
         drawn.map_err(|e| OutputError::Plot { path: path.to_path_buf(), message: e.to_string() })?;
@@ -40,11 +44,21 @@ pub fn write_all<E>(dir: &Path, summary: &RunSummary, results: &[Result<Outcome,
             let path = dir.join(format!("ballbar_{plane}.svg"));
             place(&path, ballbar(&temp(&path), plane, pair))?;
         }
+        let picks: Vec<usize> =
+            a.names.iter().enumerate().filter(|(_, n)| n.ends_with(".G_cw")).map(|(i, _)| i).collect();
+        let mut values = Vec::with_capacity(picks.len());
+        for k in &picks {
+            values.push((*k, columns.figure(*k)?));
+        }
         let path = dir.join("histogram_circular_deviation.svg");
-        place(&path, circular_histograms(&temp(&path), a, results))?;
+        place(&path, circular_histograms(&temp(&path), a, &values))?;
+    }
+    let mut values = Vec::with_capacity(PARAMETER_PICKS.len());
+    for (k, name) in PARAMETER_PICKS {
+        values.push((name, columns.parameter(k)?));
     }
     let path = dir.join("histogram_parameters.svg");
-    place(&path, parameter_histograms(&temp(&path), results))?;
+    place(&path, parameter_histograms(&temp(&path), &values))?;
     if let Some(c) = &summary.contributions {
         let path = dir.join("contributions.svg");
         place(&path, contributions(&temp(&path), c, summary.acceptance.as_ref()))?;
@@ -230,12 +244,15 @@ fn histogram(
     Ok(())
 }
 
-fn circular_histograms<E>(path: &Path, a: &AcceptanceReport, results: &[Result<Outcome, E>]) -> Drawn {
-    let picks: Vec<usize> = a.names.iter().enumerate().filter(|(_, n)| n.ends_with(".G_cw")).map(|(i, _)| i).collect();
+/// The parameters whose error histograms are drawn: (index, name).
+const PARAMETER_PICKS: [(usize, &str); 4] = [(2, "base0.z"), (20, "platform0.z"), (36, "L0_0"), (44, "nose.z")];
+
+/// Histograms of the clockwise circular deviations; `picks` are (figure index, its values, mm).
+fn circular_histograms(path: &Path, a: &AcceptanceReport, picks: &[(usize, Vec<f64>)]) -> Drawn {
     let root = SVGBackend::new(path, (500 * picks.len().max(1) as u32, 420)).into_drawing_area();
     root.fill(&WHITE)?;
-    for (area, k) in root.split_evenly((1, picks.len().max(1))).iter().zip(&picks) {
-        let values: Vec<f64> = figure_column(results, *k).iter().map(|v| v * 1e3).collect();
+    for (area, (k, column)) in root.split_evenly((1, picks.len().max(1))).iter().zip(picks) {
+        let values: Vec<f64> = column.iter().map(|v| v * 1e3).collect();
         let name = a.names[*k].replace("circle_", "").replace(".G_cw", "");
         histogram(
             area,
@@ -249,12 +266,12 @@ fn circular_histograms<E>(path: &Path, a: &AcceptanceReport, results: &[Result<O
     Ok(())
 }
 
-fn parameter_histograms<E>(path: &Path, results: &[Result<Outcome, E>]) -> Drawn {
-    let picks = [(2, "base0.z"), (20, "platform0.z"), (36, "L0_0"), (44, "nose.z")];
+/// Histograms of the picked parameters' errors; `picks` are (name, its errors, mm).
+fn parameter_histograms(path: &Path, picks: &[(&str, Vec<f64>)]) -> Drawn {
     let root = SVGBackend::new(path, (1000, 760)).into_drawing_area();
     root.fill(&WHITE)?;
-    for (area, (k, name)) in root.split_evenly((2, 2)).iter().zip(picks) {
-        let values: Vec<f64> = column(results, k).iter().map(|v| v * 1e3).collect();
+    for (area, (name, column)) in root.split_evenly((2, 2)).iter().zip(picks) {
+        let values: Vec<f64> = column.iter().map(|v| v * 1e3).collect();
         histogram(area, &format!("Error of {name} (recovered − true)"), &format!("{name} error (µm)"), &values, None)?;
     }
     root.present()?;

@@ -4,6 +4,7 @@
 //! throughput measurement ([`mod@bench`]).
 
 pub mod bench;
+pub mod columns;
 pub mod failure;
 pub mod linear;
 pub mod montecarlo;

@@ -18,7 +18,7 @@ use crate::acceptance::{Acceptance, Traces};
 use crate::procedure::budget::{ErrorModel, Sampler};
 use crate::procedure::dataset::PerfectDataset;
 use crate::propagation::failure::{Failure, TrialError, TrialFailure, failures};
-use crate::propagation::stats::{Summary, numerical_tolerance, summarise};
+use crate::propagation::stats::{Summary, numerical_tolerance};
 
 /// What one trial gives.
 #[derive(Clone, Debug, PartialEq)]
@@ -160,44 +160,13 @@ pub struct Analysis {
     pub residuals: Vec<Summary>,
 }
 
-/// Parameter `k`'s errors over the successful trials, in index order.
-#[must_use]
-pub fn column<E>(results: &[Result<Outcome, E>], k: usize) -> Vec<f64> {
-    results.iter().filter_map(|r| r.as_ref().ok().map(|v| v.params[k])).collect()
-}
-
-/// Acceptance figure `k` over the successful trials in which its test could run (a test that
-/// could not is NaN, [`crate::acceptance::Acceptance::run`]), in index order.
-#[must_use]
-pub fn figure_column<E>(results: &[Result<Outcome, E>], k: usize) -> Vec<f64> {
-    results
-        .iter()
-        .filter_map(|r| r.as_ref().ok().and_then(|v| v.figures.get(k).copied()))
-        .filter(|v| !v.is_nan())
-        .collect()
-}
-
-/// Summarises trial results (sequentially, in index order), one parameter column at a time
-/// so that a run of 10⁶ trials needs one column (8 MB) beside the trials themselves.
+/// Summarises trial results (sequentially, in index order, one column at a time:
+/// [`crate::propagation::columns::analyse_columns`]).
 #[must_use]
 pub fn analyse<E: TrialFailure>(results: &[Result<Outcome, E>], first_index: u64) -> Analysis {
-    let parameters = (0..PARAMETER_COUNT).map(|k| summarise(&mut column(results, k))).collect();
-    let count = results.iter().find_map(|r| r.as_ref().ok().map(|o| o.figures.len())).unwrap_or(0);
-    let figures = (0..count).map(|k| summarise(&mut figure_column(results, k))).collect();
-    let successes = results.iter().filter(|r| r.is_ok()).count();
-    let figures_not_run = (0..count).map(|k| successes - figure_column(results, k).len()).collect();
-    let residuals = (0..RESIDUALS)
-        .map(|k| {
-            summarise(&mut results.iter().filter_map(|r| r.as_ref().ok().map(|o| o.residuals[k])).collect::<Vec<_>>())
-        })
-        .collect();
-    Analysis {
-        trials: results.len(),
-        failures: failures(results, first_index),
-        parameters,
-        figures,
-        figures_not_run,
-        residuals,
+    match crate::propagation::columns::analyse_columns(results, failures(results, first_index)) {
+        Ok(a) => a,
+        Err(never) => match never {},
     }
 }
 
@@ -246,8 +215,9 @@ pub fn adaptive_ratio(blocks: &[Vec<Summary>], n_dig: u32) -> f64 {
 
 /// The adaptive Monte Carlo procedure (GUM S1 §7.9): blocks of M trials until twice the
 /// numerical standard uncertainty of every mean, standard uncertainty and interval end is
-/// within the tolerance δ for `n_dig` significant digits, or `max_blocks` is reached. All
-/// h·M trials are returned, in index order; `on_block` sees each block as it completes (to
+/// within the tolerance δ for `n_dig` significant digits, or `max_blocks` is reached. With
+/// `keep`, all h·M trials are returned, in index order (else none: a run with an output
+/// directory reads them back from its files); `on_block` sees each block as it completes (to
 /// stream it to disk).
 ///
 /// # Errors
@@ -256,6 +226,7 @@ pub fn run_adaptive<E>(
     job: &Job<'_>,
     n_dig: u32,
     max_blocks: usize,
+    keep: bool,
     mut progress: impl FnMut(u64),
     mut on_block: impl FnMut(&[TrialResult]) -> Result<(), E>,
 ) -> Result<(Vec<TrialResult>, Adaptive), E> {
@@ -264,12 +235,15 @@ pub fn run_adaptive<E>(
     let mut blocks = Vec::new();
     let mut worst = f64::INFINITY;
     let mut converged = false;
+    let mut start = 0;
     while blocks.len() < max_blocks {
-        let start = all.len() as u64;
         let block = run_range(job, start..start + m, |d| progress(start + d));
         on_block(&block)?;
         blocks.push(analyse(&block, start).parameters);
-        all.extend(block);
+        start += m;
+        if keep {
+            all.extend(block);
+        }
         if blocks.len() >= 2 {
             worst = adaptive_ratio(&blocks, n_dig);
             if worst <= 1.0 {
@@ -325,7 +299,7 @@ mod tests {
         let data = PerfectDataset::build(&config).unwrap();
         let model = ErrorModel::new(&config.budget, Sources::All);
         let job = Job { data: &data, model: &model, acceptance: None, seed: 3 };
-        let (results, info) = run_adaptive(&job, 1, 2, |_| {}, |_| Ok::<(), ()>(())).unwrap();
+        let (results, info) = run_adaptive(&job, 1, 2, true, |_| {}, |_| Ok::<(), ()>(())).unwrap();
         assert_eq!(info.block_size, 10_000);
         assert_eq!(results.len(), info.blocks * 10_000);
         assert!(info.worst_ratio.is_finite() && info.worst_ratio > 0.0);

@@ -63,11 +63,12 @@ pub fn quantile_nearest_rank(sorted: &[f64], p: f64) -> f64 {
     sorted.get(k).copied().unwrap_or(f64::NAN)
 }
 
-/// Summary of `values` (sorted in place).
+/// Summary of `values` (sorted in place, without allocating: values equal under the total
+/// order are the same bits, so an unstable sort gives the same sequence as a stable one).
 #[must_use]
 pub fn summarise(values: &mut [f64]) -> Summary {
     let (mean, std) = mean_std(values);
-    values.sort_by(f64::total_cmp);
+    values.sort_unstable_by(f64::total_cmp);
     let m = values.len();
     if m == 0 {
         return Summary {
@@ -115,48 +116,6 @@ pub fn numerical_tolerance(u: f64, n_dig: u32) -> f64 {
     }
     let l = u.log10().floor() as i32 - (n_dig as i32 - 1);
     0.5 * 10f64.powi(l)
-}
-
-/// The correlation matrix of K outputs over the trial vectors `rows` (two passes: means, then
-/// centred cross-products).
-#[must_use]
-pub fn correlation<'a, const K: usize>(rows: impl Iterator<Item = &'a [f64; K]> + Clone) -> Vec<Vec<f64>> {
-    let mut m = 0.0;
-    let mut means = [0.0; K];
-    for r in rows.clone() {
-        m += 1.0;
-        for (a, x) in means.iter_mut().zip(r) {
-            *a += x;
-        }
-    }
-    for a in &mut means {
-        *a /= m;
-    }
-    let mut cov = vec![[0.0; K]; K];
-    for r in rows {
-        let d: [f64; K] = core::array::from_fn(|i| r[i] - means[i]);
-        for i in 0..K {
-            for j in i..K {
-                cov[i][j] += d[i] * d[j];
-            }
-        }
-    }
-    let mut out = vec![vec![0.0; K]; K];
-    for i in 0..K {
-        for j in i..K {
-            let d = (cov[i][i] * cov[j][j]).sqrt();
-            let c = if d > 0.0 {
-                cov[i][j] / d
-            } else if i == j {
-                1.0
-            } else {
-                0.0
-            };
-            out[i][j] = c;
-            out[j][i] = c;
-        }
-    }
-    out
 }
 
 /// The GUM S1 §8 validation of the linear (GUM framework) result y ± U against the Monte
