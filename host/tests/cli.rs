@@ -414,3 +414,53 @@ fn the_parameter_block_is_written_and_read_back() {
     let (ok, _, err) = hexcal(&["export", "block", "--read", long.to_str().unwrap()]);
     assert!(!ok && err.contains("bytes, expected"), "{err}");
 }
+
+/// Runs hexcal with every file it writes limited to `kib` KiB (RLIMIT_FSIZE, with SIGXFSZ
+/// ignored so that a write past it fails as on a full disk, EFBIG instead of ENOSPC).
+fn hexcal_limited(kib: u32, args: &[&str]) -> (bool, String) {
+    let script = format!("trap '' XFSZ; ulimit -f {kib}; exec \"$0\" \"$@\"");
+    let out = Command::new("bash").arg("-c").arg(script).arg(env!("CARGO_BIN_EXE_hexcal")).args(args).output().unwrap();
+    (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+/// No file of `dir` looks complete but those that are: every output is absent or partial,
+/// and the run state says `running`.
+fn nothing_looks_complete(dir: &std::path::Path) {
+    let state = std::fs::read_to_string(dir.join("run-state.json")).unwrap();
+    assert!(state.contains("\"state\": \"running\""), "{state}");
+    for name in ["summary.json", "parameters.csv", "acceptance.csv", "correlation.csv", "failures.json"] {
+        assert!(!dir.join(name).exists(), "{name} looks complete");
+    }
+    assert!(!dir.join("columns.partial").exists(), "scratch columns left behind");
+}
+
+#[test]
+fn a_full_disk_leaves_no_file_that_looks_complete_and_the_run_resumes() {
+    // The parameter stream cannot grow past 500 KiB: the run stops with the file named.
+    let dir = temp("full-a");
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.to_str().unwrap();
+    let args = ["simulate", "--trials", "20000", "--no-contributions", "--no-acceptance", "--out", d];
+    let (ok, err) = hexcal_limited(500, &args);
+    assert!(!ok && err.contains("trials.bin.partial") && err.contains("File too large"), "{err}");
+    assert!(!dir.join("trials.bin").exists());
+    nothing_looks_complete(&dir);
+    // Room again: --resume completes it, with the outputs of an uninterrupted run.
+    let (ok, _, err) = hexcal(&["simulate", "--resume", d]);
+    assert!(ok, "{err}");
+    let whole = temp("full-whole");
+    let _ = std::fs::remove_dir_all(&whole);
+    let w = whole.to_str().unwrap();
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "20000", "--no-contributions", "--no-acceptance", "--out", w]);
+    assert!(ok, "{err}");
+    for name in ["summary.json", "trials.bin", "parameters.csv", "correlation.csv"] {
+        assert_eq!(std::fs::read(dir.join(name)).unwrap(), std::fs::read(whole.join(name)).unwrap(), "{name}");
+    }
+    // The raw streams fit but the summary does not: it stays partial, the run `running`.
+    let dir = temp("full-b");
+    let _ = std::fs::remove_dir_all(&dir);
+    let (ok, err) =
+        hexcal_limited(60, &["simulate", "--trials", "100", "--no-contributions", "--out", dir.to_str().unwrap()]);
+    assert!(!ok && err.contains("summary.json.partial"), "{err}");
+    nothing_looks_complete(&dir);
+}
