@@ -22,6 +22,13 @@ pub enum Fault {
     Kinematics(FkError<f32>),
     /// A tick was asked for before any parameter block was loaded.
     NoParameters,
+    /// A strut's commanded sensor value would change faster than the configured limit.
+    SpeedExceeded {
+        /// The strut (0–5).
+        strut: usize,
+        /// The speed the command asked for, mm/s.
+        mm_per_s: f32,
+    },
 }
 
 impl fmt::Display for Fault {
@@ -30,6 +37,9 @@ impl fmt::Display for Fault {
             Self::Correction(e) => write!(f, "fault: {e}"),
             Self::Kinematics(e) => write!(f, "fault: {e}"),
             Self::NoParameters => write!(f, "fault: no parameter block loaded"),
+            Self::SpeedExceeded { strut, mm_per_s } => {
+                write!(f, "fault: strut {strut} commanded at {mm_per_s} mm/s, above its speed limit")
+            }
         }
     }
 }
@@ -73,6 +83,7 @@ pub struct Controller<const Q: usize> {
     measured: Pose<f32>,
     last_command: Option<StrutCommand<f32>>,
     ticks: u64,
+    max_strut_speed_mm_s: Option<f32>,
 }
 
 impl<const Q: usize> Controller<Q> {
@@ -87,7 +98,14 @@ impl<const Q: usize> Controller<Q> {
             measured: home,
             last_command: None,
             ticks: 0,
+            max_strut_speed_mm_s: None,
         }
+    }
+
+    /// Limits every strut's commanded speed (sensor mm per second at [`SERVO_RATE_HZ`]); a
+    /// command beyond it faults. `None` (the default) checks nothing.
+    pub fn set_max_strut_speed(&mut self, mm_per_s: Option<f32>) {
+        self.max_strut_speed_mm_s = mm_per_s;
     }
 
     /// Loads a parameter block. A block that is refused leaves the controller with its last
@@ -151,6 +169,9 @@ impl<const Q: usize> Controller<Q> {
         let target = self.queue.front().copied().unwrap_or(self.target);
         match params.correction.command(&params.hexapod, &target, temperatures_c) {
             Ok(cmd) => {
+                if let Some(fault) = self.speed_fault(&cmd) {
+                    return Err(self.fault(fault));
+                }
                 self.queue.pop_front();
                 self.target = target;
                 self.last_command = Some(cmd);
@@ -182,6 +203,16 @@ impl<const Q: usize> Controller<Q> {
         self.measured = sol.pose;
         self.ticks += 1;
         Ok(Tick { index: self.ticks, target: self.target, command, measured: sol.pose, fk_iterations: sol.iterations })
+    }
+
+    /// The first strut whose command moves faster than the limit from the last command.
+    fn speed_fault(&self, cmd: &StrutCommand<f32>) -> Option<Fault> {
+        let (limit, last) = (self.max_strut_speed_mm_s?, self.last_command.as_ref()?);
+        let rate = SERVO_RATE_HZ as f32;
+        cmd.sensor_mm.iter().zip(&last.sensor_mm).enumerate().find_map(|(strut, (now, before))| {
+            let mm_per_s = (now - before).abs() * rate;
+            (mm_per_s > limit).then_some(Fault::SpeedExceeded { strut, mm_per_s })
+        })
     }
 
     fn ready(&self) -> Result<&ParameterBlock, Fault> {
@@ -259,6 +290,18 @@ mod tests {
         assert!(matches!(c.load_parameters(&bytes), Err(BlockError::Checksum { .. })));
         assert_eq!(c.parameters(), Some(&before));
         assert_eq!(c.state(), State::Ready);
+    }
+
+    #[test]
+    fn a_command_faster_than_the_limit_faults() {
+        let mut c = controller();
+        c.set_max_strut_speed(Some(100.0));
+        c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap();
+        // 1 mm in one 1 ms tick is 1000 mm/s.
+        c.enqueue(Pose::from_xyz_abc_deg(0.0, 0.0, 401.0, 0.0, 0.0, 0.0).unwrap()).unwrap();
+        let err = c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap_err();
+        assert!(matches!(err, Fault::SpeedExceeded { mm_per_s, .. } if mm_per_s > 500.0), "{err:?}");
+        assert_eq!(c.state(), State::Faulted(err));
     }
 
     #[test]

@@ -20,6 +20,8 @@ pub use hexcal_core::block;
 #[cfg(feature = "no-panic-check")]
 pub mod checked;
 pub mod controller;
+pub mod gcode;
+pub mod interpolate;
 
 pub use block::{BLOCK_LEN, BlockError, ParameterBlock};
 pub use controller::{Controller, Fault, State, Tick};
