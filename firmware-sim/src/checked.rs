@@ -9,6 +9,8 @@ use hexcal_core::{Hexapod, Pose};
 use no_panic::no_panic;
 
 use crate::block::{BlockError, ParameterBlock};
+use crate::controller::{Controller, Fault, Tick};
+use crate::gcode::{Interpreter, ProgramError, Segment};
 
 /// Strut lengths of a pose (no checks).
 #[no_panic]
@@ -56,4 +58,60 @@ pub fn forward(hex: &Hexapod<f32>, lengths_mm: &[f32; 6], warm: &Pose<f32>) -> R
 #[no_panic]
 pub fn decode(bytes: &[u8]) -> Result<ParameterBlock, BlockError> {
     ParameterBlock::decode(bytes)
+}
+
+/// Sensor readings to strut lengths.
+///
+/// # Errors
+/// As `StrutCorrection::lengths_from_readings`.
+#[no_panic]
+pub fn lengths_from_readings(
+    c: &StrutCorrection<f32>,
+    hex: &Hexapod<f32>,
+    readings_mm: &[f32; 6],
+    temperatures_c: &[f32; 6],
+) -> Result<[f32; 6], CorrectionError<f32>> {
+    c.lengths_from_readings(hex, readings_mm, temperatures_c)
+}
+
+/// Parameter-block encoding.
+#[no_panic]
+#[must_use]
+pub fn encode(block: &ParameterBlock) -> [u8; crate::block::BLOCK_LEN] {
+    block.encode()
+}
+
+/// One servo tick of a 16-target controller with ideal servos (the readings are the
+/// commanded sensor values): queue, correction, readings to lengths, forward kinematics.
+///
+/// # Errors
+/// The controller's fault.
+#[no_panic]
+pub fn tick(c: &mut Controller<16>, temperatures_c: &[f32; 6]) -> Result<Tick, Fault> {
+    c.tick(temperatures_c, |cmd| cmd.sensor_mm)
+}
+
+/// One program line read by the interpreter.
+///
+/// # Errors
+/// As `Interpreter::read`.
+#[no_panic]
+pub fn read_line(i: &mut Interpreter, line: usize, text: &str) -> Result<Option<Segment>, ProgramError> {
+    i.read(line, text)
+}
+
+/// The target pose at tick `k` of `n` of a segment, in f32.
+///
+/// # Errors
+/// As `interpolate::pose_at`.
+#[no_panic]
+pub fn pose_at(seg: &Segment, k: u64, n: u64) -> Result<Pose<f32>, hexcal_core::pose::PoseError> {
+    crate::interpolate::pose_at::<f32>(seg, k, n)
+}
+
+/// Servo ticks of a segment at the controller's rate.
+#[no_panic]
+#[must_use]
+pub fn ticks(seg: &Segment) -> u64 {
+    crate::interpolate::ticks(seg, crate::controller::SERVO_RATE_HZ)
 }

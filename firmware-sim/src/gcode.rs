@@ -171,10 +171,58 @@ struct Words {
 }
 
 fn number(text: &str, letter: char, line: usize) -> Result<f64, ProgramError> {
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
+    match decimal(text) {
+        Some(v) if v.is_finite() => Ok(v),
         _ => Err(ProgramError { line, kind: ProgramErrorKind::BadNumber(letter) }),
     }
+}
+
+/// Exact powers of ten up to 10²² (each exactly representable in f64).
+const POWERS_OF_TEN: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
+    1e21, 1e22,
+];
+
+/// A G-code decimal number (`[+-]digits[.digits]`, at most 19 significant digits, at most
+/// 22 after the point). Up to 15 digits the result is correctly rounded (the digits form an
+/// integer m < 2⁵³, exact in f64, and m / 10^k is one IEEE division of two exact values);
+/// beyond, m itself rounds once more (within 2.2e-16 relative). `None` for anything else
+/// (exponents are not G-code). Written out, not `str::parse`, so that the no_panic check
+/// can prove it (core's float parser keeps panic paths).
+fn decimal(text: &str) -> Option<f64> {
+    let (negative, digits) = match text.as_bytes().first() {
+        Some(b'-') => (true, text.get(1..)?),
+        Some(b'+') => (false, text.get(1..)?),
+        _ => (false, text),
+    };
+    let (mut mantissa, mut significant, mut fraction, mut seen_point, mut any) = (0u64, 0usize, 0usize, false, false);
+    for b in digits.bytes() {
+        match b {
+            b'0'..=b'9' => {
+                any = true;
+                if mantissa == 0 && b == b'0' && !seen_point {
+                    continue;
+                }
+                if mantissa > 0 || b != b'0' {
+                    significant += 1;
+                }
+                if significant > 19 {
+                    return None;
+                }
+                mantissa = mantissa * 10 + u64::from(b - b'0');
+                if seen_point {
+                    fraction += 1;
+                }
+            }
+            b'.' if !seen_point => seen_point = true,
+            _ => return None,
+        }
+    }
+    if !any {
+        return None;
+    }
+    let value = mantissa as f64 / *POWERS_OF_TEN.get(fraction)?;
+    Some(if negative { -value } else { value })
 }
 
 fn code(v: f64, letter: char, line: usize) -> Result<u32, ProgramError> {
@@ -224,7 +272,7 @@ fn words(text: &str, line: usize) -> Result<Words, ProgramError> {
         }
         let after = rest.get(1..).unwrap_or("").trim_start();
         let end = after.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(after.len());
-        let (num, tail) = after.split_at(end);
+        let (num, tail) = (after.get(..end).unwrap_or(""), after.get(end..).unwrap_or(""));
         let v = number(num.trim(), letter, line)?;
         match letter {
             'G' => {
@@ -412,6 +460,18 @@ mod tests {
     }
 
     #[test]
+    fn decimals_are_read_as_the_standard_parser_reads_them() {
+        for text in
+            ["0", "-0.5", "+12.25", "400", "0.05", "123.456789", "-0.000001", "3.14159265358979", "007.50", "1.", ".5"]
+        {
+            assert_eq!(decimal(text), text.parse::<f64>().ok(), "{text}");
+        }
+        assert_eq!(decimal("1.5.5"), None);
+        assert_eq!(decimal("-"), None);
+        assert_eq!(decimal(""), None);
+    }
+
+    #[test]
     fn bad_lines_name_their_line_and_fault() {
         let kind = |lines: &[&str]| run(lines).unwrap_err();
         assert_eq!(kind(&["G1 X1"]), ProgramError { line: 1, kind: ProgramErrorKind::NoFeed });
@@ -422,6 +482,8 @@ mod tests {
         let long = std::format!("G1 X1 F10 {}", "X1 ".repeat(100));
         assert_eq!(kind(&[long.as_str()]).kind, ProgramErrorKind::LineTooLong);
         assert_eq!(kind(&["G1 X1e3 F10"]).kind, ProgramErrorKind::UnknownWord('E'));
+        assert_eq!(kind(&["G1 X12345678901234567890 F10"]).kind, ProgramErrorKind::BadNumber('X'));
+        assert_eq!(kind(&["G1 X. F10"]).kind, ProgramErrorKind::BadNumber('X'));
         assert_eq!(kind(&["G1 X1 (open F10"]).kind, ProgramErrorKind::UnclosedComment);
         assert_eq!(kind(&["G2 X10 F10"]).kind, ProgramErrorKind::BadArc);
         assert_eq!(kind(&["G2 X30 I10 F10"]).kind, ProgramErrorKind::ArcEndOffCircle);

@@ -2,8 +2,9 @@
 //!
 //! If std or alloc reached hexcal-core's dependency tree this binary would not link:
 //! std brings a second `panic_impl` lang item ("duplicate lang item"), and alloc needs a
-//! global allocator ("no global memory allocator found"). It runs a short circle through the
-//! controller (IK, strut-length correction, FK) and exits 0 when every tick succeeded.
+//! global allocator ("no global memory allocator found"). It runs a built-in G-code program
+//! from a built-in parameter block through the controller (interpreter, interpolation, IK,
+//! strut-length correction, FK) and exits 0 when the program reached its end.
 #![no_std]
 #![no_main]
 // The image has to export C symbols for the host's C runtime; no other unsafe code.
@@ -12,7 +13,10 @@
 use core::panic::PanicInfo;
 
 use hexcal_core::correction::StrutCorrection;
-use hexcal_core::{Pose, nominal};
+use hexcal_core::nominal;
+use hexcal_firmware_sim::controller::SERVO_RATE_HZ;
+use hexcal_firmware_sim::gcode::{Interpreter, Segment};
+use hexcal_firmware_sim::interpolate::{pose_at, ticks};
 use hexcal_firmware_sim::{Controller, ParameterBlock};
 
 #[link(name = "c")]
@@ -27,6 +31,19 @@ fn panic(_: &PanicInfo<'_>) -> ! {
 #[unsafe(no_mangle)]
 pub extern "C" fn rust_eh_personality() {}
 
+/// The built-in program: a move out, a full 150 mm circle, an orientation change, a dwell and
+/// home again (the G-code subset of `hexcal_firmware_sim::gcode`).
+const PROGRAM: &str = "\
+G21 G90 G17 (built-in program)
+G0 X0 Y0 Z400
+G1 X150 F6000
+G2 X150 Y0 I-150 J0
+G1 A5 B-5 C10 F3000
+G4 P0.05
+G0 X0 Y0 Z400 A0 B0 C0
+M2
+";
+
 fn run() -> Option<()> {
     let block = ParameterBlock {
         hexapod: nominal::hexapod::<f32>(),
@@ -35,13 +52,19 @@ fn run() -> Option<()> {
     let bytes = block.encode();
     let mut controller: Controller<16> = Controller::new(nominal::home_pose());
     controller.load_parameters(&bytes).ok()?;
-    for k in 0..360 {
-        let a = (k as f32).to_radians();
-        let target = Pose::from_xyz_abc_deg(150.0 * libm::cosf(a), 150.0 * libm::sinf(a), 400.0, 0.0, 0.0, 0.0).ok()?;
-        controller.enqueue(target).ok()?;
-        controller.tick(&[20.0; 6], |cmd| cmd.sensor_mm).ok()?;
+    let mut interpreter = Interpreter::new([0.0, 0.0, 400.0, 0.0, 0.0, 0.0]);
+    for (i, line) in PROGRAM.lines().enumerate() {
+        let Some(seg) = interpreter.read(i + 1, line).ok()? else { continue };
+        if seg == Segment::End {
+            return Some(());
+        }
+        let n = ticks(&seg, SERVO_RATE_HZ);
+        for k in 1..=n {
+            controller.enqueue(pose_at::<f32>(&seg, k, n).ok()?).ok()?;
+            controller.tick(&[20.0; 6], |cmd| cmd.sensor_mm).ok()?;
+        }
     }
-    Some(())
+    None
 }
 
 /// C entry point.

@@ -6,8 +6,9 @@ use std::hint::black_box;
 
 use hexcal_core::correction::StrutCorrection;
 use hexcal_core::nominal;
-use hexcal_firmware_sim::ParameterBlock;
 use hexcal_firmware_sim::checked;
+use hexcal_firmware_sim::gcode::Interpreter;
+use hexcal_firmware_sim::{Controller, ParameterBlock};
 
 fn main() {
     let hex = black_box(nominal::hexapod::<f32>());
@@ -19,13 +20,27 @@ fn main() {
     };
     let cmd = checked::command(&correction, &hex, &pose, &[20.0; 6]);
     let fk = checked::forward(&hex, &lengths, &pose);
-    let block = ParameterBlock { hexapod: hex, correction }.encode();
+    let readings = checked::lengths_from_readings(&correction, &hex, &[0.0; 6], &[20.0; 6]);
+    let params = ParameterBlock { hexapod: hex, correction };
+    let block = checked::encode(black_box(&params));
     let decoded = checked::decode(black_box(&block));
+    let mut controller: Controller<16> = Controller::new(pose);
+    let loaded = controller.load_parameters(&block).is_ok();
+    let ticked = checked::tick(&mut controller, &[20.0; 6]);
+    let mut interpreter = Interpreter::new([0.0, 0.0, 400.0, 0.0, 0.0, 0.0]);
+    let line = checked::read_line(&mut interpreter, 1, black_box("G1 X10 F1000"));
+    let target = match line {
+        Ok(Some(seg)) => checked::pose_at(&seg, 1, checked::ticks(&seg)).is_ok(),
+        _ => false,
+    };
     println!(
-        "no-panic entry points linked: IK {:?}, correction {:?}, FK {:?}, decode {:?}",
+        "no-panic entry points linked: IK {:?}, correction {:?}, FK {:?}, readings {:?}, decode {:?}, tick {:?}, program {:?}",
         ik.is_ok(),
         cmd.is_ok(),
         fk.map(|s| s.iterations),
-        decoded.is_ok()
+        readings.is_ok(),
+        decoded.is_ok(),
+        loaded && ticked.is_ok(),
+        target
     );
 }
