@@ -13,40 +13,14 @@ use crate::output::error::OutputError;
 use crate::procedure::budget::NoErrors;
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
+use crate::program::intake::dataset::{DatasetHome, DatasetPoint, DatasetSpindle, DatasetSweep};
 
 fn xyz(p: &Point3<f64>) -> [f64; 3] {
     [p.x, p.y, p.z]
 }
 
-#[derive(Serialize)]
-struct Point {
-    station: u8,
-    xyz_mm: [f64; 3],
-}
-
-fn point(m: &Measured<f64>) -> Point {
-    Point { station: m.station, xyz_mm: xyz(&m.point) }
-}
-
-#[derive(Serialize)]
-struct Sweep {
-    station: u8,
-    strut_points_mm: [[f64; 3]; 2],
-    platform_points_mm: [[f64; 3]; 3],
-}
-
-#[derive(Serialize)]
-struct Spindle {
-    station: u8,
-    platform_points_mm: [[f64; 3]; 3],
-    gauge_points_mm: Vec<[f64; 3]>,
-    fixture_offset_mm: f64,
-}
-
-#[derive(Serialize)]
-struct Home {
-    station: u8,
-    platform_points_mm: [[f64; 3]; 3],
+fn point(m: &Measured<f64>) -> DatasetPoint {
+    DatasetPoint { station: usize::from(m.station), xyz_mm: xyz(&m.point) }
 }
 
 #[derive(Serialize)]
@@ -55,12 +29,12 @@ struct Dataset<'a> {
     units: &'static str,
     machine: &'a str,
     stations_r_gauge_points_mm: Vec<[[f64; 3]; 3]>,
-    table_points: Vec<Point>,
-    x_axis_points: Vec<Point>,
-    origin: Option<Point>,
-    sweeps: Vec<Vec<Sweep>>,
-    spindle: Option<Spindle>,
-    home: Vec<Home>,
+    table_points: Vec<DatasetPoint>,
+    x_axis_points: Vec<DatasetPoint>,
+    origin: Option<DatasetPoint>,
+    sweeps: Vec<Vec<DatasetSweep>>,
+    spindle: Option<DatasetSpindle>,
+    home: Vec<DatasetHome>,
     true_parameters: Vec<(String, f64)>,
     budget: &'a Budget,
     procedure: Procedure,
@@ -190,16 +164,16 @@ fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, 
             .iter()
             .map(|s| {
                 s.iter()
-                    .map(|p| Sweep {
-                        station: p.station,
+                    .map(|p| DatasetSweep {
+                        station: usize::from(p.station),
                         strut_points_mm: p.strut_points.map(|q| xyz(&q)),
                         platform_points_mm: p.platform_points.map(|q| xyz(&q)),
                     })
                     .collect()
             })
             .collect(),
-        spindle: input.spindle.as_ref().map(|s| Spindle {
-            station: s.station,
+        spindle: input.spindle.as_ref().map(|s| DatasetSpindle {
+            station: usize::from(s.station),
             platform_points_mm: s.platform_points.map(|q| xyz(&q)),
             gauge_points_mm: s.gauge_points.iter().map(xyz).collect(),
             fixture_offset_mm: s.fixture_offset_mm,
@@ -207,7 +181,10 @@ fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, 
         home: input
             .home
             .iter()
-            .map(|h| Home { station: h.station, platform_points_mm: h.platform_points.map(|q| xyz(&q)) })
+            .map(|h| DatasetHome {
+                station: usize::from(h.station),
+                platform_points_mm: h.platform_points.map(|q| xyz(&q)),
+            })
             .collect(),
         true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::machine::params::name(i), *v)).collect(),
         budget: &config.budget,

@@ -4,46 +4,62 @@
 
 use std::path::Path;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::{IntakeError, Reading, read_bounded};
 use crate::program::Role;
 
-#[derive(Deserialize)]
-struct Point {
-    station: usize,
-    xyz_mm: [f64; 3],
+/// A reading with its station, as a dataset lists it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DatasetPoint {
+    /// The station that measured it.
+    pub station: usize,
+    /// Its coordinates in that station's frame, mm.
+    pub xyz_mm: [f64; 3],
 }
 
-#[derive(Deserialize)]
-struct Sweep {
-    station: usize,
-    strut_points_mm: [[f64; 3]; 2],
-    platform_points_mm: [[f64; 3]; 3],
+/// One sweep pause as a dataset lists it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DatasetSweep {
+    /// The station.
+    pub station: usize,
+    /// The two strut gauge points, mm.
+    pub strut_points_mm: [[f64; 3]; 2],
+    /// The three platform gauge points, mm.
+    pub platform_points_mm: [[f64; 3]; 3],
 }
 
-#[derive(Deserialize)]
-struct Spindle {
-    station: usize,
-    platform_points_mm: [[f64; 3]; 3],
-    gauge_points_mm: Vec<[f64; 3]>,
+/// The spindle circle as a dataset lists it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DatasetSpindle {
+    /// The station.
+    pub station: usize,
+    /// The platform gauge points while the spindle turned, mm.
+    pub platform_points_mm: [[f64; 3]; 3],
+    /// The gauge point at each stop, mm.
+    pub gauge_points_mm: Vec<[f64; 3]>,
+    /// The gauge point's distance from the nose along the axis, mm.
+    pub fixture_offset_mm: f64,
 }
 
-#[derive(Deserialize)]
-struct Home {
-    station: usize,
-    platform_points_mm: [[f64; 3]; 3],
+/// One home repeat as a dataset lists it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DatasetHome {
+    /// The station.
+    pub station: usize,
+    /// The platform gauge points, mm.
+    pub platform_points_mm: [[f64; 3]; 3],
 }
 
 #[derive(Deserialize)]
 struct Dataset {
     stations_r_gauge_points_mm: Vec<[[f64; 3]; 3]>,
-    table_points: Vec<Point>,
-    x_axis_points: Vec<Point>,
-    origin: Option<Point>,
-    sweeps: Vec<Vec<Sweep>>,
-    spindle: Option<Spindle>,
-    home: Vec<Home>,
+    table_points: Vec<DatasetPoint>,
+    x_axis_points: Vec<DatasetPoint>,
+    origin: Option<DatasetPoint>,
+    sweeps: Vec<Vec<DatasetSweep>>,
+    spindle: Option<DatasetSpindle>,
+    home: Vec<DatasetHome>,
 }
 
 /// Whether `text` looks like a dataset (a JSON object) rather than a CSV.
