@@ -340,6 +340,7 @@ pub fn assemble(
         path,
         program,
         points: &points,
+        excluded: &excluded,
         input: DefaultCalibrationInput::new(),
         kept: Kept::default(),
         left_out,
@@ -396,6 +397,8 @@ struct InputBuilder<'a> {
     path: &'a Path,
     program: &'a Program,
     points: &'a BTreeMap<Role, UsedPoint>,
+    /// The points and groups `--exclude` removed (already noted in `left_out`).
+    excluded: &'a BTreeSet<Role>,
     input: DefaultCalibrationInput<f64>,
     kept: Kept,
     left_out: Vec<String>,
@@ -478,12 +481,8 @@ impl InputBuilder<'_> {
                     out.push(Measured { station: p.station as u8, point: p.point });
                     kept.push(i);
                 }
-                None => {
-                    let name = role(i).name();
-                    if !self.left_out.iter().any(|l| l.starts_with(&format!("{name}:"))) {
-                        self.left_out.push(format!("{name}: not measured"));
-                    }
-                }
+                None if self.excluded.contains(&role(i)) => {}
+                None => self.left_out.push(format!("{}: not measured", role(i).name())),
             }
         }
         (out, kept)
@@ -532,7 +531,7 @@ impl InputBuilder<'_> {
                         push(self.path, &mut self.input.sweeps[strut], sweep, "sweep")?;
                         kept.push(pose);
                     }
-                    None if self.left_out.iter().any(|l| l.starts_with(&format!("{what}:"))) => {}
+                    None if self.excluded.contains(&Role::SweepPlatform { strut, pose, point: 0 }) => {}
                     None => self.left_out.push(format!("{what}: not measured")),
                 }
             }
@@ -576,7 +575,7 @@ impl InputBuilder<'_> {
                     push(self.path, &mut self.input.home, h, "home")?;
                     self.kept.home.push(repeat);
                 }
-                None if self.left_out.iter().any(|l| l.starts_with(&format!("{what}:"))) => {}
+                None if self.excluded.contains(&Role::Home { repeat, point: 0 }) => {}
                 None => self.left_out.push(format!("{what}: not measured")),
             }
         }
