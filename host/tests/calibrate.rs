@@ -384,6 +384,17 @@ fn repeated_points_are_averaged_with_their_spread_reported() {
     assert!(out.contains("1 points measured more than once (means used; largest spread 10.00 µm)"), "{out}");
     let json = std::fs::read_to_string(d.join("a/calibration.json")).unwrap();
     assert!(json.contains("\"name\": \"TABLE.05\"") && json.contains("\"count\": 3"), "{json}");
+    // An excluded point is reported once, as excluded; a point never measured as not measured.
+    let without: String = good.lines().filter(|l| !l.starts_with("XAXIS.02,")).map(|l| format!("{l}\n")).collect();
+    std::fs::write(&csv, without).unwrap();
+    let (ok, out, err) =
+        hexcal(&["calibrate", s(&csv), "--out", s(&d.join("b")), "--no-monte-carlo", "--exclude", "TABLE.03"]);
+    assert!(ok, "{err}");
+    assert_eq!(out.matches("TABLE.03").count(), 1, "{out}");
+    assert!(
+        out.contains("left out: TABLE.03: excluded (--exclude)") && out.contains("left out: XAXIS.02: not measured"),
+        "{out}"
+    );
 }
 
 #[test]
