@@ -305,10 +305,16 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
         .spawn()
         .unwrap();
     // Kill once the first chunk of 16,384 trials is on disk in every stream: acceptance.bin,
-    // flushed last, has 63 figures (504 bytes) a row.
-    let chunk_bytes = 40 + 16_384 * 504;
+    // flushed last, has the figure count of its header (bytes 12–15) a row.
     let started = std::time::Instant::now();
     let partial = killed.join("acceptance.bin.partial");
+    let mut header = Vec::new();
+    while header.len() < 16 && started.elapsed().as_secs() < 120 {
+        header = std::fs::read(&partial).unwrap_or_default();
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let figures = u64::from(u32::from_le_bytes([header[12], header[13], header[14], header[15]]));
+    let chunk_bytes = 40 + 16_384 * 8 * figures;
     while std::fs::metadata(&partial).map_or(0, |m| m.len()) < chunk_bytes && started.elapsed().as_secs() < 120 {
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
@@ -456,11 +462,26 @@ fn a_full_disk_leaves_no_file_that_looks_complete_and_the_run_resumes() {
     for name in ["summary.json", "trials.bin", "parameters.csv", "correlation.csv"] {
         assert_eq!(std::fs::read(dir.join(name)).unwrap(), std::fs::read(whole.join(name)).unwrap(), "{name}");
     }
-    // The raw streams fit but the summary does not: it stays partial, the run `running`.
+    // The raw streams (at most 83 KB for 100 trials) fit but the summary (about 320 KB) does
+    // not: it stays partial, the run `running`.
     let dir = temp("full-b");
     let _ = std::fs::remove_dir_all(&dir);
     let (ok, err) =
-        hexcal_limited(60, &["simulate", "--trials", "100", "--no-contributions", "--out", dir.to_str().unwrap()]);
+        hexcal_limited(120, &["simulate", "--trials", "100", "--no-contributions", "--out", dir.to_str().unwrap()]);
     assert!(!ok && err.contains("summary.json.partial"), "{err}");
     nothing_looks_complete(&dir);
+}
+
+#[test]
+fn the_iso_9283_figures_are_written_with_their_units() {
+    let out = temp("iso9283");
+    let _ = std::fs::remove_dir_all(&out);
+    let (ok, stdout, err) =
+        hexcal(&["simulate", "--trials", "40", "--no-contributions", "--out", out.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("pose_P5.RP_c_rad") && stdout.contains("µrad for _rad"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("acceptance.csv")).unwrap();
+    assert!(csv.contains("calibrated,pose_P1.AP,mm,40,") && csv.contains("nominal,pose_P3.AP_b_rad,rad,40,"), "{csv}");
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"pose_P2.RP\""), "summary.json lacks the pose figures");
 }

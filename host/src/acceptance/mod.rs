@@ -13,6 +13,7 @@
 mod circular;
 mod error;
 mod path;
+pub mod pose;
 mod positioning;
 
 pub use circular::{CircleFigures, circle_figures};
@@ -50,6 +51,8 @@ pub struct Acceptance {
     circles: Vec<(usize, bool, TestPath)>,
     /// One path per axis: the targets run up then down, `runs` times.
     axes: Vec<(usize, TestPath)>,
+    /// The ISO 9283 pose test, when the machine file asks for it.
+    pose_test: Option<pose::PoseTestPath>,
     config: Tests,
     correction: StrutCorrection<f64>,
 }
@@ -67,6 +70,9 @@ pub fn test_starts(tests: &Tests) -> Vec<(String, usize)> {
     for axis in ["X", "Y", "Z"] {
         out.push((format!("axis_{axis}"), at));
         at += 5 + tests.linear_targets;
+    }
+    if tests.pose_test.is_some() {
+        out.push(("pose_test".into(), at));
     }
     out
 }
@@ -88,7 +94,7 @@ pub fn not_run<'a>(
 }
 
 /// Names of the per-trial figures, in the order [`Acceptance::run`] returns them; lengths in
-/// mm.
+/// mm, names ending `_rad` in radians ([`figure_unit`]).
 #[must_use]
 pub fn figure_names(tests: &Tests) -> Vec<String> {
     let mut names = Vec::new();
@@ -106,7 +112,18 @@ pub fn figure_names(tests: &Tests) -> Vec<String> {
             names.push(format!("axis_{axis}.mean_error_{i}"));
         }
     }
+    if tests.pose_test.is_some() {
+        for k in 1..=5 {
+            names.extend(pose::FIGURE_NAMES.iter().map(|f| format!("pose_P{k}.{f}")));
+        }
+    }
     names
+}
+
+/// The unit of figure `name`: "rad" for names ending `_rad`, else "mm".
+#[must_use]
+pub fn figure_unit(name: &str) -> &'static str {
+    if name.ends_with("_rad") { "rad" } else { "mm" }
 }
 
 /// "XY", "YZ" or "ZX".
@@ -155,7 +172,8 @@ impl Acceptance {
             })
             .collect::<Result<_, _>>()?;
         let correction = StrutCorrection::ideal(truth.stroke)?;
-        Ok(Self { circles, axes, config: tests.clone(), correction })
+        let pose_test = tests.pose_test.as_ref().map(|t| pose::PoseTestPath::new(truth, t)).transpose()?;
+        Ok(Self { circles, axes, pose_test, config: tests.clone(), correction })
     }
 
     /// The circular tests' nominal radius, mm.
@@ -168,13 +186,16 @@ impl Acceptance {
     #[must_use]
     pub fn circles_only(mut self) -> Self {
         self.axes.clear();
+        self.pose_test = None;
         self
     }
 
     /// Number of figures [`Acceptance::run`] returns.
     #[must_use]
     pub fn figure_count(&self) -> usize {
-        5 * self.config.ball_bar.len() + self.axes.len() * (5 + self.config.linear_targets)
+        5 * self.config.ball_bar.len()
+            + self.axes.len() * (5 + self.config.linear_targets)
+            + self.pose_test.as_ref().map_or(0, |_| 5 * pose::FIGURES_PER_POSE)
     }
 
     /// Runs every test with the controller's `model` on the true machine, errors from `draw`.
@@ -236,6 +257,12 @@ impl Acceptance {
             let f = axis_figures(&path.targets_mm, &measured, self.config.linear_targets, self.config.linear_runs);
             figures.extend([f.accuracy_mm, f.repeatability_mm, f.reversal_mm, f.systematic_mm, f.mean_error_range_mm]);
             figures.extend(&f.mean_error_mm);
+        }
+        if let Some(p) = &self.pose_test {
+            match p.run(truth, model, &self.correction, draw) {
+                Ok(f) => figures.extend(f),
+                Err(_) => figures.extend(std::iter::repeat_n(f64::NAN, 5 * pose::FIGURES_PER_POSE)),
+            }
         }
         (figures, trace_out)
     }

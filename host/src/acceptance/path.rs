@@ -23,7 +23,7 @@ pub struct PathPoint {
 }
 
 impl PathPoint {
-    fn new(truth: &Machine, pose: Pose<f64>) -> Result<Self, AcceptanceError> {
+    pub(crate) fn new(truth: &Machine, pose: Pose<f64>) -> Result<Self, AcceptanceError> {
         let (l, j) = lengths_and_jacobian(&truth.hexapod, &pose);
         let inv = j.try_inverse().ok_or(AcceptanceError::SingularPath)?;
         Ok(Self { pose, true_lengths_mm: l.into(), nose_per_length: inv.fixed_rows::<3>(0).into_owned() })

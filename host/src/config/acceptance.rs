@@ -27,6 +27,24 @@ pub struct BallBar {
     pub centre_mm: [f64; 3],
 }
 
+/// The pose accuracy and repeatability test of ISO 9283 (docs/ACCEPTANCE.md): five poses in
+/// a cube, P1 at its centre and P2–P5 on its diagonal plane at 10 % of the cube's diagonal
+/// from the corners, each approached `cycles` times.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseTest {
+    /// The cube's centre (P1) in M, mm.
+    #[serde(deserialize_with = "super::exact::array")]
+    pub cube_centre_mm: [f64; 3],
+    /// The cube's edge, mm.
+    pub cube_side_mm: f64,
+    /// Approaches of each pose per trial (ISO 9283: 30).
+    pub cycles: usize,
+}
+
+/// Most approaches per pose: ISO 9283 asks for 30.
+pub const MAX_POSE_CYCLES: usize = 200;
+
 /// The acceptance tests.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -51,6 +69,9 @@ pub struct Tests {
     pub interferometer_a_mm: f64,
     /// Laser interferometer: term proportional to the measured distance, mm per metre.
     pub interferometer_b_mm_per_m: f64,
+    /// The ISO 9283 pose test; a machine file without this table does not run it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pose_test: Option<PoseTest>,
 }
 
 impl Default for Tests {
@@ -71,6 +92,7 @@ impl Default for Tests {
             linear_runs: 5,
             interferometer_a_mm: 0.0005,
             interferometer_b_mm_per_m: 0.0005,
+            pose_test: Some(PoseTest { cube_centre_mm: [0.0, 0.0, home], cube_side_mm: 300.0, cycles: 30 }),
         }
     }
 }
@@ -119,6 +141,19 @@ impl Tests {
         ];
         if !bounds.iter().all(|v| v.is_finite() && *v >= 0.0) {
             return Err(invalid("tests", "instrument bounds and travels must be finite and ≥ 0"));
+        }
+        let Some(p) = &self.pose_test else { return Ok(()) };
+        if !(p.cube_side_mm.is_finite() && p.cube_side_mm > 0.0) {
+            return Err(invalid("tests.pose_test.cube_side_mm", "must be a positive length in mm"));
+        }
+        if !p.cube_centre_mm.iter().all(|v| v.is_finite()) {
+            return Err(invalid("tests.pose_test.cube_centre_mm", "must be finite"));
+        }
+        if p.cycles < 2 || p.cycles > MAX_POSE_CYCLES {
+            return Err(invalid(
+                "tests.pose_test.cycles",
+                format!("is {}; between 2 (a repeatability needs two) and {MAX_POSE_CYCLES}", p.cycles),
+            ));
         }
         Ok(())
     }

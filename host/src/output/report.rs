@@ -102,7 +102,7 @@ pub fn render_acceptance(a: &AcceptanceReport, contributions: Option<&Contributi
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "Acceptance tests (ISO 230-4 circular, ISO 230-2 linear), µm: {} calibrated trials, {} with the nominal model ({} failed)",
+        "Acceptance tests (ISO 230-4 circular, ISO 230-2 linear, ISO 9283 pose), µm (µrad for _rad): {} calibrated trials, {} with the nominal model ({} failed)",
         a.calibrated.first().map_or(0, |s| s.trials),
         a.nominal_trials,
         a.nominal_failures
@@ -133,16 +133,17 @@ pub fn render_acceptance(a: &AcceptanceReport, contributions: Option<&Contributi
         });
         let (si, sm) =
             shares.map_or(("-".to_string(), "-".to_string()), |(i, m)| (format!("{i:.0}"), format!("{m:.0}")));
+        let k = if crate::acceptance::figure_unit(name) == "rad" { 1e6 } else { 1e3 };
         let _ = writeln!(
             out,
             "{:<32} {:>9.2} {:>9.2} {:>9.2}   {:>9.2} {:>9.2} {:>9.2}   {:>8} {:>8}",
             name,
-            c.mean * 1e3,
-            c.std * 1e3,
-            c.p95 * 1e3,
-            n.mean * 1e3,
-            n.std * 1e3,
-            n.p95 * 1e3,
+            c.mean * k,
+            c.std * k,
+            c.p95 * k,
+            n.mean * k,
+            n.std * k,
+            n.p95 * k,
             si,
             sm
         );

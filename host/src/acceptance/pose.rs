@@ -1,0 +1,167 @@
+//! The pose accuracy and repeatability test of ISO 9283 (docs/ACCEPTANCE.md).
+//!
+//! Five poses, all at zero orientation: P1 at the centre of a cube, P2–P5 on the cube's
+//! diagonal plane through the corners (−,−,−), (+,+,−), (+,+,+), (−,−,+), each 10 % of the
+//! cube's diagonal from its corner. Each pose is approached `cycles` times; every approach
+//! draws the machine's strut errors afresh, as the other tests do. The model has no
+//! hysteresis, so the direction of approach does not change the result.
+//!
+//! Per pose, from the attained positions xᵢ and orientations (a, b, c)ᵢ (small rotations about
+//! M's x, y, z): AP = |x̄ − x_c|, RP = l̄ + 3·S_l with lᵢ = |xᵢ − x̄|; AP_a = ā − a_c and
+//! RP_a = 3·S_a (and so for b, c), with S the sample standard deviation.
+
+use hexcal_core::Hexapod;
+use hexcal_core::correction::StrutCorrection;
+use hexcal_core::kinematics::lengths_and_jacobian;
+use nalgebra::{Matrix3x6, Vector3, Vector6};
+
+use super::error::AcceptanceError;
+use super::path::PathPoint;
+use crate::config::PoseTest;
+use crate::machine::Machine;
+use crate::procedure::budget::Draw;
+
+/// Figures per pose, in order: AP, RP (mm), AP_a, AP_b, AP_c, RP_a, RP_b, RP_c (rad).
+pub const FIGURES_PER_POSE: usize = 8;
+/// The figure names per pose (suffix `_rad`: radians, else mm).
+pub const FIGURE_NAMES: [&str; FIGURES_PER_POSE] =
+    ["AP", "RP", "AP_a_rad", "AP_b_rad", "AP_c_rad", "RP_a_rad", "RP_b_rad", "RP_c_rad"];
+
+/// The five poses' positions in M for `test`, mm.
+#[must_use]
+pub fn pose_positions(test: &PoseTest) -> [Vector3<f64>; 5] {
+    let c = Vector3::from(test.cube_centre_mm);
+    let h = test.cube_side_mm / 2.0;
+    let corners = [[-1.0, -1.0, -1.0], [1.0, 1.0, -1.0], [1.0, 1.0, 1.0], [-1.0, -1.0, 1.0]];
+    let mut out = [c; 5];
+    for (slot, k) in out.iter_mut().skip(1).zip(corners) {
+        // 10 % of the diagonal from the corner is 20 % of the way from the corner to the centre.
+        *slot = c + Vector3::from(k) * h * 0.8;
+    }
+    out
+}
+
+/// One pose of the test: the path point (position sensitivity) and the true machine's
+/// orientation change per mm of each strut (the rotation rows of J⁻¹).
+#[derive(Clone, Debug, PartialEq)]
+struct PosePoint {
+    point: PathPoint,
+    turn_per_length: Matrix3x6<f64>,
+}
+
+/// The planned test.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseTestPath {
+    poses: Vec<PosePoint>,
+    cycles: usize,
+}
+
+impl PoseTestPath {
+    /// Plans `test` on the true machine.
+    ///
+    /// # Errors
+    /// A pose where the true machine's Jacobian is singular.
+    pub fn new(truth: &Machine, test: &PoseTest) -> Result<Self, AcceptanceError> {
+        let poses = pose_positions(test)
+            .iter()
+            .map(|p| {
+                let pose = hexcal_core::Pose::from_xyz_abc_rad(p.x, p.y, p.z, 0.0, 0.0, 0.0)?;
+                let (_, j) = lengths_and_jacobian(&truth.hexapod, &pose);
+                let inv = j.try_inverse().ok_or(AcceptanceError::SingularPath)?;
+                Ok(PosePoint {
+                    point: PathPoint::new(truth, pose)?,
+                    turn_per_length: inv.fixed_rows::<3>(3).into_owned(),
+                })
+            })
+            .collect::<Result<_, AcceptanceError>>()?;
+        Ok(Self { poses, cycles: test.cycles })
+    }
+
+    /// The figures of one trial (5 × [`FIGURES_PER_POSE`]) with the controller's `model` on
+    /// the true machine.
+    ///
+    /// # Errors
+    /// A command outside the stroke.
+    pub fn run(
+        &self,
+        truth: &Machine,
+        model: &Hexapod<f64>,
+        correction: &StrutCorrection<f64>,
+        draw: &mut impl Draw,
+    ) -> Result<Vec<f64>, AcceptanceError> {
+        let mut out = Vec::with_capacity(5 * FIGURES_PER_POSE);
+        let l0 = truth.hexapod.initial_lengths_mm();
+        let mut positions = Vec::with_capacity(self.cycles);
+        let mut turns = Vec::with_capacity(self.cycles);
+        for p in &self.poses {
+            let pose = p.point.pose;
+            let command = correction.command(model, &pose, &[correction.reference_temperature_c(); 6])?;
+            positions.clear();
+            turns.clear();
+            for _ in 0..self.cycles {
+                let dl = Vector6::from_fn(|i, _| {
+                    l0[i] + command.displacements_mm[i] + draw.strut_mm() - p.point.true_lengths_mm[i]
+                });
+                positions.push(pose.position_mm() + p.point.nose_per_length * dl);
+                turns.push(p.turn_per_length * dl);
+            }
+            out.extend(pose_figures(&pose.position_mm(), &positions, &turns));
+        }
+        Ok(out)
+    }
+}
+
+/// Mean and sample standard deviation.
+fn mean_std(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+    let n = v.clone().count() as f64;
+    let mean = v.clone().sum::<f64>() / n;
+    let ss: f64 = v.map(|x| (x - mean) * (x - mean)).sum();
+    (mean, (ss / (n - 1.0)).sqrt())
+}
+
+/// The ISO 9283 figures of one pose from its attained positions and orientations (commanded
+/// orientation zero): AP, RP, AP_a, AP_b, AP_c, RP_a, RP_b, RP_c.
+#[must_use]
+pub fn pose_figures(commanded: &Vector3<f64>, positions: &[Vector3<f64>], turns: &[Vector3<f64>]) -> [f64; 8] {
+    let n = positions.len() as f64;
+    let centre = positions.iter().fold(Vector3::zeros(), |a, p| a + p) / n;
+    let ap = (centre - commanded).norm();
+    let (l_mean, l_std) = mean_std(positions.iter().map(|p| (p - centre).norm()));
+    let axis = |k: usize| mean_std(turns.iter().map(move |t| t[k]));
+    let [(a, sa), (b, sb), (c, sc)] = [axis(0), axis(1), axis(2)];
+    [ap, l_mean + 3.0 * l_std, a, b, c, 3.0 * sa, 3.0 * sb, 3.0 * sc]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cube_poses_sit_where_iso_9283_puts_them() {
+        let test = PoseTest { cube_centre_mm: [0.0, 0.0, 400.0], cube_side_mm: 300.0, cycles: 30 };
+        let p = pose_positions(&test);
+        assert_eq!(p[0], Vector3::new(0.0, 0.0, 400.0));
+        let diagonal = 300.0 * 3.0_f64.sqrt();
+        let corner = Vector3::new(-150.0, -150.0, 250.0);
+        assert!(((p[1] - corner).norm() - 0.1 * diagonal).abs() < 1e-12);
+        assert!((p[3] - Vector3::new(120.0, 120.0, 520.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn figures_of_known_cycles() {
+        // Attained positions offset by (3, 4, 0) µm from the command, spread ±1 µm along x in
+        // alternation: AP = 5 µm; lᵢ = 1 µm each, so S_l = 0 and RP = 1 µm.
+        let c = Vector3::new(10.0, 20.0, 400.0);
+        let positions: Vec<Vector3<f64>> =
+            (0..30).map(|i| c + Vector3::new(0.003 + if i % 2 == 0 { 0.001 } else { -0.001 }, 0.004, 0.0)).collect();
+        // Orientation about x: 2 µrad mean, ±1 µrad in alternation (S = 1.017 µrad for 30).
+        let turns: Vec<Vector3<f64>> =
+            (0..30).map(|i| Vector3::new(2e-6 + if i % 2 == 0 { 1e-6 } else { -1e-6 }, 0.0, -5e-6)).collect();
+        let f = pose_figures(&c, &positions, &turns);
+        assert!((f[0] - 0.005).abs() < 1e-12, "AP {}", f[0]);
+        assert!((f[1] - 0.001).abs() < 1e-12, "RP {}", f[1]);
+        assert!((f[2] - 2e-6).abs() < 1e-15 && f[3].abs() < 1e-18 && (f[4] + 5e-6).abs() < 1e-15);
+        let s = (30.0 / 29.0_f64).sqrt() * 1e-6;
+        assert!((f[5] - 3.0 * s).abs() < 1e-15 && f[6] == 0.0 && f[7].abs() < 1e-18);
+    }
+}
