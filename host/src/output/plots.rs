@@ -46,19 +46,20 @@ where
         }
         let picks: Vec<usize> =
             a.names.iter().enumerate().filter(|(_, n)| n.ends_with(".G_cw")).map(|(i, _)| i).collect();
-        let mut values = Vec::with_capacity(picks.len());
+        // One column in memory at a time: each is binned, then dropped.
+        let mut binned = Vec::with_capacity(picks.len());
         for k in &picks {
-            values.push((*k, columns.figure(*k)?));
+            binned.push((*k, histogram_bins(columns.figure(*k)?)));
         }
         let path = dir.join("histogram_circular_deviation.svg");
-        place(&path, circular_histograms(&temp(&path), a, &values))?;
+        place(&path, circular_histograms(&temp(&path), a, &binned))?;
     }
-    let mut values = Vec::with_capacity(PARAMETER_PICKS.len());
+    let mut binned = Vec::with_capacity(PARAMETER_PICKS.len());
     for (k, name) in PARAMETER_PICKS {
-        values.push((name, columns.parameter(k)?));
+        binned.push((name, histogram_bins(columns.parameter(k)?)));
     }
     let path = dir.join("histogram_parameters.svg");
-    place(&path, parameter_histograms(&temp(&path), &values))?;
+    place(&path, parameter_histograms(&temp(&path), &binned))?;
     if let Some(c) = &summary.contributions {
         let path = dir.join("contributions.svg");
         place(&path, contributions(&temp(&path), c, summary.acceptance.as_ref()))?;
@@ -185,8 +186,22 @@ fn ballbar(path: &Path, plane: &str, envelopes: &[Envelope]) -> Drawn {
     Ok(())
 }
 
-/// Histogram bins of `values` (µm): (left edge, width, count).
-fn bins(values: &[f64], count: usize) -> Vec<(f64, f64, usize)> {
+/// Bins of a histogram: (left edge, width, count), µm.
+type Bins = Vec<(f64, f64, usize)>;
+
+/// The 40 histogram bins of `column` (mm), scaled to µm in place.
+fn histogram_bins(mut column: Vec<f64>) -> Bins {
+    for v in &mut column {
+        *v *= 1e3;
+    }
+    bins(&column, 40)
+}
+
+/// Histogram bins of `values` (µm): (left edge, width, count); empty for no values.
+fn bins(values: &[f64], count: usize) -> Bins {
+    if values.is_empty() {
+        return Vec::new();
+    }
     let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let width = ((hi - lo) / count as f64).max(1e-12);
@@ -202,13 +217,12 @@ fn histogram(
     area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
     title: &str,
     x_desc: &str,
-    values_um: &[f64],
+    b: &[(f64, f64, usize)],
     marker_um: Option<f64>,
 ) -> Drawn {
-    if values_um.is_empty() {
+    if b.is_empty() {
         return Ok(());
     }
-    let b = bins(values_um, 40);
     let top = b.iter().map(|x| x.2).max().unwrap_or(1) as f64 * 1.1;
     let mut lo = b[0].0;
     let mut hi = b[b.len() - 1].0 + b[b.len() - 1].1;
@@ -247,18 +261,17 @@ fn histogram(
 /// The parameters whose error histograms are drawn: (index, name).
 const PARAMETER_PICKS: [(usize, &str); 4] = [(2, "base0.z"), (20, "platform0.z"), (36, "L0_0"), (44, "nose.z")];
 
-/// Histograms of the clockwise circular deviations; `picks` are (figure index, its values, mm).
-fn circular_histograms(path: &Path, a: &AcceptanceReport, picks: &[(usize, Vec<f64>)]) -> Drawn {
+/// Histograms of the clockwise circular deviations; `picks` are (figure index, its bins).
+fn circular_histograms(path: &Path, a: &AcceptanceReport, picks: &[(usize, Bins)]) -> Drawn {
     let root = SVGBackend::new(path, (500 * picks.len().max(1) as u32, 420)).into_drawing_area();
     root.fill(&WHITE)?;
-    for (area, (k, column)) in root.split_evenly((1, picks.len().max(1))).iter().zip(picks) {
-        let values: Vec<f64> = column.iter().map(|v| v * 1e3).collect();
+    for (area, (k, values)) in root.split_evenly((1, picks.len().max(1))).iter().zip(picks) {
         let name = a.names[*k].replace("circle_", "").replace(".G_cw", "");
         histogram(
             area,
             &format!("Circular deviation G, {name}, clockwise"),
             "G (µm)",
-            &values,
+            values,
             a.nominal.get(*k).map(|s| s.mean * 1e3),
         )?;
     }
@@ -266,13 +279,12 @@ fn circular_histograms(path: &Path, a: &AcceptanceReport, picks: &[(usize, Vec<f
     Ok(())
 }
 
-/// Histograms of the picked parameters' errors; `picks` are (name, its errors, mm).
-fn parameter_histograms(path: &Path, picks: &[(&str, Vec<f64>)]) -> Drawn {
+/// Histograms of the picked parameters' errors; `picks` are (name, its bins).
+fn parameter_histograms(path: &Path, picks: &[(&str, Bins)]) -> Drawn {
     let root = SVGBackend::new(path, (1000, 760)).into_drawing_area();
     root.fill(&WHITE)?;
-    for (area, (name, column)) in root.split_evenly((2, 2)).iter().zip(picks) {
-        let values: Vec<f64> = column.iter().map(|v| v * 1e3).collect();
-        histogram(area, &format!("Error of {name} (recovered − true)"), &format!("{name} error (µm)"), &values, None)?;
+    for (area, (name, values)) in root.split_evenly((2, 2)).iter().zip(picks) {
+        histogram(area, &format!("Error of {name} (recovered − true)"), &format!("{name} error (µm)"), values, None)?;
     }
     root.present()?;
     Ok(())
