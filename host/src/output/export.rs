@@ -13,7 +13,7 @@ use crate::output::error::OutputError;
 use crate::procedure::budget::NoErrors;
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
-use crate::program::intake::dataset::{DatasetHome, DatasetPoint, DatasetSpindle, DatasetSweep};
+use crate::program::intake::dataset::{DatasetHome, DatasetPoint, DatasetReadings, DatasetSpindle, DatasetSweep};
 
 fn xyz(p: &Point3<f64>) -> [f64; 3] {
     [p.x, p.y, p.z]
@@ -28,13 +28,8 @@ struct Dataset<'a> {
     schema: &'static str,
     units: &'static str,
     machine: &'a str,
-    stations_r_gauge_points_mm: Vec<[[f64; 3]; 3]>,
-    table_points: Vec<DatasetPoint>,
-    x_axis_points: Vec<DatasetPoint>,
-    origin: Option<DatasetPoint>,
-    sweeps: Vec<Vec<DatasetSweep>>,
-    spindle: Option<DatasetSpindle>,
-    home: Vec<DatasetHome>,
+    #[serde(flatten)]
+    readings: DatasetReadings,
     true_parameters: Vec<(String, f64)>,
     budget: &'a Budget,
     procedure: Procedure,
@@ -155,6 +150,16 @@ fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, 
         schema: "hexcal-dataset/2",
         units: "mm; every point in the frame of the station that measured it",
         machine: &config.name,
+        readings: readings(input),
+        true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::machine::params::name(i), *v)).collect(),
+        budget: &config.budget,
+        procedure: procedure(data),
+    }
+}
+
+/// The readings of `input`, step by step.
+fn readings(input: &DefaultCalibrationInput<f64>) -> DatasetReadings {
+    DatasetReadings {
         stations_r_gauge_points_mm: input.stations.iter().map(|s| s.map(|p| xyz(&p))).collect(),
         table_points: input.table_points.iter().map(point).collect(),
         x_axis_points: input.x_axis_points.iter().map(point).collect(),
@@ -186,9 +191,6 @@ fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, 
                 platform_points_mm: h.platform_points.map(|q| xyz(&q)),
             })
             .collect(),
-        true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::machine::params::name(i), *v)).collect(),
-        budget: &config.budget,
-        procedure: procedure(data),
     }
 }
 

@@ -70,6 +70,18 @@ fn stated_units(path: &Path, text: &str) -> Result<Option<(Units, usize)>, Intak
     Ok(found)
 }
 
+/// A CSV reader of `text` as both file kinds are read: no header row taken for granted (the
+/// header is checked here), `#` comments, rows of any length (checked here, with the line),
+/// fields trimmed.
+fn reader(text: &str) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes())
+}
+
 /// Reads a measurement CSV, converting to mm.
 ///
 /// # Errors
@@ -119,12 +131,7 @@ pub fn parse(
             });
         }
     };
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .comment(Some(b'#'))
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+    let mut reader = reader(text);
     let mut head: Option<Header> = None;
     let mut out = Vec::new();
     for record in reader.records() {
@@ -188,12 +195,7 @@ fn row(path: &Path, line: usize, h: &Header, record: &csv::StringRecord, units: 
 pub fn read_map(path: &Path) -> Result<std::collections::BTreeMap<String, String>, IntakeError> {
     let text = read_bounded(path)?;
     let bad = |line: usize, reason: String| IntakeError::Map { path: path.into(), line, reason };
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .comment(Some(b'#'))
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+    let mut reader = reader(&text);
     let mut map = std::collections::BTreeMap::new();
     let mut header = false;
     for record in reader.records() {

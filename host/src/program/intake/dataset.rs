@@ -51,15 +51,23 @@ pub struct DatasetHome {
     pub platform_points_mm: [[f64; 3]; 3],
 }
 
-#[derive(Deserialize)]
-struct Dataset {
-    stations_r_gauge_points_mm: Vec<[[f64; 3]; 3]>,
-    table_points: Vec<DatasetPoint>,
-    x_axis_points: Vec<DatasetPoint>,
-    origin: Option<DatasetPoint>,
-    sweeps: Vec<Vec<DatasetSweep>>,
-    spindle: Option<DatasetSpindle>,
-    home: Vec<DatasetHome>,
+/// The readings of a dataset, step by step, each point in its station's frame (mm).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DatasetReadings {
+    /// The three R gauge points as each station measured them.
+    pub stations_r_gauge_points_mm: Vec<[[f64; 3]; 3]>,
+    /// Worktable points.
+    pub table_points: Vec<DatasetPoint>,
+    /// X-axis points.
+    pub x_axis_points: Vec<DatasetPoint>,
+    /// The origin.
+    pub origin: Option<DatasetPoint>,
+    /// Each strut's sweep pauses.
+    pub sweeps: Vec<Vec<DatasetSweep>>,
+    /// The spindle circle.
+    pub spindle: Option<DatasetSpindle>,
+    /// The home repeats.
+    pub home: Vec<DatasetHome>,
 }
 
 /// Whether `text` looks like a dataset (a JSON object) rather than a CSV.
@@ -98,7 +106,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<Reading>, IntakeError> {
     if schema != "hexcal-dataset/1" && schema != "hexcal-dataset/2" {
         return Err(bad(format!("schema `{schema}`; this hexcal reads hexcal-dataset/1 and /2")));
     }
-    let d: Dataset = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
+    let d: DatasetReadings = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
     let mut out = Out { readings: Vec::new() };
     for (station, pts) in d.stations_r_gauge_points_mm.iter().enumerate() {
         for (point, p) in pts.iter().enumerate() {
