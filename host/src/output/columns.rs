@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use hexcal_core::hexapod::PARAMETER_COUNT;
 
 use crate::output::error::OutputError;
-use crate::output::raw::{RAW_MAGIC, RAW_VERSION, RawHeader};
+use crate::output::raw::{RawHeader, parse_header};
 use crate::propagation::columns::Columns;
 use crate::propagation::montecarlo::RESIDUALS;
 
@@ -43,24 +43,7 @@ impl Rows {
         let mut input = BufReader::with_capacity(1 << 20, file);
         let mut head = [0u8; 40];
         input.read_exact(&mut head).map_err(OutputError::io("reading", path))?;
-        let bad = |reason: &'static str| OutputError::Format { path: path.to_path_buf(), reason };
-        if &head[..8] != RAW_MAGIC {
-            return Err(bad("not a hexcal trial file"));
-        }
-        let u32_at = |o: usize| u32::from_le_bytes([head[o], head[o + 1], head[o + 2], head[o + 3]]);
-        let u64_at = |o: usize| {
-            let mut b = [0u8; 8];
-            b.copy_from_slice(&head[o..o + 8]);
-            u64::from_le_bytes(b)
-        };
-        if u32_at(8) != RAW_VERSION {
-            return Err(bad("unsupported version"));
-        }
-        let header =
-            RawHeader { values: u32_at(12), seed: u64_at(16), first_index: u64_at(24), total_trials: u64_at(32) };
-        if header.values as usize != width {
-            return Err(bad("wrong number of values per trial"));
-        }
+        let header = parse_header(path, &head, Some(width))?;
         Ok((Self { input, width, path: path.to_path_buf() }, header))
     }
 

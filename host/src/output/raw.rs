@@ -200,10 +200,14 @@ pub fn read_partial_rows(path: &Path, expect: Option<usize>) -> Result<(RawHeade
     parse_rows(path, expect, true)
 }
 
-fn parse_rows(path: &Path, expect: Option<usize>, allow_cut: bool) -> Result<(RawHeader, Vec<Vec<f64>>), OutputError> {
-    let bytes = std::fs::read(path).map_err(OutputError::io("reading", path))?;
+/// The header at the start of `bytes` (at least its 40 bytes) of the raw file `path`,
+/// checked: magic, version, and a width of `expect` values when given (never 0).
+///
+/// # Errors
+/// [`OutputError::Format`] naming the file.
+pub fn parse_header(path: &Path, bytes: &[u8], expect: Option<usize>) -> Result<RawHeader, OutputError> {
     let bad = |reason: &'static str| OutputError::Format { path: path.to_path_buf(), reason };
-    if bytes.len() < 40 || &bytes[..8] != RAW_MAGIC {
+    if bytes.len() < 40 || bytes.get(..8) != Some(&RAW_MAGIC[..]) {
         return Err(bad("not a hexcal trial file"));
     }
     let u32_at = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().unwrap_or([0; 4]));
@@ -216,6 +220,14 @@ fn parse_rows(path: &Path, expect: Option<usize>, allow_cut: bool) -> Result<(Ra
     if expect.is_some_and(|w| w != width) || width == 0 {
         return Err(bad("wrong number of values per trial"));
     }
+    Ok(header)
+}
+
+fn parse_rows(path: &Path, expect: Option<usize>, allow_cut: bool) -> Result<(RawHeader, Vec<Vec<f64>>), OutputError> {
+    let bytes = std::fs::read(path).map_err(OutputError::io("reading", path))?;
+    let bad = |reason: &'static str| OutputError::Format { path: path.to_path_buf(), reason };
+    let header = parse_header(path, &bytes, expect)?;
+    let width = header.values as usize;
     let body = &bytes[40..];
     let row = 8 * width;
     if body.len() % row != 0 && !allow_cut {
