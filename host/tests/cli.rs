@@ -159,7 +159,7 @@ fn the_documented_csv_headers_are_the_written_ones() {
     let out = temp("headers");
     let (ok, _, err) = hexcal(&["simulate", "--trials", "40", "--no-contributions", "--out", out.to_str().unwrap()]);
     assert!(ok, "{err}");
-    for file in ["parameters.csv", "acceptance.csv"] {
+    for file in ["parameters.csv", "acceptance.csv", "map.csv"] {
         let written = std::fs::read_to_string(out.join(file)).unwrap();
         assert_eq!(written.lines().next().unwrap(), documented(file), "{file}");
     }
@@ -484,4 +484,25 @@ fn the_iso_9283_figures_are_written_with_their_units() {
     assert!(csv.contains("calibrated,pose_P1.AP,mm,40,") && csv.contains("nominal,pose_P3.AP_b_rad,rad,40,"), "{csv}");
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("\"pose_P2.RP\""), "summary.json lacks the pose figures");
+}
+
+#[test]
+fn the_workspace_map_is_written_with_its_worst_pose() {
+    let out = temp("map");
+    let _ = std::fs::remove_dir_all(&out);
+    let (ok, stdout, err) =
+        hexcal(&["simulate", "--trials", "100", "--no-contributions", "--out", out.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("Workspace map: 900 grid poses (0 left out), 100 trials"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2 * 900);
+    assert!(csv.lines().nth(1).unwrap().starts_with("calibrated,-200,-200,250,0,0,0,100,"), "{csv}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let worst = &summary["map"]["calibrated"]["worst_p95_mm"];
+    assert!(worst["value"].as_f64().unwrap() > 0.0 && worst["pose"]["position_mm"].is_array(), "{worst}");
+    for label in ["level", "A+15", "A-15", "B+15", "B-15", "C-30", "C-15", "C+15", "C+30"] {
+        let svg = std::fs::read_to_string(out.join(format!("map_{label}.svg"))).unwrap();
+        assert!(svg.contains("calibrated, z = 550 mm") && svg.contains("nominal, z = 250 mm"), "{label}");
+    }
 }

@@ -12,13 +12,14 @@
 
 mod circular;
 mod error;
+pub mod map;
 mod path;
 pub mod pose;
 mod positioning;
 
 pub use circular::{CircleFigures, circle_figures};
 pub use error::AcceptanceError;
-pub use path::{PathPoint, TestPath};
+pub use path::{PathPoint, PosePoint, TestPath};
 pub use positioning::{AxisFigures, axis_figures};
 
 use hexcal_core::Hexapod;
@@ -53,6 +54,8 @@ pub struct Acceptance {
     axes: Vec<(usize, TestPath)>,
     /// The ISO 9283 pose test, when the machine file asks for it.
     pose_test: Option<pose::PoseTestPath>,
+    /// The workspace map, when the machine file asks for it.
+    map: Option<map::WorkspaceGrid>,
     config: Tests,
     correction: StrutCorrection<f64>,
 }
@@ -173,7 +176,8 @@ impl Acceptance {
             .collect::<Result<_, _>>()?;
         let correction = StrutCorrection::ideal(truth.stroke)?;
         let pose_test = tests.pose_test.as_ref().map(|t| pose::PoseTestPath::new(truth, t)).transpose()?;
-        Ok(Self { circles, axes, pose_test, config: tests.clone(), correction })
+        let map = tests.map.as_ref().map(|g| map::WorkspaceGrid::new(truth, g)).transpose()?;
+        Ok(Self { circles, axes, pose_test, map, config: tests.clone(), correction })
     }
 
     /// The circular tests' nominal radius, mm.
@@ -187,7 +191,21 @@ impl Acceptance {
     pub fn circles_only(mut self) -> Self {
         self.axes.clear();
         self.pose_test = None;
+        self.map = None;
         self
+    }
+
+    /// The planned workspace map, if the machine file asks for one.
+    #[must_use]
+    pub fn map(&self) -> Option<&map::WorkspaceGrid> {
+        self.map.as_ref()
+    }
+
+    /// The controller's strut-length correction the tests command through (ideal sensors,
+    /// reference temperature, the machine's stroke).
+    #[must_use]
+    pub fn correction(&self) -> &StrutCorrection<f64> {
+        &self.correction
     }
 
     /// Number of figures [`Acceptance::run`] returns.

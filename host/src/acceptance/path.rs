@@ -70,6 +70,47 @@ impl PathPoint {
     }
 }
 
+/// A commanded pose with the true machine's orientation change per mm of each strut beside
+/// its position sensitivity: a pose of the ISO 9283 test or of the workspace map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PosePoint {
+    /// The pose, its true lengths and its position sensitivity.
+    pub point: PathPoint,
+    /// The true machine's small rotation (about M's x, y, z, rad) per mm of each strut: the
+    /// rotation rows of J⁻¹ at the pose.
+    pub turn_per_length: Matrix3x6<f64>,
+}
+
+impl PosePoint {
+    /// Plans `pose` on the true machine.
+    ///
+    /// # Errors
+    /// A singular Jacobian of the true machine at the pose.
+    pub fn new(truth: &Machine, pose: Pose<f64>) -> Result<Self, AcceptanceError> {
+        let (l, j) = lengths_and_jacobian(&truth.hexapod, &pose);
+        let inv = j.try_inverse().ok_or(AcceptanceError::SingularPath)?;
+        Ok(Self {
+            point: PathPoint { pose, true_lengths_mm: l.into(), nose_per_length: inv.fixed_rows::<3>(0).into_owned() },
+            turn_per_length: inv.fixed_rows::<3>(3).into_owned(),
+        })
+    }
+
+    /// The strut-length errors of the true machine (true minus planned, mm) when `command`
+    /// (the displacements `model` commands) is run with a fresh strut error per strut.
+    pub fn length_errors(&self, truth: &Machine, displacements_mm: &[f64; 6], draw: &mut impl Draw) -> Vector6<f64> {
+        let l0 = truth.hexapod.initial_lengths_mm();
+        Vector6::from_fn(|i, _| l0[i] + displacements_mm[i] + draw.strut_mm() - self.point.true_lengths_mm[i])
+    }
+
+    /// The tool's position error (mm, in M) and orientation error (small rotation about M's
+    /// axes, rad) for the strut-length errors `dl`, by one Newton step of the true forward
+    /// kinematics.
+    #[must_use]
+    pub fn tool_error(&self, dl: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        (self.point.nose_per_length * dl, self.turn_per_length * dl)
+    }
+}
+
 /// A test's commanded path.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TestPath {

@@ -12,11 +12,10 @@
 
 use hexcal_core::Hexapod;
 use hexcal_core::correction::StrutCorrection;
-use hexcal_core::kinematics::lengths_and_jacobian;
-use nalgebra::{Matrix3x6, Vector3, Vector6};
+use nalgebra::Vector3;
 
 use super::error::AcceptanceError;
-use super::path::PathPoint;
+use super::path::PosePoint;
 use crate::config::PoseTest;
 use crate::machine::Machine;
 use crate::procedure::budget::Draw;
@@ -41,14 +40,6 @@ pub fn pose_positions(test: &PoseTest) -> [Vector3<f64>; 5] {
     out
 }
 
-/// One pose of the test: the path point (position sensitivity) and the true machine's
-/// orientation change per mm of each strut (the rotation rows of J⁻¹).
-#[derive(Clone, Debug, PartialEq)]
-struct PosePoint {
-    point: PathPoint,
-    turn_per_length: Matrix3x6<f64>,
-}
-
 /// The planned test.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PoseTestPath {
@@ -64,15 +55,7 @@ impl PoseTestPath {
     pub fn new(truth: &Machine, test: &PoseTest) -> Result<Self, AcceptanceError> {
         let poses = pose_positions(test)
             .iter()
-            .map(|p| {
-                let pose = hexcal_core::Pose::from_xyz_abc_rad(p.x, p.y, p.z, 0.0, 0.0, 0.0)?;
-                let (_, j) = lengths_and_jacobian(&truth.hexapod, &pose);
-                let inv = j.try_inverse().ok_or(AcceptanceError::SingularPath)?;
-                Ok(PosePoint {
-                    point: PathPoint::new(truth, pose)?,
-                    turn_per_length: inv.fixed_rows::<3>(3).into_owned(),
-                })
-            })
+            .map(|p| PosePoint::new(truth, hexcal_core::Pose::from_xyz_abc_rad(p.x, p.y, p.z, 0.0, 0.0, 0.0)?))
             .collect::<Result<_, AcceptanceError>>()?;
         Ok(Self { poses, cycles: test.cycles })
     }
@@ -90,7 +73,6 @@ impl PoseTestPath {
         draw: &mut impl Draw,
     ) -> Result<Vec<f64>, AcceptanceError> {
         let mut out = Vec::with_capacity(5 * FIGURES_PER_POSE);
-        let l0 = truth.hexapod.initial_lengths_mm();
         let mut positions = Vec::with_capacity(self.cycles);
         let mut turns = Vec::with_capacity(self.cycles);
         for p in &self.poses {
@@ -99,11 +81,10 @@ impl PoseTestPath {
             positions.clear();
             turns.clear();
             for _ in 0..self.cycles {
-                let dl = Vector6::from_fn(|i, _| {
-                    l0[i] + command.displacements_mm[i] + draw.strut_mm() - p.point.true_lengths_mm[i]
-                });
-                positions.push(pose.position_mm() + p.point.nose_per_length * dl);
-                turns.push(p.turn_per_length * dl);
+                let dl = p.length_errors(truth, &command.displacements_mm, draw);
+                let (position, turn) = p.tool_error(&dl);
+                positions.push(pose.position_mm() + position);
+                turns.push(turn);
             }
             out.extend(pose_figures(&pose.position_mm(), &positions, &turns));
         }

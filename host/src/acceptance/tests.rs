@@ -124,3 +124,63 @@ fn an_unreachable_test_is_reported_and_does_not_bias_the_parameters() {
     assert_eq!(bad.figures_not_run[xy], 0);
     assert!(bad.figures[xy].trials == 60 && bad.figures[xy].mean.is_finite());
 }
+
+/// The true machine's strut lengths at `pose` displaced by the twist (dt, dθ).
+fn lengths_at(truth: &Machine, pose: &hexcal_core::Pose<f64>, twist: &[f64; 6]) -> nalgebra::Vector6<f64> {
+    let p = pose.displaced(&Vector3::new(twist[0], twist[1], twist[2]), &Vector3::new(twist[3], twist[4], twist[5]));
+    nalgebra::Vector6::from(hexcal_core::kinematics::inverse(&truth.hexapod, &p).unwrap().lengths_mm)
+}
+
+/// The tool's error (position mm, rotation rad) the Jacobian predicts at `pose` when the
+/// controller's model has base joint `strut` displaced by `delta_mm`: the model commands
+/// lengths shorter by u·δ (u the unit strut vector from the base joint), and the true machine
+/// moves by J⁻¹ of that, J by central differences of the true inverse kinematics.
+fn predicted_error(truth: &Machine, pose: &hexcal_core::Pose<f64>, strut: usize, delta_mm: &Vector3<f64>) -> [f64; 6] {
+    let steps = [1e-3, 1e-3, 1e-3, 1e-6, 1e-6, 1e-6];
+    let mut j = nalgebra::Matrix6::zeros();
+    for (k, h) in steps.iter().enumerate() {
+        let mut twist = [0.0; 6];
+        twist[k] = *h;
+        let plus = lengths_at(truth, pose, &twist);
+        twist[k] = -h;
+        let minus = lengths_at(truth, pose, &twist);
+        j.set_column(k, &((plus - minus) / (2.0 * h)));
+    }
+    let platform = pose.transform_point(&truth.hexapod.platform_joints_s()[strut]);
+    let u = (platform - truth.hexapod.base_joints_m()[strut]).normalize();
+    let mut dl = nalgebra::Vector6::zeros();
+    dl[strut] = -u.dot(delta_mm);
+    let e = j.lu().solve(&dl).unwrap();
+    [e[0], e[1], e[2], e[3], e[4], e[5]]
+}
+
+#[test]
+fn a_displaced_base_joint_gives_the_error_field_the_jacobian_predicts() {
+    let (_, data, acc) = setup();
+    let truth = &data.procedure.truth;
+    let grid = acc.map.as_ref().expect("the default machine maps its workspace");
+    let mut p = truth.hexapod.to_parameters();
+    p[1] += 0.1; // base joint 0, along y
+    let model = Hexapod::from_parameters(&p, truth.hexapod.assembly()).unwrap();
+    let errors = grid.errors(truth, &model, &acc.correction, &mut NoErrors);
+    assert_eq!(errors.len(), 900);
+    let (mut worst_mm, mut worst_rad, mut largest_mm): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    for (g, e) in grid.poses().zip(&errors) {
+        let [x, y, z] = g.position_mm;
+        let [a, b, c] = g.orientation_deg;
+        let pose = hexcal_core::Pose::from_xyz_abc_deg(x, y, z, a, b, c).unwrap();
+        let want = predicted_error(truth, &pose, 0, &Vector3::new(0.0, 0.1, 0.0));
+        let got = e.expect("every grid pose is within the stroke");
+        let d = |o: usize| ((0..3).map(|k| (got[o + k] - want[o + k]).powi(2)).sum::<f64>()).sqrt();
+        worst_mm = worst_mm.max(d(0));
+        worst_rad = worst_rad.max(d(3));
+        largest_mm = largest_mm.max((0..3).map(|k| got[k] * got[k]).sum::<f64>().sqrt());
+    }
+    println!(
+        "map vs Jacobian: largest difference {worst_mm:.2e} mm, {worst_rad:.2e} rad (largest error {largest_mm:.3} mm)"
+    );
+    // The map's strut-length error is the exact difference of lengths; the prediction is its
+    // first-order term: they differ by δ²/(2l) ≈ (0.1 mm)²/(2 m), amplified by J⁻¹.
+    assert!(largest_mm > 0.02, "{largest_mm} mm: the displaced joint must show");
+    assert!(worst_mm < 2e-5 && worst_rad < 1e-7, "{worst_mm:e} mm, {worst_rad:e} rad");
+}

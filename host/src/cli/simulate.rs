@@ -363,6 +363,9 @@ pub fn print_summary(summary: &RunSummary) {
     if let Some(a) = &summary.acceptance {
         println!("{}", render_acceptance(a, summary.contributions.as_ref()));
     }
+    if let Some(m) = &summary.map {
+        println!("{}", crate::output::report::render_map(m));
+    }
 }
 
 /// What [`run_streaming`] ran: the trials themselves when kept in memory (a run without

@@ -72,6 +72,10 @@ pub struct Tests {
     /// The ISO 9283 pose test; a machine file without this table does not run it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pose_test: Option<PoseTest>,
+    /// The tool-tip error map over the workspace; a machine file without this table does
+    /// not make it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<super::map::MapGrid>,
 }
 
 impl Default for Tests {
@@ -93,6 +97,7 @@ impl Default for Tests {
             interferometer_a_mm: 0.0005,
             interferometer_b_mm_per_m: 0.0005,
             pose_test: Some(PoseTest { cube_centre_mm: [0.0, 0.0, home], cube_side_mm: 300.0, cycles: 30 }),
+            map: Some(super::map::MapGrid::default()),
         }
     }
 }
@@ -141,6 +146,9 @@ impl Tests {
         ];
         if !bounds.iter().all(|v| v.is_finite() && *v >= 0.0) {
             return Err(invalid("tests", "instrument bounds and travels must be finite and ≥ 0"));
+        }
+        if let Some(m) = &self.map {
+            m.validate()?;
         }
         let Some(p) = &self.pose_test else { return Ok(()) };
         if !(p.cube_side_mm.is_finite() && p.cube_side_mm > 0.0) {

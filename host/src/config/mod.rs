@@ -12,6 +12,7 @@ mod budget;
 mod exact;
 mod geometry;
 mod kinematics;
+mod map;
 mod plan;
 
 use std::fmt;
@@ -22,6 +23,7 @@ pub use acceptance::{BallBar, CirclePlane, PoseTest, Tests};
 pub use budget::{Budget, Component, Distribution, Tracker};
 pub use geometry::{Assembly, Geometry, MAX_LENGTH_TOLERANCE_MM, MAX_TILT_TOLERANCE_RAD, TrueMachine};
 pub use kinematics::{GAUGE_FRAME_TOLERANCE_MM, Kinematics};
+pub use map::MapGrid;
 pub use plan::{Plan, Station};
 
 /// A whole machine description.

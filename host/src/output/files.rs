@@ -165,6 +165,9 @@ where
         }
         write_csv(&dir.join("acceptance.csv"), &records)?;
     }
+    if let Some(m) = &summary.map {
+        write_csv(&dir.join("map.csv"), &crate::output::map::map_records(m))?;
+    }
     let corr = parameter_correlation(columns)?;
     let mut head = vec![String::from("parameter")];
     head.extend(crate::machine::params::names());

@@ -64,6 +64,13 @@ where
         let path = dir.join("contributions.svg");
         place(&path, contributions(&temp(&path), c, summary.acceptance.as_ref()))?;
     }
+    if let Some(m) = &summary.map {
+        let written = crate::output::heatmap::write_heat_maps(dir, m, temp)
+            .map_err(|(path, message)| OutputError::Plot { path, message })?;
+        for path in written {
+            crate::output::rundir::commit(&path)?;
+        }
+    }
     Ok(())
 }
 

@@ -160,3 +160,51 @@ pub fn render_residuals(summary: &RunSummary) -> String {
     }
     out
 }
+
+/// "(x, y, z) mm, A B C °" of a grid pose.
+fn pose_text(p: &crate::acceptance::map::GridPose) -> String {
+    let [x, y, z] = p.position_mm;
+    let [a, b, c] = p.orientation_deg;
+    format!("({x}, {y}, {z}) mm, A {a}° B {b}° C {c}°")
+}
+
+/// The workspace map's figures: per model, the largest and RMS p95 of the tool's position
+/// error (µm) and orientation error (µrad), and where the largest sits.
+#[must_use]
+pub fn render_map(m: &crate::propagation::map::MapReport) -> String {
+    let mut out = String::new();
+    let poses = m.calibrated.poses.len();
+    let _ = writeln!(
+        out,
+        "Workspace map: {poses} grid poses ({} left out), {} trials ({} calibrations failed); p95 of the tool's error",
+        m.excluded.len(),
+        m.trials,
+        m.failed_calibrations
+    );
+    for e in &m.excluded {
+        let _ = writeln!(out, "  left out {}: {}", pose_text(&e.pose), e.reason);
+    }
+    for (label, model) in [("calibrated", &m.calibrated), ("nominal", &m.nominal)] {
+        let worst = |w: &Option<crate::propagation::map::Worst>, k: f64, unit: &str| {
+            w.as_ref().map_or("-".into(), |w| format!("{:.1} {unit} at {}", w.value * k, pose_text(&w.pose)))
+        };
+        let _ = writeln!(
+            out,
+            "  {label:<10} position: largest {}, RMS {:.1} µm\n             orientation: largest {}, RMS {:.1} µrad",
+            worst(&model.worst_p95_mm, 1e3, "µm"),
+            model.rms_p95_mm * 1e3,
+            worst(&model.worst_p95_rad, 1e6, "µrad"),
+            model.rms_p95_rad * 1e6
+        );
+        for (pose, n) in &model.not_run {
+            let _ = writeln!(out, "    pose {pose} could not be commanded in {n} trials (outside the stroke)");
+        }
+    }
+    let _ = writeln!(
+        out,
+        "  numerical standard uncertainty of a p95 (GUM S1 §7.9.4, {} blocks): at most {:.1} µm",
+        m.blocks,
+        m.calibrated.largest_p95_numerical_u_mm.max(m.nominal.largest_p95_numerical_u_mm) * 1e3
+    );
+    out
+}

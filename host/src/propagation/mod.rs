@@ -7,6 +7,7 @@ pub mod bench;
 pub mod columns;
 pub mod failure;
 pub mod linear;
+pub mod map;
 pub mod montecarlo;
 pub mod run;
 pub mod stats;

@@ -112,6 +112,22 @@ pub fn trial_with(
     Ok((Outcome { params, figures, residuals: residuals(&cal.diagnostics) }, traces))
 }
 
+/// The model trial `index` recovers (its calibration alone, as [`trial_with`] runs it), or why
+/// its calibration failed.
+///
+/// # Errors
+/// The trial's calibration error.
+pub fn recovered_model(
+    job: &Job<'_>,
+    index: u64,
+    input: &mut DefaultCalibrationInput<f64>,
+) -> Result<hexcal_core::Hexapod<f64>, TrialError> {
+    let mut rng = trial_rng(job.seed, index);
+    let mut draw = Sampler { model: job.model, rng: &mut rng };
+    job.data.measurements.fill(input, &mut draw);
+    Ok(calibrate(input)?.hexapod)
+}
+
 /// The acceptance tests with the nominal (uncalibrated) model, trial `index`'s errors: what
 /// the calibration buys. A test that cannot run has its figures NaN ([`Acceptance::run`]).
 #[must_use]

@@ -228,6 +228,7 @@ pub fn summarise_run(
     let linear = if opts.linear { Some(propagate(job.data, job.model)?) } else { None };
     let contributions = opts.contributions.then(|| contributions(config, job, opts));
     let acceptance = job.acceptance.map(|a| acceptance_report(config, job, a, analysis, opts.trials));
+    let map = job.acceptance.and_then(|a| crate::propagation::map::workspace_map(job, a, analysis.trials as u64));
     Ok(RunSummary {
         machine: config.name.clone(),
         seed: opts.seed,
@@ -246,5 +247,6 @@ pub fn summarise_run(
             .collect(),
         contributions,
         acceptance,
+        map,
     })
 }

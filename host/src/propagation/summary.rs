@@ -118,6 +118,9 @@ pub struct RunSummary {
     pub contributions: Option<Contributions>,
     /// The acceptance tests, if run.
     pub acceptance: Option<AcceptanceReport>,
+    /// The tool-tip error map over the workspace, if the machine file asks for it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<crate::propagation::map::MapReport>,
 }
 
 /// Assembles the per-parameter rows.
