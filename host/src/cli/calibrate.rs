@@ -69,6 +69,9 @@ pub struct Args {
     /// Skip the simulated acceptance tests in the Monte Carlo.
     #[arg(long)]
     pub no_acceptance: bool,
+    /// The report.
+    #[command(flatten)]
+    pub report: crate::cli::report::ReportArgs,
 }
 
 /// Why a calibration could not be made.
@@ -289,6 +292,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let c = calibrate_and_judge(&config, args)?;
     prepare(&args.out, args.force).map_err(CalibrateError::from)?;
     let mut rows = parameter_rows(&c.cal, &nominal);
+    let mut summary = None;
     let mut result = CalibrationResult {
         schema: "hexcal-calibration/1",
         program: format!("hexcal {}", env!("CARGO_PKG_VERSION")),
@@ -317,15 +321,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             ..Options::default()
         };
         println!("Monte Carlo around the measured machine ({} trials, outputs in {}):", args.trials, dir.display());
-        let summary = simulate(&c.measured, &opts)
+        let mc = simulate(&c.measured, &opts)
             .map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?
             .ok_or_else(|| CalibrateError::Usage("the Monte Carlo gave no summary".into()))?;
-        print_summary(&summary);
-        check_failures(&summary).map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?;
-        for (row, p) in rows.iter_mut().zip(&summary.parameters) {
+        print_summary(&mc);
+        check_failures(&mc).map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?;
+        for (row, p) in rows.iter_mut().zip(&mc.parameters) {
             row.set_uncertainty(&p.monte_carlo);
         }
         result.monte_carlo = Some(dir.display().to_string());
+        summary = Some(mc);
     }
     println!("Calibrated parameters (deviation from the controller's model before calibration):");
     println!("{}", render_parameters(&rows));
@@ -344,6 +349,17 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         );
     }
     println!("calibration written to {} (the calibrated machine file: calibrated.toml)", args.out.display());
+    if args.report.wanted() {
+        let plots = args.out.join("montecarlo");
+        let report = crate::output::html::Report {
+            config: &c.measured,
+            summary: summary.as_ref(),
+            calibration: Some(&result),
+            plots_dir: Some(&plots),
+            command: &result.command,
+        };
+        crate::cli::report::deliver(&args.report, &report)?;
+    }
     Ok(())
 }
 

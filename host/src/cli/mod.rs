@@ -10,6 +10,7 @@ pub mod fit;
 pub mod machine;
 pub mod merge;
 pub mod plan;
+pub mod report;
 pub mod simulate;
 
 use std::path::PathBuf;
@@ -89,6 +90,15 @@ pub enum CliError {
     /// `hexcal fit` failed.
     #[error(transparent)]
     Fit(Box<fit::FitCommandError>),
+    /// The report could not be written or printed.
+    #[error(transparent)]
+    Report(Box<report::ReportError>),
+}
+
+impl From<report::ReportError> for CliError {
+    fn from(e: report::ReportError) -> Self {
+        Self::Report(Box::new(e))
+    }
 }
 
 impl From<export::ExportCommandError> for CliError {

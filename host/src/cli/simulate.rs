@@ -72,6 +72,9 @@ pub struct Args {
         conflicts_with_all = ["machine", "trials", "seed", "adaptive", "out", "shard", "no_contributions", "no_acceptance", "export_dataset", "force"]
     )]
     pub resume: Option<PathBuf>,
+    /// The report.
+    #[command(flatten)]
+    pub report: crate::cli::report::ReportArgs,
 }
 
 /// Why a simulation could not run.
@@ -188,6 +191,9 @@ pub fn check_args(args: &Args) -> Result<(), SimulateError> {
             "--export-dataset writes only the dataset: --out, --shard and --adaptive do nothing with it".into(),
         );
     }
+    if args.report.wanted() && (args.shard.is_some() || args.export_dataset.is_some()) {
+        return usage("--report and --pdf need a whole run: not with --shard or --export-dataset".into());
+    }
     match args.threads {
         Some(0) => usage("--threads must be at least 1".into()),
         Some(t) if t > MAX_THREADS => usage(format!("--threads {t} is more than {MAX_THREADS}")),
@@ -292,6 +298,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
             print_summary(&summary);
             println!("{} trials in {:.1} s (resumed)", summary.trials, started.elapsed().as_secs_f64());
             println!("results written to {}", dir.display());
+            if args.report.wanted() {
+                let config = MachineConfig::from_file(&dir.join("machine.toml"))?;
+                deliver_report(&args.report, &config, &summary, dir)?;
+            }
             check_failures(&summary)?;
         } else {
             println!("shard resumed and written to {}", dir.display());
@@ -319,7 +329,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
         (Some(dir), Some((k, _))) => Some(PathBuf::from(dir.to_string_lossy().replace("{k}", &k.to_string()))),
         (out, _) => out.clone(),
     };
+    // Without an output directory, the report's plots are drawn into a scratch directory.
+    let scratch = (args.report.wanted() && out.is_none())
+        .then(|| std::env::temp_dir().join(format!("hexcal-report-plots-{}", std::process::id())));
+    if let Some(d) = &scratch {
+        std::fs::create_dir_all(d)
+            .map_err(OutputError::io("creating the directory", d))
+            .map_err(SimulateError::from)?;
+    }
     let opts = Options {
+        plots_dir: scratch.clone(),
         trials: args.trials,
         seed: args.seed,
         adaptive: args.adaptive,
@@ -339,13 +358,42 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(summary) => {
             print_summary(&summary);
             println!("{} trials in {:.1} s", summary.trials, started.elapsed().as_secs_f64());
-            if let Some(dir) = out {
+            if let Some(dir) = &out {
                 println!("results written to {}", dir.display());
+            }
+            if let Some(plots) = out.as_ref().or(scratch.as_ref()) {
+                let delivered =
+                    if args.report.wanted() { deliver_report(&args.report, &config, &summary, plots) } else { Ok(()) };
+                if let Some(d) = &scratch {
+                    let _ = std::fs::remove_dir_all(d);
+                }
+                delivered?;
             }
             check_failures(&summary)?;
         }
     }
     Ok(())
+}
+
+/// Writes the report of a finished run whose plots are in `plots`.
+///
+/// # Errors
+/// [`CliError::Report`].
+fn deliver_report(
+    args: &crate::cli::report::ReportArgs,
+    config: &MachineConfig,
+    summary: &RunSummary,
+    plots: &std::path::Path,
+) -> Result<(), CliError> {
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let report = crate::output::html::Report {
+        config,
+        summary: Some(summary),
+        calibration: None,
+        plots_dir: Some(plots),
+        command: &command,
+    };
+    Ok(crate::cli::report::deliver(args, &report)?)
 }
 
 /// Prints the run's tables: sweep caps, parameters, fit residuals, contributions, acceptance.
@@ -579,6 +627,9 @@ fn run_with(
             let opts = Options { trials: streamed.results.len() as u64, ..opts.clone() };
             let mut summary = summarise_run(config, &job, &analysis, &opts)?;
             summary.adaptive = adaptive;
+            if let Some(dir) = &opts.plots_dir {
+                crate::output::plots::write_all(dir, &summary, &streamed.results[..])?;
+            }
             summary
         }
     };

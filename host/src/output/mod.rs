@@ -11,6 +11,7 @@ pub mod error;
 pub mod export;
 pub mod files;
 pub mod heatmap;
+pub mod html;
 pub mod linuxcnc;
 pub mod map;
 pub mod merge;

@@ -49,6 +49,9 @@ pub struct Options {
     pub acceptance: bool,
     /// Show a progress bar.
     pub progress: bool,
+    /// Draw the plots into this directory when there is no output directory (for the
+    /// report).
+    pub plots_dir: Option<PathBuf>,
 }
 
 impl Default for Options {
@@ -65,6 +68,7 @@ impl Default for Options {
             linear: true,
             acceptance: true,
             progress: false,
+            plots_dir: None,
         }
     }
 }
