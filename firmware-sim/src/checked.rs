@@ -4,7 +4,7 @@
 #![allow(unsafe_code)] // the #[no_panic] expansion declares an extern symbol
 
 use hexcal_core::correction::{CorrectionError, StrutCommand, StrutCorrection};
-use hexcal_core::kinematics::{FkError, FkSolution, IkError, StrutLengths};
+use hexcal_core::kinematics::{FkError, FkSolution, IkError, PoseTracker, StrutLengths, TrackOptions, Tracked};
 use hexcal_core::{Hexapod, Pose};
 use no_panic::no_panic;
 
@@ -49,6 +49,32 @@ pub fn command(
 #[no_panic]
 pub fn forward(hex: &Hexapod<f32>, lengths_mm: &[f32; 6], warm: &Pose<f32>) -> Result<FkSolution<f32>, FkError<f32>> {
     hexcal_core::kinematics::forward(hex, lengths_mm, warm)
+}
+
+/// The pose tracker started by a full forward solve.
+///
+/// # Errors
+/// As `PoseTracker::start`.
+#[no_panic]
+pub fn track_start(
+    hex: &Hexapod<f32>,
+    lengths_mm: &[f32; 6],
+    warm: &Pose<f32>,
+) -> Result<(PoseTracker<f32>, FkSolution<f32>), FkError<f32>> {
+    PoseTracker::start(hex, lengths_mm, warm, &TrackOptions::default())
+}
+
+/// One tick of the pose tracker.
+///
+/// # Errors
+/// As `PoseTracker::track`.
+#[no_panic]
+pub fn track(
+    tracker: &mut PoseTracker<f32>,
+    hex: &Hexapod<f32>,
+    lengths_mm: &[f32; 6],
+) -> Result<Tracked<f32>, FkError<f32>> {
+    tracker.track(hex, lengths_mm)
 }
 
 /// Parameter-block decoding.

@@ -5,7 +5,7 @@ use core::fmt;
 use heapless::Deque;
 use hexcal_core::Pose;
 use hexcal_core::correction::{CorrectionError, StrutCommand};
-use hexcal_core::kinematics::{FkError, forward};
+use hexcal_core::kinematics::{FkError, PoseTracker, TrackOptions};
 
 use crate::block::{BlockError, ParameterBlock};
 
@@ -69,7 +69,9 @@ pub struct Tick {
     /// The pose computed from this tick's sensor readings (forward kinematics, warm-started
     /// from the previous tick's).
     pub measured: Pose<f32>,
-    /// Forward-kinematics steps (Chebyshev steps, `hexcal_core::kinematics::forward`) that took.
+    /// Forward-kinematics steps this tick took: chord steps of the pose tracker
+    /// (`hexcal_core::kinematics::PoseTracker`), or the full solve's iterations on the first
+    /// tick after a parameter load or a reset.
     pub fk_iterations: u32,
 }
 
@@ -81,6 +83,8 @@ pub struct Controller<const Q: usize> {
     state: State,
     target: Pose<f32>,
     measured: Pose<f32>,
+    /// Forward kinematics' state between ticks; started afresh after a load or a reset.
+    tracker: Option<PoseTracker<f32>>,
     last_command: Option<StrutCommand<f32>>,
     ticks: u64,
     max_strut_speed_mm_s: Option<f32>,
@@ -96,6 +100,7 @@ impl<const Q: usize> Controller<Q> {
             state: State::Unconfigured,
             target: home,
             measured: home,
+            tracker: None,
             last_command: None,
             ticks: 0,
             max_strut_speed_mm_s: None,
@@ -116,6 +121,7 @@ impl<const Q: usize> Controller<Q> {
     pub fn load_parameters(&mut self, bytes: &[u8]) -> Result<(), BlockError> {
         let block = ParameterBlock::decode(bytes)?;
         self.params = Some(block);
+        self.tracker = None;
         if self.state == State::Unconfigured {
             self.state = State::Ready;
         }
@@ -157,6 +163,7 @@ impl<const Q: usize> Controller<Q> {
     /// Clears a fault and the queue; the controller holds position.
     pub fn reset(&mut self) {
         self.queue.clear();
+        self.tracker = None;
         self.state = if self.params.is_some() { State::Ready } else { State::Unconfigured };
     }
 
@@ -198,11 +205,12 @@ impl<const Q: usize> Controller<Q> {
             .correction
             .lengths_from_readings(&params.hexapod, &readings, temperatures_c)
             .map_err(|e| self.fault(Fault::Correction(e)))?;
-        let params = self.ready()?;
-        let sol = forward(&params.hexapod, &lengths, &self.measured).map_err(|e| self.fault(Fault::Kinematics(e)))?;
-        self.measured = sol.pose;
+        let params = self.params.as_ref().ok_or(Fault::NoParameters)?;
+        let tracked = track(&mut self.tracker, params, &self.measured, &lengths);
+        let (pose, fk_iterations) = tracked.map_err(|e| self.fault(Fault::Kinematics(e)))?;
+        self.measured = pose;
         self.ticks += 1;
-        Ok(Tick { index: self.ticks, target: self.target, command, measured: sol.pose, fk_iterations: sol.iterations })
+        Ok(Tick { index: self.ticks, target: self.target, command, measured: pose, fk_iterations })
     }
 
     /// The first strut whose command moves faster than the limit from the last command.
@@ -227,6 +235,23 @@ impl<const Q: usize> Controller<Q> {
         self.state = State::Faulted(f);
         f
     }
+}
+
+/// The pose of `lengths_mm` and the steps it took: one tick of `tracker`, or the full solve
+/// from `measured` (the last measured pose) that starts it.
+fn track(
+    tracker: &mut Option<PoseTracker<f32>>,
+    params: &ParameterBlock,
+    measured: &Pose<f32>,
+    lengths_mm: &[f32; 6],
+) -> Result<(Pose<f32>, u32), FkError<f32>> {
+    if let Some(t) = tracker.as_mut() {
+        let tracked = t.track(&params.hexapod, lengths_mm)?;
+        return Ok((tracked.pose, tracked.steps));
+    }
+    let (started, solution) = PoseTracker::start(&params.hexapod, lengths_mm, measured, &TrackOptions::default())?;
+    *tracker = Some(started);
+    Ok((solution.pose, solution.iterations))
 }
 
 #[cfg(test)]

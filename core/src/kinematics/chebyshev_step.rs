@@ -87,19 +87,19 @@ pub(crate) fn chebyshev_step<T: Real>(
     g: &[T; 6],
     limits: &StepLimits<T>,
 ) -> Result<ChebyshevStep<T>, Singular<T>> {
-    let Some(blocks) = BlockFactors::new(&geometry.length_scaled_rows(), T::lit(BLOCK_VOLUME_MIN), limits.det_min)
-    else {
-        return unit_rows_step(geometry, g, limits.min_pivot_ratio);
-    };
-    let determinant = blocks.determinant();
-    let step = blocks.solve(g);
+    let factors = Factorisation::new(geometry, limits)?;
+    let determinant = factors.determinant();
+    let step = factors.solve(g);
+    if let Factorisation::UnitRows { .. } = factors {
+        return Ok(ChebyshevStep { delta: step, determinant });
+    }
     let c = geometry.second_order(&step);
     let squared = |v: &[T; 6]| v.iter().fold(T::zero(), |a, x| a + *x * *x);
     let c2 = squared(&c);
     if !(c2 <= T::lit(0.25) * squared(g)) || c2 <= limits.negligible_mm2 * limits.negligible_mm2 {
         return Ok(ChebyshevStep { delta: step, determinant });
     }
-    let correction = blocks.solve(&c.map(|ci| -ci));
+    let correction = factors.solve(&c.map(|ci| -ci));
     let mut out = step;
     for (o, d) in out.iter_mut().zip(&correction) {
         *o += *d;
@@ -116,34 +116,63 @@ pub(crate) fn jacobian_determinant<T: Real>(
     geometry: &StrutGeometry<T>,
     limits: &StepLimits<T>,
 ) -> Result<T, Singular<T>> {
-    match BlockFactors::new(&geometry.length_scaled_rows(), T::lit(BLOCK_VOLUME_MIN), limits.det_min) {
-        Some(blocks) => Ok(blocks.determinant()),
-        None => unit_rows_lu(geometry, limits.min_pivot_ratio).map(|(lu, scale)| lu.determinant() * scale),
-    }
+    Factorisation::new(geometry, limits).map(|f| f.determinant())
 }
 
-/// The pivoted LU of the unit rows and the product of the strut lengths (the factor from the
-/// unit rows' determinant to the length-scaled rows').
-fn unit_rows_lu<T: Real>(geometry: &StrutGeometry<T>, min_pivot_ratio: T) -> Result<(Lu6<T>, T), Singular<T>> {
-    let lengths = geometry.lengths_mm();
-    let rows = geometry.jacobian_rows_with(&lengths);
-    let scale = lengths.iter().fold(T::one(), |a, l| a * *l);
-    Lu6::factor(&rows, min_pivot_ratio).map(|lu| (lu, scale))
+/// A factorised Jacobian of the length-scaled rows: the block elimination where it applies,
+/// else the pivoted LU of the unit rows with the strut lengths that scale them. Kept between
+/// servo ticks by [`super::PoseTracker`], which solves chord steps with it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Factorisation<T> {
+    /// The block elimination (module docs).
+    Block(BlockFactors<T>),
+    /// The pivoted LU of the unit rows.
+    UnitRows {
+        /// The factorisation.
+        lu: Lu6<T>,
+        /// The strut lengths the rows were divided by, mm.
+        lengths_mm: [T; 6],
+    },
 }
 
-/// The plain Newton step from the pivoted LU of the unit rows (rows and g divided by the
-/// strut lengths).
-fn unit_rows_step<T: Real>(
-    geometry: &StrutGeometry<T>,
-    g: &[T; 6],
-    min_pivot_ratio: T,
-) -> Result<ChebyshevStep<T>, Singular<T>> {
-    let mut unit_g = *g;
-    for (gi, l) in unit_g.iter_mut().zip(geometry.lengths_mm()) {
-        *gi /= l;
+impl<T: Real> Factorisation<T> {
+    /// Factorises the Jacobian at `geometry`.
+    ///
+    /// # Errors
+    /// [`Singular`] when the block elimination does not apply and the pivoted LU finds the
+    /// pivot ratio below `limits.min_pivot_ratio`.
+    pub(crate) fn new(geometry: &StrutGeometry<T>, limits: &StepLimits<T>) -> Result<Self, Singular<T>> {
+        if let Some(blocks) =
+            BlockFactors::new(&geometry.length_scaled_rows(), T::lit(BLOCK_VOLUME_MIN), limits.det_min)
+        {
+            return Ok(Self::Block(blocks));
+        }
+        let lengths_mm = geometry.lengths_mm();
+        let rows = geometry.jacobian_rows_with(&lengths_mm);
+        Lu6::factor(&rows, limits.min_pivot_ratio).map(|lu| Self::UnitRows { lu, lengths_mm })
     }
-    let (lu, scale) = unit_rows_lu(geometry, min_pivot_ratio)?;
-    Ok(ChebyshevStep { delta: lu.solve(&unit_g), determinant: lu.determinant() * scale })
+
+    /// The determinant of the length-scaled rows (vᵢᵀ, ((R·pᵢ) × vᵢ)ᵀ) in strut order, mm⁹.
+    pub(crate) fn determinant(&self) -> T {
+        match self {
+            Self::Block(b) => b.determinant(),
+            Self::UnitRows { lu, lengths_mm } => lu.determinant() * lengths_mm.iter().fold(T::one(), |a, l| a * *l),
+        }
+    }
+
+    /// δ solving rows·δ = g for the length-scaled rows.
+    pub(crate) fn solve(&self, g: &[T; 6]) -> [T; 6] {
+        match self {
+            Self::Block(b) => b.solve(g),
+            Self::UnitRows { lu, lengths_mm } => {
+                let mut unit_g = *g;
+                for (gi, l) in unit_g.iter_mut().zip(lengths_mm) {
+                    *gi /= *l;
+                }
+                lu.solve(&unit_g)
+            }
+        }
+    }
 }
 
 fn split<T: Real>(row: &[T; 6]) -> (Vector3<T>, Vector3<T>) {
@@ -161,7 +190,7 @@ fn largest_abs<T: Real>(v: &Vector3<T>) -> T {
 
 /// The block elimination of one Jacobian (module docs): what a solve needs of N₁⁻¹, P and S⁻¹.
 #[derive(Clone, Copy, Debug)]
-struct BlockFactors<T> {
+pub(crate) struct BlockFactors<T> {
     /// Columns of det N₁ · N₁⁻¹.
     adj_n: [Vector3<T>; 3],
     inv_det_n: T,

@@ -278,7 +278,7 @@ pub fn forward_with<T: Real>(
 }
 
 /// The longest commanded length, after refusing NaN, infinite and non-positive lengths.
-fn check_lengths<T: Real>(lengths_mm: &[T; STRUTS]) -> Result<T, FkError<T>> {
+pub(super) fn check_lengths<T: Real>(lengths_mm: &[T; STRUTS]) -> Result<T, FkError<T>> {
     if !lengths_mm.iter().all(|l| l.is_finite()) {
         return Err(FkError::NonFinite);
     }
@@ -294,18 +294,18 @@ fn check_lengths<T: Real>(lengths_mm: &[T; STRUTS]) -> Result<T, FkError<T>> {
 /// gradient is the strut Jacobian's row times lᵢ: the same zero and no square root or
 /// division in the loop. Since |lᵢ − Lᵢ| = 2|hᵢ|/(lᵢ + Lᵢ) ≤ 2|hᵢ|/Lᵢ, the test
 /// |hᵢ| ≤ tol·Lᵢ/2 guarantees |lᵢ − Lᵢ| ≤ tol; the reported residual is the exact one.
-struct Target<T> {
+pub(super) struct Target<T> {
     /// Lᵢ²/2, mm².
-    half_squared_mm2: [T; STRUTS],
+    pub(super) half_squared_mm2: [T; STRUTS],
     /// tol·Lᵢ/2, mm².
-    accept_mm2: [T; STRUTS],
+    pub(super) accept_mm2: [T; STRUTS],
     /// What a step is judged against (its block threshold uses the commanded
     /// lengths L₀·L₂·L₄ for the iterate's).
-    limits: StepLimits<T>,
+    pub(super) limits: StepLimits<T>,
 }
 
 impl<T: Real> Target<T> {
-    fn new(lengths_mm: &[T; STRUTS], tolerance_mm: T, min_pivot_ratio: T) -> Self {
+    pub(super) fn new(lengths_mm: &[T; STRUTS], tolerance_mm: T, min_pivot_ratio: T) -> Self {
         let half = T::lit(0.5);
         let [l0, _, l2, _, l4, _] = *lengths_mm;
         let shortest = lengths_mm.iter().fold(l0, |a, l| a.min(*l));

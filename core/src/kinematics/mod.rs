@@ -7,7 +7,9 @@ mod chebyshev_step;
 mod forward;
 mod inverse;
 mod jacobian;
+mod tracking;
 
 pub use forward::{Conditioning, DEFAULT_MIN_HADAMARD_RATIO, FkError, FkOptions, FkSolution, forward, forward_with};
 pub use inverse::{IkError, StrutLengths, inverse, strut_lengths_mm};
 pub use jacobian::{StrutJacobian, jacobian, lengths_and_jacobian};
+pub use tracking::{PoseTracker, TrackOptions, Tracked};

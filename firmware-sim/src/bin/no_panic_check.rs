@@ -20,6 +20,10 @@ fn main() {
     };
     let cmd = checked::command(&correction, &hex, &pose, &[20.0; 6]);
     let fk = checked::forward(&hex, &lengths, &pose);
+    let tracked = match checked::track_start(&hex, &lengths, &pose) {
+        Ok((mut tracker, _)) => checked::track(&mut tracker, &hex, black_box(&lengths)).map(|t| t.steps).ok(),
+        Err(_) => None,
+    };
     let readings = checked::lengths_from_readings(&correction, &hex, &[0.0; 6], &[20.0; 6]);
     let params = ParameterBlock { hexapod: hex, correction };
     let block = checked::encode(black_box(&params));
@@ -34,10 +38,11 @@ fn main() {
         _ => false,
     };
     println!(
-        "no-panic entry points linked: IK {:?}, correction {:?}, FK {:?}, readings {:?}, decode {:?}, tick {:?}, program {:?}",
+        "no-panic entry points linked: IK {:?}, correction {:?}, FK {:?}, tracker {:?}, readings {:?}, decode {:?}, tick {:?}, program {:?}",
         ik.is_ok(),
         cmd.is_ok(),
         fk.map(|s| s.iterations),
+        tracked,
         readings.is_ok(),
         decoded.is_ok(),
         loaded && ticked.is_ok(),
