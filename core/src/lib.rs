@@ -23,6 +23,8 @@
 //! - [`kinematics`]: inverse kinematics, the strut Jacobian and forward kinematics.
 //! - [`correction`]: the sensor displacement a controller commands, with thermal elongation,
 //!   sensor offset and scale, and stroke limits.
+//! - [`identification`]: the simultaneous identification of the joints and initial lengths
+//!   from measured platform poses (the alternative to the sequential method).
 //! - [`block`]: the calibrated parameter block, a fixed little-endian layout with a version
 //!   and a CRC-32, written by the host and loaded by the controller.
 //!
@@ -113,6 +115,7 @@ pub mod correction;
 pub mod fit;
 pub mod frame;
 pub mod hexapod;
+pub mod identification;
 pub mod kinematics;
 pub mod linalg;
 pub mod nominal;
