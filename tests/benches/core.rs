@@ -102,7 +102,7 @@ fn calibration(c: &mut Criterion) {
             data.input(&mut hexcal::procedure::budget::Sampler { model: &model, rng: &mut rng })
         })
     });
-    let job = Job { data: &data, model: &model, acceptance: None, seed: 1 };
+    let job = Job { data: &data, model: &model, acceptance: None, simultaneous: None, seed: 1 };
     c.bench_function("monte_carlo_trial", |b| {
         let mut i = 0;
         b.iter(|| {

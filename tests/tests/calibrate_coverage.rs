@@ -28,7 +28,7 @@ fn the_intervals_around_measured_machines_cover_the_truth() {
         let estimate = cal.hexapod.to_parameters();
         let measured = measured_config(&config, &kinematics(&cal, gauge_points_pr(&input)), &cal, &input);
         let around = PerfectDataset::build(&measured).unwrap();
-        let job = Job { data: &around, model: &model, acceptance: None, seed: m + 1 };
+        let job = Job { data: &around, model: &model, acceptance: None, simultaneous: None, seed: m + 1 };
         let errors: Vec<[f64; 47]> =
             run_range(&job, 0..TRIALS, |_| {}).into_iter().map(|r| r.unwrap().params).collect();
         for j in 0..47 {

@@ -18,12 +18,14 @@
 //! joints (S's z points away from the work).
 
 mod input;
+mod simultaneous;
 mod steps;
 
 pub use input::{
     CalibrationInput, DEFAULT_CAPACITY, DefaultCalibrationInput, HomeMeasurement, MAX_STATIONS, Measured,
     SpindleCircle, SweepPose,
 };
+pub use simultaneous::{MeasuredPose, SimultaneousCalibration, SimultaneousError, calibrate_simultaneous, start_of};
 pub use steps::{
     Calibration, CalibrationError, CalibrationOptions, Diagnostics, JointFit, Step, calibrate, calibrate_with,
 };

@@ -34,6 +34,8 @@ pub enum Step {
     Spindle,
     /// The home measurements (step 4).
     Home,
+    /// A measured pose of the simultaneous identification.
+    Pose(u16),
 }
 
 impl fmt::Display for Step {
@@ -47,6 +49,7 @@ impl fmt::Display for Step {
             Self::PlatformJoint(s) => write!(f, "platform joint of strut {s}"),
             Self::Spindle => write!(f, "spindle circle"),
             Self::Home => write!(f, "home lengths"),
+            Self::Pose(j) => write!(f, "measured pose {j}"),
         }
     }
 }
@@ -149,7 +152,7 @@ pub struct Calibration<T: Real> {
 
 type Result<V, T> = core::result::Result<V, CalibrationError<T>>;
 
-struct Stations<T: Real> {
+pub(super) struct Stations<T: Real> {
     r_t_meas: Vec<IsometryMatrix3<T>, MAX_STATIONS>,
 }
 
@@ -166,7 +169,12 @@ impl<T: Real> Stations<T> {
     }
 
     /// R T PR from three platform gauge points measured by `station`.
-    fn platform_frame(&self, step: Step, station: u8, points: &[Point3<T>; 3]) -> Result<IsometryMatrix3<T>, T> {
+    pub(super) fn platform_frame(
+        &self,
+        step: Step,
+        station: u8,
+        points: &[Point3<T>; 3],
+    ) -> Result<IsometryMatrix3<T>, T> {
         let t = self.transform(step, station)?;
         let [a, b, c] = points.map(|p| t * p);
         frame_matrix_from_three_points(&a, &b, &c).map_err(|error| CalibrationError::Frame { step, error })
@@ -233,7 +241,7 @@ pub fn calibrate_with<T: Real, const N: usize>(
     Ok(Calibration { hexapod, m_t_r: to_quaternion_isometry(&m_t_r), diagnostics: diag })
 }
 
-fn tie_stations<T: Real, const N: usize>(input: &CalibrationInput<T, N>) -> Result<Stations<T>, T> {
+pub(super) fn tie_stations<T: Real, const N: usize>(input: &CalibrationInput<T, N>) -> Result<Stations<T>, T> {
     if input.stations.is_empty() {
         return Err(CalibrationError::MissingStep(Step::Station(0)));
     }
@@ -267,7 +275,7 @@ fn collect_in_r<T: Real, const N: usize>(
 /// M T R with the plane and line fit statistics.
 type MachineFrameFit<T> = (IsometryMatrix3<T>, FitStats<T>, FitStats<T>);
 
-fn machine_frame_in_r<T: Real, const N: usize>(
+pub(super) fn machine_frame_in_r<T: Real, const N: usize>(
     input: &CalibrationInput<T, N>,
     stations: &Stations<T>,
 ) -> Result<MachineFrameFit<T>, T> {
@@ -379,7 +387,7 @@ fn joint_fit<T: Real>(
     }
 }
 
-fn empty_diagnostics<T: Real>(table_plane: FitStats<T>, x_axis: FitStats<T>) -> Diagnostics<T> {
+pub(super) fn empty_diagnostics<T: Real>(table_plane: FitStats<T>, x_axis: FitStats<T>) -> Diagnostics<T> {
     let none = FitStats { points: 0, rms_mm: T::zero(), max_mm: T::zero(), iterations: 0 };
     Diagnostics {
         table_plane,
@@ -411,7 +419,7 @@ fn record_joint_diagnostics<T: Real>(diag: &mut Diagnostics<T>, strut: usize, jo
 }
 
 /// Step 3: the spindle nose and axis in PR. The axis is oriented towards the platform joints.
-fn spindle<T: Real, const N: usize>(
+pub(super) fn spindle<T: Real, const N: usize>(
     input: &CalibrationInput<T, N>,
     stations: &Stations<T>,
     platform_joints_pr: &[Point3<T>; STRUTS],

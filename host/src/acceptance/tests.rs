@@ -109,8 +109,13 @@ fn an_unreachable_test_is_reported_and_does_not_bias_the_parameters() {
         let data = PerfectDataset::build(config).unwrap();
         let model = ErrorModel::new(&config.budget, Sources::All);
         let acceptance = Acceptance::new(&config.tests, &data.procedure.truth).unwrap();
-        let job =
-            crate::propagation::montecarlo::Job { data: &data, model: &model, acceptance: Some(&acceptance), seed: 3 };
+        let job = crate::propagation::montecarlo::Job {
+            data: &data,
+            model: &model,
+            acceptance: Some(&acceptance),
+            simultaneous: None,
+            seed: 3,
+        };
         let results = run_range(&job, 0..60, |_| {});
         runs.push(analyse(&results, 0));
     }

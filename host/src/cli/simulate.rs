@@ -69,12 +69,29 @@ pub struct Args {
     #[arg(
         long,
         value_name = "DIR",
-        conflicts_with_all = ["machine", "trials", "seed", "adaptive", "out", "shard", "no_contributions", "no_acceptance", "export_dataset", "force"]
+        conflicts_with_all = ["machine", "trials", "seed", "adaptive", "out", "shard", "no_contributions", "no_acceptance", "export_dataset", "force", "method"]
     )]
     pub resume: Option<PathBuf>,
+    /// The calibration method of the trials: the paper's sequential method, the simultaneous
+    /// identification from the machine file's pose set ([plan.simultaneous]), or both on
+    /// identical trials, compared (docs/METHODS.md; the simultaneous run's outputs go to
+    /// `simultaneous/` in --out).
+    #[arg(long, value_enum, default_value_t = Method::Sequential)]
+    pub method: Method,
     /// The report.
     #[command(flatten)]
     pub report: crate::cli::report::ReportArgs,
+}
+
+/// The calibration method of `hexcal simulate`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Method {
+    /// The paper's sequential method.
+    Sequential,
+    /// Simultaneous identification from measured platform poses.
+    Simultaneous,
+    /// Both, compared.
+    Both,
 }
 
 /// Why a simulation could not run.
@@ -189,6 +206,12 @@ pub fn check_args(args: &Args) -> Result<(), SimulateError> {
     if args.export_dataset.is_some() && (args.out.is_some() || args.shard.is_some() || args.adaptive) {
         return usage(
             "--export-dataset writes only the dataset: --out, --shard and --adaptive do nothing with it".into(),
+        );
+    }
+    if args.method != Method::Sequential && (args.shard.is_some() || args.adaptive || args.export_dataset.is_some()) {
+        return usage(
+            "--method simultaneous and both run fixed whole runs: not with --shard, --adaptive or --export-dataset"
+                .into(),
         );
     }
     if args.report.wanted() && (args.shard.is_some() || args.export_dataset.is_some()) {
@@ -338,6 +361,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .map_err(SimulateError::from)?;
     }
     let opts = Options {
+        simultaneous: args.method == Method::Simultaneous,
+        linear: args.method == Method::Sequential || args.method == Method::Both,
         plots_dir: scratch.clone(),
         trials: args.trials,
         seed: args.seed,
@@ -370,8 +395,34 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 delivered?;
             }
             check_failures(&summary)?;
+            if args.method == Method::Both {
+                compare(&config, &opts, &summary)?;
+            }
         }
     }
+    Ok(())
+}
+
+/// `--method both`: the simultaneous run on the same trials (outputs in `simultaneous/` of
+/// the output directory), then the two side by side.
+fn compare(config: &MachineConfig, opts: &Options, sequential: &RunSummary) -> Result<(), CliError> {
+    let out = opts.out.as_ref().map(|d| d.join("simultaneous"));
+    let sim_opts = Options { simultaneous: true, linear: false, out: out.clone(), plots_dir: None, ..opts.clone() };
+    println!("\n== the same trials by simultaneous identification ==");
+    let started = Instant::now();
+    let Some(simultaneous) = simulate(config, &sim_opts)? else { return Ok(()) };
+    print_summary(&simultaneous);
+    println!("{} trials in {:.1} s", simultaneous.trials, started.elapsed().as_secs_f64());
+    let poses = config.plan.simultaneous.as_ref().map_or(0, |p| p.poses);
+    let efforts = (crate::procedure::time::sequential(config), crate::procedure::time::simultaneous(config, poses));
+    let rows = crate::output::methods::rows(sequential, &simultaneous, (&efforts.0, &efforts.1));
+    println!("\n{}", crate::output::methods::render(&rows, simultaneous.trials));
+    if let Some(dir) = &opts.out {
+        crate::output::files::write_csv(&dir.join("methods.csv"), &crate::output::methods::records(&rows))
+            .map_err(SimulateError::from)?;
+        println!("comparison written to {}", dir.join("methods.csv").display());
+    }
+    check_failures(&simultaneous)?;
     Ok(())
 }
 
@@ -467,6 +518,7 @@ fn run_record(opts: &Options) -> RunRecord {
         contributions: opts.contributions,
         acceptance: opts.acceptance,
         linear: opts.linear,
+        simultaneous: opts.simultaneous,
     }
 }
 
@@ -510,6 +562,7 @@ pub fn resume(dir: &std::path::Path, progress: bool) -> Result<Option<RunSummary
         contributions: run.contributions,
         acceptance: run.acceptance,
         linear: run.linear,
+        simultaneous: run.simultaneous,
         out: Some(dir.to_path_buf()),
         progress,
         ..Options::default()
@@ -549,6 +602,25 @@ fn resume_streams(
     Ok((writers, keep, kept_failures))
 }
 
+/// The simultaneous identification's pose set of `config`, executed on its physical machine.
+///
+/// # Errors
+/// [`SimulateError::Usage`] when the machine file has no `[plan.simultaneous]`, and the
+/// procedure's error for a pose the machine cannot reach.
+pub fn pose_set(
+    config: &MachineConfig,
+    data: &PerfectDataset,
+) -> Result<crate::procedure::poseset::PoseSet, SimulateError> {
+    let plan = config.plan.simultaneous.as_ref().ok_or_else(|| {
+        SimulateError::Usage(
+            "--method simultaneous needs the pose set: a [plan.simultaneous] table in the machine file (hexcal machine prints the default)"
+                .into(),
+        )
+    })?;
+    let commanded = crate::procedure::poseset::design(&data.procedure.nominal, plan);
+    Ok(crate::procedure::poseset::PoseSet::build(&data.procedure, commanded)?)
+}
+
 /// The run after its directory is prepared: trials (fresh, or continuing an interrupted run
 /// when `resume`), then the summary and the outputs.
 fn run_with(
@@ -559,7 +631,9 @@ fn run_with(
 ) -> Result<Option<RunSummary>, SimulateError> {
     let model = ErrorModel::new(&config.budget, Sources::All);
     let acceptance = if opts.acceptance { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
-    let job = Job { data, model: &model, acceptance: acceptance.as_ref(), seed: opts.seed };
+    let pose_set = if opts.simultaneous { Some(pose_set(config, data)?) } else { None };
+    let job =
+        Job { data, model: &model, acceptance: acceptance.as_ref(), simultaneous: pose_set.as_ref(), seed: opts.seed };
     let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);
     let keep = opts.out.is_none();
     let (streamed, adaptive) = if opts.adaptive {
@@ -772,7 +846,7 @@ mod tests {
         // the run stops), and the completed file holds every trial with the final total.
         let data = PerfectDataset::build(&MachineConfig::default()).unwrap();
         let model = ErrorModel::new(&MachineConfig::default().budget, Sources::All);
-        let job = Job { data: &data, model: &model, acceptance: None, seed: 1 };
+        let job = Job { data: &data, model: &model, acceptance: None, simultaneous: None, seed: 1 };
         let mut seen = Vec::new();
         let (r, _) = run_adaptive(
             &job,

@@ -14,6 +14,7 @@ mod geometry;
 mod kinematics;
 mod map;
 mod plan;
+mod simultaneous;
 
 use std::fmt;
 
@@ -25,6 +26,7 @@ pub use geometry::{Assembly, Geometry, MAX_LENGTH_TOLERANCE_MM, MAX_TILT_TOLERAN
 pub use kinematics::{GAUGE_FRAME_TOLERANCE_MM, Kinematics};
 pub use map::MapGrid;
 pub use plan::{Plan, Station};
+pub use simultaneous::{MAX_SIMULTANEOUS_POSES, PoseDesign, SimultaneousPlan};
 
 /// A whole machine description.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

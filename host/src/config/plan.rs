@@ -56,6 +56,10 @@ pub struct Plan {
     pub fixture_offset_mm: f64,
     /// Home measurements repeated.
     pub home_repeats: usize,
+    /// The pose set of the simultaneous identification (`hexcal simulate --method`); a
+    /// machine file without the table cannot run that method.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub simultaneous: Option<super::simultaneous::SimultaneousPlan>,
 }
 
 impl Default for Plan {
@@ -80,6 +84,7 @@ impl Default for Plan {
             spindle_radius_mm: 50.0,
             fixture_offset_mm: 100.0,
             home_repeats: 10,
+            simultaneous: Some(super::simultaneous::SimultaneousPlan::default()),
         }
     }
 }
@@ -120,6 +125,6 @@ impl Plan {
                 ));
             }
         }
-        Ok(())
+        self.simultaneous.as_ref().map_or(Ok(()), super::simultaneous::SimultaneousPlan::validate)
     }
 }

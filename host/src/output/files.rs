@@ -187,7 +187,7 @@ where
 ///
 /// # Errors
 /// [`OutputError`] naming the file.
-fn write_csv(path: &Path, records: &[Vec<String>]) -> Result<(), OutputError> {
+pub fn write_csv(path: &Path, records: &[Vec<String>]) -> Result<(), OutputError> {
     let mut csv = csv::Writer::from_writer(Vec::new());
     for record in records {
         csv.write_record(record).map_err(OutputError::csv(path))?;

@@ -229,7 +229,7 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, force: bool, linear: bool) 
     let data = PerfectDataset::build(&config)?;
     let model = ErrorModel::new(&config.budget, Sources::All);
     let acceptance = if with_tests { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
-    let job = Job { data: &data, model: &model, acceptance: acceptance.as_ref(), seed };
+    let job = Job { data: &data, model: &model, acceptance: acceptance.as_ref(), simultaneous: None, seed };
     let opts = Options {
         trials: total,
         seed,

@@ -15,6 +15,7 @@ pub mod html;
 pub mod linuxcnc;
 pub mod map;
 pub mod merge;
+pub mod methods;
 pub mod plots;
 pub mod program;
 pub mod raw;

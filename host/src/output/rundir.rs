@@ -69,6 +69,10 @@ pub struct RunRecord {
     pub acceptance: bool,
     /// Whether the linearised propagation runs.
     pub linear: bool,
+    /// Whether the trials calibrate by simultaneous identification (absent in run states
+    /// written before the option: sequential).
+    #[serde(default)]
+    pub simultaneous: bool,
 }
 
 /// The run-state file's content.

@@ -78,6 +78,8 @@ pub enum PlanPose {
     },
     /// The home pose.
     Home,
+    /// Pose `0` of the simultaneous identification's pose set (from 0).
+    PoseSet(usize),
 }
 
 impl std::fmt::Display for PlanPose {
@@ -85,6 +87,7 @@ impl std::fmt::Display for PlanPose {
         match self {
             Self::Sweep { strut, pose } => write!(f, "sweep of strut {strut}, pose {pose}"),
             Self::Home => write!(f, "home pose"),
+            Self::PoseSet(j) => write!(f, "pose {j} of the simultaneous pose set"),
         }
     }
 }
@@ -148,7 +151,7 @@ fn station_frame(s: &crate::config::Station) -> Isometry3<f64> {
 }
 
 /// Where the physical machine goes for pose `at` commanded on the nominal model.
-fn execute(
+pub(crate) fn execute(
     nominal: &Machine,
     truth: &Machine,
     commanded: &Pose<f64>,
@@ -162,7 +165,11 @@ fn execute(
     forward(&truth.hexapod, &lengths, commanded).map(|s| s.pose).map_err(|source| ProcedureError::Reach { at, source })
 }
 
-fn pose_per_length(hex: &Hexapod<f64>, pose: &Pose<f64>, at: PlanPose) -> Result<Matrix6<f64>, ProcedureError> {
+pub(crate) fn pose_per_length(
+    hex: &Hexapod<f64>,
+    pose: &Pose<f64>,
+    at: PlanPose,
+) -> Result<Matrix6<f64>, ProcedureError> {
     let (_, j) = lengths_and_jacobian(hex, pose);
     j.try_inverse().ok_or(ProcedureError::Singular { at })
 }

@@ -50,7 +50,7 @@ pub fn run(config: &MachineConfig, trials: u64, repeat: usize) -> Result<(), Ben
     let data = PerfectDataset::build(config)?;
     let model = ErrorModel::new(&config.budget, Sources::All);
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    let calibration = Job { data: &data, model: &model, acceptance: None, seed: 1 };
+    let calibration = Job { data: &data, model: &model, acceptance: None, simultaneous: None, seed: 1 };
     report("calibration trials", &calibration, trials, cores, repeat)?;
     // Full trials: calibration plus the XY ball-bar test (2 × 360 points).
     let mut xy = config.tests.clone();

@@ -13,6 +13,44 @@ pub enum TrialError {
     /// run does not fail the trial: it is counted per test, `Analysis::figures_not_run`.)
     #[error("{0}")]
     Calibration(#[from] CalibrationError<f64>),
+    /// The simultaneous identification of the trial's pose set failed.
+    #[error("{0}")]
+    Identification(IdentificationFailure),
+}
+
+/// A failed simultaneous identification, in brief (the core's error carries the unobservable
+/// directions, too large to keep per failed trial).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("simultaneous identification: {}{kind} ({value:e})", strut.map_or(String::new(), |s| format!("strut {s}: ")))]
+pub struct IdentificationFailure {
+    /// What failed: `unobservable`, `did not converge`, `too few poses`, `non-finite reading`.
+    pub kind: &'static str,
+    /// The strut, where one failed.
+    pub strut: Option<usize>,
+    /// The singular-value ratio, the RMS residual (mm) or the pose count, as `kind` says.
+    pub value: f64,
+}
+
+impl From<hexcal_core::identification::IdentificationError<f64>> for IdentificationFailure {
+    fn from(e: hexcal_core::identification::IdentificationError<f64>) -> Self {
+        use hexcal_core::identification::IdentificationError as E;
+        match e {
+            E::TooFewPoses { poses, .. } => Self { kind: "too few poses", strut: None, value: poses as f64 },
+            E::NonFinite => Self { kind: "non-finite reading", strut: None, value: f64::NAN },
+            E::Unobservable { strut, ratio, .. } => Self { kind: "unobservable", strut: Some(strut), value: ratio },
+            E::NotConverged { strut, rms_mm } => Self { kind: "did not converge", strut: Some(strut), value: rms_mm },
+            _ => Self { kind: "failed", strut: None, value: f64::NAN },
+        }
+    }
+}
+
+impl From<hexcal_core::calibration::SimultaneousError<f64>> for TrialError {
+    fn from(e: hexcal_core::calibration::SimultaneousError<f64>) -> Self {
+        match e {
+            hexcal_core::calibration::SimultaneousError::Calibration(c) => Self::Calibration(c),
+            hexcal_core::calibration::SimultaneousError::Identification(i) => Self::Identification(i.into()),
+        }
+    }
 }
 
 /// A failed trial as the outputs record it (`failures.json`, `summary.json`).
@@ -40,6 +78,10 @@ impl TrialFailure for TrialError {
     fn cause(&self) -> String {
         match self {
             Self::Calibration(e) => format!("calibration: {}", calibration_cause(e)),
+            Self::Identification(e) => match e.strut {
+                Some(strut) => format!("simultaneous identification: strut {strut}: {}", e.kind),
+                None => format!("simultaneous identification: {}", e.kind),
+            },
         }
     }
 

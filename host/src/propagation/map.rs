@@ -288,7 +288,7 @@ mod tests {
         let data = PerfectDataset::build(&config).unwrap();
         let model = ErrorModel::new(&config.budget, Sources::All);
         let acceptance = Acceptance::new(&config.tests, &data.procedure.truth).unwrap();
-        let job = Job { data: &data, model: &model, acceptance: Some(&acceptance), seed: 5 };
+        let job = Job { data: &data, model: &model, acceptance: Some(&acceptance), simultaneous: None, seed: 5 };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| workspace_map(&job, &acceptance, 10_000)).unwrap()
     }

@@ -8,7 +8,7 @@
 
 use std::ops::Range;
 
-use hexcal_core::calibration::{DefaultCalibrationInput, calibrate};
+use hexcal_core::calibration::{DefaultCalibrationInput, calibrate, calibrate_simultaneous};
 use hexcal_core::hexapod::PARAMETER_COUNT;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
@@ -70,6 +70,10 @@ pub struct Job<'a> {
     pub model: &'a ErrorModel,
     /// The acceptance tests run with each recovered model.
     pub acceptance: Option<&'a Acceptance>,
+    /// When set, the trials calibrate by simultaneous identification from this pose set
+    /// (docs/METHODS.md) instead of the sequential steps 2 and 4; the frames and the spindle
+    /// come from the same measurements, with the same errors, either way.
+    pub simultaneous: Option<&'a crate::procedure::poseset::PoseSet>,
     /// Master seed.
     pub seed: u64,
 }
@@ -97,8 +101,7 @@ pub fn trial_with(
 ) -> Result<(Outcome, Option<Traces>), TrialError> {
     let mut rng = trial_rng(job.seed, index);
     let mut draw = Sampler { model: job.model, rng: &mut rng };
-    job.data.measurements.fill(input, &mut draw);
-    let cal = calibrate(input)?;
+    let cal = calibrate_trial(job, input, &mut draw)?;
     let got = cal.hexapod.to_parameters();
     let want = job.data.procedure.truth.hexapod.to_parameters();
     let mut params = [0.0; PARAMETER_COUNT];
@@ -124,8 +127,29 @@ pub fn recovered_model(
 ) -> Result<hexcal_core::Hexapod<f64>, TrialError> {
     let mut rng = trial_rng(job.seed, index);
     let mut draw = Sampler { model: job.model, rng: &mut rng };
-    job.data.measurements.fill(input, &mut draw);
-    Ok(calibrate(input)?.hexapod)
+    Ok(calibrate_trial(job, input, &mut draw)?.hexapod)
+}
+
+/// The trial's measurements drawn from `draw` and calibrated by the job's method: the
+/// sequential input first (its frames and spindle serve both methods), then, for the
+/// simultaneous method, the pose set's readings, identified from the nominal model.
+fn calibrate_trial(
+    job: &Job<'_>,
+    input: &mut DefaultCalibrationInput<f64>,
+    draw: &mut Sampler<'_, Pcg64>,
+) -> Result<hexcal_core::calibration::Calibration<f64>, TrialError> {
+    job.data.measurements.fill(input, draw);
+    let Some(set) = job.simultaneous else { return Ok(calibrate(input)?) };
+    let mut poses = Vec::with_capacity(set.len());
+    set.fill(&mut poses, draw);
+    let start = &job.data.procedure.nominal.hexapod;
+    let options = hexcal_core::identification::IdentifyOptions::default();
+    Ok(calibrate_simultaneous::<
+        f64,
+        { hexcal_core::calibration::DEFAULT_CAPACITY },
+        { crate::config::MAX_SIMULTANEOUS_POSES },
+    >(input, &poses, start, &options)?
+    .calibration)
 }
 
 /// The acceptance tests with the nominal (uncalibrated) model, trial `index`'s errors: what
@@ -285,7 +309,7 @@ mod tests {
         let model = ErrorModel::new(&config.budget, Sources::All);
         let run = |threads| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            let job = Job { data: &data, model: &model, acceptance: None, seed: 42 };
+            let job = Job { data: &data, model: &model, acceptance: None, simultaneous: None, seed: 42 };
             pool.install(|| run_range(&job, 0..600, |_| {}))
         };
         let one = run(1);
@@ -303,7 +327,7 @@ mod tests {
         let data = PerfectDataset::build(&config).unwrap();
         let model = ErrorModel::new(&config.budget, Sources::All);
         let acceptance = crate::acceptance::Acceptance::new(&config.tests, &data.procedure.truth).unwrap();
-        let job = Job { data: &data, model: &model, acceptance: Some(&acceptance), seed: 9 };
+        let job = Job { data: &data, model: &model, acceptance: Some(&acceptance), simultaneous: None, seed: 9 };
         let whole = run_range(&job, 0..100, |_| {});
         let tail = run_range(&job, 60..100, |_| {});
         assert_eq!(&whole[60..], &tail[..]);
@@ -314,7 +338,7 @@ mod tests {
         let config = MachineConfig::default();
         let data = PerfectDataset::build(&config).unwrap();
         let model = ErrorModel::new(&config.budget, Sources::All);
-        let job = Job { data: &data, model: &model, acceptance: None, seed: 3 };
+        let job = Job { data: &data, model: &model, acceptance: None, simultaneous: None, seed: 3 };
         let (results, info) = run_adaptive(&job, 1, 2, true, |_| {}, |_| Ok::<(), ()>(())).unwrap();
         assert_eq!(info.block_size, 10_000);
         assert_eq!(results.len(), info.blocks * 10_000);

@@ -52,6 +52,9 @@ pub struct Options {
     /// Draw the plots into this directory when there is no output directory (for the
     /// report).
     pub plots_dir: Option<PathBuf>,
+    /// Calibrate by simultaneous identification from the machine file's pose set
+    /// (`[plan.simultaneous]`) instead of the sequential steps 2 and 4.
+    pub simultaneous: bool,
 }
 
 impl Default for Options {
@@ -69,6 +72,7 @@ impl Default for Options {
             acceptance: true,
             progress: false,
             plots_dir: None,
+            simultaneous: false,
         }
     }
 }

@@ -1,0 +1,244 @@
+//! The simultaneous identification's measurement (docs/METHODS.md): a pose set over the
+//! workspace, commanded with the nominal model and executed on the physical machine; at each
+//! pose station 0 measures the three platform gauge points and the controller reads the six
+//! displacements. In a trial every pose gets fresh strut errors (both half-strut budgets),
+//! which move the platform by J⁻¹·δL while the readings stay the commanded displacements,
+//! and every gauge point a fresh tracker error, as the sequential plan's home measurement.
+
+use hexcal_core::Pose;
+use hexcal_core::calibration::MeasuredPose;
+use hexcal_core::kinematics::inverse;
+use hexcal_core::nominal::WORKSPACE;
+use nalgebra::{Matrix6, Point3, SMatrix, SVector, Vector3};
+use rand::{Rng, SeedableRng};
+
+use crate::config::{PoseDesign, SimultaneousPlan};
+use crate::machine::Machine;
+use crate::procedure::budget::{Beam, Draw};
+use crate::procedure::physical::{PhysicalProcedure, PlanPose, ProcedureError, execute, pose_per_length};
+
+type Row = SVector<f64, 7>;
+type Info = SMatrix<f64, 7, 7>;
+
+/// Candidate commanded poses: uniform over the workspace box, within the nominal model's
+/// stroke.
+fn candidates(nominal: &Machine, plan: &SimultaneousPlan) -> Vec<Pose<f64>> {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(plan.seed);
+    let w = WORKSPACE;
+    let mut out = Vec::with_capacity(plan.candidates);
+    let mut tries = 0;
+    while out.len() < plan.candidates && tries < 20 * plan.candidates {
+        tries += 1;
+        let v = [
+            rng.random_range(-w.half_x_mm..=w.half_x_mm),
+            rng.random_range(-w.half_y_mm..=w.half_y_mm),
+            rng.random_range(w.z_min_mm..=w.z_max_mm),
+            rng.random_range(-w.tilt_deg..=w.tilt_deg),
+            rng.random_range(-w.tilt_deg..=w.tilt_deg),
+            rng.random_range(-w.yaw_deg..=w.yaw_deg),
+        ];
+        let Ok(pose) = Pose::from_xyz_abc_deg(v[0], v[1], v[2], v[3], v[4], v[5]) else { continue };
+        let within = inverse(&nominal.hexapod, &pose).is_ok_and(|ik| {
+            ik.displacements_mm.iter().zip(&nominal.stroke).all(|(d, s)| *d >= s.min_mm && *d <= s.max_mm)
+        });
+        if within {
+            out.push(pose);
+        }
+    }
+    out
+}
+
+/// Each strut's row of the identification Jacobian at `pose` on `model` (the core's
+/// residual: ∂r/∂b = −u, ∂r/∂p = Rᵀu in PR, ∂r/∂L0 = −1).
+fn rows(model: &Machine, pose: &Pose<f64>) -> [Row; 6] {
+    let hex = &model.hexapod;
+    let m_t_pr = pose.isometry() * hex.spindle_in_pr().inverse();
+    core::array::from_fn(|i| {
+        let p = pose.transform_point(&hex.platform_joints_s()[i]);
+        let u = (p - hex.base_joints_m()[i]).normalize();
+        let up = m_t_pr.rotation.inverse_transform_vector(&u);
+        Row::from([-u.x, -u.y, -u.z, up.x, up.y, up.z, -1.0])
+    })
+}
+
+/// The `n` poses of the greedy D-optimal design from `pool`: each pick maximises
+/// Σᵢ log det(Aᵢ + rᵢrᵢᵀ) = Σᵢ log det Aᵢ + log(1 + rᵢᵀAᵢ⁻¹rᵢ), with Aᵢ started at a small
+/// multiple of the identity so that the first picks are defined.
+fn optimal(model: &Machine, pool: &[Pose<f64>], n: usize) -> Vec<Pose<f64>> {
+    let all_rows: Vec<[Row; 6]> = pool.iter().map(|p| rows(model, p)).collect();
+    let mut info = [Info::identity() * 1e-6; 6];
+    let mut taken = vec![false; pool.len()];
+    let mut out = Vec::with_capacity(n);
+    for _ in 0..n {
+        let inverses: Vec<Info> = info.iter().map(|a| a.try_inverse().unwrap_or_else(Info::zeros)).collect();
+        let gain = |k: usize| -> f64 {
+            all_rows[k].iter().zip(&inverses).map(|(r, inv)| (1.0 + (r.transpose() * inv * r)[(0, 0)]).ln()).sum()
+        };
+        let best = (0..pool.len()).filter(|k| !taken[*k]).max_by(|a, b| gain(*a).total_cmp(&gain(*b)));
+        let Some(k) = best else { break };
+        taken[k] = true;
+        for (a, r) in info.iter_mut().zip(&all_rows[k]) {
+            *a += r * r.transpose();
+        }
+        out.push(pool[k]);
+    }
+    out
+}
+
+/// The commanded poses of `plan` on the controller's model.
+#[must_use]
+pub fn design(nominal: &Machine, plan: &SimultaneousPlan) -> Vec<Pose<f64>> {
+    let pool = candidates(nominal, plan);
+    match plan.design {
+        PoseDesign::Random => pool.into_iter().take(plan.poses).collect(),
+        PoseDesign::Optimal => optimal(nominal, &pool, plan.poses),
+    }
+}
+
+/// One executed pose: the gauge points in station 0's frame, their motion per mm of each
+/// strut, their beams, and the readings.
+#[derive(Clone, Debug, PartialEq)]
+struct SetPose {
+    gauge_meas: [Vector3<f64>; 3],
+    gauge_per_mm: [[Vector3<f64>; 6]; 3],
+    beams: [Beam; 3],
+    displacements_mm: [f64; 6],
+}
+
+/// The pose set's measurement geometry, precomputed for the trials.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseSet {
+    /// The commanded poses (nominal model).
+    pub commanded: Vec<Pose<f64>>,
+    poses: Vec<SetPose>,
+}
+
+impl PoseSet {
+    /// Executes `commanded` on the physical machine of `procedure`.
+    ///
+    /// # Errors
+    /// [`ProcedureError`] naming the pose the machine cannot command or reach.
+    pub fn build(procedure: &PhysicalProcedure, commanded: Vec<Pose<f64>>) -> Result<Self, ProcedureError> {
+        let (nominal, truth) = (&procedure.nominal, &procedure.truth);
+        let station = procedure.stations.first().ok_or(ProcedureError::Capacity {
+            what: "tracker stations",
+            count: 0,
+            capacity: hexcal_core::calibration::MAX_STATIONS,
+        })?;
+        let to_meas = |p: &Point3<f64>| station.inverse_transform_point(p).coords;
+        let gauge_s = truth.platform_gauge_s;
+        let mut poses = Vec::with_capacity(commanded.len());
+        for (j, c) in commanded.iter().enumerate() {
+            let at = PlanPose::PoseSet(j);
+            let ik = inverse(&nominal.hexapod, c).map_err(|source| ProcedureError::Command { at, source })?;
+            let pose = execute(nominal, truth, c, at)?;
+            let per_length: Matrix6<f64> = pose_per_length(&truth.hexapod, &pose, at)?;
+            let gauge_m = gauge_s.map(|g| pose.transform_point(&g));
+            let rot = station.rotation.inverse();
+            let gauge_per_mm = gauge_s.map(|g| {
+                let arm = pose.rotation_matrix() * g.coords;
+                core::array::from_fn(|i| {
+                    let c = per_length.column(i);
+                    rot * (Vector3::new(c[0], c[1], c[2]) + Vector3::new(c[3], c[4], c[5]).cross(&arm))
+                })
+            });
+            let gauge_meas = gauge_m.map(|g| to_meas(&g));
+            poses.push(SetPose {
+                beams: gauge_meas.map(|g| Beam::to(&g)),
+                gauge_meas,
+                gauge_per_mm,
+                displacements_mm: ik.displacements_mm,
+            });
+        }
+        Ok(Self { commanded, poses })
+    }
+
+    /// Number of poses.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.poses.len()
+    }
+
+    /// Whether the set is empty.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.poses.is_empty()
+    }
+
+    /// One trial's readings into `out`, the errors drawn from `draw` in a fixed order: per
+    /// pose the six strut errors, then the three gauge points' tracker errors.
+    pub fn fill(&self, out: &mut Vec<MeasuredPose<f64>>, draw: &mut impl Draw) {
+        out.clear();
+        for p in &self.poses {
+            let dl: [f64; 6] = core::array::from_fn(|_| draw.base_half_mm() + draw.platform_half_mm());
+            let platform_points = core::array::from_fn(|k| {
+                let moved = p.gauge_per_mm[k].iter().zip(&dl).fold(p.gauge_meas[k], |a, (d, l)| a + d * *l);
+                Point3::from(moved + draw.tracker(&p.beams[k]))
+            });
+            out.push(MeasuredPose { station: 0, platform_points, displacements_mm: p.displacements_mm });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::MachineConfig;
+    use crate::procedure::budget::NoErrors;
+    use crate::procedure::dataset::PerfectDataset;
+    use hexcal_core::calibration::{DEFAULT_CAPACITY, calibrate_simultaneous};
+    use hexcal_core::identification::IdentifyOptions;
+
+    fn set_of(config: &MachineConfig, design_kind: PoseDesign) -> (PerfectDataset, PoseSet) {
+        let data = PerfectDataset::build(config).unwrap();
+        let mut plan = config.plan.simultaneous.clone().unwrap();
+        plan.design = design_kind;
+        let set = PoseSet::build(&data.procedure, design(&data.procedure.nominal, &plan)).unwrap();
+        (data, set)
+    }
+
+    #[test]
+    fn perfect_data_returns_the_true_parameters_by_simultaneous_identification() {
+        let config = MachineConfig::default();
+        let (data, set) = set_of(&config, PoseDesign::Optimal);
+        assert_eq!(set.len(), 60);
+        let input = data.input(&mut NoErrors);
+        let mut poses = Vec::new();
+        set.fill(&mut poses, &mut NoErrors);
+        let got = calibrate_simultaneous::<f64, DEFAULT_CAPACITY, 256>(
+            &input,
+            &poses,
+            &data.procedure.nominal.hexapod,
+            &IdentifyOptions::default(),
+        )
+        .unwrap();
+        let want = data.procedure.truth.hexapod.to_parameters();
+        let worst =
+            got.calibration.hexapod.to_parameters().iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        println!("simultaneous on the default machine, perfect data: largest parameter error {worst:.1e}");
+        assert!(worst <= 1e-9, "{worst:e}");
+    }
+
+    #[test]
+    fn the_optimal_design_is_better_conditioned_than_the_random_one() {
+        let config = MachineConfig::default();
+        let smallest = |set: &PoseSet, data: &PerfectDataset| {
+            let input = data.input(&mut NoErrors);
+            let mut poses = Vec::new();
+            set.fill(&mut poses, &mut NoErrors);
+            let got = calibrate_simultaneous::<f64, DEFAULT_CAPACITY, 256>(
+                &input,
+                &poses,
+                &data.procedure.nominal.hexapod,
+                &IdentifyOptions::default(),
+            )
+            .unwrap();
+            got.identification.struts.iter().map(|s| s.singular_values[0]).fold(f64::INFINITY, f64::min)
+        };
+        let (data, optimal) = set_of(&config, PoseDesign::Optimal);
+        let (_, random) = set_of(&config, PoseDesign::Random);
+        let (o, r) = (smallest(&optimal, &data), smallest(&random, &data));
+        println!("smallest scaled singular value: optimal design {o:.4}, random {r:.4}");
+        assert!(o > r, "{o} vs {r}");
+    }
+}

@@ -1,0 +1,70 @@
+//! How long a measurement plan keeps the machine (docs/METHODS.md): a count of pose moves,
+//! tracker readings and station moves, each at a documented time. The times are assumptions
+//! of the order of a laser-tracker session on a machine tool; the comparison of methods uses
+//! them only as ratios.
+
+use crate::config::MachineConfig;
+
+/// Seconds per pose move: the move, and the machine and the air settling before a reading.
+pub const SECONDS_PER_MOVE: f64 = 10.0;
+/// Seconds per tracker reading: placing the reflector in its nest and reading it.
+pub const SECONDS_PER_POINT: f64 = 5.0;
+/// Seconds per additional tracker station: moving the tracker and re-tying it to R.
+pub const SECONDS_PER_STATION: f64 = 600.0;
+
+/// A plan's count of the work.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Effort {
+    /// Pose moves.
+    pub moves: usize,
+    /// Tracker readings.
+    pub points: usize,
+    /// Tracker stations.
+    pub stations: usize,
+}
+
+impl Effort {
+    /// The time at [`SECONDS_PER_MOVE`], [`SECONDS_PER_POINT`] and [`SECONDS_PER_STATION`]
+    /// (the first station costs no move), hours.
+    #[must_use]
+    pub fn hours(&self) -> f64 {
+        let s = self.moves as f64 * SECONDS_PER_MOVE
+            + self.points as f64 * SECONDS_PER_POINT
+            + self.stations.saturating_sub(1) as f64 * SECONDS_PER_STATION;
+        s / 3600.0
+    }
+}
+
+/// What both methods measure: the R gauge points from every station, the worktable, the
+/// X axis, the origin and the spindle circle (with the platform gauge points, at home).
+fn shared(config: &MachineConfig) -> Effort {
+    let p = &config.plan;
+    let stations = p.stations.len();
+    Effort {
+        moves: 1,
+        points: 3 * stations + p.table_grid * p.table_grid + p.x_axis_points + 1 + p.spindle_points + 3,
+        stations,
+    }
+}
+
+/// The sequential plan: the shared measurements, each sweep pose (two strut and three
+/// platform gauge points), and the home repeats (three platform gauge points each, from a
+/// move away and back).
+#[must_use]
+pub fn sequential(config: &MachineConfig) -> Effort {
+    let p = &config.plan;
+    let s = shared(config);
+    Effort {
+        moves: s.moves + 6 * p.sweep_poses + 2 * p.home_repeats,
+        points: s.points + 6 * p.sweep_poses * 5 + 3 * p.home_repeats,
+        stations: s.stations,
+    }
+}
+
+/// The simultaneous plan of `poses` poses: the shared measurements and three platform gauge
+/// points at each pose (station 0 only).
+#[must_use]
+pub fn simultaneous(config: &MachineConfig, poses: usize) -> Effort {
+    let s = shared(config);
+    Effort { moves: s.moves + poses, points: s.points + 3 * poses, stations: s.stations }
+}
