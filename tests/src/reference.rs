@@ -171,3 +171,70 @@ pub fn forward(hex: &Hexapod<f64>, lengths: &[f64; 6], start: &Pose<f64>) -> Opt
     }
     Pose::from_xyz_abc_rad(x[0], x[1], x[2], x[3], x[4], x[5]).ok()
 }
+
+/// One strut's inverse-kinematic least squares by Gauss–Newton with a complex-step Jacobian
+/// (each column Im r(x + i·h·eₖ)/h, h = 1e-30: the derivative to rounding, with no
+/// subtraction) and an SVD solve of each step (dynamic size, nalgebra), independent of the
+/// core's Levenberg–Marquardt with its hand-derived Jacobian and 7 × 7 normal equations: the
+/// unknowns (bₓ, b_y, b_z, pₓ, p_y, p_z, L0) minimising Σⱼ (|Rⱼ·p + tⱼ − b| − L0 − dⱼ)² over
+/// the poses `m_t_pr` with readings `d`.
+#[must_use]
+pub fn strut_identification(m_t_pr: &[nalgebra::IsometryMatrix3<f64>], d: &[f64], start: &[f64; 7]) -> [f64; 7] {
+    use nalgebra::Complex;
+    let residuals = |x: &[Complex<f64>; 7]| -> Vec<Complex<f64>> {
+        m_t_pr
+            .iter()
+            .zip(d)
+            .map(|(t, dj)| {
+                let r = t.rotation.matrix();
+                let v: [Complex<f64>; 3] = core::array::from_fn(|row| {
+                    (0..3).fold(Complex::new(t.translation.vector[row], 0.0), |a, c| a + x[3 + c] * r[(row, c)])
+                        - x[row]
+                });
+                (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() - x[6] - *dj
+            })
+            .collect()
+    };
+    let mut x: [f64; 7] = *start;
+    let h = 1e-30;
+    for _ in 0..50 {
+        let real: [Complex<f64>; 7] = x.map(|v| Complex::new(v, 0.0));
+        let r = DVector::from_iterator(d.len(), residuals(&real).iter().map(|c| c.re));
+        let mut j = DMatrix::zeros(d.len(), 7);
+        for k in 0..7 {
+            let mut probe = real;
+            probe[k].im = h;
+            for (row, c) in residuals(&probe).iter().enumerate() {
+                j[(row, k)] = c.im / h;
+            }
+        }
+        let step = j.svd(true, true).solve(&(-&r), 1e-14).expect("SVD solve");
+        for (xk, sk) in x.iter_mut().zip(step.iter()) {
+            *xk += sk;
+        }
+        if step.amax() < 1e-13 {
+            break;
+        }
+    }
+    x
+}
+
+/// max |Jᵀr| of [`strut_identification`]'s problem at `x` (for diagnosing convergence).
+#[must_use]
+pub fn strut_gradient(m_t_pr: &[nalgebra::IsometryMatrix3<f64>], d: &[f64], x: &[f64; 7]) -> f64 {
+    let b = Vector3::new(x[0], x[1], x[2]);
+    let p = Point3::new(x[3], x[4], x[5]);
+    let mut g = [0.0; 7];
+    for (t, dj) in m_t_pr.iter().zip(d) {
+        let v = (t * p).coords - b;
+        let l = v.norm();
+        let u = v / l;
+        let r = l - x[6] - dj;
+        let up = t.rotation.inverse_transform_vector(&u);
+        let row = [-u.x, -u.y, -u.z, up.x, up.y, up.z, -1.0];
+        for (gk, jk) in g.iter_mut().zip(row) {
+            *gk += jk * r;
+        }
+    }
+    g.iter().fold(0.0, |a: f64, v| a.max(v.abs()))
+}

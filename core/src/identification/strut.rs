@@ -141,17 +141,29 @@ pub fn identify_strut<T: Real>(
     }
     check_observable(&a, strut, options)?;
     let scale = x.iter().fold(T::one(), |m, v| m.max(v.abs()));
-    let tolerance = T::eps() * T::lit(64.0) * scale;
+    // 1024 ε of the largest unknown (3e-10 mm at 1.4 m in f64): Gauss–Newton converges
+    // quadratically to it; below it, the rounding of the gradient, magnified along a weakly
+    // determined direction, sets the step's floor.
+    let tolerance = T::eps() * T::lit(1024.0) * scale;
     let mut lambda = T::lit(1e-3);
+    let n = T::lit(readings.len() as f64);
     for iterations in 1..=options.max_iterations {
         let damped = Normal::from_fn(|i, j| if i == j { a[(i, j)] * (T::one() + lambda) } else { a[(i, j)] });
         let step = lu_solve(damped, -g, T::zero()).map(|(s, _)| s).unwrap_or_else(|_| Unknowns::zeros());
         let trial = x + step;
         let (a_t, g_t, cost_t) = normal_equations(readings, strut, &trial);
-        if cost_t.is_finite() && cost_t <= cost {
+        // A cost equal to the current one within its rounding still accepts the step: each
+        // residual is a difference of lengths of the size of `scale`, rounded to about ε of
+        // it, so Σr² is known to 2ε·scale·Σ|r| only; along a weakly determined direction the
+        // cost cannot tell parameters apart to 1e-8 mm, the steps (from the gradient) can.
+        let slack = T::eps() * T::lit(16.0) * scale * (cost * n).sqrt();
+        if cost_t.is_finite() && cost_t <= cost + slack {
             (x, a, g, cost) = (trial, a_t, g_t, cost_t);
+            // Only a nearly undamped (Gauss–Newton) step measures the distance to the
+            // minimum: a heavily damped one is small anywhere.
+            let undamped = lambda <= T::lit(1e-6);
             lambda = (lambda * T::lit(0.1)).max(T::lit(1e-12));
-            if step.amax() <= tolerance {
+            if undamped && step.amax() <= tolerance {
                 return finish(readings, strut, &x, &a, cost, iterations, options);
             }
         } else {
