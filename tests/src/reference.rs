@@ -208,7 +208,7 @@ pub fn strut_identification(m_t_pr: &[nalgebra::IsometryMatrix3<f64>], d: &[f64]
                 j[(row, k)] = c.im / h;
             }
         }
-        let step = j.svd(true, true).solve(&(-&r), 1e-14).expect("SVD solve");
+        let step = svd_solve(j, &(-&r));
         for (xk, sk) in x.iter_mut().zip(step.iter()) {
             *xk += sk;
         }
