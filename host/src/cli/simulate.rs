@@ -420,7 +420,13 @@ fn compare(config: &MachineConfig, opts: &Options, sequential: &RunSummary) -> R
     if let Some(dir) = &opts.out {
         crate::output::files::write_csv(&dir.join("methods.csv"), &crate::output::methods::records(&rows))
             .map_err(SimulateError::from)?;
-        println!("comparison written to {}", dir.join("methods.csv").display());
+        let svg = dir.join("methods.svg");
+        let partial = rundir::partial(&svg);
+        crate::output::methods::plot(&partial, &rows)
+            .map_err(|message| OutputError::Plot { path: svg.clone(), message })
+            .and_then(|()| rundir::commit(&svg))
+            .map_err(SimulateError::from)?;
+        println!("comparison written to {} and methods.svg", dir.join("methods.csv").display());
     }
     check_failures(&simultaneous)?;
     Ok(())
@@ -618,6 +624,22 @@ pub fn pose_set(
         )
     })?;
     let commanded = crate::procedure::poseset::design(&data.procedure.nominal, plan);
+    let report = crate::procedure::poseset::identifiability(&data.procedure.nominal, &commanded);
+    println!(
+        "Simultaneous identification: {} poses ({:?} design from {} candidates, seed {})",
+        commanded.len(),
+        plan.design,
+        plan.candidates,
+        plan.seed
+    );
+    println!("{}", crate::procedure::poseset::render_identifiability(&report));
+    let limit = hexcal_core::identification::IdentifyOptions::<f64>::default().min_singular_ratio;
+    if let Some((strut, (sigma, _))) = report.iter().enumerate().find(|(_, (s, _))| s[0].is_nan() || s[0] < limit * s[6]) {
+        return Err(SimulateError::Usage(format!(
+            "the pose set leaves strut {strut}'s unknowns unobservable (singular value ratio {:.1e} below {limit:.1e}); choose more poses or the optimal design",
+            sigma[0] / sigma[6]
+        )));
+    }
     Ok(crate::procedure::poseset::PoseSet::build(&data.procedure, commanded)?)
 }
 

@@ -69,3 +69,75 @@ pub fn records(rows: &[Row]) -> Vec<Vec<String>> {
     out.extend(rows.iter().map(|(n, u, a, b)| vec![n.clone(), (*u).to_string(), format!("{a:e}"), format!("{b:e}")]));
     out
 }
+
+/// `methods.svg`: the compared figures in µm (the parameter groups' RMS u and the acceptance
+/// p95), sequential beside simultaneous, as horizontal bars, with the plans' times in the
+/// title.
+///
+/// # Errors
+/// The drawing's error, as text.
+pub fn plot(path: &std::path::Path, rows: &[Row]) -> Result<(), String> {
+    use plotters::prelude::*;
+    let shown: Vec<&Row> = rows.iter().filter(|r| r.1 == "µm").collect();
+    let hours: Vec<&Row> = rows.iter().filter(|r| r.1 == "h").collect();
+    let title = hours.first().map_or_else(String::new, |h| {
+        format!("Sequential ({:.2} h of measurement) against simultaneous ({:.2} h), µm", h.2, h.3)
+    });
+    let height = 120 + 34 * shown.len() as u32;
+    let root = SVGBackend::new(path, (1000, height)).into_drawing_area();
+    let e = |err: &dyn std::fmt::Display| err.to_string();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let top = shown.iter().map(|r| r.2.max(r.3)).fold(1.0_f64, f64::max) * 1.15;
+    let n = shown.len() as f64;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(15)
+        .x_label_area_size(35)
+        .y_label_area_size(330)
+        .build_cartesian_2d(0.0..top, 0.0..n)
+        .map_err(|x| e(&x))?;
+    let names: Vec<String> = shown.iter().map(|r| r.0.clone()).collect();
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .y_labels(shown.len() * 2 + 1)
+        .y_label_formatter(&|v| {
+            let k = (n - v - 0.5).round();
+            if (n - v - 0.5 - k).abs() < 0.05 && k >= 0.0 {
+                names.get(k as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
+        .x_desc("µm")
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(|x| e(&x))?;
+    let bar = |k: usize, value: f64, lower: bool| {
+        let y = n - k as f64 - 1.0;
+        let (y0, y1) = if lower { (y + 0.12, y + 0.48) } else { (y + 0.52, y + 0.88) };
+        Rectangle::new(
+            [(0.0, y0), (value, y1)],
+            if lower { RGBColor(230, 120, 30).filled() } else { RGBColor(40, 90, 170).filled() },
+        )
+    };
+    chart
+        .draw_series(shown.iter().enumerate().map(|(k, r)| bar(k, r.2, false)))
+        .map_err(|x| e(&x))?
+        .label("sequential")
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], RGBColor(40, 90, 170).filled()));
+    chart
+        .draw_series(shown.iter().enumerate().map(|(k, r)| bar(k, r.3, true)))
+        .map_err(|x| e(&x))?
+        .label("simultaneous")
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], RGBColor(230, 120, 30).filled()));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}

@@ -85,6 +85,45 @@ fn optimal(model: &Machine, pool: &[Pose<f64>], n: usize) -> Vec<Pose<f64>> {
     out
 }
 
+/// Per strut, the singular values (ascending) of the column-scaled identification Jacobian
+/// of `poses` on `model`, and the right singular vector of the smallest (in the order of
+/// `hexcal_core::identification::UNKNOWN_NAMES`).
+#[must_use]
+pub fn identifiability(model: &Machine, poses: &[Pose<f64>]) -> [([f64; 7], [f64; 7]); 6] {
+    let mut info = [Info::zeros(); 6];
+    for p in poses {
+        for (a, r) in info.iter_mut().zip(rows(model, p)) {
+            *a += r * r.transpose();
+        }
+    }
+    info.map(|a| {
+        let d = Row::from_fn(|k, _| if a[(k, k)] > 0.0 { 1.0 / a[(k, k)].sqrt() } else { 0.0 });
+        let scaled = Info::from_fn(|i, j| a[(i, j)] * d[i] * d[j]);
+        let (values, vectors) = hexcal_core::identification::jacobi::symmetric_eigen(&scaled);
+        (values.map(|v| v.max(0.0).sqrt()), core::array::from_fn(|r| vectors[(r, 0)]))
+    })
+}
+
+/// The identifiability as the terminal lines: per strut the smallest and largest scaled
+/// singular value and the combination of unknowns least determined.
+#[must_use]
+pub fn render_identifiability(report: &[([f64; 7], [f64; 7]); 6]) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::from(
+        "Identifiability of the pose set (singular values of the column-scaled Jacobian, smallest / largest; the least determined combination):\n",
+    );
+    for (strut, (sigma, weakest)) in report.iter().enumerate() {
+        let terms: Vec<String> = hexcal_core::identification::UNKNOWN_NAMES
+            .iter()
+            .zip(weakest)
+            .filter(|(_, c)| c.abs() >= 0.2)
+            .map(|(n, c)| format!("{c:+.2}·{n}"))
+            .collect();
+        let _ = writeln!(out, "  strut {strut}: {:.4} / {:.3}   {}", sigma[0], sigma[6], terms.join(" "));
+    }
+    out
+}
+
 /// The commanded poses of `plan` on the controller's model.
 #[must_use]
 pub fn design(nominal: &Machine, plan: &SimultaneousPlan) -> Vec<Pose<f64>> {

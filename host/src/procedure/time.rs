@@ -35,11 +35,11 @@ impl Effort {
     }
 }
 
-/// What both methods measure: the R gauge points from every station, the worktable, the
-/// X axis, the origin and the spindle circle (with the platform gauge points, at home).
-fn shared(config: &MachineConfig) -> Effort {
+/// What both methods measure from `stations` stations: the R gauge points from each, the
+/// worktable, the X axis, the origin and the spindle circle (with the platform gauge points,
+/// at home).
+fn shared(config: &MachineConfig, stations: usize) -> Effort {
     let p = &config.plan;
-    let stations = p.stations.len();
     Effort {
         moves: 1,
         points: 3 * stations + p.table_grid * p.table_grid + p.x_axis_points + 1 + p.spindle_points + 3,
@@ -53,7 +53,7 @@ fn shared(config: &MachineConfig) -> Effort {
 #[must_use]
 pub fn sequential(config: &MachineConfig) -> Effort {
     let p = &config.plan;
-    let s = shared(config);
+    let s = shared(config, p.stations.len());
     Effort {
         moves: s.moves + 6 * p.sweep_poses + 2 * p.home_repeats,
         points: s.points + 6 * p.sweep_poses * 5 + 3 * p.home_repeats,
@@ -62,9 +62,10 @@ pub fn sequential(config: &MachineConfig) -> Effort {
 }
 
 /// The simultaneous plan of `poses` poses: the shared measurements and three platform gauge
-/// points at each pose (station 0 only).
+/// points at each pose, all from station 0 (the other stations serve only the sequential
+/// sweeps).
 #[must_use]
 pub fn simultaneous(config: &MachineConfig, poses: usize) -> Effort {
-    let s = shared(config);
+    let s = shared(config, 1);
     Effort { moves: s.moves + poses, points: s.points + 3 * poses, stations: s.stations }
 }
