@@ -77,3 +77,11 @@ fn the_simultaneous_method_refuses_what_it_cannot_do() {
     let (ok, _, err) = hexcal(&["simulate", "--method", "simultaneous", "--adaptive"]);
     assert!(!ok && err.contains("not with --shard, --adaptive"), "{err}");
 }
+
+#[test]
+fn the_effects_options_are_bounded() {
+    let (ok, _, err) = hexcal(&["simulate", "--drift-um-per-h", "NaN", "--trials", "20"]);
+    assert!(!ok && err.contains("--drift-um-per-h and --station-bias-ppm must be finite"), "{err}");
+    let (ok, _, err) = hexcal(&["simulate", "--station-bias-ppm", "1e9", "--trials", "20"]);
+    assert!(!ok && err.contains("within ±10000"), "{err}");
+}

@@ -69,7 +69,7 @@ pub struct Args {
     #[arg(
         long,
         value_name = "DIR",
-        conflicts_with_all = ["machine", "trials", "seed", "adaptive", "out", "shard", "no_contributions", "no_acceptance", "export_dataset", "force", "method"]
+        conflicts_with_all = ["machine", "trials", "seed", "adaptive", "out", "shard", "no_contributions", "no_acceptance", "export_dataset", "force", "method", "drift_um_per_h", "station_bias_ppm"]
     )]
     pub resume: Option<PathBuf>,
     /// The calibration method of the trials: the paper's sequential method, the simultaneous
@@ -78,6 +78,14 @@ pub struct Args {
     /// `simultaneous/` in --out).
     #[arg(long, value_enum, default_value_t = Method::Sequential)]
     pub method: Method,
+    /// Systematic effect: every strut grows at this rate during the calibration measurement
+    /// (thermal drift), µm per hour (docs/METHODS.md).
+    #[arg(long, value_name = "UM_PER_H", default_value_t = 0.0)]
+    pub drift_um_per_h: f64,
+    /// Systematic effect: tracker station 1 (used by the sequential sweeps of struts 3–5)
+    /// reads distances too long by this, parts per million.
+    #[arg(long, value_name = "PPM", default_value_t = 0.0)]
+    pub station_bias_ppm: f64,
     /// The report.
     #[command(flatten)]
     pub report: crate::cli::report::ReportArgs,
@@ -213,6 +221,10 @@ pub fn check_args(args: &Args) -> Result<(), SimulateError> {
             "--method simultaneous and both run fixed whole runs: not with --shard, --adaptive or --export-dataset"
                 .into(),
         );
+    }
+    let bounded = |v: f64| v.is_finite() && v.abs() <= 10_000.0;
+    if !bounded(args.drift_um_per_h) || !bounded(args.station_bias_ppm) {
+        return usage("--drift-um-per-h and --station-bias-ppm must be finite and within ±10000".into());
     }
     if args.report.wanted() && (args.shard.is_some() || args.export_dataset.is_some()) {
         return usage("--report and --pdf need a whole run: not with --shard or --export-dataset".into());
@@ -360,7 +372,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .map_err(OutputError::io("creating the directory", d))
             .map_err(SimulateError::from)?;
     }
+    let mut effects =
+        crate::procedure::budget::Effects { drift_mm_per_s: args.drift_um_per_h * 1e-3 / 3600.0, ..Default::default() };
+    effects.station_scale[1] = args.station_bias_ppm * 1e-6;
     let opts = Options {
+        effects,
         simultaneous: args.method == Method::Simultaneous,
         linear: args.method == Method::Sequential || args.method == Method::Both,
         plots_dir: scratch.clone(),
@@ -525,6 +541,8 @@ fn run_record(opts: &Options) -> RunRecord {
         acceptance: opts.acceptance,
         linear: opts.linear,
         simultaneous: opts.simultaneous,
+        drift_mm_per_s: opts.effects.drift_mm_per_s,
+        station_scale: opts.effects.station_scale,
     }
 }
 
@@ -569,6 +587,10 @@ pub fn resume(dir: &std::path::Path, progress: bool) -> Result<Option<RunSummary
         acceptance: run.acceptance,
         linear: run.linear,
         simultaneous: run.simultaneous,
+        effects: crate::procedure::budget::Effects {
+            drift_mm_per_s: run.drift_mm_per_s,
+            station_scale: run.station_scale,
+        },
         out: Some(dir.to_path_buf()),
         progress,
         ..Options::default()
@@ -634,7 +656,9 @@ pub fn pose_set(
     );
     println!("{}", crate::procedure::poseset::render_identifiability(&report));
     let limit = hexcal_core::identification::IdentifyOptions::<f64>::default().min_singular_ratio;
-    if let Some((strut, (sigma, _))) = report.iter().enumerate().find(|(_, (s, _))| s[0].is_nan() || s[0] < limit * s[6]) {
+    if let Some((strut, (sigma, _))) =
+        report.iter().enumerate().find(|(_, (s, _))| s[0].is_nan() || s[0] < limit * s[6])
+    {
         return Err(SimulateError::Usage(format!(
             "the pose set leaves strut {strut}'s unknowns unobservable (singular value ratio {:.1e} below {limit:.1e}); choose more poses or the optimal design",
             sigma[0] / sigma[6]
@@ -651,7 +675,8 @@ fn run_with(
     data: &PerfectDataset,
     resume: bool,
 ) -> Result<Option<RunSummary>, SimulateError> {
-    let model = ErrorModel::new(&config.budget, Sources::All);
+    let mut model = ErrorModel::new(&config.budget, Sources::All);
+    model.effects = opts.effects;
     let acceptance = if opts.acceptance { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
     let pose_set = if opts.simultaneous { Some(pose_set(config, data)?) } else { None };
     let job =

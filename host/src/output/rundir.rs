@@ -55,7 +55,7 @@ pub enum RunState {
 }
 
 /// The options a run was started with, so that `--resume` continues it exactly.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     /// Trials of the whole run.
     pub trials: u64,
@@ -73,10 +73,16 @@ pub struct RunRecord {
     /// written before the option: sequential).
     #[serde(default)]
     pub simultaneous: bool,
+    /// The systematic effects' strut drift, mm/s (absent before the option: none).
+    #[serde(default)]
+    pub drift_mm_per_s: f64,
+    /// The systematic effects' station scale errors (absent before the option: none).
+    #[serde(default)]
+    pub station_scale: [f64; hexcal_core::calibration::MAX_STATIONS],
 }
 
 /// The run-state file's content.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StateRecord {
     /// What the directory holds.
     pub state: RunState,

@@ -84,6 +84,21 @@ pub struct ErrorModel {
     strut_bounds: Vec<f64>,
     /// Whether all of those components are uniform.
     strut_all_uniform: bool,
+    /// The systematic effects of the methods comparison (none by default).
+    pub effects: Effects,
+}
+
+/// Systematic effects the methods comparison studies (docs/METHODS.md): fixed values, not
+/// drawn, so that each figure's degradation with the effect's size can be read off. With all
+/// zero (the default) every reading is bit for bit what it is without them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Effects {
+    /// Every strut's length grows at this rate during the calibration measurement (thermal
+    /// drift), mm per second from its start; the acceptance tests run in the starting state.
+    pub drift_mm_per_s: f64,
+    /// Each station's distance scale error (a ranging bias): station k reads every position
+    /// in its frame times (1 + this), dimensionless.
+    pub station_scale: [f64; hexcal_core::calibration::MAX_STATIONS],
 }
 
 impl ErrorModel {
@@ -106,7 +121,7 @@ impl ErrorModel {
         let all = base_half.iter().chain(&platform_half);
         let strut_all_uniform = all.clone().all(|(_, d)| *d == Distribution::Uniform);
         let strut_bounds = all.map(|(b, _)| b.max(0.0)).collect();
-        Self { base_half, platform_half, tracker, strut_bounds, strut_all_uniform }
+        Self { base_half, platform_half, tracker, strut_bounds, strut_all_uniform, effects: Effects::default() }
     }
 
     /// One draw of the base-joint half-strut length error, mm (sum of its components).
@@ -158,6 +173,18 @@ pub trait Draw {
     fn strut_mm(&mut self) -> f64 {
         self.base_half_mm() + self.platform_half_mm()
     }
+    /// A strut's thermal growth `elapsed_s` seconds into the calibration measurement, mm
+    /// ([`Effects::drift_mm_per_s`]; zero without effects).
+    fn drift_mm(&mut self, elapsed_s: f64) -> f64 {
+        let _ = elapsed_s;
+        0.0
+    }
+    /// Station `station`'s distance scale error ([`Effects::station_scale`]; zero without
+    /// effects).
+    fn station_scale(&mut self, station: usize) -> f64 {
+        let _ = station;
+        0.0
+    }
 }
 
 /// No errors: the perfect dataset.
@@ -201,6 +228,12 @@ impl<R: RngCore> Draw for Sampler<'_, R> {
     }
     fn strut_mm(&mut self) -> f64 {
         self.model.strut_mm(self.rng)
+    }
+    fn drift_mm(&mut self, elapsed_s: f64) -> f64 {
+        self.model.effects.drift_mm_per_s * elapsed_s
+    }
+    fn station_scale(&mut self, station: usize) -> f64 {
+        self.model.effects.station_scale.get(station).copied().unwrap_or(0.0)
     }
 }
 

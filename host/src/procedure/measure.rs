@@ -27,22 +27,32 @@ impl Station {
     }
 }
 
-/// A reading of a point that does not move: its perfect position and beam.
+/// A reading of a point that does not move: its perfect position, beam and station.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Fixed {
     meas: Vector3<f64>,
     beam: Beam,
+    station: usize,
 }
 
 impl Fixed {
-    fn new(station: &Station, p_m: &Point3<f64>) -> Self {
-        let meas = station.to_meas(p_m);
-        Self { meas, beam: Beam::to(&meas) }
+    fn new(stations: &[Station], station: usize, p_m: &Point3<f64>) -> Self {
+        let meas = stations[station].to_meas(p_m);
+        Self { meas, beam: Beam::to(&meas), station }
     }
 
     fn read(&self, draw: &mut impl Draw) -> Point3<f64> {
-        Point3::from(self.meas + draw.tracker(&self.beam))
+        let scale = 1.0 + draw.station_scale(self.station);
+        Point3::from(self.meas * scale + draw.tracker(&self.beam))
     }
+}
+
+/// The calibration measurement's clock (`procedure::time`): seconds from the start of the
+/// sweeps at sweep pose `k` of strut `strut` (a move and five readings a pose), and at home
+/// repeat `k` after the sweeps and the spindle.
+fn sweep_clock_s(strut: usize, k: usize, poses: usize) -> f64 {
+    let per_pose = crate::procedure::time::SECONDS_PER_MOVE + 5.0 * crate::procedure::time::SECONDS_PER_POINT;
+    (strut * poses + k) as f64 * per_pose
 }
 
 /// One sweep pause: the swept strut's joints and the platform gauge points in M, with their
@@ -142,13 +152,13 @@ impl Measurements {
             beams: home_gauge.map(|g| Beam::to(&s0.to_meas(&g))),
         };
         Ok(Self {
-            r_points: stations.iter().map(|s| data.r_points_m.map(|p| Fixed::new(s, &p))).collect(),
-            table: data.table_m.iter().map(|p| Fixed::new(s0, p)).collect(),
-            x_axis: data.x_axis_m.iter().map(|p| Fixed::new(s0, p)).collect(),
-            origin: Fixed::new(s0, &data.origin_m),
+            r_points: (0..stations.len()).map(|s| data.r_points_m.map(|p| Fixed::new(&stations, s, &p))).collect(),
+            table: data.table_m.iter().map(|p| Fixed::new(&stations, 0, p)).collect(),
+            x_axis: data.x_axis_m.iter().map(|p| Fixed::new(&stations, 0, p)).collect(),
+            origin: Fixed::new(&stations, 0, &data.origin_m),
             sweeps,
-            spindle: data.spindle_s.iter().map(|p| Fixed::new(s0, &data.home.transform_point(p))).collect(),
-            spindle_platform: home_gauge.map(|g| Fixed::new(s0, &g)),
+            spindle: data.spindle_s.iter().map(|p| Fixed::new(&stations, 0, &data.home.transform_point(p))).collect(),
+            spindle_platform: home_gauge.map(|g| Fixed::new(&stations, 0, &g)),
             home,
             home_repeats: data.home_repeats,
             fixture_mm: data.gauge_fixture_mm,
@@ -159,7 +169,8 @@ impl Measurements {
     }
 
     fn read(&self, station: usize, p_m: &Point3<f64>, beam: &Beam, draw: &mut impl Draw) -> Point3<f64> {
-        Point3::from(self.stations[station].to_meas(p_m) + draw.tracker(beam))
+        let scale = 1.0 + draw.station_scale(station);
+        Point3::from(self.stations[station].to_meas(p_m) * scale + draw.tracker(beam))
     }
 
     /// Fills `input` with one set of readings, the errors drawn from `draw` in a fixed order.
@@ -177,12 +188,13 @@ impl Measurements {
             push(&mut input.x_axis_points, Measured { station: 0, point: f.read(draw) });
         }
         input.origin = Some(Measured { station: 0, point: self.origin.read(draw) });
-        for ((station, pauses), out) in self.sweeps.iter().zip(input.sweeps.iter_mut()) {
+        let poses = self.sweeps.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
+        for (strut, ((station, pauses), out)) in self.sweeps.iter().zip(input.sweeps.iter_mut()).enumerate() {
             out.clear();
             let s = usize::from(*station);
-            for p in pauses {
+            for (k, p) in pauses.iter().enumerate() {
                 let db = draw.base_half_mm();
-                let dl = db + draw.platform_half_mm();
+                let dl = db + draw.platform_half_mm() + draw.drift_mm(sweep_clock_s(strut, k, poses));
                 let joint = p.joint_m + p.joint_per_mm * dl;
                 let [g0, g1] = strut_points(p.base_m, joint, self.fixture_mm + db, self.offset_mm);
                 let strut_points =
@@ -205,8 +217,13 @@ impl Measurements {
             fixture_offset_mm: self.fixture_offset_mm,
         });
         input.home.clear();
-        for _ in 0..self.home_repeats {
-            let dl: [f64; 6] = core::array::from_fn(|_| draw.base_half_mm() + draw.platform_half_mm());
+        let spindle_s = (self.spindle.len() + 3) as f64 * crate::procedure::time::SECONDS_PER_POINT;
+        let home_start = sweep_clock_s(6, 0, poses) + spindle_s;
+        let per_repeat =
+            2.0 * crate::procedure::time::SECONDS_PER_MOVE + 3.0 * crate::procedure::time::SECONDS_PER_POINT;
+        for repeat in 0..self.home_repeats {
+            let drift = draw.drift_mm(home_start + repeat as f64 * per_repeat);
+            let dl: [f64; 6] = core::array::from_fn(|_| draw.base_half_mm() + draw.platform_half_mm() + drift);
             let platform_points: [Point3<f64>; 3] = core::array::from_fn(|k| {
                 let moved = self.home.gauge_per_mm[k].iter().zip(&dl).fold(self.home.gauge[k], |a, (d, l)| a + d * *l);
                 self.read(0, &moved, &self.home.beams[k], draw)
@@ -265,4 +282,71 @@ pub(crate) fn strut_points(
     let across = n.cross(&Vector3::z()).normalize() * offset_mm;
     let along = base_m + n * fixture_mm;
     [along + across, along - across]
+}
+
+#[cfg(test)]
+mod effect_tests {
+    use super::*;
+    use crate::config::MachineConfig;
+    use crate::procedure::dataset::PerfectDataset;
+    use hexcal_core::calibration::calibrate;
+
+    /// No random error; every strut grows at `rate` mm/s, station 1 reads `scale` long.
+    struct EffectsOnly {
+        rate: f64,
+        scale: f64,
+    }
+
+    impl Draw for EffectsOnly {
+        fn tracker(&mut self, _: &Beam) -> Vector3<f64> {
+            Vector3::zeros()
+        }
+        fn base_half_mm(&mut self) -> f64 {
+            0.0
+        }
+        fn platform_half_mm(&mut self) -> f64 {
+            0.0
+        }
+        fn drift_mm(&mut self, elapsed_s: f64) -> f64 {
+            self.rate * elapsed_s
+        }
+        fn station_scale(&mut self, station: usize) -> f64 {
+            if station == 1 { self.scale } else { 0.0 }
+        }
+    }
+
+    #[test]
+    fn a_strut_drift_reaches_the_home_lengths_at_the_home_measurements_time() {
+        let data = PerfectDataset::build(&MachineConfig::default()).unwrap();
+        let rate = 0.1 / 3600.0; // 100 µm/h
+        let cal = calibrate(&data.input(&mut EffectsOnly { rate, scale: 0.0 })).unwrap();
+        let truth = data.procedure.truth.hexapod.initial_lengths_mm();
+        // Home repeats start after 144 sweep poses of 35 s and the spindle's 15 readings,
+        // 35 s apart: their mean time is 5,040 + 75 + 4.5 · 35 s.
+        let mean_s = 144.0 * 35.0 + 75.0 + 4.5 * 35.0;
+        let errors: Vec<f64> = cal.hexapod.initial_lengths_mm().iter().zip(truth).map(|(a, b)| a - b).collect();
+        println!(
+            "100 µm/h drift: L0 errors {:?} µm, drift at the home time {:.1} µm",
+            errors.iter().map(|e| (e * 1e3).round()).collect::<Vec<_>>(),
+            rate * mean_s * 1e3
+        );
+        // The home lengths see the drift; the joint fits' own biases move them too, so only
+        // the sign and order of magnitude are fixed.
+        assert!(errors.iter().all(|e| *e > 0.3 * rate * mean_s && *e < 3.0 * rate * mean_s), "{errors:?}");
+    }
+
+    #[test]
+    fn a_scale_error_of_station_1_reaches_only_the_struts_it_measures() {
+        let data = PerfectDataset::build(&MachineConfig::default()).unwrap();
+        let cal = calibrate(&data.input(&mut EffectsOnly { rate: 0.0, scale: 20e-6 })).unwrap();
+        let got = cal.hexapod.to_parameters();
+        let want = data.procedure.truth.hexapod.to_parameters();
+        let base = |i: usize| (0..3).map(|k| (got[3 * i + k] - want[3 * i + k]).abs()).fold(0.0, f64::max);
+        println!(
+            "20 ppm on station 1: base-joint errors {:?} µm",
+            (0..6).map(|i| (base(i) * 1e3).round()).collect::<Vec<_>>()
+        );
+        // Struts 0–2 are swept from station 0: untouched to rounding; 3–5 from station 1.
+        assert!((0..3).all(|i| base(i) < 1e-9) && (3..6).all(|i| base(i) > 1e-3));
+    }
 }

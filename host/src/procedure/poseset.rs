@@ -205,13 +205,18 @@ impl PoseSet {
     }
 
     /// One trial's readings into `out`, the errors drawn from `draw` in a fixed order: per
-    /// pose the six strut errors, then the three gauge points' tracker errors.
+    /// pose the six strut errors, then the three gauge points' tracker errors; with the
+    /// error model's effects, every strut drifted to the pose's time and station 0's scale.
     pub fn fill(&self, out: &mut Vec<MeasuredPose<f64>>, draw: &mut impl Draw) {
         out.clear();
-        for p in &self.poses {
-            let dl: [f64; 6] = core::array::from_fn(|_| draw.base_half_mm() + draw.platform_half_mm());
+        // A move and three readings a pose (`procedure::time`), from the start of the poses.
+        let per_pose = crate::procedure::time::SECONDS_PER_MOVE + 3.0 * crate::procedure::time::SECONDS_PER_POINT;
+        let scale = 1.0 + draw.station_scale(0);
+        for (j, p) in self.poses.iter().enumerate() {
+            let drift = draw.drift_mm(j as f64 * per_pose);
+            let dl: [f64; 6] = core::array::from_fn(|_| draw.base_half_mm() + draw.platform_half_mm() + drift);
             let platform_points = core::array::from_fn(|k| {
-                let moved = p.gauge_per_mm[k].iter().zip(&dl).fold(p.gauge_meas[k], |a, (d, l)| a + d * *l);
+                let moved = p.gauge_per_mm[k].iter().zip(&dl).fold(p.gauge_meas[k] * scale, |a, (d, l)| a + d * *l);
                 Point3::from(moved + draw.tracker(&p.beams[k]))
             });
             out.push(MeasuredPose { station: 0, platform_points, displacements_mm: p.displacements_mm });

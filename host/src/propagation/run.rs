@@ -55,6 +55,8 @@ pub struct Options {
     /// Calibrate by simultaneous identification from the machine file's pose set
     /// (`[plan.simultaneous]`) instead of the sequential steps 2 and 4.
     pub simultaneous: bool,
+    /// Systematic effects on the calibration measurement (the methods comparison).
+    pub effects: crate::procedure::budget::Effects,
 }
 
 impl Default for Options {
@@ -73,6 +75,7 @@ impl Default for Options {
             progress: false,
             plots_dir: None,
             simultaneous: false,
+            effects: crate::procedure::budget::Effects::default(),
         }
     }
 }
