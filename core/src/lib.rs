@@ -20,7 +20,8 @@
 //! - [`calibration`]: the four sequential steps, producing a [`Hexapod`].
 //! - [`hexapod`] and [`pose`]: the 47 kinematic parameters (one layout:
 //!   [`hexapod::layout`]), the machine's assembly mode, and the tool pose.
-//! - [`kinematics`]: inverse kinematics, the strut Jacobian and forward kinematics.
+//! - [`kinematics`]: inverse kinematics, the strut Jacobian, forward kinematics, and the
+//!   pose tracker a servo loop runs it with ([`kinematics::PoseTracker`]).
 //! - [`correction`]: the sensor displacement a controller commands, with thermal elongation,
 //!   sensor offset and scale, and stroke limits.
 //! - [`identification`]: the simultaneous identification of the joints and initial lengths

@@ -5,28 +5,16 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod common;
+
 use hexcal::cli::report::{find_chromium, headless_flags};
 
 fn hexcal(args: &[&str], env: &[(&str, &str)]) -> (bool, String, String) {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_hexcal"));
-    c.args(args);
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    let out = c.output().unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    common::hexcal_env(args, env)
 }
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hexcal-report-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    let _ = std::fs::remove_dir_all(&path);
-    path
+    common::scratch("report", name)
 }
 
 /// The value of attribute `name` in the opening tag `tag`.

@@ -241,21 +241,25 @@ mod tests {
         (data, set)
     }
 
+    /// The simultaneous calibration of `set` and `data`'s frames and spindle without errors.
+    fn perfect_calibration(
+        data: &PerfectDataset,
+        set: &PoseSet,
+    ) -> hexcal_core::calibration::SimultaneousCalibration<f64> {
+        let input = data.input(&mut NoErrors);
+        let mut poses = Vec::new();
+        set.fill(&mut poses, &mut NoErrors);
+        let start = &data.procedure.nominal.hexapod;
+        calibrate_simultaneous::<f64, DEFAULT_CAPACITY, 256>(&input, &poses, start, &IdentifyOptions::default())
+            .unwrap()
+    }
+
     #[test]
     fn perfect_data_returns_the_true_parameters_by_simultaneous_identification() {
         let config = MachineConfig::default();
         let (data, set) = set_of(&config, PoseDesign::Optimal);
         assert_eq!(set.len(), 60);
-        let input = data.input(&mut NoErrors);
-        let mut poses = Vec::new();
-        set.fill(&mut poses, &mut NoErrors);
-        let got = calibrate_simultaneous::<f64, DEFAULT_CAPACITY, 256>(
-            &input,
-            &poses,
-            &data.procedure.nominal.hexapod,
-            &IdentifyOptions::default(),
-        )
-        .unwrap();
+        let got = perfect_calibration(&data, &set);
         let want = data.procedure.truth.hexapod.to_parameters();
         let worst =
             got.calibration.hexapod.to_parameters().iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
@@ -267,17 +271,12 @@ mod tests {
     fn the_optimal_design_is_better_conditioned_than_the_random_one() {
         let config = MachineConfig::default();
         let smallest = |set: &PoseSet, data: &PerfectDataset| {
-            let input = data.input(&mut NoErrors);
-            let mut poses = Vec::new();
-            set.fill(&mut poses, &mut NoErrors);
-            let got = calibrate_simultaneous::<f64, DEFAULT_CAPACITY, 256>(
-                &input,
-                &poses,
-                &data.procedure.nominal.hexapod,
-                &IdentifyOptions::default(),
-            )
-            .unwrap();
-            got.identification.struts.iter().map(|s| s.singular_values[0]).fold(f64::INFINITY, f64::min)
+            perfect_calibration(data, set)
+                .identification
+                .struts
+                .iter()
+                .map(|s| s.singular_values[0])
+                .fold(f64::INFINITY, f64::min)
         };
         let (data, optimal) = set_of(&config, PoseDesign::Optimal);
         let (_, random) = set_of(&config, PoseDesign::Random);

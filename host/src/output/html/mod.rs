@@ -80,26 +80,9 @@ fn map_figures(r: &Report<'_>, summary: &RunSummary) -> Result<String, OutputErr
     figures(r, &refs)
 }
 
-/// Seconds since 1970 as `YYYY-MM-DD HH:MM UTC` (the civil calendar, proleptic Gregorian).
-fn utc(seconds: u64) -> String {
-    let days = (seconds / 86_400) as i64;
-    let rem = seconds % 86_400;
-    // Howard Hinnant's days-to-civil algorithm.
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1_460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    format!("{year:04}-{month:02}-{day:02} {:02}:{:02} UTC", rem / 3600, rem % 3600 / 60)
-}
-
 fn reproduce(r: &Report<'_>) -> String {
-    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
-    let mut body = para(&format!("Made by hexcal {} on {}.", env!("CARGO_PKG_VERSION"), utc(now)));
+    let now = crate::output::clock::utc_minutes(crate::output::clock::now_s());
+    let mut body = para(&format!("Made by hexcal {} on {now}.", env!("CARGO_PKG_VERSION")));
     body += "<p>The command that reproduces it (the same seed gives the same numbers on any number of threads):</p>\n";
     let _ = writeln!(body, "<pre>{}</pre>", escape(r.command));
     let toml = toml::to_string(r.config).unwrap_or_default();
@@ -154,13 +137,6 @@ pub fn write(path: &Path, r: &Report<'_>) -> Result<(), OutputError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn utc_dates_of_known_instants() {
-        assert_eq!(utc(0), "1970-01-01 00:00 UTC");
-        assert_eq!(utc(951_782_400), "2000-02-29 00:00 UTC");
-        assert_eq!(utc(1_797_379_200 + 3_723), "2026-12-16 01:02 UTC");
-    }
 
     #[test]
     fn text_is_escaped_and_numbers_carry_their_source() {
