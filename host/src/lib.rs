@@ -18,6 +18,7 @@
 //! - [`acceptance`]: the ISO 230-4 circular and ISO 230-2 positioning tests;
 //! - [`propagation`]: the Monte Carlo engine and its failed trials, the statistics, the
 //!   linearised propagation, the contribution runs and the run summary;
+//! - [`planning`]: the search for the cheapest measurement plan that meets a target;
 //! - [`judge`]: a measured calibration's residuals against a simulation of the measured
 //!   machine, the outlier test, the calibrated and measured machine files;
 //! - [`output`]: raw trial streams, tables, JSON and CSV, plots, the merge of shards and the
@@ -30,6 +31,7 @@ pub mod config;
 pub mod judge;
 pub mod machine;
 pub mod output;
+pub mod planning;
 pub mod procedure;
 pub mod program;
 pub mod propagation;

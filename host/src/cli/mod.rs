@@ -9,6 +9,7 @@ pub mod export;
 pub mod fit;
 pub mod machine;
 pub mod merge;
+pub mod optimise;
 pub mod plan;
 pub mod report;
 pub mod simulate;

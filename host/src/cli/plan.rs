@@ -36,6 +36,8 @@ pub enum What {
     Export(ExportArgs),
     /// Write a simulated tracker export of the program run on the true machine.
     Simulate(SimulateArgs),
+    /// Find the cheapest sequential plan that meets a target on an acceptance figure.
+    Optimise(crate::cli::optimise::OptimiseArgs),
 }
 
 /// Arguments of `hexcal plan export`.
@@ -107,6 +109,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     match &args.what {
         What::Export(a) => export(a),
         What::Simulate(a) => simulate(a),
+        What::Optimise(a) => crate::cli::optimise::run(a),
     }
 }
 

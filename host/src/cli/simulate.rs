@@ -431,7 +431,8 @@ fn compare(config: &MachineConfig, opts: &Options, sequential: &RunSummary) -> R
     println!("{} trials in {:.1} s", simultaneous.trials, started.elapsed().as_secs_f64());
     let poses = config.plan.simultaneous.as_ref().map_or(0, |p| p.poses);
     let efforts = (crate::procedure::time::sequential(config), crate::procedure::time::simultaneous(config, poses));
-    let rows = crate::output::methods::rows(sequential, &simultaneous, (&efforts.0, &efforts.1));
+    let time = config.plan.time.unwrap_or_default();
+    let rows = crate::output::methods::rows(sequential, &simultaneous, (&efforts.0, &efforts.1), &time);
     println!("\n{}", crate::output::methods::render(&rows, simultaneous.trials));
     if let Some(dir) = &opts.out {
         crate::output::files::write_csv(&dir.join("methods.csv"), &crate::output::methods::records(&rows))

@@ -15,6 +15,7 @@ mod kinematics;
 mod map;
 mod plan;
 mod simultaneous;
+mod time;
 
 use std::fmt;
 
@@ -27,6 +28,7 @@ pub use kinematics::{GAUGE_FRAME_TOLERANCE_MM, Kinematics};
 pub use map::MapGrid;
 pub use plan::{Plan, Station};
 pub use simultaneous::{MAX_SIMULTANEOUS_POSES, PoseDesign, SimultaneousPlan};
+pub use time::TimeModel;
 
 /// A whole machine description.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -60,6 +60,10 @@ pub struct Plan {
     /// machine file without the table cannot run that method.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub simultaneous: Option<super::simultaneous::SimultaneousPlan>,
+    /// How long each kind of work takes (the plans' measurement time); the defaults when
+    /// absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<super::time::TimeModel>,
 }
 
 impl Default for Plan {
@@ -85,6 +89,7 @@ impl Default for Plan {
             fixture_offset_mm: 100.0,
             home_repeats: 10,
             simultaneous: Some(super::simultaneous::SimultaneousPlan::default()),
+            time: Some(super::time::TimeModel::default()),
         }
     }
 }
@@ -125,6 +130,7 @@ impl Plan {
                 ));
             }
         }
+        self.time.as_ref().map_or(Ok(()), super::time::TimeModel::validate)?;
         self.simultaneous.as_ref().map_or(Ok(()), super::simultaneous::SimultaneousPlan::validate)
     }
 }

@@ -259,7 +259,14 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, force: bool, linear: bool) 
 /// # Errors
 /// [`OutputError`] naming the file.
 pub fn write_machine_file(dir: &Path, config: &MachineConfig) -> Result<(), OutputError> {
-    let path = dir.join("machine.toml");
-    let text = config.to_toml().map_err(|source| OutputError::Toml { path: path.clone(), source })?;
-    crate::output::rundir::write_atomic(&path, text.as_bytes())
+    write_machine_file_to(&dir.join("machine.toml"), config)
+}
+
+/// Writes `config` as a machine file at `path` (by way of its partial name).
+///
+/// # Errors
+/// [`OutputError`] naming the file.
+pub fn write_machine_file_to(path: &Path, config: &MachineConfig) -> Result<(), OutputError> {
+    let text = config.to_toml().map_err(|source| OutputError::Toml { path: path.to_path_buf(), source })?;
+    crate::output::rundir::write_atomic(path, text.as_bytes())
 }

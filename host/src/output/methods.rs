@@ -14,7 +14,12 @@ pub type Row = (String, &'static str, f64, f64);
 /// The compared figures: each parameter group's RMS u, the acceptance figures' p95 (circle
 /// G, axis A, the centre pose's AP), the workspace map's largest p95, and the plan's time.
 #[must_use]
-pub fn rows(seq: &RunSummary, sim: &RunSummary, efforts: (&Effort, &Effort)) -> Vec<Row> {
+pub fn rows(
+    seq: &RunSummary,
+    sim: &RunSummary,
+    efforts: (&Effort, &Effort),
+    time: &crate::config::TimeModel,
+) -> Vec<Row> {
     let mut out = Vec::new();
     let u = |s: &RunSummary| -> Vec<f64> { s.parameters.iter().map(|p| p.monte_carlo.std).collect() };
     let (us, um) = (u(seq), u(sim));
@@ -45,7 +50,7 @@ pub fn rows(seq: &RunSummary, sim: &RunSummary, efforts: (&Effort, &Effort)) -> 
     let (e_seq, e_sim) = efforts;
     out.push(("measurement: pose moves".into(), "", e_seq.moves as f64, e_sim.moves as f64));
     out.push(("measurement: tracker readings".into(), "", e_seq.points as f64, e_sim.points as f64));
-    out.push(("measurement: time (docs/METHODS.md)".into(), "h", e_seq.hours(), e_sim.hours()));
+    out.push(("measurement: time (docs/METHODS.md)".into(), "h", e_seq.hours(time), e_sim.hours(time)));
     out
 }
 

@@ -1,16 +1,13 @@
-//! How long a measurement plan keeps the machine (docs/METHODS.md): a count of pose moves,
-//! tracker readings and station moves, each at a documented time. The times are assumptions
-//! of the order of a laser-tracker session on a machine tool; the comparison of methods uses
-//! them only as ratios.
+//! How long a measurement plan keeps the machine (docs/METHODS.md, docs/PLANNING.md): a count
+//! of pose moves, tracker readings and station moves, each at the time of the machine file's
+//! `[plan.time]` (defaults: [`crate::config::TimeModel`]).
 
-use crate::config::MachineConfig;
+use crate::config::{MachineConfig, TimeModel};
 
-/// Seconds per pose move: the move, and the machine and the air settling before a reading.
+/// Seconds per pose move of the default time model (the clock of the systematic effects).
 pub const SECONDS_PER_MOVE: f64 = 10.0;
-/// Seconds per tracker reading: placing the reflector in its nest and reading it.
+/// Seconds per tracker reading of the default time model.
 pub const SECONDS_PER_POINT: f64 = 5.0;
-/// Seconds per additional tracker station: moving the tracker and re-tying it to R.
-pub const SECONDS_PER_STATION: f64 = 600.0;
 
 /// A plan's count of the work.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -24,13 +21,12 @@ pub struct Effort {
 }
 
 impl Effort {
-    /// The time at [`SECONDS_PER_MOVE`], [`SECONDS_PER_POINT`] and [`SECONDS_PER_STATION`]
-    /// (the first station costs no move), hours.
+    /// The time at `model`'s rates (the first station costs no move), hours.
     #[must_use]
-    pub fn hours(&self) -> f64 {
-        let s = self.moves as f64 * SECONDS_PER_MOVE
-            + self.points as f64 * SECONDS_PER_POINT
-            + self.stations.saturating_sub(1) as f64 * SECONDS_PER_STATION;
+    pub fn hours(&self, model: &TimeModel) -> f64 {
+        let s = self.moves as f64 * model.seconds_per_move
+            + self.points as f64 * model.seconds_per_point
+            + self.stations.saturating_sub(1) as f64 * model.seconds_per_station;
         s / 3600.0
     }
 }

@@ -1,0 +1,222 @@
+//! `hexcal plan optimise --target FIGURE.STAT<=VALUE --out DIR`: the cheapest sequential plan
+//! of the search grid that meets the target, confirmed by a Monte Carlo of its own
+//! (docs/PLANNING.md).
+
+use std::path::{Path, PathBuf};
+
+use crate::cli::plan::PlanCommandError;
+use crate::cli::{CliError, load};
+use crate::config::MachineConfig;
+use crate::output::error::OutputError;
+use crate::planning::space::{Candidate, grid};
+use crate::planning::target::Target;
+use crate::planning::{Screened, evaluate, pareto_front, screen, value};
+
+/// Arguments of `hexcal plan optimise`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct OptimiseArgs {
+    /// Machine description (TOML); the built-in default machine when absent.
+    #[arg(long)]
+    pub machine: Option<PathBuf>,
+    /// The target, FIGURE.STATISTIC<=VALUE UNIT: an acceptance figure's p95, mean or u,
+    /// e.g. `circle_XY.G_bidirectional.p95<=150um`.
+    #[arg(long)]
+    pub target: String,
+    /// Monte Carlo trials screening each candidate.
+    #[arg(long, default_value_t = 500)]
+    pub screen_trials: u64,
+    /// Monte Carlo trials confirming a candidate (with a fresh seed).
+    #[arg(long, default_value_t = 5_000)]
+    pub confirm_trials: u64,
+    /// Master seed of the screening (the confirmation uses seed + 1).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output directory: plan.toml (the chosen plan's machine file), candidates.csv,
+    /// front.csv and front.svg.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Most candidates confirmed before the search gives up on the screening's order.
+const MAX_CONFIRMATIONS: usize = 8;
+
+fn bar(total: u64) -> indicatif::ProgressBar {
+    crate::propagation::run::bar(total, std::io::IsTerminal::is_terminal(&std::io::stderr()), "candidate plans")
+}
+
+fn unit(target: &Target) -> (f64, &'static str) {
+    if target.figure.ends_with("_rad") { (1e6, "µrad") } else { (1e3, "µm") }
+}
+
+fn describe(c: &Candidate) -> String {
+    format!(
+        "{} sweep poses, reach {} mm, tilt {}°, fixture {} mm, {} home repeats",
+        c.sweep_poses, c.sweep_reach_mm, c.sweep_tilt_deg, c.gauge_fixture_mm, c.home_repeats
+    )
+}
+
+fn records(list: &[&Screened], target: &Target) -> Vec<Vec<String>> {
+    let (k, u) = unit(target);
+    let mut out = vec![vec![
+        "sweep_poses".into(),
+        "sweep_reach_mm".into(),
+        "sweep_tilt_deg".into(),
+        "gauge_fixture_mm".into(),
+        "home_repeats".into(),
+        "hours".into(),
+        format!("{}_{u}", target.text.split("<=").next().unwrap_or("value").trim()),
+        "failed_trials".into(),
+        "note".into(),
+    ]];
+    for s in list {
+        let c = &s.candidate;
+        out.push(vec![
+            c.sweep_poses.to_string(),
+            c.sweep_reach_mm.to_string(),
+            c.sweep_tilt_deg.to_string(),
+            c.gauge_fixture_mm.to_string(),
+            c.home_repeats.to_string(),
+            format!("{:.4}", s.hours),
+            s.value.as_ref().map_or(String::new(), |v| format!("{:.3}", v * k)),
+            s.failed.to_string(),
+            s.value.as_ref().err().cloned().unwrap_or_default(),
+        ]);
+    }
+    out
+}
+
+/// The instrument's and the machine's share of the figure's variance at `config`'s plan:
+/// each source alone, `trials` trials.
+fn shares(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Option<(f64, f64)> {
+    use crate::procedure::budget::Sources;
+    let u = |sources: Sources| -> Option<f64> {
+        let tests = crate::planning::tests_for(&config.tests, target).ok()?;
+        let data = crate::procedure::dataset::PerfectDataset::build(config).ok()?;
+        let model = crate::procedure::budget::ErrorModel::new(&config.budget, sources);
+        let acceptance = crate::acceptance::Acceptance::new(&tests, &data.procedure.truth).ok()?;
+        let job = crate::propagation::montecarlo::Job {
+            data: &data,
+            model: &model,
+            acceptance: Some(&acceptance),
+            simultaneous: None,
+            seed,
+        };
+        let analysis = crate::propagation::montecarlo::analyse(
+            &crate::propagation::montecarlo::run_range(&job, 0..trials, |_| {}),
+            0,
+        );
+        let k = crate::acceptance::figure_names(&tests).iter().position(|n| *n == target.figure)?;
+        analysis.figures.get(k).map(|s| s.std)
+    };
+    let (i, m) = (u(Sources::InstrumentOnly)?, u(Sources::MachineOnly)?);
+    let total = i * i + m * m;
+    (total > 0.0).then(|| (i * i / total, m * m / total))
+}
+
+/// Runs the command.
+///
+/// # Errors
+/// [`CliError`] from the machine file, the target, the plans or the files.
+pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
+    let usage = |m: String| CliError::from(PlanCommandError::Usage(m));
+    let target: Target = a.target.parse().map_err(usage)?;
+    if !(100..=1_000_000).contains(&a.screen_trials) || !(1_000..=1_000_000).contains(&a.confirm_trials) {
+        return Err(usage("--screen-trials must be 100–1000000 and --confirm-trials 1000–1000000".into()));
+    }
+    let config = load(a.machine.as_ref())?;
+    crate::planning::tests_for(&config.tests, &target).map_err(usage)?;
+    let (k, u) = unit(&target);
+    let time = config.plan.time.unwrap_or_default();
+    let now = evaluate(&config, &target, a.confirm_trials, a.seed + 1).map_err(usage)?.value;
+    let now_hours = crate::procedure::time::sequential(&config).hours(&time);
+    println!(
+        "The machine file's plan: {} = {:.1} {u}, {:.2} h ({})",
+        target.text.split("<=").next().unwrap_or("").trim(),
+        now * k,
+        now_hours,
+        describe(&Candidate::of(&config))
+    );
+    let candidates = grid();
+    let pb = bar(candidates.len() as u64);
+    let screened = screen(&config, &target, &candidates, a.screen_trials, a.seed, |d| pb.set_position(d as u64));
+    pb.finish_and_clear();
+    std::fs::create_dir_all(&a.out).map_err(|e| PlanCommandError::from(OutputError::io("creating", &a.out)(e)))?;
+    let all: Vec<&Screened> = screened.iter().collect();
+    write_csv(&a.out.join("candidates.csv"), &records(&all, &target))?;
+    let front = pareto_front(&screened);
+    write_csv(&a.out.join("front.csv"), &records(&front, &target))?;
+    let svg = a.out.join("front.svg");
+    crate::output::planning::front_plot(&crate::output::rundir::partial(&svg), &screened, &front, &target)
+        .map_err(|message| PlanCommandError::from(OutputError::Plot { path: svg.clone(), message }))?;
+    crate::output::rundir::commit(&svg).map_err(PlanCommandError::from)?;
+    let skipped = screened.iter().filter(|s| s.value.is_err()).count();
+    println!(
+        "Screened {} candidate plans ({} trials each; {skipped} could not be simulated, candidates.csv says why). Pareto front (time against the target figure):",
+        screened.len(),
+        a.screen_trials
+    );
+    for s in &front {
+        println!("  {:.2} h  {:>8.1} {u}  {}", s.hours, value(s) * k, describe(&s.candidate));
+    }
+    let mut passing: Vec<&Screened> = screened.iter().filter(|s| value(s) <= target.limit).collect();
+    passing.sort_by(|x, y| x.hours.total_cmp(&y.hours).then(value(x).total_cmp(&value(y))));
+    for s in passing.iter().take(MAX_CONFIRMATIONS) {
+        let plan = s.candidate.apply(&config);
+        let e = evaluate(&plan, &target, a.confirm_trials, a.seed + 1).map_err(usage)?;
+        let v = e.value;
+        println!(
+            "confirming {:.2} h ({}): {:.1} ± {:.1} {u} (numerical u) over {} trials ({} failed)",
+            s.hours,
+            describe(&s.candidate),
+            v * k,
+            e.numerical_u * k,
+            a.confirm_trials,
+            e.failed
+        );
+        if e.meets(target.limit) {
+            let path = a.out.join("plan.toml");
+            crate::output::merge::write_machine_file_to(&path, &plan).map_err(PlanCommandError::from)?;
+            println!(
+                "The cheapest plan that meets {}: {:.2} h, {:.1} {u} (confirmed with a margin of twice its numerical uncertainty); machine file {}",
+                target.text,
+                s.hours,
+                v * k,
+                path.display()
+            );
+            if let Some((i, m)) = shares(&plan, &target, a.confirm_trials.min(5_000), a.seed + 2) {
+                println!(
+                    "Its variance: {:.0} % from the instrument (tracker, test instruments), {:.0} % from the machine",
+                    100.0 * i,
+                    100.0 * m
+                );
+            }
+            return Ok(());
+        }
+    }
+    let best = screened.iter().filter(|s| s.value.is_ok()).min_by(|x, y| value(x).total_cmp(&value(y)));
+    match best {
+        Some(b) => {
+            let limit =
+                shares(&b.candidate.apply(&config), &target, 5_000, a.seed + 2).map_or(String::new(), |(i, m)| {
+                    format!(
+                        "; its variance is {:.0} % the instrument's and {:.0} % the machine's",
+                        100.0 * i,
+                        100.0 * m
+                    )
+                });
+            println!(
+                "No plan in the search space meets {} (confirmed): the best screened is {:.1} {u} at {:.2} h ({}){limit}",
+                target.text,
+                value(b) * k,
+                b.hours,
+                describe(&b.candidate)
+            );
+        }
+        None => println!("No candidate plan could be simulated (candidates.csv says why)"),
+    }
+    Err(usage(format!("no plan in the search space meets {}", target.text)))
+}
+
+fn write_csv(path: &Path, records: &[Vec<String>]) -> Result<(), CliError> {
+    crate::output::files::write_csv(path, records).map_err(|e| PlanCommandError::from(e).into())
+}

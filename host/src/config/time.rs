@@ -1,0 +1,45 @@
+//! The `[plan.time]` table: how long each kind of work on the machine takes, for the plans'
+//! measurement time (docs/PLANNING.md).
+
+use serde::{Deserialize, Serialize};
+
+use super::{ConfigError, invalid};
+
+/// Seconds per kind of work; the defaults are assumptions of the order of a laser-tracker
+/// session on a machine tool.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeModel {
+    /// A pose move, with the machine and the air settling before a reading, s.
+    pub seconds_per_move: f64,
+    /// A tracker reading: placing the reflector in its nest and reading it, s.
+    pub seconds_per_point: f64,
+    /// Each tracker station after the first: moving the tracker and re-tying it to R, s.
+    pub seconds_per_station: f64,
+}
+
+impl Default for TimeModel {
+    /// 10 s a move, 5 s a reading, 600 s a station move.
+    fn default() -> Self {
+        Self { seconds_per_move: 10.0, seconds_per_point: 5.0, seconds_per_station: 600.0 }
+    }
+}
+
+impl TimeModel {
+    /// Checks the table's values.
+    ///
+    /// # Errors
+    /// [`ConfigError::Invalid`] naming the bad key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        for (key, v) in [
+            ("plan.time.seconds_per_move", self.seconds_per_move),
+            ("plan.time.seconds_per_point", self.seconds_per_point),
+            ("plan.time.seconds_per_station", self.seconds_per_station),
+        ] {
+            if !(v.is_finite() && (0.0..=86_400.0).contains(&v)) {
+                return Err(invalid(key, "must be between 0 and 86400 seconds"));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,192 @@
+//! `hexcal plan optimise`: the cheapest sequential measurement plan that meets a target on an
+//! acceptance figure (docs/PLANNING.md).
+//!
+//! Every candidate of a discrete grid ([`space::grid`]) is screened by a short Monte Carlo of
+//! the calibration and the one acceptance test the target names; the cheapest candidates that
+//! pass are confirmed, in order of measurement time, by a longer Monte Carlo with a fresh seed,
+//! and a plan is reported as meeting the target only if its confirmation does. An exhaustive
+//! grid rather than a heuristic search: the space is small enough to screen whole, the result
+//! is the exact optimum on the grid, and it is reproducible for a seed.
+
+pub mod space;
+pub mod target;
+
+use serde::Serialize;
+
+use crate::acceptance::{Acceptance, figure_names};
+use crate::config::{MachineConfig, Tests};
+use crate::procedure::budget::{ErrorModel, Sources};
+use crate::procedure::dataset::PerfectDataset;
+use crate::propagation::montecarlo::{Job, analyse, run_range};
+use crate::propagation::stats::{mean_std, summarise};
+use space::Candidate;
+use target::Target;
+
+/// One candidate's screening.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Screened {
+    /// The plan values.
+    pub candidate: Candidate,
+    /// Its measurement time, hours (`procedure::time`).
+    pub hours: f64,
+    /// The target statistic over the screening trials (figure's unit), or why the candidate
+    /// could not be evaluated.
+    pub value: Result<f64, String>,
+    /// Trials of the screening that failed.
+    pub failed: usize,
+}
+
+/// The tests to run for `target`: the circle it names, or the axes, or the pose test; none of
+/// the others, and no map.
+///
+/// # Errors
+/// A figure that is not one of `tests`'s.
+pub fn tests_for(tests: &Tests, target: &Target) -> Result<Tests, String> {
+    if !figure_names(tests).contains(&target.figure) {
+        return Err(format!(
+            "{} is not an acceptance figure of this machine file (hexcal simulate prints their names)",
+            target.figure
+        ));
+    }
+    let mut t = tests.clone();
+    t.map = None;
+    if target.figure.starts_with("circle_") {
+        t.ball_bar.retain(|b| {
+            format!("circle_{}", crate::acceptance::plane_name(b.plane))
+                == target.figure.split('.').next().unwrap_or("")
+        });
+        t.pose_test = None;
+    } else {
+        t.ball_bar.clear();
+        if !target.figure.starts_with("pose_") {
+            t.pose_test = None;
+        }
+    }
+    Ok(t)
+}
+
+/// Blocks of the numerical standard uncertainty of an evaluated statistic (GUM S1 §7.9.4).
+pub const BLOCKS: usize = 10;
+
+/// A plan's evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evaluation {
+    /// The target statistic over the trials (the figure's unit).
+    pub value: f64,
+    /// Its numerical standard uncertainty: the standard deviation of the statistic over
+    /// [`BLOCKS`] consecutive blocks of the trials, over √BLOCKS.
+    pub numerical_u: f64,
+    /// Trials that failed.
+    pub failed: usize,
+}
+
+impl Evaluation {
+    /// Whether the value meets `limit` with a margin of twice its numerical uncertainty: a
+    /// plan that meets it so is still meeting it with another seed.
+    #[must_use]
+    pub fn meets(&self, limit: f64) -> bool {
+        self.value + 2.0 * self.numerical_u <= limit
+    }
+}
+
+/// The target statistic of `config`'s plan over `trials` trials of `seed`.
+///
+/// # Errors
+/// Why the plan cannot be simulated (the message of the procedure's or the tests' error).
+pub fn evaluate(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Result<Evaluation, String> {
+    let tests = tests_for(&config.tests, target)?;
+    let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
+    let model = ErrorModel::new(&config.budget, Sources::All);
+    let acceptance = Acceptance::new(&tests, &data.procedure.truth).map_err(|e| e.to_string())?;
+    let job = Job { data: &data, model: &model, acceptance: Some(&acceptance), simultaneous: None, seed };
+    let results = run_range(&job, 0..trials, |_| {});
+    let k = figure_names(&tests).iter().position(|n| *n == target.figure).ok_or("figure not found")?;
+    let column: Vec<f64> = results
+        .iter()
+        .filter_map(|r| r.as_ref().ok())
+        .filter_map(|o| o.figures.get(k).copied())
+        .filter(|v| !v.is_nan())
+        .collect();
+    let statistic = |values: &[f64]| target.of(&summarise(&mut values.to_vec()));
+    let n = column.len() / BLOCKS;
+    let blocks: Vec<f64> =
+        if n >= 20 { column.chunks_exact(n).take(BLOCKS).map(statistic).collect() } else { Vec::new() };
+    let numerical_u = if blocks.len() == BLOCKS { mean_std(&blocks).1 / (BLOCKS as f64).sqrt() } else { f64::INFINITY };
+    let failed = analyse(&results, 0).failures.len();
+    Ok(Evaluation { value: statistic(&column), numerical_u, failed })
+}
+
+/// Screens every candidate (`progress` after each).
+#[must_use]
+pub fn screen(
+    config: &MachineConfig,
+    target: &Target,
+    candidates: &[Candidate],
+    trials: u64,
+    seed: u64,
+    mut progress: impl FnMut(usize),
+) -> Vec<Screened> {
+    let time = config.plan.time.unwrap_or_default();
+    candidates
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let plan = c.apply(config);
+            let hours = crate::procedure::time::sequential(&plan).hours(&time);
+            let evaluated = evaluate(&plan, target, trials, seed);
+            progress(i + 1);
+            let failed = evaluated.as_ref().map_or(0, |e| e.failed);
+            Screened { candidate: *c, hours, value: evaluated.map(|e| e.value), failed }
+        })
+        .collect()
+}
+
+/// The Pareto front of `screened`: the candidates no other is both faster and better than,
+/// by increasing time.
+#[must_use]
+pub fn pareto_front(screened: &[Screened]) -> Vec<&Screened> {
+    let mut ok: Vec<&Screened> = screened.iter().filter(|s| s.value.is_ok()).collect();
+    ok.sort_by(|a, b| a.hours.total_cmp(&b.hours).then(value(a).total_cmp(&value(b))));
+    let mut front: Vec<&Screened> = Vec::new();
+    for s in ok {
+        if front.last().is_none_or(|f| value(s) < value(f)) {
+            front.push(s);
+        }
+    }
+    front
+}
+
+/// The screened value (NaN for a candidate that could not be evaluated).
+#[must_use]
+pub fn value(s: &Screened) -> f64 {
+    s.value.as_ref().copied().unwrap_or(f64::NAN)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn screened(hours: f64, v: f64) -> Screened {
+        Screened { candidate: Candidate::of(&MachineConfig::default()), hours, value: Ok(v), failed: 0 }
+    }
+
+    #[test]
+    fn the_front_keeps_only_plans_no_other_beats_on_both() {
+        let all =
+            [screened(1.0, 0.30), screened(2.0, 0.20), screened(1.5, 0.35), screened(3.0, 0.25), screened(4.0, 0.10)];
+        let front: Vec<(f64, f64)> = pareto_front(&all).iter().map(|s| (s.hours, value(s))).collect();
+        assert_eq!(front, vec![(1.0, 0.30), (2.0, 0.20), (4.0, 0.10)]);
+    }
+
+    #[test]
+    fn the_tests_are_cut_to_the_one_the_target_names() {
+        let tests = MachineConfig::default().tests;
+        let t: Target = "circle_YZ.G_cw.p95<=100um".parse().unwrap();
+        let cut = tests_for(&tests, &t).unwrap();
+        assert_eq!(cut.ball_bar.len(), 1);
+        assert!(cut.map.is_none() && cut.pose_test.is_none());
+        assert!(figure_names(&cut).contains(&t.figure));
+        let bad: Target = "circle_XX.G_cw.p95<=100um".parse().unwrap();
+        assert!(tests_for(&tests, &bad).unwrap_err().contains("is not an acceptance figure"));
+    }
+}

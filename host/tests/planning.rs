@@ -1,0 +1,84 @@
+//! `hexcal plan optimise`: the plan it reports meets the target in a fresh Monte Carlo, and
+//! the search is reproducible for a seed.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code: failures should stop loudly
+
+mod common;
+
+use common::hexcal;
+use hexcal::config::MachineConfig;
+use hexcal::planning::space::grid;
+use hexcal::planning::target::Target;
+
+#[test]
+fn the_reported_plan_meets_its_target_with_a_fresh_seed() {
+    let out = common::scratch("planning", "optimise");
+    let target = "circle_XY.G_bidirectional.p95<=200um";
+    let (ok, stdout, err) = hexcal(&[
+        "plan",
+        "optimise",
+        "--target",
+        target,
+        "--screen-trials",
+        "100",
+        "--confirm-trials",
+        "2000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}\n{stdout}");
+    assert!(stdout.contains("The cheapest plan that meets") && stdout.contains("Pareto front"), "{stdout}");
+    for f in ["plan.toml", "candidates.csv", "front.csv", "front.svg"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    assert_eq!(std::fs::read_to_string(out.join("candidates.csv")).unwrap().lines().count(), 1 + grid().len());
+    let sim = common::scratch("planning", "check");
+    let (ok, _, err) = hexcal(&[
+        "simulate",
+        "--machine",
+        out.join("plan.toml").to_str().unwrap(),
+        "--seed",
+        "9",
+        "--trials",
+        "3000",
+        "--no-contributions",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let csv = std::fs::read_to_string(sim.join("acceptance.csv")).unwrap();
+    let row = csv.lines().find(|l| l.starts_with("calibrated,circle_XY.G_bidirectional,")).unwrap();
+    let p95: f64 = row.split(',').nth(11).unwrap().parse().unwrap();
+    println!("the plan's XY G p95 with seed 9: {:.1} µm", p95 * 1e3);
+    assert!(p95 <= 0.2, "{p95} mm");
+}
+
+#[test]
+fn an_unreachable_target_is_reported_with_what_limits_it() {
+    let out = common::scratch("planning", "unreachable");
+    let (ok, stdout, err) = hexcal(&[
+        "plan",
+        "optimise",
+        "--target",
+        "axis_Z.A.p95<=1um",
+        "--screen-trials",
+        "100",
+        "--confirm-trials",
+        "1000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("no plan in the search space meets axis_Z.A.p95<=1um"), "{err}");
+    assert!(stdout.contains("the best screened is") && stdout.contains("% the instrument's"), "{stdout}");
+}
+
+#[test]
+fn the_screening_is_reproducible_for_a_seed_whatever_the_threads() {
+    let config = MachineConfig::default();
+    let target: Target = "circle_XY.G_cw.p95<=200um".parse().unwrap();
+    let few: Vec<_> = grid().into_iter().step_by(97).collect();
+    let run = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| hexcal::planning::screen(&config, &target, &few, 200, 4, |_| {}))
+    };
+    assert_eq!(run(1), run(2));
+}
