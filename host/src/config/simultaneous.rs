@@ -64,3 +64,29 @@ impl SimultaneousPlan {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key_of(plan: &SimultaneousPlan) -> String {
+        match plan.validate() {
+            Err(ConfigError::Invalid { key, .. }) => key.to_string(),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn pose_sets_out_of_range_are_refused_with_their_key() {
+        SimultaneousPlan::default().validate().unwrap();
+        let mut p = SimultaneousPlan { poses: 7, ..SimultaneousPlan::default() };
+        assert_eq!(key_of(&p), "plan.simultaneous.poses");
+        p.poses = MAX_SIMULTANEOUS_POSES + 1;
+        assert_eq!(key_of(&p), "plan.simultaneous.poses");
+        p.poses = 60;
+        p.candidates = 59;
+        assert_eq!(key_of(&p), "plan.simultaneous.candidates");
+        p.candidates = MAX_CANDIDATES + 1;
+        assert_eq!(key_of(&p), "plan.simultaneous.candidates");
+    }
+}

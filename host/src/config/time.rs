@@ -43,3 +43,23 @@ impl TimeModel {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_out_of_range_are_refused_with_their_key() {
+        TimeModel::default().validate().unwrap();
+        for (edit, key) in [
+            (TimeModel { seconds_per_move: -1.0, ..TimeModel::default() }, "plan.time.seconds_per_move"),
+            (TimeModel { seconds_per_point: f64::NAN, ..TimeModel::default() }, "plan.time.seconds_per_point"),
+            (TimeModel { seconds_per_station: 1e9, ..TimeModel::default() }, "plan.time.seconds_per_station"),
+        ] {
+            match edit.validate() {
+                Err(ConfigError::Invalid { key: k, .. }) => assert_eq!(k, key),
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+}

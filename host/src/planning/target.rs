@@ -61,10 +61,11 @@ impl FromStr for Target {
         let (number, unit) = rhs.split_at(split);
         let value: f64 =
             number.trim().parse().map_err(|_| format!("target `{text}`: `{}` is not a number", number.trim()))?;
-        let scale = match unit.trim() {
-            "um" | "µm" => 1e-3,
+        // Divided, not multiplied by 1e-3: 100 µm is then exactly the double nearest 0.1 mm.
+        let per_unit = match unit.trim() {
+            "um" | "µm" => 1e3,
             "mm" => 1.0,
-            "urad" | "µrad" => 1e-6,
+            "urad" | "µrad" => 1e6,
             "rad" => 1.0,
             other => return Err(format!("target `{text}`: unit `{other}` is not um, mm, urad or rad")),
         };
@@ -79,7 +80,7 @@ impl FromStr for Target {
         if !(value.is_finite() && value > 0.0) {
             return Err(format!("target `{text}`: the limit must be positive"));
         }
-        Ok(Self { figure: figure.to_string(), statistic, limit: value * scale, text: text.to_string() })
+        Ok(Self { figure: figure.to_string(), statistic, limit: value / per_unit, text: text.to_string() })
     }
 }
 
