@@ -82,3 +82,20 @@ fn the_screening_is_reproducible_for_a_seed_whatever_the_threads() {
     };
     assert_eq!(run(1), run(2));
 }
+
+#[test]
+fn a_group_target_is_the_largest_u_of_its_parameters() {
+    use hexcal::procedure::budget::{ErrorModel, Sources};
+    use hexcal::procedure::dataset::PerfectDataset;
+    use hexcal::propagation::montecarlo::{Job, analyse, run_range};
+    let config = MachineConfig::default();
+    let target: Target = "u.initial_lengths<=1mm".parse().unwrap();
+    let got = hexcal::planning::evaluate(&config, &target, 400, 3).unwrap();
+    let data = PerfectDataset::build(&config).unwrap();
+    let model = ErrorModel::new(&config.budget, Sources::All);
+    let job = Job { data: &data, model: &model, acceptance: None, simultaneous: None, seed: 3 };
+    let analysis = analyse(&run_range(&job, 0..400, |_| {}), 0);
+    let want = (36..42).map(|k| analysis.parameters[k].std).fold(0.0, f64::max);
+    assert!((got.value - want).abs() < 1e-12, "{} vs {want}", got.value);
+    assert!(got.numerical_u > 0.0 && got.numerical_u < 0.2 * got.value);
+}

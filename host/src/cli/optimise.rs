@@ -45,7 +45,8 @@ fn bar(total: u64) -> indicatif::ProgressBar {
 }
 
 fn unit(target: &Target) -> (f64, &'static str) {
-    if target.figure.ends_with("_rad") { (1e6, "µrad") } else { (1e3, "µm") }
+    let angular = target.figure.ends_with("_rad") || target.group.as_ref().is_some_and(|(g, _)| g == "spindle_axis");
+    if angular { (1e6, "µrad") } else { (1e3, "µm") }
 }
 
 fn describe(c: &Candidate) -> String {
@@ -85,28 +86,14 @@ fn records(list: &[&Screened], target: &Target) -> Vec<Vec<String>> {
     out
 }
 
-/// The instrument's and the machine's share of the figure's variance at `config`'s plan:
-/// each source alone, `trials` trials.
+/// The instrument's and the machine's share of the target figure's variance at `config`'s
+/// plan: each source alone, `trials` trials (for a group's u, the share of its square).
 fn shares(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Option<(f64, f64)> {
     use crate::procedure::budget::Sources;
     let u = |sources: Sources| -> Option<f64> {
-        let tests = crate::planning::tests_for(&config.tests, target).ok()?;
-        let data = crate::procedure::dataset::PerfectDataset::build(config).ok()?;
-        let model = crate::procedure::budget::ErrorModel::new(&config.budget, sources);
-        let acceptance = crate::acceptance::Acceptance::new(&tests, &data.procedure.truth).ok()?;
-        let job = crate::propagation::montecarlo::Job {
-            data: &data,
-            model: &model,
-            acceptance: Some(&acceptance),
-            simultaneous: None,
-            seed,
-        };
-        let analysis = crate::propagation::montecarlo::analyse(
-            &crate::propagation::montecarlo::run_range(&job, 0..trials, |_| {}),
-            0,
-        );
-        let k = crate::acceptance::figure_names(&tests).iter().position(|n| *n == target.figure)?;
-        analysis.figures.get(k).map(|s| s.std)
+        let mut spread = target.clone();
+        spread.statistic = crate::planning::target::Statistic::U;
+        crate::planning::evaluate_with(config, &spread, trials, seed, sources).ok().map(|e| e.value)
     };
     let (i, m) = (u(Sources::InstrumentOnly)?, u(Sources::MachineOnly)?);
     let total = i * i + m * m;

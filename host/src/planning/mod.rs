@@ -42,6 +42,9 @@ pub struct Screened {
 /// # Errors
 /// A figure that is not one of `tests`'s.
 pub fn tests_for(tests: &Tests, target: &Target) -> Result<Tests, String> {
+    if target.group.is_some() {
+        return Ok(tests.clone());
+    }
     if !figure_names(tests).contains(&target.figure) {
         return Err(format!(
             "{} is not an acceptance figure of this machine file (hexcal simulate prints their names)",
@@ -94,26 +97,57 @@ impl Evaluation {
 /// # Errors
 /// Why the plan cannot be simulated (the message of the procedure's or the tests' error).
 pub fn evaluate(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Result<Evaluation, String> {
+    evaluate_with(config, target, trials, seed, Sources::All)
+}
+
+/// [`evaluate`] with only `sources` on (the instrument's or the machine's share).
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_with(
+    config: &MachineConfig,
+    target: &Target,
+    trials: u64,
+    seed: u64,
+    sources: Sources,
+) -> Result<Evaluation, String> {
     let tests = tests_for(&config.tests, target)?;
     let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
-    let model = ErrorModel::new(&config.budget, Sources::All);
-    let acceptance = Acceptance::new(&tests, &data.procedure.truth).map_err(|e| e.to_string())?;
-    let job = Job { data: &data, model: &model, acceptance: Some(&acceptance), simultaneous: None, seed };
+    let model = ErrorModel::new(&config.budget, sources);
+    let acceptance = match target.group {
+        Some(_) => None,
+        None => Some(Acceptance::new(&tests, &data.procedure.truth).map_err(|e| e.to_string())?),
+    };
+    let job = Job { data: &data, model: &model, acceptance: acceptance.as_ref(), simultaneous: None, seed };
     let results = run_range(&job, 0..trials, |_| {});
-    let k = figure_names(&tests).iter().position(|n| *n == target.figure).ok_or("figure not found")?;
-    let column: Vec<f64> = results
-        .iter()
-        .filter_map(|r| r.as_ref().ok())
-        .filter_map(|o| o.figures.get(k).copied())
-        .filter(|v| !v.is_nan())
-        .collect();
-    let statistic = |values: &[f64]| target.of(&summarise(&mut values.to_vec()));
-    let n = column.len() / BLOCKS;
+    let outcomes: Vec<&crate::propagation::montecarlo::Outcome> =
+        results.iter().filter_map(|r| r.as_ref().ok()).collect();
+    let statistic: Box<dyn Fn(&[&crate::propagation::montecarlo::Outcome]) -> f64> = match &target.group {
+        // The largest standard deviation of the group's parameter errors.
+        Some((_, range)) => {
+            let range = range.clone();
+            Box::new(move |rows| {
+                range
+                    .clone()
+                    .map(|k| mean_std(&rows.iter().map(|o| o.params[k]).collect::<Vec<_>>()).1)
+                    .fold(0.0, f64::max)
+            })
+        }
+        None => {
+            let k = figure_names(&tests).iter().position(|n| *n == target.figure).ok_or("figure not found")?;
+            Box::new(move |rows| {
+                let mut v: Vec<f64> =
+                    rows.iter().filter_map(|o| o.figures.get(k).copied()).filter(|v| !v.is_nan()).collect();
+                target.of(&summarise(&mut v))
+            })
+        }
+    };
+    let n = outcomes.len() / BLOCKS;
     let blocks: Vec<f64> =
-        if n >= 20 { column.chunks_exact(n).take(BLOCKS).map(statistic).collect() } else { Vec::new() };
+        if n >= 20 { outcomes.chunks_exact(n).take(BLOCKS).map(|b| statistic(b)).collect() } else { Vec::new() };
     let numerical_u = if blocks.len() == BLOCKS { mean_std(&blocks).1 / (BLOCKS as f64).sqrt() } else { f64::INFINITY };
     let failed = analyse(&results, 0).failures.len();
-    Ok(Evaluation { value: statistic(&column), numerical_u, failed })
+    Ok(Evaluation { value: statistic(&outcomes), numerical_u, failed })
 }
 
 /// Screens every candidate (`progress` after each).
