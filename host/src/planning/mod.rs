@@ -92,6 +92,9 @@ impl Evaluation {
     }
 }
 
+/// A statistic of a set of trials' outcomes.
+type OutcomeStatistic<'a> = Box<dyn Fn(&[&crate::propagation::montecarlo::Outcome]) -> f64 + 'a>;
+
 /// The target statistic of `config`'s plan over `trials` trials of `seed`.
 ///
 /// # Errors
@@ -122,7 +125,7 @@ pub fn evaluate_with(
     let results = run_range(&job, 0..trials, |_| {});
     let outcomes: Vec<&crate::propagation::montecarlo::Outcome> =
         results.iter().filter_map(|r| r.as_ref().ok()).collect();
-    let statistic: Box<dyn Fn(&[&crate::propagation::montecarlo::Outcome]) -> f64> = match &target.group {
+    let statistic: OutcomeStatistic<'_> = match &target.group {
         // The largest standard deviation of the group's parameter errors.
         Some((_, range)) => {
             let range = range.clone();
@@ -144,7 +147,7 @@ pub fn evaluate_with(
     };
     let n = outcomes.len() / BLOCKS;
     let blocks: Vec<f64> =
-        if n >= 20 { outcomes.chunks_exact(n).take(BLOCKS).map(|b| statistic(b)).collect() } else { Vec::new() };
+        if n >= 20 { outcomes.chunks_exact(n).take(BLOCKS).map(&statistic).collect() } else { Vec::new() };
     let numerical_u = if blocks.len() == BLOCKS { mean_std(&blocks).1 / (BLOCKS as f64).sqrt() } else { f64::INFINITY };
     let failed = analyse(&results, 0).failures.len();
     Ok(Evaluation { value: statistic(&outcomes), numerical_u, failed })
