@@ -136,13 +136,7 @@ pub fn plot(path: &std::path::Path, rows: &[Row]) -> Result<(), String> {
         .map_err(|x| e(&x))?
         .label("simultaneous")
         .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], RGBColor(230, 120, 30).filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|x| e(&x))?;
+    crate::output::plots::legend(&mut chart, SeriesLabelPosition::LowerRight, 12).map_err(|x| x.to_string())?;
     root.present().map_err(|x| e(&x))?;
     Ok(())
 }

@@ -54,13 +54,7 @@ pub fn front_plot(
         .map_err(|x| e(&x))?
         .label("target")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], RED));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|x| e(&x))?;
+    crate::output::plots::legend(&mut chart, SeriesLabelPosition::UpperRight, 12).map_err(|x| x.to_string())?;
     root.present().map_err(|x| e(&x))?;
     Ok(())
 }

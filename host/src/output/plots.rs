@@ -19,7 +19,7 @@ use crate::propagation::summary::{AcceptanceReport, Contributions, Envelope, Run
 
 /// The drawing functions' result: plotters' errors are generic over the backend, so they are
 /// boxed here and named with their file by [`write_all`].
-type Drawn = std::result::Result<(), Box<dyn std::error::Error>>;
+pub(crate) type Drawn = std::result::Result<(), Box<dyn std::error::Error>>;
 
 const FONT: &str = "sans-serif";
 
@@ -74,14 +74,18 @@ where
     Ok(())
 }
 
-type Chart<'a> = ChartContext<
+/// A chart with f64 axes on an SVG drawing, as every plot here draws.
+pub(crate) type Chart<'a> = ChartContext<
     'a,
     SVGBackend<'a>,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
 /// Draws the series labels of `chart` in a white box at `position`.
-fn legend<'a>(chart: &mut Chart<'a>, position: SeriesLabelPosition, size: u32) -> Drawn {
+///
+/// # Errors
+/// The drawing's error.
+pub(crate) fn legend<'a>(chart: &mut Chart<'a>, position: SeriesLabelPosition, size: u32) -> Drawn {
     chart
         .configure_series_labels()
         .position(position)

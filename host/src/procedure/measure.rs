@@ -41,9 +41,26 @@ impl Fixed {
         Self { meas, beam: Beam::to(&meas), station }
     }
 
-    fn read(&self, draw: &mut impl Draw) -> Point3<f64> {
-        let scale = 1.0 + draw.station_scale(self.station);
-        Point3::from(self.meas * scale + draw.tracker(&self.beam))
+    fn read(&self, scales: &Scales, draw: &mut impl Draw) -> Point3<f64> {
+        Point3::from(scales.apply(self.station, self.meas) + draw.tracker(&self.beam))
+    }
+}
+
+/// Each station's distance scale for one fill (`Draw::station_scale`), read once: the
+/// readings of a station without a scale error are left as they are, not multiplied by 1.
+struct Scales([f64; MAX_STATIONS]);
+
+impl Scales {
+    fn of(draw: &mut impl Draw) -> Self {
+        Self(core::array::from_fn(|k| draw.station_scale(k)))
+    }
+
+    #[inline]
+    fn apply(&self, station: usize, meas: Vector3<f64>) -> Vector3<f64> {
+        match self.0.get(station) {
+            Some(s) if *s != 0.0 => meas * (1.0 + s),
+            _ => meas,
+        }
     }
 }
 
@@ -168,26 +185,34 @@ impl Measurements {
         })
     }
 
-    fn read(&self, station: usize, p_m: &Point3<f64>, beam: &Beam, draw: &mut impl Draw) -> Point3<f64> {
-        let scale = 1.0 + draw.station_scale(station);
-        Point3::from(self.stations[station].to_meas(p_m) * scale + draw.tracker(beam))
+    fn read(
+        &self,
+        station: usize,
+        p_m: &Point3<f64>,
+        beam: &Beam,
+        scales: &Scales,
+        draw: &mut impl Draw,
+    ) -> Point3<f64> {
+        Point3::from(scales.apply(station, self.stations[station].to_meas(p_m)) + draw.tracker(beam))
     }
 
     /// Fills `input` with one set of readings, the errors drawn from `draw` in a fixed order.
     pub fn fill(&self, input: &mut DefaultCalibrationInput<f64>, draw: &mut impl Draw) {
+        let scales = Scales::of(draw);
+        let sc = &scales;
         input.stations.clear();
         for pts in &self.r_points {
-            push(&mut input.stations, pts.map(|f| f.read(draw)));
+            push(&mut input.stations, pts.map(|f| f.read(sc, draw)));
         }
         input.table_points.clear();
         for f in &self.table {
-            push(&mut input.table_points, Measured { station: 0, point: f.read(draw) });
+            push(&mut input.table_points, Measured { station: 0, point: f.read(sc, draw) });
         }
         input.x_axis_points.clear();
         for f in &self.x_axis {
-            push(&mut input.x_axis_points, Measured { station: 0, point: f.read(draw) });
+            push(&mut input.x_axis_points, Measured { station: 0, point: f.read(sc, draw) });
         }
-        input.origin = Some(Measured { station: 0, point: self.origin.read(draw) });
+        input.origin = Some(Measured { station: 0, point: self.origin.read(sc, draw) });
         let poses = self.sweeps.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
         for (strut, ((station, pauses), out)) in self.sweeps.iter().zip(input.sweeps.iter_mut()).enumerate() {
             out.clear();
@@ -198,18 +223,18 @@ impl Measurements {
                 let joint = p.joint_m + p.joint_per_mm * dl;
                 let [g0, g1] = strut_points(p.base_m, joint, self.fixture_mm + db, self.offset_mm);
                 let strut_points =
-                    [self.read(s, &g0, &p.strut_beams[0], draw), self.read(s, &g1, &p.strut_beams[1], draw)];
+                    [self.read(s, &g0, &p.strut_beams[0], sc, draw), self.read(s, &g1, &p.strut_beams[1], sc, draw)];
                 let platform_points: [Point3<f64>; 3] = core::array::from_fn(|k| {
-                    self.read(s, &(p.gauge[k] + p.gauge_per_mm[k] * dl), &p.gauge_beams[k], draw)
+                    self.read(s, &(p.gauge[k] + p.gauge_per_mm[k] * dl), &p.gauge_beams[k], sc, draw)
                 });
                 push(out, SweepPose { station: *station, strut_points, platform_points });
             }
         }
         let mut gauge = heapless::Vec::new();
         for f in &self.spindle {
-            push(&mut gauge, f.read(draw));
+            push(&mut gauge, f.read(sc, draw));
         }
-        let platform_points = self.spindle_platform.map(|f| f.read(draw));
+        let platform_points = self.spindle_platform.map(|f| f.read(sc, draw));
         input.spindle = Some(SpindleCircle {
             station: 0,
             platform_points,
@@ -226,7 +251,7 @@ impl Measurements {
             let dl: [f64; 6] = core::array::from_fn(|_| draw.base_half_mm() + draw.platform_half_mm() + drift);
             let platform_points: [Point3<f64>; 3] = core::array::from_fn(|k| {
                 let moved = self.home.gauge_per_mm[k].iter().zip(&dl).fold(self.home.gauge[k], |a, (d, l)| a + d * *l);
-                self.read(0, &moved, &self.home.beams[k], draw)
+                self.read(0, &moved, &self.home.beams[k], sc, draw)
             });
             push(&mut input.home, HomeMeasurement { station: 0, platform_points });
         }
