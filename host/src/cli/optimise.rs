@@ -137,10 +137,14 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
         .map_err(|message| PlanCommandError::from(OutputError::Plot { path: svg.clone(), message }))?;
     crate::output::rundir::commit(&svg).map_err(PlanCommandError::from)?;
     let skipped = screened.iter().filter(|s| s.value.is_err()).count();
+    let how = if target.group.is_some() {
+        "by the linearised propagation".to_string()
+    } else {
+        format!("by {} Monte Carlo trials each", a.screen_trials)
+    };
     println!(
-        "Screened {} candidate plans ({} trials each; {skipped} could not be simulated, candidates.csv says why). Pareto front (time against the target figure):",
-        screened.len(),
-        a.screen_trials
+        "Screened {} candidate plans {how} ({skipped} could not be simulated, candidates.csv says why). Pareto front (time against the target figure):",
+        screened.len()
     );
     for s in &front {
         println!("  {:.2} h  {:>8.1} {u}  {}", s.hours, value(s) * k, describe(&s.candidate));

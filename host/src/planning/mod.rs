@@ -153,7 +153,22 @@ pub fn evaluate_with(
     Ok(Evaluation { value: statistic(&outcomes), numerical_u, failed })
 }
 
-/// Screens every candidate (`progress` after each).
+/// A parameter group's target by the linearised propagation (GUM's law of propagation, the
+/// host's `propagation::linear`, checked against the Monte Carlo by GUM S1 §8): the largest
+/// linearised u of the group. For screening only: a fraction of a Monte Carlo's time.
+///
+/// # Errors
+/// Why the plan cannot be simulated, or a target that is not a group's.
+pub fn linear_value(config: &MachineConfig, target: &Target) -> Result<f64, String> {
+    let (_, range) = target.group.as_ref().ok_or("the linearised screening needs a u.GROUP target")?;
+    let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
+    let model = ErrorModel::new(&config.budget, Sources::All);
+    let linear = crate::propagation::linear::propagate(&data, &model).map_err(|e| e.to_string())?;
+    Ok(range.clone().filter_map(|k| linear.u.get(k).copied()).fold(0.0, f64::max))
+}
+
+/// Screens every candidate (`progress` after each): a group's target by the linearised
+/// propagation ([`linear_value`]), an acceptance figure by `trials` Monte Carlo trials.
 #[must_use]
 pub fn screen(
     config: &MachineConfig,
@@ -170,7 +185,10 @@ pub fn screen(
         .map(|(i, c)| {
             let plan = c.apply(config);
             let hours = crate::procedure::time::sequential(&plan).hours(&time);
-            let evaluated = evaluate(&plan, target, trials, seed);
+            let evaluated = match target.group {
+                Some(_) => linear_value(&plan, target).map(|value| Evaluation { value, numerical_u: 0.0, failed: 0 }),
+                None => evaluate(&plan, target, trials, seed),
+            };
             progress(i + 1);
             let failed = evaluated.as_ref().map_or(0, |e| e.failed);
             Screened { candidate: *c, hours, value: evaluated.map(|e| e.value), failed }
