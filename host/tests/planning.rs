@@ -106,7 +106,12 @@ fn the_linearised_screening_of_a_group_agrees_with_the_monte_carlo() {
     let target: Target = "u.base_joints<=1mm".parse().unwrap();
     let linear = hexcal::planning::linear_value(&config, &target).unwrap();
     let mc = hexcal::planning::evaluate(&config, &target, 4_000, 5).unwrap();
-    println!("largest base-joint u: linearised {:.1} µm, Monte Carlo {:.1} ± {:.1} µm", linear * 1e3, mc.value * 1e3, mc.numerical_u * 1e3);
+    println!(
+        "largest base-joint u: linearised {:.1} µm, Monte Carlo {:.1} ± {:.1} µm",
+        linear * 1e3,
+        mc.value * 1e3,
+        mc.numerical_u * 1e3
+    );
     assert!((linear - mc.value).abs() < 0.1 * mc.value, "{linear} vs {}", mc.value);
     assert!(hexcal::planning::linear_value(&config, &"axis_X.A.p95<=1mm".parse().unwrap()).is_err());
 }
