@@ -51,8 +51,13 @@ fn unit(target: &Target) -> (f64, &'static str) {
 
 fn describe(c: &Candidate) -> String {
     format!(
-        "{} sweep poses, reach {} mm, tilt {}°, fixture {} mm, {} home repeats",
-        c.sweep_poses, c.sweep_reach_mm, c.sweep_tilt_deg, c.gauge_fixture_mm, c.home_repeats
+        "{} sweep poses, reach {} mm, tilt {}°, fixture {} mm, {} home repeats{}",
+        c.sweep_poses,
+        c.sweep_reach_mm,
+        c.sweep_tilt_deg,
+        c.gauge_fixture_mm,
+        c.home_repeats,
+        if c.one_station { ", one station" } else { "" }
     )
 }
 
@@ -64,6 +69,7 @@ fn records(list: &[&Screened], target: &Target) -> Vec<Vec<String>> {
         "sweep_tilt_deg".into(),
         "gauge_fixture_mm".into(),
         "home_repeats".into(),
+        "one_station".into(),
         "hours".into(),
         format!("{}_{u}", target.text.split("<=").next().unwrap_or("value").trim()),
         "failed_trials".into(),
@@ -77,6 +83,7 @@ fn records(list: &[&Screened], target: &Target) -> Vec<Vec<String>> {
             c.sweep_tilt_deg.to_string(),
             c.gauge_fixture_mm.to_string(),
             c.home_repeats.to_string(),
+            c.one_station.to_string(),
             format!("{:.4}", s.hours),
             s.value.as_ref().map_or(String::new(), |v| format!("{:.3}", v * k)),
             s.failed.to_string(),

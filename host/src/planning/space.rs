@@ -18,6 +18,9 @@ pub struct Candidate {
     pub gauge_fixture_mm: f64,
     /// Home repeats.
     pub home_repeats: usize,
+    /// Every sweep measured from station 0, the other stations dropped (no station move); else
+    /// the machine file's stations and their sweeps.
+    pub one_station: bool,
 }
 
 /// The grid's values per choice.
@@ -31,22 +34,25 @@ pub const GAUGE_FIXTURE_MM: [f64; 3] = [300.0, 400.0, 500.0];
 /// Home repeats.
 pub const HOME_REPEATS: [usize; 3] = [5, 10, 20];
 
-/// Every candidate of the grid (3 · 5 · 4 · 3 · 3 = 540), in a fixed order.
+/// Every candidate of the grid (3 · 5 · 4 · 3 · 3 · 2 = 1,080), in a fixed order.
 #[must_use]
 pub fn grid() -> Vec<Candidate> {
-    let mut out = Vec::with_capacity(540);
+    let mut out = Vec::with_capacity(1_080);
     for sweep_poses in SWEEP_POSES {
         for sweep_reach_mm in SWEEP_REACH_MM {
             for sweep_tilt_deg in SWEEP_TILT_DEG {
                 for gauge_fixture_mm in GAUGE_FIXTURE_MM {
                     for home_repeats in HOME_REPEATS {
-                        out.push(Candidate {
-                            sweep_poses,
-                            sweep_reach_mm,
-                            sweep_tilt_deg,
-                            gauge_fixture_mm,
-                            home_repeats,
-                        });
+                        for one_station in [false, true] {
+                            out.push(Candidate {
+                                sweep_poses,
+                                sweep_reach_mm,
+                                sweep_tilt_deg,
+                                gauge_fixture_mm,
+                                home_repeats,
+                                one_station,
+                            });
+                        }
                     }
                 }
             }
@@ -65,6 +71,10 @@ impl Candidate {
         c.plan.sweep_tilt_deg = self.sweep_tilt_deg;
         c.plan.gauge_fixture_mm = self.gauge_fixture_mm;
         c.plan.home_repeats = self.home_repeats;
+        if self.one_station {
+            c.plan.stations.truncate(1);
+            c.plan.sweep_station = [0; 6];
+        }
         c
     }
 
@@ -78,6 +88,7 @@ impl Candidate {
             sweep_tilt_deg: p.sweep_tilt_deg,
             gauge_fixture_mm: p.gauge_fixture_mm,
             home_repeats: p.home_repeats,
+            one_station: p.stations.len() == 1,
         }
     }
 }
