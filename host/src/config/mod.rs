@@ -28,7 +28,7 @@ pub use kinematics::{GAUGE_FRAME_TOLERANCE_MM, Kinematics};
 pub use map::MapGrid;
 pub use plan::{Plan, Station};
 pub use simultaneous::{MAX_SIMULTANEOUS_POSES, PoseDesign, SimultaneousPlan};
-pub use time::TimeModel;
+pub use time::{DEFAULT_SECONDS_PER_MOVE, DEFAULT_SECONDS_PER_POINT, DEFAULT_SECONDS_PER_STATION, TimeModel};
 
 /// A whole machine description.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

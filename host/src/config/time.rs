@@ -18,10 +18,21 @@ pub struct TimeModel {
     pub seconds_per_station: f64,
 }
 
+/// The default seconds per pose move (also the clock of the methods comparison's drift).
+pub const DEFAULT_SECONDS_PER_MOVE: f64 = 10.0;
+/// The default seconds per tracker reading (also the clock of the drift).
+pub const DEFAULT_SECONDS_PER_POINT: f64 = 5.0;
+/// The default seconds per tracker station after the first.
+pub const DEFAULT_SECONDS_PER_STATION: f64 = 600.0;
+
 impl Default for TimeModel {
     /// 10 s a move, 5 s a reading, 600 s a station move.
     fn default() -> Self {
-        Self { seconds_per_move: 10.0, seconds_per_point: 5.0, seconds_per_station: 600.0 }
+        Self {
+            seconds_per_move: DEFAULT_SECONDS_PER_MOVE,
+            seconds_per_point: DEFAULT_SECONDS_PER_POINT,
+            seconds_per_station: DEFAULT_SECONDS_PER_STATION,
+        }
     }
 }
 

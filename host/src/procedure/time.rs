@@ -5,9 +5,9 @@
 use crate::config::{MachineConfig, TimeModel};
 
 /// Seconds per pose move of the default time model (the clock of the systematic effects).
-pub const SECONDS_PER_MOVE: f64 = 10.0;
+pub const SECONDS_PER_MOVE: f64 = crate::config::DEFAULT_SECONDS_PER_MOVE;
 /// Seconds per tracker reading of the default time model.
-pub const SECONDS_PER_POINT: f64 = 5.0;
+pub const SECONDS_PER_POINT: f64 = crate::config::DEFAULT_SECONDS_PER_POINT;
 
 /// A plan's count of the work.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
