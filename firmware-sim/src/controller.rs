@@ -193,6 +193,7 @@ impl<const Q: usize> Controller<Q> {
     ///
     /// # Errors
     /// The fault, which also stops the controller.
+    #[inline] // one call site, the servo loop: inlined, the tick saves its result's copy
     pub fn tick(
         &mut self,
         temperatures_c: &[f32; 6],

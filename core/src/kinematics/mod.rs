@@ -7,6 +7,7 @@ mod chebyshev_step;
 mod forward;
 mod inverse;
 mod jacobian;
+mod step_predictor;
 mod tracking;
 
 pub use forward::{Conditioning, DEFAULT_MIN_HADAMARD_RATIO, FkError, FkOptions, FkSolution, forward, forward_with};

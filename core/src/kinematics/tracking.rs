@@ -10,6 +10,12 @@
 //! factorisation costs time, never accuracy: every accepted pose has passed the same residual
 //! test as [`super::forward`]'s).
 //!
+//! Where one plain chord step cannot reach the tolerance — in f64, whose tolerance (8ε of the
+//! longest strut, 2.7e-12 mm on the built-in machine) is far below the 2e-5 mm one step from
+//! 33 µm reaches — the first step of a tick is corrected by what the last ticks' first steps
+//! missed by ([`super::step_predictor`]), which brings it to the tolerance in most ticks. In
+//! f32 one plain step already meets its tolerance and the correction stays off.
+//!
 //! Each factorisation checks what [`super::forward`] checks at its solution: the determinant's
 //! sign against the one tracking started on (a branch change is refused), the Hadamard ratio
 //! against [`super::FkOptions::min_hadamard_ratio`] and the assembly mode. Between two
@@ -23,6 +29,7 @@ use nalgebra::Vector3;
 use super::chebyshev_step::Factorisation;
 use super::forward::{FkError, FkOptions, FkSolution, Target, check_lengths, forward_with};
 use super::jacobian::StrutGeometry;
+use super::step_predictor::StepPredictor;
 use crate::hexapod::{Hexapod, STRUTS};
 use crate::pose::Pose;
 use crate::real::Real;
@@ -66,6 +73,7 @@ pub struct PoseTracker<T: Real> {
     determinant_positive: bool,
     hadamard_ratio: T,
     ticks_since_factorised: u32,
+    predictor: StepPredictor<T>,
     options: TrackOptions<T>,
 }
 
@@ -113,6 +121,7 @@ impl<T: Real> PoseTracker<T> {
             determinant_positive: solution.conditioning.determinant_positive,
             hadamard_ratio: solution.conditioning.hadamard_ratio,
             ticks_since_factorised: 0,
+            predictor: StepPredictor::new(),
             options: *options,
         };
         Ok((tracker, solution))
@@ -125,7 +134,8 @@ impl<T: Real> PoseTracker<T> {
     }
 
     /// Factorises the Jacobian at the tracked pose and checks the branch, the conditioning and
-    /// the assembly mode there.
+    /// the assembly mode there. Kept out of line: a tick calls it one time in 16.
+    #[inline(never)]
     fn refactor(&mut self, hex: &Hexapod<T>, target: &Target<T>, steps: u32) -> Result<(), FkError<T>> {
         let factors = Factorisation::new(&self.geometry, &target.limits)
             .map_err(|s| FkError::Singular { iterations: steps, pivot_ratio: s.pivot_ratio })?;
@@ -143,6 +153,7 @@ impl<T: Real> PoseTracker<T> {
         self.factors = factors;
         self.hadamard_ratio = hadamard_ratio;
         self.ticks_since_factorised = 0;
+        self.predictor.refactored(&self.geometry);
         Ok(())
     }
 
@@ -164,6 +175,7 @@ impl<T: Real> PoseTracker<T> {
         }
         let mut refactored = false;
         if converged {
+            self.predictor.clear();
             return Ok(self.tracked(0, refactored));
         }
         if self.ticks_since_factorised >= self.options.refactor_ticks.max(1) {
@@ -171,15 +183,28 @@ impl<T: Real> PoseTracker<T> {
             refactored = true;
         }
         self.ticks_since_factorised += 1;
+        // The first step is corrected by what the last ticks' first steps missed by; later
+        // steps are plain chord steps.
+        let mut correction =
+            if self.predictor.is_active() { self.predictor.correction_mm2() } else { [T::zero(); STRUTS] };
         for steps in 1..=self.options.fk.max_iterations {
-            let delta = self.factors.solve(&h.map(|r| -r));
+            let mut rhs = h;
+            for (g, c) in rhs.iter_mut().zip(&correction) {
+                *g = -(*g + *c);
+            }
+            let delta = self.factors.solve(&rhs);
             let [tx, ty, tz, rx, ry, rz] = delta;
             let pose = self.pose.displaced_cayley(&Vector3::new(tx, ty, tz), &Vector3::new(rx, ry, rz));
-            let geometry = StrutGeometry::new(hex, &pose);
-            let (h_new, norm_new, converged) = residuals(&geometry, &target);
+            // The strut vectors are updated in place (a copy of them costs the tick as much as
+            // a residual test) and recomputed at the accepted pose if the step is refused.
+            self.geometry.update(hex, &pose);
+            let (h_new, norm_new, converged) = residuals(&self.geometry, &target);
             if !(norm_new < norm) {
-                // A stale factorisation may overshoot: factorise here and step again; a fresh
-                // one that does not reduce the residual has stalled.
+                // A stale factorisation or a poor prediction may overshoot: factorise here and
+                // step again; a fresh one that does not reduce the residual has stalled.
+                self.geometry.update(hex, &self.pose);
+                self.predictor.clear();
+                correction = [T::zero(); STRUTS];
                 if refactored {
                     let residual_mm = largest_residual_mm(&self.geometry, lengths_mm);
                     return Err(FkError::Stalled { iterations: steps, residual_mm });
@@ -188,7 +213,11 @@ impl<T: Real> PoseTracker<T> {
                 refactored = true;
                 continue;
             }
-            (self.pose, self.geometry, h, norm) = (pose, geometry, h_new, norm_new);
+            if steps == 1 && (self.predictor.is_active() || !converged) {
+                self.predictor.record(&h_new, &correction, &rhs, &delta, &target.accept_mm2);
+            }
+            correction = [T::zero(); STRUTS];
+            (self.pose, h, norm) = (pose, h_new, norm_new);
             if converged {
                 return Ok(self.tracked(steps, refactored));
             }
@@ -234,36 +263,66 @@ mod tests {
         .unwrap()
     }
 
-    fn run<T: Real>(ticks: u32, options: &TrackOptions<T>) -> (f64, u32, u32) {
+    /// The largest distance from the full solver's pose (mm), the most chord steps in a tick,
+    /// the factorisations and the chord steps in all.
+    fn run<T: Real>(ticks: u32, options: &TrackOptions<T>) -> (f64, u32, u32, u32) {
         let hex = nominal::hexapod::<T>();
         let start = circle::<T>(0);
         let (mut tracker, _) = PoseTracker::start(&hex, &strut_lengths_mm(&hex, &start), &start, options).unwrap();
-        let (mut worst, mut most_steps, mut factorisations) = (0.0_f64, 0, 0);
+        let (mut worst, mut most_steps, mut factorisations, mut all_steps) = (0.0_f64, 0, 0, 0);
         for k in 1..ticks {
             let want = circle::<T>(k);
             let t = tracker.track(&hex, &strut_lengths_mm(&hex, &want)).unwrap();
             let full = forward(&hex, &strut_lengths_mm(&hex, &want), &circle::<T>(k - 1)).unwrap().pose;
             worst = worst.max(t.pose.distance_to(&full).0.to_f64());
             most_steps = most_steps.max(t.steps);
+            all_steps += t.steps;
             factorisations += u32::from(t.refactored);
         }
-        (worst, most_steps, factorisations)
+        (worst, most_steps, factorisations, all_steps)
     }
 
     #[test]
     fn tracking_a_circle_gives_the_full_solves_poses() {
-        let (worst, steps, factorisations) = run::<f64>(2_000, &TrackOptions::default());
+        let (worst, steps, factorisations, all) = run::<f64>(2_000, &TrackOptions::default());
         std::println!(
-            "f64: tracker − full solve {worst:.2e} mm, at most {steps} steps, {factorisations} factorisations"
+            "f64: tracker − full solve {worst:.2e} mm, at most {steps} steps, {all} in all, {factorisations} factorisations"
         );
         assert!(worst < 1e-9 && steps <= 3, "{worst:e} mm, {steps} steps");
-        let (worst, steps, factorisations) = run::<f32>(2_000, &TrackOptions::default());
+        // The predicted correction: one step in most f64 ticks (without it, two in every one).
+        assert!(all < 2_000 * 11 / 10, "{all} steps in 2,000 ticks");
+        let (worst, steps, factorisations, all) = run::<f32>(2_000, &TrackOptions::default());
         std::println!(
-            "f32: tracker − full solve {worst:.2e} mm, at most {steps} steps, {factorisations} factorisations"
+            "f32: tracker − full solve {worst:.2e} mm, at most {steps} steps, {all} in all, {factorisations} factorisations"
         );
         assert!(worst < 2e-3 && steps == 1, "{worst:e} mm, {steps} steps");
         // One factorisation per 16 ticks of motion.
         assert!((2_000 / 16 - 2..=2_000 / 16 + 2).contains(&factorisations), "{factorisations}");
+    }
+
+    #[test]
+    fn stopping_and_reversing_keep_the_full_solves_poses() {
+        // Out along a line at 60 mm/s, a stop, and back: the predictor's history is wrong at
+        // each change of motion, which may cost steps but never accuracy.
+        let hex = nominal::hexapod::<f64>();
+        let at = |x: f64| Pose::from_xyz_abc_deg(x, 0.5 * x, 420.0, 0.1 * x, 0.0, -0.05 * x).unwrap();
+        let path: std::vec::Vec<f64> = (0..300)
+            .map(|k| f64::from(k) * 0.06)
+            .chain(core::iter::repeat_n(17.94, 50))
+            .chain((0..300).map(|k| 17.94 - f64::from(k) * 0.06))
+            .collect();
+        let (mut tracker, _) =
+            PoseTracker::start(&hex, &strut_lengths_mm(&hex, &at(0.0)), &at(0.0), &TrackOptions::default()).unwrap();
+        let (mut worst, mut most_steps) = (0.0_f64, 0);
+        for (k, x) in path.iter().enumerate().skip(1) {
+            let lengths = strut_lengths_mm(&hex, &at(*x));
+            let t = tracker.track(&hex, &lengths).unwrap();
+            let full = forward(&hex, &lengths, &at(path[k - 1])).unwrap().pose;
+            worst = worst.max(t.pose.distance_to(&full).0);
+            most_steps = most_steps.max(t.steps);
+        }
+        std::println!("line, stop and back: tracker − full solve {worst:.2e} mm, at most {most_steps} steps");
+        assert!(worst < 1e-9 && most_steps <= 3, "{worst:e} mm, {most_steps} steps");
     }
 
     #[test]
