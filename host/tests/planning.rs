@@ -27,7 +27,9 @@ fn the_reported_plan_meets_its_target_with_a_fresh_seed() {
     ]);
     assert!(ok, "{err}\n{stdout}");
     assert!(stdout.contains("The cheapest plan that meets") && stdout.contains("Pareto front"), "{stdout}");
-    for f in ["plan.toml", "candidates.csv", "front.csv", "front.svg"] {
+    assert!(stdout.contains("Sensitivity of circle_XY.G_bidirectional.p95"), "{stdout}");
+    assert!(stdout.contains("What limits it most:"), "{stdout}");
+    for f in ["plan.toml", "candidates.csv", "front.csv", "front.svg", "sensitivity.csv"] {
         assert!(out.join(f).exists(), "{f}");
     }
     assert_eq!(std::fs::read_to_string(out.join("candidates.csv")).unwrap().lines().count(), 1 + grid().len());
@@ -69,6 +71,7 @@ fn an_unreachable_target_is_reported_with_what_limits_it() {
     ]);
     assert!(!ok && err.contains("no plan in the search space meets axis_Z.A.p95<=1um"), "{err}");
     assert!(stdout.contains("the best screened is") && stdout.contains("% the instrument's"), "{stdout}");
+    assert!(stdout.contains("What limits it most:") && out.join("sensitivity.csv").exists(), "{stdout}");
 }
 
 #[test]

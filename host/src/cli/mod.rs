@@ -12,6 +12,7 @@ pub mod merge;
 pub mod optimise;
 pub mod plan;
 pub mod report;
+pub mod sensitivity;
 pub mod simulate;
 
 use std::path::PathBuf;

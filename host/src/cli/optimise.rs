@@ -31,8 +31,12 @@ pub struct OptimiseArgs {
     /// Master seed of the screening (the confirmation uses seed + 1).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Samples of the linear surrogate for the chosen plan's sensitivity to each group of
+    /// error inputs (an acceptance figure's target).
+    #[arg(long, default_value_t = crate::cli::sensitivity::DEFAULT_SAMPLES)]
+    pub sensitivity_samples: usize,
     /// Output directory: plan.toml (the chosen plan's machine file), candidates.csv,
-    /// front.csv and front.svg.
+    /// front.csv, front.svg and sensitivity.csv.
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -114,8 +118,13 @@ fn shares(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Op
 pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
     let usage = |m: String| CliError::from(PlanCommandError::Usage(m));
     let target: Target = a.target.parse().map_err(usage)?;
-    if !(100..=1_000_000).contains(&a.screen_trials) || !(1_000..=1_000_000).contains(&a.confirm_trials) {
-        return Err(usage("--screen-trials must be 100–1000000 and --confirm-trials 1000–1000000".into()));
+    if !(100..=1_000_000).contains(&a.screen_trials)
+        || !(1_000..=1_000_000).contains(&a.confirm_trials)
+        || !(100..=1_000_000).contains(&a.sensitivity_samples)
+    {
+        return Err(usage(
+            "--screen-trials and --sensitivity-samples must be 100–1000000, --confirm-trials 1000–1000000".into(),
+        ));
     }
     let config = load(a.machine.as_ref())?;
     crate::planning::tests_for(&config.tests, &target).map_err(usage)?;
@@ -188,6 +197,7 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
                     100.0 * m
                 );
             }
+            sensitivity(&plan, &target, a)?;
             return Ok(());
         }
     }
@@ -209,10 +219,19 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
                 b.hours,
                 describe(&b.candidate)
             );
+            sensitivity(&b.candidate.apply(&config), &target, a)?;
         }
         None => println!("No candidate plan could be simulated (candidates.csv says why)"),
     }
     Err(usage(format!("no plan in the search space meets {}", target.text)))
+}
+
+/// Prints the sensitivity of `target` at `plan` and writes it to sensitivity.csv.
+fn sensitivity(plan: &MachineConfig, target: &Target, a: &OptimiseArgs) -> Result<(), CliError> {
+    let usage = |m: String| CliError::from(PlanCommandError::Usage(m));
+    let s = crate::planning::sensitivity::analyse(plan, target, a.sensitivity_samples, a.seed + 3).map_err(usage)?;
+    crate::cli::sensitivity::print(&s, target);
+    write_csv(&a.out.join("sensitivity.csv"), &crate::cli::sensitivity::records(&s, target))
 }
 
 fn write_csv(path: &Path, records: &[Vec<String>]) -> Result<(), CliError> {

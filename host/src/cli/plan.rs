@@ -38,6 +38,8 @@ pub enum What {
     Simulate(SimulateArgs),
     /// Find the cheapest sequential plan that meets a target on an acceptance figure.
     Optimise(crate::cli::optimise::OptimiseArgs),
+    /// What a figure of the machine file's plan owes to each group of error inputs.
+    Sensitivity(crate::cli::sensitivity::SensitivityArgs),
 }
 
 /// Arguments of `hexcal plan export`.
@@ -110,6 +112,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         What::Export(a) => export(a),
         What::Simulate(a) => simulate(a),
         What::Optimise(a) => crate::cli::optimise::run(a),
+        What::Sensitivity(a) => crate::cli::sensitivity::run(a),
     }
 }
 

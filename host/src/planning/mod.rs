@@ -8,6 +8,7 @@
 //! grid rather than a heuristic search: the space is small enough to screen whole, the result
 //! is the exact optimum on the grid, and it is reproducible for a seed.
 
+pub mod sensitivity;
 pub mod space;
 pub mod target;
 

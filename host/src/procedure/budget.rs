@@ -185,6 +185,34 @@ pub trait Draw {
         let _ = station;
         0.0
     }
+    /// The procedure's step whose readings follow, announced before them; draws nothing (the
+    /// linearised propagation labels its inputs with it).
+    fn phase(&mut self, phase: Phase) {
+        let _ = phase;
+    }
+}
+
+/// A step of the sequential procedure, as the measurement announces it to a [`Draw`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// The R gauge points measured from a station (step 1; each station's tie).
+    Frame {
+        /// The station.
+        station: usize,
+    },
+    /// The worktable points, the X-axis points and the origin (step 1, from station 0).
+    Worktable,
+    /// The fixed-length sweep of one strut (step 2).
+    Sweep {
+        /// The strut, 0–5.
+        strut: usize,
+        /// The station that measures it.
+        station: usize,
+    },
+    /// The spindle circle and the platform points beside it (step 3, station 0).
+    Spindle,
+    /// The home repeats (step 4, station 0).
+    Home,
 }
 
 /// No errors: the perfect dataset.
@@ -287,7 +315,10 @@ impl ErrorModel {
     }
 }
 
-fn u_of(bound: f64, d: Distribution) -> f64 {
+/// The standard uncertainty of an error within ± `bound` (mm) from `d`: bound/√3 for a
+/// uniform one, bound/2 for a normal one (its bound is 2σ).
+#[must_use]
+pub fn u_of(bound: f64, d: Distribution) -> f64 {
     match d {
         Distribution::Uniform => bound / 3f64.sqrt(),
         Distribution::Normal => bound / 2.0,

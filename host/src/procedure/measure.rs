@@ -7,7 +7,7 @@ use hexcal_core::calibration::{
 };
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 
-use crate::procedure::budget::{Beam, Draw};
+use crate::procedure::budget::{Beam, Draw, Phase};
 use crate::procedure::physical::{PhysicalProcedure, ProcedureError};
 
 /// A tracker station as a rotation and translation: p_meas = R⁻¹·(p_M − t).
@@ -201,9 +201,11 @@ impl Measurements {
         let scales = Scales::of(draw);
         let sc = &scales;
         input.stations.clear();
-        for pts in &self.r_points {
+        for (station, pts) in self.r_points.iter().enumerate() {
+            draw.phase(Phase::Frame { station });
             push(&mut input.stations, pts.map(|f| f.read(sc, draw)));
         }
+        draw.phase(Phase::Worktable);
         input.table_points.clear();
         for f in &self.table {
             push(&mut input.table_points, Measured { station: 0, point: f.read(sc, draw) });
@@ -217,6 +219,7 @@ impl Measurements {
         for (strut, ((station, pauses), out)) in self.sweeps.iter().zip(input.sweeps.iter_mut()).enumerate() {
             out.clear();
             let s = usize::from(*station);
+            draw.phase(Phase::Sweep { strut, station: s });
             for (k, p) in pauses.iter().enumerate() {
                 let db = draw.base_half_mm();
                 let dl = db + draw.platform_half_mm() + draw.drift_mm(sweep_clock_s(strut, k, poses));
@@ -230,6 +233,7 @@ impl Measurements {
                 push(out, SweepPose { station: *station, strut_points, platform_points });
             }
         }
+        draw.phase(Phase::Spindle);
         let mut gauge = heapless::Vec::new();
         for f in &self.spindle {
             push(&mut gauge, f.read(sc, draw));
@@ -241,6 +245,7 @@ impl Measurements {
             gauge_points: gauge,
             fixture_offset_mm: self.fixture_offset_mm,
         });
+        draw.phase(Phase::Home);
         input.home.clear();
         let spindle_s = (self.spindle.len() + 3) as f64 * crate::procedure::time::SECONDS_PER_POINT;
         let home_start = sweep_clock_s(6, 0, poses) + spindle_s;
