@@ -32,7 +32,10 @@ fn the_reported_plan_meets_its_target_with_a_fresh_seed() {
     for f in ["plan.toml", "candidates.csv", "front.csv", "front.svg", "sensitivity.csv"] {
         assert!(out.join(f).exists(), "{f}");
     }
-    assert_eq!(std::fs::read_to_string(out.join("candidates.csv")).unwrap().lines().count(), 1 + grid().len());
+    // The grid, and the descent's plans after it.
+    let listed = std::fs::read_to_string(out.join("candidates.csv")).unwrap().lines().count() - 1;
+    assert!(listed > grid(&MachineConfig::default()).len(), "{listed}");
+    assert!(stdout.contains("more by a descent over the frame and spindle points"), "{stdout}");
     let sim = common::scratch("planning", "check");
     let (ok, _, err) = hexcal(&[
         "simulate",
@@ -78,10 +81,11 @@ fn an_unreachable_target_is_reported_with_what_limits_it() {
 fn the_screening_is_reproducible_for_a_seed_whatever_the_threads() {
     let config = MachineConfig::default();
     let target: Target = "circle_XY.G_cw.p95<=200um".parse().unwrap();
-    let few: Vec<_> = grid().into_iter().step_by(97).collect();
+    let few: Vec<_> = grid(&config).into_iter().step_by(97).collect();
+    let options = hexcal::planning::ScreenOptions { trials: 200, seed: 4, linear: false };
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| hexcal::planning::screen(&config, &target, &few, 200, 4, |_| {}))
+        pool.install(|| hexcal::planning::screen(&config, &target, &few, &options, |_| {}))
     };
     assert_eq!(run(1), run(2));
 }
@@ -117,4 +121,36 @@ fn the_linearised_screening_of_a_group_agrees_with_the_monte_carlo() {
     );
     assert!((linear - mc.value).abs() < 0.1 * mc.value, "{linear} vs {}", mc.value);
     assert!(hexcal::planning::linear_value(&config, &"axis_X.A.p95<=1mm".parse().unwrap()).is_err());
+}
+
+#[test]
+fn the_descent_improves_on_its_start_and_is_reproducible() {
+    use hexcal::planning::space::Candidate;
+    use hexcal::planning::{ScreenOptions, descend, screen_one, value};
+    let config = MachineConfig::default();
+    let target: Target = "u.base_joints<=1um".parse().unwrap();
+    let options = ScreenOptions { trials: 100, seed: 2, linear: false };
+    let start = screen_one(&config, &target, &Candidate::of(&config), &options);
+    let run = || descend(&config, &target, std::slice::from_ref(&start), &[], &options, |_| {});
+    let (a, b) = (run(), run());
+    assert_eq!(a, b);
+    // Nothing the descent screened is the start itself, and its best is no worse.
+    assert!(a.iter().all(|s| s.candidate != start.candidate));
+    let best = a.iter().map(value).fold(f64::INFINITY, f64::min);
+    println!("largest base-joint u: start {:.1} µm, descent's best {:.1} µm", value(&start) * 1e3, best * 1e3);
+    assert!(best <= value(&start));
+}
+
+#[test]
+fn the_linear_screening_of_a_figure_agrees_with_the_monte_carlo_screening() {
+    use hexcal::planning::{ScreenOptions, screen, value};
+    let config = MachineConfig::default();
+    let target: Target = "circle_XY.G_bidirectional.p95<=100um".parse().unwrap();
+    let few: Vec<_> = grid(&config).into_iter().step_by(211).collect();
+    let mc = screen(&config, &target, &few, &ScreenOptions { trials: 2_000, seed: 3, linear: false }, |_| {});
+    let linear = screen(&config, &target, &few, &ScreenOptions { trials: 1_000, seed: 3, linear: true }, |_| {});
+    for (m, l) in mc.iter().zip(&linear) {
+        println!("{:.1} µm Monte Carlo, {:.1} µm linear surrogate", value(m) * 1e3, value(l) * 1e3);
+        assert!((value(m) - value(l)).abs() < 0.1 * value(m), "{m:?} vs {l:?}");
+    }
 }

@@ -10,7 +10,7 @@ use crate::config::MachineConfig;
 use crate::output::error::OutputError;
 use crate::planning::space::{Candidate, grid};
 use crate::planning::target::Target;
-use crate::planning::{Screened, evaluate, pareto_front, screen, value};
+use crate::planning::{Screened, descend, evaluate, pareto_front, screen, value};
 
 /// Arguments of `hexcal plan optimise`.
 #[derive(Clone, Debug, clap::Args)]
@@ -22,9 +22,15 @@ pub struct OptimiseArgs {
     /// e.g. `circle_XY.G_bidirectional.p95<=150um`.
     #[arg(long)]
     pub target: String,
-    /// Monte Carlo trials screening each candidate.
+    /// Monte Carlo trials (or, with `--screening linear`, surrogate samples) screening each
+    /// candidate.
     #[arg(long, default_value_t = 500)]
     pub screen_trials: u64,
+    /// How an acceptance figure is screened: by a short Monte Carlo, or by the linear
+    /// surrogate (the linearised propagation's parameter changes run through the test). A
+    /// parameter group's u is always screened by the law of propagation.
+    #[arg(long, value_enum, default_value_t = Screening::MonteCarlo)]
+    pub screening: Screening,
     /// Monte Carlo trials confirming a candidate (with a fresh seed).
     #[arg(long, default_value_t = 5_000)]
     pub confirm_trials: u64,
@@ -41,6 +47,15 @@ pub struct OptimiseArgs {
     pub out: PathBuf,
 }
 
+/// How `plan optimise` screens an acceptance figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Screening {
+    /// A Monte Carlo of the calibration and the named test.
+    MonteCarlo,
+    /// The linear surrogate (`planning::sensitivity`).
+    Linear,
+}
+
 /// Most candidates confirmed before the search gives up on the screening's order.
 const MAX_CONFIRMATIONS: usize = 8;
 
@@ -54,14 +69,23 @@ fn unit(target: &Target) -> (f64, &'static str) {
 }
 
 fn describe(c: &Candidate) -> String {
+    let placement = if c.station_scale == 1.0 && c.station_turn_deg == 0.0 {
+        String::new()
+    } else {
+        format!(", stations at {}× distance turned {}°", c.station_scale, c.station_turn_deg)
+    };
     format!(
-        "{} sweep poses, reach {} mm, tilt {}°, fixture {} mm, {} home repeats{}",
+        "{} sweep poses, reach {} mm, tilt {}°, fixture {} mm, {} home repeats{}; {}×{} worktable, {} X-axis, {} spindle points{placement}",
         c.sweep_poses,
         c.sweep_reach_mm,
         c.sweep_tilt_deg,
         c.gauge_fixture_mm,
         c.home_repeats,
-        if c.one_station { ", one station" } else { "" }
+        if c.one_station { ", one station" } else { "" },
+        c.table_grid,
+        c.table_grid,
+        c.x_axis_points,
+        c.spindle_points,
     )
 }
 
@@ -74,6 +98,11 @@ fn records(list: &[&Screened], target: &Target) -> Vec<Vec<String>> {
         "gauge_fixture_mm".into(),
         "home_repeats".into(),
         "one_station".into(),
+        "table_grid".into(),
+        "x_axis_points".into(),
+        "spindle_points".into(),
+        "station_scale".into(),
+        "station_turn_deg".into(),
         "hours".into(),
         format!("{}_{u}", target.text.split("<=").next().unwrap_or("value").trim()),
         "failed_trials".into(),
@@ -88,6 +117,11 @@ fn records(list: &[&Screened], target: &Target) -> Vec<Vec<String>> {
             c.gauge_fixture_mm.to_string(),
             c.home_repeats.to_string(),
             c.one_station.to_string(),
+            c.table_grid.to_string(),
+            c.x_axis_points.to_string(),
+            c.spindle_points.to_string(),
+            c.station_scale.to_string(),
+            c.station_turn_deg.to_string(),
             format!("{:.4}", s.hours),
             s.value.as_ref().map_or(String::new(), |v| format!("{:.3}", v * k)),
             s.failed.to_string(),
@@ -139,10 +173,27 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
         now_hours,
         describe(&Candidate::of(&config))
     );
-    let candidates = grid();
+    let options = crate::planning::ScreenOptions {
+        trials: a.screen_trials,
+        seed: a.seed,
+        linear: a.screening == Screening::Linear,
+    };
+    let candidates = grid(&config);
     let pb = bar(candidates.len() as u64);
-    let screened = screen(&config, &target, &candidates, a.screen_trials, a.seed, |d| pb.set_position(d as u64));
+    let mut screened = screen(&config, &target, &candidates, &options, |d| pb.set_position(d as u64));
     pb.finish_and_clear();
+    let starts: Vec<Screened> = pareto_front(&screened).into_iter().cloned().collect();
+    let most = starts.len() * crate::planning::DESCENT_PASSES * 18;
+    let pb = bar(most as u64);
+    let refined = descend(&config, &target, &starts, &screened, &options, |d| pb.set_position(d as u64));
+    pb.finish_and_clear();
+    println!(
+        "Screened the grid's {} plans, then {} more by a descent over the frame and spindle points and the stations' placement from its {} Pareto-front plans.",
+        candidates.len(),
+        refined.len(),
+        starts.len()
+    );
+    screened.extend(refined);
     std::fs::create_dir_all(&a.out).map_err(|e| PlanCommandError::from(OutputError::io("creating", &a.out)(e)))?;
     let all: Vec<&Screened> = screened.iter().collect();
     write_csv(&a.out.join("candidates.csv"), &records(&all, &target))?;
@@ -155,11 +206,13 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
     let skipped = screened.iter().filter(|s| s.value.is_err()).count();
     let how = if target.group.is_some() {
         "by the linearised propagation".to_string()
+    } else if options.linear {
+        format!("by {} samples of the linear surrogate each", a.screen_trials)
     } else {
         format!("by {} Monte Carlo trials each", a.screen_trials)
     };
     println!(
-        "Screened {} candidate plans {how} ({skipped} could not be simulated, candidates.csv says why). Pareto front (time against the target figure):",
+        "Screened {} candidate plans {how} ({skipped} could not be placed or simulated, candidates.csv says why). Pareto front (time against the target figure):",
         screened.len()
     );
     for s in &front {

@@ -2,11 +2,21 @@
 //! acceptance figure (docs/PLANNING.md).
 //!
 //! Every candidate of a discrete grid ([`space::grid`]) is screened by a short Monte Carlo of
-//! the calibration and the one acceptance test the target names; the cheapest candidates that
-//! pass are confirmed, in order of measurement time, by a longer Monte Carlo with a fresh seed,
-//! and a plan is reported as meeting the target only if its confirmation does. An exhaustive
-//! grid rather than a heuristic search: the space is small enough to screen whole, the result
-//! is the exact optimum on the grid, and it is reproducible for a seed.
+//! the calibration and the one acceptance test the target names (or by the linearised
+//! propagation, for a parameter group's u); from each plan of the grid's Pareto front a
+//! coordinate descent ([`descend`]) then varies the worktable, X-axis and spindle points and the
+//! stations' placement. The cheapest candidates that pass are confirmed, in order of
+//! measurement time, by a longer Monte Carlo with a fresh seed, and a plan is reported as
+//! meeting the target only if its confirmation does.
+//!
+//! Why this search: the sweep choices interact strongly (reach and tilt set the cap together,
+//! the station count changes every sweep's error) and take few values each, so their grid is
+//! screened whole — the optimum on it is exact and reproducible for a seed. The frame and
+//! spindle points and the station placement act mostly on their own step's errors, nearly
+//! separably from the sweeps, so a descent one choice at a time from each front plan finds
+//! their best at a fraction of the full product's cost (4 · 4 · 3 · 4 · 3 = 576 times the
+//! grid). A genetic or Bayesian search would trade that exactness for coverage the space does
+//! not need; every screened plan is in candidates.csv for the user to check.
 
 pub mod sensitivity;
 pub mod space;
@@ -168,33 +178,119 @@ pub fn linear_value(config: &MachineConfig, target: &Target) -> Result<f64, Stri
     Ok(range.clone().filter_map(|k| linear.u.get(k).copied()).fold(0.0, f64::max))
 }
 
-/// Screens every candidate (`progress` after each): a group's target by the linearised
-/// propagation ([`linear_value`]), an acceptance figure by `trials` Monte Carlo trials.
+/// How candidates are screened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ScreenOptions {
+    /// Monte Carlo trials, or surrogate samples, per candidate.
+    pub trials: u64,
+    /// The screening's seed.
+    pub seed: u64,
+    /// An acceptance figure by the linear surrogate ([`sensitivity::surrogate_value`]) rather
+    /// than by a Monte Carlo.
+    pub linear: bool,
+}
+
+/// Screens one candidate: a group's target by the linearised propagation ([`linear_value`]),
+/// an acceptance figure by a short Monte Carlo or the linear surrogate; a candidate that
+/// cannot be placed ([`Candidate::check`]) or simulated keeps the reason.
+#[must_use]
+pub fn screen_one(config: &MachineConfig, target: &Target, c: &Candidate, o: &ScreenOptions) -> Screened {
+    let time = config.plan.time.unwrap_or_default();
+    let plan = c.apply(config);
+    let hours = crate::procedure::time::sequential(&plan).hours(&time);
+    let exact = |value| Evaluation { value, numerical_u: 0.0, failed: 0 };
+    let evaluated = c.check(config).and_then(|()| match target.group {
+        Some(_) => linear_value(&plan, target).map(exact),
+        None if o.linear => {
+            let samples = usize::try_from(o.trials).unwrap_or(usize::MAX);
+            sensitivity::surrogate_value(&plan, target, samples, o.seed).map(exact)
+        }
+        None => evaluate(&plan, target, o.trials, o.seed),
+    });
+    let failed = evaluated.as_ref().map_or(0, |e| e.failed);
+    Screened { candidate: *c, hours, value: evaluated.map(|e| e.value), failed }
+}
+
+/// Screens every candidate (`progress` after each), by [`screen_one`].
 #[must_use]
 pub fn screen(
     config: &MachineConfig,
     target: &Target,
     candidates: &[Candidate],
-    trials: u64,
-    seed: u64,
+    options: &ScreenOptions,
     mut progress: impl FnMut(usize),
 ) -> Vec<Screened> {
-    let time = config.plan.time.unwrap_or_default();
     candidates
         .iter()
         .enumerate()
         .map(|(i, c)| {
-            let plan = c.apply(config);
-            let hours = crate::procedure::time::sequential(&plan).hours(&time);
-            let evaluated = match target.group {
-                Some(_) => linear_value(&plan, target).map(|value| Evaluation { value, numerical_u: 0.0, failed: 0 }),
-                None => evaluate(&plan, target, trials, seed),
-            };
+            let s = screen_one(config, target, c, options);
             progress(i + 1);
-            let failed = evaluated.as_ref().map_or(0, |e| e.failed);
-            Screened { candidate: *c, hours, value: evaluated.map(|e| e.value), failed }
+            s
         })
         .collect()
+}
+
+/// Passes of the coordinate descent over [`Dimension::ALL`] (a pass that changes nothing
+/// ends it sooner).
+pub const DESCENT_PASSES: usize = 2;
+
+/// Which of two screened plans the descent prefers for `limit`: one that meets it over one
+/// that does not; of two that meet it the faster (then the better); of two that do not the
+/// better (then the faster). Unevaluated plans come last.
+fn better(a: &Screened, b: &Screened, limit: f64) -> bool {
+    let key = |s: &Screened| match &s.value {
+        Ok(v) if *v <= limit => (0, s.hours, *v),
+        Ok(v) => (1, *v, s.hours),
+        Err(_) => (2, f64::INFINITY, f64::INFINITY),
+    };
+    let (ka, kb) = (key(a), key(b));
+    (ka.0, ka.1, ka.2) < (kb.0, kb.1, kb.2)
+}
+
+/// The coordinate descent from each of `starts` over the frame and spindle points and the
+/// stations' placement: each dimension in turn set to its best value for the target
+/// ([`better`]), the others held, for up to [`DESCENT_PASSES`] passes. Returns every plan it
+/// screened that neither `known` nor `starts` holds, in the order screened (`progress` after
+/// each).
+#[must_use]
+pub fn descend(
+    config: &MachineConfig,
+    target: &Target,
+    starts: &[Screened],
+    known: &[Screened],
+    options: &ScreenOptions,
+    mut progress: impl FnMut(usize),
+) -> Vec<Screened> {
+    let mut seen: Vec<Screened> = known.iter().chain(starts).cloned().collect();
+    let mut new = Vec::new();
+    for start in starts {
+        let mut best = start.clone();
+        for _ in 0..DESCENT_PASSES {
+            let before = best.candidate;
+            for dim in space::Dimension::ALL {
+                for c in dim.variants(&best.candidate) {
+                    let s = match seen.iter().find(|s| s.candidate == c) {
+                        Some(s) => s.clone(),
+                        None => {
+                            let s = screen_one(config, target, &c, options);
+                            seen.push(s.clone());
+                            new.push(s.clone());
+                            progress(new.len());
+                            s
+                        }
+                    };
+                    if better(&s, &best, target.limit) {
+                        best = s;
+                    }
+                }
+            }
+            if best.candidate == before {
+                break;
+            }
+        }
+    }
+    new
 }
 
 /// The Pareto front of `screened`: the candidates no other is both faster and better than,
@@ -232,6 +328,18 @@ mod tests {
             [screened(1.0, 0.30), screened(2.0, 0.20), screened(1.5, 0.35), screened(3.0, 0.25), screened(4.0, 0.10)];
         let front: Vec<(f64, f64)> = pareto_front(&all).iter().map(|s| (s.hours, value(s))).collect();
         assert_eq!(front, vec![(1.0, 0.30), (2.0, 0.20), (4.0, 0.10)]);
+    }
+
+    #[test]
+    fn the_descent_prefers_a_plan_that_meets_then_the_faster_then_the_better() {
+        let limit = 0.2;
+        let (meets_slow, meets_fast, misses_close, misses_far) =
+            (screened(2.0, 0.15), screened(1.0, 0.19), screened(0.5, 0.21), screened(0.5, 0.40));
+        assert!(better(&meets_fast, &meets_slow, limit) && !better(&meets_slow, &meets_fast, limit));
+        assert!(better(&meets_slow, &misses_close, limit));
+        assert!(better(&misses_close, &misses_far, limit));
+        let failed = Screened { value: Err("cannot".into()), ..screened(0.1, 0.0) };
+        assert!(better(&misses_far, &failed, limit) && !better(&failed, &misses_far, limit));
     }
 
     #[test]

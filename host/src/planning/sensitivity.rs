@@ -307,6 +307,28 @@ pub fn analyse(config: &MachineConfig, target: &Target, samples: usize, seed: u6
     Ok(sorted(Sensitivity { with_all, method: Method::Surrogate, samples, inputs: c.labels.len(), effects }))
 }
 
+/// The linear surrogate's value of an acceptance-figure `target` at `config`'s plan, with every
+/// error on, over `samples` samples: the linearised screening of `plan optimise --screening
+/// linear`.
+///
+/// # Errors
+/// As [`analyse`]; a parameter group's target (screened by the law of propagation instead).
+pub fn surrogate_value(config: &MachineConfig, target: &Target, samples: usize, seed: u64) -> Result<f64, String> {
+    if target.group.is_some() {
+        return Err("a parameter group's target is screened by the law of propagation".into());
+    }
+    let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
+    let model = ErrorModel::new(&config.budget, Sources::All);
+    let c = contributions(&data, &model).map_err(|e| e.to_string())?;
+    let tests = tests_for(&config.tests, target)?;
+    let acceptance = Acceptance::new(&tests, &data.procedure.truth).map_err(|e| e.to_string())?;
+    let k = figure_names(&tests).iter().position(|n| *n == target.figure).ok_or("figure not found")?;
+    let surrogate = Surrogate { data: &data, c: &c, acceptance: &acceptance, model: &model, figure: k, config, seed };
+    let mut v = surrogate.run(&[], samples).into_iter().next().unwrap_or_default();
+    v.retain(|x| !x.is_nan());
+    Ok(target.of(&summarise(&mut v)))
+}
+
 fn sorted(mut s: Sensitivity) -> Sensitivity {
     s.effects.sort_by(|a, b| a.category.name().cmp(b.category.name()).then(b.share.total_cmp(&a.share)));
     s
