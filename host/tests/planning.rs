@@ -32,6 +32,17 @@ fn the_reported_plan_meets_its_target_with_a_fresh_seed() {
     for f in ["plan.toml", "candidates.csv", "front.csv", "front.svg", "sensitivity.csv"] {
         assert!(out.join(f).exists(), "{f}");
     }
+    // The headers docs/OUTPUT.md gives.
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/OUTPUT.md")).unwrap();
+    let documented = |file: &str| -> String {
+        let row = doc.lines().find(|l| l.starts_with(&format!("| `{file}`"))).unwrap();
+        row.split("columns `").nth(1).unwrap().split('`').next().unwrap().to_owned()
+    };
+    let header = |file: &str| std::fs::read_to_string(out.join(file)).unwrap().lines().next().unwrap().to_owned();
+    let figure = "circle_XY.G_bidirectional.p95_µm";
+    assert_eq!(header("candidates.csv"), documented("candidates.csv").replace("FIGURE_UNIT", figure));
+    assert_eq!(header("front.csv"), header("candidates.csv"));
+    assert_eq!(header("sensitivity.csv"), documented("sensitivity.csv"));
     // The grid, and the descent's plans after it.
     let listed = std::fs::read_to_string(out.join("candidates.csv")).unwrap().lines().count() - 1;
     assert!(listed > grid(&MachineConfig::default()).len(), "{listed}");
