@@ -16,6 +16,10 @@ pub struct TimeModel {
     pub seconds_per_point: f64,
     /// Each tracker station after the first: moving the tracker and re-tying it to R, s.
     pub seconds_per_station: f64,
+    /// Each home repeat, s, when it is not its two moves (away and back) and three readings at
+    /// the rates above (absent: it is).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seconds_per_home_repeat: Option<f64>,
 }
 
 /// The default seconds per pose move (also the clock of the methods comparison's drift).
@@ -32,6 +36,7 @@ impl Default for TimeModel {
             seconds_per_move: DEFAULT_SECONDS_PER_MOVE,
             seconds_per_point: DEFAULT_SECONDS_PER_POINT,
             seconds_per_station: DEFAULT_SECONDS_PER_STATION,
+            seconds_per_home_repeat: None,
         }
     }
 }
@@ -46,6 +51,7 @@ impl TimeModel {
             ("plan.time.seconds_per_move", self.seconds_per_move),
             ("plan.time.seconds_per_point", self.seconds_per_point),
             ("plan.time.seconds_per_station", self.seconds_per_station),
+            ("plan.time.seconds_per_home_repeat", self.seconds_per_home_repeat.unwrap_or(0.0)),
         ] {
             if !(v.is_finite() && (0.0..=86_400.0).contains(&v)) {
                 return Err(invalid(key, "must be between 0 and 86400 seconds"));
@@ -66,11 +72,25 @@ mod tests {
             (TimeModel { seconds_per_move: -1.0, ..TimeModel::default() }, "plan.time.seconds_per_move"),
             (TimeModel { seconds_per_point: f64::NAN, ..TimeModel::default() }, "plan.time.seconds_per_point"),
             (TimeModel { seconds_per_station: 1e9, ..TimeModel::default() }, "plan.time.seconds_per_station"),
+            (
+                TimeModel { seconds_per_home_repeat: Some(-5.0), ..TimeModel::default() },
+                "plan.time.seconds_per_home_repeat",
+            ),
         ] {
             match edit.validate() {
                 Err(ConfigError::Invalid { key: k, .. }) => assert_eq!(k, key),
                 other => panic!("{other:?}"),
             }
         }
+    }
+
+    #[test]
+    fn a_home_repeat_time_is_read_when_given_and_not_written_when_absent() {
+        let base = "seconds_per_move = 10.0\nseconds_per_point = 5.0\nseconds_per_station = 600.0\n";
+        let t: TimeModel = toml::from_str(&format!("{base}seconds_per_home_repeat = 60.0\n")).unwrap();
+        assert_eq!(t.seconds_per_home_repeat, Some(60.0));
+        let t: TimeModel = toml::from_str(base).unwrap();
+        assert_eq!(t, TimeModel::default());
+        assert!(!toml::to_string(&t).unwrap().contains("home_repeat"));
     }
 }

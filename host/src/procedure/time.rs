@@ -18,16 +18,27 @@ pub struct Effort {
     pub points: usize,
     /// Tracker stations.
     pub stations: usize,
+    /// Home repeats (their moves and readings are in `moves` and `points`).
+    pub home_repeats: usize,
 }
 
+/// Pose moves of one home repeat: away and back.
+pub const HOME_REPEAT_MOVES: usize = 2;
+/// Tracker readings of one home repeat: the three platform gauge points.
+pub const HOME_REPEAT_POINTS: usize = 3;
+
 impl Effort {
-    /// The time at `model`'s rates (the first station costs no move), hours.
+    /// The time at `model`'s rates (the first station costs no move; a home repeat its own
+    /// time when the model gives one), hours.
     #[must_use]
     pub fn hours(&self, model: &TimeModel) -> f64 {
         let s = self.moves as f64 * model.seconds_per_move
             + self.points as f64 * model.seconds_per_point
             + self.stations.saturating_sub(1) as f64 * model.seconds_per_station;
-        s / 3600.0
+        let counted =
+            HOME_REPEAT_MOVES as f64 * model.seconds_per_move + HOME_REPEAT_POINTS as f64 * model.seconds_per_point;
+        let home = model.seconds_per_home_repeat.map_or(0.0, |r| self.home_repeats as f64 * (r - counted));
+        (s + home) / 3600.0
     }
 }
 
@@ -40,6 +51,7 @@ fn shared(config: &MachineConfig, stations: usize) -> Effort {
         moves: 1,
         points: 3 * stations + p.table_grid * p.table_grid + p.x_axis_points + 1 + p.spindle_points + 3,
         stations,
+        home_repeats: 0,
     }
 }
 
@@ -51,9 +63,10 @@ pub fn sequential(config: &MachineConfig) -> Effort {
     let p = &config.plan;
     let s = shared(config, p.stations.len());
     Effort {
-        moves: s.moves + 6 * p.sweep_poses + 2 * p.home_repeats,
-        points: s.points + 6 * p.sweep_poses * 5 + 3 * p.home_repeats,
+        moves: s.moves + 6 * p.sweep_poses + HOME_REPEAT_MOVES * p.home_repeats,
+        points: s.points + 6 * p.sweep_poses * 5 + HOME_REPEAT_POINTS * p.home_repeats,
         stations: s.stations,
+        home_repeats: p.home_repeats,
     }
 }
 
@@ -63,5 +76,24 @@ pub fn sequential(config: &MachineConfig) -> Effort {
 #[must_use]
 pub fn simultaneous(config: &MachineConfig, poses: usize) -> Effort {
     let s = shared(config, 1);
-    Effort { moves: s.moves + poses, points: s.points + 3 * poses, stations: s.stations }
+    Effort { moves: s.moves + poses, points: s.points + 3 * poses, stations: s.stations, home_repeats: 0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_home_repeat_takes_its_own_time_when_the_model_gives_one() {
+        let config = MachineConfig::default();
+        let e = sequential(&config);
+        let model = TimeModel::default();
+        // The default plan: 165 moves, 793 readings, two stations: 1.73 h.
+        assert_eq!((e.moves, e.points, e.stations, e.home_repeats), (165, 793, 2, 10));
+        assert!((e.hours(&model) - (165.0 * 10.0 + 793.0 * 5.0 + 600.0) / 3600.0).abs() < 1e-12);
+        // 60 s a repeat instead of 2 moves and 3 readings (35 s): 10 × 25 s more.
+        let slow = TimeModel { seconds_per_home_repeat: Some(60.0), ..model };
+        assert!((e.hours(&slow) - e.hours(&model) - 250.0 / 3600.0).abs() < 1e-12);
+        assert_eq!(simultaneous(&config, 60).hours(&slow), simultaneous(&config, 60).hours(&model));
+    }
 }
