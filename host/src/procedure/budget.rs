@@ -15,8 +15,10 @@ pub fn rss_mm(components: &[Component]) -> f64 {
 }
 
 /// Draws one error within `bound` from `distribution`. Uniform draws take the top 53 bits of
-/// one `u64` (x = bound·(2u − 1), u in [0, 1) on the 2⁻⁵³ grid).
-#[inline]
+/// one `u64` (x = bound·(2u − 1), u in [0, 1) on the 2⁻⁵³ grid). Always inlined: it is the
+/// trials' innermost call, and out of line it costs a calibration trial about 15 % more
+/// instructions (callgrind).
+#[inline(always)]
 pub fn sample(bound: f64, distribution: Distribution, rng: &mut impl RngCore) -> f64 {
     if bound <= 0.0 {
         return 0.0;
@@ -49,6 +51,7 @@ impl Tracker {
     /// One measurement error along `beam`, mm: along the beam within the distance MPE, and in
     /// the two transverse directions within the transverse MPE, each drawn independently
     /// (a tracker's error is anisotropic: docs/BUDGET.md).
+    #[inline(always)]
     pub fn sample_error(&self, beam: &Beam, rng: &mut impl RngCore) -> Vector3<f64> {
         let [radial, t1, t2] = &beam.frame;
         let d = sample(self.distance_mpe_mm(beam.range_mm), self.distribution, rng);
@@ -57,6 +60,17 @@ impl Tracker {
         let b = sample(transverse, self.distribution, rng);
         radial * d + t1 * a + t2 * b
     }
+}
+
+/// The sum of one draw of each component, in order, from 0.0 (a loop the trials' hot path
+/// inlines; the iterator's `sum` was left out of line).
+#[inline(always)]
+fn sum_of_draws(components: &[(f64, Distribution)], rng: &mut impl RngCore) -> f64 {
+    let mut total = 0.0;
+    for (b, d) in components {
+        total += sample(*b, *d, rng);
+    }
+    total
 }
 
 /// Which error sources a simulation turns on (paper §2, last paragraph).
@@ -125,13 +139,15 @@ impl ErrorModel {
     }
 
     /// One draw of the base-joint half-strut length error, mm (sum of its components).
+    #[inline(always)]
     pub fn base_half_mm(&self, rng: &mut impl RngCore) -> f64 {
-        self.base_half.iter().map(|(b, d)| sample(*b, *d, rng)).sum()
+        sum_of_draws(&self.base_half, rng)
     }
 
     /// One draw of the platform-joint half-strut length error, mm.
+    #[inline(always)]
     pub fn platform_half_mm(&self, rng: &mut impl RngCore) -> f64 {
-        self.platform_half.iter().map(|(b, d)| sample(*b, *d, rng)).sum()
+        sum_of_draws(&self.platform_half, rng)
     }
 
     /// One draw of a whole strut's error (every component of both halves), mm. When every
@@ -239,21 +255,29 @@ pub struct Sampler<'a, R> {
 }
 
 impl<R: RngCore> Draw for Sampler<'_, R> {
+    // Forced inline into the measurement's fill, the trials' hot loop, as is what they call:
+    // left to the compiler these calls went out of line and a calibration trial cost 5 % more
+    // instructions (callgrind, docs/BENCHMARKS.md).
+    #[inline(always)]
     fn tracker(&mut self, beam: &Beam) -> Vector3<f64> {
         match &self.model.tracker {
             Some(t) => t.sample_error(beam, self.rng),
             None => Vector3::zeros(),
         }
     }
+    #[inline(always)]
     fn base_half_mm(&mut self) -> f64 {
         self.model.base_half_mm(self.rng)
     }
+    #[inline(always)]
     fn platform_half_mm(&mut self) -> f64 {
         self.model.platform_half_mm(self.rng)
     }
+    #[inline(always)]
     fn instrument_mm(&mut self, bound_mm: f64) -> f64 {
         if self.model.tracker.is_some() { sample(bound_mm, Distribution::Uniform, self.rng) } else { 0.0 }
     }
+    #[inline(always)]
     fn strut_mm(&mut self) -> f64 {
         self.model.strut_mm(self.rng)
     }

@@ -41,6 +41,7 @@ impl Fixed {
         Self { meas, beam: Beam::to(&meas), station }
     }
 
+    #[inline(always)] // the trials' hot loop (see `Sampler`'s draws)
     fn read(&self, scales: &Scales, draw: &mut impl Draw) -> Point3<f64> {
         Point3::from(scales.apply(self.station, self.meas) + draw.tracker(&self.beam))
     }
@@ -185,6 +186,7 @@ impl Measurements {
         })
     }
 
+    #[inline(always)] // the trials' hot loop (see `Sampler`'s draws)
     fn read(
         &self,
         station: usize,
@@ -196,10 +198,20 @@ impl Measurements {
         Point3::from(scales.apply(station, self.stations[station].to_meas(p_m)) + draw.tracker(beam))
     }
 
-    /// Fills `input` with one set of readings, the errors drawn from `draw` in a fixed order.
+    /// Fills `input` with one set of readings, the errors drawn from `draw` in a fixed order:
+    /// the frames, the sweeps, the spindle, the home repeats, each step announced to `draw`
+    /// ([`Draw::phase`]) before its readings.
     pub fn fill(&self, input: &mut DefaultCalibrationInput<f64>, draw: &mut impl Draw) {
         let scales = Scales::of(draw);
-        let sc = &scales;
+        self.fill_frames(input, &scales, draw);
+        let poses = self.sweeps.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
+        self.fill_sweeps(input, &scales, poses, draw);
+        self.fill_spindle(input, &scales, draw);
+        self.fill_home(input, &scales, poses, draw);
+    }
+
+    /// Step 1: the R gauge points from every station, the worktable, the X axis, the origin.
+    fn fill_frames(&self, input: &mut DefaultCalibrationInput<f64>, sc: &Scales, draw: &mut impl Draw) {
         input.stations.clear();
         for (station, pts) in self.r_points.iter().enumerate() {
             draw.phase(Phase::Frame { station });
@@ -215,7 +227,10 @@ impl Measurements {
             push(&mut input.x_axis_points, Measured { station: 0, point: f.read(sc, draw) });
         }
         input.origin = Some(Measured { station: 0, point: self.origin.read(sc, draw) });
-        let poses = self.sweeps.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
+    }
+
+    /// Step 2: every strut's sweep (`poses` the longest sweep's, for the drift's clock).
+    fn fill_sweeps(&self, input: &mut DefaultCalibrationInput<f64>, sc: &Scales, poses: usize, draw: &mut impl Draw) {
         for (strut, ((station, pauses), out)) in self.sweeps.iter().zip(input.sweeps.iter_mut()).enumerate() {
             out.clear();
             let s = usize::from(*station);
@@ -227,12 +242,19 @@ impl Measurements {
                 let [g0, g1] = strut_points(p.base_m, joint, self.fixture_mm + db, self.offset_mm);
                 let strut_points =
                     [self.read(s, &g0, &p.strut_beams[0], sc, draw), self.read(s, &g1, &p.strut_beams[1], sc, draw)];
-                let platform_points: [Point3<f64>; 3] = core::array::from_fn(|k| {
-                    self.read(s, &(p.gauge[k] + p.gauge_per_mm[k] * dl), &p.gauge_beams[k], sc, draw)
-                });
+                // Loops rather than `array::from_fn`, in the same order: the compiler left its
+                // closure out of line, which cost a trial 5 % (callgrind).
+                let mut platform_points = [Point3::origin(); 3];
+                for (k, out) in platform_points.iter_mut().enumerate() {
+                    *out = self.read(s, &(p.gauge[k] + p.gauge_per_mm[k] * dl), &p.gauge_beams[k], sc, draw);
+                }
                 push(out, SweepPose { station: *station, strut_points, platform_points });
             }
         }
+    }
+
+    /// Step 3: the spindle circle and the platform gauge points beside it.
+    fn fill_spindle(&self, input: &mut DefaultCalibrationInput<f64>, sc: &Scales, draw: &mut impl Draw) {
         draw.phase(Phase::Spindle);
         let mut gauge = heapless::Vec::new();
         for f in &self.spindle {
@@ -245,6 +267,11 @@ impl Measurements {
             gauge_points: gauge,
             fixture_offset_mm: self.fixture_offset_mm,
         });
+    }
+
+    /// Step 4: the home repeats (the drift's clock runs on from the sweeps of `poses` poses
+    /// and the spindle).
+    fn fill_home(&self, input: &mut DefaultCalibrationInput<f64>, sc: &Scales, poses: usize, draw: &mut impl Draw) {
         draw.phase(Phase::Home);
         input.home.clear();
         let spindle_s = (self.spindle.len() + 3) as f64 * crate::procedure::time::SECONDS_PER_POINT;
@@ -253,11 +280,15 @@ impl Measurements {
             2.0 * crate::procedure::time::SECONDS_PER_MOVE + 3.0 * crate::procedure::time::SECONDS_PER_POINT;
         for repeat in 0..self.home_repeats {
             let drift = draw.drift_mm(home_start + repeat as f64 * per_repeat);
-            let dl: [f64; 6] = core::array::from_fn(|_| draw.base_half_mm() + draw.platform_half_mm() + drift);
-            let platform_points: [Point3<f64>; 3] = core::array::from_fn(|k| {
+            let mut dl = [0.0; 6];
+            for l in &mut dl {
+                *l = draw.base_half_mm() + draw.platform_half_mm() + drift;
+            }
+            let mut platform_points = [Point3::origin(); 3];
+            for (k, out) in platform_points.iter_mut().enumerate() {
                 let moved = self.home.gauge_per_mm[k].iter().zip(&dl).fold(self.home.gauge[k], |a, (d, l)| a + d * *l);
-                self.read(0, &moved, &self.home.beams[k], sc, draw)
-            });
+                *out = self.read(0, &moved, &self.home.beams[k], sc, draw);
+            }
             push(&mut input.home, HomeMeasurement { station: 0, platform_points });
         }
     }
