@@ -63,11 +63,6 @@ fn bar(total: u64) -> indicatif::ProgressBar {
     crate::propagation::run::bar(total, std::io::IsTerminal::is_terminal(&std::io::stderr()), "candidate plans")
 }
 
-fn unit(target: &Target) -> (f64, &'static str) {
-    let angular = target.figure.ends_with("_rad") || target.group.as_ref().is_some_and(|(g, _)| g == "spindle_axis");
-    if angular { (1e6, "µrad") } else { (1e3, "µm") }
-}
-
 fn describe(c: &Candidate) -> String {
     let placement = if c.station_scale == 1.0 && c.station_turn_deg == 0.0 {
         String::new()
@@ -90,7 +85,7 @@ fn describe(c: &Candidate) -> String {
 }
 
 fn records(list: &[&Screened], target: &Target) -> Vec<Vec<String>> {
-    let (k, u) = unit(target);
+    let (k, u) = target.display_unit();
     let mut out = vec![vec![
         "sweep_poses".into(),
         "sweep_reach_mm".into(),
@@ -104,7 +99,7 @@ fn records(list: &[&Screened], target: &Target) -> Vec<Vec<String>> {
         "station_scale".into(),
         "station_turn_deg".into(),
         "hours".into(),
-        format!("{}_{u}", target.text.split("<=").next().unwrap_or("value").trim()),
+        format!("{}_{u}", target.figure_text()),
         "failed_trials".into(),
         "note".into(),
     ]];
@@ -162,13 +157,13 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
     }
     let config = load(a.machine.as_ref())?;
     crate::planning::tests_for(&config.tests, &target).map_err(usage)?;
-    let (k, u) = unit(&target);
+    let (k, u) = target.display_unit();
     let time = config.plan.time.unwrap_or_default();
     let now = evaluate(&config, &target, a.confirm_trials, a.seed + 1).map_err(usage)?.value;
     let now_hours = crate::procedure::time::sequential(&config).hours(&time);
     println!(
         "The machine file's plan: {} = {:.1} {u}, {:.2} h ({})",
-        target.text.split("<=").next().unwrap_or("").trim(),
+        target.figure_text(),
         now * k,
         now_hours,
         describe(&Candidate::of(&config))

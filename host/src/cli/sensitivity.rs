@@ -34,29 +34,16 @@ pub struct SensitivityArgs {
     pub out: Option<PathBuf>,
 }
 
-/// The figure's scale and unit for printing.
-#[must_use]
-pub fn unit(target: &Target) -> (f64, &'static str) {
-    let angular = target.figure.ends_with("_rad") || target.group.as_ref().is_some_and(|(g, _)| g == "spindle_axis");
-    if angular { (1e6, "µrad") } else { (1e3, "µm") }
-}
-
-/// The figure's name as the user wrote it (the target without its limit).
-#[must_use]
-pub fn figure_text(target: &Target) -> &str {
-    target.text.split("<=").next().unwrap_or("").trim()
-}
-
 /// Prints `s` as a table.
 pub fn print(s: &Sensitivity, target: &Target) {
-    let (k, u) = unit(target);
+    let (k, u) = target.display_unit();
     let how = match s.method {
         Method::Linear => "by the law of propagation".to_string(),
         Method::Surrogate => format!("by {} samples of the linear surrogate", s.samples),
     };
     println!(
         "Sensitivity of {} ({:.1} {u} with every error on, {how}; {} calibration inputs):",
-        figure_text(target),
+        target.figure_text(),
         s.with_all * k,
         s.inputs
     );
@@ -79,7 +66,7 @@ pub fn print(s: &Sensitivity, target: &Target) {
 /// The table as CSV records.
 #[must_use]
 pub fn records(s: &Sensitivity, target: &Target) -> Vec<Vec<String>> {
-    let (k, u) = unit(target);
+    let (k, u) = target.display_unit();
     let mut out = vec![vec![
         "category".to_string(),
         "group".to_string(),

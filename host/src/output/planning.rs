@@ -17,19 +17,13 @@ pub fn front_plot(
     target: &Target,
 ) -> Result<(), String> {
     let e = |err: &dyn std::fmt::Display| err.to_string();
-    let (k, unit) = if target.figure.ends_with("_rad") { (1e6, "µrad") } else { (1e3, "µm") };
+    let (k, unit) = target.display_unit();
     let points: Vec<(f64, f64)> = all.iter().filter(|s| s.value.is_ok()).map(|s| (s.hours, value(s) * k)).collect();
     let (x_max, y_max) = points.iter().fold((0.1_f64, target.limit * k), |(a, b), (x, y)| (a.max(*x), b.max(*y)));
     let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!(
-                "Candidate plans: measurement time against {}",
-                target.text.split("<=").next().unwrap_or("").trim()
-            ),
-            ("sans-serif", 18),
-        )
+        .caption(format!("Candidate plans: measurement time against {}", target.figure_text()), ("sans-serif", 18))
         .margin(15)
         .x_label_area_size(40)
         .y_label_area_size(60)

@@ -276,13 +276,12 @@ fn effect(g: &InputGroup, without: f64, with_all: f64) -> GroupEffect {
 /// Why the plan cannot be simulated or linearised, or the target's figure is not one of the
 /// machine's.
 pub fn analyse(config: &MachineConfig, target: &Target, samples: usize, seed: u64) -> Result<Sensitivity, String> {
-    let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
-    let model = ErrorModel::new(&config.budget, Sources::All);
-    let c = contributions(&data, &model).map_err(|e| e.to_string())?;
+    let plan = Linearised::new(config)?;
+    let c = &plan.contributions;
     if let Some((_, range)) = &target.group {
         let list = groups(&config.budget, &c.labels, false);
-        let with_all = group_u(&c, range, &[]);
-        let effects = list.iter().map(|g| effect(g, group_u(&c, range, &g.weights), with_all)).collect();
+        let with_all = group_u(c, range, &[]);
+        let effects = list.iter().map(|g| effect(g, group_u(c, range, &g.weights), with_all)).collect();
         return Ok(sorted(Sensitivity {
             with_all,
             method: Method::Linear,
@@ -291,20 +290,58 @@ pub fn analyse(config: &MachineConfig, target: &Target, samples: usize, seed: u6
             effects,
         }));
     }
-    let tests = tests_for(&config.tests, target)?;
-    let acceptance = Acceptance::new(&tests, &data.procedure.truth).map_err(|e| e.to_string())?;
-    let k = figure_names(&tests).iter().position(|n| *n == target.figure).ok_or("figure not found")?;
     let list = groups(&config.budget, &c.labels, true);
-    let surrogate = Surrogate { data: &data, c: &c, acceptance: &acceptance, model: &model, figure: k, config, seed };
-    let values = surrogate.run(&list, samples);
-    let stat = |mut v: Vec<f64>| {
-        v.retain(|x| !x.is_nan());
-        target.of(&summarise(&mut v))
-    };
-    let mut columns = values.into_iter();
-    let with_all = stat(columns.next().unwrap_or_default());
-    let effects = list.iter().zip(columns).map(|(g, v)| effect(g, stat(v), with_all)).collect();
+    let mut columns = plan.surrogate(config, target, &list, samples, seed)?.into_iter();
+    let with_all = columns.next().map_or(f64::NAN, |v| statistic(target, v));
+    let effects = list.iter().zip(columns).map(|(g, v)| effect(g, statistic(target, v), with_all)).collect();
     Ok(sorted(Sensitivity { with_all, method: Method::Surrogate, samples, inputs: c.labels.len(), effects }))
+}
+
+/// The target's statistic of the surrogate's figures (the tests that could not run left out).
+fn statistic(target: &Target, mut values: Vec<f64>) -> f64 {
+    values.retain(|x| !x.is_nan());
+    target.of(&summarise(&mut values))
+}
+
+/// A plan's perfect dataset, error model and linearised contributions.
+struct Linearised {
+    data: PerfectDataset,
+    model: ErrorModel,
+    contributions: Contributions,
+}
+
+impl Linearised {
+    fn new(config: &MachineConfig) -> Result<Self, String> {
+        let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
+        let model = ErrorModel::new(&config.budget, Sources::All);
+        let contributions = contributions(&data, &model).map_err(|e| e.to_string())?;
+        Ok(Self { data, model, contributions })
+    }
+
+    /// The acceptance figure of `target` from `samples` samples of the linear surrogate, with
+    /// every error on and then without each of `list` ([`Surrogate::run`]).
+    fn surrogate(
+        &self,
+        config: &MachineConfig,
+        target: &Target,
+        list: &[InputGroup],
+        samples: usize,
+        seed: u64,
+    ) -> Result<Vec<Vec<f64>>, String> {
+        let tests = tests_for(&config.tests, target)?;
+        let acceptance = Acceptance::new(&tests, &self.data.procedure.truth).map_err(|e| e.to_string())?;
+        let figure = figure_names(&tests).iter().position(|n| *n == target.figure).ok_or("figure not found")?;
+        let surrogate = Surrogate {
+            data: &self.data,
+            c: &self.contributions,
+            acceptance: &acceptance,
+            model: &self.model,
+            figure,
+            config,
+            seed,
+        };
+        Ok(surrogate.run(list, samples))
+    }
 }
 
 /// The linear surrogate's value of an acceptance-figure `target` at `config`'s plan, with every
@@ -317,16 +354,8 @@ pub fn surrogate_value(config: &MachineConfig, target: &Target, samples: usize, 
     if target.group.is_some() {
         return Err("a parameter group's target is screened by the law of propagation".into());
     }
-    let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
-    let model = ErrorModel::new(&config.budget, Sources::All);
-    let c = contributions(&data, &model).map_err(|e| e.to_string())?;
-    let tests = tests_for(&config.tests, target)?;
-    let acceptance = Acceptance::new(&tests, &data.procedure.truth).map_err(|e| e.to_string())?;
-    let k = figure_names(&tests).iter().position(|n| *n == target.figure).ok_or("figure not found")?;
-    let surrogate = Surrogate { data: &data, c: &c, acceptance: &acceptance, model: &model, figure: k, config, seed };
-    let mut v = surrogate.run(&[], samples).into_iter().next().unwrap_or_default();
-    v.retain(|x| !x.is_nan());
-    Ok(target.of(&summarise(&mut v)))
+    let columns = Linearised::new(config)?.surrogate(config, target, &[], samples, seed)?;
+    Ok(columns.into_iter().next().map_or(f64::NAN, |v| statistic(target, v)))
 }
 
 fn sorted(mut s: Sensitivity) -> Sensitivity {

@@ -37,6 +37,20 @@ pub struct Target {
 }
 
 impl Target {
+    /// The scale and unit the figure is printed in: µrad for an angle (a `_rad` figure or the
+    /// spindle axis's u), µm for a length.
+    #[must_use]
+    pub fn display_unit(&self) -> (f64, &'static str) {
+        let angular = self.figure.ends_with("_rad") || self.group.as_ref().is_some_and(|(g, _)| g == "spindle_axis");
+        if angular { (1e6, "µrad") } else { (1e3, "µm") }
+    }
+
+    /// The figure as the user wrote it: the target without its limit.
+    #[must_use]
+    pub fn figure_text(&self) -> &str {
+        self.text.split("<=").next().unwrap_or("").trim()
+    }
+
     /// The statistic of `s`.
     #[must_use]
     pub fn of(&self, s: &crate::propagation::stats::Summary) -> f64 {
@@ -129,7 +143,10 @@ mod tests {
         let t: Target = "pose_P1.AP_a_rad.u <= 50 µrad".parse().unwrap();
         assert_eq!((t.statistic, t.limit), (Statistic::U, 50e-6));
         let t: Target = "u.platform_joints<=100um".parse().unwrap();
+        assert_eq!((t.figure_text(), t.display_unit()), ("u.platform_joints", (1e3, "µm")));
         assert_eq!((t.group, t.limit), (Some(("platform_joints".to_string(), 18..36)), 0.1));
+        let t: Target = "u.spindle_axis <= 20 urad".parse().unwrap();
+        assert_eq!((t.figure_text(), t.display_unit()), ("u.spindle_axis", (1e6, "µrad")));
         assert!("u.spindle_axis<=100um".parse::<Target>().unwrap_err().contains("is an angle"));
         assert!("u.struts<=1mm".parse::<Target>().unwrap_err().contains("group `struts` is not one of"));
         for (bad, says) in [
