@@ -25,9 +25,11 @@ pub struct Candidate {
     pub gauge_fixture_mm: f64,
     /// Home repeats.
     pub home_repeats: usize,
-    /// Every sweep measured from station 0, the other stations dropped (no station move); else
-    /// the machine file's stations and their sweeps.
-    pub one_station: bool,
+    /// Tracker stations: 1, every sweep from station 0 and the others dropped (no station
+    /// move); the machine file's count, its stations and their sweeps; or, for a file with one
+    /// station, 2: a second station opposite the first across the machine's axis, struts 3–5
+    /// swept from it ([`second_station`]).
+    pub stations: usize,
     /// Worktable points per side of the square grid.
     pub table_grid: usize,
     /// X-axis points.
@@ -53,6 +55,13 @@ pub const GAUGE_FIXTURE_MM: [f64; 3] = [300.0, 400.0, 500.0];
 /// Home repeats.
 pub const HOME_REPEATS: [usize; 3] = [5, 10, 20];
 
+/// The station counts the grid tries on `config`: one and the file's, or one and two when
+/// the file has one.
+#[must_use]
+pub fn station_counts(config: &MachineConfig) -> [usize; 2] {
+    [config.plan.stations.len().max(2), 1]
+}
+
 /// Every candidate of the grid (3 · 5 · 4 · 3 · 3 · 2 = 1,080), in a fixed order, with the
 /// frame and spindle points and the stations' placement of `config`.
 #[must_use]
@@ -64,14 +73,14 @@ pub fn grid(config: &MachineConfig) -> Vec<Candidate> {
             for sweep_tilt_deg in SWEEP_TILT_DEG {
                 for gauge_fixture_mm in GAUGE_FIXTURE_MM {
                     for home_repeats in HOME_REPEATS {
-                        for one_station in [false, true] {
+                        for stations in station_counts(config) {
                             out.push(Candidate {
                                 sweep_poses,
                                 sweep_reach_mm,
                                 sweep_tilt_deg,
                                 gauge_fixture_mm,
                                 home_repeats,
-                                one_station,
+                                stations,
                                 ..file
                             });
                         }
@@ -133,6 +142,14 @@ impl Dimension {
     }
 }
 
+/// The station opposite `first` across the machine's axis, at its height, facing the machine
+/// (its yaw turned by 180°).
+#[must_use]
+pub fn second_station(first: &crate::config::Station) -> crate::config::Station {
+    let [x, y, z] = first.position_mm;
+    crate::config::Station { position_mm: [-x, -y, z], yaw_deg: first.yaw_deg + 180.0 }
+}
+
 impl Candidate {
     /// `config` with this candidate's plan values.
     #[must_use]
@@ -143,9 +160,13 @@ impl Candidate {
         c.plan.sweep_tilt_deg = self.sweep_tilt_deg;
         c.plan.gauge_fixture_mm = self.gauge_fixture_mm;
         c.plan.home_repeats = self.home_repeats;
-        if self.one_station {
+        if self.stations == 1 {
             c.plan.stations.truncate(1);
             c.plan.sweep_station = [0; 6];
+        } else if self.stations == 2 && c.plan.stations.len() == 1 {
+            let second = second_station(&c.plan.stations[0]);
+            c.plan.stations.push(second);
+            c.plan.sweep_station = [0, 0, 0, 1, 1, 1];
         }
         c.plan.table_grid = self.table_grid;
         c.plan.x_axis_points = self.x_axis_points;
@@ -189,7 +210,7 @@ impl Candidate {
             sweep_tilt_deg: p.sweep_tilt_deg,
             gauge_fixture_mm: p.gauge_fixture_mm,
             home_repeats: p.home_repeats,
-            one_station: p.stations.len() == 1,
+            stations: p.stations.len(),
             table_grid: p.table_grid,
             x_axis_points: p.x_axis_points,
             spindle_points: p.spindle_points,
@@ -228,6 +249,22 @@ mod tests {
         let close = Candidate { station_scale: 0.2, ..file };
         let e = close.check(&config).unwrap_err();
         assert!(e.contains("station 0 would stand") && e.contains("of its base joints"), "{e}");
+    }
+
+    #[test]
+    fn a_one_station_file_is_offered_a_second_station_opposite() {
+        let mut config = MachineConfig::default();
+        config.plan.stations.truncate(1);
+        config.plan.sweep_station = [0; 6];
+        assert_eq!(station_counts(&config), [2, 1]);
+        let two = Candidate { stations: 2, ..Candidate::of(&config) }.apply(&config).plan;
+        let (a, b) = (&two.stations[0], &two.stations[1]);
+        assert_eq!(b.position_mm, [-a.position_mm[0], -a.position_mm[1], a.position_mm[2]]);
+        assert_eq!((b.yaw_deg, two.sweep_station), (a.yaw_deg + 180.0, [0, 0, 0, 1, 1, 1]));
+        // The default file's two stations are its own.
+        let config = MachineConfig::default();
+        assert_eq!(station_counts(&config), [2, 1]);
+        assert_eq!(Candidate { stations: 2, ..Candidate::of(&config) }.apply(&config), config);
     }
 
     #[test]
