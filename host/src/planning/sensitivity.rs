@@ -16,9 +16,11 @@
 //!   distribution for its readings, normal for the half-strut sums), sets the recovered model
 //!   to the truth plus Σᵢ √(1 − wᵢ)·cᵢ·u(xᵢ)·zᵢ, and runs the acceptance test on it with the
 //!   test's own draws (the machine's repeatability during the test and the test instrument).
-//!   The same draws serve every group (common random numbers), so the differences between
-//!   rows are not sampling noise. The surrogate with nothing removed is printed beside the
-//!   Monte Carlo's figure: their agreement is the check that the linearisation holds.
+//!   The same draws of the calibration's inputs serve every group, and the same test draws
+//!   every group that leaves the test's errors as they are (common random numbers), so the
+//!   differences between those rows are not sampling noise. The surrogate with nothing
+//!   removed heads the table; `plan optimise` prints it after the confirmation's Monte Carlo
+//!   figure, and their agreement is the check that the linearisation holds.
 //!
 //! The `share` of a group is 1 − (without / with)²: for a u, exactly the group's share of the
 //! variance; for a p95 or a mean, the same ratio read as if the figure were a spread. Groups
