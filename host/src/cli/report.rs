@@ -58,7 +58,7 @@ pub enum ReportError {
 /// The names headless Chromium goes by.
 const CHROMIUM_NAMES: [&str; 4] = ["chromium", "chromium-browser", "google-chrome", "google-chrome-stable"];
 
-/// The Chromium to print with: HEXCAL_CHROMIUM, else the first of [`CHROMIUM_NAMES`] on the
+/// The Chromium to print with: HEXCAL_CHROMIUM, else the first of `CHROMIUM_NAMES` on the
 /// PATH.
 #[must_use]
 pub fn find_chromium() -> Option<PathBuf> {

@@ -231,7 +231,7 @@ pub fn screen(
         .collect()
 }
 
-/// Passes of the coordinate descent over [`Dimension::ALL`] (a pass that changes nothing
+/// Passes of the coordinate descent over [`space::Dimension::ALL`] (a pass that changes nothing
 /// ends it sooner).
 pub const DESCENT_PASSES: usize = 2;
 
@@ -249,10 +249,10 @@ fn better(a: &Screened, b: &Screened, limit: f64) -> bool {
 }
 
 /// The coordinate descent from each of `starts` over the frame and spindle points and the
-/// stations' placement: each dimension in turn set to its best value for the target
-/// ([`better`]), the others held, for up to [`DESCENT_PASSES`] passes. Returns every plan it
-/// screened that neither `known` nor `starts` holds, in the order screened (`progress` after
-/// each).
+/// stations' placement: each dimension in turn set to its best value for the target (a plan
+/// that meets it first, then the faster, then the better), the others held, for up to
+/// [`DESCENT_PASSES`] passes. Returns every plan it screened that neither `known` nor `starts`
+/// holds, in the order screened (`progress` after each).
 #[must_use]
 pub fn descend(
     config: &MachineConfig,

@@ -72,7 +72,7 @@ pub struct Reading {
     pub station: Option<usize>,
     /// The point's standard uncertainty, mm, when the file gives it.
     pub u_mm: Option<f64>,
-    /// Where it was read ("line 12", "sweeps[2][5]").
+    /// Where it was read (`line 12`, `sweeps[2][5]`).
     pub at: String,
 }
 
