@@ -29,7 +29,8 @@ fn the_reported_plan_meets_its_target_with_a_fresh_seed() {
     assert!(stdout.contains("The cheapest plan that meets") && stdout.contains("Pareto front"), "{stdout}");
     assert!(stdout.contains("Sensitivity of circle_XY.G_bidirectional.p95"), "{stdout}");
     assert!(stdout.contains("What limits it most:"), "{stdout}");
-    for f in ["plan.toml", "candidates.csv", "front.csv", "front.svg", "sensitivity.csv"] {
+    assert!(stdout.contains("Every acceptance figure at the chosen plan against the machine file's"), "{stdout}");
+    for f in ["plan.toml", "candidates.csv", "front.csv", "front.svg", "sensitivity.csv", "figures.csv"] {
         assert!(out.join(f).exists(), "{f}");
     }
     // The headers docs/OUTPUT.md gives.
@@ -43,6 +44,7 @@ fn the_reported_plan_meets_its_target_with_a_fresh_seed() {
     assert_eq!(header("candidates.csv"), documented("candidates.csv").replace("FIGURE_UNIT", figure));
     assert_eq!(header("front.csv"), header("candidates.csv"));
     assert_eq!(header("sensitivity.csv"), documented("sensitivity.csv"));
+    assert_eq!(header("figures.csv"), documented("figures.csv"));
     // The grid, and the descent's plans after it.
     let listed = std::fs::read_to_string(out.join("candidates.csv")).unwrap().lines().count() - 1;
     assert!(listed > grid(&MachineConfig::default()).len(), "{listed}");
@@ -164,4 +166,21 @@ fn the_linear_screening_of_a_figure_agrees_with_the_monte_carlo_screening() {
         println!("{:.1} µm Monte Carlo, {:.1} µm linear surrogate", value(m) * 1e3, value(l) * 1e3);
         assert!((value(m) - value(l)).abs() < 0.1 * value(m), "{m:?} vs {l:?}");
     }
+}
+
+#[test]
+fn every_figure_is_predicted_for_both_plans() {
+    let config = MachineConfig::default();
+    let same = hexcal::planning::predicted_figures(&config, &config, 100, 5).unwrap();
+    let mut tests = config.tests.clone();
+    tests.map = None;
+    assert_eq!(same.len(), hexcal::acceptance::figure_names(&tests).len());
+    assert!(same.iter().all(|r| r.file_plan == r.chosen_plan && r.file_plan.trials == 100));
+    let mut quick = config.clone();
+    quick.plan.sweep_poses = 12;
+    let t = std::time::Instant::now();
+    let rows = hexcal::planning::predicted_figures(&config, &quick, 100, 5).unwrap();
+    println!("two plans, 100 trials each, every figure: {:.2} s", t.elapsed().as_secs_f64());
+    let xy = rows.iter().find(|r| r.figure == "circle_XY.G_bidirectional").unwrap();
+    assert!(xy.chosen_plan.p95 != xy.file_plan.p95 && xy.chosen_plan.p95 > 0.0);
 }

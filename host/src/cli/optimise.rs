@@ -42,7 +42,7 @@ pub struct OptimiseArgs {
     #[arg(long, default_value_t = crate::cli::sensitivity::DEFAULT_SAMPLES)]
     pub sensitivity_samples: usize,
     /// Output directory: plan.toml (the chosen plan's machine file), candidates.csv,
-    /// front.csv, front.svg and sensitivity.csv.
+    /// front.csv, front.svg, sensitivity.csv and figures.csv.
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -246,6 +246,7 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
                 );
             }
             sensitivity(&plan, &target, a)?;
+            figures(&config, &plan, a)?;
             return Ok(());
         }
     }
@@ -272,6 +273,56 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
         None => println!("No candidate plan could be simulated (candidates.csv says why)"),
     }
     Err(usage(format!("no plan in the search space meets {}", target.text)))
+}
+
+/// Prints every acceptance figure's p95 at the machine file's plan and at `plan`, and writes
+/// them with their mean and u to figures.csv.
+fn figures(config: &MachineConfig, plan: &MachineConfig, a: &OptimiseArgs) -> Result<(), CliError> {
+    use crate::planning::FigureComparison;
+    let usage = |m: String| CliError::from(PlanCommandError::Usage(m));
+    let trials = a.confirm_trials;
+    let rows = crate::planning::predicted_figures(config, plan, trials, a.seed + 4).map_err(usage)?;
+    let scale = |r: &FigureComparison| if r.figure.ends_with("_rad") { (1e6, "µrad") } else { (1e3, "µm") };
+    let mut out = vec![
+        [
+            "figure",
+            "unit",
+            "file_plan_mean",
+            "file_plan_u",
+            "file_plan_p95",
+            "chosen_plan_mean",
+            "chosen_plan_u",
+            "chosen_plan_p95",
+        ]
+        .map(String::from)
+        .to_vec(),
+    ];
+    for r in &rows {
+        let ((k, u), f, c) = (scale(r), &r.file_plan, &r.chosen_plan);
+        let mut row = vec![r.figure.clone(), u.to_string()];
+        row.extend([f.mean, f.std, f.p95, c.mean, c.std, c.p95].map(|v| format!("{:.3}", v * k)));
+        out.push(row);
+    }
+    // A change of p95 within 2 % is of the order of its numerical uncertainty at these trials.
+    let ratio = |r: &FigureComparison| r.chosen_plan.p95 / r.file_plan.p95;
+    let worse: Vec<&FigureComparison> = rows.iter().filter(|r| ratio(r) > 1.02).collect();
+    let better = rows.iter().filter(|r| ratio(r) < 0.98).count();
+    println!(
+        "Every acceptance figure at the chosen plan against the machine file's ({trials} trials each, figures.csv): {better} of {} better by more than 2 % at p95, {} worse:",
+        rows.len(),
+        worse.len()
+    );
+    let show = |what: &str, r: &FigureComparison| {
+        let (k, u) = scale(r);
+        println!("  {what:<16} {:<34} {:>9.1} → {:>9.1} {u}", r.figure, r.file_plan.p95 * k, r.chosen_plan.p95 * k);
+    };
+    for r in &worse {
+        show("worse", r);
+    }
+    if let Some(best) = rows.iter().min_by(|x, y| ratio(x).total_cmp(&ratio(y))) {
+        show("the largest gain", best);
+    }
+    write_csv(&a.out.join("figures.csv"), &out)
 }
 
 /// Prints the sensitivity of `target` at `plan` and writes it to sensitivity.csv.

@@ -29,7 +29,7 @@ use crate::config::{MachineConfig, Tests};
 use crate::procedure::budget::{ErrorModel, Sources};
 use crate::procedure::dataset::PerfectDataset;
 use crate::propagation::montecarlo::{Job, analyse, run_range};
-use crate::propagation::stats::{mean_std, summarise};
+use crate::propagation::stats::{Summary, mean_std, summarise};
 use space::Candidate;
 use target::Target;
 
@@ -162,6 +162,55 @@ pub fn evaluate_with(
     let numerical_u = if blocks.len() == BLOCKS { mean_std(&blocks).1 / (BLOCKS as f64).sqrt() } else { f64::INFINITY };
     let failed = analyse(&results, 0).failures.len();
     Ok(Evaluation { value: statistic(&outcomes), numerical_u, failed })
+}
+
+/// One acceptance figure predicted for two plans.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FigureComparison {
+    /// The figure's name (`figure_names`' order).
+    pub figure: String,
+    /// Its statistics over the machine file's plan's trials (mm, or rad for `_rad`).
+    pub file_plan: Summary,
+    /// The same over the chosen plan's trials.
+    pub chosen_plan: Summary,
+}
+
+/// Every acceptance figure of `config`'s tests (without the workspace map) at the machine
+/// file's plan and at `chosen`, each over `trials` Monte Carlo trials of `seed`: what the
+/// chosen plan does to the figures it was not chosen for.
+///
+/// # Errors
+/// Why either plan cannot be simulated.
+pub fn predicted_figures(
+    config: &MachineConfig,
+    chosen: &MachineConfig,
+    trials: u64,
+    seed: u64,
+) -> Result<Vec<FigureComparison>, String> {
+    let mut tests = config.tests.clone();
+    tests.map = None;
+    let names = figure_names(&tests);
+    let summaries = |plan: &MachineConfig| -> Result<Vec<Summary>, String> {
+        let data = PerfectDataset::build(plan).map_err(|e| e.to_string())?;
+        let model = ErrorModel::new(&plan.budget, Sources::All);
+        let acceptance = Acceptance::new(&tests, &data.procedure.truth).map_err(|e| e.to_string())?;
+        let job = Job { data: &data, model: &model, acceptance: Some(&acceptance), simultaneous: None, seed };
+        let results = run_range(&job, 0..trials, |_| {});
+        let outcomes: Vec<_> = results.iter().filter_map(|r| r.as_ref().ok()).collect();
+        Ok((0..names.len())
+            .map(|k| {
+                let mut v: Vec<f64> =
+                    outcomes.iter().filter_map(|o| o.figures.get(k).copied()).filter(|v| !v.is_nan()).collect();
+                summarise(&mut v)
+            })
+            .collect())
+    };
+    let (file, chosen) = (summaries(config)?, summaries(chosen)?);
+    Ok(names
+        .into_iter()
+        .zip(file.into_iter().zip(chosen))
+        .map(|(figure, (file_plan, chosen_plan))| FigureComparison { figure, file_plan, chosen_plan })
+        .collect())
 }
 
 /// A parameter group's target by the linearised propagation (GUM's law of propagation, the
