@@ -8,7 +8,7 @@ use crate::cli::plan::PlanCommandError;
 use crate::cli::{CliError, load};
 use crate::config::MachineConfig;
 use crate::output::error::OutputError;
-use crate::planning::space::{Candidate, grid};
+use crate::planning::space::{Candidate, Dimension, grid};
 use crate::planning::target::Target;
 use crate::planning::{Screened, descend, evaluate, pareto_front, screen, value};
 
@@ -145,8 +145,32 @@ fn shares(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Op
 /// # Errors
 /// [`CliError`] from the machine file, the target, the plans or the files.
 pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
-    let usage = |m: String| CliError::from(PlanCommandError::Usage(m));
     let target: Target = a.target.parse().map_err(usage)?;
+    check_counts(a)?;
+    let config = load(a.machine.as_ref())?;
+    crate::planning::tests_for(&config.tests, &target).map_err(usage)?;
+    print_file_plan(&config, &target, a)?;
+    let options = crate::planning::ScreenOptions {
+        trials: a.screen_trials,
+        seed: a.seed,
+        linear: a.screening == Screening::Linear,
+    };
+    let screened = search(&config, &target, &options);
+    let front = write_search(a, &screened, &target)?;
+    print_front(a, &screened, &front, &target, &options);
+    if let Some((plan, s, e)) = confirm(&config, &screened, &target, a)? {
+        return report_chosen(&config, &plan, s, &e, &target, a);
+    }
+    report_unmet(&config, &screened, &target, a)?;
+    Err(usage(format!("no plan in the search space meets {}", target.text)))
+}
+
+fn usage(message: String) -> CliError {
+    CliError::from(PlanCommandError::Usage(message))
+}
+
+/// The trial and sample counts within their ranges.
+fn check_counts(a: &OptimiseArgs) -> Result<(), CliError> {
     if !(100..=1_000_000).contains(&a.screen_trials)
         || !(1_000..=1_000_000).contains(&a.confirm_trials)
         || !(100..=1_000_000).contains(&a.sensitivity_samples)
@@ -155,32 +179,34 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
             "--screen-trials and --sensitivity-samples must be 100–1000000, --confirm-trials 1000–1000000".into(),
         ));
     }
-    let config = load(a.machine.as_ref())?;
-    crate::planning::tests_for(&config.tests, &target).map_err(usage)?;
+    Ok(())
+}
+
+/// The machine file's own plan: its figure (confirmation's trials and seed) and time.
+fn print_file_plan(config: &MachineConfig, target: &Target, a: &OptimiseArgs) -> Result<(), CliError> {
     let (k, u) = target.display_unit();
-    let time = config.plan.time.unwrap_or_default();
-    let now = evaluate(&config, &target, a.confirm_trials, a.seed + 1).map_err(usage)?.value;
-    let now_hours = crate::procedure::time::sequential(&config).hours(&time);
+    let now = evaluate(config, target, a.confirm_trials, a.seed + 1).map_err(usage)?.value;
+    let now_hours = crate::procedure::time::sequential(config).hours(&config.plan.time.unwrap_or_default());
     println!(
         "The machine file's plan: {} = {:.1} {u}, {:.2} h ({})",
         target.figure_text(),
         now * k,
         now_hours,
-        describe(&Candidate::of(&config))
+        describe(&Candidate::of(config))
     );
-    let options = crate::planning::ScreenOptions {
-        trials: a.screen_trials,
-        seed: a.seed,
-        linear: a.screening == Screening::Linear,
-    };
-    let candidates = grid(&config);
+    Ok(())
+}
+
+/// The grid screened whole, then the descent from its front: every screened plan.
+fn search(config: &MachineConfig, target: &Target, options: &crate::planning::ScreenOptions) -> Vec<Screened> {
+    let candidates = grid(config);
     let pb = bar(candidates.len() as u64);
-    let mut screened = screen(&config, &target, &candidates, &options, |d| pb.set_position(d as u64));
+    let mut screened = screen(config, target, &candidates, options, |d| pb.set_position(d as u64));
     pb.finish_and_clear();
     let starts: Vec<Screened> = pareto_front(&screened).into_iter().cloned().collect();
-    let most = starts.len() * crate::planning::DESCENT_PASSES * 18;
-    let pb = bar(most as u64);
-    let refined = descend(&config, &target, &starts, &screened, &options, |d| pb.set_position(d as u64));
+    let per_pass: usize = Dimension::ALL.iter().map(|d| d.variants(&Candidate::of(config)).len()).sum();
+    let pb = bar((starts.len() * crate::planning::DESCENT_PASSES * per_pass) as u64);
+    let refined = descend(config, target, &starts, &screened, options, |d| pb.set_position(d as u64));
     pb.finish_and_clear();
     println!(
         "Screened the grid's {} plans, then {} more by a descent over the frame and spindle points and the stations' placement from its {} Pareto-front plans.",
@@ -189,15 +215,35 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
         starts.len()
     );
     screened.extend(refined);
+    screened
+}
+
+/// candidates.csv, front.csv and front.svg; the front.
+fn write_search<'a>(
+    a: &OptimiseArgs,
+    screened: &'a [Screened],
+    target: &Target,
+) -> Result<Vec<&'a Screened>, CliError> {
     std::fs::create_dir_all(&a.out).map_err(|e| PlanCommandError::from(OutputError::io("creating", &a.out)(e)))?;
     let all: Vec<&Screened> = screened.iter().collect();
-    write_csv(&a.out.join("candidates.csv"), &records(&all, &target))?;
-    let front = pareto_front(&screened);
-    write_csv(&a.out.join("front.csv"), &records(&front, &target))?;
+    write_csv(&a.out.join("candidates.csv"), &records(&all, target))?;
+    let front = pareto_front(screened);
+    write_csv(&a.out.join("front.csv"), &records(&front, target))?;
     let svg = a.out.join("front.svg");
-    crate::output::planning::front_plot(&crate::output::rundir::partial(&svg), &screened, &front, &target)
+    crate::output::planning::front_plot(&crate::output::rundir::partial(&svg), screened, &front, target)
         .map_err(|message| PlanCommandError::from(OutputError::Plot { path: svg.clone(), message }))?;
     crate::output::rundir::commit(&svg).map_err(PlanCommandError::from)?;
+    Ok(front)
+}
+
+fn print_front(
+    a: &OptimiseArgs,
+    screened: &[Screened],
+    front: &[&Screened],
+    target: &Target,
+    options: &crate::planning::ScreenOptions,
+) {
+    let (k, u) = target.display_unit();
     let skipped = screened.iter().filter(|s| s.value.is_err()).count();
     let how = if target.group.is_some() {
         "by the linearised propagation".to_string()
@@ -210,76 +256,102 @@ pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
         "Screened {} candidate plans {how} ({skipped} could not be placed or simulated, candidates.csv says why). Pareto front (time against the target figure):",
         screened.len()
     );
-    for s in &front {
+    for s in front {
         println!("  {:.2} h  {:>8.1} {u}  {}", s.hours, value(s) * k, describe(&s.candidate));
     }
+}
+
+/// The first plan, by time then screened value, of those that pass the screening whose
+/// confirmation meets the target (at most [`MAX_CONFIRMATIONS`] tried).
+fn confirm<'a>(
+    config: &MachineConfig,
+    screened: &'a [Screened],
+    target: &Target,
+    a: &OptimiseArgs,
+) -> Result<Option<(MachineConfig, &'a Screened, crate::planning::Evaluation)>, CliError> {
+    let (k, u) = target.display_unit();
     let mut passing: Vec<&Screened> = screened.iter().filter(|s| value(s) <= target.limit).collect();
     passing.sort_by(|x, y| x.hours.total_cmp(&y.hours).then(value(x).total_cmp(&value(y))));
-    for s in passing.iter().take(MAX_CONFIRMATIONS) {
-        let plan = s.candidate.apply(&config);
-        let e = evaluate(&plan, &target, a.confirm_trials, a.seed + 1).map_err(usage)?;
-        let v = e.value;
+    for s in passing.into_iter().take(MAX_CONFIRMATIONS) {
+        let plan = s.candidate.apply(config);
+        let e = evaluate(&plan, target, a.confirm_trials, a.seed + 1).map_err(usage)?;
         println!(
             "confirming {:.2} h ({}): {:.1} ± {:.1} {u} (numerical u) over {} trials ({} failed)",
             s.hours,
             describe(&s.candidate),
-            v * k,
+            e.value * k,
             e.numerical_u * k,
             a.confirm_trials,
             e.failed
         );
         if e.meets(target.limit) {
-            let path = a.out.join("plan.toml");
-            crate::output::merge::write_machine_file_to(&path, &plan).map_err(PlanCommandError::from)?;
-            println!(
-                "The cheapest plan that meets {}: {:.2} h, {:.1} {u} (confirmed with a margin of twice its numerical uncertainty); machine file {}",
-                target.text,
-                s.hours,
-                v * k,
-                path.display()
-            );
-            if let Some((i, m)) = shares(&plan, &target, a.confirm_trials.min(5_000), a.seed + 2) {
-                println!(
-                    "Its variance: {:.0} % from the instrument (tracker, test instruments), {:.0} % from the machine",
-                    100.0 * i,
-                    100.0 * m
-                );
-            }
-            sensitivity(&plan, &target, a)?;
-            figures(&config, &plan, a)?;
-            return Ok(());
+            return Ok(Some((plan, s, e)));
         }
     }
+    Ok(None)
+}
+
+/// plan.toml, the chosen plan's shares, sensitivity and figures.
+fn report_chosen(
+    config: &MachineConfig,
+    plan: &MachineConfig,
+    s: &Screened,
+    e: &crate::planning::Evaluation,
+    target: &Target,
+    a: &OptimiseArgs,
+) -> Result<(), CliError> {
+    let (k, u) = target.display_unit();
+    let path = a.out.join("plan.toml");
+    crate::output::merge::write_machine_file_to(&path, plan).map_err(PlanCommandError::from)?;
+    println!(
+        "The cheapest plan that meets {}: {:.2} h, {:.1} {u} (confirmed with a margin of twice its numerical uncertainty); machine file {}",
+        target.text,
+        s.hours,
+        e.value * k,
+        path.display()
+    );
+    if let Some((i, m)) = shares(plan, target, a.confirm_trials.min(5_000), a.seed + 2) {
+        println!(
+            "Its variance: {:.0} % from the instrument (tracker, test instruments), {:.0} % from the machine",
+            100.0 * i,
+            100.0 * m
+        );
+    }
+    sensitivity(plan, target, a)?;
+    figures(config, plan, a)
+}
+
+/// No plan met the target: the best screened, its shares and its sensitivity.
+fn report_unmet(
+    config: &MachineConfig,
+    screened: &[Screened],
+    target: &Target,
+    a: &OptimiseArgs,
+) -> Result<(), CliError> {
+    let (k, u) = target.display_unit();
     let best = screened.iter().filter(|s| s.value.is_ok()).min_by(|x, y| value(x).total_cmp(&value(y)));
-    match best {
-        Some(b) => {
-            let limit =
-                shares(&b.candidate.apply(&config), &target, 5_000, a.seed + 2).map_or(String::new(), |(i, m)| {
-                    format!(
-                        "; its variance is {:.0} % the instrument's and {:.0} % the machine's",
-                        100.0 * i,
-                        100.0 * m
-                    )
-                });
-            println!(
-                "No plan in the search space meets {} (confirmed): the best screened is {:.1} {u} at {:.2} h ({}){limit}",
-                target.text,
-                value(b) * k,
-                b.hours,
-                describe(&b.candidate)
-            );
-            sensitivity(&b.candidate.apply(&config), &target, a)?;
-        }
-        None => println!("No candidate plan could be simulated (candidates.csv says why)"),
-    }
-    Err(usage(format!("no plan in the search space meets {}", target.text)))
+    let Some(b) = best else {
+        println!("No candidate plan could be simulated (candidates.csv says why)");
+        return Ok(());
+    };
+    let plan = b.candidate.apply(config);
+    let limit = shares(&plan, target, 5_000, a.seed + 2).map_or(String::new(), |(i, m)| {
+        format!("; its variance is {:.0} % the instrument's and {:.0} % the machine's", 100.0 * i, 100.0 * m)
+    });
+    println!(
+        "No plan in the search space meets {} (confirmed): the best screened is {:.1} {u} at {:.2} h ({}){limit}",
+        target.text,
+        value(b) * k,
+        b.hours,
+        describe(&b.candidate)
+    );
+    sensitivity(&plan, target, a)
 }
 
 /// Prints every acceptance figure's p95 at the machine file's plan and at `plan`, and writes
 /// them with their mean and u to figures.csv.
 fn figures(config: &MachineConfig, plan: &MachineConfig, a: &OptimiseArgs) -> Result<(), CliError> {
     use crate::planning::FigureComparison;
-    let usage = |m: String| CliError::from(PlanCommandError::Usage(m));
     let trials = a.confirm_trials;
     let rows = crate::planning::predicted_figures(config, plan, trials, a.seed + 4).map_err(usage)?;
     let scale = |r: &FigureComparison| if r.figure.ends_with("_rad") { (1e6, "µrad") } else { (1e3, "µm") };
@@ -327,7 +399,6 @@ fn figures(config: &MachineConfig, plan: &MachineConfig, a: &OptimiseArgs) -> Re
 
 /// Prints the sensitivity of `target` at `plan` and writes it to sensitivity.csv.
 fn sensitivity(plan: &MachineConfig, target: &Target, a: &OptimiseArgs) -> Result<(), CliError> {
-    let usage = |m: String| CliError::from(PlanCommandError::Usage(m));
     let s = crate::planning::sensitivity::analyse(plan, target, a.sensitivity_samples, a.seed + 3).map_err(usage)?;
     crate::cli::sensitivity::print(&s, target);
     write_csv(&a.out.join("sensitivity.csv"), &crate::cli::sensitivity::records(&s, target))
