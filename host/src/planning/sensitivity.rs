@@ -30,8 +30,6 @@
 
 use hexcal_core::Hexapod;
 use hexcal_core::hexapod::PARAMETER_COUNT;
-use rand_core::RngCore;
-use rand_distr::{Distribution as _, StandardNormal};
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -40,7 +38,7 @@ use crate::acceptance::{Acceptance, figure_names};
 use crate::config::{Budget, Distribution, MachineConfig};
 use crate::planning::target::Target;
 use crate::planning::tests_for;
-use crate::procedure::budget::{ErrorModel, Phase, Sampler, Sources, u_of};
+use crate::procedure::budget::{ErrorModel, Phase, Sampler, Sources, sample, u_of};
 use crate::procedure::dataset::PerfectDataset;
 use crate::propagation::linear::{Contributions, InputKind, InputLabel, contributions};
 use crate::propagation::montecarlo::trial_rng;
@@ -339,7 +337,7 @@ impl Linearised {
             acceptance: &acceptance,
             model: &self.model,
             figure,
-            config,
+            tracker_distribution: config.budget.tracker.distribution,
             seed,
         };
         Ok(surrogate.run(list, samples))
@@ -372,7 +370,8 @@ struct Surrogate<'a> {
     acceptance: &'a Acceptance,
     model: &'a ErrorModel,
     figure: usize,
-    config: &'a MachineConfig,
+    /// The tracker's error distribution, which its readings' draws follow.
+    tracker_distribution: Distribution,
     seed: u64,
 }
 
@@ -387,18 +386,14 @@ impl Surrogate<'_> {
     /// One sample's figure for every group (NaN where the test could not run).
     fn sample(&self, list: &[InputGroup], index: u64) -> Vec<f64> {
         let mut rng = trial_rng(self.seed, index);
-        let uniform_tracker = self.config.budget.tracker.distribution == Distribution::Uniform;
+        // Unit variance: a uniform draw within ±√3, a normal one whose 2σ bound is 2.
         let z: Vec<f64> = self
             .c
             .labels
             .iter()
-            .map(|l| {
-                if is_tracker(l.kind) && uniform_tracker {
-                    let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-                    3f64.sqrt() * (2.0 * u - 1.0)
-                } else {
-                    StandardNormal.sample(&mut rng)
-                }
+            .map(|l| match self.tracker_distribution {
+                Distribution::Uniform if is_tracker(l.kind) => sample(3f64.sqrt(), Distribution::Uniform, &mut rng),
+                _ => sample(2.0, Distribution::Normal, &mut rng),
             })
             .collect();
         let mut all = [0.0; PARAMETER_COUNT];

@@ -9,6 +9,7 @@ use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 
 use crate::procedure::budget::{Beam, Draw, Phase};
 use crate::procedure::physical::{PhysicalProcedure, ProcedureError};
+use crate::procedure::time;
 
 /// A tracker station as a rotation and translation: p_meas = R⁻¹·(p_M − t).
 #[derive(Clone, Debug, PartialEq)]
@@ -69,7 +70,7 @@ impl Scales {
 /// sweeps at sweep pose `k` of strut `strut` (a move and five readings a pose), and at home
 /// repeat `k` after the sweeps and the spindle.
 fn sweep_clock_s(strut: usize, k: usize, poses: usize) -> f64 {
-    let per_pose = crate::procedure::time::SECONDS_PER_MOVE + 5.0 * crate::procedure::time::SECONDS_PER_POINT;
+    let per_pose = time::default_seconds(1, time::SWEEP_POSE_POINTS);
     (strut * poses + k) as f64 * per_pose
 }
 
@@ -274,10 +275,9 @@ impl Measurements {
     fn fill_home(&self, input: &mut DefaultCalibrationInput<f64>, sc: &Scales, poses: usize, draw: &mut impl Draw) {
         draw.phase(Phase::Home);
         input.home.clear();
-        let spindle_s = (self.spindle.len() + 3) as f64 * crate::procedure::time::SECONDS_PER_POINT;
+        let spindle_s = time::default_seconds(0, self.spindle.len() + 3);
         let home_start = sweep_clock_s(6, 0, poses) + spindle_s;
-        let per_repeat =
-            2.0 * crate::procedure::time::SECONDS_PER_MOVE + 3.0 * crate::procedure::time::SECONDS_PER_POINT;
+        let per_repeat = time::default_seconds(time::HOME_REPEAT_MOVES, time::HOME_REPEAT_POINTS);
         for repeat in 0..self.home_repeats {
             let drift = draw.drift_mm(home_start + repeat as f64 * per_repeat);
             let mut dl = [0.0; 6];

@@ -210,7 +210,7 @@ impl PoseSet {
     pub fn fill(&self, out: &mut Vec<MeasuredPose<f64>>, draw: &mut impl Draw) {
         out.clear();
         // A move and three readings a pose (`procedure::time`), from the start of the poses.
-        let per_pose = crate::procedure::time::SECONDS_PER_MOVE + 3.0 * crate::procedure::time::SECONDS_PER_POINT;
+        let per_pose = crate::procedure::time::default_seconds(1, crate::procedure::time::POSE_SET_POINTS);
         let scale = 1.0 + draw.station_scale(0);
         for (j, p) in self.poses.iter().enumerate() {
             let drift = draw.drift_mm(j as f64 * per_pose);

@@ -22,6 +22,19 @@ pub struct Effort {
     pub home_repeats: usize,
 }
 
+/// Tracker readings at one sweep pose: the two strut gauge points and the three platform gauge
+/// points.
+pub const SWEEP_POSE_POINTS: usize = 5;
+/// Tracker readings at one pose of the simultaneous pose set: the three platform gauge points.
+pub const POSE_SET_POINTS: usize = 3;
+
+/// Seconds of `moves` pose moves and `points` readings at the default rates: the clock of the
+/// systematic effects' drift, which runs on the default time model.
+#[must_use]
+pub fn default_seconds(moves: usize, points: usize) -> f64 {
+    moves as f64 * SECONDS_PER_MOVE + points as f64 * SECONDS_PER_POINT
+}
+
 /// Pose moves of one home repeat: away and back.
 pub const HOME_REPEAT_MOVES: usize = 2;
 /// Tracker readings of one home repeat: the three platform gauge points.
@@ -64,7 +77,7 @@ pub fn sequential(config: &MachineConfig) -> Effort {
     let s = shared(config, p.stations.len());
     Effort {
         moves: s.moves + 6 * p.sweep_poses + HOME_REPEAT_MOVES * p.home_repeats,
-        points: s.points + 6 * p.sweep_poses * 5 + HOME_REPEAT_POINTS * p.home_repeats,
+        points: s.points + 6 * p.sweep_poses * SWEEP_POSE_POINTS + HOME_REPEAT_POINTS * p.home_repeats,
         stations: s.stations,
         home_repeats: p.home_repeats,
     }
@@ -76,7 +89,7 @@ pub fn sequential(config: &MachineConfig) -> Effort {
 #[must_use]
 pub fn simultaneous(config: &MachineConfig, poses: usize) -> Effort {
     let s = shared(config, 1);
-    Effort { moves: s.moves + poses, points: s.points + 3 * poses, stations: s.stations, home_repeats: 0 }
+    Effort { moves: s.moves + poses, points: s.points + POSE_SET_POINTS * poses, stations: s.stations, home_repeats: 0 }
 }
 
 #[cfg(test)]
