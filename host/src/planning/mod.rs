@@ -221,10 +221,8 @@ pub fn predicted_figures(
 /// Why the plan cannot be simulated, or a target that is not a group's.
 pub fn linear_value(config: &MachineConfig, target: &Target) -> Result<f64, String> {
     let (_, range) = target.group.as_ref().ok_or("the linearised screening needs a u.GROUP target")?;
-    let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
-    let model = ErrorModel::new(&config.budget, Sources::All);
-    let linear = crate::propagation::linear::propagate(&data, &model).map_err(|e| e.to_string())?;
-    Ok(range.clone().filter_map(|k| linear.u.get(k).copied()).fold(0.0, f64::max))
+    let u = sensitivity::Linearised::new(config)?.contributions.u();
+    Ok(range.clone().filter_map(|k| u.get(k).copied()).fold(0.0, f64::max))
 }
 
 /// How candidates are screened.

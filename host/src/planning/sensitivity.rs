@@ -304,14 +304,16 @@ fn statistic(target: &Target, mut values: Vec<f64>) -> f64 {
 }
 
 /// A plan's perfect dataset, error model and linearised contributions.
-struct Linearised {
+pub(crate) struct Linearised {
     data: PerfectDataset,
     model: ErrorModel,
-    contributions: Contributions,
+    /// Every input's column of parameter changes.
+    pub(crate) contributions: Contributions,
 }
 
 impl Linearised {
-    fn new(config: &MachineConfig) -> Result<Self, String> {
+    /// The linearised propagation of `config`'s plan with every error source on.
+    pub(crate) fn new(config: &MachineConfig) -> Result<Self, String> {
         let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
         let model = ErrorModel::new(&config.budget, Sources::All);
         let contributions = contributions(&data, &model).map_err(|e| e.to_string())?;
