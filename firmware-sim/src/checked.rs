@@ -10,7 +10,8 @@ use no_panic::no_panic;
 
 use crate::block::{BlockError, ParameterBlock};
 use crate::controller::{Controller, Fault, Tick};
-use crate::gcode::{Interpreter, ProgramError, Segment};
+use crate::gcode::{Block, Interpreter, ProgramError, Segment};
+use crate::interpolate::{Limits, PlanError, Planned, Profile};
 
 /// Strut lengths of a pose (no checks).
 #[no_panic]
@@ -122,22 +123,41 @@ pub fn tick(c: &mut Controller<16>, temperatures_c: &[f32; 6]) -> Result<Tick, F
 /// # Errors
 /// As `Interpreter::read`.
 #[no_panic]
-pub fn read_line(i: &mut Interpreter, line: usize, text: &str) -> Result<Option<Segment>, ProgramError> {
+pub fn read_line(i: &mut Interpreter, line: usize, text: &str) -> Result<Block, ProgramError> {
     i.read(line, text)
 }
 
-/// The target pose at tick `k` of `n` of a segment, in f32.
+/// The target pose at tick `k` of a segment's profile, in f32.
 ///
 /// # Errors
 /// As `interpolate::pose_at`.
 #[no_panic]
-pub fn pose_at(seg: &Segment, k: u64, n: u64) -> Result<Pose<f32>, hexcal_core::pose::PoseError> {
-    crate::interpolate::pose_at::<f32>(seg, k, n)
+pub fn pose_at(seg: &Segment, profile: &Profile, k: u64) -> Result<Pose<f32>, hexcal_core::pose::PoseError> {
+    crate::interpolate::pose_at::<f32>(seg, profile, k)
 }
 
-/// Servo ticks of a segment at the controller's rate.
+/// A segment's nominal profile at the controller's rate.
+///
+/// # Errors
+/// As `interpolate::profile`.
 #[no_panic]
-#[must_use]
-pub fn ticks(seg: &Segment) -> u64 {
-    crate::interpolate::ticks(seg, crate::controller::SERVO_RATE_HZ)
+pub fn profile(seg: &Segment) -> Result<Profile, PlanError<core::convert::Infallible>> {
+    crate::interpolate::profile(seg, crate::controller::SERVO_RATE_HZ)
+}
+
+/// A segment planned within the struts' limits on the f64 model (strut lengths as the
+/// sensor commands).
+///
+/// # Errors
+/// As `interpolate::plan`.
+#[no_panic]
+pub fn plan(
+    seg: &Segment,
+    hex: &Hexapod<f64>,
+    limits: &Limits,
+    history: &[[f64; 6]; 2],
+) -> Result<Planned, PlanError<()>> {
+    crate::interpolate::plan(seg, crate::controller::SERVO_RATE_HZ, limits, history, |pose| {
+        Ok(hexcal_core::kinematics::strut_lengths_mm(hex, pose))
+    })
 }

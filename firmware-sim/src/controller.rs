@@ -12,6 +12,15 @@ use crate::block::{BlockError, ParameterBlock};
 /// Servo rate, ticks per second.
 pub const SERVO_RATE_HZ: u32 = 1000;
 
+/// Ticks over which the acceleration check takes each speed: the acceleration is
+/// (s_k − 2·s_{k−m} + s_{k−2m}) / (m/rate)² with m this many ticks. In f32 the second
+/// difference of one tick is rounding noise of up to about 600 mm/s² at 1 m strut lengths;
+/// over 8 ticks it is 64 times smaller (docs/FIRMWARE.md).
+pub const ACCELERATION_BASELINE_TICKS: usize = 8;
+
+/// The sensor commands the checks keep: the last 2m + 1.
+const KEPT: usize = 2 * ACCELERATION_BASELINE_TICKS + 1;
+
 /// Why the controller stopped moving. It holds its last command until [`Controller::reset`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
@@ -29,6 +38,13 @@ pub enum Fault {
         /// The speed the command asked for, mm/s.
         mm_per_s: f32,
     },
+    /// A strut's commanded speed would change faster than the configured limit.
+    AccelerationExceeded {
+        /// The strut (0–5).
+        strut: usize,
+        /// The acceleration the command asked for, mm/s².
+        mm_per_s2: f32,
+    },
 }
 
 impl fmt::Display for Fault {
@@ -39,6 +55,9 @@ impl fmt::Display for Fault {
             Self::NoParameters => write!(f, "fault: no parameter block loaded"),
             Self::SpeedExceeded { strut, mm_per_s } => {
                 write!(f, "fault: strut {strut} commanded at {mm_per_s} mm/s, above its speed limit")
+            }
+            Self::AccelerationExceeded { strut, mm_per_s2 } => {
+                write!(f, "fault: strut {strut} commanded at {mm_per_s2} mm/s², above its acceleration limit")
             }
         }
     }
@@ -86,8 +105,14 @@ pub struct Controller<const Q: usize> {
     /// Forward kinematics' state between ticks; started afresh after a load or a reset.
     tracker: Option<PoseTracker<f32>>,
     last_command: Option<StrutCommand<f32>>,
+    /// The sensor commands of the last [`KEPT`] ticks, a ring whose newest is at `newest`;
+    /// `None` until the first tick, which starts it from the command at the held target
+    /// (at rest).
+    history: Option<[[f32; 6]; KEPT]>,
+    newest: usize,
     ticks: u64,
     max_strut_speed_mm_s: Option<f32>,
+    max_strut_acceleration_mm_s2: Option<f32>,
 }
 
 impl<const Q: usize> Controller<Q> {
@@ -102,8 +127,11 @@ impl<const Q: usize> Controller<Q> {
             measured: home,
             tracker: None,
             last_command: None,
+            history: None,
+            newest: 0,
             ticks: 0,
             max_strut_speed_mm_s: None,
+            max_strut_acceleration_mm_s2: None,
         }
     }
 
@@ -111,6 +139,12 @@ impl<const Q: usize> Controller<Q> {
     /// command beyond it faults. `None` (the default) checks nothing.
     pub fn set_max_strut_speed(&mut self, mm_per_s: Option<f32>) {
         self.max_strut_speed_mm_s = mm_per_s;
+    }
+
+    /// Limits every strut's commanded acceleration (the change of its speed from tick to
+    /// tick, sensor mm/s²); a command beyond it faults. `None` (the default) checks nothing.
+    pub fn set_max_strut_acceleration(&mut self, mm_per_s2: Option<f32>) {
+        self.max_strut_acceleration_mm_s2 = mm_per_s2;
     }
 
     /// Loads a parameter block. A block that is refused leaves the controller with its last
@@ -122,6 +156,7 @@ impl<const Q: usize> Controller<Q> {
         let block = ParameterBlock::decode(bytes)?;
         self.params = Some(block);
         self.tracker = None;
+        self.history = None;
         if self.state == State::Unconfigured {
             self.state = State::Ready;
         }
@@ -160,28 +195,46 @@ impl<const Q: usize> Controller<Q> {
         self.last_command.as_ref()
     }
 
-    /// Clears a fault and the queue; the controller holds position.
+    /// Clears a fault and the queue; the controller holds position (at rest at its last
+    /// command).
     pub fn reset(&mut self) {
         self.queue.clear();
         self.tracker = None;
+        self.history = self.last_command.map(|c| [c.sensor_mm; KEPT]);
         self.state = if self.params.is_some() { State::Ready } else { State::Unconfigured };
     }
 
-    /// The strut command for the next target (the queue's head, or the last target held).
+    /// The strut command for the next target (the queue's head, or the last target held),
+    /// checked against the speed and acceleration limits from the last two commands (the
+    /// first tick's from the command at the held target, at rest).
     ///
     /// # Errors
     /// The fault, which also stops the controller.
     pub fn command(&mut self, temperatures_c: &[f32; 6]) -> Result<StrutCommand<f32>, Fault> {
         let params = self.ready()?;
         let target = self.queue.front().copied().unwrap_or(self.target);
-        match params.correction.command(&params.hexapod, &target, temperatures_c) {
+        let started = match self.history {
+            Some(_) => Ok(None),
+            None => params.correction.command(&params.hexapod, &self.target, temperatures_c).map(Some),
+        };
+        let result = params.correction.command(&params.hexapod, &target, temperatures_c);
+        match started {
+            Ok(Some(held)) => self.history = Some([held.sensor_mm; KEPT]),
+            Ok(None) => {}
+            Err(e) => return Err(self.fault(Fault::Correction(e))),
+        }
+        match result {
             Ok(cmd) => {
-                if let Some(fault) = self.speed_fault(&cmd) {
+                if let Some(fault) = self.limit_fault(&cmd) {
                     return Err(self.fault(fault));
                 }
                 self.queue.pop_front();
                 self.target = target;
                 self.last_command = Some(cmd);
+                self.newest = (self.newest + 1) % KEPT;
+                if let Some(slot) = self.history.as_mut().and_then(|h| h.get_mut(self.newest)) {
+                    *slot = cmd.sensor_mm;
+                }
                 Ok(cmd)
             }
             Err(e) => Err(self.fault(Fault::Correction(e))),
@@ -214,14 +267,29 @@ impl<const Q: usize> Controller<Q> {
         Ok(Tick { index: self.ticks, target: self.target, command, measured: pose, fk_iterations })
     }
 
-    /// The first strut whose command moves faster than the limit from the last command.
-    fn speed_fault(&self, cmd: &StrutCommand<f32>) -> Option<Fault> {
-        let (limit, last) = (self.max_strut_speed_mm_s?, self.last_command.as_ref()?);
+    /// The first strut whose command moves faster than the speed limit from the last
+    /// command, or whose speed over [`ACCELERATION_BASELINE_TICKS`] changes faster than the
+    /// acceleration limit (from the commands m and 2m ticks before).
+    fn limit_fault(&self, cmd: &StrutCommand<f32>) -> Option<Fault> {
+        const M: usize = ACCELERATION_BASELINE_TICKS;
+        let history = self.history.as_ref()?;
+        let back = |ticks: usize| history.get((self.newest + KEPT - ticks) % KEPT);
+        let (last, mid, first) = (back(0)?, back(M - 1)?, back(2 * M - 1)?);
         let rate = SERVO_RATE_HZ as f32;
-        cmd.sensor_mm.iter().zip(&last.sensor_mm).enumerate().find_map(|(strut, (now, before))| {
-            let mm_per_s = (now - before).abs() * rate;
-            (mm_per_s > limit).then_some(Fault::SpeedExceeded { strut, mm_per_s })
-        })
+        let per_baseline = rate * rate / (M * M) as f32;
+        let speed = self.max_strut_speed_mm_s.unwrap_or(f32::INFINITY);
+        let acceleration = self.max_strut_acceleration_mm_s2.unwrap_or(f32::INFINITY);
+        for (strut, (((now, l), m), f)) in cmd.sensor_mm.iter().zip(last).zip(mid).zip(first).enumerate() {
+            let mm_per_s = (now - l).abs() * rate;
+            if !(mm_per_s <= speed) {
+                return Some(Fault::SpeedExceeded { strut, mm_per_s });
+            }
+            let mm_per_s2 = ((now - m) - (m - f)).abs() * per_baseline;
+            if !(mm_per_s2 <= acceleration) {
+                return Some(Fault::AccelerationExceeded { strut, mm_per_s2 });
+            }
+        }
+        None
     }
 
     fn ready(&self) -> Result<&ParameterBlock, Fault> {

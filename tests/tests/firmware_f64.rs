@@ -6,8 +6,8 @@
 
 use hexcal_core::correction::StrutCorrection;
 use hexcal_core::nominal;
-use hexcal_firmware_sim::gcode::{Interpreter, Segment};
-use hexcal_firmware_sim::interpolate::{pose_at, ticks};
+use hexcal_firmware_sim::gcode::Interpreter;
+use hexcal_firmware_sim::interpolate::{pose_at, profile};
 
 const PROGRAM: &str = "\
 G21 G90 G17
@@ -45,21 +45,20 @@ fn the_f64_tick_matches_an_independent_computation() {
     let mut interpreter = Interpreter::new([0.0, 0.0, 400.0, 0.0, 0.0, 0.0]);
     let (mut worst, mut count) = (0.0_f64, 0u64);
     for (i, line) in PROGRAM.lines().enumerate() {
-        let Some(seg) = interpreter.read(i + 1, line).unwrap() else { continue };
-        if seg == Segment::End {
-            break;
-        }
-        let n = ticks(&seg, 1000);
-        for k in 1..=n {
-            let pose = pose_at::<f64>(&seg, k, n).unwrap();
-            let p = pose.position_mm();
-            let (a, b, c) = pose.abc_rad();
-            let want = lengths(&hex, [p.x, p.y, p.z, a.to_degrees(), b.to_degrees(), c.to_degrees()]);
-            let got = correction.command(&hex, &pose, &[20.0; 6]).unwrap().lengths_mm;
-            for (g, w) in got.iter().zip(&want) {
-                worst = worst.max((g - w).abs());
+        let block = interpreter.read(i + 1, line).unwrap();
+        for seg in block.segments() {
+            let profile = profile(&seg, 1000).unwrap();
+            for k in 1..=profile.ticks() {
+                let pose = pose_at::<f64>(&seg, &profile, k).unwrap();
+                let p = pose.position_mm();
+                let (a, b, c) = pose.abc_rad();
+                let want = lengths(&hex, [p.x, p.y, p.z, a.to_degrees(), b.to_degrees(), c.to_degrees()]);
+                let got = correction.command(&hex, &pose, &[20.0; 6]).unwrap().lengths_mm;
+                for (g, w) in got.iter().zip(&want) {
+                    worst = worst.max((g - w).abs());
+                }
+                count += 1;
             }
-            count += 1;
         }
     }
     println!("{count} ticks: largest f64 difference {worst:e} mm");

@@ -15,8 +15,8 @@ use core::panic::PanicInfo;
 use hexcal_core::correction::StrutCorrection;
 use hexcal_core::nominal;
 use hexcal_firmware_sim::controller::SERVO_RATE_HZ;
-use hexcal_firmware_sim::gcode::{Interpreter, Segment};
-use hexcal_firmware_sim::interpolate::{pose_at, ticks};
+use hexcal_firmware_sim::gcode::Interpreter;
+use hexcal_firmware_sim::interpolate::{pose_at, profile};
 use hexcal_firmware_sim::{Controller, ParameterBlock};
 
 #[link(name = "c")]
@@ -32,7 +32,8 @@ fn panic(_: &PanicInfo<'_>) -> ! {
 pub extern "C" fn rust_eh_personality() {}
 
 /// The built-in program: a move out, a full 150 mm circle, an orientation change, a dwell and
-/// home again (the G-code subset of `hexcal_firmware_sim::gcode`).
+/// home again (the G-code subset of `hexcal_firmware_sim::gcode`), at feeds within the
+/// struts' limits (the image runs the nominal profiles).
 const PROGRAM: &str = "\
 G21 G90 G17 (built-in program)
 G0 X0 Y0 Z400
@@ -54,14 +55,16 @@ fn run() -> Option<()> {
     controller.load_parameters(&bytes).ok()?;
     let mut interpreter = Interpreter::new([0.0, 0.0, 400.0, 0.0, 0.0, 0.0]);
     for (i, line) in PROGRAM.lines().enumerate() {
-        let Some(seg) = interpreter.read(i + 1, line).ok()? else { continue };
-        if seg == Segment::End {
-            return Some(());
+        let block = interpreter.read(i + 1, line).ok()?;
+        for seg in block.segments() {
+            let profile = profile(&seg, SERVO_RATE_HZ).ok()?;
+            for k in 1..=profile.ticks() {
+                controller.enqueue(pose_at::<f32>(&seg, &profile, k).ok()?).ok()?;
+                controller.tick(&[20.0; 6], |cmd| cmd.sensor_mm).ok()?;
+            }
         }
-        let n = ticks(&seg, SERVO_RATE_HZ);
-        for k in 1..=n {
-            controller.enqueue(pose_at::<f32>(&seg, k, n).ok()?).ok()?;
-            controller.tick(&[20.0; 6], |cmd| cmd.sensor_mm).ok()?;
+        if block.ends {
+            return Some(());
         }
     }
     None

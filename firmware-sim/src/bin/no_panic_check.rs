@@ -8,6 +8,7 @@ use hexcal_core::correction::StrutCorrection;
 use hexcal_core::nominal;
 use hexcal_firmware_sim::checked;
 use hexcal_firmware_sim::gcode::Interpreter;
+use hexcal_firmware_sim::interpolate::Limits;
 use hexcal_firmware_sim::{Controller, ParameterBlock};
 
 fn main() {
@@ -32,9 +33,18 @@ fn main() {
     let loaded = controller.load_parameters(&block).is_ok();
     let ticked = checked::tick(&mut controller, &[20.0; 6]);
     let mut interpreter = Interpreter::new([0.0, 0.0, 400.0, 0.0, 0.0, 0.0]);
-    let line = checked::read_line(&mut interpreter, 1, black_box("G1 X10 F1000"));
-    let target = match line {
-        Ok(Some(seg)) => checked::pose_at(&seg, 1, checked::ticks(&seg)).is_ok(),
+    let line = checked::read_line(&mut interpreter, 1, black_box("G1 X10 A5 F1000"));
+    let hex64 = nominal::hexapod::<f64>();
+    let limits = Limits { max_strut_speed_mm_s: 200.0, max_strut_acceleration_mm_s2: 2000.0 };
+    let start = hexcal_core::kinematics::strut_lengths_mm(&hex64, &nominal::home_pose());
+    let target = match line.map(|b| b.motion) {
+        Ok(Some(seg)) => {
+            let planned = checked::plan(&seg, &hex64, black_box(&limits), &[start, start]).is_ok();
+            match checked::profile(&seg) {
+                Ok(p) => planned && checked::pose_at(&seg, &p, 1).is_ok(),
+                Err(_) => false,
+            }
+        }
         _ => false,
     };
     println!(

@@ -23,28 +23,41 @@ with the f64 model.
 
 usage: firmware-sim [--help]
        firmware-sim --block machine.blk --program FILE.ngc [--drift C_PER_MIN] [--max-strut-speed MM_S]
+                    [--max-strut-acceleration MM_S2]
 
 Without options it drives the built-in machine around a 150 mm ball-bar circle (XY plane,
 home height, 2000 mm/min) and prints the largest strut-length and pose differences.
 With --block and --program it loads the parameter block (hexcal export block, hexcal
 calibrate's machine.blk) and runs the G-code program (the subset of docs/FIRMWARE.md: G0 G1
-G2 G3 G4 G17 G18 G19 G20 G21 G90 G94, X Y Z A B C I J K F P, M0 M1 M2 M30) through the
-controller: bounded queue, interpolation per tick, strut-length correction at the scripted
-strut temperature (20 °C rising by --drift °C per minute, default 0), stroke and speed checks
-(--max-strut-speed, default 200 mm/s); it prints the largest f32 − f64 strut command. A line
-outside the subset or a controller fault stops it with the line named.";
+G2 G3 G4 G17 G18 G19 G20 G21 G90 G94, X Y Z A B C I J K R F P, M0 M1 M2 M30) through the
+controller: the whole program read and planned first (every segment within the struts'
+speed and acceleration limits, slowed as a whole where it would exceed one, and the slowing
+reported; at most 2^24 ticks), then bounded queue, interpolation per tick, strut-length
+correction at the scripted strut temperature (20 °C rising by --drift °C per minute, default
+0), stroke, speed and acceleration checks (--max-strut-speed, default 200 mm/s;
+--max-strut-acceleration, default 2000 mm/s²); it prints the largest f32 − f64 strut
+command. A line outside the subset, a program refused by its plan or a controller fault
+stops it with the line named.";
 
 /// What the command line asks for.
 #[derive(Debug, PartialEq)]
 enum Mode {
     Help,
     BallBar,
-    Program { block: String, program: String, drift: f64, speed: f32 },
+    Program { block: String, program: String, drift: f64, speed: f32, acceleration: f32 },
+}
+
+/// A positive, finite number for `name`.
+fn positive(name: &str, v: &str) -> Result<f32, String> {
+    v.parse::<f32>()
+        .ok()
+        .filter(|s| s.is_finite() && *s > 0.0)
+        .ok_or(format!("firmware-sim: {name} `{v}` is not a positive number"))
 }
 
 /// The mode, or a message naming the argument at fault.
 fn parse_args(args: impl Iterator<Item = String>) -> Result<Mode, String> {
-    let (mut block, mut program, mut drift, mut speed) = (None, None, None, None);
+    let (mut block, mut program, mut drift, mut speed, mut acceleration) = (None, None, None, None, None);
     let mut args = args.peekable();
     while let Some(arg) = args.next() {
         let mut value = |name: &str| args.next().ok_or(format!("firmware-sim: {name} needs a value"));
@@ -61,29 +74,34 @@ fn parse_args(args: impl Iterator<Item = String>) -> Result<Mode, String> {
                         .ok_or(format!("firmware-sim: --drift `{v}` is not a number"))?,
                 );
             }
-            "--max-strut-speed" => {
-                let v = value("--max-strut-speed")?;
-                speed = Some(
-                    v.parse::<f32>()
-                        .ok()
-                        .filter(|s| s.is_finite() && *s > 0.0)
-                        .ok_or(format!("firmware-sim: --max-strut-speed `{v}` is not a positive speed"))?,
-                );
+            "--max-strut-speed" => speed = Some(positive("--max-strut-speed", &value("--max-strut-speed")?)?),
+            "--max-strut-acceleration" => {
+                acceleration = Some(positive("--max-strut-acceleration", &value("--max-strut-acceleration")?)?);
             }
             other => return Err(format!("firmware-sim: unknown argument `{other}`")),
         }
     }
     match (block, program) {
-        (None, None) if drift.is_none() && speed.is_none() => Ok(Mode::BallBar),
-        (Some(block), Some(program)) => {
-            Ok(Mode::Program { block, program, drift: drift.unwrap_or(0.0), speed: speed.unwrap_or(200.0) })
-        }
-        _ => Err("firmware-sim: --block and --program go together (and --drift, --max-strut-speed with them)".into()),
+        (None, None) if drift.is_none() && speed.is_none() && acceleration.is_none() => Ok(Mode::BallBar),
+        (Some(block), Some(program)) => Ok(Mode::Program {
+            block,
+            program,
+            drift: drift.unwrap_or(0.0),
+            speed: speed.unwrap_or(200.0),
+            acceleration: acceleration.unwrap_or(2000.0),
+        }),
+        _ => Err("firmware-sim: --block and --program go together (and --drift, --max-strut-speed, \
+                  --max-strut-acceleration with them)"
+            .into()),
     }
 }
 
-fn run_program(block: &str, program_path: &str, drift: f64, speed: f32) -> ExitCode {
-    let settings = program::Settings { drift_c_per_min: drift, max_strut_speed_mm_s: speed };
+fn run_program(block: &str, program_path: &str, drift: f64, speed: f32, acceleration: f32) -> ExitCode {
+    let settings = program::Settings {
+        drift_c_per_min: drift,
+        max_strut_speed_mm_s: speed,
+        max_strut_acceleration_mm_s2: acceleration,
+    };
     match program::run(block, program_path, &settings) {
         Ok(r) => {
             println!(
@@ -97,7 +115,19 @@ fn run_program(block: &str, program_path: &str, drift: f64, speed: f32) -> ExitC
                 r.worst_length_mm.0 * 1e3,
                 r.worst_length_mm.1
             );
-            println!("fastest strut command: {:.1} mm/s (limit {speed} mm/s)", r.fastest_mm_s);
+            println!(
+                "fastest strut command: {:.1} mm/s (planned {:.1}; limit {speed} mm/s)",
+                r.fastest_mm_s, r.planned.0
+            );
+            println!(
+                "largest strut acceleration: {:.0} mm/s² over 8 ticks (planned {:.0} over one; limit {acceleration} mm/s²)",
+                r.fastest_mm_s2, r.planned.1
+            );
+            println!(
+                "largest f32 − f64 strut acceleration over one tick: {:.0} mm/s² (strut length {:.0} mm)",
+                r.acceleration_rounding.0, r.acceleration_rounding.1
+            );
+            print_slowed(&r.slowed);
             println!("largest forward-kinematics iterations per tick (warm start): {}", r.worst_iterations);
             ExitCode::SUCCESS
         }
@@ -108,6 +138,22 @@ fn run_program(block: &str, program_path: &str, drift: f64, speed: f32) -> ExitC
     }
 }
 
+/// The segments the struts' limits slowed (the first ten, then a count).
+fn print_slowed(slowed: &[program::Slowed]) {
+    use hexcal_firmware_sim::interpolate::Limit;
+    println!("segments slowed by the struts' limits: {}", slowed.len());
+    for s in slowed.iter().take(10) {
+        let (what, strut) = match s.limit {
+            Limit::Speed { strut } => ("speed", strut),
+            Limit::Acceleration { strut } => ("acceleration", strut),
+        };
+        println!("  line {}: slowed to {:.3} % of its programmed feed by strut {strut}'s {what} limit", s.line, s.slowdown * 100.0);
+    }
+    if slowed.len() > 10 {
+        println!("  … and {} more", slowed.len() - 10);
+    }
+}
+
 fn main() -> ExitCode {
     match parse_args(std::env::args().skip(1)) {
         Ok(Mode::BallBar) => {}
@@ -115,7 +161,9 @@ fn main() -> ExitCode {
             println!("{USAGE}");
             return ExitCode::SUCCESS;
         }
-        Ok(Mode::Program { block, program, drift, speed }) => return run_program(&block, &program, drift, speed),
+        Ok(Mode::Program { block, program, drift, speed, acceleration }) => {
+            return run_program(&block, &program, drift, speed, acceleration);
+        }
         Err(e) => {
             eprintln!("{e}\n\n{USAGE}");
             return ExitCode::from(2);
@@ -199,9 +247,14 @@ mod tests {
         assert!(args(&["--frobnicate"]).unwrap_err().contains("unknown argument `--frobnicate`"));
         assert!(args(&["--block", "a", "--program", "b", "--drift", "x"]).unwrap_err().contains("not a number"));
         assert!(args(&["--block", "a", "--program", "b", "--max-strut-speed", "0"]).unwrap_err().contains("positive"));
+        assert!(
+            args(&["--block", "a", "--program", "b", "--max-strut-acceleration", "-1"])
+                .unwrap_err()
+                .contains("--max-strut-acceleration `-1` is not a positive number")
+        );
         assert_eq!(
-            args(&["--block", "a", "--program", "b", "--drift", "0.5"]),
-            Ok(Mode::Program { block: "a".into(), program: "b".into(), drift: 0.5, speed: 200.0 })
+            args(&["--block", "a", "--program", "b", "--drift", "0.5", "--max-strut-acceleration", "500"]),
+            Ok(Mode::Program { block: "a".into(), program: "b".into(), drift: 0.5, speed: 200.0, acceleration: 500.0 })
         );
     }
 }
