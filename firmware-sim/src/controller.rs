@@ -399,6 +399,46 @@ mod tests {
     }
 
     #[test]
+    fn the_first_tick_is_checked_from_the_held_target() {
+        // No tick before: 1 mm in the very first tick is still 1000 mm/s.
+        let mut c = controller();
+        c.set_max_strut_speed(Some(100.0));
+        c.enqueue(Pose::from_xyz_abc_deg(0.0, 0.0, 401.0, 0.0, 0.0, 0.0).unwrap()).unwrap();
+        let err = c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap_err();
+        assert!(matches!(err, Fault::SpeedExceeded { mm_per_s, .. } if mm_per_s > 500.0), "{err:?}");
+    }
+
+    #[test]
+    fn a_speed_change_faster_than_the_limit_faults() {
+        let mut c = controller();
+        c.set_max_strut_acceleration(Some(1000.0));
+        // 20 µm a tick from rest: 20 mm/s reached in one tick. Over the 8-tick baseline the
+        // speed change shows as (s_k − 2·s_(k−8) + s_(k−16)) · 1e6 / 64, which reaches the
+        // limit within the first 8 ticks (the struts take 0.5–0.9 of the Z travel).
+        let mut fault = None;
+        for k in 1..=16 {
+            let z = 400.0 + 0.02 * k as f32;
+            c.enqueue(Pose::from_xyz_abc_deg(0.0, 0.0, z, 0.0, 0.0, 0.0).unwrap()).unwrap();
+            if let Err(e) = c.tick(&[20.0; 6], |cmd| cmd.sensor_mm) {
+                fault = Some((k, e));
+                break;
+            }
+        }
+        let (k, e) = fault.expect("the acceleration check never faulted");
+        assert!(matches!(e, Fault::AccelerationExceeded { mm_per_s2, .. } if mm_per_s2 > 1000.0), "{e:?}");
+        assert!(k <= 8, "{k}");
+        // A ramp within the limit runs: 500 mm/s² from rest for 100 ticks.
+        let mut c = controller();
+        c.set_max_strut_acceleration(Some(1000.0));
+        for k in 1..=100u32 {
+            let t = k as f32 / 1000.0;
+            let z = 400.0 + 0.5 * 500.0 * t * t;
+            c.enqueue(Pose::from_xyz_abc_deg(0.0, 0.0, z, 0.0, 0.0, 0.0).unwrap()).unwrap();
+            c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap();
+        }
+    }
+
+    #[test]
     fn no_parameters_is_a_fault() {
         let mut c: Controller<4> = Controller::new(nominal::home_pose());
         assert_eq!(c.tick(&[20.0; 6], |cmd| cmd.sensor_mm).unwrap_err(), Fault::NoParameters);

@@ -15,7 +15,10 @@ fn temp(name: &str) -> std::path::PathBuf {
 }
 
 fn block() -> std::path::PathBuf {
-    let path = temp("machine.blk");
+    // One file per call: the tests run at once and must not read a block half written.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = temp(&format!("machine{call}.blk"));
     let b = ParameterBlock {
         hexapod: nominal::hexapod::<f32>(),
         correction: StrutCorrection::ideal(nominal::stroke()).unwrap(),
@@ -65,10 +68,13 @@ M30
 fn bad_programs_and_faults_name_their_line() {
     let (ok, _, err) = run("G1 X10 F100\nG1 Y10\nG7 X1\n");
     assert!(!ok && err.contains("line 3: G7 is not in the supported subset"), "{err}");
-    let (ok, _, err) = run("G1 X0 Y0 Z400 F100\nG0 Z1200\n");
+    // A target outside a stroke is found by the plan, before the first tick.
+    let (ok, out, err) = run("G1 X0 Y0 Z400 F100\nG0 Z1200\n");
     assert!(!ok && err.contains("line 2, tick") && err.contains("outside its stroke"), "{err}");
-    let (ok, _, err) = run("G1 Z450 F90000\n");
-    assert!(!ok && err.contains("line 1, tick") && err.contains("above its speed limit"), "{err}");
+    assert!(err.contains("refused before the first tick") && out.is_empty(), "{err}");
+    // A feed beyond the struts' speed is slowed to it and reported.
+    let (ok, out, err) = run("G1 Z600 F90000\n");
+    assert!(ok && out.contains("line 1: slowed to") && out.contains("speed limit"), "{out}{err}");
     let out = Command::new(env!("CARGO_BIN_EXE_firmware-sim"))
         .args(["--block", "/nonexistent.blk", "--program", "/dev/null"])
         .output()

@@ -19,7 +19,7 @@ pub use plan::{Limit, Limits, PlanError, Planned, plan};
 /// start, down to rest at its end).
 pub const PATH_ACCELERATION_MM_S2: f64 = 1000.0;
 /// Acceleration of a rotation alone, degrees per s² of the combined rotation.
-pub const ROTATION_ACCELERATION_DEG_S2: f64 = 500.0;
+pub const ROTATION_ACCELERATION_DEG_S2: f64 = 200.0;
 /// The longest program the controller runs, servo ticks (2²⁴: 4 h 40 min at 1 kHz). Within
 /// it, tick indices are exact in f32. Longer programs are refused before their first tick.
 pub const MAX_PROGRAM_TICKS: u64 = 1 << 24;
