@@ -18,8 +18,9 @@ pub const SERVO_RATE_HZ: u32 = 1000;
 /// over 8 ticks it is 64 times smaller (docs/FIRMWARE.md).
 pub const ACCELERATION_BASELINE_TICKS: usize = 8;
 
-/// The sensor commands the checks keep: the last 2m + 1.
-const KEPT: usize = 2 * ACCELERATION_BASELINE_TICKS + 1;
+/// The sensor commands the checks keep: the last 2m (a power of two, indexed by a mask).
+const KEPT: usize = 2 * ACCELERATION_BASELINE_TICKS;
+const _: () = assert!(KEPT.is_power_of_two());
 
 /// Why the controller stopped moving. It holds its last command until [`Controller::reset`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -106,9 +107,10 @@ pub struct Controller<const Q: usize> {
     tracker: Option<PoseTracker<f32>>,
     last_command: Option<StrutCommand<f32>>,
     /// The sensor commands of the last [`KEPT`] ticks, a ring whose newest is at `newest`;
-    /// `None` until the first tick, which starts it from the command at the held target
+    /// started (`history_started`) on the first tick from the command at the held target
     /// (at rest).
-    history: Option<[[f32; 6]; KEPT]>,
+    history: [[f32; 6]; KEPT],
+    history_started: bool,
     newest: usize,
     ticks: u64,
     max_strut_speed_mm_s: Option<f32>,
@@ -127,7 +129,8 @@ impl<const Q: usize> Controller<Q> {
             measured: home,
             tracker: None,
             last_command: None,
-            history: None,
+            history: [[0.0; 6]; KEPT],
+            history_started: false,
             newest: 0,
             ticks: 0,
             max_strut_speed_mm_s: None,
@@ -156,7 +159,7 @@ impl<const Q: usize> Controller<Q> {
         let block = ParameterBlock::decode(bytes)?;
         self.params = Some(block);
         self.tracker = None;
-        self.history = None;
+        self.history_started = false;
         if self.state == State::Unconfigured {
             self.state = State::Ready;
         }
@@ -200,7 +203,9 @@ impl<const Q: usize> Controller<Q> {
     pub fn reset(&mut self) {
         self.queue.clear();
         self.tracker = None;
-        self.history = self.last_command.map(|c| [c.sensor_mm; KEPT]);
+        if let Some(c) = self.last_command {
+            self.history = [c.sensor_mm; KEPT];
+        }
         self.state = if self.params.is_some() { State::Ready } else { State::Unconfigured };
     }
 
@@ -211,19 +216,12 @@ impl<const Q: usize> Controller<Q> {
     /// # Errors
     /// The fault, which also stops the controller.
     pub fn command(&mut self, temperatures_c: &[f32; 6]) -> Result<StrutCommand<f32>, Fault> {
+        if !self.history_started {
+            self.start_history(temperatures_c)?;
+        }
         let params = self.ready()?;
         let target = self.queue.front().copied().unwrap_or(self.target);
-        let started = match self.history {
-            Some(_) => Ok(None),
-            None => params.correction.command(&params.hexapod, &self.target, temperatures_c).map(Some),
-        };
-        let result = params.correction.command(&params.hexapod, &target, temperatures_c);
-        match started {
-            Ok(Some(held)) => self.history = Some([held.sensor_mm; KEPT]),
-            Ok(None) => {}
-            Err(e) => return Err(self.fault(Fault::Correction(e))),
-        }
-        match result {
+        match params.correction.command(&params.hexapod, &target, temperatures_c) {
             Ok(cmd) => {
                 if let Some(fault) = self.limit_fault(&cmd) {
                     return Err(self.fault(fault));
@@ -231,8 +229,8 @@ impl<const Q: usize> Controller<Q> {
                 self.queue.pop_front();
                 self.target = target;
                 self.last_command = Some(cmd);
-                self.newest = (self.newest + 1) % KEPT;
-                if let Some(slot) = self.history.as_mut().and_then(|h| h.get_mut(self.newest)) {
+                self.newest = (self.newest + 1) & (KEPT - 1);
+                if let Some(slot) = self.history.get_mut(self.newest) {
                     *slot = cmd.sensor_mm;
                 }
                 Ok(cmd)
@@ -267,13 +265,27 @@ impl<const Q: usize> Controller<Q> {
         Ok(Tick { index: self.ticks, target: self.target, command, measured: pose, fk_iterations })
     }
 
+    /// Starts the checks' history at rest at the held target. Kept out of line: once after
+    /// a start or a load.
+    #[inline(never)]
+    fn start_history(&mut self, temperatures_c: &[f32; 6]) -> Result<(), Fault> {
+        let params = self.ready()?;
+        match params.correction.command(&params.hexapod, &self.target, temperatures_c) {
+            Ok(held) => {
+                self.history = [held.sensor_mm; KEPT];
+                self.history_started = true;
+                Ok(())
+            }
+            Err(e) => Err(self.fault(Fault::Correction(e))),
+        }
+    }
+
     /// The first strut whose command moves faster than the speed limit from the last
     /// command, or whose speed over [`ACCELERATION_BASELINE_TICKS`] changes faster than the
     /// acceleration limit (from the commands m and 2m ticks before).
     fn limit_fault(&self, cmd: &StrutCommand<f32>) -> Option<Fault> {
         const M: usize = ACCELERATION_BASELINE_TICKS;
-        let history = self.history.as_ref()?;
-        let back = |ticks: usize| history.get((self.newest + KEPT - ticks) % KEPT);
+        let back = |ticks: usize| self.history.get((self.newest + KEPT - ticks) & (KEPT - 1));
         let (last, mid, first) = (back(0)?, back(M - 1)?, back(2 * M - 1)?);
         let rate = SERVO_RATE_HZ as f32;
         let per_baseline = rate * rate / (M * M) as f32;

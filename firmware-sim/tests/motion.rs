@@ -54,7 +54,10 @@ impl Out {
 }
 
 fn run(program: &str) -> Out {
-    let path = temp(&format!("p{:x}.ngc", program.bytes().fold(0u64, |h, b| h.wrapping_mul(31).wrapping_add(b.into()))));
+    // One file per call, as for the blocks.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = temp(&format!("p{call}.ngc"));
     std::fs::write(&path, program).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_firmware-sim"))
         .args(["--block", block().to_str().unwrap(), "--program", path.to_str().unwrap()])

@@ -28,7 +28,10 @@ fn block() -> std::path::PathBuf {
 }
 
 fn run(program: &str) -> (bool, String, String) {
-    let path = temp(&format!("p{}.ngc", program.len()));
+    // One file per call: the tests run at once.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = temp(&format!("p{call}.ngc"));
     std::fs::write(&path, program).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_firmware-sim"))
         .args(["--block", block().to_str().unwrap(), "--program", path.to_str().unwrap()])

@@ -58,10 +58,14 @@ fn moves_arcs_units_and_comments() {
 fn feed_is_along_xyz_or_in_degrees_of_the_combined_rotation() {
     // X Y Z and A move: F along XYZ (10 mm), the rotation coordinated with it.
     let s = run(&["G1 X10 A30 F100"]).unwrap();
-    assert!(matches!(s[0], Segment::Line { length, rotary: false, feed_per_min, .. } if length == 10.0 && feed_per_min == 100.0));
+    assert!(
+        matches!(s[0], Segment::Line { length, rotary: false, feed_per_min, .. } if length == 10.0 && feed_per_min == 100.0)
+    );
     // A and B alone: degrees per minute of √(ΔA² + ΔB²), not of the largest; G20 leaves it in degrees.
     let s = run(&["G20 G1 A30 B40 F100"]).unwrap();
-    assert!(matches!(s[0], Segment::Line { length, rotary: true, feed_per_min, .. } if length == 50.0 && feed_per_min == 100.0));
+    assert!(
+        matches!(s[0], Segment::Line { length, rotary: true, feed_per_min, .. } if length == 50.0 && feed_per_min == 100.0)
+    );
     // An XYZ change below LinuxCNC's CART_FUZZ (1e-8) is no XYZ motion.
     let mut i = Interpreter::new([1e-9, 0.0, 400.0, 0.0, 0.0, 0.0]);
     let b = i.read(1, "G1 X0 A60 F1000").unwrap();
@@ -103,7 +107,9 @@ fn full_circles_helices_and_the_radius_format() {
     let (s, _) = sweep(&["G1 X0 Y0 F1000", "G2 X10 Y0 R4.999"]);
     assert!((s + tau / 2.0).abs() < 1e-9, "{s}");
     let s = run(&["G1 X0 Y0 F1000", "G2 X10 Y0 R10"]).unwrap();
-    assert!(matches!(s[1], Segment::Arc { centre, .. } if (centre[0] - 5.0).abs() < 1e-12 && (centre[1] + 75f64.sqrt()).abs() < 1e-12));
+    assert!(
+        matches!(s[1], Segment::Arc { centre, .. } if (centre[0] - 5.0).abs() < 1e-12 && (centre[1] + 75f64.sqrt()).abs() < 1e-12)
+    );
 }
 
 #[test]

@@ -147,7 +147,11 @@ fn print_slowed(slowed: &[program::Slowed]) {
             Limit::Speed { strut } => ("speed", strut),
             Limit::Acceleration { strut } => ("acceleration", strut),
         };
-        println!("  line {}: slowed to {:.3} % of its programmed feed by strut {strut}'s {what} limit", s.line, s.slowdown * 100.0);
+        println!(
+            "  line {}: slowed to {:.3} % of its programmed feed by strut {strut}'s {what} limit",
+            s.line,
+            s.slowdown * 100.0
+        );
     }
     if slowed.len() > 10 {
         println!("  … and {} more", slowed.len() - 10);

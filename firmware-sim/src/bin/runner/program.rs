@@ -11,9 +11,7 @@ use hexcal_core::kinematics::forward;
 use hexcal_core::{Hexapod, Pose, nominal};
 use hexcal_firmware_sim::controller::{ACCELERATION_BASELINE_TICKS, SERVO_RATE_HZ};
 use hexcal_firmware_sim::gcode::{Interpreter, Segment};
-use hexcal_firmware_sim::interpolate::{
-    Limit, Limits, MAX_PROGRAM_TICKS, PlanError, Planned, plan, pose_at, profile,
-};
+use hexcal_firmware_sim::interpolate::{Limit, Limits, MAX_PROGRAM_TICKS, PlanError, Planned, plan, pose_at, profile};
 use hexcal_firmware_sim::{BLOCK_LEN, Controller, ParameterBlock};
 
 /// Largest program read, bytes.
