@@ -44,7 +44,8 @@ fn perfect_data_gives_every_parameter_to_rounding_in_f64() {
 fn the_papers_separate_joint_fits_also_recover_perfect_data() {
     use hexcal_core::calibration::{CalibrationOptions, JointFit, calibrate_with};
     let (data, input) = perfect();
-    let cal = calibrate_with(&input, &CalibrationOptions { joint_fit: JointFit::Separate }).unwrap();
+    let cal =
+        calibrate_with(&input, &CalibrationOptions { joint_fit: JointFit::Separate, ..Default::default() }).unwrap();
     let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.procedure.truth.hexapod.to_parameters());
     assert!(e <= 1e-9, "parameter {i}: {e:e}");
 }
@@ -197,7 +198,7 @@ fn perfect_data_calibrates_a_platform_above_machine() {
     assert_eq!(data.procedure.truth.hexapod.assembly(), hexcal_core::AssemblyMode::PlatformAboveBase);
     let input = data.input(&mut NoErrors);
     for options in [JointFit::Concentric, JointFit::Separate] {
-        let cal = calibrate_with(&input, &CalibrationOptions { joint_fit: options }).unwrap();
+        let cal = calibrate_with(&input, &CalibrationOptions { joint_fit: options, ..Default::default() }).unwrap();
         assert_eq!(cal.hexapod.assembly(), hexcal_core::AssemblyMode::PlatformAboveBase);
         let (i, e) = worst_error(&cal.hexapod.to_parameters(), &data.procedure.truth.hexapod.to_parameters());
         println!("platform above, {options:?}: largest parameter error {e:e} ({})", hexcal::machine::params::name(i));

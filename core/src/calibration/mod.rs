@@ -27,5 +27,6 @@ pub use input::{
 };
 pub use simultaneous::{MeasuredPose, SimultaneousCalibration, SimultaneousError, calibrate_simultaneous, start_of};
 pub use steps::{
-    Calibration, CalibrationError, CalibrationOptions, Diagnostics, JointFit, Step, calibrate, calibrate_with,
+    Calibration, CalibrationError, CalibrationOptions, Diagnostics, JointFit, SharedCentres, Step, calibrate,
+    calibrate_with,
 };

@@ -85,6 +85,12 @@ pub enum CalibrationError<T> {
     /// The recovered parameters do not form a valid hexapod, or the home measurements put
     /// the platform joints in the base joints' plane (no assembly mode).
     Parameters(HexapodError),
+    /// [`CalibrationOptions::shared`] pairs a joint with itself, with a joint out of range,
+    /// or with a joint that does not name it back.
+    UnpairedSharedCentre {
+        /// The step of the joint.
+        step: Step,
+    },
     /// A step's working list outgrew its fixed capacity. The input's own capacities bound
     /// every list the steps build, so this reports a broken invariant, not bad data.
     CapacityExceeded {
@@ -105,6 +111,9 @@ impl<T: fmt::Display> fmt::Display for CalibrationError<T> {
             Self::Frame { step, error } => write!(f, "{step}: {error}"),
             Self::Fit { step, error } => write!(f, "{step}: {error}"),
             Self::Parameters(e) => write!(f, "recovered parameters: {e}"),
+            Self::UnpairedSharedCentre { step } => {
+                write!(f, "{step}: a shared centre must pair two different joints, each naming the other")
+            }
             Self::CapacityExceeded { step, capacity } => {
                 write!(f, "{step}: more than {capacity} entries in a fixed-capacity list")
             }
@@ -193,11 +202,50 @@ pub enum JointFit {
     Separate,
 }
 
+/// Which joints the calibration fits as one shared centre: `base[i] == Some(j)` fits base
+/// joint i and base joint j as one centre to both struts' sweeps (and so for `platform`).
+/// `None` everywhere (the default) fits each strut's joints to its own sweep alone.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SharedCentres {
+    /// The base joint each base joint shares its centre with.
+    pub base: [Option<usize>; STRUTS],
+    /// The platform joint each platform joint shares its centre with.
+    pub platform: [Option<usize>; STRUTS],
+}
+
+impl SharedCentres {
+    /// The pairs a machine's own geometry shares ([`crate::hexapod::shared_centres`]): fit one
+    /// centre wherever the nominal model has one.
+    #[must_use]
+    pub fn of<T: Real>(nominal: &Hexapod<T>) -> Self {
+        let (base, platform) = crate::hexapod::shared_centres(nominal);
+        Self { base, platform }
+    }
+
+    /// The first strut whose pairing is not a pair: a partner out of range, the joint itself,
+    /// or a partner that does not name it back. `None` when every pairing is mutual.
+    #[must_use]
+    pub fn first_unpaired(&self) -> Option<(bool, usize)> {
+        for (is_base, partners) in [(true, &self.base), (false, &self.platform)] {
+            for (i, p) in partners.iter().enumerate() {
+                if let Some(j) = *p {
+                    if j == i || partners.get(j).copied().flatten() != Some(i) {
+                        return Some((is_base, i));
+                    }
+                }
+            }
+        }
+        None
+    }
+}
+
 /// Options of the calibration.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CalibrationOptions {
     /// How joint centres are fitted.
     pub joint_fit: JointFit,
+    /// Joints fitted as one centre shared by two struts (none by default).
+    pub shared: SharedCentres,
 }
 
 /// Runs the sequential calibration (paper §3) on `input` with the default options.
@@ -216,6 +264,11 @@ pub fn calibrate_with<T: Real, const N: usize>(
     input: &CalibrationInput<T, N>,
     options: &CalibrationOptions,
 ) -> Result<Calibration<T>, T> {
+    if let Some((base, joint)) = options.shared.first_unpaired() {
+        let strut = joint as u8;
+        let step = if base { Step::BaseJoint(strut) } else { Step::PlatformJoint(strut) };
+        return Err(CalibrationError::UnpairedSharedCentre { step });
+    }
     let stations = tie_stations(input)?;
     let (m_t_r, table_plane, x_axis) = machine_frame_in_r(input, &stations)?;
     let mut base_joints_m = [Point3::origin(); STRUTS];
@@ -224,8 +277,8 @@ pub fn calibrate_with<T: Real, const N: usize>(
     // One sweep per strut: `input.sweeps`, `base_joints_m` and `platform_joints_pr` are all
     // [_; STRUTS], so the zip visits every strut.
     let slots = base_joints_m.iter_mut().zip(platform_joints_pr.iter_mut());
-    for (strut, (sweep, (b, p))) in input.sweeps.iter().zip(slots).enumerate() {
-        let joints = joint_centres(sweep, &stations, &m_t_r, strut as u8, options.joint_fit)?;
+    for (strut, (b, p)) in slots.enumerate() {
+        let joints = joint_centres(input, &stations, &m_t_r, strut, options)?;
         *b = joints.base_m;
         *p = joints.platform_pr;
         record_joint_diagnostics(&mut diag, strut, &joints);
@@ -301,21 +354,67 @@ struct JointResult<T: Real> {
     platform_radii_mm: [T; 2],
 }
 
-/// Step 2 for one strut: the strut gauge points in M and in each pose's PR, then one
-/// concentric fit about each joint.
+/// One strut's two gauge points at each sweep pose, in M and in that pose's PR; the first
+/// `count` of each set are valid.
+struct SweepPoints<T: Real, const N: usize> {
+    in_m: [[Point3<T>; N]; 2],
+    in_pr: [[Point3<T>; N]; 2],
+    count: usize,
+}
+
+/// Step 2 for one strut: one concentric fit about each joint, to the strut's own sweep or,
+/// for a joint `options.shared` pairs, to both struts' sweeps.
 fn joint_centres<T: Real, const N: usize>(
-    sweep: &Vec<SweepPose<T>, N>,
+    input: &CalibrationInput<T, N>,
     stations: &Stations<T>,
     m_t_r: &IsometryMatrix3<T>,
-    strut: u8,
-    how: JointFit,
+    strut: usize,
+    options: &CalibrationOptions,
 ) -> Result<JointResult<T>, T> {
-    let base_step = Step::BaseJoint(strut);
-    let plat_step = Step::PlatformJoint(strut);
+    let base_step = Step::BaseJoint(strut as u8);
+    let plat_step = Step::PlatformJoint(strut as u8);
+    let own = sweep_points(input, stations, m_t_r, strut)?;
+    let how = options.joint_fit;
+    let partner = |p: &[Option<usize>; STRUTS]| p.get(strut).copied().flatten();
+    let fit_err = |step| move |error| CalibrationError::Fit { step, error };
+    let (base, base_stats) = match partner(&options.shared.base) {
+        None => joint_fit(first(&own.in_m, own.count), how).map_err(fit_err(base_step))?,
+        Some(j) => {
+            let other = sweep_points(input, stations, m_t_r, j)?;
+            let sets = pair_sets(strut, j, (&own.in_m, own.count), (&other.in_m, other.count));
+            shared_fit(sets, strut < j, how).map_err(fit_err(base_step))?
+        }
+    };
+    let (plat, platform_stats) = match partner(&options.shared.platform) {
+        None => joint_fit(first(&own.in_pr, own.count), how).map_err(fit_err(plat_step))?,
+        Some(j) => {
+            let other = sweep_points(input, stations, m_t_r, j)?;
+            let sets = pair_sets(strut, j, (&own.in_pr, own.count), (&other.in_pr, other.count));
+            shared_fit(sets, strut < j, how).map_err(fit_err(plat_step))?
+        }
+    };
+    Ok(JointResult {
+        base_m: base.centre,
+        base_stats,
+        base_radii_mm: base.radii_mm,
+        platform_pr: plat.centre,
+        platform_stats,
+        platform_radii_mm: plat.radii_mm,
+    })
+}
+
+/// The strut gauge points of strut `strut`'s sweep in M and in each pose's PR.
+fn sweep_points<T: Real, const N: usize>(
+    input: &CalibrationInput<T, N>,
+    stations: &Stations<T>,
+    m_t_r: &IsometryMatrix3<T>,
+    strut: usize,
+) -> Result<SweepPoints<T, N>, T> {
+    let base_step = Step::BaseJoint(strut as u8);
+    let plat_step = Step::PlatformJoint(strut as u8);
+    let sweep: &[SweepPose<T>] = input.sweeps.get(strut).map_or(&[], |s| s.as_slice());
     // Fixed arrays filled in place (cheaper than pushes); `count` of each is valid.
-    let mut in_m = [[Point3::origin(); N]; 2];
-    let mut in_pr = [[Point3::origin(); N]; 2];
-    let mut count = 0;
+    let mut out = SweepPoints { in_m: [[Point3::origin(); N]; 2], in_pr: [[Point3::origin(); N]; 2], count: 0 };
     let mut station_frame: Option<(u8, IsometryMatrix3<T>)> = None;
     for (k, pose) in sweep.iter().enumerate() {
         // M T Meas for the station (computed once per station), and PR T Meas straight from
@@ -333,27 +432,65 @@ fn joint_centres<T: Real, const N: usize>(
         let pr_t_meas = frame_matrix_from_three_points(a, b, c)
             .map_err(|error| CalibrationError::Frame { step: plat_step, error })?
             .inverse();
-        for ((gauge, m_set), pr_set) in pose.strut_points.iter().zip(in_m.iter_mut()).zip(in_pr.iter_mut()) {
+        for ((gauge, m_set), pr_set) in pose.strut_points.iter().zip(out.in_m.iter_mut()).zip(out.in_pr.iter_mut()) {
             // The sweep holds at most N poses, so both slots exist.
             if let (Some(m), Some(pr)) = (m_set.get_mut(k), pr_set.get_mut(k)) {
                 *m = m_t_meas * gauge;
                 *pr = pr_t_meas * gauge;
             }
         }
-        count = k + 1;
+        out.count = k + 1;
     }
-    let (base, base_stats) =
-        joint_fit(first(&in_m, count), how).map_err(|error| CalibrationError::Fit { step: base_step, error })?;
-    let (plat, platform_stats) =
-        joint_fit(first(&in_pr, count), how).map_err(|error| CalibrationError::Fit { step: plat_step, error })?;
-    Ok(JointResult {
-        base_m: base.centre,
-        base_stats,
-        base_radii_mm: base.radii_mm,
-        platform_pr: plat.centre,
-        platform_stats,
-        platform_radii_mm: plat.radii_mm,
-    })
+    Ok(out)
+}
+
+/// The four gauge-point sets of a shared centre, the lower-numbered strut's first, so that
+/// both struts of a pair fit the same sets in the same order (one centre, bit for bit).
+fn pair_sets<'a, T: Real, const N: usize>(
+    strut: usize,
+    partner: usize,
+    own: (&'a [[Point3<T>; N]; 2], usize),
+    other: (&'a [[Point3<T>; N]; 2], usize),
+) -> [&'a [Point3<T>]; 4] {
+    let (lo, hi) = if strut < partner { (own, other) } else { (other, own) };
+    let [a, b] = first(lo.0, lo.1);
+    let [c, d] = first(hi.0, hi.1);
+    [a, b, c, d]
+}
+
+/// One centre fitted to both struts' gauge-point sets (`sets` as [`pair_sets`] orders them);
+/// the radii returned are this strut's own (the first two sets when `own_first`).
+fn shared_fit<T: Real>(
+    sets: [&[Point3<T>]; 4],
+    own_first: bool,
+    how: JointFit,
+) -> core::result::Result<(ConcentricSpheres<T, 2>, FitStats<T>), FitError<T>> {
+    let (centre, radii, stats) = match how {
+        JointFit::Concentric => {
+            let (fit, stats) = fit_concentric_spheres(&sets)?;
+            (fit.centre, fit.radii_mm, stats)
+        }
+        JointFit::Separate => {
+            let mut sum = Vector3::zeros();
+            let mut radii = [T::zero(); 4];
+            let mut stats = FitStats { points: 0, rms_mm: T::zero(), max_mm: T::zero(), iterations: 0 };
+            let mut sum_sq = T::zero();
+            for (set, r) in sets.iter().zip(radii.iter_mut()) {
+                let (sphere, q) = fit_sphere(set)?;
+                sum += sphere.centre.coords;
+                *r = sphere.radius_mm;
+                sum_sq += q.rms_mm * q.rms_mm * T::lit(q.points as f64);
+                stats.points += q.points;
+                stats.max_mm = stats.max_mm.max(q.max_mm);
+                stats.iterations = stats.iterations.max(q.iterations);
+            }
+            stats.rms_mm = (sum_sq / T::lit(stats.points.max(1) as f64)).sqrt();
+            (Point3::from(sum * T::lit(0.25)), radii, stats)
+        }
+    };
+    let [r0, r1, r2, r3] = radii;
+    let radii_mm = if own_first { [r0, r1] } else { [r2, r3] };
+    Ok((ConcentricSpheres { centre, radii_mm }, stats))
 }
 
 /// The first `count` points of each of the two sets.

@@ -16,8 +16,10 @@ use crate::real::Real;
 /// Number of struts of a 6-6 Stewart platform.
 pub const STRUTS: usize = 6;
 
-/// Smallest allowed separation between two joints of one body, relative to the size of the
-/// machine (the largest joint distance from its frame's origin, plus 1 mm).
+/// Two joints of one body closer than this, relative to the size of the machine (the largest
+/// joint distance from its frame's origin, plus 1 mm), share one centre: a pair of struts
+/// meeting at one point of the base or of the platform, as the 3-6, 6-3 and 3-3 layouts
+/// (and LinuxCNC's genhexkins sample) have.
 pub const MIN_JOINT_SEPARATION_RATIO: f64 = 1e-6;
 
 /// Why a set of kinematic parameters was refused by [`Hexapod::new`].
@@ -26,13 +28,20 @@ pub const MIN_JOINT_SEPARATION_RATIO: f64 = 1e-6;
 pub enum HexapodError {
     /// A parameter is NaN or infinite.
     NonFinite,
-    /// Two base joints (`base == true`) or two platform joints coincide.
-    CoincidentJoints {
+    /// Three or more joints of one body share a centre (base joints when `base`, else
+    /// platform joints): pairs may share one ([`MIN_JOINT_SEPARATION_RATIO`]), no more.
+    ThreeJointsAtOneCentre {
         /// `true` for base joints, `false` for platform joints.
         base: bool,
-        /// First joint index (0–5).
+        /// The lowest-numbered joint at the centre, then the next two found there (0–5).
+        joints: [usize; 3],
+    },
+    /// Two struts share both their base centre and their platform centre: they are one line,
+    /// and the Jacobian is singular at every pose.
+    DuplicateStrut {
+        /// First strut (0–5).
         first: usize,
-        /// Second joint index (0–5).
+        /// Second strut (0–5).
         second: usize,
     },
     /// An initial strut length is zero, negative, or too small to be a strut.
@@ -58,9 +67,15 @@ impl fmt::Display for HexapodError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             Self::NonFinite => write!(f, "a kinematic parameter is not finite"),
-            Self::CoincidentJoints { base, first, second } => {
-                write!(f, "{} joints {first} and {second} coincide", if base { "base" } else { "platform" })
-            }
+            Self::ThreeJointsAtOneCentre { base, joints: [a, b, c] } => write!(
+                f,
+                "{} joints {a}, {b} and {c} share one centre (joints may share a centre in pairs, no more)",
+                if base { "base" } else { "platform" }
+            ),
+            Self::DuplicateStrut { first, second } => write!(
+                f,
+                "struts {first} and {second} share both their base and their platform joint centres (one line: singular everywhere)"
+            ),
             Self::NonPositiveLength { strut } => {
                 write!(f, "initial length of strut {strut} is not positive")
             }
@@ -110,8 +125,9 @@ impl<T: Real> Hexapod<T> {
     ///
     /// # Errors
     /// [`HexapodError::NonFinite`] for a NaN or infinite value,
-    /// [`HexapodError::CoincidentJoints`] for two joints of one body closer than
-    /// [`MIN_JOINT_SEPARATION_RATIO`] of the machine's size,
+    /// [`HexapodError::ThreeJointsAtOneCentre`] for three joints of one body at one centre
+    /// (closer than [`MIN_JOINT_SEPARATION_RATIO`] of the machine's size; two may share one),
+    /// [`HexapodError::DuplicateStrut`] for two struts sharing both centres,
     /// [`HexapodError::NonPositiveLength`] for an initial length ≤ that same separation,
     /// [`HexapodError::DegenerateSpindleAxis`] for an axis that is zero or along PR's x, and
     /// [`HexapodError::SpindleAxisAgainstPrZ`] for an axis with no positive PR z component.
@@ -131,8 +147,9 @@ impl<T: Real> Hexapod<T> {
             return Err(HexapodError::NonFinite);
         }
         let min_sep = min_separation(&base_joints_m, &platform_joints_s);
-        check_distinct(&base_joints_m, min_sep, true)?;
-        check_distinct(&platform_joints_s, min_sep, false)?;
+        check_shared_centres(&base_joints_m, min_sep, true)?;
+        check_shared_centres(&platform_joints_s, min_sep, false)?;
+        check_no_duplicate_strut(&base_joints_m, &platform_joints_s, min_sep)?;
         if let Some(strut) = initial_lengths_mm.iter().position(|&l| l <= min_sep) {
             return Err(HexapodError::NonPositiveLength { strut });
         }
@@ -297,15 +314,55 @@ fn min_separation<T: Real>(base: &[Point3<T>], platform: &[Point3<T>]) -> T {
     (size + T::one()) * T::lit(MIN_JOINT_SEPARATION_RATIO)
 }
 
-fn check_distinct<T: Real>(joints: &[Point3<T>; STRUTS], min_sep: T, base: bool) -> Result<(), HexapodError> {
+/// Each joint shares its centre with at most one other joint of its body.
+fn check_shared_centres<T: Real>(joints: &[Point3<T>; STRUTS], min_sep: T, base: bool) -> Result<(), HexapodError> {
     for (first, a) in joints.iter().enumerate() {
-        for (second, b) in joints.iter().enumerate().skip(first + 1) {
-            if (a - b).norm() <= min_sep {
-                return Err(HexapodError::CoincidentJoints { base, first, second });
+        let mut at_centre = [first; 3];
+        let mut count = 1;
+        for (other, b) in joints.iter().enumerate() {
+            if other != first && (a - b).norm() <= min_sep {
+                if let Some(slot) = at_centre.get_mut(count) {
+                    *slot = other;
+                }
+                count += 1;
+            }
+        }
+        if count >= 3 {
+            return Err(HexapodError::ThreeJointsAtOneCentre { base, joints: at_centre });
+        }
+    }
+    Ok(())
+}
+
+/// No two struts share both their base and their platform centre.
+fn check_no_duplicate_strut<T: Real>(
+    base: &[Point3<T>; STRUTS],
+    platform: &[Point3<T>; STRUTS],
+    min_sep: T,
+) -> Result<(), HexapodError> {
+    let struts = base.iter().zip(platform);
+    for (first, (b1, p1)) in struts.clone().enumerate() {
+        for (second, (b2, p2)) in struts.clone().enumerate().skip(first + 1) {
+            if (b1 - b2).norm() <= min_sep && (p1 - p2).norm() <= min_sep {
+                return Err(HexapodError::DuplicateStrut { first, second });
             }
         }
     }
     Ok(())
+}
+
+/// For each joint, the other joint of its body that shares its centre (closer than
+/// [`MIN_JOINT_SEPARATION_RATIO`] of the machine's size), if any: `(base, platform)`.
+#[must_use]
+pub fn shared_centres<T: Real>(hexapod: &Hexapod<T>) -> ([Option<usize>; STRUTS], [Option<usize>; STRUTS]) {
+    let min_sep = min_separation(&hexapod.base_joints_m, &hexapod.platform_joints_s);
+    let partners = |joints: &[Point3<T>; STRUTS]| {
+        core::array::from_fn(|i| {
+            let a = joints.get(i)?;
+            joints.iter().enumerate().position(|(j, b)| j != i && (a - b).norm() <= min_sep)
+        })
+    };
+    (partners(&hexapod.base_joints_m), partners(&hexapod.platform_joints_s))
 }
 
 #[cfg(test)]
@@ -405,19 +462,48 @@ mod tests {
     }
 
     #[test]
-    fn coincident_joints_are_refused() {
+    fn joints_may_share_a_centre_in_pairs_on_either_body() {
+        // A 3-6 pairing of the base, a 6-3 pairing of the platform, and both (3-3).
+        let (b, p, l, n, a) = parts();
+        let base_pairs = [b[1], b[1], b[3], b[3], b[5], b[5]];
+        let platform_pairs = [p[0], p[2], p[2], p[4], p[4], p[0]];
+        for (base, platform) in [(base_pairs, p), (b, platform_pairs), (base_pairs, platform_pairs)] {
+            let hex = Hexapod::new(base, platform, l, n, a, BELOW).unwrap();
+            assert_eq!(hex.base_joints_m(), &base);
+        }
+        let hex = Hexapod::new(base_pairs, platform_pairs, l, n, a, BELOW).unwrap();
+        let (on_base, on_platform) = shared_centres(&hex);
+        assert_eq!(on_base, [Some(1), Some(0), Some(3), Some(2), Some(5), Some(4)]);
+        assert_eq!(on_platform, [Some(5), Some(2), Some(1), Some(4), Some(3), Some(0)]);
+        assert_eq!(shared_centres(&nominal::hexapod::<f64>()), ([None; 6], [None; 6]));
+    }
+
+    #[test]
+    fn three_joints_at_one_centre_are_refused() {
         let (mut b, p, l, n, a) = parts();
         b[4] = b[1];
+        b[5] = b[1];
         assert_eq!(
             Hexapod::new(b, p, l, n, a, BELOW),
-            Err(HexapodError::CoincidentJoints { base: true, first: 1, second: 4 })
+            Err(HexapodError::ThreeJointsAtOneCentre { base: true, joints: [1, 4, 5] })
         );
         let (b, mut p, l, n, a) = parts();
         p[2] = p[0];
+        p[3] = p[0] + Vector3::new(1e-9, 0.0, 0.0);
         assert_eq!(
             Hexapod::new(b, p, l, n, a, BELOW),
-            Err(HexapodError::CoincidentJoints { base: false, first: 0, second: 2 })
+            Err(HexapodError::ThreeJointsAtOneCentre { base: false, joints: [0, 2, 3] })
         );
+    }
+
+    #[test]
+    fn a_strut_sharing_both_centres_with_another_is_refused() {
+        let (mut b, mut p, l, n, a) = parts();
+        b[4] = b[1];
+        p[4] = p[1];
+        let err = Hexapod::new(b, p, l, n, a, BELOW).unwrap_err();
+        assert_eq!(err, HexapodError::DuplicateStrut { first: 1, second: 4 });
+        assert!(std::format!("{err}").contains("struts 1 and 4 share both"));
     }
 
     #[test]

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use hexcal_core::calibration::{Calibration, CalibrationError, calibrate};
+use hexcal_core::calibration::{Calibration, CalibrationError, calibrate_with};
 
 use crate::cli::simulate::{SimulateError, check_failures, print_summary, simulate, start_threads};
 use crate::cli::{CliError, load};
@@ -260,7 +260,9 @@ fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated
     let program = program(config)?;
     let readings = read(&args.measurements, args.units, args.map.as_ref())?;
     let assembled = assemble(&args.measurements, &program, &readings, &args.exclude, config.plan.fixture_offset_mm)?;
-    let cal = calibrate(&assembled.input)
+    let nominal = Machine::controller(config).map_err(ProcedureError::from)?;
+    let options = crate::procedure::dataset::calibration_options(config, &nominal.hexapod)?;
+    let cal = calibrate_with(&assembled.input, &options)
         .map_err(|source| CalibrateError::Calibration { path: args.measurements.clone(), source })?;
     let measured_residuals = residuals(&assembled.input, &assembled.kept, &cal)?;
     let k = kinematics(&cal, gauge_points_pr(&assembled.input));

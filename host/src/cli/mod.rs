@@ -7,6 +7,7 @@ pub mod budget;
 pub mod calibrate;
 pub mod export;
 pub mod fit;
+pub mod import;
 pub mod machine;
 pub mod merge;
 pub mod optimise;
@@ -56,6 +57,8 @@ pub enum Command {
     /// Fit one feature (plane, line, sphere, circle) to a CSV of points with the
     /// calibration's own fits.
     Fit(fit::Args),
+    /// A machine file from another tool's configuration: a LinuxCNC genhexkins HAL and INI.
+    Import(import::Args),
 }
 
 /// Why a command failed.
@@ -153,5 +156,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Plan(args) => plan::run(&args),
         Command::Fit(args) => fit::run(&args),
+        Command::Import(args) => import::run(&args),
     }
 }

@@ -12,6 +12,7 @@ mod budget;
 mod exact;
 mod geometry;
 mod kinematics;
+pub mod linuxcnc;
 mod map;
 mod plan;
 mod simultaneous;

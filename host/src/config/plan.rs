@@ -60,6 +60,12 @@ pub struct Plan {
     /// machine file without the table cannot run that method.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub simultaneous: Option<super::simultaneous::SimultaneousPlan>,
+    /// Where two joints of the nominal machine share a centre (3-6, 6-3 and 3-3 layouts:
+    /// `hexcal_core::hexapod::shared_centres`), fit that one centre to both struts' sweeps
+    /// instead of each strut's joint to its own sweep (docs/ACCURACY.md). Optional, false
+    /// when absent; true on a machine with no shared centre is refused.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub shared_joint_centres: bool,
     /// How long each kind of work takes (the plans' measurement time); the defaults when
     /// absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -88,6 +94,7 @@ impl Default for Plan {
             spindle_radius_mm: 50.0,
             fixture_offset_mm: 100.0,
             home_repeats: 10,
+            shared_joint_centres: false,
             simultaneous: Some(super::simultaneous::SimultaneousPlan::default()),
             time: Some(super::time::TimeModel::default()),
         }

@@ -22,7 +22,7 @@ pub mod residuals;
 
 use std::collections::{BTreeMap, HashMap};
 
-use hexcal_core::calibration::{DefaultCalibrationInput, calibrate};
+use hexcal_core::calibration::{DefaultCalibrationInput, calibrate_with};
 use rayon::prelude::*;
 
 use crate::procedure::budget::{ErrorModel, Sampler};
@@ -74,7 +74,7 @@ pub fn expected(data: &PerfectDataset, model: &ErrorModel, trials: u64, seed: u6
         .map_init(DefaultCalibrationInput::new, |input, i| {
             let mut rng = trial_rng(seed, i);
             data.measurements.fill(input, &mut Sampler { model, rng: &mut rng });
-            let cal = calibrate(input).ok()?;
+            let cal = calibrate_with(input, &data.calibration).ok()?;
             residuals(input, &full(input), &cal).ok()
         })
         .collect();

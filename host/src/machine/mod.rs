@@ -186,14 +186,29 @@ impl Body {
             if tol > 0.0 { rng.random_range(-tol..=tol) } else { 0.0 }
         };
         let mut jitter = |p: Point3<f64>, tol: f64| p + Vector3::new(dev(tol), dev(tol), dev(tol));
-        let base_m = self.base_m.map(|p| jitter(p, t.joint_tolerance_mm));
-        let platform = self.platform.map(|p| jitter(p, t.joint_tolerance_mm));
+        let base_m = keep_shared(&self.base_m, self.base_m.map(|p| jitter(p, t.joint_tolerance_mm)));
+        let platform = keep_shared(&self.platform, self.platform.map(|p| jitter(p, t.joint_tolerance_mm)));
         let gauge = self.gauge.map(|p| jitter(p, t.platform_point_tolerance_mm));
         let nose = jitter(self.nose, t.platform_point_tolerance_mm);
         let axis = self.axis + Vector3::new(dev(t.spindle_tilt_tolerance_rad), dev(t.spindle_tilt_tolerance_rad), 0.0);
         let length_offsets_mm = self.length_offsets_mm.map(|o| o + dev(t.length_tolerance_mm));
         Self { base_m, platform, gauge, nose, axis, length_offsets_mm, ..self.clone() }
     }
+}
+
+/// The deviated joints with every centre two nominal joints share kept shared: one joint
+/// carries both struts, so both take the lower-numbered joint's deviation (the draws are
+/// made for every joint all the same, so a machine without shared centres draws as before).
+fn keep_shared(nominal: &[Point3<f64>; 6], deviated: [Point3<f64>; 6]) -> [Point3<f64>; 6] {
+    let size = nominal.iter().map(|p| p.coords.norm()).fold(0.0, f64::max);
+    let shared = (size + 1.0) * hexcal_core::hexapod::MIN_JOINT_SEPARATION_RATIO;
+    let mut out = deviated;
+    for i in 0..6 {
+        if let Some(j) = (0..i).find(|&j| (nominal[i] - nominal[j]).norm() <= shared) {
+            out[i] = nominal[i] + (deviated[j] - nominal[j]);
+        }
+    }
+    out
 }
 
 fn stroke(g: &Geometry) -> [Stroke<f64>; 6] {

@@ -12,7 +12,7 @@
 //! is of the order δL²/L ≈ 1e-7 mm for δL = 16 µm), and the fixed strut's base half changes
 //! the gauge fixture's distance from the base joint.
 
-use hexcal_core::calibration::DefaultCalibrationInput;
+use hexcal_core::calibration::{CalibrationOptions, DefaultCalibrationInput, SharedCentres};
 
 use crate::config::MachineConfig;
 use crate::procedure::budget::Draw;
@@ -27,6 +27,8 @@ pub struct PerfectDataset {
     pub procedure: PhysicalProcedure,
     /// The measurement geometry, precomputed for the trials.
     pub measurements: Measurements,
+    /// How every trial calibrates: the shared joint centres of `plan.shared_joint_centres`.
+    pub calibration: CalibrationOptions,
 }
 
 impl PerfectDataset {
@@ -37,7 +39,8 @@ impl PerfectDataset {
     pub fn build(config: &MachineConfig) -> Result<Self, ProcedureError> {
         let procedure = PhysicalProcedure::build(config)?;
         let measurements = Measurements::new(&procedure)?;
-        Ok(Self { procedure, measurements })
+        let calibration = calibration_options(config, &procedure.nominal.hexapod)?;
+        Ok(Self { procedure, measurements, calibration })
     }
 
     /// The calibration input one trial measures: the perfect data with the errors `draw`
@@ -47,6 +50,25 @@ impl PerfectDataset {
         self.measurements.fill(&mut input, draw);
         input
     }
+}
+
+/// The calibration's options for `config` on its nominal machine `nominal`.
+///
+/// # Errors
+/// [`ProcedureError::NoSharedCentre`] for `plan.shared_joint_centres = true` on a machine
+/// whose joints do not share a centre.
+pub fn calibration_options(
+    config: &MachineConfig,
+    nominal: &hexcal_core::Hexapod<f64>,
+) -> Result<CalibrationOptions, ProcedureError> {
+    if !config.plan.shared_joint_centres {
+        return Ok(CalibrationOptions::default());
+    }
+    let shared = SharedCentres::of(nominal);
+    if shared == SharedCentres::default() {
+        return Err(ProcedureError::NoSharedCentre);
+    }
+    Ok(CalibrationOptions { shared, ..CalibrationOptions::default() })
 }
 
 #[cfg(test)]

@@ -130,6 +130,11 @@ pub enum ProcedureError {
         /// The pose.
         at: PlanPose,
     },
+    /// `plan.shared_joint_centres` is true, but no two joints of the machine share a centre.
+    #[error(
+        "measurement plan: plan.shared_joint_centres = true, but no two joints of the nominal machine share a centre"
+    )]
+    NoSharedCentre,
     /// The plan measures more of something than the calibration input holds.
     #[error("measurement plan: {count} {what}, the calibration input holds {capacity}")]
     Capacity {

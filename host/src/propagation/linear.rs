@@ -11,7 +11,7 @@
 //! step of the procedure, which station), from which the plan search's sensitivity analysis
 //! groups them (`planning::sensitivity`).
 
-use hexcal_core::calibration::{CalibrationError, calibrate};
+use hexcal_core::calibration::{CalibrationError, calibrate_with};
 use hexcal_core::hexapod::PARAMETER_COUNT;
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -133,7 +133,7 @@ pub struct LinearError(#[from] pub CalibrationError<f64>);
 
 fn parameters(data: &PerfectDataset, probe: &mut Probe<'_>) -> Result<[f64; PARAMETER_COUNT], LinearError> {
     let input = data.input(probe);
-    Ok(calibrate(&input)?.hexapod.to_parameters())
+    Ok(calibrate_with(&input, &data.calibration)?.hexapod.to_parameters())
 }
 
 /// Runs the linearised propagation of `model` through the calibration of `data`.

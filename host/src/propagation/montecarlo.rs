@@ -8,7 +8,7 @@
 
 use std::ops::Range;
 
-use hexcal_core::calibration::{DefaultCalibrationInput, calibrate, calibrate_simultaneous};
+use hexcal_core::calibration::{DefaultCalibrationInput, calibrate_simultaneous, calibrate_with};
 use hexcal_core::hexapod::PARAMETER_COUNT;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
@@ -139,7 +139,7 @@ fn calibrate_trial(
     draw: &mut Sampler<'_, Pcg64>,
 ) -> Result<hexcal_core::calibration::Calibration<f64>, TrialError> {
     job.data.measurements.fill(input, draw);
-    let Some(set) = job.simultaneous else { return Ok(calibrate(input)?) };
+    let Some(set) = job.simultaneous else { return Ok(calibrate_with(input, &job.data.calibration)?) };
     let mut poses = Vec::with_capacity(set.len());
     set.fill(&mut poses, draw);
     let start = &job.data.procedure.nominal.hexapod;
