@@ -77,6 +77,15 @@ pub enum ExportCommandError {
     /// The block file could not be written or read.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// No workspace pose was within every strut's stroke, so the export's effect could not
+    /// be measured.
+    #[error(
+        "export linuxcnc: none of {tried} workspace poses (±200 mm in X and Y, ±150 mm in Z about home, ±15° in A and B, ±30° in C) is within every strut's stroke, so the export's effect cannot be measured; nothing written"
+    )]
+    Unmeasured {
+        /// Poses drawn.
+        tried: usize,
+    },
     /// The block file is not a valid block.
     #[error("{}: {source}", path.display())]
     Invalid {
@@ -137,6 +146,9 @@ fn linuxcnc(a: &LinuxcncArgs) -> Result<(), CliError> {
     ];
     let e = export(&machine, a.units, &provenance);
     let approx = approximation(&machine, &e, a.poses);
+    if approx.poses == 0 {
+        return Err(ExportCommandError::Unmeasured { tried: 20 * a.poses }.into());
+    }
     match &a.out {
         Some(dir) => {
             std::fs::create_dir_all(dir)

@@ -106,18 +106,25 @@ pub fn export(machine: &Machine, units: LinearUnits, provenance: &[String]) -> E
     }
     hal += "# the spindle nose is the platform frame's origin: no offset; no screw-lead correction\n";
     hal += "setp genhexkins.spindle-offset 0\nsetp genhexkins.screw-lead 0\n";
+    let max_error = max_error_mm(machine) / units.mm();
+    let _ = writeln!(
+        hal,
+        "# forward kinematics gives up when the sum of its strut-length errors exceeds max-error ({u}):\n\
+         # twice the largest sum a pose within the strokes gives from [TRAJ] HOME, and never below\n\
+         # genhexkins' default of 500 inches (docs/LINUXCNC.md)\nsetp genhexkins.max-error {max_error}"
+    );
     let mut ini = String::new();
     for line in provenance {
         let _ = writeln!(ini, "# {line}");
     }
     let (x, y, z) = (machine.home.position_mm().x, machine.home.position_mm().y, machine.home.position_mm().z);
     let (a, b, c) = machine.home.abc_rad();
-    let n = units.places();
     let k = units.mm();
     let _ = writeln!(ini, "[TRAJ]\nLINEAR_UNITS = {u}\nANGULAR_UNITS = degree\nCOORDINATES = X Y Z A B C");
+    // Shortest round-trip decimals: the values read back are the f64 home pose, bit for bit.
     let _ = writeln!(
         ini,
-        "# the home pose (spindle nose in M, A B C in degrees): forward kinematics starts here\nHOME = {:.n$} {:.n$} {:.n$} {:.9} {:.9} {:.9}",
+        "# the home pose (spindle nose in M, A B C in degrees): forward kinematics starts here\nHOME = {} {} {} {} {} {}",
         x / k,
         y / k,
         z / k,
@@ -138,6 +145,20 @@ pub fn export(machine: &Machine, units: LinearUnits, provenance: &[String]) -> E
         );
     }
     Exported { base_mm, platform_mm, home_lengths_mm, hal, ini }
+}
+
+/// genhexkins' default `max-error`, 500 of its sample configurations' units (inches), mm.
+pub const GENHEXKINS_DEFAULT_MAX_ERROR_MM: f64 = 500.0 * 25.4;
+
+/// The `genhexkins.max-error` the export sets, mm: genhexkins stops its forward kinematics
+/// when the sum of the six strut-length errors of a step exceeds it. Its first step from
+/// `[TRAJ] HOME` sums at most Σᵢ max(|strokeᵢ min|, |strokeᵢ max|) for a pose within the
+/// strokes; twice that, and never below the default of 500 inches
+/// ([`GENHEXKINS_DEFAULT_MAX_ERROR_MM`]).
+#[must_use]
+pub fn max_error_mm(machine: &Machine) -> f64 {
+    let reach: f64 = machine.stroke.iter().map(|s| s.min_mm.abs().max(s.max_mm.abs())).sum();
+    (2.0 * reach).max(GENHEXKINS_DEFAULT_MAX_ERROR_MM)
 }
 
 /// genhexkins' inverse kinematics on the exported values: |t + R·a − b| with
