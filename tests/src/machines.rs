@@ -162,3 +162,45 @@ pub fn built_in() -> TestMachine {
 fn home_lengths(base: &[Point3<f64>; 6], platform: &[Point3<f64>; 6], home: &Pose<f64>) -> [f64; 6] {
     core::array::from_fn(|i| (home.transform_point(&platform[i]) - base[i]).norm())
 }
+
+/// LinuxCNC's genhexkins sample exactly as published (its `kinematics.hal` in inches,
+/// converted to mm): base joints 1 and 2, 3 and 4, 5 and 0 share a centre (a 3-6 layout),
+/// platform above, home 20 in above the base with S parallel to M. Same workspace as
+/// [`genhexkins_style`].
+#[must_use]
+pub fn genhexkins_sample() -> TestMachine {
+    let base_in =
+        [(-22.950, 13.250), (22.950, 13.250), (22.950, 13.250), (0.0, -26.5), (0.0, -26.5), (-22.950, 13.250)];
+    let platform_in =
+        [(-1.0, 11.5), (1.0, 11.5), (10.459, -4.884), (9.459, -6.616), (-9.459, -6.616), (-10.459, -4.884)];
+    let base = base_in.map(|(x, y)| Point3::new(x * INCH_MM, y * INCH_MM, 0.0));
+    let platform = platform_in.map(|(x, y)| Point3::new(x * INCH_MM, y * INCH_MM, 0.0));
+    let home = Pose::from_xyz_abc_deg(0.0, 0.0, 20.0 * INCH_MM, 0.0, 0.0, 0.0).unwrap();
+    let lengths = home_lengths(&base, &platform, &home);
+    let assembly = AssemblyMode::at_pose(&base, &platform, &home).unwrap();
+    let hexapod = Hexapod::new(base, platform, lengths, Point3::origin(), Vector3::z(), assembly).unwrap();
+    TestMachine { name: "genhexkins sample (3-6, as published)", hexapod, home, ..genhexkins_style() }
+}
+
+/// The built-in machine with its platform joints merged in pairs at the pairs' mean angle
+/// (struts 1 and 2 at 60°, 3 and 4 at 180°, 5 and 0 at 300°): a 6-3 layout. With `base_pairs`
+/// its base joints are merged too (struts 0 and 1 at 0°, 2 and 3 at 120°, 4 and 5 at 240°):
+/// the 3-3 octahedral layout. Home and workspace as the built-in machine's.
+#[must_use]
+pub fn built_in_paired(base_pairs: bool) -> TestMachine {
+    let at = |r: f64, h: f64, deg: f64| Point3::new(r * deg.to_radians().cos(), r * deg.to_radians().sin(), h);
+    let p = |deg| at(nominal::PLATFORM_RADIUS_MM, nominal::PLATFORM_HEIGHT_MM, deg);
+    let platform = [p(300.0), p(60.0), p(60.0), p(180.0), p(180.0), p(300.0)];
+    let built = built_in();
+    let base = if base_pairs {
+        let b = |deg| at(nominal::BASE_RADIUS_MM, nominal::BASE_HEIGHT_MM, deg);
+        [b(0.0), b(0.0), b(120.0), b(120.0), b(240.0), b(240.0)]
+    } else {
+        *built.hexapod.base_joints_m()
+    };
+    let lengths = home_lengths(&base, &platform, &built.home);
+    let assembly = AssemblyMode::at_pose(&base, &platform, &built.home).unwrap();
+    let hexapod = Hexapod::new(base, platform, lengths, Point3::origin(), Vector3::z(), assembly).unwrap();
+    let name = if base_pairs { "built-in as 3-3 (octahedral)" } else { "built-in as 6-3" };
+    TestMachine { name, hexapod, ..built }
+}

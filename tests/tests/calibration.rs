@@ -214,3 +214,76 @@ fn a_machine_file_whose_assembly_contradicts_its_home_pose_is_refused() {
     assert!(matches!(err, hexcal::machine::MachineError::AssemblyMismatch { .. }), "{err:?}");
     assert!(err.to_string().contains("platform-above-base"), "{err}");
 }
+
+/// [`platform_above_config`] with its base pairs unsplit (base joints 1 and 2, 3 and 4, 5 and
+/// 0 at one centre, as LinuxCNC's sample has them) and, with `platform_pairs`, its platform
+/// joints merged in pairs as well (2 and 3, 4 and 5, 0 and 1): a 3-6 or a 3-3 machine.
+fn shared_centre_config(platform_pairs: bool) -> MachineConfig {
+    let mut config = platform_above_config();
+    config.geometry.base_angles_deg = [150.0, 30.0, 30.0, 270.0, 270.0, 150.0];
+    if platform_pairs {
+        config.geometry.platform_angles_deg = [90.0, 90.0, -30.0, -30.0, 210.0, 210.0];
+    }
+    config
+}
+
+#[test]
+fn perfect_data_calibrates_machines_whose_joints_share_centres_either_way() {
+    use hexcal_core::calibration::SharedCentres;
+    for platform_pairs in [false, true] {
+        let config = shared_centre_config(platform_pairs);
+        let data = PerfectDataset::build(&config).unwrap();
+        let truth = &data.procedure.truth.hexapod;
+        // The simulated physical machine keeps each shared centre shared.
+        assert_eq!(truth.base_joints_m()[1], truth.base_joints_m()[2]);
+        let shared = SharedCentres::of(&data.procedure.nominal.hexapod);
+        assert_eq!(shared.base, [Some(5), Some(2), Some(1), Some(4), Some(3), Some(0)]);
+        assert_eq!(shared.platform.iter().filter(|p| p.is_some()).count(), if platform_pairs { 6 } else { 0 });
+        let input = data.input(&mut NoErrors);
+        for joint_fit in [JointFit::Concentric, JointFit::Separate] {
+            for shared in [SharedCentres::default(), shared] {
+                let cal = calibrate_with(&input, &CalibrationOptions { joint_fit, shared }).unwrap();
+                let worst = cal
+                    .hexapod
+                    .to_parameters()
+                    .iter()
+                    .zip(&truth.to_parameters())
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0_f64, f64::max);
+                println!(
+                    "platform pairs {platform_pairs}, {joint_fit:?}, shared {}: {worst:e} mm",
+                    shared.base[0].is_some()
+                );
+                assert!(worst <= 1e-9, "{worst:e}");
+                if shared.base[0].is_some() {
+                    // One centre, bit for bit, for both joints of a pair.
+                    let b = cal.hexapod.base_joints_m();
+                    assert_eq!((b[1], b[3], b[5]), (b[2], b[4], b[0]));
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_shared_centre_must_pair_two_joints_naming_each_other() {
+    use hexcal_core::calibration::{SharedCentres, Step};
+    let data = PerfectDataset::build(&shared_centre_config(false)).unwrap();
+    let input = data.input(&mut NoErrors);
+    let mut shared = SharedCentres::default();
+    shared.base[1] = Some(2);
+    let err = calibrate_with(&input, &CalibrationOptions { shared, ..Default::default() }).unwrap_err();
+    assert_eq!(err, CalibrationError::UnpairedSharedCentre { step: Step::BaseJoint(1) });
+    shared.base[2] = Some(2);
+    let err = calibrate_with(&input, &CalibrationOptions { shared, ..Default::default() }).unwrap_err();
+    assert_eq!(err, CalibrationError::UnpairedSharedCentre { step: Step::BaseJoint(1) });
+    shared.base = [None; 6];
+    shared.platform[4] = Some(9);
+    let err = calibrate_with(&input, &CalibrationOptions { shared, ..Default::default() }).unwrap_err();
+    assert_eq!(err, CalibrationError::UnpairedSharedCentre { step: Step::PlatformJoint(4) });
+    // A machine file asking for shared centres on a machine without any is refused.
+    let mut config = MachineConfig::default();
+    config.plan.shared_joint_centres = true;
+    let err = PerfectDataset::build(&config).unwrap_err().to_string();
+    assert!(err.contains("plan.shared_joint_centres = true, but no two joints"), "{err}");
+}

@@ -240,3 +240,53 @@ fn a_jump_across_the_singular_surface_is_a_branch_change() {
     let sol = forward(&m.hexapod, &lengths, &at(93.0)).unwrap();
     assert!(sol.pose.distance_to(&truth).0 < 1e-9 && sol.conditioning.determinant_positive);
 }
+
+/// Machines whose joints share centres in pairs (3-6, 6-3, 3-3): forward kinematics keeps its
+/// branch and conditioning guards, and the conditioning over the workspace is measured
+/// against the 6-6 machines' (docs/ACCURACY.md).
+#[test]
+fn machines_with_shared_joint_centres_round_trip_with_their_guards() {
+    use hexcal_tests::machines::{built_in_paired, genhexkins_sample};
+    for m in [built_in(), built_in_paired(false), built_in_paired(true), genhexkins_style(), genhexkins_sample()] {
+        let mut rng = Pcg64::seed_from_u64(34);
+        let (mut ratios, mut refusals, mut worst_p) = (Vec::new(), 0, 0.0_f64);
+        for _ in 0..2_000 {
+            let pose = m.workspace.random_pose(&mut rng);
+            let lengths = strut_lengths_mm(&m.hexapod, &pose);
+            let warm = pose.displaced(&Vector3::new(0.6, -0.5, 0.6), &Vector3::new(0.006, 0.005, -0.006));
+            match forward(&m.hexapod, &lengths, &warm) {
+                Ok(sol) => {
+                    worst_p = worst_p.max(sol.pose.distance_to(&pose).0);
+                    ratios.push(sol.conditioning.hadamard_ratio);
+                }
+                Err(FkError::IllConditioned { .. }) => refusals += 1,
+                Err(e) => panic!("{}: {e:?}", m.name),
+            }
+        }
+        ratios.sort_by(f64::total_cmp);
+        let at_home = forward(&m.hexapod, &strut_lengths_mm(&m.hexapod, &m.home), &m.home).unwrap();
+        println!(
+            "{}: Hadamard ratio at home {:.3}, over 2000 workspace poses smallest {:.4}, median {:.3}; {refusals} ill-conditioned; position {worst_p:e} mm",
+            m.name,
+            at_home.conditioning.hadamard_ratio,
+            ratios.first().copied().unwrap_or(f64::NAN),
+            ratios.get(ratios.len() / 2).copied().unwrap_or(f64::NAN),
+        );
+        assert!(worst_p <= 1e-9, "{}: {worst_p:e}", m.name);
+        assert_eq!(refusals, 0, "{}", m.name);
+        // The mirror solution is still refused.
+        let lengths = strut_lengths_mm(&m.hexapod, &m.home);
+        let zb = m.hexapod.base_joints_m()[0].z;
+        let iso = m.home.isometry();
+        let zj = m.home.transform_point(&m.hexapod.platform_joints_s()[0]).z;
+        let t = iso.translation.vector;
+        let warm_t = Vector3::new(t.x + 0.5, t.y - 0.5, t.z + 2.0 * (zb - zj) + 0.5);
+        let warm = Pose::new(nalgebra::Isometry3::from_parts(warm_t.into(), iso.rotation)).unwrap();
+        assert_eq!(
+            forward(&m.hexapod, &lengths, &warm).map(|s| s.iterations),
+            Err(FkError::MirrorAssembly),
+            "{}",
+            m.name
+        );
+    }
+}
