@@ -3,10 +3,11 @@
 //!
 //! - [`genhexkins_style`]: the sample geometry of LinuxCNC's generalized hexapod kinematics
 //!   (its `kinematics.hal`, inches) converted to mm, the platform *above* the base. The sample
-//!   puts the two base joints of each pair at one point, which no pair of real spherical
-//!   joints can be (and `Hexapod::new` refuses as coincident); here each pair is split
-//!   ±15 mm tangentially to the base circle, each joint towards its own platform joint's
-//!   side.
+//!   puts the two base joints of each pair at one point; here each pair is split ±15 mm
+//!   tangentially to the base circle, each joint towards its own platform joint's side
+//!   ([`genhexkins_sample`] keeps them shared).
+//! - [`genhexkins_sample`], [`built_in_paired`]: machines whose joints share centres in pairs
+//!   (3-6, 6-3, 3-3).
 //! - [`turned_about_x`]: the built-in machine turned 180° about M's X: the same struts, the
 //!   platform now above its base.
 
