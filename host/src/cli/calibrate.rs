@@ -1,7 +1,6 @@
 //! `hexcal calibrate FILE`: the sequential calibration of a measured machine, the judgement
 //! of its measurement, and the Monte Carlo around it (docs/MEASUREMENTS.md).
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use hexcal_core::calibration::{Calibration, CalibrationError, calibrate};
@@ -21,9 +20,16 @@ use crate::output::rundir::{self, RunState};
 use crate::procedure::budget::{ErrorModel, Sources};
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
-use crate::program::intake::{Assembled, IntakeError, Reading, Units, assemble, csv_file, dataset};
+use crate::judge::checks::geometry::{self, Context};
+use crate::judge::checks::{Checks, result};
+use crate::program::intake::{Assembled, IntakeError, Units, assemble, read};
 use crate::program::program;
+use crate::propagation::limits::{MIN_INTERVAL_TRIALS, TrialUse, check_trials};
 use crate::propagation::run::Options;
+use crate::propagation::summary::RunSummary;
+
+mod diagnose;
+mod render;
 
 /// Arguments of `hexcal calibrate`.
 #[derive(Clone, Debug, clap::Args)]
@@ -69,6 +75,11 @@ pub struct Args {
     /// Skip the simulated acceptance tests in the Monte Carlo.
     #[arg(long)]
     pub no_acceptance: bool,
+    /// Write the outputs of a calibration that failed a physical check, marked as flagged
+    /// (the machine's name and a header in calibrated.toml, the block as
+    /// machine.blk.flagged, calibration.json); the exit status is still 3.
+    #[arg(long)]
+    pub write_flagged: bool,
     /// The report.
     #[command(flatten)]
     pub report: crate::cli::report::ReportArgs,
@@ -88,12 +99,30 @@ pub enum CalibrateError {
     #[error(transparent)]
     Procedure(#[from] ProcedureError),
     /// The calibration failed on these measurements.
-    #[error("{}: calibration: {source}", path.display())]
+    #[error("{}: calibration: {source}{diagnosis}", path.display())]
     Calibration {
         /// The measurement file.
         path: PathBuf,
         /// The core's error.
         source: CalibrationError<f64>,
+        /// The point without which the calibration succeeds, when one is found
+        /// (`; without SWEEP2.10.G1 …`), or empty.
+        diagnosis: String,
+    },
+    /// The measurement failed a physical check (docs/MEASUREMENTS.md, exit status 3).
+    #[error("{}: {}the calibration is flagged: {} physical check(s) failed:\n{}{}{}", path.display(), calibration.as_ref().map_or(String::new(), |c| format!("calibration: {c}; ")), checks.failed(), checks.render_failures(), hint.as_ref().map_or(String::new(), |h| format!("{h}\n")), written.as_ref().map_or_else(|| "nothing was written (--write-flagged writes the outputs, marked as flagged)".to_owned(), |d| format!("the outputs in {} are marked as flagged: do not load them into a controller", d.display())))]
+    Flagged {
+        /// The measurement file.
+        path: PathBuf,
+        /// The checks.
+        checks: Box<Checks>,
+        /// The calibration's own error, when it failed too.
+        calibration: Option<String>,
+        /// The judgement's largest outlier, when it names one (`; the largest normalised
+        /// residual is …`), or `None`.
+        hint: Option<String>,
+        /// The output directory, when `--write-flagged` wrote the outputs.
+        written: Option<PathBuf>,
     },
     /// The residuals could not be recomputed.
     #[error(transparent)]
@@ -118,31 +147,6 @@ impl From<CalibrateError> for CliError {
     }
 }
 
-/// The readings of `path`: a dataset when it is JSON, else a tracker CSV; names mapped.
-fn read(path: &Path, units: Option<Units>, map: Option<&PathBuf>) -> Result<Vec<Reading>, IntakeError> {
-    let head = crate::program::intake::read_bounded(path)?;
-    let mut readings = if dataset::is_dataset(&head) {
-        if units.is_some() {
-            return Err(IntakeError::Units {
-                path: path.into(),
-                reason: "a dataset is in mm; --units applies to CSV files".into(),
-            });
-        }
-        dataset::read(path)?
-    } else {
-        csv_file::read(path, units)?
-    };
-    if let Some(map_path) = map {
-        let map = csv_file::read_map(map_path)?;
-        for r in &mut readings {
-            if let Some(to) = map.get(&r.name) {
-                r.name.clone_from(to);
-            }
-        }
-    }
-    Ok(readings)
-}
-
 fn parameter_rows(cal: &Calibration<f64>, nominal: &Machine) -> Vec<ParameterResult> {
     let got = cal.hexapod.to_parameters();
     let was = nominal.hexapod.to_parameters();
@@ -160,139 +164,178 @@ fn parameter_rows(cal: &Calibration<f64>, nominal: &Machine) -> Vec<ParameterRes
         .collect()
 }
 
-/// The terminal table of the parameters.
-fn render_parameters(rows: &[ParameterResult]) -> String {
-    let mut out = String::from(
-        "parameter      unit       calibrated     deviation µm    u µm   95 % interval of the true value\n",
-    );
-    for r in rows {
-        let scale = if r.unit == "rad" { 1e6 } else { 1e3 };
-        let u = r.u.map_or("-".to_owned(), |u| format!("{:.2}", u * scale));
-        let interval = match (r.low95, r.high95) {
-            (Some(a), Some(b)) => format!("[{a:.6}, {b:.6}]"),
-            _ => "-".into(),
-        };
-        let unit = if r.unit == "rad" { "rad (µrad)" } else { "mm (µm)" };
-        let _ = writeln!(
-            out,
-            "{:<14} {:<10} {:>13.6} {:>12.2} {:>8} {interval}",
-            r.name,
-            unit,
-            r.calibrated,
-            r.deviation * scale,
-            u
-        );
-    }
-    out
-}
-
-/// The terminal table of the judgement.
-fn render_judgement(j: &Judgement) -> String {
-    let mut out = format!(
-        "Fit residuals against the budget (simulated: {} trials of the measured machine; a step is flagged above the 99.5th percentile of its RMS)\n",
-        j.trials
-    );
-    out += "step                       points   RMS µm   max µm  expected µm  limit µm\n";
-    for s in &j.steps {
-        let flag = if s.flagged { "  FLAGGED" } else { "" };
-        let _ = writeln!(
-            out,
-            "{:<26} {:>6} {:>8.2} {:>8.2} {:>12.2} {:>9.2}{flag}",
-            s.step,
-            s.points,
-            s.rms_mm * 1e3,
-            s.max_mm * 1e3,
-            s.expected_rms_mm * 1e3,
-            s.limit_mm * 1e3
-        );
-    }
-    let _ = writeln!(
-        out,
-        "\nLargest normalised residuals (|z| > {:.2} is an outlier at a {} % false-alarm rate over the whole measurement):",
-        j.threshold,
-        j.false_alarm * 100.0
-    );
-    for p in j.points.iter().take(5) {
-        let flag = if p.flagged { "  OUTLIER" } else { "" };
-        let _ = writeln!(
-            out,
-            "  {:<18} {:<24} residual {:>9.2} µm  σ {:>7.2} µm  z {:>7.2}{flag}",
-            p.name,
-            p.fit,
-            p.residual_mm * 1e3,
-            p.sigma_mm * 1e3,
-            p.z
-        );
-    }
-    out
-}
-
 fn command_line() -> String {
     std::env::args().collect::<Vec<_>>().join(" ")
 }
 
-/// Prepares the output directory: refuses one holding another calibration unless `force`.
+/// Prepares the output directory: refuses one holding another calibration unless `force`,
+/// which removes the earlier calibration's files (also partial ones) and its `montecarlo/`.
 fn prepare(dir: &Path, force: bool) -> Result<(), OutputError> {
-    const OURS: [&str; 6] =
-        ["calibrated.toml", "measured.toml", "calibration.json", "parameters.csv", "residuals.csv", "machine.blk"];
+    const OURS: [&str; 7] = [
+        "calibrated.toml",
+        "measured.toml",
+        "calibration.json",
+        "parameters.csv",
+        "residuals.csv",
+        "machine.blk",
+        "machine.blk.flagged",
+    ];
     std::fs::create_dir_all(dir).map_err(OutputError::io("creating the directory", dir))?;
-    let used: Vec<PathBuf> = OURS.iter().map(|n| dir.join(n)).filter(|p| p.exists()).collect();
-    if !used.is_empty() {
-        if !force {
-            return Err(OutputError::DirectoryInUse { path: dir.to_path_buf(), holds: "another calibration".into() });
-        }
-        for p in &used {
-            std::fs::remove_file(p).map_err(OutputError::io("removing the earlier calibration's", p))?;
-        }
+    let used: Vec<PathBuf> = OURS
+        .iter()
+        .flat_map(|n| [dir.join(n), rundir::partial(&dir.join(n))])
+        .filter(|p| p.exists())
+        .collect();
+    if !used.is_empty() && !force {
+        return Err(OutputError::DirectoryInUse { path: dir.to_path_buf(), holds: "another calibration".into() });
     }
-    rundir::prepare(dir, force, None)
+    rundir::prepare(dir, force, None)?;
+    for p in &used {
+        std::fs::remove_file(p).map_err(OutputError::io("removing the earlier calibration's", p))?;
+    }
+    let mc = dir.join("montecarlo");
+    if force && mc.is_dir() {
+        if rundir::record(&mc).is_none() {
+            return Err(OutputError::DirectoryInUse {
+                path: mc,
+                holds: "files that are not a hexcal run's (remove them; --force replaces only hexcal's own)".into(),
+            });
+        }
+        std::fs::remove_dir_all(&mc).map_err(OutputError::io("removing the earlier calibration's", &mc))?;
+    }
+    Ok(())
 }
 
 struct Calibrated {
     assembled: Assembled,
     cal: Calibration<f64>,
     judgement: Judgement,
+    checks: Checks,
     calibrated: MachineConfig,
     measured: MachineConfig,
 }
 
 fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated, CalibrateError> {
     let program = program(config)?;
-    let readings = read(&args.measurements, args.units, args.map.as_ref())?;
-    let assembled = assemble(&args.measurements, &program, &readings, &args.exclude, config.plan.fixture_offset_mm)?;
-    let cal = calibrate(&assembled.input)
-        .map_err(|source| CalibrateError::Calibration { path: args.measurements.clone(), source })?;
+    let read = read::read(&args.measurements, args.units, args.map.as_deref(), &program)?;
+    let assembled =
+        assemble(&args.measurements, &program, &read.readings, &args.exclude, config.plan.fixture_offset_mm)?;
+    let ctx = Context { config, assembled: &assembled, units: read.units };
+    let mut checks = Checks::default();
+    geometry::check(&ctx, &mut checks);
+    let flagged = |checks: Checks, calibration: Option<String>| CalibrateError::Flagged {
+        path: args.measurements.clone(),
+        checks: Box::new(checks),
+        calibration,
+        hint: None,
+        written: None,
+    };
+    // A measurement that fails a check of its readings is not calibrated: what follows would
+    // only repeat the failure (unless --write-flagged asks for the outputs).
+    if !checks.passed() && !args.write_flagged {
+        return Err(flagged(checks, None));
+    }
+    let cal = match calibrate(&assembled.input) {
+        Ok(cal) => cal,
+        Err(source) if !checks.passed() => return Err(flagged(checks, Some(source.to_string()))),
+        Err(source) => {
+            let diagnosis = diagnose::without_one(&args.measurements, &program, &read.readings, args, config);
+            return Err(CalibrateError::Calibration { path: args.measurements.clone(), source, diagnosis });
+        }
+    };
+    result::check(&ctx, &cal, &mut checks);
     let measured_residuals = residuals(&assembled.input, &assembled.kept, &cal)?;
     let k = kinematics(&cal, gauge_points_pr(&assembled.input));
     let measured = measured_config(config, &k, &cal, &assembled.input);
-    let data = PerfectDataset::build(&measured).map_err(|e| CalibrateError::Simulation(Box::new(e)))?;
+    let data = match PerfectDataset::build(&measured) {
+        Ok(data) => data,
+        // A machine that failed a check may be one no plan runs on: the checks say why.
+        Err(_) if !checks.passed() => return Err(flagged(checks, None)),
+        Err(e) => return Err(CalibrateError::Simulation(Box::new(e))),
+    };
     let model = ErrorModel::new(&measured.budget, Sources::All);
     let judgement = judge(&measured_residuals, &expected(&data, &model, args.judge_trials, args.seed));
-    let when = format!("from {}", args.measurements.display());
+    let mut when = format!("from {}", args.measurements.display());
+    if !checks.passed() {
+        when += &format!(
+            " — FLAGGED: {} physical check(s) failed, not for a controller (calibration.json lists them)",
+            checks.failed()
+        );
+    }
     let calibrated = calibrated_config(config, &k, &when);
-    Ok(Calibrated { assembled, cal, judgement, calibrated, measured })
+    Ok(Calibrated { assembled, cal, judgement, checks, calibrated, measured })
+}
+
+/// Refuses trial counts the runs cannot use, and options that do nothing together.
+fn check_args(args: &Args) -> Result<(), CalibrateError> {
+    check_trials("--judge-trials", args.judge_trials, TrialUse::Judge).map_err(CalibrateError::Usage)?;
+    if !args.no_monte_carlo {
+        check_trials("--trials", args.trials, TrialUse::OnDisk).map_err(CalibrateError::Usage)?;
+    }
+    if args.no_monte_carlo && args.no_acceptance {
+        return Err(CalibrateError::Usage("--no-acceptance does nothing with --no-monte-carlo".into()));
+    }
+    if let Some(t) = args.threads {
+        start_threads(t).map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?;
+    }
+    Ok(())
+}
+
+/// The Monte Carlo around the measured machine: its summary, with each row's uncertainty set.
+fn monte_carlo(args: &Args, c: &Calibrated, rows: &mut [ParameterResult]) -> Result<RunSummary, CalibrateError> {
+    let dir = args.out.join("montecarlo");
+    let opts = Options {
+        trials: args.trials,
+        seed: args.seed,
+        out: Some(dir.clone()),
+        force: args.force,
+        acceptance: !args.no_acceptance,
+        progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+        ..Options::default()
+    };
+    println!("Monte Carlo around the measured machine ({} trials, outputs in {}):", args.trials, dir.display());
+    if args.trials < MIN_INTERVAL_TRIALS {
+        eprintln!(
+            "warning: {} trials: the 95 % interval ends need at least {MIN_INTERVAL_TRIALS} (GUM S1 §7.2.2); they are indicative only",
+            args.trials
+        );
+    }
+    let mc = simulate(&c.measured, &opts)
+        .map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?
+        .ok_or_else(|| CalibrateError::Usage("the Monte Carlo gave no summary".into()))?;
+    print_summary(&mc);
+    check_failures(&mc).map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?;
+    for (row, p) in rows.iter_mut().zip(&mc.parameters) {
+        row.set_uncertainty(&p.monte_carlo);
+    }
+    Ok(mc)
+}
+
+/// Writes the calibration's files and the controller's block (as `machine.blk.flagged` when
+/// a check failed: the block's fixed layout has no field to carry the mark).
+fn write_outputs(args: &Args, c: &Calibrated, result: &CalibrationResult) -> Result<(), CalibrateError> {
+    write(&args.out, result, &c.calibrated, &c.measured)?;
+    let (block, rounding) = machine_block(&c.calibrated).map_err(CalibrateError::Block)?;
+    let name = if c.checks.passed() { "machine.blk" } else { "machine.blk.flagged" };
+    rundir::write_atomic(&args.out.join(name), &block.encode())?;
+    println!(
+        "controller parameter block: {name} (f32; rounding changed a parameter by at most {rounding:.1e} mm)"
+    );
+    rundir::set_state(&args.out, RunState::Complete)?;
+    Ok(())
 }
 
 /// Runs the command.
 ///
 /// # Errors
-/// [`CliError`] from the machine file, the measurements, the calibration or the outputs.
+/// [`CliError`] from the machine file, the measurements, the calibration or the outputs;
+/// [`CalibrateError::Flagged`] (exit status 3) when a physical check failed.
 pub fn run(args: &Args) -> Result<(), CliError> {
-    if args.judge_trials < 100 || args.judge_trials > 1_000_000 {
-        return Err(CalibrateError::Usage("--judge-trials must be between 100 and 1000000".into()).into());
-    }
-    if args.no_monte_carlo && args.no_acceptance {
-        return Err(CalibrateError::Usage("--no-acceptance does nothing with --no-monte-carlo".into()).into());
-    }
-    if let Some(t) = args.threads {
-        start_threads(t).map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?;
-    }
+    check_args(args)?;
     let config = load(args.machine.as_ref())?;
     let nominal = Machine::controller(&config).map_err(|e| CalibrateError::Procedure(e.into()))?;
     let c = calibrate_and_judge(&config, args)?;
-    prepare(&args.out, args.force).map_err(CalibrateError::from)?;
     let mut rows = parameter_rows(&c.cal, &nominal);
-    let mut summary = None;
     let mut result = CalibrationResult {
         schema: "hexcal-calibration/1",
         program: format!("hexcal {}", env!("CARGO_PKG_VERSION")),
@@ -300,6 +343,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         measurements: args.measurements.display().to_string(),
         machine: args.machine.as_ref().map_or("built-in default".into(), |p| p.display().to_string()),
         assembly: c.cal.hexapod.assembly().to_string(),
+        flagged: !c.checks.passed(),
+        checks: c.checks.clone(),
         parameters: Vec::new(),
         judgement: c.judgement.clone(),
         repeated: c.assembled.repeated.clone(),
@@ -307,45 +352,40 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         excluded: args.exclude.clone(),
         monte_carlo: None,
     };
-    print_intake(&result);
-    println!("{}", render_judgement(&c.judgement));
-    if !args.no_monte_carlo {
-        let dir = args.out.join("montecarlo");
-        let opts = Options {
-            trials: args.trials,
-            seed: args.seed,
-            out: Some(dir.clone()),
-            force: args.force,
-            acceptance: !args.no_acceptance,
-            progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
-            ..Options::default()
-        };
-        println!("Monte Carlo around the measured machine ({} trials, outputs in {}):", args.trials, dir.display());
-        let mc = simulate(&c.measured, &opts)
-            .map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?
-            .ok_or_else(|| CalibrateError::Usage("the Monte Carlo gave no summary".into()))?;
-        print_summary(&mc);
-        check_failures(&mc).map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?;
-        for (row, p) in rows.iter_mut().zip(&mc.parameters) {
-            row.set_uncertainty(&p.monte_carlo);
+    render::print_intake(&result);
+    print!("{}", c.checks.render());
+    println!("{}", render::render_judgement(&c.judgement));
+    let flagged = |written: Option<PathBuf>| -> CliError {
+        CalibrateError::Flagged {
+            path: args.measurements.clone(),
+            checks: Box::new(c.checks.clone()),
+            calibration: None,
+            hint: c.judgement.flagged().next().map(|p| {
+                format!(
+                    "  the largest normalised residual is {} ({}, z = {:.1}): a gross error in that point?",
+                    p.name, p.fit, p.z
+                )
+            }),
+            written,
         }
-        result.monte_carlo = Some(dir.display().to_string());
-        summary = Some(mc);
+        .into()
+    };
+    if !c.checks.passed() && !args.write_flagged {
+        return Err(flagged(None));
+    }
+    prepare(&args.out, args.force).map_err(CalibrateError::from)?;
+    let summary = if args.no_monte_carlo { None } else { Some(monte_carlo(args, &c, &mut rows)?) };
+    if summary.is_some() {
+        result.monte_carlo = Some(args.out.join("montecarlo").display().to_string());
     }
     println!("Calibrated parameters (deviation from the controller's model before calibration):");
-    println!("{}", render_parameters(&rows));
+    println!("{}", render::render_parameters(&rows));
     result.parameters = rows;
-    write(&args.out, &result, &c.calibrated, &c.measured).map_err(CalibrateError::from)?;
-    let (block, rounding) = machine_block(&c.calibrated).map_err(CalibrateError::Block)?;
-    rundir::write_atomic(&args.out.join("machine.blk"), &block.encode()).map_err(CalibrateError::from)?;
-    println!(
-        "controller parameter block: machine.blk (f32; rounding changed a parameter by at most {rounding:.1e} mm)"
-    );
-    rundir::set_state(&args.out, RunState::Complete).map_err(CalibrateError::from)?;
-    let flagged = c.judgement.flagged().count() + c.judgement.steps.iter().filter(|s| s.flagged).count();
-    if flagged > 0 {
+    write_outputs(args, &c, &result)?;
+    let outliers = c.judgement.flagged().count() + c.judgement.steps.iter().filter(|s| s.flagged).count();
+    if outliers > 0 {
         eprintln!(
-            "warning: {flagged} flagged residual(s) or step(s) (see above and residuals.csv); exclude a bad point with --exclude NAME only if the measurement of it was faulty"
+            "warning: {outliers} flagged residual(s) or step(s) (see above and residuals.csv); exclude a bad point with --exclude NAME only if the measurement of it was faulty"
         );
     }
     println!("calibration written to {} (the calibrated machine file: calibrated.toml)", args.out.display());
@@ -360,22 +400,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         };
         crate::cli::report::deliver(&args.report, &report)?;
     }
+    if !c.checks.passed() {
+        return Err(flagged(Some(args.out.clone())));
+    }
     Ok(())
-}
-
-fn print_intake(r: &CalibrationResult) {
-    println!("Calibrating {} (machine file: {})", r.measurements, r.machine);
-    println!("assembly mode at home: {}", r.assembly);
-    if !r.repeated.is_empty() {
-        let worst = r.repeated.iter().map(|p| p.spread_mm).fold(0.0, f64::max);
-        println!(
-            "{} points measured more than once (means used; largest spread {:.2} µm)",
-            r.repeated.len(),
-            worst * 1e3
-        );
-    }
-    for l in &r.left_out {
-        println!("left out: {l}");
-    }
-    println!();
 }

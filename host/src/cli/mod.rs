@@ -97,6 +97,22 @@ pub enum CliError {
     Report(Box<report::ReportError>),
 }
 
+/// Exit status of a calibration that failed a physical check (docs/MEASUREMENTS.md): the
+/// measurement cannot be of the machine; nothing for a controller was written.
+pub const EXIT_FLAGGED: u8 = 3;
+
+impl CliError {
+    /// The process's exit status for this error: [`EXIT_FLAGGED`] for a flagged calibration,
+    /// 1 for every other failure.
+    #[must_use]
+    pub fn exit_status(&self) -> u8 {
+        match self {
+            Self::Calibrate(e) if matches!(**e, calibrate::CalibrateError::Flagged { .. }) => EXIT_FLAGGED,
+            _ => 1,
+        }
+    }
+}
+
 impl From<report::ReportError> for CliError {
     fn from(e: report::ReportError) -> Self {
         Self::Report(Box::new(e))

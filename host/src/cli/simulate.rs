@@ -19,6 +19,7 @@ use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
 use crate::propagation::columns::analyse_columns;
 use crate::propagation::failure::failures;
+use crate::propagation::limits::{TrialUse, check_trials};
 use crate::propagation::linear::LinearError;
 use crate::propagation::montecarlo::{Job, TrialResult, analyse, run_adaptive, run_range};
 use crate::propagation::run::{Options, bar, shard_range, summarise_run};
@@ -160,13 +161,7 @@ pub enum SimulateError {
     },
 }
 
-/// Most trials one run (or one shard) makes: 10⁷, GUM S1's adaptive procedure's reach for the
-/// default machine with room to spare; beyond it, split the run with `--shard k/n`.
-pub const MAX_TRIALS: u64 = 10_000_000;
-/// Most trials a run without `--out` holds in memory (about 0.8 GB with the acceptance
-/// tests): with an output directory the statistics are computed from the files, one column
-/// at a time, and memory does not grow with the trial count.
-pub const MAX_IN_MEMORY_TRIALS: u64 = 1_000_000;
+pub use crate::propagation::limits::{MAX_IN_MEMORY_TRIALS, MAX_TRIALS, MIN_INTERVAL_TRIALS};
 /// Most worker threads `--threads` starts: far above any core count the Monte Carlo uses
 /// well, and below what an operating system refuses or hangs on.
 pub const MAX_THREADS: usize = 256;
@@ -174,9 +169,6 @@ pub const MAX_THREADS: usize = 256;
 /// often, so the survivors' statistics are biased low, and beyond 1 % that bias is not
 /// negligible against the numerical tolerance of two significant digits.
 pub const MAX_FAILURE_SHARE: f64 = 0.01;
-/// Fewest trials whose 95 % coverage interval ends are meaningful: GUM S1 §7.2.2 asks for
-/// M ≥ 100/(1 − p) = 2,000 at p = 95 %. Fewer give a warning.
-pub const MIN_INTERVAL_TRIALS: u64 = 2_000;
 
 /// Refuses options that are out of range or that do nothing in their combination.
 ///
@@ -184,23 +176,15 @@ pub const MIN_INTERVAL_TRIALS: u64 = 2_000;
 /// [`SimulateError::Usage`] naming the option.
 pub fn check_args(args: &Args) -> Result<(), SimulateError> {
     let usage = |m: String| Err(SimulateError::Usage(m));
-    if args.trials == 0 && !args.adaptive {
-        return usage("--trials must be at least 1".into());
-    }
-    if args.trials == 1 && !args.adaptive && args.shard.is_none() {
-        return usage("--trials 1 gives no standard uncertainty (it needs at least 2 trials)".into());
-    }
-    if args.trials > MAX_TRIALS {
-        return usage(format!(
-            "--trials {} is more than the {MAX_TRIALS} one run holds; split it with --shard k/n",
-            args.trials
-        ));
-    }
-    if args.out.is_none() && args.export_dataset.is_none() && !args.adaptive && args.trials > MAX_IN_MEMORY_TRIALS {
-        return usage(format!(
-            "--trials {} without --out would hold every trial in memory; give --out DIR (the statistics are then computed from the files in bounded memory) or at most {MAX_IN_MEMORY_TRIALS} trials",
-            args.trials
-        ));
+    if !args.adaptive {
+        let kind = match (args.shard, &args.out, &args.export_dataset) {
+            (Some(_), ..) => TrialUse::Shard,
+            (None, None, None) => TrialUse::InMemory { out_option: Some("--out") },
+            _ => TrialUse::OnDisk,
+        };
+        check_trials("--trials", args.trials, kind).map_err(SimulateError::Usage)?;
+    } else if args.trials > MAX_TRIALS {
+        check_trials("--trials", args.trials, TrialUse::OnDisk).map_err(SimulateError::Usage)?;
     }
     if args.shard.is_some() && args.out.is_none() {
         return usage("--shard writes its trials for `hexcal merge`: give --out DIR".into());

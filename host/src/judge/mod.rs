@@ -17,6 +17,7 @@
 //!   (normal approximation; the budget's uniform components have lighter tails, so the
 //!   actual rate is lower).
 
+pub mod checks;
 pub mod machine;
 pub mod residuals;
 

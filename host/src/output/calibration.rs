@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::config::MachineConfig;
 use crate::judge::Judgement;
+use crate::judge::checks::Checks;
 use crate::output::error::OutputError;
 use crate::output::raw::write_json;
 use crate::output::rundir::write_atomic;
@@ -60,6 +61,10 @@ pub struct CalibrationResult {
     pub machine: String,
     /// The assembly mode the home measurements show.
     pub assembly: String,
+    /// Whether a physical check failed: the outputs are then not for a controller.
+    pub flagged: bool,
+    /// The physical checks of the measurement (docs/MEASUREMENTS.md).
+    pub checks: Checks,
     /// The 47 parameters.
     pub parameters: Vec<ParameterResult>,
     /// The measurement's judgement.
@@ -124,10 +129,20 @@ pub fn write(
         })
     };
     let path = dir.join("calibrated.toml");
-    let header = format!(
+    let mut header = format!(
         "# The calibrated machine ({}): the recovered parameters as the controller's model.\n# {}\n",
-        result.program, result.command
+        result.program,
+        crate::program::intake::text::shown_line(&result.command)
     );
+    if result.flagged {
+        header += &format!(
+            "# FLAGGED: {} physical check(s) failed; this is not a machine for a controller:\n",
+            result.checks.failed()
+        );
+        for f in &result.checks.failures {
+            header += &format!("#   {}\n", crate::program::intake::text::shown_line(&f.to_string()));
+        }
+    }
     write_atomic(&path, (header + &toml(calibrated, &path)?).as_bytes())?;
     let path = dir.join("measured.toml");
     let header = "# The measured configuration: the recovered machine as the truth, the stations as measured.\n";

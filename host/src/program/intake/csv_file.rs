@@ -11,9 +11,12 @@
 //! come from a comment line `# units: mm|m|in` before the header, or from `--units`; one of
 //! the two must say them, and both must agree. Lines starting with `#` are comments.
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
+use super::text::{LineCounter, coordinate_mm, shown};
 use super::{IntakeError, Reading, Units, read_bounded};
+use crate::program::Program;
 
 /// The columns a measurement file may have.
 const COLUMNS: [&str; 6] = ["name", "x", "y", "z", "station", "u"];
@@ -31,11 +34,11 @@ fn header(path: &Path, line: usize, fields: &csv::StringRecord, name_optional: b
             return Err(IntakeError::Header {
                 path: path.into(),
                 line,
-                reason: format!("unknown column `{f}` (the columns are {})", COLUMNS.join(", ")),
+                reason: format!("unknown column `{}` (the columns are {})", shown(f), COLUMNS.join(", ")),
             });
         };
         if index[c].replace(i).is_some() {
-            return Err(IntakeError::Header { path: path.into(), line, reason: format!("column `{key}` twice") });
+            return Err(IntakeError::Header { path: path.into(), line, reason: format!("column `{}` twice", shown(&key)) });
         }
     }
     let first = usize::from(name_optional);
@@ -54,7 +57,7 @@ fn stated_units(path: &Path, text: &str) -> Result<Option<(Units, usize)>, Intak
         let value = rest.trim_start().trim_start_matches([':', '=']).trim();
         let units = Units::parse(value).ok_or_else(|| IntakeError::Units {
             path: path.into(),
-            reason: format!("line {}: unknown units `{value}` (mm, m or in)", i + 1),
+            reason: format!("line {}: unknown units `{}` (mm, m or in)", i + 1, shown(value)),
         })?;
         match found {
             Some((u, first)) if u != units => {
@@ -132,11 +135,12 @@ pub fn parse(
         }
     };
     let mut reader = reader(text);
+    let mut lines = LineCounter::default();
     let mut head: Option<Header> = None;
     let mut out = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| IntakeError::Csv { path: path.into(), reason: e.to_string() })?;
-        let line = record.position().map_or(0, |p| p.line() as usize);
+        let line = lines.line(text, record.position().map_or(0, |p| p.byte() as usize));
         if record.iter().all(str::is_empty) {
             continue;
         }
@@ -151,56 +155,87 @@ pub fn parse(
         out.push(row(path, line, h, &record, units)?);
     }
     if head.is_none() {
-        return Err(IntakeError::Header { path: path.into(), line: 1, reason: "no header line".into() });
+        let line = lines.line(text, text.len()).saturating_sub(usize::from(text.ends_with('\n')));
+        return Err(IntakeError::Header {
+            path: path.into(),
+            line,
+            reason: "no header line: the file ends after comments and blank lines".into(),
+        });
     }
     Ok((out, units))
 }
 
 fn row(path: &Path, line: usize, h: &Header, record: &csv::StringRecord, units: Units) -> Result<Reading, IntakeError> {
     let field = |c: usize| h.index[c].and_then(|i| record.get(i));
-    let bad = |c: usize, reason: String| IntakeError::Field { path: path.into(), line, field: COLUMNS[c], reason };
-    let number = |c: usize| -> Result<f64, IntakeError> {
-        let text = field(c).unwrap_or_default();
-        let v: f64 = text.parse().map_err(|_| bad(c, format!("`{text}` is not a number")))?;
-        if v.is_finite() { Ok(v) } else { Err(bad(c, format!("`{text}` is not finite"))) }
-    };
     let name = match (h.index[0], field(0)) {
         (None, _) => format!("line {line}"),
         (Some(_), Some(n)) if !n.is_empty() => n.to_owned(),
-        _ => return Err(bad(0, "empty name".into())),
+        _ => {
+            return Err(IntakeError::Field {
+                path: path.into(),
+                line,
+                point: String::new(),
+                field: COLUMNS[0],
+                reason: "empty name".into(),
+            });
+        }
     };
-    let xyz_mm = [number(1)? * units.mm(), number(2)? * units.mm(), number(3)? * units.mm()];
+    let point = if h.index[0].is_some() { format!("`{}`: ", shown(&name)) } else { String::new() };
+    let bad =
+        |c: usize, reason: String| IntakeError::Field { path: path.into(), line, point: point.clone(), field: COLUMNS[c], reason };
+    let number = |c: usize| -> Result<(f64, &str), IntakeError> {
+        let text = field(c).unwrap_or_default();
+        let v: f64 = text.parse().map_err(|_| bad(c, format!("`{}` is not a number", shown(text))))?;
+        if v.is_finite() { Ok((v, text)) } else { Err(bad(c, format!("`{}` is not finite", shown(text)))) }
+    };
+    let mut xyz_mm = [0.0; 3];
+    for (k, v) in xyz_mm.iter_mut().enumerate() {
+        let (value, text) = number(k + 1)?;
+        *v = coordinate_mm(text, value, units).map_err(|reason| bad(k + 1, reason))?;
+    }
     let station = match field(4) {
         None | Some("") => None,
-        Some(t) => Some(t.parse::<usize>().map_err(|_| bad(4, format!("`{t}` is not a station number")))?),
+        Some(t) => Some(t.parse::<usize>().map_err(|_| bad(4, format!("`{}` is not a station number", shown(t))))?),
     };
     let u_mm = match field(5) {
         None | Some("") => None,
         Some(_) => {
-            let u = number(5)?;
+            let (u, text) = number(5)?;
             if u <= 0.0 {
-                return Err(bad(5, format!("{u} is not a positive standard uncertainty")));
+                return Err(bad(5, format!("{} is not a positive standard uncertainty", shown(text))));
             }
-            Some(u * units.mm())
+            Some(coordinate_mm(text, u, units).map_err(|reason| bad(5, reason))?)
         }
     };
     Ok(Reading { name, xyz_mm, station, u_mm, at: format!("line {line}") })
 }
 
 /// Reads a name map (`--map FILE`): a CSV with the header `lab,hexcal`, one lab name per row
-/// and the hexcal name it stands for.
+/// and the hexcal name it stands for; every hexcal name must be a point of `program`'s.
 ///
 /// # Errors
-/// [`IntakeError::Map`] naming the line of a malformed row or a lab name given twice.
-pub fn read_map(path: &Path) -> Result<std::collections::BTreeMap<String, String>, IntakeError> {
-    let text = read_bounded(path)?;
+/// As [`parse_map`].
+pub fn read_map(path: &Path, program: &Program) -> Result<BTreeMap<String, String>, IntakeError> {
+    parse_map(path, &read_bounded(path)?, program)
+}
+
+/// Parses the text of a name map (`path` names it in messages).
+///
+/// # Errors
+/// [`IntakeError::Map`] naming the line: an empty map, no `lab,hexcal` header, a malformed
+/// row, a lab name given twice, two lab names for one hexcal name, a hexcal name that is not
+/// a point of the program.
+pub fn parse_map(path: &Path, text: &str, program: &Program) -> Result<BTreeMap<String, String>, IntakeError> {
     let bad = |line: usize, reason: String| IntakeError::Map { path: path.into(), line, reason };
-    let mut reader = reader(&text);
-    let mut map = std::collections::BTreeMap::new();
+    let names: BTreeSet<&str> = program.points().map(|(_, p)| p.name.as_str()).collect();
+    let mut reader = reader(text);
+    let mut lines = LineCounter::default();
+    let mut map = BTreeMap::new();
+    let mut target_line: BTreeMap<String, (usize, String)> = BTreeMap::new();
     let mut header = false;
     for record in reader.records() {
         let record = record.map_err(|e| bad(0, e.to_string()))?;
-        let line = record.position().map_or(0, |p| p.line() as usize);
+        let line = lines.line(text, record.position().map_or(0, |p| p.byte() as usize));
         if record.iter().all(str::is_empty) {
             continue;
         }
@@ -214,9 +249,36 @@ pub fn read_map(path: &Path) -> Result<std::collections::BTreeMap<String, String
             header = true;
             continue;
         }
-        if map.insert(record[0].to_owned(), record[1].to_owned()).is_some() {
-            return Err(bad(line, format!("lab name `{}` mapped twice", &record[0])));
+        let (lab, to) = (&record[0], &record[1]);
+        if !names.contains(to) {
+            return Err(bad(
+                line,
+                format!(
+                    "`{}` (for lab name `{}`) is not a point of this machine's measurement program (hexcal plan export lists them)",
+                    shown(to),
+                    shown(lab)
+                ),
+            ));
         }
+        if map.insert(lab.to_owned(), to.to_owned()).is_some() {
+            return Err(bad(line, format!("lab name `{}` mapped twice", shown(lab))));
+        }
+        if let Some((first, other)) = target_line.insert(to.to_owned(), (line, lab.to_owned())) {
+            return Err(bad(
+                line,
+                format!(
+                    "lab names `{}` (line {first}) and `{}` both mapped to `{to}`: one point of the program is one point measured",
+                    shown(&other),
+                    shown(lab)
+                ),
+            ));
+        }
+    }
+    if !header {
+        return Err(bad(lines.line(text, text.len()), "empty: a map has the header `lab,hexcal` and a row per name".into()));
+    }
+    if map.is_empty() {
+        return Err(bad(lines.line(text, text.len()), "maps no names: give a row `lab,hexcal` per name, or no --map".into()));
     }
     Ok(map)
 }

@@ -6,7 +6,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{IntakeError, Reading, read_bounded};
+use super::text::{coordinate_mm, shown};
+use super::{IntakeError, Reading, Units, read_bounded};
 use crate::program::Role;
 
 /// A reading with its station, as a dataset lists it.
@@ -86,11 +87,13 @@ impl Out {
     }
 }
 
-/// Reads a dataset file as readings named by the program's roles.
+/// Reads a dataset file as readings named by the program's roles, in mm: a dataset states
+/// its units (`"units": "mm; …"`, also `m` or `in`, converted).
 ///
 /// # Errors
-/// [`IntakeError::Dataset`] for JSON that is not a dataset, another schema, or a
-/// non-finite coordinate (naming the entry).
+/// [`IntakeError::Dataset`] for JSON that is not a dataset, another schema, no or unknown
+/// units, or a coordinate that is not finite or beyond any tracker's reach (naming the
+/// entry).
 pub fn read(path: &Path) -> Result<Vec<Reading>, IntakeError> {
     parse(path, &read_bounded(path)?)
 }
@@ -100,12 +103,21 @@ pub fn read(path: &Path) -> Result<Vec<Reading>, IntakeError> {
 /// # Errors
 /// As [`read`].
 pub fn parse(path: &Path, text: &str) -> Result<Vec<Reading>, IntakeError> {
+    parse_with_units(path, text).map(|(readings, _)| readings)
+}
+
+/// Parses the text of a dataset: the readings in mm and the units the dataset stated.
+///
+/// # Errors
+/// As [`read`].
+pub fn parse_with_units(path: &Path, text: &str) -> Result<(Vec<Reading>, Units), IntakeError> {
     let bad = |reason: String| IntakeError::Dataset { path: path.into(), reason };
     let value: serde_json::Value = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
     let schema = value.get("schema").and_then(serde_json::Value::as_str).unwrap_or("(none)");
     if schema != "hexcal-dataset/1" && schema != "hexcal-dataset/2" {
         return Err(bad(format!("schema `{schema}`; this hexcal reads hexcal-dataset/1 and /2")));
     }
+    let units = units(&value).map_err(&bad)?;
     let d: DatasetReadings = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
     let mut out = Out { readings: Vec::new() };
     for (station, pts) in d.stations_r_gauge_points_mm.iter().enumerate() {
@@ -157,8 +169,21 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<Reading>, IntakeError> {
             out.add(Role::Home { repeat, point }, h.station, *p, format!("home[{repeat}].platform_points_mm[{point}]"));
         }
     }
-    if let Some(r) = out.readings.iter().find(|r| !r.xyz_mm.iter().all(|v| v.is_finite())) {
-        return Err(bad(format!("{}: coordinates not finite", r.at)));
+    for r in &mut out.readings {
+        for v in &mut r.xyz_mm {
+            *v = coordinate_mm(&format!("{v:e}"), *v, units).map_err(|e| bad(format!("{} ({}): {e}", r.at, r.name)))?;
+        }
     }
-    Ok(out.readings)
+    Ok((out.readings, units))
+}
+
+/// The units a dataset states: the first word of its `units` (`"mm; every point in the
+/// frame of the station that measured it"`).
+fn units(value: &serde_json::Value) -> Result<Units, String> {
+    let Some(text) = value.get("units") else {
+        return Err("no `units`: a dataset states its units (`\"units\": \"mm\"`); nothing is assumed".into());
+    };
+    let text = text.as_str().ok_or_else(|| format!("`units` is {}, not text", shown(&text.to_string())))?;
+    let word = text.split([';', ',', ' ']).next().unwrap_or_default();
+    Units::parse(word).ok_or_else(|| format!("units `{}`: this hexcal reads mm, m or in", shown(word)))
 }

@@ -3,6 +3,8 @@
 
 pub mod csv_file;
 pub mod dataset;
+pub mod read;
+pub mod text;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
@@ -80,6 +82,14 @@ pub struct Reading {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum IntakeError {
+    /// The file is not a measurement file at all (empty, binary, a JSON array).
+    #[error("{}: not a measurement file: {reason}", path.display())]
+    NotMeasurements {
+        /// The file.
+        path: PathBuf,
+        /// What it is.
+        reason: String,
+    },
     /// The file cannot be read.
     #[error("cannot read {}: {source}", path.display())]
     Io {
@@ -125,12 +135,14 @@ pub enum IntakeError {
         found: usize,
     },
     /// A field is not a valid value.
-    #[error("{}: line {line}: field `{field}`: {reason}", path.display())]
+    #[error("{}: line {line}: {point}field `{field}`: {reason}", path.display())]
     Field {
         /// The file.
         path: PathBuf,
         /// The line.
         line: usize,
+        /// The point's name as the message shows it (`` `ST0.R1`: ``), or empty.
+        point: String,
         /// The column.
         field: &'static str,
         /// What is wrong.
@@ -163,7 +175,7 @@ pub enum IntakeError {
         reason: String,
     },
     /// A point's name is not in the measurement program.
-    #[error("{}: {at}: `{name}` is not a point of this machine's measurement program (hexcal plan export lists them)", path.display())]
+    #[error("{}: {at}: `{}` is not a point of this machine's measurement program (hexcal plan export lists them)", path.display(), text::shown(name))]
     UnknownName {
         /// The file.
         path: PathBuf,
@@ -173,7 +185,7 @@ pub enum IntakeError {
         name: String,
     },
     /// A point was measured from another station than the program's.
-    #[error("{}: {at}: `{name}` measured from station {found}, the program measures it from station {expected}", path.display())]
+    #[error("{}: {at}: `{}` measured from station {found}, the program measures it from station {expected}", path.display(), text::shown(name))]
     StationMismatch {
         /// The file.
         path: PathBuf,
@@ -210,7 +222,7 @@ pub enum IntakeError {
         needed: usize,
     },
     /// An `--exclude` name is unusable.
-    #[error("--exclude {name}: {reason}")]
+    #[error("--exclude {}: {reason}", text::shown(name))]
     Exclude {
         /// The name.
         name: String,

@@ -1,0 +1,90 @@
+//! What `hexcal calibrate` prints: the intake, the judgement and the parameters.
+
+use std::fmt::Write as _;
+
+use crate::judge::Judgement;
+use crate::output::calibration::{CalibrationResult, ParameterResult};
+
+/// The terminal table of the parameters.
+pub(super) fn render_parameters(rows: &[ParameterResult]) -> String {
+    let mut out = String::from(
+        "parameter      unit       calibrated     deviation µm    u µm   95 % interval of the true value\n",
+    );
+    for r in rows {
+        let scale = if r.unit == "rad" { 1e6 } else { 1e3 };
+        let u = r.u.map_or("-".to_owned(), |u| format!("{:.2}", u * scale));
+        let interval = match (r.low95, r.high95) {
+            (Some(a), Some(b)) => format!("[{a:.6}, {b:.6}]"),
+            _ => "-".into(),
+        };
+        let unit = if r.unit == "rad" { "rad (µrad)" } else { "mm (µm)" };
+        let _ = writeln!(
+            out,
+            "{:<14} {:<10} {:>13.6} {:>12.2} {:>8} {interval}",
+            r.name,
+            unit,
+            r.calibrated,
+            r.deviation * scale,
+            u
+        );
+    }
+    out
+}
+
+/// The terminal table of the judgement.
+pub(super) fn render_judgement(j: &Judgement) -> String {
+    let mut out = format!(
+        "Fit residuals against the budget (simulated: {} trials of the measured machine; a step is flagged above the 99.5th percentile of its RMS)\n",
+        j.trials
+    );
+    out += "step                       points   RMS µm   max µm  expected µm  limit µm\n";
+    for s in &j.steps {
+        let flag = if s.flagged { "  FLAGGED" } else { "" };
+        let _ = writeln!(
+            out,
+            "{:<26} {:>6} {:>8.2} {:>8.2} {:>12.2} {:>9.2}{flag}",
+            s.step,
+            s.points,
+            s.rms_mm * 1e3,
+            s.max_mm * 1e3,
+            s.expected_rms_mm * 1e3,
+            s.limit_mm * 1e3
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\nLargest normalised residuals (|z| > {:.2} is an outlier at a {} % false-alarm rate over the whole measurement):",
+        j.threshold,
+        j.false_alarm * 100.0
+    );
+    for p in j.points.iter().take(5) {
+        let flag = if p.flagged { "  OUTLIER" } else { "" };
+        let _ = writeln!(
+            out,
+            "  {:<18} {:<24} residual {:>9.2} µm  σ {:>7.2} µm  z {:>7.2}{flag}",
+            p.name,
+            p.fit,
+            p.residual_mm * 1e3,
+            p.sigma_mm * 1e3,
+            p.z
+        );
+    }
+    out
+}
+
+pub(super) fn print_intake(r: &CalibrationResult) {
+    println!("Calibrating {} (machine file: {})", r.measurements, r.machine);
+    println!("assembly mode at home: {}", r.assembly);
+    if !r.repeated.is_empty() {
+        let worst = r.repeated.iter().map(|p| p.spread_mm).fold(0.0, f64::max);
+        println!(
+            "{} points measured more than once (means used; largest spread {:.2} µm)",
+            r.repeated.len(),
+            worst * 1e3
+        );
+    }
+    for l in &r.left_out {
+        println!("left out: {l}");
+    }
+    println!();
+}

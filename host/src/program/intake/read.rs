@@ -1,0 +1,60 @@
+//! A measurement file read whole: its kind found ([`text::classify`]), parsed as a tracker
+//! CSV or a dataset, and its names mapped by `--map`.
+
+use std::path::Path;
+
+use super::text::{self, FileKind};
+use super::{IntakeError, Reading, Units, csv_file, dataset, read_bounded};
+use crate::program::Program;
+
+/// The readings of a measurement file, in mm, and the units the file was in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Readings {
+    /// Every reading, named as the program names its points (after `--map`).
+    pub readings: Vec<Reading>,
+    /// The units the file stated (or `--units` gave).
+    pub units: Units,
+}
+
+/// Parses the text of a measurement file (`path` names it in messages): a dataset when it is
+/// a JSON object, else a tracker CSV (`units` is `--units`, for a CSV only).
+///
+/// # Errors
+/// [`IntakeError`]: not a measurement file (empty, binary, a JSON array), `--units` given
+/// for a dataset, or any defect of the CSV or dataset.
+pub fn parse(path: &Path, text: &str, units: Option<Units>) -> Result<Readings, IntakeError> {
+    match text::classify(path, text)? {
+        FileKind::Dataset => {
+            if units.is_some() {
+                return Err(IntakeError::Units {
+                    path: path.into(),
+                    reason: "a dataset states its own units; --units applies to CSV files".into(),
+                });
+            }
+            let (readings, units) = dataset::parse_with_units(path, text)?;
+            Ok(Readings { readings, units })
+        }
+        FileKind::Csv => {
+            let (readings, units) = csv_file::parse(path, text, units, false)?;
+            Ok(Readings { readings, units })
+        }
+    }
+}
+
+/// Reads the measurement file `path` and renames its points by the name map `map`, whose
+/// hexcal names must be `program`'s.
+///
+/// # Errors
+/// As [`parse`], and [`IntakeError::Map`] for the map.
+pub fn read(path: &Path, units: Option<Units>, map: Option<&Path>, program: &Program) -> Result<Readings, IntakeError> {
+    let mut out = parse(path, &read_bounded(path)?, units)?;
+    if let Some(map_path) = map {
+        let map = csv_file::read_map(map_path, program)?;
+        for r in &mut out.readings {
+            if let Some(to) = map.get(&r.name) {
+                r.name.clone_from(to);
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,91 @@
+//! The limits of a run's trial count, in one place: every command that runs trials
+//! (`hexcal simulate`, `hexcal calibrate`'s Monte Carlo and its judgement) refuses the same
+//! counts with the same messages (docs/ROBUSTNESS.md).
+
+/// Most trials one run (or one shard) makes: 10⁷, GUM S1's adaptive procedure's reach for the
+/// default machine with room to spare; beyond it, split the run with `--shard k/n`.
+pub const MAX_TRIALS: u64 = 10_000_000;
+/// Most trials a run without `--out` holds in memory (about 0.8 GB with the acceptance
+/// tests): with an output directory the statistics are computed from the files, one column
+/// at a time, and memory does not grow with the trial count.
+pub const MAX_IN_MEMORY_TRIALS: u64 = 1_000_000;
+/// Fewest trials whose 95 % coverage interval ends are meaningful: GUM S1 §7.2.2 asks for
+/// M ≥ 100/(1 − p) = 2,000 at p = 95 %. Fewer give a warning.
+pub const MIN_INTERVAL_TRIALS: u64 = 2_000;
+/// Fewest trials of the simulation that judges a measurement's residuals: each residual's σ
+/// and each step's 99.5th percentile need at least this many.
+pub const MIN_JUDGE_TRIALS: u64 = 100;
+
+/// Where a run's trials go, which sets how many it may make.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrialUse {
+    /// A whole run whose statistics are computed from its output directory.
+    OnDisk,
+    /// A whole run held in memory (no output directory), named by the option that would
+    /// move it to disk, if any.
+    InMemory {
+        /// The option that gives the run an output directory (`--out DIR`), when there is one.
+        out_option: Option<&'static str>,
+    },
+    /// One shard of a run (`--shard k/n`): a single trial is a valid slice.
+    Shard,
+    /// The simulation that judges a measurement (held in memory, at least
+    /// [`MIN_JUDGE_TRIALS`]).
+    Judge,
+}
+
+/// Refuses a trial count `trials`, given by `option`, that a run of `kind` cannot use: 0, 1
+/// (no standard uncertainty, except for a shard), above [`MAX_TRIALS`], or above
+/// [`MAX_IN_MEMORY_TRIALS`] for a run held in memory.
+///
+/// # Errors
+/// The message naming the option and the limit.
+pub fn check_trials(option: &str, trials: u64, kind: TrialUse) -> Result<(), String> {
+    if trials == 0 {
+        return Err(format!("{option} must be at least 1"));
+    }
+    if trials == 1 && kind != TrialUse::Shard {
+        return Err(format!("{option} 1 gives no standard uncertainty (it needs at least 2 trials)"));
+    }
+    if trials > MAX_TRIALS {
+        return Err(format!("{option} {trials} is more than the {MAX_TRIALS} one run holds; split it with --shard k/n"));
+    }
+    match kind {
+        TrialUse::InMemory { out_option: Some(out) } if trials > MAX_IN_MEMORY_TRIALS => Err(format!(
+            "{option} {trials} without {out} would hold every trial in memory; give {out} DIR (the statistics are then computed from the files in bounded memory) or at most {MAX_IN_MEMORY_TRIALS} trials"
+        )),
+        TrialUse::InMemory { out_option: None } | TrialUse::Judge if trials > MAX_IN_MEMORY_TRIALS => {
+            Err(format!("{option} {trials} is more than the {MAX_IN_MEMORY_TRIALS} trials held in memory"))
+        }
+        TrialUse::Judge if trials < MIN_JUDGE_TRIALS => Err(format!(
+            "{option} {trials} is too few to judge the residuals by: at least {MIN_JUDGE_TRIALS} (each residual's σ and each step's 99.5th percentile)"
+        )),
+        _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_unusable_count_is_refused_naming_the_option() {
+        let disk = TrialUse::OnDisk;
+        assert_eq!(check_trials("--trials", 0, disk).unwrap_err(), "--trials must be at least 1");
+        assert!(check_trials("--trials", 1, disk).unwrap_err().contains("--trials 1 gives no standard uncertainty"));
+        assert!(check_trials("--trials", 1, TrialUse::Shard).is_ok());
+        assert!(check_trials("--trials", 2, disk).is_ok());
+        assert!(check_trials("--trials", MAX_TRIALS, disk).is_ok());
+        assert!(check_trials("--trials", MAX_TRIALS + 1, disk).unwrap_err().contains("split it with --shard"));
+        let memory = TrialUse::InMemory { out_option: Some("--out") };
+        assert!(check_trials("--trials", MAX_IN_MEMORY_TRIALS, memory).is_ok());
+        let e = check_trials("--trials", MAX_IN_MEMORY_TRIALS + 1, memory).unwrap_err();
+        assert!(e.contains("without --out would hold every trial in memory"), "{e}");
+        let e = check_trials("--judge-trials", 99, TrialUse::Judge).unwrap_err();
+        assert!(e.starts_with("--judge-trials 99 is too few"), "{e}");
+        assert!(check_trials("--judge-trials", 100, TrialUse::Judge).is_ok());
+        let e = check_trials("--judge-trials", MAX_IN_MEMORY_TRIALS + 1, TrialUse::Judge).unwrap_err();
+        assert!(e.contains("held in memory"), "{e}");
+        assert!(check_trials("--judge-trials", 0, TrialUse::Judge).unwrap_err().contains("at least 1"));
+    }
+}
