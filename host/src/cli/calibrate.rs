@@ -243,18 +243,21 @@ fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated
             return Err(CalibrateError::Calibration { path: args.measurements.clone(), source, diagnosis });
         }
     };
-    result::check(&ctx, &cal, &mut checks);
     let measured_residuals = residuals(&assembled.input, &assembled.kept, &cal)?;
     let k = kinematics(&cal, gauge_points_pr(&assembled.input));
     let measured = measured_config(config, &k, &cal, &assembled.input);
-    let data = match PerfectDataset::build(&measured) {
-        Ok(data) => data,
+    let expected = PerfectDataset::build(&measured).map(|data| {
+        let model = ErrorModel::new(&measured.budget, Sources::All);
+        expected(&data, &model, args.judge_trials, args.seed)
+    });
+    result::check(&ctx, &cal, expected.as_ref().ok().map(|e| &e.parameter_rms), &mut checks);
+    let expected = match expected {
+        Ok(e) => e,
         // A machine that failed a check may be one no plan runs on: the checks say why.
         Err(_) if !checks.passed() => return Err(flagged(checks, None)),
         Err(e) => return Err(CalibrateError::Simulation(Box::new(e))),
     };
-    let model = ErrorModel::new(&measured.budget, Sources::All);
-    let judgement = judge(&measured_residuals, &expected(&data, &model, args.judge_trials, args.seed));
+    let judgement = judge(&measured_residuals, &expected);
     let mut when = format!("from {}", args.measurements.display());
     if !checks.passed() {
         when += &format!(

@@ -24,6 +24,7 @@ pub mod residuals;
 use std::collections::{BTreeMap, HashMap};
 
 use hexcal_core::calibration::{DefaultCalibrationInput, calibrate};
+use hexcal_core::hexapod::PARAMETER_COUNT;
 use rayon::prelude::*;
 
 use crate::procedure::budget::{ErrorModel, Sampler};
@@ -52,6 +53,10 @@ pub struct Expected {
     pub trials: u64,
     /// Trials whose calibration failed (left out of the statistics).
     pub failed: u64,
+    /// RMS error of each calibrated parameter over the trials (recovered − true; mm, rad
+    /// for the axis direction cosines): the calibration's own uncertainty, for the physical
+    /// checks ([`checks`]).
+    pub parameter_rms: [f64; PARAMETER_COUNT],
 }
 
 /// RMS of the residuals of each step.
@@ -70,15 +75,30 @@ pub fn step_rms(list: &[Residual]) -> BTreeMap<Kind, f64> {
 /// `seed`, so the figures do not depend on the thread count).
 #[must_use]
 pub fn expected(data: &PerfectDataset, model: &ErrorModel, trials: u64, seed: u64) -> Expected {
-    let per_trial: Vec<Option<Vec<Residual>>> = (0..trials)
+    let per_trial: Vec<Option<(Vec<Residual>, [f64; PARAMETER_COUNT])>> = (0..trials)
         .into_par_iter()
         .map_init(DefaultCalibrationInput::new, |input, i| {
             let mut rng = trial_rng(seed, i);
             data.measurements.fill(input, &mut Sampler { model, rng: &mut rng });
             let cal = calibrate(input).ok()?;
-            residuals(input, &full(input), &cal).ok()
+            Some((residuals(input, &full(input), &cal).ok()?, cal.hexapod.to_parameters()))
         })
         .collect();
+    let truth = data.procedure.truth.hexapod.to_parameters();
+    let mut parameter_sq = [0.0; PARAMETER_COUNT];
+    let mut counted = 0.0;
+    let per_trial: Vec<Option<Vec<Residual>>> = per_trial
+        .into_iter()
+        .map(|t| {
+            let (list, p) = t?;
+            for (sq, (a, b)) in parameter_sq.iter_mut().zip(p.iter().zip(&truth)) {
+                *sq += (a - b) * (a - b);
+            }
+            counted += 1.0;
+            Some(list)
+        })
+        .collect();
+    let parameter_rms = parameter_sq.map(|s| if counted > 0.0 { (s / counted).sqrt() } else { f64::NAN });
     let mut sum_sq: HashMap<(Role, Kind), (f64, u64)> = HashMap::new();
     let mut step_rms_all: BTreeMap<Kind, Vec<f64>> = BTreeMap::new();
     let mut failed = 0;
@@ -100,7 +120,7 @@ pub fn expected(data: &PerfectDataset, model: &ErrorModel, trials: u64, seed: u6
         v.sort_by(f64::total_cmp);
     }
     let sigma = sum_sq.into_iter().map(|(k, (s, n))| (k, (s / n as f64).sqrt())).collect();
-    Expected { sigma, step_rms: step_rms_all, trials, failed }
+    Expected { sigma, step_rms: step_rms_all, trials, failed, parameter_rms }
 }
 
 /// One step's verdict.

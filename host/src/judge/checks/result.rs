@@ -22,12 +22,23 @@ pub const TOLERANCE_FACTOR: f64 = 2.0;
 pub const LENGTH_FLOOR_MM: f64 = 0.1;
 /// Added to each axis direction cosine's bound, rad.
 pub const TILT_FLOOR_RAD: f64 = 1e-4;
+/// Factor on each parameter's uncertainty (its RMS error in the judgement's simulation of
+/// the measurement) added to its bound: a calibrated value may be this many standard
+/// uncertainties from the truth before the machine file's tolerances are exceeded.
+pub const UNCERTAINTY_FACTOR: f64 = 6.0;
 
-/// Every check on the calibration's result, added to `checks`.
-pub fn check(ctx: &Context<'_>, cal: &Calibration<f64>, checks: &mut Checks) {
+/// Every check on the calibration's result, added to `checks`; `parameter_rms` is each
+/// parameter's RMS error in the judgement's simulation of this measurement (the
+/// calibration's own uncertainty), when it could be simulated.
+pub fn check(
+    ctx: &Context<'_>,
+    cal: &Calibration<f64>,
+    parameter_rms: Option<&[f64; PARAMETER_COUNT]>,
+    checks: &mut Checks,
+) {
     checks.add("sphere radii of each sweep", sweep_spheres(ctx, cal));
     checks.add("spindle circle against the plan", spindle(ctx, cal));
-    checks.add("parameters against the machine file's tolerances", parameters(ctx, cal));
+    checks.add("parameters against the machine file's tolerances", parameters(ctx, cal, parameter_rms));
 }
 
 fn sweep_spheres(ctx: &Context<'_>, cal: &Calibration<f64>) -> Vec<Failure> {
@@ -106,10 +117,12 @@ pub fn parameter_bounds(config: &MachineConfig) -> [f64; PARAMETER_COUNT] {
     core::array::from_fn(|i| TOLERANCE_FACTOR * largest[i] + floor(i))
 }
 
-fn parameters(ctx: &Context<'_>, cal: &Calibration<f64>) -> Vec<Failure> {
+fn parameters(ctx: &Context<'_>, cal: &Calibration<f64>, rms: Option<&[f64; PARAMETER_COUNT]>) -> Vec<Failure> {
     let config = ctx.config;
     let Ok(nominal) = Machine::controller(config) else { return Vec::new() };
-    let bounds = parameter_bounds(config);
+    let tolerances = parameter_bounds(config);
+    let u: [f64; PARAMETER_COUNT] = rms.copied().unwrap_or([0.0; PARAMETER_COUNT]);
+    let bounds: [f64; PARAMETER_COUNT] = core::array::from_fn(|i| tolerances[i] + UNCERTAINTY_FACTOR * u[i]);
     let (got, was) = (cal.hexapod.to_parameters(), nominal.hexapod.to_parameters());
     let flagged: Vec<usize> = (0..PARAMETER_COUNT).filter(|i| !((got[*i] - was[*i]).abs() <= bounds[*i])).collect();
     // Parameters of struts measured from one station other than 0 alone point at that
@@ -136,9 +149,10 @@ fn parameters(ctx: &Context<'_>, cal: &Calibration<f64>) -> Vec<Failure> {
                 subject: format!("{}{station}", params::name(i)),
                 seen: format!("{:.6} {unit}, {:+.6} {unit} from the controller's model", got[i], got[i] - was[i]),
                 possible: format!(
-                    "within ±{:.6} {unit} of it ({TOLERANCE_FACTOR} × what the [true_machine] tolerances produce, + {})",
+                    "within ±{:.6} {unit} of it ({TOLERANCE_FACTOR} × what the [true_machine] tolerances produce, + {}, + {UNCERTAINTY_FACTOR} × the calibration's uncertainty {:.6} {unit})",
                     bounds[i],
-                    if unit == "rad" { format!("{TILT_FLOOR_RAD:e} rad") } else { format!("{LENGTH_FLOOR_MM} mm") }
+                    if unit == "rad" { format!("{TILT_FLOOR_RAD:e} rad") } else { format!("{LENGTH_FLOOR_MM} mm") },
+                    u[i]
                 ),
                 // The cause once, with the first such parameter.
                 cause: if n == 0 { frame.clone() } else { None },
