@@ -7,6 +7,16 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// Runs hexcal: its exit status, stdout and stderr.
+fn hexcal_status(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hexcal")).args(args).output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 fn hexcal(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_hexcal")).args(args).output().unwrap();
     (
@@ -362,7 +372,7 @@ fn every_malformed_measurement_file_is_refused_with_file_line_and_field() {
     let (ok, _, err) =
         hexcal(&["calibrate", s(&mapped), "--out", s(&d.join("m")), "--no-monte-carlo", "--map", s(&map)]);
     assert!(ok, "{err}");
-    std::fs::write(&map, "lab,hexcal\nA,B\nA,C\n").unwrap();
+    std::fs::write(&map, "lab,hexcal\nA,TABLE.01\nA,TABLE.02\n").unwrap();
     let err = refused(&d, "mapped2.csv", &good, &["--map", s(&map)]);
     assert!(err.contains("line 3: lab name `A` mapped twice"), "{err}");
 }
@@ -453,4 +463,285 @@ fn fit_prints_each_feature_and_refuses_degenerate_points() {
     assert!(!ok && err.contains("Line fit"), "{err}");
     let (ok, _, err) = hexcal(&["fit", "line", s(&path)]);
     assert!(!ok && err.contains("no units"), "{err}");
+}
+
+/// The shipped sample (inches) in mm: every coordinate × 25.4, labelled mm.
+fn sample_in_mm() -> String {
+    let sample = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv")).unwrap();
+    sample
+        .lines()
+        .map(|l| {
+            if l.starts_with('#') || l.starts_with("name,") {
+                return format!("{}\n", l.replace("# units: in", "# units: mm"));
+            }
+            let mut f: Vec<String> = l.split(',').map(str::to_owned).collect();
+            for v in &mut f[1..4] {
+                *v = format!("{:e}", v.parse::<f64>().unwrap() * 25.4);
+            }
+            format!("{}\n", f.join(","))
+        })
+        .collect()
+}
+
+/// `text` with the coordinates of the rows whose name starts with `prefix` changed by `f`.
+fn edit_rows(text: &str, prefix: &str, f: &dyn Fn([f64; 3]) -> [f64; 3]) -> String {
+    text.lines()
+        .map(|l| match l.strip_prefix(prefix) {
+            Some(_) if !l.starts_with('#') => {
+                let mut fields: Vec<String> = l.split(',').map(str::to_owned).collect();
+                let p: Vec<f64> = fields[1..4].iter().map(|v| v.parse().unwrap()).collect();
+                let q = f([p[0], p[1], p[2]]);
+                for k in 0..3 {
+                    fields[k + 1] = format!("{:e}", q[k]);
+                }
+                format!("{}\n", fields.join(","))
+            }
+            _ => format!("{l}\n"),
+        })
+        .collect()
+}
+
+/// Calibrates `text` (written as `name` in `d`): the exit status must be 3 (flagged), nothing
+/// written; the message.
+fn flagged(d: &Path, name: &str, text: &str, extra: &[&str]) -> String {
+    let path = d.join(name);
+    std::fs::write(&path, text).unwrap();
+    let out = d.join(format!("{name}.out"));
+    let mut args = vec!["calibrate", s(&path), "--out", s(&out), "--no-monte-carlo", "--judge-trials", "200"];
+    args.extend_from_slice(extra);
+    let (code, _, err) = hexcal_status(&args);
+    assert_eq!(code, Some(3), "{name}: {err}");
+    assert!(!out.exists(), "{name} wrote {}", out.display());
+    assert!(err.contains("the calibration is flagged") && err.contains("nothing was written"), "{name}: {err}");
+    err
+}
+
+#[test]
+fn the_sample_passes_every_physical_check() {
+    let d = dir("sample");
+    let sample = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
+    let (code, out, err) = hexcal_status(&["calibrate", sample, "--out", s(&d.join("a")), "--no-monte-carlo"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.contains("Physical checks: all 8 passed"), "{out}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("a/calibration.json")).unwrap()).unwrap();
+    assert_eq!(json["flagged"], false);
+    assert_eq!(json["checks"]["made"].as_array().unwrap().len(), 8);
+    assert!(d.join("a/machine.blk").exists() && !d.join("a/machine.blk.flagged").exists());
+    // The same measurement in mm passes too.
+    let mm = d.join("mm.csv");
+    std::fs::write(&mm, sample_in_mm()).unwrap();
+    let (code, _, err) = hexcal_status(&["calibrate", s(&mm), "--out", s(&d.join("b")), "--no-monte-carlo"]);
+    assert_eq!(code, Some(0), "{err}");
+}
+
+#[test]
+fn gross_errors_of_a_measurement_are_flagged_and_named() {
+    let d = dir("gross");
+    let mm = sample_in_mm();
+    // A millimetre file labelled m or in: the R triangle is 1,000 or 25.4 times the plan's.
+    let err = flagged(&d, "as_m.csv", &mm.replace("# units: mm", "# units: m"), &[]);
+    assert!(err.contains("R triangle against the plan: station 0") && err.contains("in mm, read as m"), "{err}");
+    let err = flagged(&d, "as_in.csv", &mm.replace("# units: mm", "# units: in"), &[]);
+    assert!(err.contains("scale 25.399") && err.contains("these values are in mm, read as in"), "{err}");
+    assert!(err.lines().count() < 8, "one line per station, not one per consequence: {err}");
+    // One sweep in inches inside the millimetre file.
+    let err = flagged(&d, "sweep5.csv", &edit_rows(&mm, "SWEEP5.", &|p| p.map(|v| v / 25.4)), &[]);
+    assert!(err.contains("sweep of strut 5") && err.contains("these values are in in, read as mm"), "{err}");
+    assert!(!err.contains("strut 4"), "{err}");
+    // ST0.R1 50 mm off in z: station 0's R triangle is not station 1's.
+    let err = flagged(&d, "r1_50.csv", &edit_rows(&mm, "ST0.R1,", &|p| [p[0], p[1], p[2] + 50.0]), &[]);
+    assert!(err.contains("R triangle between stations") && err.contains("likelier culprit ST0.R1"), "{err}");
+    // 1 mm in z changes the triangle by 1 µm only: the base joints swept from station 1 move
+    // beyond the tolerances, and the point's height above the worktable names it.
+    let err = flagged(&d, "r1_1.csv", &edit_rows(&mm, "ST0.R1,", &|p| [p[0], p[1], p[2] + 1.0]), &[]);
+    assert!(err.contains("parameters against the machine file's tolerances: base3.x (strut 3, swept from station 1)"), "{err}");
+    assert!(err.contains("ST0.R1 stands 1.0") && err.contains("higher above the worktable"), "{err}");
+    // A 50 mm outlier in a strut gauge point: its pose is named before any fit.
+    let err = flagged(&d, "g1.csv", &edit_rows(&mm, "SWEEP2.10.G1,", &|p| [p[0] + 50.0, p[1], p[2]]), &[]);
+    assert!(err.contains("SWEEP2.10.G1 or SWEEP2.10.G2: G1–G2 106.5"), "{err}");
+    // … in a platform gauge point: the point itself.
+    let err = flagged(&d, "pr2.csv", &edit_rows(&mm, "SWEEP2.10.PR2,", &|p| [p[0], p[1], p[2] + 50.0]), &[]);
+    assert!(err.contains("platform gauge triangles: SWEEP2.10.PR2: its triangle's sides"), "{err}");
+    // … in a worktable point: the parameters fail, and the judgement names the point.
+    let err = flagged(&d, "table.csv", &edit_rows(&mm, "TABLE.05,", &|p| [p[0], p[1], p[2] + 50.0]), &[]);
+    assert!(err.contains("the largest normalised residual is TABLE.05 (worktable plane"), "{err}");
+    // Two points under one name: their spread is not a tracker's.
+    let text = mm.replace("TABLE.04,", "TABLE.03,");
+    let err = flagged(&d, "twice.csv", &text, &[]);
+    assert!(err.contains("points measured more than once: TABLE.03: 2 readings up to 133."), "{err}");
+    // Two lab names mapped to one hexcal name: the map is refused, naming both lines.
+    let map = d.join("map.csv");
+    std::fs::write(&map, "lab,hexcal\nP3,TABLE.03\nP4,TABLE.03\n").unwrap();
+    let text = mm.replace("TABLE.03,", "P3,").replace("TABLE.04,", "P4,");
+    let err = refused(&d, "mapped.csv", &text, &["--map", s(&map)]);
+    assert!(err.contains("line 3: lab names `P3` (line 2) and `P4` both mapped to `TABLE.03`"), "{err}");
+}
+
+#[test]
+fn write_flagged_writes_the_outputs_marked_as_flagged() {
+    let d = dir("write-flagged");
+    let path = d.join("r1.csv");
+    std::fs::write(&path, edit_rows(&sample_in_mm(), "ST0.R1,", &|p| [p[0], p[1], p[2] + 1.0])).unwrap();
+    let out = d.join("a");
+    let args = ["calibrate", s(&path), "--out", s(&out), "--no-monte-carlo", "--judge-trials", "200", "--write-flagged"];
+    let (code, stdout, err) = hexcal_status(&args);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("are marked as flagged: do not load them into a controller"), "{err}");
+    assert!(stdout.contains("controller parameter block: machine.blk.flagged"), "{stdout}");
+    let toml = std::fs::read_to_string(out.join("calibrated.toml")).unwrap();
+    assert!(toml.contains("# FLAGGED: 3 physical check(s) failed") && toml.contains("#   parameters against"), "{toml}");
+    let (ok, machine, _) = hexcal(&["machine", "--machine", s(&out.join("calibrated.toml"))]);
+    assert!(ok && machine.contains("FLAGGED: 3 physical check(s) failed, not for a controller"), "{machine}");
+    assert!(!out.join("machine.blk").exists() && out.join("machine.blk.flagged").exists());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("calibration.json")).unwrap()).unwrap();
+    assert_eq!(json["flagged"], true);
+    assert_eq!(json["checks"]["failures"][0]["subject"], "base3.x (strut 3, swept from station 1)");
+    // A good calibration over it with --force replaces the flagged block.
+    let sample = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
+    let (code, _, err) = hexcal_status(&["calibrate", sample, "--out", s(&out), "--no-monte-carlo", "--force"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.join("machine.blk").exists() && !out.join("machine.blk.flagged").exists());
+}
+
+#[test]
+fn calibrate_refuses_the_trial_counts_simulate_refuses() {
+    let d = dir("trials");
+    let sample = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
+    let out = d.join("a");
+    for (option, value, want) in [
+        ("--trials", "0", "--trials must be at least 1"),
+        ("--trials", "1", "--trials 1 gives no standard uncertainty"),
+        ("--trials", "100000000", "--trials 100000000 is more than the 10000000 one run holds"),
+        ("--judge-trials", "0", "--judge-trials must be at least 1"),
+        ("--judge-trials", "1", "--judge-trials 1 gives no standard uncertainty"),
+        ("--judge-trials", "99", "--judge-trials 99 is too few"),
+        ("--judge-trials", "2000000", "--judge-trials 2000000 is more than the 1000000 trials held in memory"),
+    ] {
+        let (code, _, err) = hexcal_status(&["calibrate", sample, "--out", s(&out), option, value]);
+        assert_eq!(code, Some(1), "{option} {value}: {err}");
+        assert!(err.contains(want), "{option} {value}: {err}");
+        assert!(!out.exists(), "{option} {value} wrote outputs");
+    }
+    // The same counts and messages as simulate's.
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "100000000", "--out", s(&out)]);
+    assert!(!ok && err.contains("--trials 100000000 is more than the 10000000 one run holds"), "{err}");
+}
+
+#[test]
+fn intake_messages_point_to_the_right_place() {
+    let d = dir("places");
+    let mm = sample_in_mm();
+    // A header error on line 3 is on line 3.
+    let text = mm.replace("name,x,y,z,station", "name,x,y,station");
+    let line = text.lines().position(|l| l.starts_with("name,")).unwrap() + 1;
+    assert_eq!(line, 3);
+    let err = refused(&d, "header.csv", &text, &[]);
+    assert!(err.contains("header.csv: line 3: header: no `z` column"), "{err}");
+    let err = refused(&d, "comments.csv", "# units: mm\n# a\n\n# b\n", &[]);
+    assert!(err.contains("line 4: header: no header line"), "{err}");
+    // An empty file, binary data and a JSON array are named for what they are.
+    for (name, text, want) in [
+        ("empty.csv", "", "empty.csv: not a measurement file: the file is empty"),
+        ("binary.csv", "\u{7f}ELF\u{2}\u{1}\u{1}\0\0", "binary.csv: not a measurement file: binary data"),
+        ("array.json", "[{\"schema\": \"hexcal-dataset/2\"}]", "array.json: not a measurement file: a JSON array"),
+    ] {
+        let err = refused(&d, name, text, &[]);
+        assert!(err.contains(want) && !err.contains("no units"), "{name}: {err}");
+    }
+    // A 10 MB name is not echoed whole.
+    let long = "N".repeat(10_000_000);
+    let err = refused(&d, "long.csv", &mm.replace("TABLE.03,", &format!("{long},")), &[]);
+    assert!(err.len() < 400 && err.contains("… (10000000 characters)` is not a point"), "{}", &err[..err.len().min(400)]);
+    // A coordinate of 1e308 is refused with its line and point, in a few characters.
+    let row = mm.lines().position(|l| l.starts_with("TABLE.03,")).unwrap() + 1;
+    let err = refused(&d, "huge.csv", &edit_rows(&mm, "TABLE.03,", &|p| [1e308, p[1], p[2]]), &[]);
+    assert!(err.contains(&format!("line {row}: `TABLE.03`: field `x`: `1e308` mm is beyond the reach of any tracker")), "{err}");
+    assert!(err.len() < 300, "{err}");
+    // The name map: an unknown target is the map's error, not the measurement file's; an
+    // empty map or one that maps nothing is refused.
+    let map = d.join("map.csv");
+    std::fs::write(&map, "lab,hexcal\nP_ORIGIN,ORIGN\n").unwrap();
+    let err = refused(&d, "target.csv", &mm.replace("ORIGIN,", "P_ORIGIN,"), &["--map", s(&map)]);
+    assert!(err.starts_with(&format!("hexcal: name map {}: line 2: `ORIGN` (for lab name `P_ORIGIN`) is not a point", s(&map))), "{err}");
+    assert!(!err.contains("target.csv"), "{err}");
+    for (text, want) in [("", "line 1: empty"), ("\n\n", "empty"), ("lab,hexcal\n", "maps no names")] {
+        std::fs::write(&map, text).unwrap();
+        let err = refused(&d, "emptymap.csv", &mm, &["--map", s(&map)]);
+        assert!(err.contains("name map") && err.contains(want), "{text:?}: {err}");
+    }
+}
+
+#[test]
+fn a_dataset_in_other_units_is_converted_or_refused() {
+    let d = dir("dataset-units");
+    let path = d.join("mm.json");
+    assert!(hexcal(&["simulate", "--export-dataset", s(&path)]).0);
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let (ok, _, err) = hexcal(&["calibrate", s(&path), "--out", s(&d.join("mm")), "--no-monte-carlo"]);
+    assert!(ok, "{err}");
+    // Every coordinate in inches, stated so: the same calibration.
+    fn scale(v: &mut serde_json::Value, by: f64, inside: bool) {
+        match v {
+            serde_json::Value::Number(n) if inside => *v = serde_json::json!(n.as_f64().unwrap() * by),
+            serde_json::Value::Array(a) => a.iter_mut().for_each(|x| scale(x, by, inside)),
+            serde_json::Value::Object(o) => {
+                for (k, x) in o.iter_mut() {
+                    scale(x, by, inside || k.ends_with("_mm") || k == "xyz_mm");
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut inches = v.clone();
+    for key in ["stations_r_gauge_points_mm", "table_points", "x_axis_points", "origin", "sweeps", "home"] {
+        scale(&mut inches[key], 1.0 / 25.4, key == "stations_r_gauge_points_mm");
+    }
+    scale(&mut inches["spindle"]["platform_points_mm"], 1.0 / 25.4, true);
+    scale(&mut inches["spindle"]["gauge_points_mm"], 1.0 / 25.4, true);
+    inches["units"] = "in".into();
+    let path_in = d.join("in.json");
+    std::fs::write(&path_in, inches.to_string()).unwrap();
+    let (ok, _, err) = hexcal(&["calibrate", s(&path_in), "--out", s(&d.join("in")), "--no-monte-carlo"]);
+    assert!(ok, "{err}");
+    let diff = largest_difference(&parameters(&d.join("mm")), &parameters(&d.join("in")));
+    assert!(diff < 1e-9, "{diff}");
+    // Unknown or missing units are refused, never read as mm.
+    v["units"] = "furlong".into();
+    let err = refused(&d, "furlong.json", &v.to_string(), &[]);
+    assert!(err.contains("dataset") && err.contains("units `furlong`: this hexcal reads mm, m or in"), "{err}");
+    v.as_object_mut().unwrap().remove("units");
+    let err = refused(&d, "nounits.json", &v.to_string(), &[]);
+    assert!(err.contains("no `units`"), "{err}");
+}
+
+#[test]
+fn force_over_an_interrupted_calibration_leaves_no_stale_monte_carlo() {
+    let d = dir("stale");
+    let sample = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
+    let out = d.join("a");
+    let mc = ["calibrate", sample, "--out", s(&out), "--trials", "200", "--no-acceptance", "--judge-trials", "100"];
+    let (ok, _, err) = hexcal(&mc);
+    assert!(ok, "{err}");
+    // Interrupted in the Monte Carlo: the calibration's own files not yet written, the
+    // directory still running.
+    for f in ["calibrated.toml", "measured.toml", "calibration.json", "parameters.csv", "residuals.csv", "machine.blk"] {
+        std::fs::remove_file(out.join(f)).unwrap();
+    }
+    let state = out.join("run-state.json");
+    std::fs::write(&state, std::fs::read_to_string(&state).unwrap().replace("complete", "running")).unwrap();
+    let again = ["calibrate", sample, "--out", s(&out), "--no-monte-carlo"];
+    let (ok, _, err) = hexcal(&again);
+    assert!(!ok && err.contains("holds"), "{err}");
+    let (ok, _, err) = hexcal(&[&again[..], &["--force"]].concat());
+    assert!(ok, "{err}");
+    assert!(!out.join("montecarlo").exists(), "the earlier Monte Carlo stayed");
+    assert!(std::fs::read_to_string(&state).unwrap().contains("complete"));
+    // A montecarlo/ that is not hexcal's is not removed.
+    std::fs::create_dir_all(out.join("montecarlo")).unwrap();
+    std::fs::write(out.join("montecarlo/notes.txt"), "mine").unwrap();
+    let (ok, _, err) = hexcal(&[&again[..], &["--force"]].concat());
+    assert!(!ok && err.contains("files that are not a hexcal run's"), "{err}");
+    assert!(out.join("montecarlo/notes.txt").exists());
 }

@@ -189,10 +189,10 @@ fn prepare(dir: &Path, force: bool) -> Result<(), OutputError> {
     if !used.is_empty() && !force {
         return Err(OutputError::DirectoryInUse { path: dir.to_path_buf(), holds: "another calibration".into() });
     }
-    rundir::prepare(dir, force, None)?;
     for p in &used {
         std::fs::remove_file(p).map_err(OutputError::io("removing the earlier calibration's", p))?;
     }
+    rundir::prepare(dir, force, None)?;
     let mc = dir.join("montecarlo");
     if force && mc.is_dir() {
         if rundir::record(&mc).is_none() {

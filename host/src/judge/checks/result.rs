@@ -196,7 +196,8 @@ mod tests {
         let b = parameter_bounds(&config);
         // base joints: each coordinate within ±0.5 mm, so the bound is about 2 × 0.5 + 0.1.
         assert!(b[0] > 0.9 && b[0] <= 1.1 + 1e-12, "{}", b[0]);
-        assert!(b[45] > TILT_FLOOR_RAD && b[45] < 1e-3, "{}", b[45]);
+        // the axis cosines: the tilt tolerance and the PR frame's tilt by the gauge points' tolerance.
+        assert!(b[45] > TILT_FLOOR_RAD && b[45] < 1e-2, "{}", b[45]);
         let mut exact = config.clone();
         exact.true_machine.joint_tolerance_mm = 0.0;
         exact.true_machine.length_tolerance_mm = 0.0;

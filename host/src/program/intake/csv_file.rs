@@ -140,7 +140,7 @@ pub fn parse(
     let mut out = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| IntakeError::Csv { path: path.into(), reason: e.to_string() })?;
-        let line = lines.line(text, record.position().map_or(0, |p| p.byte() as usize));
+        let line = lines.record_line(text, record.position().map_or(0, |p| p.byte() as usize));
         if record.iter().all(str::is_empty) {
             continue;
         }
@@ -235,7 +235,7 @@ pub fn parse_map(path: &Path, text: &str, program: &Program) -> Result<BTreeMap<
     let mut header = false;
     for record in reader.records() {
         let record = record.map_err(|e| bad(0, e.to_string()))?;
-        let line = lines.line(text, record.position().map_or(0, |p| p.byte() as usize));
+        let line = lines.record_line(text, record.position().map_or(0, |p| p.byte() as usize));
         if record.iter().all(str::is_empty) {
             continue;
         }

@@ -5,9 +5,11 @@ use std::path::Path;
 
 use super::{IntakeError, Units};
 
-/// Largest coordinate accepted, mm: 1 km, beyond the reach of any laser tracker (the
-/// longest reach about 80 m) and far below where arithmetic on it loses the micrometre.
-pub const MAX_COORDINATE_MM: f64 = 1e6;
+/// Largest coordinate accepted, mm: 10 km, beyond the reach of any laser tracker (the
+/// longest reach about 80 m) even with a units mistake (a millimetre file read as metres
+/// stays below it, so the physical checks can name the mistake), and far below where
+/// arithmetic on it loses the micrometre.
+pub const MAX_COORDINATE_MM: f64 = 1e7;
 
 /// Longest piece of the file's own text a message repeats, characters; longer text is cut
 /// and its length stated.
@@ -57,7 +59,7 @@ pub enum FileKind {
 pub fn classify(path: &Path, text: &str) -> Result<FileKind, IntakeError> {
     let bad = |reason: String| IntakeError::NotMeasurements { path: path.into(), reason };
     if text.trim().is_empty() {
-        return Err(bad(format!("the file is empty ({} bytes, no units, header or points)", text.len())));
+        return Err(bad(format!("the file is empty ({} bytes of white space at most)", text.len())));
     }
     if let Some((at, c)) = text.char_indices().find(|(_, c)| c.is_control() && !matches!(c, '\n' | '\r' | '\t')) {
         return Err(bad(format!("binary data (control character {} at byte {at}), not text", c.escape_default())));
@@ -81,6 +83,21 @@ pub struct LineCounter {
 }
 
 impl LineCounter {
+    /// The line of the record that starts at or after byte `byte` (where the CSV reader says a
+    /// record begins): comment lines (`#`) and blank lines before it are skipped, as the
+    /// reader skips them.
+    pub fn record_line(&mut self, text: &str, byte: usize) -> usize {
+        let mut at = byte.min(text.len());
+        while let Some(rest) = text.get(at..) {
+            let skipped = rest.starts_with('#') || rest.starts_with('\n') || rest.starts_with("\r\n");
+            match rest.find('\n') {
+                Some(i) if skipped => at += i + 1,
+                _ => break,
+            }
+        }
+        self.line(text, at)
+    }
+
     /// The line holding byte `byte` (at or after the last byte asked about).
     pub fn line(&mut self, text: &str, byte: usize) -> usize {
         let end = byte.min(text.len());
@@ -143,6 +160,8 @@ mod tests {
         assert_eq!(c.line(text, 0), 1);
         assert_eq!(c.line(text, 2), 2);
         assert_eq!(c.line(text, 5), 4);
+        let csv = "# units: mm\n\n# more\nname,x\n";
+        assert_eq!(LineCounter::default().record_line(csv, 0), 4);
     }
 
     #[test]
@@ -151,6 +170,7 @@ mod tests {
         let e = coordinate_mm("1e308", 1e308, Units::Mm).unwrap_err();
         assert!(e.contains("`1e308` mm is beyond the reach of any tracker") && e.len() < 120, "{e}");
         assert!(coordinate_mm("1e300", 1e300, Units::M).is_err());
+        assert!(coordinate_mm("3000", 3000.0, Units::M).is_ok(), "a millimetre file read as metres reaches the checks");
         assert!(coordinate_mm("NaN", f64::NAN, Units::Mm).unwrap_err().contains("not finite"));
     }
 }
