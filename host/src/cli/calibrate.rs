@@ -278,6 +278,7 @@ fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated
 /// # Errors
 /// [`CliError`] from the machine file, the measurements, the calibration or the outputs.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    crate::cli::paths::calibrate(args)?;
     if args.judge_trials < 100 || args.judge_trials > 1_000_000 {
         return Err(CalibrateError::Usage("--judge-trials must be between 100 and 1000000".into()).into());
     }

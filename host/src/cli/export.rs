@@ -101,6 +101,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if let Some(path) = &b.read {
         return read(path).map_err(CliError::from);
     }
+    crate::cli::paths::machine_to_file(b.machine.as_deref(), b.out.as_deref())?;
     let config = load(b.machine.as_ref())?;
     let (block, rounding_mm) = machine_block(&config).map_err(ExportCommandError::from)?;
     let Some(out) = &b.out else { return Ok(()) };
@@ -120,6 +121,7 @@ fn linuxcnc(a: &LinuxcncArgs) -> Result<(), CliError> {
     if a.poses == 0 || a.poses > 1_000_000 {
         return Err(CliError::Usage("--poses must be between 1 and 1000000".into()));
     }
+    crate::cli::paths::linuxcnc(a.machine.as_deref(), a.out.as_deref())?;
     let config = load(a.machine.as_ref())?;
     let machine = Machine::controller(&config).map_err(|e| CliError::Usage(format!("machine: {e}")))?;
     let source = a.machine.as_ref().map_or("the built-in default machine".into(), |p| p.display().to_string());

@@ -24,6 +24,7 @@ pub struct Args {
 /// # Errors
 /// [`CliError`] for shards that are not one run's slices, or outputs that cannot be written.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    crate::cli::paths::merge(args)?;
     let summary = crate::output::merge::merge(&args.shards, args.out.as_deref(), args.force, true)?;
     println!("{}", render_parameters(&summary));
     crate::cli::simulate::check_failures(&summary)?;

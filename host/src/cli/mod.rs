@@ -10,6 +10,7 @@ pub mod fit;
 pub mod machine;
 pub mod merge;
 pub mod optimise;
+pub mod paths;
 pub mod plan;
 pub mod report;
 pub mod sensitivity;
@@ -92,6 +93,9 @@ pub enum CliError {
     /// `hexcal fit` failed.
     #[error(transparent)]
     Fit(Box<fit::FitCommandError>),
+    /// An output would overwrite an input or another output, or cannot be written.
+    #[error(transparent)]
+    Paths(#[from] crate::output::paths::PathError),
     /// The report could not be written or printed.
     #[error(transparent)]
     Report(Box<report::ReportError>),

@@ -147,6 +147,7 @@ fn shares(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Op
 pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
     let target: Target = a.target.parse().map_err(usage)?;
     check_counts(a)?;
+    crate::cli::paths::optimise(a.machine.as_deref(), &a.out)?;
     let config = load(a.machine.as_ref())?;
     crate::planning::tests_for(&config.tests, &target).map_err(usage)?;
     print_file_plan(&config, &target, a)?;

@@ -120,6 +120,7 @@ fn export(a: &ExportArgs) -> Result<(), CliError> {
     if !(a.feed.is_finite() && a.feed > 0.0) {
         return Err(PlanCommandError::Usage(format!("--feed {} must be a positive feed", a.feed)).into());
     }
+    crate::cli::paths::plan_export(a.machine.as_deref(), &a.out)?;
     let config = load(a.machine.as_ref())?;
     let p = program(&config).map_err(PlanCommandError::from)?;
     std::fs::create_dir_all(&a.out).map_err(|e| PlanCommandError::from(OutputError::io("creating", &a.out)(e)))?;
@@ -144,6 +145,7 @@ fn simulate(a: &SimulateArgs) -> Result<(), CliError> {
     if a.no_errors && a.seed != 1 {
         return Err(PlanCommandError::Usage("--seed does nothing with --no-errors".into()).into());
     }
+    crate::cli::paths::machine_to_file(a.machine.as_deref(), Some(&a.out))?;
     let config = load(a.machine.as_ref())?;
     let data = PerfectDataset::build(&config).map_err(PlanCommandError::from)?;
     let input = if a.no_errors {

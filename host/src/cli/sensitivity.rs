@@ -106,6 +106,7 @@ pub fn run(a: &SensitivityArgs) -> Result<(), CliError> {
     if !(100..=1_000_000).contains(&a.samples) {
         return Err(usage("--samples must be 100–1000000".into()));
     }
+    crate::cli::paths::machine_to_file(a.machine.as_deref(), a.out.as_deref())?;
     let config = load(a.machine.as_ref())?;
     let s = analyse(&config, &target, a.samples, a.seed).map_err(usage)?;
     print(&s, &target);

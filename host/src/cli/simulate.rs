@@ -325,6 +325,7 @@ fn parse_shard_numbers(s: &str) -> Result<(u64, u64), String> {
 /// [`CliError`] from the machine file or the run.
 pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(dir) = &args.resume {
+        crate::cli::paths::simulate(&args, None)?;
         if let Some(threads) = args.threads {
             start_threads(threads)?;
         }
@@ -344,6 +345,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         return Ok(());
     }
     check_args(&args)?;
+    // `{k}` in the output directory names the shard's own directory.
+    let out = match (&args.out, args.shard) {
+        (Some(dir), Some((k, _))) => Some(PathBuf::from(dir.to_string_lossy().replace("{k}", &k.to_string()))),
+        (out, _) => out.clone(),
+    };
+    crate::cli::paths::simulate(&args, out.as_deref())?;
     if let Some(threads) = args.threads {
         start_threads(threads)?;
     }
@@ -359,11 +366,6 @@ pub fn run(args: Args) -> Result<(), CliError> {
         println!("perfect dataset written to {}", path.display());
         return Ok(());
     }
-    // `{k}` in the output directory names the shard's own directory.
-    let out = match (&args.out, args.shard) {
-        (Some(dir), Some((k, _))) => Some(PathBuf::from(dir.to_string_lossy().replace("{k}", &k.to_string()))),
-        (out, _) => out.clone(),
-    };
     // Without an output directory, the report's plots are drawn into a scratch directory.
     let scratch = (args.report.wanted() && out.is_none())
         .then(|| std::env::temp_dir().join(format!("hexcal-report-plots-{}", std::process::id())));

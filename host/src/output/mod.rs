@@ -1,8 +1,8 @@
 //! What a run writes and prints: raw per-trial streams ([`raw`]), the terminal tables and the
 //! run summary ([`report`]), SVG plots ([`plots`]), the files of a finished run ([`files`]), the merge of shards
 //! ([`merge`]), the perfect-dataset export ([`export`]), the directory a run owns
-//! ([`rundir`]: nothing written under its final name before it is complete); errors name their file
-//! ([`error`]).
+//! ([`rundir`]: nothing written under its final name before it is complete), the check that no
+//! output overwrites an input or another output ([`paths`]); errors name their file ([`error`]).
 
 pub mod block;
 pub mod calibration;
@@ -16,6 +16,7 @@ pub mod html;
 pub mod linuxcnc;
 pub mod map;
 pub mod merge;
+pub mod paths;
 pub mod methods;
 pub mod planning;
 pub mod plots;

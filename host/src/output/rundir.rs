@@ -44,6 +44,18 @@ pub const OUTPUT_FILES: [&str; 16] = [
     "contributions.svg",
 ];
 
+/// Whether `name` is a file (or directory) a run writes into its directory, or its partial
+/// form: [`OUTPUT_FILES`], [`STATE_FILE`], the workspace map's `map.csv` and `map_*.svg`, the
+/// comparison of `--method both` (`methods.csv`, `methods.svg`, `simultaneous/`) and the
+/// scratch columns.
+#[must_use]
+pub fn owns(name: &str) -> bool {
+    let name = name.strip_suffix(PARTIAL_SUFFIX).unwrap_or(name);
+    OUTPUT_FILES.contains(&name)
+        || [STATE_FILE, "map.csv", "methods.csv", "methods.svg", "simultaneous", "columns"].contains(&name)
+        || (name.starts_with("map_") && name.ends_with(".svg"))
+}
+
 /// What an output directory holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
