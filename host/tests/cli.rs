@@ -305,17 +305,11 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
         .spawn()
         .unwrap();
     // Kill once the first chunk of 16,384 trials is on disk in every stream: acceptance.bin,
-    // flushed last, has the figure count of its header (bytes 12–15) a row.
+    // written last, records the rows its checksum covers in its header (bytes 40–47).
     let started = std::time::Instant::now();
     let partial = killed.join("acceptance.bin.partial");
-    let mut header = Vec::new();
-    while header.len() < 16 && started.elapsed().as_secs() < 120 {
-        header = std::fs::read(&partial).unwrap_or_default();
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-    let figures = u64::from(u32::from_le_bytes([header[12], header[13], header[14], header[15]]));
-    let chunk_bytes = 40 + 16_384 * 8 * figures;
-    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < chunk_bytes && started.elapsed().as_secs() < 120 {
+    let checked = |bytes: &[u8]| bytes.get(40..48).map_or(0, |b| u64::from_le_bytes(b.try_into().unwrap()));
+    while checked(&std::fs::read(&partial).unwrap_or_default()) < 16_384 && started.elapsed().as_secs() < 120 {
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     child.kill().unwrap();

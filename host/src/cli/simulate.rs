@@ -150,6 +150,9 @@ pub enum SimulateError {
     /// The dataset export failed.
     #[error(transparent)]
     Export(#[from] ExportError),
+    /// A run directory's recorded inputs changed after the run started.
+    #[error(transparent)]
+    Record(#[from] rundir::RecordError),
     /// `--resume DIR` found nothing it can continue.
     #[error("cannot resume {}: {reason}", dir.display())]
     Resume {
@@ -390,6 +393,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         force: args.force,
         contributions: !args.no_contributions && args.shard.is_none(),
         acceptance: !args.no_acceptance,
+        compared: args.method == Method::Both,
         progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
         ..Options::default()
     };
@@ -425,7 +429,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
 /// the output directory), then the two side by side.
 fn compare(config: &MachineConfig, opts: &Options, sequential: &RunSummary) -> Result<(), CliError> {
     let out = opts.out.as_ref().map(|d| d.join("simultaneous"));
-    let sim_opts = Options { simultaneous: true, linear: false, out: out.clone(), plots_dir: None, ..opts.clone() };
+    let sim_opts =
+        Options { simultaneous: true, linear: false, out: out.clone(), plots_dir: None, compared: true, ..opts.clone() };
     println!("\n== the same trials by simultaneous identification ==");
     let started = Instant::now();
     let Some(simultaneous) = simulate(config, &sim_opts)? else { return Ok(()) };
@@ -546,6 +551,7 @@ fn run_record(opts: &Options) -> RunRecord {
         simultaneous: opts.simultaneous,
         drift_mm_per_s: opts.effects.drift_mm_per_s,
         station_scale: opts.effects.station_scale,
+        compared: opts.compared,
     }
 }
 
@@ -575,11 +581,17 @@ pub fn simulate(config: &MachineConfig, opts: &Options) -> Result<Option<RunSumm
 /// every error of [`simulate`].
 pub fn resume(dir: &std::path::Path, progress: bool) -> Result<Option<RunSummary>, SimulateError> {
     let refuse = |reason: &'static str| SimulateError::Resume { dir: dir.to_path_buf(), reason };
-    let record = rundir::record(dir).ok_or(refuse("it has no readable run-state.json"))?;
+    if rundir::record(dir).is_none() {
+        return Err(refuse("it has no readable run-state.json"));
+    }
+    let record = rundir::verified_record(dir)?;
     if record.state == RunState::Complete {
         return Err(refuse("its run is complete: nothing to resume"));
     }
     let run = record.run.ok_or(refuse("its run state records no options (an adaptive run or a merge)"))?;
+    if run.compared {
+        return Err(refuse("it is a --method both run, whose comparison needs both methods' runs: run it again"));
+    }
     let config = MachineConfig::from_file(&dir.join("machine.toml"))
         .map_err(|_| refuse("its machine.toml is missing or unusable"))?;
     let opts = Options {
@@ -602,34 +614,67 @@ pub fn resume(dir: &std::path::Path, progress: bool) -> Result<Option<RunSummary
     run_with(&config, &opts, &data, true)
 }
 
-/// How many trials an interrupted run in `dir` streamed for `range` (the rows complete in
-/// every stream), its streams reopened to append after them, and the failed ones among them:
-/// a trial whose parameter row is NaN failed and is run again for its error (trials are
-/// reproduced exactly from the seed and index). The streams are scanned, not loaded.
+/// How many trials an interrupted run in `dir` streamed for `range` (the rows complete and
+/// verified in every stream), its streams reopened to append after them (none when the trials
+/// had all been written: the run stopped in its statistics or plots), and the failed ones
+/// among them: a trial whose parameter row is NaN failed and is run again for its error
+/// (trials are reproduced exactly from the seed and index). The streams are scanned, not
+/// loaded.
 fn resume_streams(
     dir: &std::path::Path,
     job: &Job<'_>,
     opts: &Options,
     range: std::ops::Range<u64>,
     figures: usize,
-) -> Result<(Writers, usize, Vec<crate::propagation::failure::Failure>), SimulateError> {
+) -> Result<(Option<Writers>, usize, Vec<crate::propagation::failure::Failure>), SimulateError> {
     use crate::output::columns::{failed_rows, partial_rows};
-    let params = partial_rows(&rundir::partial(&dir.join("trials.bin")), hexcal_core::hexapod::PARAMETER_COUNT)?;
-    let residuals =
-        partial_rows(&rundir::partial(&dir.join("residuals.bin")), crate::propagation::montecarlo::RESIDUALS)?;
-    let figure_rows =
-        if figures > 0 { partial_rows(&rundir::partial(&dir.join("acceptance.bin")), figures)? } else { usize::MAX };
+    use hexcal_core::hexapod::PARAMETER_COUNT;
+    let residuals = crate::propagation::montecarlo::RESIDUALS;
     let span = usize::try_from(range.end - range.start).unwrap_or(usize::MAX);
-    let keep = params.min(residuals).min(figure_rows).min(span);
+    let trials = dir.join("trials.bin");
+    let (writers, keep, scan) = if trials.exists() {
+        // The streams are renamed one by one after the last row of every stream is written:
+        // each is complete, under its own name or still partial.
+        let header = |values: usize| crate::output::raw::RawHeader {
+            seed: opts.seed,
+            first_index: range.start,
+            total_trials: opts.trials,
+            values: values as u32,
+        };
+        let mut streams = vec![("trials.bin", PARAMETER_COUNT), ("residuals.bin", residuals)];
+        if figures > 0 {
+            streams.push(("acceptance.bin", figures));
+        }
+        for (name, width) in streams {
+            let path = dir.join(name);
+            let file = if path.exists() { path.clone() } else { rundir::partial(&path) };
+            let (found, _) = crate::output::raw::verify_stream(&file, width, false, 0)?;
+            if found != header(width) || partial_rows(&file, width)? != span {
+                return Err(OutputError::Format { path: file, reason: "it is not this run's complete stream" }.into());
+            }
+            if file != path {
+                rundir::commit(&path)?;
+            }
+        }
+        println!("resuming after the trials: all {span} are on disk");
+        (None, span, trials)
+    } else {
+        let params = partial_rows(&rundir::partial(&trials), PARAMETER_COUNT)?;
+        let residual_rows = partial_rows(&rundir::partial(&dir.join("residuals.bin")), residuals)?;
+        let figure_rows =
+            if figures > 0 { partial_rows(&rundir::partial(&dir.join("acceptance.bin")), figures)? } else { usize::MAX };
+        let keep = params.min(residual_rows).min(figure_rows).min(span);
+        let writers = Writers::resume(dir, opts.seed, range.start, opts.trials, figures, keep)?;
+        println!("resuming after the {keep} trials already on disk");
+        (Some(writers), keep, rundir::partial(&trials))
+    };
     let mut input = hexcal_core::calibration::DefaultCalibrationInput::new();
     let mut kept_failures = Vec::new();
-    for i in failed_rows(&rundir::partial(&dir.join("trials.bin")), hexcal_core::hexapod::PARAMETER_COUNT, keep)? {
+    for i in failed_rows(&scan, PARAMETER_COUNT, keep)? {
         let index = range.start + i as u64;
         let rerun = [crate::propagation::montecarlo::trial_with(job, index, &mut input, false).map(|(o, _)| o)];
         kept_failures.extend(failures(&rerun, index));
     }
-    let writers = Writers::resume(dir, opts.seed, range.start, opts.trials, figures, keep)?;
-    println!("resuming after the {keep} trials already on disk");
     Ok((writers, keep, kept_failures))
 }
 
@@ -715,8 +760,7 @@ fn run_with(
         let range = opts.shard.map_or(0..opts.trials, |(k, n)| shard_range(opts.trials, k, n));
         let (writers, kept, kept_failures) = match &opts.out {
             Some(dir) if resume => {
-                let (w, kept, f) = resume_streams(dir, &job, opts, range.clone(), figures)?;
-                (Some(w), kept, f)
+                resume_streams(dir, &job, opts, range.clone(), figures)?
             }
             Some(dir) => (Some(Writers::create(dir, opts.seed, range.start, opts.trials, figures)?), 0, Vec::new()),
             None => (None, 0, Vec::new()),
@@ -851,7 +895,8 @@ mod tests {
         assert!(matches!(merge(&[s0.clone(), s1_other], None, false, false), Err(MergeError::DifferentMachine { .. })));
         // One shard with acceptance results and one without.
         let s1_bare = shard("s1-bare", 1, &config, false);
-        assert!(matches!(merge(&[s0.clone(), s1_bare], None, false, false), Err(MergeError::MixedAcceptance { .. })));
+        let err = merge(&[s0.clone(), s1_bare], None, false, false).unwrap_err();
+        assert!(matches!(&err, MergeError::DifferentOptions { options, .. } if options == "--no-acceptance"), "{err}");
         // A stale acceptance.bin from another run in a shard's directory.
         let s1_stale = shard("s1-stale", 1, &config, true);
         std::fs::copy(s0.join("acceptance.bin"), s1_stale.join("acceptance.bin")).unwrap();
@@ -862,8 +907,9 @@ mod tests {
         // A residuals.bin cut to its header.
         let s1_cut = shard("s1-cut", 1, &config, true);
         let bytes = std::fs::read(s1_cut.join("residuals.bin")).unwrap();
-        std::fs::write(s1_cut.join("residuals.bin"), &bytes[..40]).unwrap();
-        assert!(matches!(merge(&[s0.clone(), s1_cut], None, false, false), Err(MergeError::Inconsistent { .. })));
+        std::fs::write(s1_cut.join("residuals.bin"), &bytes[..crate::output::raw::HEADER_LEN]).unwrap();
+        let err = merge(&[s0.clone(), s1_cut], None, false, false).unwrap_err().to_string();
+        assert!(err.contains("residuals.bin: it holds another number of rows than its header records"), "{err}");
         // A shard whose run did not complete, and one written by another program version.
         let s1_running = shard("s1-running", 1, &config, true);
         rundir::set_state(&s1_running, RunState::Running).unwrap();

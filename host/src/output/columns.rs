@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use hexcal_core::hexapod::PARAMETER_COUNT;
 
 use crate::output::error::OutputError;
-use crate::output::raw::{RawHeader, parse_header};
+use crate::output::raw::{HEADER_LEN, RawHeader, parse_header};
 use crate::propagation::columns::Columns;
 use crate::propagation::montecarlo::RESIDUALS;
 
@@ -30,46 +30,78 @@ pub struct DiskColumns {
     figures: usize,
 }
 
-/// A row file opened past its header.
+/// A row file opened past its header, its rows verified against the header's checksum as
+/// they are read.
 struct Rows {
     input: BufReader<File>,
     width: usize,
     path: PathBuf,
+    /// Rows the header's checksum covers not read yet.
+    remaining: u64,
+    digest: crc::Digest<'static, u32>,
+    crc: u32,
+    verified: bool,
 }
 
 impl Rows {
     fn open(path: &Path, width: usize) -> Result<(Self, RawHeader), OutputError> {
         let file = File::open(path).map_err(OutputError::io("reading", path))?;
         let mut input = BufReader::with_capacity(1 << 20, file);
-        let mut head = [0u8; 40];
-        input.read_exact(&mut head).map_err(OutputError::io("reading", path))?;
-        let header = parse_header(path, &head, Some(width))?;
-        Ok((Self { input, width, path: path.to_path_buf() }, header))
+        let mut head = [0u8; HEADER_LEN];
+        input
+            .read_exact(&mut head)
+            .map_err(|_| OutputError::Format { path: path.to_path_buf(), reason: "not a hexcal trial file" })?;
+        let (header, checked) = parse_header(path, &head, Some(width))?;
+        let rows = Self {
+            input,
+            width,
+            path: path.to_path_buf(),
+            remaining: checked.rows,
+            digest: crate::output::raw::crc32().digest(),
+            crc: checked.crc,
+            verified: false,
+        };
+        Ok((rows, header))
     }
 
-    /// Up to [`CHUNK_ROWS`] rows into `buf` (flat); `Ok(0)` at the end. A row cut short is an
-    /// error: the run's files are complete.
+    /// Up to [`CHUNK_ROWS`] rows into `buf` (flat); `Ok(0)` at the end. A row cut short, a
+    /// checksum that fails or bytes past the header's rows are errors: the run's files are
+    /// complete.
     fn next_chunk(&mut self, buf: &mut Vec<f64>) -> Result<usize, OutputError> {
         self.chunk(buf, false)
     }
 
-    /// As [`Rows::next_chunk`] for a stream an interrupted run left: a last row cut short
-    /// ends it.
+    /// As [`Rows::next_chunk`] for a stream an interrupted run left: the rows past those
+    /// its header's checksum covers (a chunk being written) are not read.
     fn next_chunk_partial(&mut self, buf: &mut Vec<f64>) -> Result<usize, OutputError> {
         self.chunk(buf, true)
     }
 
-    fn chunk(&mut self, buf: &mut Vec<f64>, allow_cut: bool) -> Result<usize, OutputError> {
+    fn chunk(&mut self, buf: &mut Vec<f64>, partial: bool) -> Result<usize, OutputError> {
         buf.clear();
+        let bad = |reason| OutputError::Format { path: self.path.clone(), reason };
         let mut bytes = vec![0u8; 8 * self.width];
         for _ in 0..CHUNK_ROWS {
+            if self.remaining == 0 {
+                break;
+            }
             match read_full(&mut self.input, &mut bytes).map_err(OutputError::io("reading", &self.path))? {
-                0 => break,
-                n if n < bytes.len() && allow_cut => break,
-                n if n < bytes.len() => {
-                    return Err(OutputError::Format { path: self.path.clone(), reason: "truncated trial row" });
+                n if n < bytes.len() => return Err(bad("it holds fewer rows than its header records (cut short)")),
+                _ => {
+                    self.digest.update(&bytes);
+                    self.remaining -= 1;
+                    buf.extend(bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap_or([0; 8]))));
                 }
-                _ => buf.extend(bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().unwrap_or([0; 8])))),
+            }
+        }
+        if self.remaining == 0 && !self.verified {
+            self.verified = true;
+            if self.digest.clone().finalize() != self.crc {
+                return Err(bad("the checksum of its rows does not match its header: the file is corrupt"));
+            }
+            if !partial && read_full(&mut self.input, &mut bytes[..1]).map_err(OutputError::io("reading", &self.path))? > 0
+            {
+                return Err(bad("it holds more than the rows its header records"));
             }
         }
         Ok(buf.len() / self.width)
@@ -236,14 +268,22 @@ impl Columns for DiskColumns {
     }
 }
 
-/// Complete rows of `width` values in the partial raw file `path` (0 when it has no header
-/// yet: a stream killed before its header reached the disk).
+/// The rows of `width` values the header of the partial raw file `path` covers with its
+/// checksum (0 when it has no header yet: a stream killed before its header reached the
+/// disk). The rows are verified when the stream is reopened (`RawWriter::resume`).
 ///
 /// # Errors
-/// [`OutputError::Io`] naming the file.
+/// [`OutputError`] naming the file.
 pub fn partial_rows(path: &Path, width: usize) -> Result<usize, OutputError> {
-    let length = std::fs::metadata(path).map_err(OutputError::io("reading", path))?.len();
-    Ok(if length < 40 { 0 } else { usize::try_from((length - 40) / (8 * width as u64)).unwrap_or(usize::MAX) })
+    use std::io::Read as _;
+    let mut head = Vec::with_capacity(HEADER_LEN);
+    let file = File::open(path).map_err(OutputError::io("reading", path))?;
+    file.take(HEADER_LEN as u64).read_to_end(&mut head).map_err(OutputError::io("reading", path))?;
+    if head.len() < HEADER_LEN {
+        return Ok(0);
+    }
+    let (_, checked) = parse_header(path, &head, Some(width))?;
+    Ok(usize::try_from(checked.rows).unwrap_or(usize::MAX))
 }
 
 /// The indices (from 0) of the rows among the first `limit` of the partial raw file `path`

@@ -49,6 +49,19 @@ pub enum MergeError {
         /// The first shard.
         first: PathBuf,
     },
+    /// A shard was made with other options than the first shard: not one experiment.
+    #[error("shard {} was made with other options than {} ({options}): not the same experiment", shard.display(), first.display())]
+    DifferentOptions {
+        /// The shard that differs.
+        shard: PathBuf,
+        /// The first shard.
+        first: PathBuf,
+        /// The options that differ.
+        options: String,
+    },
+    /// A shard's recorded inputs changed after it was made.
+    #[error(transparent)]
+    Record(#[from] rundir::RecordError),
     /// A shard's directory does not record a complete shard (interrupted, or not a shard).
     #[error("{} is not a complete shard: its run-state.json is missing or not complete (resume it with `hexcal simulate --resume`)", shard.display())]
     NotComplete {
@@ -187,12 +200,24 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, force: bool, linear: bool) 
     let config = MachineConfig::from_file(&machine_file)
         .map_err(|source| MergeError::Machine { path: machine_file.clone(), source })?;
     let complete = |dir: &PathBuf| match rundir::record(dir) {
-        Some(r) if r.state == RunState::Complete => Ok(r.program),
+        Some(r) if r.state == RunState::Complete => Ok(rundir::verified_record(dir)?),
         _ => Err(MergeError::NotComplete { shard: dir.clone() }),
     };
-    let first_program = complete(first)?;
+    let first_record = complete(first)?;
+    let first_program = first_record.program.clone();
     for dir in shards.iter().skip(1) {
-        let other = complete(dir)?;
+        let record = complete(dir)?;
+        let other = record.program.clone();
+        if let (Some(a), Some(b)) = (&first_record.run, &record.run) {
+            let options = a.differences(b);
+            if !options.is_empty() {
+                return Err(MergeError::DifferentOptions {
+                    shard: dir.clone(),
+                    first: first.clone(),
+                    options: options.join(", "),
+                });
+            }
+        }
         if other != first_program {
             return Err(MergeError::DifferentProgram {
                 shard: dir.clone(),
@@ -227,7 +252,11 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, force: bool, linear: bool) 
     let with_tests = parts.iter().all(|s| s.figures.is_some());
     let results = stitch(&parts, total)?;
     let data = PerfectDataset::build(&config)?;
-    let model = ErrorModel::new(&config.budget, Sources::All);
+    let mut model = ErrorModel::new(&config.budget, Sources::All);
+    if let Some(run) = &first_record.run {
+        model.effects =
+            crate::procedure::budget::Effects { drift_mm_per_s: run.drift_mm_per_s, station_scale: run.station_scale };
+    }
     let acceptance = if with_tests { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
     let job = Job { data: &data, model: &model, acceptance: acceptance.as_ref(), simultaneous: None, seed };
     let opts = Options {
@@ -236,6 +265,7 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, force: bool, linear: bool) 
         contributions: false,
         linear,
         acceptance: with_tests,
+        effects: model.effects,
         out: out.map(Path::to_path_buf),
         ..Options::default()
     };
@@ -259,7 +289,8 @@ pub fn merge(shards: &[PathBuf], out: Option<&Path>, force: bool, linear: bool) 
 /// # Errors
 /// [`OutputError`] naming the file.
 pub fn write_machine_file(dir: &Path, config: &MachineConfig) -> Result<(), OutputError> {
-    write_machine_file_to(&dir.join("machine.toml"), config)
+    write_machine_file_to(&dir.join("machine.toml"), config)?;
+    rundir::record_machine(dir)
 }
 
 /// Writes `config` as a machine file at `path` (by way of its partial name).

@@ -91,6 +91,35 @@ pub struct RunRecord {
     /// The systematic effects' station scale errors (absent before the option: none).
     #[serde(default)]
     pub station_scale: [f64; hexcal_core::calibration::MAX_STATIONS],
+    /// Whether the run is the sequential half of `--method both` (its comparison is made
+    /// after both runs: such a run is run again, not resumed).
+    #[serde(default)]
+    pub compared: bool,
+}
+
+impl RunRecord {
+    /// The options (as given on the command line) in which `other` differs from this run,
+    /// the shard index aside: the options that change the trials or what is made of them.
+    #[must_use]
+    pub fn differences(&self, other: &Self) -> Vec<&'static str> {
+        let mut out = Vec::new();
+        let mut differ = |same: bool, option| {
+            if !same {
+                out.push(option);
+            }
+        };
+        differ(self.trials == other.trials, "--trials");
+        differ(self.seed == other.seed, "--seed");
+        differ(self.shard.map(|s| s.1) == other.shard.map(|s| s.1), "--shard (the shard count)");
+        differ(self.contributions == other.contributions, "--no-contributions");
+        differ(self.acceptance == other.acceptance, "--no-acceptance");
+        differ(self.linear == other.linear && self.simultaneous == other.simultaneous, "--method");
+        differ(self.drift_mm_per_s.to_bits() == other.drift_mm_per_s.to_bits(), "--drift-um-per-h");
+        let scale = |r: &Self| r.station_scale.map(f64::to_bits);
+        differ(scale(self) == scale(other), "--station-bias-ppm");
+        differ(self.compared == other.compared, "--method both");
+        out
+    }
 }
 
 /// The run-state file's content.
@@ -103,6 +132,73 @@ pub struct StateRecord {
     /// The run's options (absent for a merge).
     #[serde(default)]
     pub run: Option<RunRecord>,
+    /// CRC-32 of the run's `machine.toml` as it was written (absent before it was written).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub machine_crc32: Option<u32>,
+    /// CRC-32 of `run` as JSON, so that an edit of the recorded options is seen.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run_crc32: Option<u32>,
+}
+
+/// CRC-32 of `run`'s JSON (what [`StateRecord::run_crc32`] holds).
+#[must_use]
+pub fn run_checksum(run: &RunRecord) -> u32 {
+    crate::output::raw::crc32().checksum(serde_json::to_string(run).unwrap_or_default().as_bytes())
+}
+
+/// Why a run directory's recorded inputs cannot be trusted.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RecordError {
+    /// `run-state.json` is missing or unreadable.
+    #[error("{}: missing or not a hexcal run state", path.display())]
+    Unreadable {
+        /// The file.
+        path: PathBuf,
+    },
+    /// A recorded file or the recorded options changed after the run started.
+    #[error("{}: {what} changed after the run started (its checksum is not the one {} records)", path.display(), STATE_FILE)]
+    Edited {
+        /// The file.
+        path: PathBuf,
+        /// What changed.
+        what: &'static str,
+    },
+}
+
+/// The run state of `dir`, verified: the recorded options against their checksum, and
+/// `machine.toml` against the checksum recorded when it was written.
+///
+/// # Errors
+/// [`RecordError`] naming the file.
+pub fn verified_record(dir: &Path) -> Result<StateRecord, RecordError> {
+    let path = dir.join(STATE_FILE);
+    let record = record(dir).ok_or_else(|| RecordError::Unreadable { path: path.clone() })?;
+    if let Some(run) = &record.run
+        && record.run_crc32 != Some(run_checksum(run))
+    {
+        return Err(RecordError::Edited { path, what: "the recorded options" });
+    }
+    if let Some(crc) = record.machine_crc32 {
+        let machine = dir.join("machine.toml");
+        let bytes = std::fs::read(&machine).unwrap_or_default();
+        if crate::output::raw::crc32().checksum(&bytes) != crc {
+            return Err(RecordError::Edited { path: machine, what: "the machine file" });
+        }
+    }
+    Ok(record)
+}
+
+/// Records the checksum of `dir/machine.toml` as written (after `prepare`).
+///
+/// # Errors
+/// [`OutputError`] naming the file.
+pub fn record_machine(dir: &Path) -> Result<(), OutputError> {
+    let machine = dir.join("machine.toml");
+    let bytes = std::fs::read(&machine).map_err(OutputError::io("reading", &machine))?;
+    let mut r = record(dir).ok_or_else(|| OutputError::Format { path: dir.join(STATE_FILE), reason: "no run state" })?;
+    r.machine_crc32 = Some(crate::output::raw::crc32().checksum(&bytes));
+    write_record(dir, &r)
 }
 
 /// `path` with [`PARTIAL_SUFFIX`] appended: where a file is written until it is complete.
@@ -158,7 +254,8 @@ pub fn prepare(dir: &Path, force: bool, run: Option<RunRecord>) -> Result<(), Ou
             std::fs::remove_file(path).map_err(OutputError::io("removing the earlier run's", path))?;
         }
     }
-    write_record(dir, &StateRecord { state: RunState::Running, program: program(), run })
+    let run_crc32 = run.as_ref().map(run_checksum);
+    write_record(dir, &StateRecord { state: RunState::Running, program: program(), run, machine_crc32: None, run_crc32 })
 }
 
 fn program() -> String {
@@ -170,8 +267,10 @@ fn program() -> String {
 /// # Errors
 /// [`OutputError`] naming the file.
 pub fn set_state(dir: &Path, state: RunState) -> Result<(), OutputError> {
-    let run = record(dir).and_then(|r| r.run);
-    write_record(dir, &StateRecord { state, program: program(), run })
+    let kept = record(dir);
+    let run = kept.as_ref().and_then(|r| r.run);
+    let (machine_crc32, run_crc32) = kept.map_or((None, None), |r| (r.machine_crc32, r.run_crc32));
+    write_record(dir, &StateRecord { state, program: program(), run, machine_crc32, run_crc32 })
 }
 
 /// The run-state record of `dir`, if it has a readable one.

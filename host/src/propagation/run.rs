@@ -57,6 +57,9 @@ pub struct Options {
     pub simultaneous: bool,
     /// Systematic effects on the calibration measurement (the methods comparison).
     pub effects: crate::procedure::budget::Effects,
+    /// The run is the sequential half of `--method both` (recorded: such a run is not
+    /// resumed, its comparison needs both halves).
+    pub compared: bool,
 }
 
 impl Default for Options {
@@ -76,6 +79,7 @@ impl Default for Options {
             plots_dir: None,
             simultaneous: false,
             effects: crate::procedure::budget::Effects::default(),
+            compared: false,
         }
     }
 }
