@@ -42,6 +42,10 @@ pub enum What {
     Sensitivity(crate::cli::sensitivity::SensitivityArgs),
 }
 
+/// Fastest `plan export --feed`, units per minute (100 m/min in mm: beyond any machine tool's
+/// measuring moves; a larger number is a mistake, not a feed).
+pub const MAX_FEED: f64 = 100_000.0;
+
 /// Arguments of `hexcal plan export`.
 #[derive(Clone, Debug, clap::Args)]
 pub struct ExportArgs {
@@ -117,8 +121,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 }
 
 fn export(a: &ExportArgs) -> Result<(), CliError> {
-    if !(a.feed.is_finite() && a.feed > 0.0) {
-        return Err(PlanCommandError::Usage(format!("--feed {} must be a positive feed", a.feed)).into());
+    if !(a.feed > 0.0 && a.feed <= MAX_FEED) {
+        return Err(PlanCommandError::Usage(format!(
+            "--feed {:e} must be a positive feed of at most {MAX_FEED} units per minute",
+            a.feed
+        ))
+        .into());
     }
     crate::cli::paths::plan_export(a.machine.as_deref(), &a.out)?;
     let config = load(a.machine.as_ref())?;

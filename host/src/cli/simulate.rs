@@ -30,8 +30,8 @@ pub struct Args {
     /// Machine description (TOML); the built-in default machine when absent.
     #[arg(long)]
     pub machine: Option<PathBuf>,
-    /// Number of trials.
-    #[arg(long, default_value_t = 10_000)]
+    /// Number of trials (not with --adaptive, which decides it as it runs).
+    #[arg(long, default_value_t = 10_000, conflicts_with = "adaptive")]
     pub trials: u64,
     /// Master seed: the same seed gives the same numbers on any number of threads.
     #[arg(long, default_value_t = 1)]
@@ -79,12 +79,13 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Method::Sequential)]
     pub method: Method,
     /// Systematic effect: every strut grows at this rate during the calibration measurement
-    /// (thermal drift), µm per hour (docs/METHODS.md).
-    #[arg(long, value_name = "UM_PER_H", default_value_t = 0.0)]
+    /// (thermal drift), µm per hour (docs/METHODS.md); negative values as
+    /// `--drift-um-per-h -50` or `--drift-um-per-h=-50`.
+    #[arg(long, value_name = "UM_PER_H", default_value_t = 0.0, allow_negative_numbers = true)]
     pub drift_um_per_h: f64,
     /// Systematic effect: tracker station 1 (used by the sequential sweeps of struts 3–5)
-    /// reads distances too long by this, parts per million.
-    #[arg(long, value_name = "PPM", default_value_t = 0.0)]
+    /// reads distances too long by this, parts per million (negative: too short).
+    #[arg(long, value_name = "PPM", default_value_t = 0.0, allow_negative_numbers = true)]
     pub station_bias_ppm: f64,
     /// The report.
     #[command(flatten)]

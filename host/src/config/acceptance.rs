@@ -123,8 +123,21 @@ impl Tests {
         if !(self.ball_bar_radius_mm.is_finite() && self.ball_bar_radius_mm > 0.0) {
             return Err(invalid("tests.ball_bar_radius_mm", "must be a positive length in mm"));
         }
-        if self.ball_bar_points < 8 || self.linear_targets < 2 || self.linear_runs < 1 {
-            return Err(invalid("tests", "need ≥ 8 ball-bar points, ≥ 2 linear targets and ≥ 1 run"));
+        if self.ball_bar_points < 8 || self.linear_targets < 2 {
+            return Err(invalid("tests", "need ≥ 8 ball-bar points and ≥ 2 linear targets"));
+        }
+        if self.linear_runs < 2 {
+            return Err(invalid(
+                "tests.linear_runs",
+                format!("is {}; ISO 230-2's repeatability needs at least 2 runs", self.linear_runs),
+            ));
+        }
+        for (key, v) in
+            [("tests.linear_half_travel_mm", self.linear_half_travel_mm), ("tests.linear_half_travel_z_mm", self.linear_half_travel_z_mm)]
+        {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(key, format!("is {v} mm; ISO 230-2 needs a travel: a positive length")));
+            }
         }
         let limits = [
             ("tests.ball_bar_points", self.ball_bar_points, MAX_BALL_BAR_POINTS),

@@ -95,20 +95,27 @@ impl Budget {
     /// # Errors
     /// [`ConfigError::Invalid`] naming the first bad key.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        for (key, list) in [("budget.base_half", &self.base_half), ("budget.platform_half", &self.platform_half)] {
-            if let Some(c) = list.iter().find(|c| !(c.bound_mm.is_finite() && c.bound_mm >= 0.0)) {
-                return Err(invalid(
+        let max = super::geometry::MAX_LENGTH_TOLERANCE_MM;
+        for (key, list) in
+            [("budget.base_half.bound_mm", &self.base_half), ("budget.platform_half.bound_mm", &self.platform_half)]
+        {
+            if let Some((i, c)) = list.iter().enumerate().find(|(_, c)| !(c.bound_mm >= 0.0 && c.bound_mm <= max)) {
+                return Err(super::invalid_in(
                     key,
-                    format!("component `{}` has bound {} mm; bounds are ≥ 0", c.name, c.bound_mm),
+                    i,
+                    format!("of component `{}` is {} mm; a bound is between 0 and {max} mm", c.name, c.bound_mm),
                 ));
             }
         }
         let t = &self.tracker;
-        if ![t.distance_a_mm, t.distance_b_mm_per_m, t.transverse_a_mm, t.transverse_b_mm_per_m]
-            .iter()
-            .all(|v| v.is_finite() && *v >= 0.0)
-        {
-            return Err(invalid("budget.tracker", "terms must be finite and ≥ 0"));
+        let terms = [
+            ("budget.tracker.distance_a_mm", t.distance_a_mm),
+            ("budget.tracker.distance_b_mm_per_m", t.distance_b_mm_per_m),
+            ("budget.tracker.transverse_a_mm", t.transverse_a_mm),
+            ("budget.tracker.transverse_b_mm_per_m", t.transverse_b_mm_per_m),
+        ];
+        if let Some((key, v)) = terms.into_iter().find(|(_, v)| !(*v >= 0.0 && *v <= max)) {
+            return Err(invalid(key, format!("is {v}; a tracker term is between 0 and {max} (mm, or mm per m)")));
         }
         Ok(())
     }

@@ -124,13 +124,42 @@ impl Geometry {
         positive_mm(&[
             ("geometry.base_radius_mm", self.base_radius_mm),
             ("geometry.platform_radius_mm", self.platform_radius_mm),
+            ("geometry.platform_height_mm", self.platform_height_mm),
         ])?;
+        let lengths = [
+            ("geometry.base_radius_mm", self.base_radius_mm),
+            ("geometry.platform_radius_mm", self.platform_radius_mm),
+            ("geometry.platform_height_mm", self.platform_height_mm),
+            ("geometry.base_height_mm", self.base_height_mm),
+            ("geometry.home_height_mm", self.home_height_mm),
+        ];
+        for (key, v) in lengths {
+            if !(v.is_finite() && v.abs() <= MAX_MACHINE_LENGTH_MM) {
+                return Err(invalid(key, format!("is {v} mm; a machine's lengths are within ±{MAX_MACHINE_LENGTH_MM} mm")));
+            }
+        }
+        let angles = self.base_angles_deg.iter().chain(&self.platform_angles_deg);
+        if angles.into_iter().any(|a| !(a.is_finite() && a.abs() <= 360.0)) {
+            return Err(invalid("geometry.base_angles_deg", "and platform_angles_deg must be finite, within ±360 degrees"));
+        }
         if !(self.stroke_min_mm < 0.0 && self.stroke_max_mm > 0.0) {
             return Err(invalid("geometry.stroke_min_mm", "and stroke_max_mm must bracket 0 (home)"));
+        }
+        for (key, v) in [("geometry.stroke_min_mm", self.stroke_min_mm), ("geometry.stroke_max_mm", self.stroke_max_mm)] {
+            if v.abs() > MAX_MACHINE_LENGTH_MM {
+                return Err(invalid(
+                    key,
+                    format!("is {v} mm; a stroke is within ±{MAX_MACHINE_LENGTH_MM} mm (it goes into the controller's block)"),
+                ));
+            }
         }
         Ok(())
     }
 }
+
+/// Largest length of the machine's geometry accepted (radii, heights, strokes), mm: a 10 m
+/// hexapod is far beyond any built.
+pub const MAX_MACHINE_LENGTH_MM: f64 = 10_000.0;
 
 /// Largest manufacturing tolerance of a length accepted in `[true_machine]`, mm: a deviation
 /// beyond 100 mm is a different machine, not a tolerance.

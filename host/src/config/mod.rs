@@ -104,6 +104,8 @@ pub enum ConfigError {
         reason: String,
         /// The line (from 1) of the key in the machine file, when it is there.
         line: Option<usize>,
+        /// For a key of an array of tables (`[[plan.stations]]`), which entry (from 0).
+        table: Option<usize>,
     },
 }
 
@@ -116,10 +118,10 @@ impl fmt::Display for ConfigError {
             Self::TooLarge { path, limit } => {
                 write!(f, "machine file {} is longer than {limit} bytes: not a machine file", path.display())
             }
-            Self::Invalid { key, reason, line: Some(line) } => {
+            Self::Invalid { key, reason, line: Some(line), .. } => {
                 write!(f, "machine file: `{key}` {reason} (line {line})")
             }
-            Self::Invalid { key, reason, line: None } => write!(f, "machine file: `{key}` {reason}"),
+            Self::Invalid { key, reason, line: None, .. } => write!(f, "machine file: `{key}` {reason}"),
         }
     }
 }
@@ -135,20 +137,44 @@ impl std::error::Error for ConfigError {
 }
 
 fn invalid(key: &'static str, reason: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid { key, reason: reason.into(), line: None }
+    ConfigError::Invalid { key, reason: reason.into(), line: None, table: None }
 }
+
+/// As [`invalid`] for `key` of entry `table` (from 0) of an array of tables.
+fn invalid_in(key: &'static str, table: usize, reason: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid { key, reason: reason.into(), line: None, table: Some(table) }
+}
+
+/// Largest distance from M's origin accepted for a tracker station or a gauge point, mm
+/// (100 m: beyond any tracker's range).
+pub const MAX_DISTANCE_MM: f64 = 100_000.0;
 
 /// The line (from 1) of dotted `key` (`section.name`) in the TOML `text`: the first line that
 /// sets `name` after the `[section]` header and before the next header. `None` for a key
 /// that names a whole section or is not written out.
-fn line_of(text: &str, key: &str) -> Option<usize> {
-    let (section, name) = key.rsplit_once('.')?;
+fn line_of(text: &str, key: &str, table: Option<usize>) -> Option<usize> {
+    let Some((section, name)) = key.rsplit_once('.') else {
+        // A top-level key: before the first header.
+        return text
+            .lines()
+            .take_while(|l| !is_header(l.trim()))
+            .position(|l| l.trim().strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('=')))
+            .map(|i| i + 1);
+    };
     let header = format!("[{section}]");
-    let mut in_section = false;
+    let entry = format!("[[{section}]]");
+    let (mut in_section, mut seen) = (false, 0);
     for (i, line) in text.lines().enumerate() {
         let t = line.trim();
         if is_header(t) {
-            in_section = t == header;
+            in_section = match table {
+                None => t == header,
+                Some(k) if t == entry => {
+                    seen += 1;
+                    seen == k + 1
+                }
+                Some(_) => false,
+            };
         } else if in_section && t.strip_prefix(name).is_some_and(|rest| rest.trim_start().starts_with('=')) {
             return Some(i + 1);
         }
@@ -174,7 +200,9 @@ impl MachineConfig {
         let config: Self =
             toml::from_str(text).map_err(|source| ConfigError::Parse { path: None, source: Box::new(source) })?;
         config.validate().map_err(|e| match e {
-            ConfigError::Invalid { key, reason, .. } => ConfigError::Invalid { key, reason, line: line_of(text, key) },
+            ConfigError::Invalid { key, reason, table, .. } => {
+                ConfigError::Invalid { key, reason, line: line_of(text, key, table), table }
+            }
             other => other,
         })?;
         Ok(config)
@@ -213,6 +241,9 @@ impl MachineConfig {
     /// # Errors
     /// [`ConfigError::Invalid`] naming the first bad key.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.name.chars().any(char::is_control) {
+            return Err(invalid("name", "holds control characters (a terminal would act on them): give a plain name"));
+        }
         self.geometry.validate()?;
         if let Some(k) = &self.kinematics {
             k.validate(&kinematics::NOMINAL_KEYS)?;
@@ -220,7 +251,46 @@ impl MachineConfig {
         self.true_machine.validate()?;
         self.plan.validate()?;
         self.budget.validate()?;
-        self.tests.validate()
+        self.tests.validate()?;
+        let shortest = self.shortest_home_length_mm();
+        if self.plan.gauge_fixture_mm >= shortest {
+            return Err(invalid(
+                "plan.gauge_fixture_mm",
+                format!(
+                    "is {} mm, not less than the shortest strut at home ({shortest:.1} mm): the fixture must be on the strut",
+                    self.plan.gauge_fixture_mm
+                ),
+            ));
+        }
+        if -self.geometry.stroke_min_mm >= shortest {
+            return Err(invalid(
+                "geometry.stroke_min_mm",
+                format!(
+                    "is {} mm: the shortest strut at home is {shortest:.1} mm, and a strut cannot shorten to nothing",
+                    self.geometry.stroke_min_mm
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The shortest strut at home, mm: the `[kinematics]` initial lengths, or the distance
+    /// of each base joint from its platform joint at the home pose of the nominal geometry
+    /// (the platform level, its nose at `home_height_mm` above M's origin).
+    #[must_use]
+    pub fn shortest_home_length_mm(&self) -> f64 {
+        if let Some(k) = &self.kinematics {
+            return k.initial_lengths_mm.iter().copied().fold(f64::INFINITY, f64::min);
+        }
+        let g = &self.geometry;
+        let at = |r: f64, deg: f64, z: f64| [r * deg.to_radians().cos(), r * deg.to_radians().sin(), z];
+        (0..6)
+            .map(|i| {
+                let b = at(g.base_radius_mm, g.base_angles_deg[i], g.base_height_mm);
+                let p = at(g.platform_radius_mm, g.platform_angles_deg[i], g.home_height_mm + g.platform_height_mm);
+                ((b[0] - p[0]).powi(2) + (b[1] - p[1]).powi(2) + (b[2] - p[2]).powi(2)).sqrt()
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 }
 

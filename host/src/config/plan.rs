@@ -106,9 +106,38 @@ impl Plan {
             ("plan.table_half_size_mm", self.table_half_size_mm),
             ("plan.x_axis_length_mm", self.x_axis_length_mm),
         ])?;
+        if !(self.sweep_reach_mm.is_finite() && self.sweep_reach_mm >= 0.0) {
+            return Err(invalid("plan.sweep_reach_mm", format!("must be a length ≥ 0 in mm, got {}", self.sweep_reach_mm)));
+        }
+        if !(self.sweep_tilt_deg.is_finite() && (0.0..90.0).contains(&self.sweep_tilt_deg)) {
+            return Err(invalid("plan.sweep_tilt_deg", format!("must be 0 to 90 degrees, got {}", self.sweep_tilt_deg)));
+        }
+        if !(self.strut_gauge_offset_mm.is_finite() && self.strut_gauge_offset_mm >= 0.0) {
+            return Err(invalid("plan.strut_gauge_offset_mm", "must be a finite length ≥ 0 in mm"));
+        }
+        if !self.fixture_offset_mm.is_finite() {
+            return Err(invalid("plan.fixture_offset_mm", "must be finite"));
+        }
         if self.stations.is_empty() || self.stations.len() > MAX_STATIONS {
             return Err(invalid("plan.stations", format!("must list 1 to {MAX_STATIONS} stations")));
         }
+        for (i, s) in self.stations.iter().enumerate() {
+            if !s.position_mm.iter().all(|v| v.is_finite() && v.abs() <= super::MAX_DISTANCE_MM) {
+                return Err(super::invalid_in(
+                    "plan.stations.position_mm",
+                    i,
+                    format!("of station {i} is {:?}; within ±{} mm of M's origin", s.position_mm, super::MAX_DISTANCE_MM),
+                ));
+            }
+            if !(s.yaw_deg.is_finite() && s.yaw_deg.abs() <= 360.0) {
+                return Err(super::invalid_in(
+                    "plan.stations.yaw_deg",
+                    i,
+                    format!("of station {i} is {}; a finite angle within ±360 degrees", s.yaw_deg),
+                ));
+            }
+        }
+        r_triangle(&self.r_gauge_points_mm)?;
         if let Some(s) = self.sweep_station.iter().find(|s| **s >= self.stations.len()) {
             return Err(invalid(
                 "plan.sweep_station",
@@ -133,4 +162,31 @@ impl Plan {
         self.time.as_ref().map_or(Ok(()), super::time::TimeModel::validate)?;
         self.simultaneous.as_ref().map_or(Ok(()), super::simultaneous::SimultaneousPlan::validate)
     }
+}
+
+/// Shortest side, and shortest height, of the R gauge triangle accepted, mm: three points
+/// closer than this do not define a frame to the micrometre.
+pub const MIN_R_TRIANGLE_MM: f64 = 1.0;
+
+/// Refuses R gauge points that are not finite, far away, coincident or collinear.
+fn r_triangle(r: &[[f64; 3]; 3]) -> Result<(), ConfigError> {
+    let key = "plan.r_gauge_points_mm";
+    if !r.iter().flatten().all(|v| v.is_finite() && v.abs() <= super::MAX_DISTANCE_MM) {
+        return Err(invalid(key, format!("must be finite and within ±{} mm", super::MAX_DISTANCE_MM)));
+    }
+    let d = |a: [f64; 3], b: [f64; 3]| [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let (u, v) = (d(r[0], r[1]), d(r[0], r[2]));
+    let sides = [norm(u), norm(v), norm(d(r[1], r[2]))];
+    let cross = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let longest = sides.iter().copied().fold(0.0, f64::max);
+    let shortest = sides.iter().copied().fold(f64::INFINITY, f64::min);
+    if shortest < MIN_R_TRIANGLE_MM {
+        return Err(invalid(key, format!("has two points {shortest:.3} mm apart: the three must be distinct (at least {MIN_R_TRIANGLE_MM} mm apart)")));
+    }
+    let height = norm(cross) / longest;
+    if height < MIN_R_TRIANGLE_MM {
+        return Err(invalid(key, format!("are collinear to {height:.3} mm: they must span a triangle")));
+    }
+    Ok(())
 }
