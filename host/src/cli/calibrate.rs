@@ -336,6 +336,7 @@ fn write_outputs(args: &Args, c: &Calibrated, result: &CalibrationResult) -> Res
 /// [`CliError`] from the machine file, the measurements, the calibration or the outputs;
 /// [`CalibrateError::Flagged`] (exit status 3) when a physical check failed.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    crate::cli::paths::calibrate(args)?;
     check_args(args)?;
     let config = load(args.machine.as_ref())?;
     let nominal = Machine::controller(&config).map_err(|e| CalibrateError::Procedure(e.into()))?;

@@ -42,6 +42,10 @@ pub enum What {
     Sensitivity(crate::cli::sensitivity::SensitivityArgs),
 }
 
+/// Fastest `plan export --feed`, units per minute (100 m/min in mm: beyond any machine tool's
+/// measuring moves; a larger number is a mistake, not a feed).
+pub const MAX_FEED: f64 = 100_000.0;
+
 /// Arguments of `hexcal plan export`.
 #[derive(Clone, Debug, clap::Args)]
 pub struct ExportArgs {
@@ -117,9 +121,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 }
 
 fn export(a: &ExportArgs) -> Result<(), CliError> {
-    if !(a.feed.is_finite() && a.feed > 0.0) {
-        return Err(PlanCommandError::Usage(format!("--feed {} must be a positive feed", a.feed)).into());
+    if !(a.feed > 0.0 && a.feed <= MAX_FEED) {
+        return Err(PlanCommandError::Usage(format!(
+            "--feed {:e} must be a positive feed of at most {MAX_FEED} units per minute",
+            a.feed
+        ))
+        .into());
     }
+    crate::cli::paths::plan_export(a.machine.as_deref(), &a.out)?;
     let config = load(a.machine.as_ref())?;
     let p = program(&config).map_err(PlanCommandError::from)?;
     std::fs::create_dir_all(&a.out).map_err(|e| PlanCommandError::from(OutputError::io("creating", &a.out)(e)))?;
@@ -144,6 +153,7 @@ fn simulate(a: &SimulateArgs) -> Result<(), CliError> {
     if a.no_errors && a.seed != 1 {
         return Err(PlanCommandError::Usage("--seed does nothing with --no-errors".into()).into());
     }
+    crate::cli::paths::machine_to_file(a.machine.as_deref(), Some(&a.out))?;
     let config = load(a.machine.as_ref())?;
     let data = PerfectDataset::build(&config).map_err(PlanCommandError::from)?;
     let input = if a.no_errors {
