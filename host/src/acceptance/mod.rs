@@ -16,11 +16,13 @@ pub mod map;
 mod path;
 pub mod pose;
 mod positioning;
+pub mod readings;
 
 pub use circular::{CircleFigures, circle_figures};
 pub use error::AcceptanceError;
 pub use path::{PathPoint, PosePoint, TestPath};
 pub use positioning::{AxisFigures, axis_figures};
+pub use readings::{AxisReadings, CircleReadings, PoseReadings, Readings, axis_row, circle_row, pose_row};
 
 use hexcal_core::Hexapod;
 use hexcal_core::correction::StrutCorrection;
@@ -231,39 +233,58 @@ impl Acceptance {
         draw: &mut impl Draw,
         traces: bool,
     ) -> (Vec<f64>, Option<Traces>) {
+        let readings = self.readings(truth, model, draw);
         let r0 = self.config.ball_bar_radius_mm;
+        let trace_out = traces.then(|| {
+            let deviation = |r: &[f64]| r.iter().map(|v| v - r0).collect::<Vec<f64>>();
+            readings
+                .circles
+                .iter()
+                .flat_map(|c| match c {
+                    Some(c) => [deviation(&c.r_cw_mm), deviation(&c.r_ccw_mm)],
+                    None => [Vec::new(), Vec::new()],
+                })
+                .collect()
+        });
+        (self.figures(&readings), trace_out)
+    }
+
+    /// What the test instruments read when the controller's `model` runs every test on the
+    /// true machine, errors from `draw` (in a fixed order: each circle clockwise then
+    /// counter-clockwise — the machine's strut errors along the path, then the ball bar's
+    /// reading errors —, each axis, the pose test). A test that cannot run reads `None`.
+    #[must_use]
+    pub fn readings(&self, truth: &Machine, model: &Hexapod<f64>, draw: &mut impl Draw) -> Readings {
         let reading = self.config.ball_bar_reading_mm;
-        let mut figures = Vec::with_capacity(self.figure_count());
-        let mut trace_out = traces.then(Vec::new);
+        let mut circles = Vec::with_capacity(self.config.ball_bar.len());
         for pair in self.circles.chunks(2) {
-            let mut readings = Vec::with_capacity(2);
+            let mut traces = Vec::with_capacity(2);
             for (test, _, path) in pair {
                 let centre = Vector3::from(self.config.ball_bar[*test].centre_mm);
                 let r: Option<Vec<f64>> = execute(path, truth, model, &self.correction, draw)
                     .ok()
                     .map(|points| points.iter().map(|p| (p - centre).norm() + draw.instrument_mm(reading)).collect());
-                if let Some(t) = trace_out.as_mut() {
-                    t.push(r.as_ref().map_or_else(Vec::new, |r| r.iter().map(|v| v - r0).collect()));
-                }
-                readings.push((&path.cos_sin, r));
+                traces.push((&path.cos_sin, r));
             }
-            let f = match &readings[..] {
-                [(a_cw, Some(r_cw)), (a_ccw, Some(r_ccw))] => {
-                    let f = circle_figures(a_cw, r_cw, a_ccw, r_ccw, r0);
-                    [f.g_cw_mm, f.g_ccw_mm, f.g_bidirectional_mm, f.mean_radial_deviation_mm, f.centre_offset_mm]
-                }
-                _ => [f64::NAN; 5],
-            };
-            figures.extend(f);
+            circles.push(match traces.as_mut_slice() {
+                [(a_cw, Some(r_cw)), (a_ccw, Some(r_ccw))] => Some(CircleReadings {
+                    cos_sin_cw: a_cw.to_vec(),
+                    r_cw_mm: std::mem::take(r_cw),
+                    cos_sin_ccw: a_ccw.to_vec(),
+                    r_ccw_mm: std::mem::take(r_ccw),
+                }),
+                _ => None,
+            });
         }
+        let mut axes = Vec::with_capacity(self.axes.len());
         for (axis, path) in &self.axes {
             let Ok(actual) = execute(path, truth, model, &self.correction, draw) else {
-                figures.extend(std::iter::repeat_n(f64::NAN, 5 + self.config.linear_targets));
+                axes.push(None);
                 continue;
             };
             let zero = actual.first().map_or(0.0, |p| p[*axis]);
             let start = path.targets_mm.first().copied().unwrap_or(0.0);
-            let measured: Vec<f64> = actual
+            let measured_mm: Vec<f64> = actual
                 .iter()
                 .map(|p| {
                     let travel = p[*axis] - zero;
@@ -272,17 +293,40 @@ impl Acceptance {
                     start + travel + draw.instrument_mm(bound)
                 })
                 .collect();
-            let f = axis_figures(&path.targets_mm, &measured, self.config.linear_targets, self.config.linear_runs);
-            figures.extend([f.accuracy_mm, f.repeatability_mm, f.reversal_mm, f.systematic_mm, f.mean_error_range_mm]);
-            figures.extend(&f.mean_error_mm);
+            axes.push(Some(AxisReadings { target_mm: path.targets_mm.clone(), measured_mm }));
         }
-        if let Some(p) = &self.pose_test {
-            match p.run(truth, model, &self.correction, draw) {
-                Ok(f) => figures.extend(f),
-                Err(_) => figures.extend(std::iter::repeat_n(f64::NAN, 5 * pose::FIGURES_PER_POSE)),
+        let pose = self.pose_test.as_ref().map(|p| p.readings(truth, model, &self.correction, draw).ok());
+        Readings { circles, axes, pose }
+    }
+
+    /// The figures of `readings` (order of [`figure_names`]); NaN for a test that did not
+    /// run.
+    #[must_use]
+    pub fn figures(&self, readings: &Readings) -> Vec<f64> {
+        let r0 = self.config.ball_bar_radius_mm;
+        let (targets, runs) = (self.config.linear_targets, self.config.linear_runs);
+        let mut figures = Vec::with_capacity(self.figure_count());
+        for c in &readings.circles {
+            figures.extend(c.as_ref().map_or([f64::NAN; 5], |c| circle_row(c, r0)));
+        }
+        for a in &readings.axes {
+            match a {
+                Some(a) => figures.extend(axis_row(a, targets, runs)),
+                None => figures.extend(std::iter::repeat_n(f64::NAN, 5 + targets)),
             }
         }
-        (figures, trace_out)
+        match &readings.pose {
+            Some(Some(p)) => figures.extend(pose_row(p)),
+            Some(None) => figures.extend(std::iter::repeat_n(f64::NAN, 5 * pose::FIGURES_PER_POSE)),
+            None => {}
+        }
+        figures
+    }
+
+    /// The machine file's tests these paths were planned for.
+    #[must_use]
+    pub fn tests(&self) -> &Tests {
+        &self.config
     }
 }
 

@@ -16,6 +16,7 @@ use nalgebra::Vector3;
 
 use super::error::AcceptanceError;
 use super::path::PosePoint;
+use super::readings::PoseReadings;
 use crate::config::PoseTest;
 use crate::machine::Machine;
 use crate::procedure::budget::Draw;
@@ -60,33 +61,36 @@ impl PoseTestPath {
         Ok(Self { poses, cycles: test.cycles })
     }
 
-    /// The figures of one trial (5 × [`FIGURES_PER_POSE`]) with the controller's `model` on
-    /// the true machine.
+    /// The attained poses of one trial with the controller's `model` on the true machine.
     ///
     /// # Errors
     /// A command outside the stroke.
-    pub fn run(
+    pub fn readings(
         &self,
         truth: &Machine,
         model: &Hexapod<f64>,
         correction: &StrutCorrection<f64>,
         draw: &mut impl Draw,
-    ) -> Result<Vec<f64>, AcceptanceError> {
-        let mut out = Vec::with_capacity(5 * FIGURES_PER_POSE);
-        let mut positions = Vec::with_capacity(self.cycles);
-        let mut turns = Vec::with_capacity(self.cycles);
+    ) -> Result<PoseReadings, AcceptanceError> {
+        let mut out = PoseReadings {
+            commanded_mm: Vec::with_capacity(self.poses.len()),
+            positions_mm: Vec::with_capacity(self.poses.len()),
+            turns_rad: Vec::with_capacity(self.poses.len()),
+        };
         for p in &self.poses {
             let pose = p.point.pose;
             let command = correction.command(model, &pose, &[correction.reference_temperature_c(); 6])?;
-            positions.clear();
-            turns.clear();
+            let mut positions = Vec::with_capacity(self.cycles);
+            let mut turns = Vec::with_capacity(self.cycles);
             for _ in 0..self.cycles {
                 let dl = p.length_errors(truth, &command.displacements_mm, draw);
                 let (position, turn) = p.tool_error(&dl);
                 positions.push(pose.position_mm() + position);
                 turns.push(turn);
             }
-            out.extend(pose_figures(&pose.position_mm(), &positions, &turns));
+            out.commanded_mm.push(pose.position_mm());
+            out.positions_mm.push(positions);
+            out.turns_rad.push(turns);
         }
         Ok(out)
     }
