@@ -234,6 +234,19 @@ impl Columns for DiskColumns {
         }
         Ok(())
     }
+
+    fn figure_rows(&self, n: usize) -> Result<Vec<Vec<f64>>, OutputError> {
+        if self.figures == 0 {
+            return Ok(Vec::new());
+        }
+        let (mut rows, _) = Rows::open(&self.dir.join("acceptance.bin"), self.figures)?;
+        let mut out = Vec::new();
+        let mut buf = Vec::with_capacity(CHUNK_ROWS * self.figures);
+        while out.len() < n && rows.next_chunk(&mut buf)? > 0 {
+            out.extend(buf.chunks_exact(self.figures).take(n - out.len()).map(<[f64]>::to_vec));
+        }
+        Ok(out)
+    }
 }
 
 /// Complete rows of `width` values in the partial raw file `path` (0 when it has no header

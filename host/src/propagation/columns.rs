@@ -41,6 +41,12 @@ pub trait Columns {
     /// # Errors
     /// As [`Columns::parameter`].
     fn parameter_rows(&self, visit: &mut dyn FnMut(&[f64; PARAMETER_COUNT])) -> Result<(), Self::Error>;
+    /// The acceptance figures of the first `n` trials (fewer when the run has fewer), one
+    /// row per trial in index order, NaN for a failed trial and for a test that did not run.
+    ///
+    /// # Errors
+    /// As [`Columns::parameter`].
+    fn figure_rows(&self, n: usize) -> Result<Vec<Vec<f64>>, Self::Error>;
 }
 
 impl<E> Columns for [Result<Outcome, E>] {
@@ -80,6 +86,15 @@ impl<E> Columns for [Result<Outcome, E>] {
         }
         Ok(())
     }
+
+    fn figure_rows(&self, n: usize) -> Result<Vec<Vec<f64>>, Infallible> {
+        let width = self.figure_count();
+        Ok(self
+            .iter()
+            .take(n)
+            .map(|r| r.as_ref().map_or_else(|_| vec![f64::NAN; width], |o| o.figures.clone()))
+            .collect())
+    }
 }
 
 /// Summarises the trials of `columns` (sequentially, one column at a time, in index order);
@@ -104,7 +119,9 @@ pub fn analyse_columns<C: Columns + ?Sized>(columns: &C, failures: Vec<Failure>)
     for k in 0..RESIDUALS {
         residuals.push(summarise(&mut columns.residual(k)?));
     }
-    Ok(Analysis { trials: columns.trials(), failures, parameters, figures, figures_not_run, residuals })
+    let side = usize::try_from(crate::propagation::run::SIDE_TRIALS).unwrap_or(usize::MAX);
+    let first_figures = if count > 0 { columns.figure_rows(side)? } else { Vec::new() };
+    Ok(Analysis { trials: columns.trials(), failures, parameters, figures, figures_not_run, residuals, first_figures })
 }
 
 /// The correlation matrix of the 47 parameter errors over the successful trials (two passes:

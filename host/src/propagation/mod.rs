@@ -1,6 +1,7 @@
 //! Propagation of the uncertainty through the calibration: the Monte Carlo engine
 //! ([`montecarlo`]) and its failed trials ([`failure`]), the GUM S1 statistics ([`stats`]), the linearised propagation
-//! ([`linear`]), the runs of a propagation ([`run`]) and what they report ([`summary`]) and the
+//! ([`linear`]), the runs of a propagation ([`run`]) and what they report ([`summary`]), the
+//! comparison of the calibrated with the nominal model trial by trial ([`worse`]) and the
 //! throughput measurement ([`mod@bench`]).
 
 pub mod bench;
@@ -12,3 +13,4 @@ pub mod montecarlo;
 pub mod run;
 pub mod stats;
 pub mod summary;
+pub mod worse;

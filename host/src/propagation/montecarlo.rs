@@ -198,6 +198,11 @@ pub struct Analysis {
     pub figures_not_run: Vec<usize>,
     /// The spread of the calibration's fit residuals, in the order of [`RESIDUAL_NAMES`].
     pub residuals: Vec<Summary>,
+    /// The acceptance figures of the first [`crate::propagation::run::SIDE_TRIALS`] trials,
+    /// row by row (NaN for a failed trial or a test that did not run): the calibrated side of
+    /// the per-trial comparison with the nominal model. Not serialised.
+    #[serde(skip)]
+    pub first_figures: Vec<Vec<f64>>,
 }
 
 /// Summarises trial results (sequentially, in index order, one column at a time:

@@ -219,6 +219,7 @@ fn acceptance_report(
         nominal_failures: nominal.len() - complete,
         not_run: not_run_of(&analysis.figures_not_run),
         nominal_not_run: crate::acceptance::not_run(tests, nominal.iter().map(Vec::as_slice)),
+        worse_than_nominal: crate::propagation::worse::worse_than_nominal(&analysis.first_figures, &nominal, count),
         nominal: nominal_summaries,
         envelopes: envelopes(job, trials, trace_names(config)),
     }

@@ -86,6 +86,10 @@ pub struct AcceptanceReport {
     pub nominal_not_run: BTreeMap<String, usize>,
     /// Median and 95 % envelope of each circular trace.
     pub envelopes: Vec<Envelope>,
+    /// Per figure, how often the calibrated model does worse than the nominal one on the
+    /// same trial index ([`crate::propagation::worse`]).
+    #[serde(default)]
+    pub worse_than_nominal: Vec<crate::propagation::worse::WorseThanNominal>,
 }
 
 /// Everything a run reports.
