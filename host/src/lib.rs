@@ -21,6 +21,8 @@
 //! - [`planning`]: the search for the cheapest measurement plan that meets a target;
 //! - [`judge`]: a measured calibration's residuals against a simulation of the measured
 //!   machine, the outlier test, the calibrated and measured machine files;
+//! - [`verify`]: measured acceptance tests held against the prediction, conformity with
+//!   specification limits (ISO 14253-1), and simulated measured test files;
 //! - [`output`]: raw trial streams, tables, JSON and CSV, plots, the merge of shards and the
 //!   dataset export;
 //! - [`cli`]: the `hexcal` commands, one file each.
@@ -35,3 +37,4 @@ pub mod planning;
 pub mod procedure;
 pub mod program;
 pub mod propagation;
+pub mod verify;

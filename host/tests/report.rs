@@ -111,6 +111,69 @@ fn the_calibration_report_has_the_fit_diagnostics_and_the_calibrations_numbers()
     println!("{n} numbers checked");
 }
 
+/// The shipped measured test files (docs/samples/tests).
+fn sample_tests() -> Vec<String> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/tests");
+    let mut files: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path().display().to_string()).collect();
+    files.sort();
+    files
+}
+
+/// `hexcal verify` of the shipped tests against the run in `run` with limits, into `out`,
+/// with the report (and the PDF when `pdf`).
+fn verify_report(run: &Path, out: &Path, pdf: Option<&Path>) -> PathBuf {
+    let report = out.join("report.html");
+    let (r, o, p) = (report.display().to_string(), out.display().to_string(), run.display().to_string());
+    let pdf_text = pdf.map(|p| p.display().to_string());
+    let mut args = vec!["verify"];
+    let files = sample_tests();
+    args.extend(files.iter().map(String::as_str));
+    args.extend([
+        "--prediction",
+        &p,
+        "--spec",
+        "circle_XY.G_bidirectional<=150um",
+        "--spec",
+        "pose_P1.AP<=100um",
+        "--uncertainty",
+        "pose_P1.AP=5um",
+        "--out",
+        &o,
+        "--report",
+        &r,
+    ]);
+    if let Some(pdf) = &pdf_text {
+        args.extend(["--pdf", pdf]);
+    }
+    let (ok, _, err) = hexcal(&args, &[]);
+    assert!(ok, "{err}");
+    report
+}
+
+#[test]
+fn the_verification_report_has_the_verification_and_conformity_sections_with_their_numbers() {
+    let run = temp("verify-run");
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "300", "--out", run.to_str().unwrap()], &[]);
+    assert!(ok, "{err}");
+    let out = temp("verify-out");
+    let html = std::fs::read_to_string(verify_report(&run, &out, None)).unwrap();
+    let sources = [
+        ("summary", json(&run.join("summary.json"))),
+        ("machine", machine_json(&run.join("machine.toml"))),
+        ("verification", json(&out.join("verification.json"))),
+    ];
+    let n = check_numbers(&html, &sources);
+    for id in ["acceptance", "worse", "verification", "conformity", "reproduce"] {
+        assert!(html.contains(&format!("<section id=\"{id}\">")), "section {id}");
+    }
+    // 103 figures × 8 numbers, and 2 limits × 6.
+    assert!(html.matches("data-src=\"verification\"").count() >= 103 * 8 + 2 * 6, "the verification's numbers");
+    assert!(html.contains("Decision rule (ISO/IEC 17025 §7.1.3): ISO 14253-1 guarded acceptance"), "the rule stated");
+    assert!(html.contains("/acceptance/worse_than_nominal/0/share"), "the comparison with the nominal model");
+    println!("{n} numbers checked");
+}
+
 #[test]
 fn a_pdf_without_chromium_is_refused_with_what_to_install() {
     let out = temp("nochromium");
@@ -171,6 +234,20 @@ fn a_real_browser_renders_and_prints_the_report() {
         let body = t.split("<tbody>").nth(1).unwrap().split("</tbody>").next().unwrap();
         assert!(body.contains("<tr>") && body.contains("<td"), "an empty table");
     }
+    // The verification report: its two sections render with rows, and it prints.
+    let verified = temp("browser-verify");
+    let vpdf = verified.join("report.pdf");
+    let vreport = verify_report(&out, &verified, Some(&vpdf));
+    let vurl = format!("file://{}", vreport.canonicalize().unwrap().display());
+    let vdom = Command::new(&chromium).args(headless_flags(&profile)).arg("--dump-dom").arg(&vurl).output().unwrap();
+    let vdom = String::from_utf8_lossy(&vdom.stdout);
+    for id in ["worse", "verification", "conformity"] {
+        let body = vdom.split(&format!("<section id=\"{id}\">")).nth(1).unwrap_or_else(|| panic!("section {id}"));
+        let body = body.split("</section>").next().unwrap();
+        let rows = body.split("<tbody>").nth(1).unwrap().split("</tbody>").next().unwrap();
+        assert!(rows.matches("<tr>").count() >= 2 && rows.contains("<td"), "section {id} has rows");
+    }
+    assert!(pdf_pages(&std::fs::read(&vpdf).unwrap()) > 15, "the verification report prints");
     let bytes = std::fs::read(&pdf).unwrap();
     let pages = pdf_pages(&bytes);
     println!("PDF: {pages} A4 pages, {} bytes", bytes.len());

@@ -357,6 +357,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             calibration: Some(&result),
             plots_dir: Some(&plots),
             command: &result.command,
+            verification: None,
         };
         crate::cli::report::deliver(&args.report, &report)?;
     }

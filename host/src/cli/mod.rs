@@ -14,6 +14,7 @@ pub mod plan;
 pub mod report;
 pub mod sensitivity;
 pub mod simulate;
+pub mod verify;
 
 use std::path::PathBuf;
 
@@ -56,6 +57,9 @@ pub enum Command {
     /// Fit one feature (plane, line, sphere, circle) to a CSV of points with the
     /// calibration's own fits.
     Fit(fit::Args),
+    /// Hold measured acceptance tests against a run's prediction, decide conformity with
+    /// specification limits (ISO 14253-1); `verify generate` simulates measured test files.
+    Verify(verify::Args),
 }
 
 /// Why a command failed.
@@ -92,6 +96,9 @@ pub enum CliError {
     /// `hexcal fit` failed.
     #[error(transparent)]
     Fit(Box<fit::FitCommandError>),
+    /// `hexcal verify` failed.
+    #[error(transparent)]
+    Verify(Box<crate::verify::VerifyError>),
     /// The report could not be written or printed.
     #[error(transparent)]
     Report(Box<report::ReportError>),
@@ -153,5 +160,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Plan(args) => plan::run(&args),
         Command::Fit(args) => fit::run(&args),
+        Command::Verify(args) => verify::run(&args),
     }
 }

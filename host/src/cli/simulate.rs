@@ -466,6 +466,7 @@ fn deliver_report(
         calibration: None,
         plots_dir: Some(plots),
         command: &command,
+        verification: None,
     };
     Ok(crate::cli::report::deliver(args, &report)?)
 }
@@ -484,6 +485,7 @@ pub fn print_summary(summary: &RunSummary) {
     }
     if let Some(a) = &summary.acceptance {
         println!("{}", render_acceptance(a, summary.contributions.as_ref()));
+        println!("{}", crate::propagation::worse::render(a));
     }
     if let Some(m) = &summary.map {
         println!("{}", crate::output::report::render_map(m));

@@ -107,6 +107,34 @@ fn group_target(text: &str, name: &str, rhs: &str) -> Result<Target, String> {
     })
 }
 
+/// A specification limit on a figure itself, `FIGURE<=VALUE UNIT` (no statistic):
+/// `circle_XY.G_bidirectional<=150um`, the form `hexcal verify --spec` takes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limit {
+    /// The acceptance figure's name.
+    pub figure: String,
+    /// The upper limit in the figure's unit (mm, or rad for names ending `_rad`).
+    pub limit: f64,
+    /// The text the user gave.
+    pub text: String,
+}
+
+impl FromStr for Limit {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        let (lhs, rhs) = text.split_once("<=").ok_or_else(|| {
+            format!("specification `{text}`: write FIGURE<=VALUE UNIT, e.g. circle_XY.G_bidirectional<=150um")
+        })?;
+        let figure = lhs.trim();
+        if figure.is_empty() {
+            return Err(format!("specification `{text}`: no figure"));
+        }
+        let limit = limit_of(text, figure, figure.ends_with("_rad"), rhs)?;
+        Ok(Self { figure: figure.to_string(), limit, text: text.to_string() })
+    }
+}
+
 /// The limit `rhs` (a number and its unit) in mm or rad, checked against what `what` is.
 fn limit_of(text: &str, what: &str, angular: bool, rhs: &str) -> Result<f64, String> {
     let rhs = rhs.trim();
@@ -160,5 +188,16 @@ mod tests {
             let e = bad.parse::<Target>().unwrap_err();
             assert!(e.contains(says), "{bad}: {e}");
         }
+    }
+
+    #[test]
+    fn specification_limits_read_without_a_statistic() {
+        let l: Limit = "circle_XY.G_bidirectional<=150um".parse().unwrap();
+        assert_eq!((l.figure.as_str(), l.limit), ("circle_XY.G_bidirectional", 0.15));
+        let l: Limit = "pose_P1.AP_a_rad <= 200 urad".parse().unwrap();
+        assert_eq!(l.limit, 200e-6);
+        assert!("circle_XY.G_cw".parse::<Limit>().unwrap_err().contains("write FIGURE<=VALUE UNIT"));
+        assert!("axis_X.A<=1urad".parse::<Limit>().unwrap_err().contains("is a length"));
+        assert!("<=1mm".parse::<Limit>().unwrap_err().contains("no figure"));
     }
 }

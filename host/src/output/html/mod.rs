@@ -9,6 +9,7 @@ mod calibration;
 mod inputs;
 pub mod page;
 mod results;
+mod verify;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -31,6 +32,8 @@ pub struct Report<'a> {
     pub plots_dir: Option<&'a Path>,
     /// The command line that made the run.
     pub command: &'a str,
+    /// Measured tests held against the run, and conformity (`hexcal verify`).
+    pub verification: Option<&'a crate::verify::Verification>,
 }
 
 /// The plots, in the order the report shows them, with their captions.
@@ -118,6 +121,11 @@ pub fn render(r: &Report<'_>) -> Result<String, OutputError> {
         html += &results::contributions(s, &figures(r, &PLOTS[5..])?);
         html += &results::acceptance(s, r.config, &figures(r, &PLOTS[..5])?);
         html += &results::map(s, &map_figures(r, s)?);
+        html += &verify::worse_after_calibration(s);
+    }
+    if let Some(v) = r.verification {
+        html += &verify::verification(v);
+        html += &verify::conformity(v);
     }
     html += &reproduce(r);
     html += "</body>\n</html>\n";

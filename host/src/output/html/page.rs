@@ -13,6 +13,8 @@ pub enum Source {
     Machine,
     /// `calibration.json` of `hexcal calibrate`.
     Calibration,
+    /// `verification.json` of `hexcal verify`.
+    Verification,
 }
 
 impl Source {
@@ -21,6 +23,7 @@ impl Source {
             Self::Summary => "summary",
             Self::Machine => "machine",
             Self::Calibration => "calibration",
+            Self::Verification => "verification",
         }
     }
 }

@@ -1,0 +1,303 @@
+//! Measured figures held against the predicted distribution (docs/VERIFY.md): percentile,
+//! normalised score, verdict, the budget components that could explain a disagreement, and
+//! what a pattern of disagreements points at.
+
+use serde::{Deserialize, Serialize};
+
+use super::formats::MeasuredTest;
+use crate::propagation::summary::{Contributions, RunSummary};
+
+/// A measured figure against its prediction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Inside the prediction's probabilistically symmetric 95 % coverage interval.
+    Consistent,
+    /// Outside it, on the side of the smaller magnitude: the machine does better.
+    Better,
+    /// Outside it, on the side of the larger magnitude: the machine does worse.
+    Worse,
+}
+
+impl Verdict {
+    /// "consistent with the budget", "better than predicted", "worse than predicted".
+    #[must_use]
+    pub fn text(self) -> &'static str {
+        match self {
+            Self::Consistent => "consistent with the budget",
+            Self::Better => "better than predicted",
+            Self::Worse => "worse than predicted",
+        }
+    }
+}
+
+/// A budget component's share of a figure's predicted variance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Share {
+    /// The component, as the contribution runs name it.
+    pub source: String,
+    /// Its share of the variance summed over the components, 0–1.
+    pub share: f64,
+}
+
+/// One measured figure held against the prediction.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FigureCheck {
+    /// The figure.
+    pub name: String,
+    /// Its unit, mm or rad.
+    pub unit: String,
+    /// The measured value.
+    pub value: f64,
+    /// Predicted trials in which the figure's test ran.
+    pub trials: usize,
+    /// The predicted mean.
+    pub mean: f64,
+    /// The predicted standard deviation u.
+    pub u: f64,
+    /// The predicted probabilistically symmetric 95 % interval's low end.
+    pub low: f64,
+    /// Its high end.
+    pub high: f64,
+    /// Percentage of predicted trials below the measured value (ties count half).
+    pub percentile: f64,
+    /// The normalised score z = (value − mean) / u.
+    pub z: f64,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The predicted instrument share of the figure's variance (instrument only against
+    /// machine only), 0–1; `None` without contribution runs.
+    pub instrument_share: Option<f64>,
+    /// For a figure that disagrees: the budget components with at least 10 % of its predicted
+    /// variance, largest first.
+    pub could_explain: Vec<Share>,
+}
+
+/// The verdict over all measured figures together.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Overall {
+    /// Measured figures compared.
+    pub figures: usize,
+    /// Of them, outside their predicted 95 % intervals.
+    pub outside: usize,
+    /// In 95 % of the predicted trials at most this many of the same figures lie outside
+    /// their intervals (the count expected by chance, correlations included).
+    pub chance_95: usize,
+    /// `consistent`, or the direction of the disagreement: `worse`, `better`, `mixed`.
+    pub verdict: String,
+    /// What the disagreement points at: `instrument`, `machine` or `model`; `None` when
+    /// consistent.
+    pub points_at: Option<String>,
+    /// The statement, in words.
+    pub statement: String,
+}
+
+/// Names of the components (the contribution runs after "instrument only" and "machine
+/// only", whose third repeats the instrument-only run as the tracker's row).
+fn components(c: &Contributions, k: usize) -> Vec<Share> {
+    let var: Vec<(String, f64)> =
+        c.sources.iter().zip(&c.figures_u).skip(2).filter_map(|(s, u)| u.get(k).map(|u| (s.clone(), u * u))).collect();
+    let total: f64 = var.iter().map(|(_, v)| v).sum();
+    if total <= 0.0 {
+        return Vec::new();
+    }
+    let mut out: Vec<Share> =
+        var.into_iter().map(|(source, v)| Share { source, share: v / total }).filter(|s| s.share >= 0.1).collect();
+    out.sort_by(|a, b| b.share.total_cmp(&a.share));
+    out
+}
+
+fn instrument_share(c: &Contributions, k: usize) -> Option<f64> {
+    let i = c.figures_u.first()?.get(k)?.powi(2);
+    let m = c.figures_u.get(1)?.get(k)?.powi(2);
+    (i + m > 0.0).then(|| i / (i + m))
+}
+
+/// Percentage of `sorted` below `x`, ties counting half.
+#[must_use]
+pub fn percentile(sorted: &[f64], x: f64) -> f64 {
+    let below = sorted.partition_point(|v| *v < x);
+    let not_above = sorted.partition_point(|v| *v <= x);
+    100.0 * (below as f64 + 0.5 * (not_above - below) as f64) / sorted.len() as f64
+}
+
+/// The verdict of `x` against the interval [low, high]: outside, better when its magnitude
+/// is smaller than the end it passed, worse when larger.
+#[must_use]
+pub fn verdict(x: f64, low: f64, high: f64) -> Verdict {
+    let end = if x > high {
+        high
+    } else if x < low {
+        low
+    } else {
+        return Verdict::Consistent;
+    };
+    if x.abs() > end.abs() { Verdict::Worse } else { Verdict::Better }
+}
+
+/// Every measured figure of `tests` against the prediction (`rows`: the predicted trials'
+/// figures in the order of `summary.acceptance.names`).
+///
+/// # Errors
+/// A measured figure the prediction has no distribution of.
+pub fn compare(tests: &[MeasuredTest], summary: &RunSummary, rows: &[Vec<f64>]) -> Result<Vec<FigureCheck>, String> {
+    let a = summary.acceptance.as_ref().ok_or("the prediction ran no acceptance tests")?;
+    let mut out = Vec::new();
+    for m in tests.iter().flat_map(|t| &t.figures) {
+        let k = a.names.iter().position(|n| *n == m.name).ok_or_else(|| format!("the prediction has no {}", m.name))?;
+        let mut sample: Vec<f64> = rows.iter().filter_map(|r| r.get(k).copied()).filter(|v| !v.is_nan()).collect();
+        if sample.is_empty() {
+            return Err(format!("{}: the prediction's test never ran", m.name));
+        }
+        sample.sort_by(f64::total_cmp);
+        let s = &a.calibrated[k];
+        let verdict = verdict(m.value, s.symmetric_low, s.symmetric_high);
+        let contributions = summary.contributions.as_ref();
+        out.push(FigureCheck {
+            name: m.name.clone(),
+            unit: crate::acceptance::figure_unit(&m.name).into(),
+            value: m.value,
+            trials: sample.len(),
+            mean: s.mean,
+            u: s.std,
+            low: s.symmetric_low,
+            high: s.symmetric_high,
+            percentile: percentile(&sample, m.value),
+            z: (m.value - s.mean) / s.std,
+            verdict,
+            instrument_share: contributions.and_then(|c| instrument_share(c, k)),
+            could_explain: match (verdict, contributions) {
+                (Verdict::Consistent, _) | (_, None) => Vec::new(),
+                (_, Some(c)) => components(c, k),
+            },
+        });
+    }
+    Ok(out)
+}
+
+/// How many of `checks` lie outside their intervals in 95 % of the predicted trials.
+fn chance_95(checks: &[FigureCheck], names: &[String], rows: &[Vec<f64>]) -> usize {
+    let index: Vec<usize> = checks.iter().filter_map(|c| names.iter().position(|n| *n == c.name)).collect();
+    let mut counts: Vec<usize> = rows
+        .iter()
+        .filter(|r| index.iter().all(|k| r.get(*k).is_some_and(|v| !v.is_nan())))
+        .map(|r| index.iter().zip(checks).filter(|(k, c)| !(c.low..=c.high).contains(&r[**k])).count())
+        .collect();
+    counts.sort_unstable();
+    let at = ((0.95 * counts.len() as f64).ceil() as usize).clamp(1, counts.len().max(1)) - 1;
+    counts.get(at).copied().unwrap_or(0)
+}
+
+/// The overall verdict of `checks` and what a disagreement points at.
+#[must_use]
+pub fn overall(checks: &[FigureCheck], summary: &RunSummary, rows: &[Vec<f64>]) -> Overall {
+    let names = summary.acceptance.as_ref().map_or(&[][..], |a| &a.names[..]);
+    let outside: Vec<&FigureCheck> = checks.iter().filter(|c| c.verdict != Verdict::Consistent).collect();
+    let chance = chance_95(checks, names, rows);
+    let base = format!(
+        "{} of {} measured figures lie outside their predicted 95 % intervals; in 95 % of the prediction's own trials at most {chance} of them do",
+        outside.len(),
+        checks.len()
+    );
+    if outside.len() <= chance {
+        return Overall {
+            figures: checks.len(),
+            outside: outside.len(),
+            chance_95: chance,
+            verdict: "consistent".into(),
+            points_at: None,
+            statement: format!("{base}: the measurement is consistent with the budget."),
+        };
+    }
+    let worse = outside.iter().filter(|c| c.verdict == Verdict::Worse).count();
+    let direction = if worse * 4 >= outside.len() * 3 {
+        "worse"
+    } else if worse * 4 <= outside.len() {
+        "better"
+    } else {
+        "mixed"
+    };
+    let (points_at, why) = pattern(checks, &outside, direction);
+    Overall {
+        figures: checks.len(),
+        outside: outside.len(),
+        chance_95: chance,
+        verdict: direction.into(),
+        points_at: Some(points_at.into()),
+        statement: format!("{base}: the machine measures {direction} than predicted; {why}"),
+    }
+}
+
+/// What the disagreeing figures have in common: the instrument (they are the figures the
+/// instrument's errors dominate), the machine (those the machine's), or the model (neither,
+/// or both directions at once).
+fn pattern(checks: &[FigureCheck], outside: &[&FigureCheck], direction: &str) -> (&'static str, String) {
+    let rate = |instrument: bool| {
+        let group: Vec<&FigureCheck> =
+            checks.iter().filter(|c| c.instrument_share.is_some_and(|s| (s >= 0.5) == instrument)).collect();
+        let out = group.iter().filter(|c| c.verdict != Verdict::Consistent).count();
+        if group.is_empty() { 0.0 } else { out as f64 / group.len() as f64 }
+    };
+    let (ri, rm) = (rate(true), rate(false));
+    let mut totals: Vec<(String, f64)> = Vec::new();
+    for s in outside.iter().flat_map(|c| &c.could_explain) {
+        match totals.iter_mut().find(|(n, _)| *n == s.source) {
+            Some((_, t)) => *t += s.share,
+            None => totals.push((s.source.clone(), s.share)),
+        }
+    }
+    totals.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let named: Vec<String> = totals.iter().take(3).map(|(n, _)| n.clone()).collect();
+    let rates = format!(
+        "{:.0} % of the instrument-dominated figures and {:.0} % of the machine-dominated ones disagree",
+        100.0 * ri,
+        100.0 * rm
+    );
+    if direction == "mixed" || checks.iter().all(|c| c.instrument_share.is_none()) {
+        return (
+            "model",
+            format!(
+                "{rates}; the disagreements go both ways or have no budget shares to follow, which points at the model: an effect the simulation does not hold (backlash, thermal drift, servo lag) or a machine file that does not describe this machine."
+            ),
+        );
+    }
+    let stated = if direction == "worse" { "understates" } else { "overstates" };
+    if ri >= 2.0 * rm && ri > 0.0 {
+        (
+            "instrument",
+            format!(
+                "{rates}, which points at the instrument: the budget {stated} the errors of {} (the calibration's laser tracker, and the test instruments).",
+                named.join(", ")
+            ),
+        )
+    } else if rm >= 2.0 * ri && rm > 0.0 {
+        ("machine", format!("{rates}, which points at the machine: the budget {stated} {}.", named.join(", ")))
+    } else {
+        (
+            "model",
+            format!(
+                "{rates}: instrument and machine alike, which points at the model: an effect the simulation does not hold, or a budget wrong throughout (components: {}).",
+                named.join(", ")
+            ),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles_and_verdicts_follow_the_interval() {
+        let s = [1.0, 2.0, 2.0, 3.0];
+        assert_eq!(percentile(&s, 2.0), 50.0);
+        assert_eq!(percentile(&s, 0.5), 0.0);
+        assert_eq!(percentile(&s, 9.0), 100.0);
+        assert_eq!(verdict(5.0, 1.0, 4.0), Verdict::Worse);
+        assert_eq!(verdict(0.5, 1.0, 4.0), Verdict::Better);
+        assert_eq!(verdict(2.0, 1.0, 4.0), Verdict::Consistent);
+        // A signed figure: further from zero than the end it passed is worse.
+        assert_eq!(verdict(-5.0, -4.0, -1.0), Verdict::Worse);
+        assert_eq!(verdict(-0.5, -4.0, -1.0), Verdict::Better);
+    }
+}

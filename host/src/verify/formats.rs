@@ -1,0 +1,313 @@
+//! The measured test files (docs/VERIFY.md) read into the acceptance code's readings, and the
+//! figures computed from them by the simulation's own functions (`acceptance::readings`).
+//!
+//! - Ball-bar trace (ISO 230-4), one file per direction: `# test: circle_XY`, `# plane: XY`,
+//!   `# direction: cw|ccw`, `# nominal_radius: 150`, columns `angle_deg` and `deviation`
+//!   (reading − nominal radius) or `radius`.
+//! - Linear positioning runs (ISO 230-2): `# test: axis_X`, columns `axis, target, run,
+//!   direction, deviation` (direction `up` or `down`).
+//! - Attained poses (ISO 9283): `# test: pose_test`, `# angle_units: deg|mrad|urad|rad`,
+//!   columns `pose, cycle, x, y, z, a, b, c`.
+//!
+//! Every file states `# units:` (mm, m, in) for its lengths, and may state the expanded
+//! uncertainty (k = 2) of its figures, `# expanded_uncertainty:` (lengths, the file's units)
+//! and `# expanded_uncertainty_angle:` (angles, the file's angle units).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use nalgebra::Vector3;
+
+use super::error::VerifyError;
+use super::file::TestFile;
+use super::poses::read_poses;
+use crate::acceptance::{AxisReadings, CircleReadings, axis_row, circle_row, figure_names, plane_name, test_starts};
+use crate::config::Tests;
+
+/// One measured figure.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MeasuredFigure {
+    /// The figure's name, as the simulation names it (`circle_XY.G_bidirectional`).
+    pub name: String,
+    /// Its value, mm (rad for names ending `_rad`).
+    pub value: f64,
+    /// The expanded uncertainty (k = 2) of the measured value, when stated, mm or rad.
+    pub expanded_uncertainty: Option<f64>,
+    /// Where that uncertainty comes from (the file and its field, or the option).
+    pub uncertainty_from: Option<String>,
+}
+
+/// One measured test: its files, the instrument they name and its figures.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MeasuredTest {
+    /// The test (`circle_XY`, `axis_X`, `pose_test`).
+    pub test: String,
+    /// The files it was read from.
+    pub files: Vec<String>,
+    /// The instrument, as the files' `# instrument:` lines name it.
+    pub instrument: Option<String>,
+    /// Its figures, in the simulation's order.
+    pub figures: Vec<MeasuredFigure>,
+}
+
+/// The figure names of `test` in the order the simulation computes them.
+fn names_of(tests: &Tests, test: &str) -> Vec<String> {
+    let names = figure_names(tests);
+    let starts = test_starts(tests);
+    let Some(i) = starts.iter().position(|(n, _)| n == test) else { return Vec::new() };
+    let end = starts.get(i + 1).map_or(names.len(), |(_, at)| *at);
+    names[starts[i].1..end].to_vec()
+}
+
+/// The measured test made of `files` with `values` in the simulation's order.
+fn measured(tests: &Tests, test: &str, files: &[&TestFile], values: &[f64]) -> Result<MeasuredTest, VerifyError> {
+    let mut figures = Vec::with_capacity(values.len());
+    for (name, value) in names_of(tests, test).into_iter().zip(values) {
+        let angular = name.ends_with("_rad");
+        let (key, scale) =
+            if angular { ("expanded_uncertainty_angle", None) } else { ("expanded_uncertainty", Some(())) };
+        let mut stated = None;
+        for f in files {
+            let Some(u) = f.number_field(key)? else { continue };
+            let per_unit = match scale {
+                Some(()) => f.units()?.mm(),
+                None => super::poses::angle_scale(f)?,
+            };
+            stated = Some((u * per_unit, format!("{} (# {key})", f.path.display())));
+        }
+        figures.push(MeasuredFigure {
+            name,
+            value: *value,
+            expanded_uncertainty: stated.as_ref().map(|(u, _)| *u),
+            uncertainty_from: stated.map(|(_, from)| from),
+        });
+    }
+    let instrument = files.iter().find_map(|f| f.fields.get("instrument").map(|(v, _)| v.clone()));
+    Ok(MeasuredTest {
+        test: test.into(),
+        files: files.iter().map(|f| f.path.display().to_string()).collect(),
+        instrument,
+        figures,
+    })
+}
+
+/// Reads the measured test files and computes their figures.
+///
+/// # Errors
+/// [`VerifyError`] naming the file (and line) of the first defect, a test the prediction
+/// does not have, or a test measured twice.
+///
+/// `home_z_mm` is the height the prediction's Z positioning test is centred on (its true
+/// machine's home).
+pub fn read_measured(paths: &[PathBuf], tests: &Tests, home_z_mm: f64) -> Result<Vec<MeasuredTest>, VerifyError> {
+    let files: Vec<TestFile> = paths.iter().map(|p| TestFile::read(p)).collect::<Result<_, _>>()?;
+    let known: Vec<String> = test_starts(tests).into_iter().map(|(n, _)| n).collect();
+    let mut by_test: BTreeMap<String, Vec<&TestFile>> = BTreeMap::new();
+    for f in &files {
+        let test = f.test()?;
+        if !known.iter().any(|k| k == test) {
+            return Err(VerifyError::Test {
+                path: f.path.clone(),
+                reason: format!("test `{test}` is not one the prediction ran ({})", known.join(", ")),
+            });
+        }
+        by_test.entry(test.to_string()).or_default().push(f);
+    }
+    let mut out = Vec::new();
+    // In the simulation's order of the tests.
+    for test in &known {
+        let Some(group) = by_test.get(test) else { continue };
+        let values = if let Some(plane) = test.strip_prefix("circle_") {
+            circle(tests, plane, group)?
+        } else if let Some(axis) = test.strip_prefix("axis_") {
+            let [f] = group.as_slice() else { return Err(twice(group, test)) };
+            axis_test(tests, axis, f, home_z_mm)?
+        } else {
+            let [f] = group.as_slice() else { return Err(twice(group, test)) };
+            read_poses(tests, f)?
+        };
+        out.push(measured(tests, test, group, &values)?);
+    }
+    Ok(out)
+}
+
+fn twice(group: &[&TestFile], test: &str) -> VerifyError {
+    let names: Vec<String> = group.iter().map(|f| f.path.display().to_string()).collect();
+    VerifyError::Usage(format!("test {test} is measured by more than one file: {}", names.join(", ")))
+}
+
+/// One ball-bar trace: clockwise or not, (cos θ, sin θ) and the readings, mm.
+fn trace(tests: &Tests, plane: &str, f: &TestFile) -> Result<(bool, Vec<(f64, f64)>, Vec<f64>), VerifyError> {
+    let wrong = |reason: String| VerifyError::Test { path: f.path.clone(), reason };
+    let units = f.units()?.mm();
+    let (p, _) = f.field("plane", plane)?;
+    if !p.eq_ignore_ascii_case(plane) {
+        return Err(wrong(format!("`# plane: {p}` in a file of test circle_{plane}")));
+    }
+    let (direction, line) = f.field("direction", "cw")?;
+    let clockwise = match direction.to_ascii_lowercase().as_str() {
+        "cw" | "clockwise" => true,
+        "ccw" | "counter-clockwise" | "counterclockwise" => false,
+        other => {
+            let reason = format!("direction `{other}` is not cw or ccw");
+            return Err(VerifyError::Line { path: f.path.clone(), line, reason });
+        }
+    };
+    let r0 = f.number_field("nominal_radius")?.ok_or_else(|| wrong("no `# nominal_radius:` line".into()))? * units;
+    if (r0 - tests.ball_bar_radius_mm).abs() > 1e-6 {
+        return Err(wrong(format!(
+            "nominal radius {r0} mm, the prediction's ball bar is {} mm: not the same test",
+            tests.ball_bar_radius_mm
+        )));
+    }
+    f.only_columns(&["angle_deg", "deviation", "radius"])?;
+    let angle = f.column("angle_deg")?;
+    let (value, offset) = match (f.column("deviation"), f.column("radius")) {
+        (Ok(k), Err(_)) => (k, r0),
+        (Err(_), Ok(k)) => (k, 0.0),
+        _ => return Err(wrong("give one of the columns `deviation` and `radius`".into())),
+    };
+    let mut cos_sin = Vec::with_capacity(f.rows.len());
+    let mut r = Vec::with_capacity(f.rows.len());
+    let mut angles = Vec::with_capacity(f.rows.len());
+    for (line, row) in &f.rows {
+        let a = f.number(*line, row, angle, 1.0)?;
+        angles.push((*line, a));
+        let rad = a.to_radians();
+        cos_sin.push((rad.cos(), rad.sin()));
+        r.push(f.number(*line, row, value, units)? + offset);
+    }
+    check_spacing(f, &angles, clockwise, tests.ball_bar_points)?;
+    Ok((clockwise, cos_sin, r))
+}
+
+/// The readings must be those the prediction simulated: `points` of them, equally spaced
+/// over one turn in the stated direction (the least-squares centre is the closed form for
+/// equal spacing, as in the simulation).
+fn check_spacing(f: &TestFile, angles: &[(usize, f64)], clockwise: bool, points: usize) -> Result<(), VerifyError> {
+    if angles.len() != points {
+        return Err(VerifyError::Test {
+            path: f.path.clone(),
+            reason: format!("{} readings, the prediction's test has {points} per direction", angles.len()),
+        });
+    }
+    let step = if clockwise { -360.0 } else { 360.0 } / points as f64;
+    for pair in angles.windows(2) {
+        let [(_, a), (line, b)] = pair else { continue };
+        let d = (b - a - step + 540.0).rem_euclid(360.0) - 180.0;
+        if d.abs() > 1e-3 {
+            return Err(VerifyError::Line {
+                path: f.path.clone(),
+                line: *line,
+                reason: format!(
+                    "angle {b}° after {a}°: the readings must step by {step}° (equally spaced, in the file's direction)"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The five figures of a circular test from its two traces.
+fn circle(tests: &Tests, plane: &str, group: &[&TestFile]) -> Result<Vec<f64>, VerifyError> {
+    let mut cw = None;
+    let mut ccw = None;
+    for f in group {
+        let (clockwise, cos_sin, r) = trace(tests, plane, f)?;
+        let slot = if clockwise { &mut cw } else { &mut ccw };
+        if slot.replace((cos_sin, r)).is_some() {
+            let d = if clockwise { "clockwise" } else { "counter-clockwise" };
+            return Err(VerifyError::Test {
+                path: f.path.clone(),
+                reason: format!("a second {d} trace of circle_{plane}"),
+            });
+        }
+    }
+    let (Some((cos_sin_cw, r_cw_mm)), Some((cos_sin_ccw, r_ccw_mm))) = (cw, ccw) else {
+        let path = group.first().map(|f| f.path.clone()).unwrap_or_default();
+        return Err(VerifyError::Test { path, reason: format!("circle_{plane} needs a cw and a ccw trace") });
+    };
+    let readings = CircleReadings { cos_sin_cw, r_cw_mm, cos_sin_ccw, r_ccw_mm };
+    debug_assert!(tests.ball_bar.iter().any(|b| plane_name(b.plane) == plane));
+    Ok(circle_row(&readings, tests.ball_bar_radius_mm).to_vec())
+}
+
+/// The prediction's targets of `axis` (0 = X), mm, in increasing order.
+#[must_use]
+pub fn targets_of(tests: &Tests, axis: usize, home_z_mm: f64) -> Vec<f64> {
+    let half = if axis == 2 { tests.linear_half_travel_z_mm } else { tests.linear_half_travel_mm };
+    let centre = if axis == 2 { home_z_mm } else { 0.0 };
+    let step = 2.0 * half / (tests.linear_targets - 1) as f64;
+    (0..tests.linear_targets).map(|i| centre - half + step * i as f64).collect()
+}
+
+/// The figures of one axis from its runs.
+fn axis_test(tests: &Tests, axis: &str, f: &TestFile, home_z_mm: f64) -> Result<Vec<f64>, VerifyError> {
+    let k = ["X", "Y", "Z"].iter().position(|a| *a == axis).unwrap_or(0);
+    let units = f.units()?.mm();
+    f.only_columns(&["axis", "target", "run", "direction", "deviation"])?;
+    let [c_axis, c_target, c_run, c_dir, c_dev] =
+        ["axis", "target", "run", "direction", "deviation"].map(|c| f.column(c));
+    let (c_axis, c_target, c_run, c_dir, c_dev) = (c_axis?, c_target?, c_run?, c_dir?, c_dev?);
+    let targets = targets_of(tests, k, home_z_mm);
+    let (n, runs) = (targets.len(), tests.linear_runs);
+    // deviation[run][direction][target]
+    let mut deviation = vec![[vec![None; n], vec![None; n]]; runs];
+    let bad = |line: usize, reason: String| VerifyError::Line { path: f.path.clone(), line, reason };
+    for (line, row) in &f.rows {
+        let line = *line;
+        if !row[c_axis].eq_ignore_ascii_case(axis) {
+            return Err(bad(line, format!("axis `{}` in a file of test axis_{axis}", row[c_axis])));
+        }
+        let target = f.number(line, row, c_target, units)?;
+        // Within 1 % of the spacing: the prediction centres Z on its true machine's home.
+        let tolerance = 0.01 * (targets.get(1).copied().unwrap_or(1.0) - targets[0]).abs();
+        let i = targets.iter().position(|t| (t - target).abs() <= tolerance).ok_or_else(|| {
+            let list: Vec<String> = targets.iter().map(|t| format!("{t:.3}")).collect();
+            bad(line, format!("target {target} mm is not one of the prediction's targets ({} mm)", list.join(", ")))
+        })?;
+        let run: usize = row[c_run]
+            .parse()
+            .ok()
+            .filter(|r| (1..=runs).contains(r))
+            .ok_or_else(|| bad(line, format!("run `{}` is not 1 to {runs} (the prediction's runs)", row[c_run])))?;
+        let d = match row[c_dir].to_ascii_lowercase().as_str() {
+            "up" | "+" => 0,
+            "down" | "-" => 1,
+            other => return Err(bad(line, format!("direction `{other}` is not up or down"))),
+        };
+        let value = f.number(line, row, c_dev, units)?;
+        if deviation[run - 1][d][i].replace(value).is_some() {
+            return Err(bad(line, format!("target {target} mm, run {run}, {} given twice", row[c_dir])));
+        }
+    }
+    let mut readings = AxisReadings { target_mm: Vec::with_capacity(2 * n * runs), measured_mm: Vec::new() };
+    for (r, run) in deviation.iter().enumerate() {
+        let order = (0..n).map(|i| (0, i)).chain((0..n).rev().map(|i| (1, i)));
+        for (d, i) in order {
+            let Some(v) = run[d][i] else {
+                let dir = if d == 0 { "up" } else { "down" };
+                let reason = format!("no reading at target {} mm, run {}, {dir}", targets[i], r + 1);
+                return Err(VerifyError::Test { path: f.path.clone(), reason });
+            };
+            readings.target_mm.push(targets[i]);
+            readings.measured_mm.push(targets[i] + v);
+        }
+    }
+    Ok(axis_row(&readings, n, runs))
+}
+
+/// (x, y, z) of three columns of a row, times `scale`.
+pub(super) fn xyz(
+    f: &TestFile,
+    line: usize,
+    row: &[String],
+    c: [usize; 3],
+    scale: f64,
+) -> Result<Vector3<f64>, VerifyError> {
+    Ok(Vector3::new(
+        f.number(line, row, c[0], scale)?,
+        f.number(line, row, c[1], scale)?,
+        f.number(line, row, c[2], scale)?,
+    ))
+}

@@ -1,0 +1,125 @@
+//! The paper's section 6: acceptance tests measured on the calibrated machine held against
+//! the prediction, and conformity with specification limits (docs/VERIFY.md).
+//!
+//! - [`formats`] reads the measured test files (ball-bar traces, ISO 230-2 runs, ISO 9283
+//!   poses) into the acceptance code's readings and computes their figures with the
+//!   simulation's own functions;
+//! - [`compare`] holds each figure against the predicted distribution (a `calibrate` or
+//!   `simulate` run's trials) and says what a pattern of disagreements points at;
+//! - [`conformity`] decides against specification limits (ISO 14253-1);
+//! - [`generate`] simulates measured test files from a machine file and a seed.
+
+pub mod compare;
+pub mod conformity;
+mod error;
+mod file;
+pub mod formats;
+pub mod generate;
+mod poses;
+
+use serde::{Deserialize, Serialize};
+
+pub use error::VerifyError;
+pub use formats::{MeasuredFigure, MeasuredTest, read_measured};
+
+use crate::config::MachineConfig;
+use crate::planning::target::Limit;
+use crate::propagation::summary::RunSummary;
+
+/// A prediction: a finished `simulate` run (or a `calibrate` run's `montecarlo/`).
+#[derive(Clone, Debug)]
+pub struct Prediction {
+    /// Its directory, as given.
+    pub dir: String,
+    /// The machine file it ran (`machine.toml`).
+    pub config: MachineConfig,
+    /// Its summary (`summary.json`).
+    pub summary: RunSummary,
+    /// Every trial's calibrated acceptance figures (`acceptance.bin`), NaN where a trial
+    /// failed or a test did not run.
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// What `hexcal verify` finds (`verification.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Verification {
+    /// `hexcal-verification/1`.
+    pub schema: String,
+    /// The prediction's directory.
+    pub prediction: String,
+    /// The prediction's machine.
+    pub machine: String,
+    /// The prediction's trials.
+    pub trials: usize,
+    /// How the normalised score is defined.
+    pub score: String,
+    /// How a verdict is reached.
+    pub verdict_rule: String,
+    /// The measured tests and their figures.
+    pub tests: Vec<MeasuredTest>,
+    /// Every measured figure against the prediction.
+    pub figures: Vec<compare::FigureCheck>,
+    /// All of them together.
+    pub overall: compare::Overall,
+    /// The decision rule of the conformity statements.
+    pub decision_rule: String,
+    /// Each specification limit, measured and predicted.
+    pub conformity: Vec<conformity::SpecResult>,
+}
+
+/// The normalised score's definition, as the outputs state it.
+pub const SCORE: &str = "z = (x − mean) / u, x the measured figure, mean and u the predicted distribution's mean and standard deviation over the calibrated trials";
+/// The verdict rule, as the outputs state it.
+pub const VERDICT_RULE: &str = "consistent with the budget when the measured figure lies inside the predicted probabilistically symmetric 95 % coverage interval (GUM S1 §7.7); outside it, better than predicted when its magnitude is below the end it passed, worse when above; over all figures, the measurement disagrees with the prediction when more figures lie outside than in 95 % of the prediction's own trials";
+
+/// Applies `--uncertainty FIGURE=VALUE UNIT` statements to the measured figures (they take
+/// the place of a file's `# expanded_uncertainty:`).
+///
+/// # Errors
+/// A malformed statement, or one naming a figure that was not measured.
+pub fn state_uncertainties(tests: &mut [MeasuredTest], statements: &[String]) -> Result<(), VerifyError> {
+    for s in statements {
+        let (figure, value) = s.split_once('=').ok_or_else(|| {
+            VerifyError::Usage(format!("--uncertainty `{s}`: write FIGURE=VALUE UNIT, e.g. circle_XY.G_cw=2um"))
+        })?;
+        let limit: Limit = format!("{}<={value}", figure.trim()).parse().map_err(|e: String| {
+            VerifyError::Usage(format!("--uncertainty `{s}`: {}", e.replace("specification ", "")))
+        })?;
+        let f = tests.iter_mut().flat_map(|t| &mut t.figures).find(|f| f.name == limit.figure).ok_or_else(|| {
+            VerifyError::Usage(format!("--uncertainty `{s}`: {} is not among the measured figures", limit.figure))
+        })?;
+        f.expanded_uncertainty = Some(limit.limit);
+        f.uncertainty_from = Some(format!("--uncertainty {s}"));
+    }
+    Ok(())
+}
+
+/// The measured `tests` against `prediction`, and every limit.
+///
+/// # Errors
+/// [`VerifyError::Usage`] for a figure or limit the prediction does not have, or a limit on
+/// a measured figure without a stated uncertainty.
+pub fn verify(
+    prediction: &Prediction,
+    tests: Vec<MeasuredTest>,
+    limits: &[Limit],
+) -> Result<Verification, VerifyError> {
+    let s = &prediction.summary;
+    let names = s.acceptance.as_ref().map(|a| a.names.clone()).unwrap_or_default();
+    let figures = compare::compare(&tests, s, &prediction.rows).map_err(VerifyError::Usage)?;
+    let overall = compare::overall(&figures, s, &prediction.rows);
+    let conformity = conformity::conformity(limits, &names, &prediction.rows, &tests).map_err(VerifyError::Usage)?;
+    Ok(Verification {
+        schema: "hexcal-verification/1".into(),
+        prediction: prediction.dir.clone(),
+        machine: prediction.config.name.clone(),
+        trials: s.trials,
+        score: SCORE.into(),
+        verdict_rule: VERDICT_RULE.into(),
+        tests,
+        figures,
+        overall,
+        decision_rule: conformity::DECISION_RULE.into(),
+        conformity,
+    })
+}
