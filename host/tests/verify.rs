@@ -205,10 +205,7 @@ fn bad_measured_files_are_refused_with_the_file_and_line() {
             ],
             "not the same test",
         ),
-        (
-            vec![edited("ballbar_XY_ccw.csv", |t| t.to_string()), ccw.clone()],
-            "a second counter-clockwise trace",
-        ),
+        (vec![edited("ballbar_XY_ccw.csv", |t| t.to_string()), ccw.clone()], "a second counter-clockwise trace"),
         (vec![edited("ballbar_XY_cw.csv", |t| t.to_string())], "circle_XY needs a cw and a ccw trace"),
         (
             vec![edited("ballbar_XY_cw.csv", |t| t.replace("# test: circle_XY", "# test: circle_XZ"))],
@@ -243,7 +240,7 @@ fn bad_measured_files_are_refused_with_the_file_and_line() {
     }
     // A specification on a measured figure without a stated uncertainty cannot be decided.
     let poses = Path::new(TESTS).join("poses.csv").display().to_string();
-    let (ok, _, err) = verify(&[poses.clone()], &mc, &["--spec", "pose_P1.AP<=100um"]);
+    let (ok, _, err) = verify(std::slice::from_ref(&poses), &mc, &["--spec", "pose_P1.AP<=100um"]);
     assert!(!ok && err.contains("has no stated uncertainty") && err.contains("--uncertainty pose_P1.AP="), "{err}");
     let (ok, _, err) = verify(&[poses], &mc, &["--spec", "pose_P9.AP<=100um"]);
     assert!(!ok && err.contains("the prediction has no figure `pose_P9.AP`"), "{err}");

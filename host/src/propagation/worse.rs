@@ -55,11 +55,12 @@ pub fn worse_than_nominal(calibrated: &[Vec<f64>], nominal: &[Vec<f64>], count: 
 }
 
 /// Whether figure `name` is a repeatability or reversal figure (ISO 230-2 R and B, ISO 9283
-/// RP): the machine's random strut errors only, which the kinematic model holds nothing of,
-/// so calibration cannot change it and about half the pairs are worse by chance.
+/// RP) or the mean positioning error at the interferometer's zero (the first target): the
+/// machine's random strut errors and the instrument's only, which the kinematic model holds
+/// nothing of, so calibration cannot change it and about half the pairs are worse by chance.
 #[must_use]
 pub fn is_random_only(name: &str) -> bool {
-    name.ends_with(".R") || name.ends_with(".B") || name.contains(".RP")
+    name.ends_with(".R") || name.ends_with(".B") || name.contains(".RP") || name.ends_with(".mean_error_0")
 }
 
 /// The sentence that goes with a flagged figure.
@@ -68,7 +69,7 @@ pub fn meaning(name: &str, w: &WorseThanNominal) -> String {
     let pct = 100.0 * w.share.unwrap_or(f64::NAN);
     if is_random_only(name) {
         format!(
-            "{name}: worse after calibration in {pct:.0} % of {} trial pairs; a repeatability or reversal figure comes from the machine's random strut errors alone, which no kinematic calibration changes, so this is chance, not harm.",
+            "{name}: worse after calibration in {pct:.0} % of {} trial pairs; a repeatability or reversal figure comes from the machine's random strut errors and the instruments' reading errors alone, which no kinematic calibration changes, so this is chance, not harm.",
             w.pairs
         )
     } else {
@@ -97,7 +98,7 @@ pub fn flagged_groups(a: &crate::propagation::summary::AcceptanceReport) -> Vec<
             continue;
         }
         let sentence = if random {
-            "repeatability and reversal figures come from the machine's random strut errors alone, which no kinematic calibration changes: about half the pairs are worse by chance, not by harm."
+            "repeatability and reversal figures (and the mean error at the interferometer's zero) come from the machine's random strut errors and the instruments' reading errors alone, which no kinematic calibration changes: about half the pairs are worse by chance, not by harm."
         } else {
             "these figures' errors are below what this calibration plan can resolve: loading the calibrated model may make them worse; a better plan (larger sweep caps, more stations) or a better tracker would have to resolve them."
         };
@@ -147,5 +148,7 @@ mod tests {
         assert!(meaning("circle_YZ.G_bidirectional", &w).contains("below what this calibration plan can resolve"));
         assert!(meaning("axis_X.R", &w).contains("no kinematic calibration changes"));
         assert!(meaning("pose_P1.RP_a_rad", &w).contains("chance"));
+        assert!(is_random_only("axis_Z.mean_error_0") && !is_random_only("axis_Z.mean_error_1"));
+        assert!(!is_random_only("axis_X.A") && !is_random_only("circle_XY.G_cw"));
     }
 }

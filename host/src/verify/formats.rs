@@ -136,8 +136,11 @@ fn twice(group: &[&TestFile], test: &str) -> VerifyError {
     VerifyError::Usage(format!("test {test} is measured by more than one file: {}", names.join(", ")))
 }
 
-/// One ball-bar trace: clockwise or not, (cos θ, sin θ) and the readings, mm.
-fn trace(tests: &Tests, plane: &str, f: &TestFile) -> Result<(bool, Vec<(f64, f64)>, Vec<f64>), VerifyError> {
+/// One ball-bar trace: clockwise or not, (cos θ, sin θ) of each angle and the readings, mm.
+type Trace = (bool, Vec<(f64, f64)>, Vec<f64>);
+
+/// One ball-bar trace of `f`.
+fn trace(tests: &Tests, plane: &str, f: &TestFile) -> Result<Trace, VerifyError> {
     let wrong = |reason: String| VerifyError::Test { path: f.path.clone(), reason };
     let units = f.units()?.mm();
     let (p, _) = f.field("plane", plane)?;
