@@ -16,6 +16,7 @@ pub mod plan;
 pub mod report;
 pub mod sensitivity;
 pub mod simulate;
+pub mod verify;
 
 use std::path::PathBuf;
 
@@ -60,6 +61,9 @@ pub enum Command {
     Fit(fit::Args),
     /// A machine file from another tool's configuration: a LinuxCNC genhexkins HAL and INI.
     Import(import::Args),
+    /// Hold measured acceptance tests against a run's prediction, decide conformity with
+    /// specification limits (ISO 14253-1); `verify generate` simulates measured test files.
+    Verify(verify::Args),
 }
 
 /// Why a command failed.
@@ -99,6 +103,9 @@ pub enum CliError {
     /// An output would overwrite an input or another output, or cannot be written.
     #[error(transparent)]
     Paths(#[from] crate::output::paths::PathError),
+    /// `hexcal verify` failed.
+    #[error(transparent)]
+    Verify(Box<crate::verify::VerifyError>),
     /// The report could not be written or printed.
     #[error(transparent)]
     Report(Box<report::ReportError>),
@@ -177,5 +184,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Plan(args) => plan::run(&args),
         Command::Fit(args) => fit::run(&args),
         Command::Import(args) => import::run(&args),
+        Command::Verify(args) => verify::run(&args),
     }
 }
