@@ -3,7 +3,7 @@
 use nalgebra::{Point3, Unit, Vector3};
 
 use super::{FitError, FitStats, centroid_and_scatter, check_points};
-use crate::linalg::symmetric_eigen3;
+use crate::linalg::symmetric_eigen;
 use crate::real::Real;
 
 /// A line through `point` along unit `direction`.
@@ -26,9 +26,9 @@ pub struct Line3<T: Real> {
 pub fn fit_line<T: Real>(points: &[Point3<T>]) -> Result<(Line3<T>, FitStats<T>), FitError<T>> {
     check_points(points, 2)?;
     let (centroid, scatter) = centroid_and_scatter(points);
-    let (values, vectors) = symmetric_eigen3(&scatter);
+    let ([_, _, largest], vectors) = symmetric_eigen(&scatter);
     let size = points.iter().fold(T::one(), |a, p| a.max(p.coords.norm_squared()));
-    let ratio = values.z / size;
+    let ratio = largest / size;
     if !(ratio > T::eps() * T::eps()) {
         return Err(FitError::Degenerate { ratio });
     }

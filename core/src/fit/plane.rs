@@ -3,7 +3,7 @@
 use nalgebra::{Point3, Unit, Vector3};
 
 use super::{FitError, FitStats, centroid_and_scatter, check_points};
-use crate::linalg::symmetric_eigen3;
+use crate::linalg::symmetric_eigen;
 use crate::real::Real;
 
 /// A plane through `point` with unit `normal`.
@@ -48,8 +48,8 @@ impl<T: Real> Plane<T> {
 pub fn fit_plane<T: Real>(points: &[Point3<T>]) -> Result<(Plane<T>, FitStats<T>), FitError<T>> {
     check_points(points, 3)?;
     let (centroid, scatter) = centroid_and_scatter(points);
-    let (values, vectors) = symmetric_eigen3(&scatter);
-    let ratio = if values.z > T::zero() { values.y / values.z } else { T::zero() };
+    let ([_, middle, largest], vectors) = symmetric_eigen(&scatter);
+    let ratio = if largest > T::zero() { middle / largest } else { T::zero() };
     if !(ratio > T::eps() * T::lit(100.0)) {
         return Err(FitError::Degenerate { ratio });
     }

@@ -19,13 +19,12 @@
 //!
 //! Identifiability: before iterating, the Jacobian of each strut's residuals with its columns
 //! scaled to unit length is examined through the eigen-decomposition of its normal matrix
-//! ([`jacobi::symmetric_eigen`]); a pose set whose smallest scaled singular value is below
+//! ([`crate::linalg::symmetric_eigen`]); a pose set whose smallest scaled singular value is below
 //! [`IdentifyOptions::min_singular_ratio`] times the largest is refused, naming the
 //! unobservable combinations of the unknowns. All poses at one orientation, for example,
 //! leave bᵢ − R·pᵢ's three directions unobservable: only the difference of the two joints is
 //! seen.
 
-pub mod jacobi;
 mod strut;
 
 pub use strut::{STRUT_UNKNOWNS, StrutIdentification, UNKNOWN_NAMES, identify_strut};

@@ -4,9 +4,9 @@
 
 use nalgebra::{Point3, SMatrix, SVector, Vector3};
 
-use super::jacobi::symmetric_eigen;
+
 use super::{IdentificationError, IdentifyOptions, PoseReading, StrutParameters};
-use crate::linalg::lu_solve;
+use crate::linalg::{lu_solve, symmetric_eigen};
 use crate::real::Real;
 
 /// Unknowns per strut: base joint (3), platform joint (3), initial length.

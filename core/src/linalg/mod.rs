@@ -1,9 +1,10 @@
 //! Small fixed-size dense solvers for the hot paths.
 //!
 //! nalgebra's generic decompositions are general but slow at these sizes (docs/BENCHMARKS.md
-//! compares them); the forward-kinematics step (its fallback, [`Lu6`]), the sphere fit's normal equations ([`solve_spd_adjugate`],
-//! [`lu_solve`]) and the plane fit ([`symmetric_eigen3`]) each need one small solve, so they
-//! get these specialised ones. Indices are loop counters bounded by the const dimension
+//! compares them); the forward-kinematics step (its fallback, [`Lu6`]), the sphere fit's
+//! normal equations ([`solve_spd_adjugate`], [`lu_solve`]), and the plane and line fits and
+//! the identifiability test ([`symmetric_eigen`]) each need one small solve, so they get these
+//! specialised ones. Indices are loop counters bounded by the const dimension
 //! of the fixed-size matrix they index, so no index is ever out of bounds; the
 //! `no-panic-check` link check proves the optimiser sees that too (docs/NO_STD.md).
 #![allow(clippy::indexing_slicing)]
@@ -135,31 +136,62 @@ pub fn solve_spd_adjugate<T: Real, const D: usize>(
     Some(x)
 }
 
-/// Eigen-decomposition of a symmetric 3×3 matrix by cyclic Jacobi rotations (Golub & Van
-/// Loan, algorithm 8.5.3): eigenvalues ascending and the matching unit eigenvectors as the
-/// columns of the returned matrix.
+/// Most Jacobi sweeps of [`symmetric_eigen`]: a 3×3 converges in 3 to 5, a 7×7 in 6 to 10.
+pub const MAX_JACOBI_SWEEPS: usize = 50;
+
+/// Eigen-decomposition of a small symmetric matrix by cyclic Jacobi rotations (Golub & Van
+/// Loan, *Matrix Computations*, 4th ed., §8.5, algorithm 8.5.3): rotations that zero each
+/// off-diagonal entry in turn, sweep after sweep. Returns the eigenvalues in ascending order
+/// and the matching unit eigenvectors as the columns of the returned matrix.
 ///
-/// Converges quadratically; stops when the off-diagonal part is below ε² of the norm, or
-/// after 16 sweeps (more than any 3×3 needs in practice).
+/// Only the upper triangle of `m` is read (the lower one is taken as its mirror), so a matrix
+/// that is symmetric only to rounding is decomposed as exactly symmetric. Stops when the sum
+/// of the squared upper off-diagonal entries is at most ε² times the squared Frobenius norm,
+/// or after [`MAX_JACOBI_SWEEPS`] sweeps. Quadratically convergent, unconditionally stable,
+/// and accurate in the small eigenvalues relative to the matrix's norm: what the plane and
+/// line fits and the identifiability test of `identification` need.
 #[must_use]
-pub fn symmetric_eigen3<T: Real>(m: &Matrix3<T>) -> (Vector3<T>, Matrix3<T>) {
+pub fn symmetric_eigen<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> ([T; N], SMatrix<T, N, N>) {
     let mut a = *m;
-    let mut v = Matrix3::identity();
+    for i in 0..N {
+        for j in 0..i {
+            a[(i, j)] = a[(j, i)];
+        }
+    }
+    let mut v = SMatrix::<T, N, N>::identity();
     let scale = a.norm();
     let tiny = T::eps() * T::eps() * scale * scale;
-    for _ in 0..16 {
-        let off = a[(0, 1)] * a[(0, 1)] + a[(0, 2)] * a[(0, 2)] + a[(1, 2)] * a[(1, 2)];
+    for _ in 0..MAX_JACOBI_SWEEPS {
+        let mut off = T::zero();
+        for p in 0..N {
+            for q in (p + 1)..N {
+                off = off + a[(p, q)] * a[(p, q)];
+            }
+        }
         if !(off > tiny) {
             break;
         }
-        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            jacobi_rotate(&mut a, &mut v, p, q);
+        for p in 0..N {
+            for q in (p + 1)..N {
+                jacobi_rotate(&mut a, &mut v, p, q);
+            }
         }
     }
-    sort_eigen(Vector3::new(a[(0, 0)], a[(1, 1)], a[(2, 2)]), v)
+    let mut w: [T; N] = core::array::from_fn(|i| a[(i, i)]);
+    // Exchange sort: N is small, and a NaN leaves the order as it is rather than panicking.
+    for i in 0..N {
+        for j in (i + 1)..N {
+            if w[j] < w[i] {
+                w.swap(i, j);
+                v.swap_columns(i, j);
+            }
+        }
+    }
+    (w, v)
 }
 
-fn jacobi_rotate<T: Real>(a: &mut Matrix3<T>, v: &mut Matrix3<T>, p: usize, q: usize) {
+/// One Jacobi rotation in the (p, q) plane that zeroes a[p][q], accumulated into `v`.
+fn jacobi_rotate<T: Real, const N: usize>(a: &mut SMatrix<T, N, N>, v: &mut SMatrix<T, N, N>, p: usize, q: usize) {
     let apq = a[(p, q)];
     if apq == T::zero() {
         return;
@@ -169,36 +201,21 @@ fn jacobi_rotate<T: Real>(a: &mut Matrix3<T>, v: &mut Matrix3<T>, p: usize, q: u
     let t = sign / (theta.abs() + (theta * theta + T::one()).sqrt());
     let c = T::one() / (t * t + T::one()).sqrt();
     let s = t * c;
-    for k in 0..3 {
-        let akp = a[(k, p)];
-        let akq = a[(k, q)];
+    for k in 0..N {
+        let (akp, akq) = (a[(k, p)], a[(k, q)]);
         a[(k, p)] = c * akp - s * akq;
         a[(k, q)] = s * akp + c * akq;
     }
-    for k in 0..3 {
-        let apk = a[(p, k)];
-        let aqk = a[(q, k)];
+    for k in 0..N {
+        let (apk, aqk) = (a[(p, k)], a[(q, k)]);
         a[(p, k)] = c * apk - s * aqk;
         a[(q, k)] = s * apk + c * aqk;
     }
-    for k in 0..3 {
-        let vkp = v[(k, p)];
-        let vkq = v[(k, q)];
+    for k in 0..N {
+        let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
         v[(k, p)] = c * vkp - s * vkq;
         v[(k, q)] = s * vkp + c * vkq;
     }
-}
-
-fn sort_eigen<T: Real>(mut w: Vector3<T>, mut v: Matrix3<T>) -> (Vector3<T>, Matrix3<T>) {
-    for i in 0..3 {
-        for j in (i + 1)..3 {
-            if w[j] < w[i] {
-                w.swap_rows(i, j);
-                v.swap_columns(i, j);
-            }
-        }
-    }
-    (w, v)
 }
 
 #[cfg(test)]
@@ -246,7 +263,7 @@ mod tests {
     #[test]
     fn jacobi_matches_nalgebra_eigen() {
         let m = Matrix3::new(4.0, 1.0, -2.0, 1.0, 3.0, 0.5, -2.0, 0.5, 1.0_f64);
-        let (w, v) = symmetric_eigen3(&m);
+        let (w, v) = symmetric_eigen(&m);
         let reference = m.symmetric_eigen();
         let mut rw: std::vec::Vec<f64> = reference.eigenvalues.iter().copied().collect();
         rw.sort_by(f64::total_cmp);
@@ -255,5 +272,35 @@ mod tests {
             let col = v.column(i);
             assert_relative_eq!(m * col, col * w[i], epsilon = 1e-12);
         }
+    }
+
+    #[test]
+    fn eigen_pairs_of_known_matrices_of_three_and_seven_rows() {
+        // Eigenvalues 1, 2, 4 with known vectors, rotated.
+        let q = nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1).into_inner();
+        let a: Matrix3<f64> = q * Matrix3::from_diagonal(&Vector3::new(4.0, 1.0, 2.0)) * q.transpose();
+        let (values, vectors) = symmetric_eigen(&a);
+        for (k, want) in [1.0, 2.0, 4.0].iter().enumerate() {
+            assert!((values[k] - want).abs() < 1e-13, "{values:?}");
+            let x = vectors.column(k);
+            assert!((a * x - x * values[k]).norm() < 1e-13);
+        }
+        assert!((vectors.transpose() * vectors - Matrix3::identity()).norm() < 1e-13);
+        // 7 × 7: an orthogonal Q from the QR of a fixed matrix, eigenvalues 10⁻⁶ … 10⁶ given
+        // out of order, and only the upper triangle of the matrix filled in.
+        let q = SMatrix::<f64, 7, 7>::from_fn(|i, j| ((i * 5 + j * 3 + 1) % 7) as f64 - 2.7 + 0.1 * (i * j) as f64).qr().q();
+        let want = [1e3, 1e-6, 1.0, 1e6, 2.0, 1e-3, 5.0];
+        let full = q * SMatrix::<f64, 7, 7>::from_diagonal(&SVector::from(want)) * q.transpose();
+        let upper = SMatrix::<f64, 7, 7>::from_fn(|i, j| if i <= j { full[(i, j)] } else { f64::NAN });
+        let (values, vectors) = symmetric_eigen(&upper);
+        let mut sorted = want;
+        sorted.sort_by(f64::total_cmp);
+        for k in 0..7 {
+            assert!((values[k] - sorted[k]).abs() <= 1e-9 * (1.0 + sorted[k]), "{values:?}");
+            let x = vectors.column(k);
+            // Residual within rounding of the largest eigenvalue, 10⁶ · ε ≈ 2e-10.
+            assert!((full * x - x * values[k]).norm() < 1e-8, "{k}");
+        }
+        assert!(values.windows(2).all(|w| w[0] <= w[1]));
     }
 }

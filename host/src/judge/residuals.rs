@@ -2,8 +2,8 @@
 //! same rule for measured and for simulated data.
 
 use hexcal_core::calibration::{Calibration, DefaultCalibrationInput};
-use hexcal_core::fit::{fit_circle, fit_line};
-use hexcal_core::frame::frame_from_three_points;
+use hexcal_core::fit::{FitError, fit_circle, fit_line};
+use hexcal_core::frame::{FrameError, frame_from_three_points};
 use nalgebra::{Isometry3, Point3};
 
 use crate::program::Role;
@@ -54,12 +54,28 @@ pub struct Residual {
 /// The residuals cannot be computed: a frame or fit of the calibration's own data failed,
 /// which the calibration that succeeded on the same data rules out.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
-#[error("recomputing the residuals: {0}")]
-pub struct ResidualError(pub &'static str);
+#[non_exhaustive]
+pub enum ResidualError {
+    /// A station's or a platform's three gauge points give no frame.
+    #[error("recomputing the residuals: collinear gauge points: {0}")]
+    Frame(#[source] FrameError<f64>),
+    /// A reading names a station the input has no frame for.
+    #[error("recomputing the residuals: unknown station {0}")]
+    UnknownStation(u8),
+    /// The X-axis points give no line.
+    #[error("recomputing the residuals: X-axis line: {0}")]
+    XAxisLine(#[source] FitError<f64>),
+    /// The input has no spindle circle to take residuals from.
+    #[error("recomputing the residuals: no spindle circle")]
+    NoSpindleCircle,
+    /// The spindle points give no circle.
+    #[error("recomputing the residuals: spindle circle: {0}")]
+    SpindleCircle(#[source] FitError<f64>),
+}
 
 fn three_point_frame(points: &[Point3<f64>; 3]) -> Result<Isometry3<f64>, ResidualError> {
     let [a, b, c] = points;
-    frame_from_three_points(a, b, c).map_err(|_| ResidualError("collinear gauge points"))
+    frame_from_three_points(a, b, c).map_err(ResidualError::Frame)
 }
 
 /// Every residual of `input` (whose lists hold the program entries `kept`) against the
@@ -79,14 +95,14 @@ pub fn residuals(
         .map(|r| three_point_frame(r).map(|meas_t_r| cal.m_t_r * meas_t_r.inverse()))
         .collect::<Result<_, _>>()?;
     let to_m = |station: u8, p: &Point3<f64>| {
-        m_t_meas.get(usize::from(station)).map(|t| t * p).ok_or(ResidualError("unknown station"))
+        m_t_meas.get(usize::from(station)).map(|t| t * p).ok_or(ResidualError::UnknownStation(station))
     };
     for (m, &i) in input.table_points.iter().zip(&kept.table) {
         out.push(Residual { role: Role::Table(i), kind: Kind::Plane, value_mm: to_m(m.station, &m.point)?.z });
     }
     let axis: Vec<Point3<f64>> =
         input.x_axis_points.iter().map(|m| to_m(m.station, &m.point)).collect::<Result<_, _>>()?;
-    let (line, _) = fit_line(&axis).map_err(|_| ResidualError("X-axis line"))?;
+    let (line, _) = fit_line(&axis).map_err(ResidualError::XAxisLine)?;
     for (p, &i) in axis.iter().zip(&kept.x_axis) {
         let d = p - line.point;
         let off = d - line.direction.into_inner() * d.dot(&line.direction);
@@ -132,10 +148,10 @@ fn spindle_residuals(
     kept: &Kept,
     out: &mut Vec<Residual>,
 ) -> Result<(), ResidualError> {
-    let Some(c) = &input.spindle else { return Err(ResidualError("no spindle circle")) };
+    let Some(c) = &input.spindle else { return Err(ResidualError::NoSpindleCircle) };
     let meas_t_pr = three_point_frame(&c.platform_points)?;
     let in_pr: Vec<Point3<f64>> = c.gauge_points.iter().map(|p| meas_t_pr.inverse_transform_point(p)).collect();
-    let (circle, _) = fit_circle(&in_pr).map_err(|_| ResidualError("spindle circle"))?;
+    let (circle, _) = fit_circle(&in_pr).map_err(ResidualError::SpindleCircle)?;
     for (p, &i) in in_pr.iter().zip(&kept.spindle) {
         let d = p - circle.centre;
         let axial = d.dot(&circle.normal);

@@ -99,7 +99,7 @@ pub fn identifiability(model: &Machine, poses: &[Pose<f64>]) -> [([f64; 7], [f64
     info.map(|a| {
         let d = Row::from_fn(|k, _| if a[(k, k)] > 0.0 { 1.0 / a[(k, k)].sqrt() } else { 0.0 });
         let scaled = Info::from_fn(|i, j| a[(i, j)] * d[i] * d[j]);
-        let (values, vectors) = hexcal_core::identification::jacobi::symmetric_eigen(&scaled);
+        let (values, vectors) = hexcal_core::linalg::symmetric_eigen(&scaled);
         (values.map(|v| v.max(0.0).sqrt()), core::array::from_fn(|r| vectors[(r, 0)]))
     })
 }
