@@ -1,7 +1,9 @@
 //! The calibrated parameter block: what the host writes and the controller loads, one codec
 //! for both sides (`hexcal export block` writes it, `hexcal-firmware-sim` loads it).
 //!
-//! Layout (little-endian, [`BLOCK_LEN`] bytes):
+//! Layout (little-endian, [`BLOCK_LEN`] bytes; the offsets are the constants [`MAGIC_AT`] …
+//! [`CRC_AT`], and [`value_at`] of the value indices [`KINEMATIC`] … [`STROKE_MAX`], which the
+//! encoder and the decoder both use and a test checks against this table):
 //!
 //! | offset | size | field |
 //! |---|---|---|
@@ -19,25 +21,60 @@
 //! | 300 | 4 × 6 | stroke maxima, mm |
 //! | 324 | 4 | CRC-32 (ISO-HDLC, as zlib) of bytes 0..324 |
 //!
-//! Version 2 added the assembly mode; a version-1 block is refused with
+//! A block of another layout version (version 1 has no assembly mode) is refused with
 //! [`BlockError::Version`].
 
 use core::fmt;
 
 use crate::correction::{CorrectionError, Stroke, StrutCorrection};
-use crate::hexapod::PARAMETER_COUNT;
+use crate::hexapod::{PARAMETER_COUNT, STRUTS};
 use crate::{AssemblyMode, Hexapod, HexapodError};
 
 /// Magic bytes at the start of a block.
 pub const MAGIC: [u8; 4] = *b"HXCP";
 /// The layout version this controller reads.
 pub const VERSION: u16 = 2;
-/// f32 values in the block.
-pub const VALUES: usize = PARAMETER_COUNT + 6 + 1 + 6 + 6 + 6 + 6;
+/// Byte offset of the magic.
+pub const MAGIC_AT: usize = 0;
+/// Byte offset of the layout version (u16).
+pub const VERSION_AT: usize = 4;
+/// Byte offset of the value count (u16).
+pub const COUNT_AT: usize = 6;
+/// Byte offset of the assembly-mode code (u16).
+pub const ASSEMBLY_AT: usize = 8;
+/// Byte offset of the reserved u16, zero.
+pub const RESERVED_AT: usize = 10;
 /// Bytes before the values: magic, version, value count, assembly mode, reserved.
 pub const HEADER_LEN: usize = 12;
+
+/// Index among the f32 values of the first kinematic parameter (the core's layout).
+pub const KINEMATIC: usize = 0;
+/// Index of strut 0's expansion coefficient, 1/°C; strut i's at `EXPANSION + i`.
+pub const EXPANSION: usize = KINEMATIC + PARAMETER_COUNT;
+/// Index of the reference temperature, °C.
+pub const REFERENCE_TEMPERATURE: usize = EXPANSION + STRUTS;
+/// Index of strut 0's sensor offset, mm.
+pub const SENSOR_OFFSET: usize = REFERENCE_TEMPERATURE + 1;
+/// Index of strut 0's sensor scale.
+pub const SENSOR_SCALE: usize = SENSOR_OFFSET + STRUTS;
+/// Index of strut 0's stroke minimum, mm.
+pub const STROKE_MIN: usize = SENSOR_SCALE + STRUTS;
+/// Index of strut 0's stroke maximum, mm.
+pub const STROKE_MAX: usize = STROKE_MIN + STRUTS;
+/// f32 values in the block.
+pub const VALUES: usize = STROKE_MAX + STRUTS;
+
+/// Byte offset of the f32 value of index `value` (one of the indices above, plus a strut or
+/// parameter number).
+#[must_use]
+pub const fn value_at(value: usize) -> usize {
+    HEADER_LEN + 4 * value
+}
+
+/// Byte offset of the CRC-32.
+pub const CRC_AT: usize = value_at(VALUES);
 /// Length of a block, bytes.
-pub const BLOCK_LEN: usize = HEADER_LEN + 4 * VALUES + 4;
+pub const BLOCK_LEN: usize = CRC_AT + 4;
 
 const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
 
@@ -110,10 +147,6 @@ pub struct ParameterBlock {
     pub correction: StrutCorrection<f32>,
 }
 
-fn six(values: &[f32], start: usize) -> [f32; 6] {
-    core::array::from_fn(|i| values.get(start + i).copied().unwrap_or(f32::NAN))
-}
-
 fn assembly_code(mode: AssemblyMode) -> u16 {
     match mode {
         AssemblyMode::PlatformBelowBase => 1,
@@ -132,30 +165,21 @@ impl ParameterBlock {
         let mut values = [0.0_f32; VALUES];
         let c = &self.correction;
         let stroke = c.stroke();
-        let fields = self
-            .hexapod
-            .to_parameters()
-            .into_iter()
-            .chain(c.expansion_per_c().iter().copied())
-            .chain([c.reference_temperature_c()])
-            .chain(c.sensor_offset_mm().iter().copied())
-            .chain(c.sensor_scale().iter().copied())
-            .chain(stroke.iter().map(|s| s.min_mm))
-            .chain(stroke.iter().map(|s| s.max_mm));
-        for (slot, v) in values.iter_mut().zip(fields) {
-            *slot = v;
-        }
+        put(&mut values, KINEMATIC, self.hexapod.to_parameters());
+        put(&mut values, EXPANSION, *c.expansion_per_c());
+        put(&mut values, REFERENCE_TEMPERATURE, [c.reference_temperature_c()]);
+        put(&mut values, SENSOR_OFFSET, *c.sensor_offset_mm());
+        put(&mut values, SENSOR_SCALE, *c.sensor_scale());
+        put(&mut values, STROKE_MIN, stroke.map(|s| s.min_mm));
+        put(&mut values, STROKE_MAX, stroke.map(|s| s.max_mm));
         let mut out = [0_u8; BLOCK_LEN];
-        let header = MAGIC
-            .iter()
-            .copied()
-            .chain(VERSION.to_le_bytes())
-            .chain((VALUES as u16).to_le_bytes())
-            .chain(assembly_code(self.hexapod.assembly()).to_le_bytes())
-            .chain([0, 0]);
-        let body = values.iter().flat_map(|v| v.to_le_bytes());
-        for (slot, b) in out.iter_mut().zip(header.chain(body)) {
-            *slot = b;
+        put_bytes(&mut out, MAGIC_AT, MAGIC);
+        put_bytes(&mut out, VERSION_AT, VERSION.to_le_bytes());
+        put_bytes(&mut out, COUNT_AT, (VALUES as u16).to_le_bytes());
+        put_bytes(&mut out, ASSEMBLY_AT, assembly_code(self.hexapod.assembly()).to_le_bytes());
+        put_bytes(&mut out, RESERVED_AT, [0, 0]);
+        for (k, v) in values.iter().enumerate() {
+            put_bytes(&mut out, value_at(k), v.to_le_bytes());
         }
         seal(&mut out);
         out
@@ -171,11 +195,11 @@ impl ParameterBlock {
         if bytes.len() != BLOCK_LEN {
             return Err(BlockError::Length { got: bytes.len() });
         }
-        let (body, tail) = bytes.split_at(BLOCK_LEN - 4);
-        if body.get(..4) != Some(&MAGIC[..]) {
+        let (body, tail) = bytes.split_at(CRC_AT);
+        if body.get(MAGIC_AT..MAGIC_AT + MAGIC.len()) != Some(&MAGIC[..]) {
             return Err(BlockError::Magic);
         }
-        let version = le_u16(body, 4);
+        let version = le_u16(body, VERSION_AT);
         if version != VERSION {
             return Err(BlockError::Version { got: version });
         }
@@ -186,18 +210,18 @@ impl ParameterBlock {
         if stored != computed {
             return Err(BlockError::Checksum { stored, computed });
         }
-        let count = le_u16(body, 6);
+        let count = le_u16(body, COUNT_AT);
         if usize::from(count) != VALUES {
             return Err(BlockError::ValueCount { got: count });
         }
-        let code = le_u16(body, 8);
-        let assembly = match (code, le_u16(body, 10)) {
+        let code = le_u16(body, ASSEMBLY_AT);
+        let assembly = match (code, le_u16(body, RESERVED_AT)) {
             (1, 0) => AssemblyMode::PlatformBelowBase,
             (2, 0) => AssemblyMode::PlatformAboveBase,
             _ => return Err(BlockError::Assembly { code }),
         };
         let mut values = [0.0_f32; VALUES];
-        for (v, chunk) in values.iter_mut().zip(body.get(HEADER_LEN..).unwrap_or(&[]).chunks_exact(4)) {
+        for (v, chunk) in values.iter_mut().zip(body.get(value_at(0)..).unwrap_or(&[]).chunks_exact(4)) {
             let mut b = [0_u8; 4];
             b.copy_from_slice(chunk);
             *v = f32::from_le_bytes(b);
@@ -206,29 +230,44 @@ impl ParameterBlock {
     }
 
     fn from_values(v: &[f32; VALUES], assembly: AssemblyMode) -> Result<Self, BlockError> {
-        let mut kinematic = [0.0_f32; PARAMETER_COUNT];
-        for (k, value) in kinematic.iter_mut().zip(v) {
-            *k = *value;
-        }
+        let kinematic: [f32; PARAMETER_COUNT] = take(v, KINEMATIC);
         let hexapod = Hexapod::from_parameters(&kinematic, assembly).map_err(BlockError::Parameters)?;
-        let p = PARAMETER_COUNT;
-        let mins = six(v, p + 19);
-        let maxs = six(v, p + 25);
-        let stroke: [Stroke<f32>; 6] = core::array::from_fn(|i| Stroke {
+        let (mins, maxs): ([f32; STRUTS], [f32; STRUTS]) = (take(v, STROKE_MIN), take(v, STROKE_MAX));
+        let stroke: [Stroke<f32>; STRUTS] = core::array::from_fn(|i| Stroke {
             min_mm: mins.get(i).copied().unwrap_or(f32::NAN),
             max_mm: maxs.get(i).copied().unwrap_or(f32::NAN),
         });
-        let reference = v.get(p + 6).copied().unwrap_or(f32::NAN);
-        let correction = StrutCorrection::new(six(v, p), reference, six(v, p + 7), six(v, p + 13), stroke)
-            .map_err(BlockError::Correction)?;
+        let [reference] = take(v, REFERENCE_TEMPERATURE);
+        let correction =
+            StrutCorrection::new(take(v, EXPANSION), reference, take(v, SENSOR_OFFSET), take(v, SENSOR_SCALE), stroke)
+                .map_err(BlockError::Correction)?;
         Ok(Self { hexapod, correction })
+    }
+}
+
+/// The `N` values from index `start` (NaN past the end, which the constants rule out).
+fn take<const N: usize>(values: &[f32], start: usize) -> [f32; N] {
+    core::array::from_fn(|i| values.get(start + i).copied().unwrap_or(f32::NAN))
+}
+
+/// Writes `field` into `values` from index `start`.
+fn put<const N: usize>(values: &mut [f32; VALUES], start: usize, field: [f32; N]) {
+    for (slot, v) in values.iter_mut().skip(start).zip(field) {
+        *slot = v;
+    }
+}
+
+/// Writes `field` into `block` from byte `at`.
+fn put_bytes<const N: usize>(block: &mut [u8; BLOCK_LEN], at: usize, field: [u8; N]) {
+    for (slot, b) in block.iter_mut().skip(at).zip(field) {
+        *slot = b;
     }
 }
 
 /// Writes the CRC of every byte before it into the last four bytes.
 pub fn seal(block: &mut [u8; BLOCK_LEN]) {
-    let crc = CRC.checksum(block.get(..BLOCK_LEN - 4).unwrap_or(&[]));
-    if let Some(tail) = block.get_mut(BLOCK_LEN - 4..) {
+    let crc = CRC.checksum(block.get(..CRC_AT).unwrap_or(&[]));
+    if let Some(tail) = block.get_mut(CRC_AT..) {
         tail.copy_from_slice(&crc.to_le_bytes());
     }
 }
@@ -277,8 +316,8 @@ mod tests {
     #[test]
     fn out_of_range_values_with_a_good_checksum_are_refused() {
         let (_, mut bytes) = block();
-        // Sensor scale of strut 3 (value 47 + 13 + 3) set to −1, then resealed.
-        let at = HEADER_LEN + 4 * (PARAMETER_COUNT + 13 + 3);
+        // Sensor scale of strut 3 set to −1, then resealed.
+        let at = value_at(SENSOR_SCALE + 3);
         bytes[at..at + 4].copy_from_slice(&(-1.0_f32).to_le_bytes());
         seal(&mut bytes);
         assert_eq!(
@@ -334,5 +373,51 @@ mod tests {
         let b = ParameterBlock { hexapod: above, correction: StrutCorrection::ideal(nominal::stroke()).unwrap() };
         let back = ParameterBlock::decode(&b.encode()).unwrap();
         assert_eq!(back.hexapod.assembly(), AssemblyMode::PlatformAboveBase);
+    }
+
+    /// The offset column of the module's layout table, row by row, against the constants.
+    #[test]
+    fn the_documented_offsets_are_the_codecs() {
+        let doc: std::vec::Vec<(usize, &str)> = include_str!("block.rs")
+            .lines()
+            .filter_map(|l| l.strip_prefix("//! | "))
+            .filter_map(|row| {
+                let (offset, rest) = row.split_once(" | ")?;
+                Some((offset.parse().ok()?, rest))
+            })
+            .collect();
+        let offsets: std::vec::Vec<usize> = doc.iter().map(|(o, _)| *o).collect();
+        let code = [
+            MAGIC_AT,
+            VERSION_AT,
+            COUNT_AT,
+            ASSEMBLY_AT,
+            RESERVED_AT,
+            value_at(KINEMATIC),
+            value_at(EXPANSION),
+            value_at(REFERENCE_TEMPERATURE),
+            value_at(SENSOR_OFFSET),
+            value_at(SENSOR_SCALE),
+            value_at(STROKE_MIN),
+            value_at(STROKE_MAX),
+            CRC_AT,
+        ];
+        assert_eq!(offsets, code);
+        assert_eq!(code, [0, 4, 6, 8, 10, 12, 200, 224, 228, 252, 276, 300, 324]);
+        assert_eq!((HEADER_LEN, VALUES, BLOCK_LEN), (12, 78, 328));
+        // Each field at its offset in an encoded block: a strut's value by its strut number.
+        let mut b = block().0;
+        let stroke = b.correction.stroke().map(|s| Stroke { min_mm: s.min_mm, max_mm: s.max_mm + 1.0 });
+        b.correction = StrutCorrection::new([1e-5, 2e-5, 3e-5, 4e-5, 5e-5, 6e-5], 20.5, [0.1; 6], [1.0; 6], stroke).unwrap();
+        let bytes = b.encode();
+        let f32_at = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+        assert_eq!(&bytes[MAGIC_AT..MAGIC_AT + 4], b"HXCP");
+        assert_eq!(u16::from_le_bytes([bytes[VERSION_AT], bytes[VERSION_AT + 1]]), VERSION);
+        assert_eq!(f32_at(value_at(KINEMATIC + 40)), b.hexapod.to_parameters()[40]);
+        assert_eq!(f32_at(value_at(EXPANSION + 2)), 3e-5);
+        assert_eq!(f32_at(value_at(REFERENCE_TEMPERATURE)), 20.5);
+        assert_eq!(f32_at(value_at(STROKE_MAX + 5)), stroke[5].max_mm);
+        assert_eq!(f32_at(value_at(STROKE_MIN + 5)), stroke[5].min_mm);
+        assert_eq!(ParameterBlock::decode(&bytes).unwrap().correction, b.correction);
     }
 }

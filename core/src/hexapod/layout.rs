@@ -1,8 +1,11 @@
-//! The one layout of the 47 kinematic parameters as a vector: order, names and units.
+//! The one layout of the 47 kinematic parameters as a vector: order, names, units, and the
+//! five groups with the unit each is displayed in.
 //!
 //! [`super::Hexapod::to_parameters`] writes it, [`super::Hexapod::from_parameters`] reads it,
 //! and every other place that lists parameters (the host's tables and files, the firmware
-//! parameter block) indexes it through the constants and the [`PARAMETERS`] table here.
+//! parameter block) indexes it through the constants, the [`PARAMETERS`] table and the
+//! [`GROUPS`] table here. What a value is ([`Quantity`]: a length or an angle) decides how it
+//! is stored (mm, rad) and displayed (µm, µrad).
 //!
 //! | indices | parameters | unit |
 //! |---|---|---|
@@ -32,6 +35,44 @@ pub const SPINDLE_NOSE: usize = 42;
 /// component along PR's z is positive and follows from the two (unit axis).
 pub const SPINDLE_AXIS: usize = 45;
 
+/// What a value is, which decides its stored and its displayed unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// A length: stored in mm, displayed in µm.
+    Length,
+    /// An angle (or a direction cosine, a small tilt): stored in rad, displayed in µrad.
+    Angle,
+}
+
+impl Quantity {
+    /// The stored unit's symbol: `mm` or `rad`.
+    #[must_use]
+    pub const fn symbol(self) -> &'static str {
+        match self {
+            Self::Length => "mm",
+            Self::Angle => "rad",
+        }
+    }
+
+    /// Displayed units per stored unit: 1000 µm per mm, 10⁶ µrad per rad.
+    #[must_use]
+    pub const fn display_scale(self) -> f64 {
+        match self {
+            Self::Length => 1e3,
+            Self::Angle => 1e6,
+        }
+    }
+
+    /// The displayed unit's symbol: `µm` or `µrad`.
+    #[must_use]
+    pub const fn display_symbol(self) -> &'static str {
+        match self {
+            Self::Length => "µm",
+            Self::Angle => "µrad",
+        }
+    }
+}
+
 /// The unit of a parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ParameterUnit {
@@ -46,11 +87,91 @@ impl ParameterUnit {
     /// tilt in radians).
     #[must_use]
     pub const fn symbol(self) -> &'static str {
+        self.quantity().symbol()
+    }
+
+    /// What the parameter is: a length, or (a direction cosine, a small tilt) an angle.
+    #[must_use]
+    pub const fn quantity(self) -> Quantity {
         match self {
-            Self::Millimetre => "mm",
-            Self::DirectionCosine => "rad",
+            Self::Millimetre => Quantity::Length,
+            Self::DirectionCosine => Quantity::Angle,
         }
     }
+}
+
+/// One group of parameters of one kind, as tables and plan targets name it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ParameterGroup {
+    /// The name a plan target gives it: `base_joints`, `spindle_axis` (`u.base_joints<=…`).
+    pub key: &'static str,
+    /// The name tables print: `base joints`, `spindle axis`.
+    pub title: &'static str,
+    /// Index of its first parameter.
+    pub start: usize,
+    /// Index one past its last parameter.
+    pub end: usize,
+    /// The unit of every parameter in it.
+    pub unit: ParameterUnit,
+}
+
+impl ParameterGroup {
+    /// Its parameters' indices.
+    #[must_use]
+    pub const fn range(&self) -> core::ops::Range<usize> {
+        self.start..self.end
+    }
+
+    /// What its parameters are (a length or an angle), for their display unit and scale.
+    #[must_use]
+    pub const fn quantity(&self) -> Quantity {
+        self.unit.quantity()
+    }
+}
+
+/// The five parameter groups, in layout order; together they hold every parameter once.
+pub const GROUPS: [ParameterGroup; 5] = [
+    ParameterGroup {
+        key: "base_joints",
+        title: "base joints",
+        start: BASE_JOINTS,
+        end: PLATFORM_JOINTS,
+        unit: ParameterUnit::Millimetre,
+    },
+    ParameterGroup {
+        key: "platform_joints",
+        title: "platform joints",
+        start: PLATFORM_JOINTS,
+        end: INITIAL_LENGTHS,
+        unit: ParameterUnit::Millimetre,
+    },
+    ParameterGroup {
+        key: "initial_lengths",
+        title: "initial lengths",
+        start: INITIAL_LENGTHS,
+        end: SPINDLE_NOSE,
+        unit: ParameterUnit::Millimetre,
+    },
+    ParameterGroup {
+        key: "spindle_nose",
+        title: "spindle nose",
+        start: SPINDLE_NOSE,
+        end: SPINDLE_AXIS,
+        unit: ParameterUnit::Millimetre,
+    },
+    ParameterGroup {
+        key: "spindle_axis",
+        title: "spindle axis",
+        start: SPINDLE_AXIS,
+        end: PARAMETER_COUNT,
+        unit: ParameterUnit::DirectionCosine,
+    },
+];
+
+/// The group a plan target names by `key` (`base_joints` …), or `None`.
+#[must_use]
+pub fn group(key: &str) -> Option<&'static ParameterGroup> {
+    GROUPS.iter().find(|g| g.key == key)
 }
 
 /// Name and unit of one parameter.
@@ -117,6 +238,12 @@ pub const PARAMETERS: [ParameterInfo; PARAMETER_COUNT] = [
     ParameterInfo { name: "axis.y", unit: ParameterUnit::DirectionCosine },
 ];
 
+/// What parameter `index` is (a length or an angle), or `None` past the last.
+#[must_use]
+pub fn quantity(index: usize) -> Option<Quantity> {
+    PARAMETERS.get(index).map(|p| p.unit.quantity())
+}
+
 /// Index of coordinate `axis` (0 = x, 1 = y, 2 = z) of base joint `joint`, or `None` out of
 /// range.
 #[must_use]
@@ -166,5 +293,30 @@ mod tests {
         assert_eq!(initial_length(6), None);
         let direction_cosines = PARAMETERS.iter().filter(|p| p.unit == ParameterUnit::DirectionCosine).count();
         assert_eq!(direction_cosines, 2);
+    }
+
+    #[test]
+    fn the_groups_cover_every_parameter_once_with_its_unit() {
+        let mut next = 0;
+        for g in &GROUPS {
+            assert_eq!(g.start, next, "{}", g.key);
+            assert!(g.end > g.start);
+            for k in g.range() {
+                assert_eq!(PARAMETERS[k].unit, g.unit, "{}", PARAMETERS[k].name);
+                assert_eq!(quantity(k), Some(g.quantity()));
+            }
+            assert_eq!(g.title.replace(' ', "_"), g.key);
+            next = g.end;
+        }
+        assert_eq!(next, PARAMETER_COUNT);
+        assert_eq!(quantity(PARAMETER_COUNT), None);
+        assert_eq!(group("spindle_axis").map(|g| (g.range(), g.quantity())), Some((45..47, Quantity::Angle)));
+        assert_eq!(group("platform_joints").map(ParameterGroup::range), Some(18..36));
+        assert_eq!(group("struts"), None);
+        let angle = Quantity::Angle;
+        assert_eq!((angle.symbol(), angle.display_scale(), angle.display_symbol()), ("rad", 1e6, "µrad"));
+        let length = Quantity::Length;
+        assert_eq!((length.symbol(), length.display_scale(), length.display_symbol()), ("mm", 1e3, "µm"));
+        assert_eq!(ParameterUnit::DirectionCosine.symbol(), "rad");
     }
 }

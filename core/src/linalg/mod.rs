@@ -9,7 +9,7 @@
 //! `no-panic-check` link check proves the optimiser sees that too (docs/NO_STD.md).
 #![allow(clippy::indexing_slicing)]
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{SMatrix, SVector};
 
 mod lu6;
 pub use lu6::Lu6;
@@ -223,7 +223,7 @@ mod tests {
     extern crate std;
     use super::*;
     use approx::assert_relative_eq;
-    use nalgebra::{Matrix6, Vector6};
+    use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
     #[test]
     fn lu_solves_a_random_system_like_nalgebra() {

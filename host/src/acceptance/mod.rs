@@ -23,6 +23,7 @@ pub use path::{PathPoint, PosePoint, TestPath};
 pub use positioning::{AxisFigures, axis_figures};
 
 use hexcal_core::Hexapod;
+use hexcal_core::hexapod::layout::Quantity;
 use hexcal_core::correction::StrutCorrection;
 use nalgebra::Vector3;
 
@@ -97,7 +98,7 @@ pub fn not_run<'a>(
 }
 
 /// Names of the per-trial figures, in the order [`Acceptance::run`] returns them; lengths in
-/// mm, names ending `_rad` in radians ([`figure_unit`]).
+/// mm, names ending `_rad` in radians ([`figure_quantity`]).
 #[must_use]
 pub fn figure_names(tests: &Tests) -> Vec<String> {
     let mut names = Vec::new();
@@ -123,10 +124,10 @@ pub fn figure_names(tests: &Tests) -> Vec<String> {
     names
 }
 
-/// The unit of figure `name`: "rad" for names ending `_rad`, else "mm".
+/// What figure `name` is: an angle (rad) for names ending `_rad`, else a length (mm).
 #[must_use]
-pub fn figure_unit(name: &str) -> &'static str {
-    if name.ends_with("_rad") { "rad" } else { "mm" }
+pub fn figure_quantity(name: &str) -> Quantity {
+    if name.ends_with("_rad") { Quantity::Angle } else { Quantity::Length }
 }
 
 /// "XY", "YZ" or "ZX".

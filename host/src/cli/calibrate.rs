@@ -165,14 +165,15 @@ fn render_parameters(rows: &[ParameterResult]) -> String {
     let mut out = String::from(
         "parameter      unit       calibrated     deviation µm    u µm   95 % interval of the true value\n",
     );
-    for r in rows {
-        let scale = if r.unit == "rad" { 1e6 } else { 1e3 };
+    for (k, r) in rows.iter().enumerate() {
+        let q = crate::machine::params::quantity(k);
+        let scale = q.display_scale();
         let u = r.u.map_or("-".to_owned(), |u| format!("{:.2}", u * scale));
         let interval = match (r.low95, r.high95) {
             (Some(a), Some(b)) => format!("[{a:.6}, {b:.6}]"),
             _ => "-".into(),
         };
-        let unit = if r.unit == "rad" { "rad (µrad)" } else { "mm (µm)" };
+        let unit = format!("{} ({})", q.symbol(), q.display_symbol());
         let _ = writeln!(
             out,
             "{:<14} {:<10} {:>13.6} {:>12.2} {:>8} {interval}",

@@ -120,7 +120,7 @@ fn records(list: &[&Screened], target: &Target) -> Vec<Vec<String>> {
             format!("{:.4}", s.hours),
             s.value.as_ref().map_or(String::new(), |v| format!("{:.3}", v * k)),
             s.failed.to_string(),
-            s.value.as_ref().err().cloned().unwrap_or_default(),
+            s.value.as_ref().err().map(ToString::to_string).unwrap_or_default(),
         ]);
     }
     out
@@ -145,10 +145,10 @@ fn shares(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Op
 /// # Errors
 /// [`CliError`] from the machine file, the target, the plans or the files.
 pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
-    let target: Target = a.target.parse().map_err(usage)?;
+    let target: Target = a.target.parse().map_err(planning)?;
     check_counts(a)?;
     let config = load(a.machine.as_ref())?;
-    crate::planning::tests_for(&config.tests, &target).map_err(usage)?;
+    crate::planning::tests_for(&config.tests, &target).map_err(planning)?;
     print_file_plan(&config, &target, a)?;
     let options = crate::planning::ScreenOptions {
         trials: a.screen_trials,
@@ -169,6 +169,10 @@ fn usage(message: String) -> CliError {
     CliError::from(PlanCommandError::Usage(message))
 }
 
+fn planning(e: crate::planning::PlanningError) -> CliError {
+    CliError::from(PlanCommandError::from(e))
+}
+
 /// The trial and sample counts within their ranges.
 fn check_counts(a: &OptimiseArgs) -> Result<(), CliError> {
     if !(100..=1_000_000).contains(&a.screen_trials)
@@ -185,7 +189,7 @@ fn check_counts(a: &OptimiseArgs) -> Result<(), CliError> {
 /// The machine file's own plan: its figure (confirmation's trials and seed) and time.
 fn print_file_plan(config: &MachineConfig, target: &Target, a: &OptimiseArgs) -> Result<(), CliError> {
     let (k, u) = target.display_unit();
-    let now = evaluate(config, target, a.confirm_trials, a.seed + 1).map_err(usage)?.value;
+    let now = evaluate(config, target, a.confirm_trials, a.seed + 1).map_err(planning)?.value;
     let now_hours = crate::procedure::time::sequential(config).hours(&config.plan.time.unwrap_or_default());
     println!(
         "The machine file's plan: {} = {:.1} {u}, {:.2} h ({})",
@@ -231,7 +235,7 @@ fn write_search<'a>(
     write_csv(&a.out.join("front.csv"), &records(&front, target))?;
     let svg = a.out.join("front.svg");
     crate::output::planning::front_plot(&crate::output::rundir::partial(&svg), screened, &front, target)
-        .map_err(|message| PlanCommandError::from(OutputError::Plot { path: svg.clone(), message }))?;
+        .map_err(|source| PlanCommandError::from(OutputError::Plot { path: svg.clone(), source }))?;
     crate::output::rundir::commit(&svg).map_err(PlanCommandError::from)?;
     Ok(front)
 }
@@ -274,7 +278,7 @@ fn confirm<'a>(
     passing.sort_by(|x, y| x.hours.total_cmp(&y.hours).then(value(x).total_cmp(&value(y))));
     for s in passing.into_iter().take(MAX_CONFIRMATIONS) {
         let plan = s.candidate.apply(config);
-        let e = evaluate(&plan, target, a.confirm_trials, a.seed + 1).map_err(usage)?;
+        let e = evaluate(&plan, target, a.confirm_trials, a.seed + 1).map_err(planning)?;
         println!(
             "confirming {:.2} h ({}): {:.1} ± {:.1} {u} (numerical u) over {} trials ({} failed)",
             s.hours,
@@ -353,8 +357,11 @@ fn report_unmet(
 fn figures(config: &MachineConfig, plan: &MachineConfig, a: &OptimiseArgs) -> Result<(), CliError> {
     use crate::planning::FigureComparison;
     let trials = a.confirm_trials;
-    let rows = crate::planning::predicted_figures(config, plan, trials, a.seed + 4).map_err(usage)?;
-    let scale = |r: &FigureComparison| if r.figure.ends_with("_rad") { (1e6, "µrad") } else { (1e3, "µm") };
+    let rows = crate::planning::predicted_figures(config, plan, trials, a.seed + 4).map_err(planning)?;
+    let scale = |r: &FigureComparison| {
+        let q = crate::acceptance::figure_quantity(&r.figure);
+        (q.display_scale(), q.display_symbol())
+    };
     let mut out = vec![
         [
             "figure",
@@ -399,7 +406,7 @@ fn figures(config: &MachineConfig, plan: &MachineConfig, a: &OptimiseArgs) -> Re
 
 /// Prints the sensitivity of `target` at `plan` and writes it to sensitivity.csv.
 fn sensitivity(plan: &MachineConfig, target: &Target, a: &OptimiseArgs) -> Result<(), CliError> {
-    let s = crate::planning::sensitivity::analyse(plan, target, a.sensitivity_samples, a.seed + 3).map_err(usage)?;
+    let s = crate::planning::sensitivity::analyse(plan, target, a.sensitivity_samples, a.seed + 3).map_err(planning)?;
     crate::cli::sensitivity::print(&s, target);
     write_csv(&a.out.join("sensitivity.csv"), &crate::cli::sensitivity::records(&s, target))
 }

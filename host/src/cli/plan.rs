@@ -95,6 +95,9 @@ pub enum PlanCommandError {
     /// A file cannot be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// The target cannot be read, or a plan cannot be evaluated.
+    #[error(transparent)]
+    Planning(#[from] crate::planning::PlanningError),
 }
 
 impl From<PlanCommandError> for CliError {

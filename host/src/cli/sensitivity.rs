@@ -102,12 +102,12 @@ pub fn records(s: &Sensitivity, target: &Target) -> Vec<Vec<String>> {
 /// [`CliError`] from the machine file, the target, the analysis or the file.
 pub fn run(a: &SensitivityArgs) -> Result<(), CliError> {
     let usage = |m: String| CliError::from(PlanCommandError::Usage(m));
-    let target: Target = a.target.parse().map_err(usage)?;
+    let target: Target = a.target.parse().map_err(PlanCommandError::from)?;
     if !(100..=1_000_000).contains(&a.samples) {
         return Err(usage("--samples must be 100–1000000".into()));
     }
     let config = load(a.machine.as_ref())?;
-    let s = analyse(&config, &target, a.samples, a.seed).map_err(usage)?;
+    let s = analyse(&config, &target, a.samples, a.seed).map_err(PlanCommandError::from)?;
     print(&s, &target);
     if let Some(path) = &a.out {
         crate::output::files::write_csv(path, &records(&s, &target)).map_err(PlanCommandError::from)?;

@@ -440,7 +440,7 @@ fn compare(config: &MachineConfig, opts: &Options, sequential: &RunSummary) -> R
         let svg = dir.join("methods.svg");
         let partial = rundir::partial(&svg);
         crate::output::methods::plot(&partial, &rows)
-            .map_err(|message| OutputError::Plot { path: svg.clone(), message })
+            .map_err(|source| OutputError::Plot { path: svg.clone(), source })
             .and_then(|()| rundir::commit(&svg))
             .map_err(SimulateError::from)?;
         println!("comparison written to {} and methods.svg", dir.join("methods.csv").display());

@@ -2,7 +2,7 @@
 //! (`hexcal_core::hexapod::layout`).
 
 use hexcal_core::hexapod::PARAMETER_COUNT;
-use hexcal_core::hexapod::layout::PARAMETERS;
+use hexcal_core::hexapod::layout::{PARAMETERS, Quantity};
 
 /// The name of parameter `i` (e.g. `base3.y`, `platform0.z`, `L0_5`, `nose.x`, `axis.x`);
 /// `"?"` past the last.
@@ -16,6 +16,13 @@ pub fn name(i: usize) -> String {
 #[must_use]
 pub fn unit(i: usize) -> &'static str {
     PARAMETERS.get(i).map_or("?", |p| p.unit.symbol())
+}
+
+/// What parameter `i` is, a length or (the two axis direction cosines) an angle, which
+/// decides its display unit and scale; a length past the last.
+#[must_use]
+pub fn quantity(i: usize) -> Quantity {
+    hexcal_core::hexapod::layout::quantity(i).unwrap_or(Quantity::Length)
 }
 
 /// All names.

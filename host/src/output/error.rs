@@ -64,14 +64,24 @@ pub enum OutputError {
         holds: String,
     },
     /// A plot could not be drawn.
-    #[error("drawing {}: {message}", path.display())]
+    #[error("drawing {}: {source}", path.display())]
     Plot {
         /// The SVG file.
         path: PathBuf,
-        /// The plotting library's message.
-        message: String,
+        /// The plotting library's error.
+        #[source]
+        source: PlotError,
     },
 }
+
+/// Why a plot could not be drawn: the SVG backend's drawing error, as plotters reports it
+/// (the file is named by [`OutputError::Plot`]).
+#[derive(Debug, thiserror::Error)]
+#[error(transparent)]
+pub struct PlotError(#[from] pub plotters::drawing::DrawingAreaErrorKind<std::io::Error>);
+
+/// A drawing function's result.
+pub type Drawn = Result<(), PlotError>;
 
 impl From<std::convert::Infallible> for OutputError {
     fn from(never: std::convert::Infallible) -> Self {

@@ -159,7 +159,7 @@ where
         for (label, list) in [("calibrated", &a.calibrated), ("nominal", &a.nominal)] {
             for (name, m) in a.names.iter().zip(list) {
                 let mut row = vec![label.to_string()];
-                row.extend(summary_csv_row(name, crate::acceptance::figure_unit(name), m));
+                row.extend(summary_csv_row(name, crate::acceptance::figure_quantity(name).symbol(), m));
                 records.push(row);
             }
         }

@@ -9,9 +9,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::acceptance::map::GridPose;
+use crate::output::error::{Drawn, PlotError};
 use crate::propagation::map::{MapReport, ModelMap, PoseStats};
-
-type Drawn = std::result::Result<(), Box<dyn std::error::Error>>;
 
 const FONT: &str = "sans-serif";
 
@@ -85,12 +84,12 @@ pub fn write_heat_maps(
     dir: &Path,
     map: &MapReport,
     partial: impl Fn(&Path) -> std::path::PathBuf,
-) -> Result<Vec<std::path::PathBuf>, (std::path::PathBuf, String)> {
+) -> Result<Vec<std::path::PathBuf>, (std::path::PathBuf, PlotError)> {
     let scale = Scale::of(map);
     let mut written = Vec::new();
     for o in orientations(map) {
         let path = dir.join(format!("map_{}.svg", orientation_label(&o)));
-        heat_map(&partial(&path), map, &o, &scale).map_err(|e| (path.clone(), e.to_string()))?;
+        heat_map(&partial(&path), map, &o, &scale).map_err(|e| (path.clone(), e))?;
         written.push(path);
     }
     Ok(written)

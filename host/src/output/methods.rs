@@ -4,12 +4,39 @@
 
 use std::fmt::Write as _;
 
-use crate::output::report::{GROUPS, group_rms};
+use hexcal_core::hexapod::layout::{GROUPS, Quantity};
+
+use crate::output::report::group_rms;
 use crate::procedure::time::Effort;
 use crate::propagation::summary::RunSummary;
 
 /// One compared figure: name, unit, sequential value, simultaneous value.
-pub type Row = (String, &'static str, f64, f64);
+pub type Row = (String, Shown, f64, f64);
+
+/// The unit a compared figure is shown in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shown {
+    /// A length (µm) or an angle (µrad): the quantity's display unit.
+    Quantity(Quantity),
+    /// A count (pose moves, tracker readings), without a unit.
+    Count,
+    /// Hours of measurement.
+    Hours,
+}
+
+impl Shown {
+    /// The unit's symbol in the table and methods.csv: `µm`, `µrad`, `h`, or empty.
+    #[must_use]
+    pub const fn symbol(self) -> &'static str {
+        match self {
+            Self::Quantity(q) => q.display_symbol(),
+            Self::Count => "",
+            Self::Hours => "h",
+        }
+    }
+}
+
+const MICROMETRE: Shown = Shown::Quantity(Quantity::Length);
 
 /// The compared figures: each parameter group's RMS u, the acceptance figures' p95 (circle
 /// G, axis A, the centre pose's AP), the workspace map's largest p95, and the plan's time.
@@ -23,9 +50,10 @@ pub fn rows(
     let mut out = Vec::new();
     let u = |s: &RunSummary| -> Vec<f64> { s.parameters.iter().map(|p| p.monte_carlo.std).collect() };
     let (us, um) = (u(seq), u(sim));
-    for (g, range) in &GROUPS {
-        let (scale, unit) = if *g == "spindle axis" { (1e6, "µrad") } else { (1e3, "µm") };
-        out.push((format!("{g}: RMS u"), unit, group_rms(&us, range) * scale, group_rms(&um, range) * scale));
+    for g in &GROUPS {
+        let scale = g.quantity().display_scale();
+        let unit = Shown::Quantity(g.quantity());
+        out.push((format!("{}: RMS u", g.title), unit, group_rms(&us, g) * scale, group_rms(&um, g) * scale));
     }
     if let (Some(a), Some(b)) = (&seq.acceptance, &sim.acceptance) {
         for (k, name) in a.names.iter().enumerate() {
@@ -33,24 +61,24 @@ pub fn rows(
                 || (name.starts_with("axis_") && name.ends_with(".A"))
                 || name == "pose_P1.AP";
             if let (true, Some(x), Some(y)) = (pick, a.calibrated.get(k), b.calibrated.get(k)) {
-                out.push((format!("{name}: p95"), "µm", x.p95 * 1e3, y.p95 * 1e3));
+                out.push((format!("{name}: p95"), MICROMETRE, x.p95 * 1e3, y.p95 * 1e3));
             }
         }
     }
     if let (Some(a), Some(b)) = (&seq.map, &sim.map) {
         let worst = |m: &crate::propagation::map::MapReport| m.calibrated.worst_p95_mm.map_or(f64::NAN, |w| w.value);
-        out.push(("workspace map: largest p95 position error".into(), "µm", worst(a) * 1e3, worst(b) * 1e3));
+        out.push(("workspace map: largest p95 position error".into(), MICROMETRE, worst(a) * 1e3, worst(b) * 1e3));
         out.push((
             "workspace map: RMS p95 position error".into(),
-            "µm",
+            MICROMETRE,
             a.calibrated.rms_p95_mm * 1e3,
             b.calibrated.rms_p95_mm * 1e3,
         ));
     }
     let (e_seq, e_sim) = efforts;
-    out.push(("measurement: pose moves".into(), "", e_seq.moves as f64, e_sim.moves as f64));
-    out.push(("measurement: tracker readings".into(), "", e_seq.points as f64, e_sim.points as f64));
-    out.push(("measurement: time (docs/METHODS.md)".into(), "h", e_seq.hours(time), e_sim.hours(time)));
+    out.push(("measurement: pose moves".into(), Shown::Count, e_seq.moves as f64, e_sim.moves as f64));
+    out.push(("measurement: tracker readings".into(), Shown::Count, e_seq.points as f64, e_sim.points as f64));
+    out.push(("measurement: time (docs/METHODS.md)".into(), Shown::Hours, e_seq.hours(time), e_sim.hours(time)));
     out
 }
 
@@ -62,7 +90,7 @@ pub fn render(rows: &[Row], trials: usize) -> String {
     );
     let _ = writeln!(out, "{:<46} {:>5} {:>12} {:>12}", "figure", "unit", "sequential", "simultaneous");
     for (name, unit, a, b) in rows {
-        let _ = writeln!(out, "{name:<46} {unit:>5} {a:>12.2} {b:>12.2}");
+        let _ = writeln!(out, "{name:<46} {:>5} {a:>12.2} {b:>12.2}", unit.symbol());
     }
     out
 }
@@ -71,7 +99,7 @@ pub fn render(rows: &[Row], trials: usize) -> String {
 #[must_use]
 pub fn records(rows: &[Row]) -> Vec<Vec<String>> {
     let mut out = vec![["figure", "unit", "sequential", "simultaneous"].map(String::from).to_vec()];
-    out.extend(rows.iter().map(|(n, u, a, b)| vec![n.clone(), (*u).to_string(), format!("{a:e}"), format!("{b:e}")]));
+    out.extend(rows.iter().map(|(n, u, a, b)| vec![n.clone(), u.symbol().to_string(), format!("{a:e}"), format!("{b:e}")]));
     out
 }
 
@@ -80,18 +108,17 @@ pub fn records(rows: &[Row]) -> Vec<Vec<String>> {
 /// title.
 ///
 /// # Errors
-/// The drawing's error, as text.
-pub fn plot(path: &std::path::Path, rows: &[Row]) -> Result<(), String> {
+/// The drawing's error.
+pub fn plot(path: &std::path::Path, rows: &[Row]) -> crate::output::error::Drawn {
     use plotters::prelude::*;
-    let shown: Vec<&Row> = rows.iter().filter(|r| r.1 == "µm").collect();
-    let hours: Vec<&Row> = rows.iter().filter(|r| r.1 == "h").collect();
+    let shown: Vec<&Row> = rows.iter().filter(|r| r.1 == MICROMETRE).collect();
+    let hours: Vec<&Row> = rows.iter().filter(|r| r.1 == Shown::Hours).collect();
     let title = hours.first().map_or_else(String::new, |h| {
         format!("Sequential ({:.2} h of measurement) against simultaneous ({:.2} h), µm", h.2, h.3)
     });
     let height = 120 + 34 * shown.len() as u32;
     let root = SVGBackend::new(path, (1000, height)).into_drawing_area();
-    let e = |err: &dyn std::fmt::Display| err.to_string();
-    root.fill(&WHITE).map_err(|x| e(&x))?;
+    root.fill(&WHITE)?;
     let top = shown.iter().map(|r| r.2.max(r.3)).fold(1.0_f64, f64::max) * 1.15;
     let n = shown.len() as f64;
     let mut chart = ChartBuilder::on(&root)
@@ -100,7 +127,7 @@ pub fn plot(path: &std::path::Path, rows: &[Row]) -> Result<(), String> {
         .x_label_area_size(35)
         .y_label_area_size(330)
         .build_cartesian_2d(0.0..top, 0.0..n)
-        .map_err(|x| e(&x))?;
+        ?;
     let names: Vec<String> = shown.iter().map(|r| r.0.clone()).collect();
     chart
         .configure_mesh()
@@ -117,7 +144,7 @@ pub fn plot(path: &std::path::Path, rows: &[Row]) -> Result<(), String> {
         .x_desc("µm")
         .label_style(("sans-serif", 12))
         .draw()
-        .map_err(|x| e(&x))?;
+        ?;
     let bar = |k: usize, value: f64, lower: bool| {
         let y = n - k as f64 - 1.0;
         let (y0, y1) = if lower { (y + 0.12, y + 0.48) } else { (y + 0.52, y + 0.88) };
@@ -128,15 +155,15 @@ pub fn plot(path: &std::path::Path, rows: &[Row]) -> Result<(), String> {
     };
     chart
         .draw_series(shown.iter().enumerate().map(|(k, r)| bar(k, r.2, false)))
-        .map_err(|x| e(&x))?
+        ?
         .label("sequential")
         .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], RGBColor(40, 90, 170).filled()));
     chart
         .draw_series(shown.iter().enumerate().map(|(k, r)| bar(k, r.3, true)))
-        .map_err(|x| e(&x))?
+        ?
         .label("simultaneous")
         .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], RGBColor(230, 120, 30).filled()));
-    crate::output::plots::legend(&mut chart, SeriesLabelPosition::LowerRight, 12).map_err(|x| x.to_string())?;
-    root.present().map_err(|x| e(&x))?;
+    crate::output::plots::legend(&mut chart, SeriesLabelPosition::LowerRight, 12)?;
+    root.present()?;
     Ok(())
 }

@@ -9,17 +9,15 @@
 
 use std::path::Path;
 
+use hexcal_core::hexapod::layout::GROUPS;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::output::error::OutputError;
-use crate::output::report::{GROUPS, group_rms};
+use crate::output::error::{Drawn, OutputError};
+use crate::output::report::group_rms;
 use crate::propagation::columns::Columns;
 use crate::propagation::summary::{AcceptanceReport, Contributions, Envelope, RunSummary};
 
-/// The drawing functions' result: plotters' errors are generic over the backend, so they are
-/// boxed here and named with their file by [`write_all`].
-pub(crate) type Drawn = std::result::Result<(), Box<dyn std::error::Error>>;
 
 const FONT: &str = "sans-serif";
 
@@ -34,7 +32,7 @@ where
 {
     // Each plot is drawn to its partial name and renamed once the drawing is complete.
     let place = |path: &Path, drawn: Drawn| -> Result<(), OutputError> {
-        drawn.map_err(|e| OutputError::Plot { path: path.to_path_buf(), message: e.to_string() })?;
+        drawn.map_err(|source| OutputError::Plot { path: path.to_path_buf(), source })?;
         crate::output::rundir::commit(path)
     };
     let temp = crate::output::rundir::partial;
@@ -66,7 +64,7 @@ where
     }
     if let Some(m) = &summary.map {
         let written = crate::output::heatmap::write_heat_maps(dir, m, temp)
-            .map_err(|(path, message)| OutputError::Plot { path, message })?;
+            .map_err(|(path, source)| OutputError::Plot { path, source })?;
         for path in written {
             crate::output::rundir::commit(&path)?;
         }
@@ -304,8 +302,8 @@ fn parameter_histograms(path: &Path, picks: &[(&str, Bins)]) -> Drawn {
 fn contributions(path: &Path, c: &Contributions, acceptance: Option<&AcceptanceReport>) -> Drawn {
     let mut groups: Vec<(String, f64, f64)> = Vec::new();
     if let (Some(inst), Some(mach)) = (c.u.first(), c.u.get(1)) {
-        for (name, r) in GROUPS.iter() {
-            groups.push((name.to_string(), group_rms(inst, r).powi(2), group_rms(mach, r).powi(2)));
+        for g in &GROUPS {
+            groups.push((g.title.to_string(), group_rms(inst, g).powi(2), group_rms(mach, g).powi(2)));
         }
     }
     if let (Some(a), Some(inst), Some(mach)) = (acceptance, c.figures_u.first(), c.figures_u.get(1)) {

@@ -2,11 +2,10 @@
 
 use std::fmt::Write as _;
 
-use crate::propagation::summary::{AcceptanceReport, Contributions, RunSummary};
+use hexcal_core::hexapod::layout::{GROUPS, ParameterGroup};
 
-fn scaled(v: f64, unit: &str) -> (f64, &'static str) {
-    if unit == "rad" { (v * 1e6, "µrad") } else { (v * 1e3, "µm") }
-}
+use crate::machine::params;
+use crate::propagation::summary::{AcceptanceReport, Contributions, RunSummary};
 
 /// The parameter table, errors in µm (µrad for the axis).
 #[must_use]
@@ -23,10 +22,11 @@ pub fn render_parameters(summary: &RunSummary) -> String {
         "{:<13} {:>5} {:>8} {:>8} {:>19} {:>19} {:>8} {:>8} {:>6}",
         "parameter", "unit", "mean", "u(MC)", "symmetric 95 %", "shortest 95 %", "max|e|", "u(lin)", "§8"
     );
-    for r in &summary.parameters {
+    for (k, r) in summary.parameters.iter().enumerate() {
         let m = &r.monte_carlo;
-        let (mean, unit) = scaled(m.mean, &r.unit);
-        let f = |v: f64| scaled(v, &r.unit).0;
+        let q = params::quantity(k);
+        let (mean, unit) = (m.mean * q.display_scale(), q.display_symbol());
+        let f = |v: f64| v * q.display_scale();
         let lin = r.linear_u.map_or("-".into(), |u| format!("{:.2}", f(u)));
         let verdict = r.validation.map_or("-", |v| if v.validated { "ok" } else { "differ" });
         let _ = writeln!(
@@ -48,19 +48,10 @@ pub fn render_parameters(summary: &RunSummary) -> String {
     out
 }
 
-/// Groups of parameters for the contribution table: name and index range.
-pub const GROUPS: [(&str, std::ops::Range<usize>); 5] = [
-    ("base joints", 0..18),
-    ("platform joints", 18..36),
-    ("initial lengths", 36..42),
-    ("spindle nose", 42..45),
-    ("spindle axis", 45..47),
-];
-
-/// RMS of the standard uncertainties `u` over the parameter group `range`.
+/// RMS of the standard uncertainties `u` (one per parameter) over the parameter group `g`.
 #[must_use]
-pub fn group_rms(u: &[f64], range: &std::ops::Range<usize>) -> f64 {
-    let group = u.get(range.clone()).unwrap_or(&[]);
+pub fn group_rms(u: &[f64], g: &ParameterGroup) -> f64 {
+    let group = u.get(g.range()).unwrap_or(&[]);
     (group.iter().map(|x| x * x).sum::<f64>() / group.len().max(1) as f64).sqrt()
 }
 
@@ -75,18 +66,18 @@ pub fn render_contributions(c: &Contributions) -> String {
         c.trials
     );
     let _ = write!(out, "{:<42}", "source");
-    for (g, _) in &GROUPS {
-        let _ = write!(out, " {g:>17}");
+    for g in &GROUPS {
+        let _ = write!(out, " {:>17}", g.title);
     }
     let _ = writeln!(out);
     // Shares are relative to the sum over the single-component sources (all but the first two).
     let totals: Vec<f64> =
-        GROUPS.iter().map(|(_, r)| c.u.iter().skip(2).map(|u| group_rms(u, r).powi(2)).sum()).collect();
+        GROUPS.iter().map(|g| c.u.iter().skip(2).map(|u| group_rms(u, g).powi(2)).sum()).collect();
     for (name, u) in c.sources.iter().zip(&c.u) {
         let _ = write!(out, "{name:<42}");
-        for ((_, r), total) in GROUPS.iter().zip(&totals) {
-            let v = group_rms(u, r);
-            let scale = if r.start >= 45 { 1e6 } else { 1e3 };
+        for (g, total) in GROUPS.iter().zip(&totals) {
+            let v = group_rms(u, g);
+            let scale = g.quantity().display_scale();
             let share = if *total > 0.0 { 100.0 * v * v / total } else { 0.0 };
             let _ = write!(out, " {:>8.2} ({:>5.1}%)", v * scale, share);
         }
@@ -133,7 +124,7 @@ pub fn render_acceptance(a: &AcceptanceReport, contributions: Option<&Contributi
         });
         let (si, sm) =
             shares.map_or(("-".to_string(), "-".to_string()), |(i, m)| (format!("{i:.0}"), format!("{m:.0}")));
-        let k = if crate::acceptance::figure_unit(name) == "rad" { 1e6 } else { 1e3 };
+        let k = crate::acceptance::figure_quantity(name).display_scale();
         let _ = writeln!(
             out,
             "{:<32} {:>9.2} {:>9.2} {:>9.2}   {:>9.2} {:>9.2} {:>9.2}   {:>8} {:>8}",

@@ -18,11 +18,11 @@
 //! grid). A genetic or Bayesian search would trade that exactness for coverage the space does
 //! not need; every screened plan is in candidates.csv for the user to check.
 
+pub mod error;
 pub mod sensitivity;
 pub mod space;
 pub mod target;
 
-use serde::Serialize;
 
 use crate::acceptance::{Acceptance, figure_names};
 use crate::config::{MachineConfig, Tests};
@@ -30,11 +30,12 @@ use crate::procedure::budget::{ErrorModel, Sources};
 use crate::procedure::dataset::PerfectDataset;
 use crate::propagation::montecarlo::{Job, analyse, run_range};
 use crate::propagation::stats::{Summary, mean_std, summarise};
+pub use error::{PlanningError, TargetProblem};
 use space::Candidate;
 use target::Target;
 
 /// One candidate's screening.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug)]
 pub struct Screened {
     /// The plan values.
     pub candidate: Candidate,
@@ -42,7 +43,7 @@ pub struct Screened {
     pub hours: f64,
     /// The target statistic over the screening trials (figure's unit), or why the candidate
     /// could not be evaluated.
-    pub value: Result<f64, String>,
+    pub value: Result<f64, PlanningError>,
     /// Trials of the screening that failed.
     pub failed: usize,
 }
@@ -51,16 +52,13 @@ pub struct Screened {
 /// the others, and no map.
 ///
 /// # Errors
-/// A figure that is not one of `tests`'s.
-pub fn tests_for(tests: &Tests, target: &Target) -> Result<Tests, String> {
+/// [`PlanningError::UnknownFigure`]: a figure that is not one of `tests`'s.
+pub fn tests_for(tests: &Tests, target: &Target) -> Result<Tests, PlanningError> {
     if target.group.is_some() {
         return Ok(tests.clone());
     }
     if !figure_names(tests).contains(&target.figure) {
-        return Err(format!(
-            "{} is not an acceptance figure of this machine file (hexcal simulate prints their names)",
-            target.figure
-        ));
+        return Err(PlanningError::UnknownFigure(target.figure.clone()));
     }
     let mut t = tests.clone();
     t.map = None;
@@ -109,8 +107,9 @@ type OutcomeStatistic<'a> = Box<dyn Fn(&[&crate::propagation::montecarlo::Outcom
 /// The target statistic of `config`'s plan over `trials` trials of `seed`.
 ///
 /// # Errors
-/// Why the plan cannot be simulated (the message of the procedure's or the tests' error).
-pub fn evaluate(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Result<Evaluation, String> {
+/// [`PlanningError`]: why the plan cannot be simulated (the procedure's or the tests' error),
+/// or a figure the tests do not have.
+pub fn evaluate(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Result<Evaluation, PlanningError> {
     evaluate_with(config, target, trials, seed, Sources::All)
 }
 
@@ -124,13 +123,13 @@ pub fn evaluate_with(
     trials: u64,
     seed: u64,
     sources: Sources,
-) -> Result<Evaluation, String> {
+) -> Result<Evaluation, PlanningError> {
     let tests = tests_for(&config.tests, target)?;
-    let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
+    let data = PerfectDataset::build(config)?;
     let model = ErrorModel::new(&config.budget, sources);
     let acceptance = match target.group {
         Some(_) => None,
-        None => Some(Acceptance::new(&tests, &data.procedure.truth).map_err(|e| e.to_string())?),
+        None => Some(Acceptance::new(&tests, &data.procedure.truth)?),
     };
     let job = Job { data: &data, model: &model, acceptance: acceptance.as_ref(), simultaneous: None, seed };
     let results = run_range(&job, 0..trials, |_| {});
@@ -138,8 +137,8 @@ pub fn evaluate_with(
         results.iter().filter_map(|r| r.as_ref().ok()).collect();
     let statistic: OutcomeStatistic<'_> = match &target.group {
         // The largest standard deviation of the group's parameter errors.
-        Some((_, range)) => {
-            let range = range.clone();
+        Some(group) => {
+            let range = group.range();
             Box::new(move |rows| {
                 range
                     .clone()
@@ -148,7 +147,7 @@ pub fn evaluate_with(
             })
         }
         None => {
-            let k = figure_names(&tests).iter().position(|n| *n == target.figure).ok_or("figure not found")?;
+            let k = figure_index(&tests, target)?;
             Box::new(move |rows| {
                 let mut v: Vec<f64> =
                     rows.iter().filter_map(|o| o.figures.get(k).copied()).filter(|v| !v.is_nan()).collect();
@@ -162,6 +161,17 @@ pub fn evaluate_with(
     let numerical_u = if blocks.len() == BLOCKS { mean_std(&blocks).1 / (BLOCKS as f64).sqrt() } else { f64::INFINITY };
     let failed = analyse(&results, 0).failures.len();
     Ok(Evaluation { value: statistic(&outcomes), numerical_u, failed })
+}
+
+/// The index of `target`'s figure among `tests`'s figures.
+///
+/// # Errors
+/// [`PlanningError::UnknownFigure`].
+pub(crate) fn figure_index(tests: &Tests, target: &Target) -> Result<usize, PlanningError> {
+    figure_names(tests)
+        .iter()
+        .position(|n| *n == target.figure)
+        .ok_or_else(|| PlanningError::UnknownFigure(target.figure.clone()))
 }
 
 /// One acceptance figure predicted for two plans.
@@ -180,20 +190,20 @@ pub struct FigureComparison {
 /// chosen plan does to the figures it was not chosen for.
 ///
 /// # Errors
-/// Why either plan cannot be simulated.
+/// [`PlanningError`]: why either plan cannot be simulated.
 pub fn predicted_figures(
     config: &MachineConfig,
     chosen: &MachineConfig,
     trials: u64,
     seed: u64,
-) -> Result<Vec<FigureComparison>, String> {
+) -> Result<Vec<FigureComparison>, PlanningError> {
     let mut tests = config.tests.clone();
     tests.map = None;
     let names = figure_names(&tests);
-    let summaries = |plan: &MachineConfig| -> Result<Vec<Summary>, String> {
-        let data = PerfectDataset::build(plan).map_err(|e| e.to_string())?;
+    let summaries = |plan: &MachineConfig| -> Result<Vec<Summary>, PlanningError> {
+        let data = PerfectDataset::build(plan)?;
         let model = ErrorModel::new(&plan.budget, Sources::All);
-        let acceptance = Acceptance::new(&tests, &data.procedure.truth).map_err(|e| e.to_string())?;
+        let acceptance = Acceptance::new(&tests, &data.procedure.truth)?;
         let job = Job { data: &data, model: &model, acceptance: Some(&acceptance), simultaneous: None, seed };
         let results = run_range(&job, 0..trials, |_| {});
         let outcomes: Vec<_> = results.iter().filter_map(|r| r.as_ref().ok()).collect();
@@ -218,11 +228,11 @@ pub fn predicted_figures(
 /// linearised u of the group. For screening only: a fraction of a Monte Carlo's time.
 ///
 /// # Errors
-/// Why the plan cannot be simulated, or a target that is not a group's.
-pub fn linear_value(config: &MachineConfig, target: &Target) -> Result<f64, String> {
-    let (_, range) = target.group.as_ref().ok_or("the linearised screening needs a u.GROUP target")?;
+/// [`PlanningError`]: why the plan cannot be simulated, or a target that is not a group's.
+pub fn linear_value(config: &MachineConfig, target: &Target) -> Result<f64, PlanningError> {
+    let group = target.group.ok_or(PlanningError::NotAGroupTarget)?;
     let u = sensitivity::Linearised::new(config)?.contributions.u();
-    Ok(range.clone().filter_map(|k| u.get(k).copied()).fold(0.0, f64::max))
+    Ok(group.range().filter_map(|k| u.get(k).copied()).fold(0.0, f64::max))
 }
 
 /// How candidates are screened.
@@ -385,7 +395,7 @@ mod tests {
         assert!(better(&meets_fast, &meets_slow, limit) && !better(&meets_slow, &meets_fast, limit));
         assert!(better(&meets_slow, &misses_close, limit));
         assert!(better(&misses_close, &misses_far, limit));
-        let failed = Screened { value: Err("cannot".into()), ..screened(0.1, 0.0) };
+        let failed = Screened { value: Err(PlanningError::GroupTarget), ..screened(0.1, 0.0) };
         assert!(better(&misses_far, &failed, limit) && !better(&failed, &misses_far, limit));
     }
 
@@ -398,6 +408,9 @@ mod tests {
         assert!(cut.map.is_none() && cut.pose_test.is_none());
         assert!(figure_names(&cut).contains(&t.figure));
         let bad: Target = "circle_XX.G_cw.p95<=100um".parse().unwrap();
-        assert!(tests_for(&tests, &bad).unwrap_err().contains("is not an acceptance figure"));
+        assert_eq!(
+            tests_for(&tests, &bad).unwrap_err().to_string(),
+            "circle_XX.G_cw is not an acceptance figure of this machine file (hexcal simulate prints their names)"
+        );
     }
 }

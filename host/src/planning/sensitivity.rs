@@ -34,10 +34,10 @@ use rand_pcg::Pcg64;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::acceptance::{Acceptance, figure_names};
+use crate::acceptance::Acceptance;
 use crate::config::{Budget, Distribution, MachineConfig};
 use crate::planning::target::Target;
-use crate::planning::tests_for;
+use crate::planning::{PlanningError, figure_index, tests_for};
 use crate::procedure::budget::{ErrorModel, Phase, Sampler, Sources, sample, u_of};
 use crate::procedure::dataset::PerfectDataset;
 use crate::propagation::linear::{Contributions, InputKind, InputLabel, contributions};
@@ -273,12 +273,18 @@ fn effect(g: &InputGroup, without: f64, with_all: f64) -> GroupEffect {
 /// `samples` samples of the linear surrogate (seed `seed`) for an acceptance figure.
 ///
 /// # Errors
-/// Why the plan cannot be simulated or linearised, or the target's figure is not one of the
-/// machine's.
-pub fn analyse(config: &MachineConfig, target: &Target, samples: usize, seed: u64) -> Result<Sensitivity, String> {
+/// [`PlanningError`]: why the plan cannot be simulated or linearised, or the target's figure
+/// is not one of the machine's.
+pub fn analyse(
+    config: &MachineConfig,
+    target: &Target,
+    samples: usize,
+    seed: u64,
+) -> Result<Sensitivity, PlanningError> {
     let plan = Linearised::new(config)?;
     let c = &plan.contributions;
-    if let Some((_, range)) = &target.group {
+    if let Some(group) = target.group {
+        let range = &group.range();
         let list = groups(&config.budget, &c.labels, false);
         let with_all = group_u(c, range, &[]);
         let effects = list.iter().map(|g| effect(g, group_u(c, range, &g.weights), with_all)).collect();
@@ -313,10 +319,10 @@ pub(crate) struct Linearised {
 
 impl Linearised {
     /// The linearised propagation of `config`'s plan with every error source on.
-    pub(crate) fn new(config: &MachineConfig) -> Result<Self, String> {
-        let data = PerfectDataset::build(config).map_err(|e| e.to_string())?;
+    pub(crate) fn new(config: &MachineConfig) -> Result<Self, PlanningError> {
+        let data = PerfectDataset::build(config)?;
         let model = ErrorModel::new(&config.budget, Sources::All);
-        let contributions = contributions(&data, &model).map_err(|e| e.to_string())?;
+        let contributions = contributions(&data, &model)?;
         Ok(Self { data, model, contributions })
     }
 
@@ -329,10 +335,10 @@ impl Linearised {
         list: &[InputGroup],
         samples: usize,
         seed: u64,
-    ) -> Result<Vec<Vec<f64>>, String> {
+    ) -> Result<Vec<Vec<f64>>, PlanningError> {
         let tests = tests_for(&config.tests, target)?;
-        let acceptance = Acceptance::new(&tests, &self.data.procedure.truth).map_err(|e| e.to_string())?;
-        let figure = figure_names(&tests).iter().position(|n| *n == target.figure).ok_or("figure not found")?;
+        let acceptance = Acceptance::new(&tests, &self.data.procedure.truth)?;
+        let figure = figure_index(&tests, target)?;
         let surrogate = Surrogate {
             data: &self.data,
             c: &self.contributions,
@@ -351,10 +357,16 @@ impl Linearised {
 /// linear`.
 ///
 /// # Errors
-/// As [`analyse`]; a parameter group's target (screened by the law of propagation instead).
-pub fn surrogate_value(config: &MachineConfig, target: &Target, samples: usize, seed: u64) -> Result<f64, String> {
+/// As [`analyse`]; [`PlanningError::GroupTarget`] for a parameter group's target (screened by
+/// the law of propagation instead).
+pub fn surrogate_value(
+    config: &MachineConfig,
+    target: &Target,
+    samples: usize,
+    seed: u64,
+) -> Result<f64, PlanningError> {
     if target.group.is_some() {
-        return Err("a parameter group's target is screened by the law of propagation".into());
+        return Err(PlanningError::GroupTarget);
     }
     let columns = Linearised::new(config)?.surrogate(config, target, &[], samples, seed)?;
     Ok(columns.into_iter().next().map_or(f64::NAN, |v| statistic(target, v)))

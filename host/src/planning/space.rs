@@ -6,6 +6,7 @@
 use serde::Serialize;
 
 use crate::config::MachineConfig;
+use crate::planning::PlanningError;
 
 /// The least horizontal distance of a tracker station from the machine's axis beyond its
 /// base-joint circle, mm: room for the machine's frame and a person. A placement closer than
@@ -185,16 +186,20 @@ impl Candidate {
     /// [`STATION_CLEARANCE_MM`] of the base-joint circle.
     ///
     /// # Errors
-    /// The station and its distances.
-    pub fn check(&self, config: &MachineConfig) -> Result<(), String> {
-        let machine = crate::machine::Machine::controller(config).map_err(|e| e.to_string())?;
+    /// [`PlanningError::StationTooClose`] with the station and its distances, or the
+    /// machine's error.
+    pub fn check(&self, config: &MachineConfig) -> Result<(), PlanningError> {
+        let machine = crate::machine::Machine::controller(config)?;
         let base_mm = machine.hexapod.base_joints_m().iter().map(|b| b.x.hypot(b.y)).fold(0.0, f64::max);
         for (k, s) in self.apply(config).plan.stations.iter().enumerate() {
             let d = s.position_mm[0].hypot(s.position_mm[1]);
             if d < base_mm + STATION_CLEARANCE_MM {
-                return Err(format!(
-                    "station {k} would stand {d:.0} mm from the machine's axis, within {STATION_CLEARANCE_MM} mm of its base joints ({base_mm:.0} mm)"
-                ));
+                return Err(PlanningError::StationTooClose {
+                    station: k,
+                    distance_mm: d,
+                    clearance_mm: STATION_CLEARANCE_MM,
+                    base_mm,
+                });
             }
         }
         Ok(())

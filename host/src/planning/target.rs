@@ -4,6 +4,11 @@
 
 use std::str::FromStr;
 
+use hexcal_core::hexapod::layout::{GROUPS, ParameterGroup, Quantity, group};
+
+use crate::planning::error::{PlanningError, TargetProblem};
+use crate::propagation::stats::Summary;
+
 /// Which statistic of the figure across trials.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Statistic {
@@ -15,19 +20,15 @@ pub enum Statistic {
     U,
 }
 
-/// The parameter groups a target can name, with their parameters (`output::report::GROUPS`).
-pub const GROUP_NAMES: [(&str, usize); 5] =
-    [("base_joints", 0), ("platform_joints", 1), ("initial_lengths", 2), ("spindle_nose", 3), ("spindle_axis", 4)];
-
 /// `figure.statistic <= limit`, or `u.group <= limit`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Target {
     /// The acceptance figure's name (`circle_XY.G_bidirectional`, `axis_X.A` …); empty for a
     /// parameter group's target.
     pub figure: String,
-    /// For `u.GROUP`: the parameters of the group (indices into the 47), whose largest u is
-    /// the target's value.
-    pub group: Option<(String, std::ops::Range<usize>)>,
+    /// For `u.GROUP`: the parameter group (`hexcal_core::hexapod::layout::GROUPS`), whose
+    /// parameters' largest u is the target's value.
+    pub group: Option<&'static ParameterGroup>,
     /// The statistic.
     pub statistic: Statistic,
     /// The limit in the figure's unit (mm, or rad for names ending `_rad`).
@@ -37,12 +38,18 @@ pub struct Target {
 }
 
 impl Target {
+    /// What the target's value is: the group's quantity, or the acceptance figure's.
+    #[must_use]
+    pub fn quantity(&self) -> Quantity {
+        self.group.map_or_else(|| crate::acceptance::figure_quantity(&self.figure), ParameterGroup::quantity)
+    }
+
     /// The scale and unit the figure is printed in: µrad for an angle (a `_rad` figure or the
     /// spindle axis's u), µm for a length.
     #[must_use]
     pub fn display_unit(&self) -> (f64, &'static str) {
-        let angular = self.figure.ends_with("_rad") || self.group.as_ref().is_some_and(|(g, _)| g == "spindle_axis");
-        if angular { (1e6, "µrad") } else { (1e3, "µm") }
+        let q = self.quantity();
+        (q.display_scale(), q.display_symbol())
     }
 
     /// The figure as the user wrote it: the target without its limit.
@@ -53,7 +60,7 @@ impl Target {
 
     /// The statistic of `s`.
     #[must_use]
-    pub fn of(&self, s: &crate::propagation::stats::Summary) -> f64 {
+    pub fn of(&self, s: &Summary) -> f64 {
         match self.statistic {
             Statistic::P95 => s.p95,
             Statistic::Mean => s.mean,
@@ -63,71 +70,51 @@ impl Target {
 }
 
 impl FromStr for Target {
-    type Err = String;
+    type Err = PlanningError;
 
-    fn from_str(text: &str) -> Result<Self, String> {
-        let (lhs, rhs) = text.split_once("<=").ok_or_else(|| {
-            format!(
-                "target `{text}`: write FIGURE.STATISTIC<=VALUE UNIT, e.g. circle_XY.G_bidirectional.p95<=100um, or u.GROUP<=VALUE UNIT"
-            )
-        })?;
+    fn from_str(text: &str) -> Result<Self, PlanningError> {
+        let bad = |problem| PlanningError::Target { text: text.to_string(), problem };
+        let (lhs, rhs) = text.split_once("<=").ok_or_else(|| bad(TargetProblem::Form))?;
         if let Some(name) = lhs.trim().strip_prefix("u.") {
-            return group_target(text, name, rhs);
+            let g = group(name).ok_or_else(|| {
+                let groups = GROUPS.iter().map(|g| g.key).collect::<Vec<_>>().join(", ");
+                bad(TargetProblem::Group { name: name.to_string(), groups })
+            })?;
+            let limit = limit_of(name, g.quantity(), rhs).map_err(bad)?;
+            return Ok(Self { figure: String::new(), group: Some(g), statistic: Statistic::U, limit, text: text.into() });
         }
-        let (figure, stat) = lhs
-            .trim()
-            .rsplit_once('.')
-            .ok_or_else(|| format!("target `{text}`: the figure needs a statistic, .p95, .mean or .u"))?;
+        let (figure, stat) = lhs.trim().rsplit_once('.').ok_or_else(|| bad(TargetProblem::NoStatistic))?;
         let statistic = match stat {
             "p95" => Statistic::P95,
             "mean" => Statistic::Mean,
             "u" => Statistic::U,
-            other => return Err(format!("target `{text}`: statistic `{other}` is not p95, mean or u")),
+            other => return Err(bad(TargetProblem::Statistic(other.to_string()))),
         };
-        let limit = limit_of(text, figure, figure.ends_with("_rad"), rhs)?;
+        let limit = limit_of(figure, crate::acceptance::figure_quantity(figure), rhs).map_err(bad)?;
         Ok(Self { figure: figure.to_string(), group: None, statistic, limit, text: text.to_string() })
     }
 }
 
-/// `u.GROUP<=VALUE UNIT`.
-fn group_target(text: &str, name: &str, rhs: &str) -> Result<Target, String> {
-    let names: Vec<&str> = GROUP_NAMES.iter().map(|(n, _)| *n).collect();
-    let (_, k) = GROUP_NAMES
-        .iter()
-        .find(|(n, _)| *n == name)
-        .ok_or_else(|| format!("target `{text}`: group `{name}` is not one of {}", names.join(", ")))?;
-    let (_, range) = crate::output::report::GROUPS.get(*k).cloned().ok_or("group")?;
-    let limit = limit_of(text, name, name == "spindle_axis", rhs)?;
-    Ok(Target {
-        figure: String::new(),
-        group: Some((name.to_string(), range)),
-        statistic: Statistic::U,
-        limit,
-        text: text.to_string(),
-    })
-}
-
 /// The limit `rhs` (a number and its unit) in mm or rad, checked against what `what` is.
-fn limit_of(text: &str, what: &str, angular: bool, rhs: &str) -> Result<f64, String> {
+fn limit_of(what: &str, quantity: Quantity, rhs: &str) -> Result<f64, TargetProblem> {
     let rhs = rhs.trim();
     let split = rhs.find(|c: char| c.is_ascii_alphabetic() || c == 'µ').unwrap_or(rhs.len());
     let (number, unit) = rhs.split_at(split);
-    let value: f64 =
-        number.trim().parse().map_err(|_| format!("target `{text}`: `{}` is not a number", number.trim()))?;
+    let value: f64 = number.trim().parse().map_err(|_| TargetProblem::Number(number.trim().to_string()))?;
     // Divided, not multiplied by 1e-3: 100 µm is then exactly the double nearest 0.1 mm.
-    let per_unit = match unit.trim() {
-        "um" | "µm" => 1e3,
-        "mm" => 1.0,
-        "urad" | "µrad" => 1e6,
-        "rad" => 1.0,
-        other => return Err(format!("target `{text}`: unit `{other}` is not um, mm, urad or rad")),
+    let (per_unit, of) = match unit.trim() {
+        "um" | "µm" => (1e3, Quantity::Length),
+        "mm" => (1.0, Quantity::Length),
+        "urad" | "µrad" => (1e6, Quantity::Angle),
+        "rad" => (1.0, Quantity::Angle),
+        other => return Err(TargetProblem::Unit(other.to_string())),
     };
-    if angular != matches!(unit.trim(), "urad" | "µrad" | "rad") {
-        let kind = if angular { "an angle" } else { "a length" };
-        return Err(format!("target `{text}`: {what} is {kind}, not {}", unit.trim()));
+    if of != quantity {
+        let kind = if quantity == Quantity::Angle { "an angle" } else { "a length" };
+        return Err(TargetProblem::Kind { what: what.to_string(), kind, unit: unit.trim().to_string() });
     }
     if !(value.is_finite() && value > 0.0) {
-        return Err(format!("target `{text}`: the limit must be positive"));
+        return Err(TargetProblem::NotPositive);
     }
     Ok(value / per_unit)
 }
@@ -144,11 +131,15 @@ mod tests {
         assert_eq!((t.statistic, t.limit), (Statistic::U, 50e-6));
         let t: Target = "u.platform_joints<=100um".parse().unwrap();
         assert_eq!((t.figure_text(), t.display_unit()), ("u.platform_joints", (1e3, "µm")));
-        assert_eq!((t.group, t.limit), (Some(("platform_joints".to_string(), 18..36)), 0.1));
+        assert_eq!((t.group.map(ParameterGroup::range), t.limit), (Some(18..36), 0.1));
         let t: Target = "u.spindle_axis <= 20 urad".parse().unwrap();
         assert_eq!((t.figure_text(), t.display_unit()), ("u.spindle_axis", (1e6, "µrad")));
-        assert!("u.spindle_axis<=100um".parse::<Target>().unwrap_err().contains("is an angle"));
-        assert!("u.struts<=1mm".parse::<Target>().unwrap_err().contains("group `struts` is not one of"));
+        assert!("u.spindle_axis<=100um".parse::<Target>().unwrap_err().to_string().contains("is an angle"));
+        let e = "u.struts<=1mm".parse::<Target>().unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "target `u.struts<=1mm`: group `struts` is not one of base_joints, platform_joints, initial_lengths, spindle_nose, spindle_axis"
+        );
         for (bad, says) in [
             ("circle_XY.G_cw.p95", "write FIGURE.STATISTIC<=VALUE"),
             ("circle_XY.G_cw.max<=1mm", "statistic `max`"),
@@ -157,8 +148,8 @@ mod tests {
             ("circle_XY.G_cw.p95<=10urad", "is a length"),
             ("circle_XY.G_cw.p95<=-1um", "must be positive"),
         ] {
-            let e = bad.parse::<Target>().unwrap_err();
-            assert!(e.contains(says), "{bad}: {e}");
+            let e = bad.parse::<Target>().unwrap_err().to_string();
+            assert!(e.starts_with(&format!("target `{bad}`: ")) && e.contains(says), "{bad}: {e}");
         }
     }
 }

@@ -76,7 +76,7 @@ pub fn calibration(r: &CalibrationResult) -> String {
         .iter()
         .enumerate()
         .map(|(k, p)| {
-            let scale = if p.unit == "rad" { 1e6 } else { 1e3 };
+            let scale = crate::machine::params::quantity(k).display_scale();
             let key = |f: &str| format!("/parameters/{k}/{f}");
             let opt = |v: Option<f64>, f: &str, s: f64, d: usize| {
                 v.map_or(text("—"), |v| number(Source::Calibration, &key(f), v, s, d))

@@ -1,13 +1,14 @@
 //! The report's result sections: the parameters, the contributions, the acceptance tests and
 //! the workspace map.
 
+use hexcal_core::hexapod::layout::{GROUPS, Quantity};
+
 use crate::output::html::page::{Source, number, para, section, table, text};
-use crate::output::report::GROUPS;
 use crate::propagation::summary::{AcceptanceReport, RunSummary};
 
 /// µm per mm or µrad per rad, and the unit shown.
-fn scale_of(unit: &str) -> (f64, &'static str) {
-    if unit == "rad" { (1e6, "µrad") } else { (1e3, "µm") }
+fn scale_of(q: Quantity) -> (f64, &'static str) {
+    (q.display_scale(), q.display_symbol())
 }
 
 /// The parameter table: true value, error statistics, the 95 % intervals, the linearised u
@@ -19,7 +20,7 @@ pub fn parameters(s: &RunSummary) -> String {
         .iter()
         .enumerate()
         .map(|(k, r)| {
-            let (scale, unit) = scale_of(&r.unit);
+            let (scale, unit) = scale_of(crate::machine::params::quantity(k));
             let p = |f: &str| format!("/parameters/{k}/monte_carlo/{f}");
             let m = &r.monte_carlo;
             vec![
@@ -68,20 +69,20 @@ pub fn parameters(s: &RunSummary) -> String {
 pub fn contributions(s: &RunSummary, plot: &str) -> String {
     let Some(c) = &s.contributions else { return String::new() };
     let mut head = vec!["source".to_string()];
-    head.extend(GROUPS.iter().map(|(g, _)| format!("{g}, RMS u")));
+    head.extend(GROUPS.iter().map(|g| format!("{}, RMS u", g.title)));
     let rows: Vec<Vec<String>> = c
         .sources
         .iter()
         .enumerate()
         .map(|(i, name)| {
             let mut row = vec![text(name)];
-            for (g, range) in &GROUPS {
-                let scale = if *g == "spindle axis" { 1e6 } else { 1e3 };
-                let rms = crate::output::report::group_rms(&c.u[i], range);
+            for g in &GROUPS {
+                let scale = g.quantity().display_scale();
+                let rms = crate::output::report::group_rms(&c.u[i], g);
                 row.push(format!(
                     "<td class=\"n\" data-src=\"summary\" data-key=\"/contributions/u/{i}\" data-rms=\"{}-{}\" data-scale=\"{scale:e}\" data-digits=\"2\">{:.2}</td>",
-                    range.start,
-                    range.end,
+                    g.start,
+                    g.end,
                     rms * scale
                 ));
             }
@@ -105,7 +106,7 @@ fn figure_table(a: &AcceptanceReport, caption: &str, pick: impl Fn(&str) -> bool
         .enumerate()
         .filter(|(_, n)| pick(n))
         .map(|(k, name)| {
-            let (scale, unit) = scale_of(crate::acceptance::figure_unit(name));
+            let (scale, unit) = scale_of(crate::acceptance::figure_quantity(name));
             let c = |f: &str| format!("/acceptance/calibrated/{k}/{f}");
             let n = |f: &str| format!("/acceptance/nominal/{k}/{f}");
             let (cal, nom) = (&a.calibrated[k], &a.nominal[k]);
