@@ -165,7 +165,7 @@ pub fn symmetric_eigen<T: Real, const N: usize>(m: &SMatrix<T, N, N>) -> ([T; N]
         let mut off = T::zero();
         for p in 0..N {
             for q in (p + 1)..N {
-                off = off + a[(p, q)] * a[(p, q)];
+                off += a[(p, q)] * a[(p, q)];
             }
         }
         if !(off > tiny) {

@@ -193,3 +193,35 @@ pub fn full(input: &DefaultCalibrationInput<f64>) -> Kept {
         home: (0..input.home.len()).collect(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use hexcal_core::calibration::calibrate;
+
+    use super::*;
+    use crate::config::MachineConfig;
+    use crate::procedure::budget::NoErrors;
+    use crate::procedure::dataset::PerfectDataset;
+
+    #[test]
+    fn perfect_data_has_zero_residuals_and_a_broken_input_says_which_fit() {
+        let data = PerfectDataset::build(&MachineConfig::default()).unwrap();
+        let input = data.input(&mut NoErrors);
+        let cal = calibrate(&input).unwrap();
+        let list = residuals(&input, &full(&input), &cal).unwrap();
+        assert!(list.iter().all(|r| r.value_mm.abs() < 1e-9), "{:?}", list.iter().map(|r| r.value_mm).fold(0.0, f64::max));
+        let mut no_spindle = input.clone();
+        no_spindle.spindle = None;
+        let e = residuals(&no_spindle, &full(&no_spindle), &cal).unwrap_err();
+        assert_eq!((e, e.to_string().as_str()), (ResidualError::NoSpindleCircle, "recomputing the residuals: no spindle circle"));
+        let mut collinear = input.clone();
+        collinear.stations[0][2] = collinear.stations[0][1];
+        let e = residuals(&collinear, &full(&collinear), &cal).unwrap_err();
+        assert!(matches!(e, ResidualError::Frame(_)), "{e}");
+        assert!(e.to_string().starts_with("recomputing the residuals: collinear gauge points: frame points"), "{e}");
+        let mut far = input;
+        far.table_points[0].station = 9;
+        let e = residuals(&far, &full(&far), &cal).unwrap_err();
+        assert_eq!(e.to_string(), "recomputing the residuals: unknown station 9");
+    }
+}

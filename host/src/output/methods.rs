@@ -167,3 +167,29 @@ pub fn plot(path: &std::path::Path, rows: &[Row]) -> crate::output::error::Drawn
     root.present()?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plot_shows_the_lengths_and_a_drawing_error_is_typed() {
+        let rows: Vec<Row> = vec![
+            ("base joints: RMS u".into(), MICROMETRE, 3.0, 2.0),
+            ("spindle axis: RMS u".into(), Shown::Quantity(Quantity::Angle), 9.0, 8.0),
+            ("measurement: time (docs/METHODS.md)".into(), Shown::Hours, 1.5, 2.5),
+        ];
+        let units: Vec<String> = records(&rows).iter().skip(1).map(|r| r[1].clone()).collect();
+        assert_eq!(units, ["µm", "µrad", "h"]);
+        let dir = std::env::temp_dir().join(format!("hexcal-methods-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let svg = dir.join("methods.svg");
+        plot(&svg, &rows).unwrap();
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(text.contains("base joints") && !text.contains("spindle axis") && text.contains("1.50 h"), "{text}");
+        std::fs::remove_dir_all(&dir).unwrap();
+        let e = plot(&dir.join("missing").join("methods.svg"), &rows).unwrap_err();
+        let e = crate::output::error::OutputError::Plot { path: "methods.svg".into(), source: e };
+        assert!(e.to_string().starts_with("drawing methods.svg: "), "{e}");
+    }
+}

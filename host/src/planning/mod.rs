@@ -48,6 +48,18 @@ pub struct Screened {
     pub failed: usize,
 }
 
+/// Two screenings are equal when their candidates, times, values (or the messages of the
+/// errors that stopped them) and failure counts are.
+impl PartialEq for Screened {
+    fn eq(&self, other: &Self) -> bool {
+        let value = |s: &Self| s.value.as_ref().copied().map_err(ToString::to_string);
+        self.candidate == other.candidate
+            && self.hours == other.hours
+            && value(self) == value(other)
+            && self.failed == other.failed
+    }
+}
+
 /// The tests to run for `target`: the circle it names, or the axes, or the pose test; none of
 /// the others, and no map.
 ///

@@ -252,7 +252,7 @@ mod tests {
         assert_eq!(now.yaw_deg, was.yaw_deg + 90.0);
         assert!(c.check(&config).is_ok());
         let close = Candidate { station_scale: 0.2, ..file };
-        let e = close.check(&config).unwrap_err();
+        let e = close.check(&config).unwrap_err().to_string();
         assert!(e.contains("station 0 would stand") && e.contains("of its base joints"), "{e}");
     }
 
