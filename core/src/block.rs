@@ -408,7 +408,8 @@ mod tests {
         // Each field at its offset in an encoded block: a strut's value by its strut number.
         let mut b = block().0;
         let stroke = b.correction.stroke().map(|s| Stroke { min_mm: s.min_mm, max_mm: s.max_mm + 1.0 });
-        b.correction = StrutCorrection::new([1e-5, 2e-5, 3e-5, 4e-5, 5e-5, 6e-5], 20.5, [0.1; 6], [1.0; 6], stroke).unwrap();
+        b.correction =
+            StrutCorrection::new([1e-5, 2e-5, 3e-5, 4e-5, 5e-5, 6e-5], 20.5, [0.1; 6], [1.0; 6], stroke).unwrap();
         let bytes = b.encode();
         let f32_at = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
         assert_eq!(&bytes[MAGIC_AT..MAGIC_AT + 4], b"HXCP");

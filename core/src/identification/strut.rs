@@ -4,7 +4,6 @@
 
 use nalgebra::{Point3, SMatrix, SVector, Vector3};
 
-
 use super::{IdentificationError, IdentifyOptions, PoseReading, StrutParameters};
 use crate::linalg::{lu_solve, symmetric_eigen};
 use crate::real::Real;

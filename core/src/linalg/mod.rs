@@ -288,7 +288,9 @@ mod tests {
         assert!((vectors.transpose() * vectors - Matrix3::identity()).norm() < 1e-13);
         // 7 × 7: an orthogonal Q from the QR of a fixed matrix, eigenvalues 10⁻⁶ … 10⁶ given
         // out of order, and only the upper triangle of the matrix filled in.
-        let q = SMatrix::<f64, 7, 7>::from_fn(|i, j| ((i * 5 + j * 3 + 1) % 7) as f64 - 2.7 + 0.1 * (i * j) as f64).qr().q();
+        let q = SMatrix::<f64, 7, 7>::from_fn(|i, j| ((i * 5 + j * 3 + 1) % 7) as f64 - 2.7 + 0.1 * (i * j) as f64)
+            .qr()
+            .q();
         let want = [1e3, 1e-6, 1.0, 1e6, 2.0, 1e-3, 5.0];
         let full = q * SMatrix::<f64, 7, 7>::from_diagonal(&SVector::from(want)) * q.transpose();
         let upper = SMatrix::<f64, 7, 7>::from_fn(|i, j| if i <= j { full[(i, j)] } else { f64::NAN });

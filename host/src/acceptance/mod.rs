@@ -23,8 +23,8 @@ pub use path::{PathPoint, PosePoint, TestPath};
 pub use positioning::{AxisFigures, axis_figures};
 
 use hexcal_core::Hexapod;
-use hexcal_core::hexapod::layout::Quantity;
 use hexcal_core::correction::StrutCorrection;
+use hexcal_core::hexapod::layout::Quantity;
 use nalgebra::Vector3;
 
 use crate::config::{CirclePlane, Tests};

@@ -11,6 +11,7 @@ pub mod machine;
 pub mod merge;
 pub mod optimise;
 pub mod plan;
+pub mod plan_error;
 pub mod report;
 pub mod sensitivity;
 pub mod simulate;

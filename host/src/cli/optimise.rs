@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::cli::plan::PlanCommandError;
+use crate::cli::plan_error::PlanCommandError;
 use crate::cli::{CliError, load};
 use crate::config::MachineConfig;
 use crate::output::error::OutputError;

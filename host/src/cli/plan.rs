@@ -16,7 +16,6 @@ use crate::output::program::{gcode, measurements_csv, points_csv, stops_csv};
 use crate::output::rundir::write_atomic;
 use crate::procedure::budget::{ErrorModel, NoErrors, Sampler, Sources};
 use crate::procedure::dataset::PerfectDataset;
-use crate::procedure::physical::ProcedureError;
 use crate::program::intake::Units;
 use crate::program::{program, roles_of};
 use crate::propagation::montecarlo::trial_rng;
@@ -82,29 +81,7 @@ pub struct SimulateArgs {
     pub shuffle: Option<u64>,
 }
 
-/// Why `hexcal plan` failed.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum PlanCommandError {
-    /// The options are out of range.
-    #[error("{0}")]
-    Usage(String),
-    /// The program cannot be made.
-    #[error(transparent)]
-    Procedure(#[from] ProcedureError),
-    /// A file cannot be written.
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    /// The target cannot be read, or a plan cannot be evaluated.
-    #[error(transparent)]
-    Planning(#[from] crate::planning::PlanningError),
-}
-
-impl From<PlanCommandError> for CliError {
-    fn from(e: PlanCommandError) -> Self {
-        Self::Plan(Box::new(e))
-    }
-}
+pub use crate::cli::plan_error::PlanCommandError;
 
 /// Runs the command.
 ///

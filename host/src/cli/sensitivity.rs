@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use crate::cli::plan::PlanCommandError;
+use crate::cli::plan_error::PlanCommandError;
 use crate::cli::{CliError, load};
 use crate::planning::sensitivity::{Method, Sensitivity, analyse};
 use crate::planning::target::Target;

@@ -209,11 +209,18 @@ mod tests {
         let input = data.input(&mut NoErrors);
         let cal = calibrate(&input).unwrap();
         let list = residuals(&input, &full(&input), &cal).unwrap();
-        assert!(list.iter().all(|r| r.value_mm.abs() < 1e-9), "{:?}", list.iter().map(|r| r.value_mm).fold(0.0, f64::max));
+        assert!(
+            list.iter().all(|r| r.value_mm.abs() < 1e-9),
+            "{:?}",
+            list.iter().map(|r| r.value_mm).fold(0.0, f64::max)
+        );
         let mut no_spindle = input.clone();
         no_spindle.spindle = None;
         let e = residuals(&no_spindle, &full(&no_spindle), &cal).unwrap_err();
-        assert_eq!((e, e.to_string().as_str()), (ResidualError::NoSpindleCircle, "recomputing the residuals: no spindle circle"));
+        assert_eq!(
+            (e, e.to_string().as_str()),
+            (ResidualError::NoSpindleCircle, "recomputing the residuals: no spindle circle")
+        );
         let mut collinear = input.clone();
         collinear.stations[0][2] = collinear.stations[0][1];
         let e = residuals(&collinear, &full(&collinear), &cal).unwrap_err();

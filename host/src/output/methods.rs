@@ -99,7 +99,9 @@ pub fn render(rows: &[Row], trials: usize) -> String {
 #[must_use]
 pub fn records(rows: &[Row]) -> Vec<Vec<String>> {
     let mut out = vec![["figure", "unit", "sequential", "simultaneous"].map(String::from).to_vec()];
-    out.extend(rows.iter().map(|(n, u, a, b)| vec![n.clone(), u.symbol().to_string(), format!("{a:e}"), format!("{b:e}")]));
+    out.extend(
+        rows.iter().map(|(n, u, a, b)| vec![n.clone(), u.symbol().to_string(), format!("{a:e}"), format!("{b:e}")]),
+    );
     out
 }
 
@@ -126,8 +128,7 @@ pub fn plot(path: &std::path::Path, rows: &[Row]) -> crate::output::error::Drawn
         .margin(15)
         .x_label_area_size(35)
         .y_label_area_size(330)
-        .build_cartesian_2d(0.0..top, 0.0..n)
-        ?;
+        .build_cartesian_2d(0.0..top, 0.0..n)?;
     let names: Vec<String> = shown.iter().map(|r| r.0.clone()).collect();
     chart
         .configure_mesh()
@@ -143,8 +144,7 @@ pub fn plot(path: &std::path::Path, rows: &[Row]) -> crate::output::error::Drawn
         })
         .x_desc("µm")
         .label_style(("sans-serif", 12))
-        .draw()
-        ?;
+        .draw()?;
     let bar = |k: usize, value: f64, lower: bool| {
         let y = n - k as f64 - 1.0;
         let (y0, y1) = if lower { (y + 0.12, y + 0.48) } else { (y + 0.52, y + 0.88) };
@@ -154,13 +154,11 @@ pub fn plot(path: &std::path::Path, rows: &[Row]) -> crate::output::error::Drawn
         )
     };
     chart
-        .draw_series(shown.iter().enumerate().map(|(k, r)| bar(k, r.2, false)))
-        ?
+        .draw_series(shown.iter().enumerate().map(|(k, r)| bar(k, r.2, false)))?
         .label("sequential")
         .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], RGBColor(40, 90, 170).filled()));
     chart
-        .draw_series(shown.iter().enumerate().map(|(k, r)| bar(k, r.3, true)))
-        ?
+        .draw_series(shown.iter().enumerate().map(|(k, r)| bar(k, r.3, true)))?
         .label("simultaneous")
         .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], RGBColor(230, 120, 30).filled()));
     crate::output::plots::legend(&mut chart, SeriesLabelPosition::LowerRight, 12)?;

@@ -18,7 +18,6 @@ use crate::output::report::group_rms;
 use crate::propagation::columns::Columns;
 use crate::propagation::summary::{AcceptanceReport, Contributions, Envelope, RunSummary};
 
-
 const FONT: &str = "sans-serif";
 
 /// Writes every plot the summary has data for into `dir`.

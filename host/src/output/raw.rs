@@ -1,6 +1,10 @@
-//! Files a run writes: the raw per-trial errors (streamed as the run goes, so an interrupted
-//! run loses nothing already written), the summary JSON, the per-parameter CSV, the
-//! correlation matrix and the failures. Formats are documented in `docs/OUTPUT.md`.
+//! The raw trial format and its JSON helpers. [`RawWriter`] streams a run's per-trial rows
+//! (`trials.bin`, `residuals.bin`, `acceptance.bin`) as the run goes, so an interrupted run
+//! loses nothing already written, and reopens an interrupted stream after the rows a resume
+//! keeps; [`read_raw`], [`read_rows`] and [`read_partial_rows`] read the rows back with the
+//! header checked; [`write_json`] and [`read_json`] write (atomically) and read a JSON file,
+//! naming the path in every error. Which files a finished run writes is `output::files`;
+//! the formats are in `docs/OUTPUT.md`.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};

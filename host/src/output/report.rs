@@ -71,8 +71,7 @@ pub fn render_contributions(c: &Contributions) -> String {
     }
     let _ = writeln!(out);
     // Shares are relative to the sum over the single-component sources (all but the first two).
-    let totals: Vec<f64> =
-        GROUPS.iter().map(|g| c.u.iter().skip(2).map(|u| group_rms(u, g).powi(2)).sum()).collect();
+    let totals: Vec<f64> = GROUPS.iter().map(|g| c.u.iter().skip(2).map(|u| group_rms(u, g).powi(2)).sum()).collect();
     for (name, u) in c.sources.iter().zip(&c.u) {
         let _ = write!(out, "{name:<42}");
         for (g, total) in GROUPS.iter().zip(&totals) {

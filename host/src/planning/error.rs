@@ -69,9 +69,7 @@ impl From<ProcedureError> for PlanningError {
 #[non_exhaustive]
 pub enum TargetProblem {
     /// No `<=`.
-    #[error(
-        "write FIGURE.STATISTIC<=VALUE UNIT, e.g. circle_XY.G_bidirectional.p95<=100um, or u.GROUP<=VALUE UNIT"
-    )]
+    #[error("write FIGURE.STATISTIC<=VALUE UNIT, e.g. circle_XY.G_bidirectional.p95<=100um, or u.GROUP<=VALUE UNIT")]
     Form,
     /// A figure without `.STATISTIC`.
     #[error("the figure needs a statistic, .p95, .mean or .u")]

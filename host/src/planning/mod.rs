@@ -23,7 +23,6 @@ pub mod sensitivity;
 pub mod space;
 pub mod target;
 
-
 use crate::acceptance::{Acceptance, figure_names};
 use crate::config::{MachineConfig, Tests};
 use crate::procedure::budget::{ErrorModel, Sources};

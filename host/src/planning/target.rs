@@ -81,7 +81,13 @@ impl FromStr for Target {
                 bad(TargetProblem::Group { name: name.to_string(), groups })
             })?;
             let limit = limit_of(name, g.quantity(), rhs).map_err(bad)?;
-            return Ok(Self { figure: String::new(), group: Some(g), statistic: Statistic::U, limit, text: text.into() });
+            return Ok(Self {
+                figure: String::new(),
+                group: Some(g),
+                statistic: Statistic::U,
+                limit,
+                text: text.into(),
+            });
         }
         let (figure, stat) = lhs.trim().rsplit_once('.').ok_or_else(|| bad(TargetProblem::NoStatistic))?;
         let statistic = match stat {

@@ -8,7 +8,7 @@ use std::convert::Infallible;
 use hexcal_core::hexapod::PARAMETER_COUNT;
 
 use crate::propagation::failure::Failure;
-use crate::propagation::montecarlo::{Analysis, Outcome, RESIDUALS};
+use crate::propagation::outcome::{Analysis, Outcome, RESIDUALS};
 use crate::propagation::stats::summarise;
 
 /// The trials of a run, column by column; every column in trial-index order.

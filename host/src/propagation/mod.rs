@@ -9,6 +9,7 @@ pub mod failure;
 pub mod linear;
 pub mod map;
 pub mod montecarlo;
+pub mod outcome;
 pub mod run;
 pub mod stats;
 pub mod summary;

@@ -1,0 +1,54 @@
+//! What a trial gives ([`Outcome`]) and what a set of trials gives ([`Analysis`]): the types
+//! the Monte Carlo (`montecarlo`) produces and the column statistics (`columns`) reduce.
+
+use hexcal_core::hexapod::PARAMETER_COUNT;
+use serde::{Deserialize, Serialize};
+
+use crate::propagation::failure::Failure;
+use crate::propagation::stats::Summary;
+
+/// What one trial gives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// The 47 parameter errors (recovered − true).
+    pub params: [f64; PARAMETER_COUNT],
+    /// The acceptance-test figures with the recovered model (empty when the tests are off),
+    /// in the order of `acceptance::figure_names`, mm.
+    pub figures: Vec<f64>,
+    /// The calibration's fit residuals, in the order of [`RESIDUAL_NAMES`], mm.
+    pub residuals: [f64; RESIDUALS],
+}
+
+/// Number of fit-residual figures recorded per trial.
+pub const RESIDUALS: usize = 6;
+
+/// Names of the fit-residual figures (RMS orthogonal residuals, mm; the last is the largest
+/// standard deviation of a strut's repeated home lengths).
+pub const RESIDUAL_NAMES: [&str; RESIDUALS] = [
+    "worktable plane RMS",
+    "X-axis line RMS",
+    "base-joint spheres RMS (mean of 6)",
+    "platform-joint spheres RMS (mean of 6)",
+    "spindle circle RMS (in plane)",
+    "home length std (largest of 6)",
+];
+
+/// Statistics of a set of trials.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Analysis {
+    /// Trials run.
+    pub trials: usize,
+    /// Trials whose calibration failed, with the index, cause and reason (never dropped
+    /// silently).
+    pub failures: Vec<Failure>,
+    /// Per parameter, over the successful trials.
+    pub parameters: Vec<Summary>,
+    /// Per acceptance figure, over the successful trials in which its test ran (empty when
+    /// the tests are off).
+    pub figures: Vec<Summary>,
+    /// Per acceptance figure, the successful trials in which its test could not run.
+    #[serde(default)]
+    pub figures_not_run: Vec<usize>,
+    /// The spread of the calibration's fit residuals, in the order of [`RESIDUAL_NAMES`].
+    pub residuals: Vec<Summary>,
+}
