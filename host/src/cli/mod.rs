@@ -13,6 +13,7 @@ pub mod merge;
 pub mod optimise;
 pub mod paths;
 pub mod plan;
+pub mod plan_error;
 pub mod report;
 pub mod sensitivity;
 pub mod simulate;

@@ -2,8 +2,8 @@
 //! same rule for measured and for simulated data.
 
 use hexcal_core::calibration::{Calibration, DefaultCalibrationInput};
-use hexcal_core::fit::{fit_circle, fit_line};
-use hexcal_core::frame::frame_from_three_points;
+use hexcal_core::fit::{FitError, fit_circle, fit_line};
+use hexcal_core::frame::{FrameError, frame_from_three_points};
 use nalgebra::{Isometry3, Point3};
 
 use crate::program::Role;
@@ -54,12 +54,28 @@ pub struct Residual {
 /// The residuals cannot be computed: a frame or fit of the calibration's own data failed,
 /// which the calibration that succeeded on the same data rules out.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
-#[error("recomputing the residuals: {0}")]
-pub struct ResidualError(pub &'static str);
+#[non_exhaustive]
+pub enum ResidualError {
+    /// A station's or a platform's three gauge points give no frame.
+    #[error("recomputing the residuals: collinear gauge points: {0}")]
+    Frame(#[source] FrameError<f64>),
+    /// A reading names a station the input has no frame for.
+    #[error("recomputing the residuals: unknown station {0}")]
+    UnknownStation(u8),
+    /// The X-axis points give no line.
+    #[error("recomputing the residuals: X-axis line: {0}")]
+    XAxisLine(#[source] FitError<f64>),
+    /// The input has no spindle circle to take residuals from.
+    #[error("recomputing the residuals: no spindle circle")]
+    NoSpindleCircle,
+    /// The spindle points give no circle.
+    #[error("recomputing the residuals: spindle circle: {0}")]
+    SpindleCircle(#[source] FitError<f64>),
+}
 
 fn three_point_frame(points: &[Point3<f64>; 3]) -> Result<Isometry3<f64>, ResidualError> {
     let [a, b, c] = points;
-    frame_from_three_points(a, b, c).map_err(|_| ResidualError("collinear gauge points"))
+    frame_from_three_points(a, b, c).map_err(ResidualError::Frame)
 }
 
 /// Every residual of `input` (whose lists hold the program entries `kept`) against the
@@ -79,14 +95,14 @@ pub fn residuals(
         .map(|r| three_point_frame(r).map(|meas_t_r| cal.m_t_r * meas_t_r.inverse()))
         .collect::<Result<_, _>>()?;
     let to_m = |station: u8, p: &Point3<f64>| {
-        m_t_meas.get(usize::from(station)).map(|t| t * p).ok_or(ResidualError("unknown station"))
+        m_t_meas.get(usize::from(station)).map(|t| t * p).ok_or(ResidualError::UnknownStation(station))
     };
     for (m, &i) in input.table_points.iter().zip(&kept.table) {
         out.push(Residual { role: Role::Table(i), kind: Kind::Plane, value_mm: to_m(m.station, &m.point)?.z });
     }
     let axis: Vec<Point3<f64>> =
         input.x_axis_points.iter().map(|m| to_m(m.station, &m.point)).collect::<Result<_, _>>()?;
-    let (line, _) = fit_line(&axis).map_err(|_| ResidualError("X-axis line"))?;
+    let (line, _) = fit_line(&axis).map_err(ResidualError::XAxisLine)?;
     for (p, &i) in axis.iter().zip(&kept.x_axis) {
         let d = p - line.point;
         let off = d - line.direction.into_inner() * d.dot(&line.direction);
@@ -132,10 +148,10 @@ fn spindle_residuals(
     kept: &Kept,
     out: &mut Vec<Residual>,
 ) -> Result<(), ResidualError> {
-    let Some(c) = &input.spindle else { return Err(ResidualError("no spindle circle")) };
+    let Some(c) = &input.spindle else { return Err(ResidualError::NoSpindleCircle) };
     let meas_t_pr = three_point_frame(&c.platform_points)?;
     let in_pr: Vec<Point3<f64>> = c.gauge_points.iter().map(|p| meas_t_pr.inverse_transform_point(p)).collect();
-    let (circle, _) = fit_circle(&in_pr).map_err(|_| ResidualError("spindle circle"))?;
+    let (circle, _) = fit_circle(&in_pr).map_err(ResidualError::SpindleCircle)?;
     for (p, &i) in in_pr.iter().zip(&kept.spindle) {
         let d = p - circle.centre;
         let axial = d.dot(&circle.normal);
@@ -175,5 +191,44 @@ pub fn full(input: &DefaultCalibrationInput<f64>) -> Kept {
         sweeps: core::array::from_fn(|s| (0..input.sweeps[s].len()).collect()),
         spindle: (0..input.spindle.as_ref().map_or(0, |c| c.gauge_points.len())).collect(),
         home: (0..input.home.len()).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use hexcal_core::calibration::calibrate;
+
+    use super::*;
+    use crate::config::MachineConfig;
+    use crate::procedure::budget::NoErrors;
+    use crate::procedure::dataset::PerfectDataset;
+
+    #[test]
+    fn perfect_data_has_zero_residuals_and_a_broken_input_says_which_fit() {
+        let data = PerfectDataset::build(&MachineConfig::default()).unwrap();
+        let input = data.input(&mut NoErrors);
+        let cal = calibrate(&input).unwrap();
+        let list = residuals(&input, &full(&input), &cal).unwrap();
+        assert!(
+            list.iter().all(|r| r.value_mm.abs() < 1e-9),
+            "{:?}",
+            list.iter().map(|r| r.value_mm).fold(0.0, f64::max)
+        );
+        let mut no_spindle = input.clone();
+        no_spindle.spindle = None;
+        let e = residuals(&no_spindle, &full(&no_spindle), &cal).unwrap_err();
+        assert_eq!(
+            (e, e.to_string().as_str()),
+            (ResidualError::NoSpindleCircle, "recomputing the residuals: no spindle circle")
+        );
+        let mut collinear = input.clone();
+        collinear.stations[0][2] = collinear.stations[0][1];
+        let e = residuals(&collinear, &full(&collinear), &cal).unwrap_err();
+        assert!(matches!(e, ResidualError::Frame(_)), "{e}");
+        assert!(e.to_string().starts_with("recomputing the residuals: collinear gauge points: frame points"), "{e}");
+        let mut far = input;
+        far.table_points[0].station = 9;
+        let e = residuals(&far, &full(&far), &cal).unwrap_err();
+        assert_eq!(e.to_string(), "recomputing the residuals: unknown station 9");
     }
 }

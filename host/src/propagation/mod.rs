@@ -11,6 +11,7 @@ pub mod limits;
 pub mod linear;
 pub mod map;
 pub mod montecarlo;
+pub mod outcome;
 pub mod run;
 pub mod stats;
 pub mod summary;
