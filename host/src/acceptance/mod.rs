@@ -208,7 +208,13 @@ impl Acceptance {
         &self.correction
     }
 
-    /// Number of figures [`Acceptance::run`] returns.
+    /// The names of the figures [`Acceptance::run`] returns, in its order ([`figure_names`]).
+    #[must_use]
+    pub fn names(&self) -> Vec<String> {
+        figure_names(&self.config)
+    }
+
+    /// The number of figures [`Acceptance::run`] returns.
     #[must_use]
     pub fn figure_count(&self) -> usize {
         5 * self.config.ball_bar.len()

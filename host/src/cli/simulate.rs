@@ -20,7 +20,8 @@ use crate::procedure::physical::ProcedureError;
 use crate::propagation::columns::analyse_columns;
 use crate::propagation::failure::failures;
 use crate::propagation::linear::LinearError;
-use crate::propagation::montecarlo::{Job, TrialResult, analyse, run_adaptive, run_range};
+use crate::propagation::adaptive::run_adaptive;
+use crate::propagation::montecarlo::{Job, TrialResult, analyse, run_range};
 use crate::propagation::run::{Options, bar, shard_range, summarise_run};
 use crate::propagation::summary::RunSummary;
 
@@ -39,10 +40,20 @@ pub struct Args {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// GUM S1 §7.9 adaptive procedure (blocks of 10⁴ trials until two significant
-    /// digits of every u are stable) instead of a fixed number of trials.
+    /// GUM S1 §7.9 adaptive procedure (blocks of 10⁴ trials until --digits significant
+    /// digits of every u, mean and interval end, and of every acceptance figure's p95, are
+    /// stable) instead of a fixed number of trials.
     #[arg(long)]
     pub adaptive: bool,
+    /// Significant digits of u behind the numerical tolerance δ (GUM S1 §7.9.2): the §8
+    /// validation's δ and the adaptive procedure's stopping rule (1 to 4).
+    #[arg(long, default_value_t = crate::propagation::validation::DEFAULT_DIGITS,
+          value_parser = clap::value_parser!(u32).range(1..=4))]
+    pub digits: u32,
+    /// With --adaptive: run until the parameters' interval ends are stable to δ/5 as well, so
+    /// that the GUM S1 §8 validation can be assessed (up to 1,000 blocks, 10⁷ trials).
+    #[arg(long, requires = "adaptive")]
+    pub validate: bool,
     /// Output directory for summary.json, parameters.csv, correlation.csv, trials.bin.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -69,7 +80,7 @@ pub struct Args {
     #[arg(
         long,
         value_name = "DIR",
-        conflicts_with_all = ["machine", "trials", "seed", "adaptive", "out", "shard", "no_contributions", "no_acceptance", "export_dataset", "force", "method", "drift_um_per_h", "station_bias_ppm"]
+        conflicts_with_all = ["machine", "trials", "seed", "adaptive", "out", "shard", "no_contributions", "no_acceptance", "export_dataset", "force", "method", "drift_um_per_h", "station_bias_ppm", "digits", "validate"]
     )]
     pub resume: Option<PathBuf>,
     /// The calibration method of the trials: the paper's sequential method, the simultaneous
@@ -383,6 +394,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         trials: args.trials,
         seed: args.seed,
         adaptive: args.adaptive,
+        digits: args.digits,
+        validation: args.validate,
+        max_blocks: if args.validate { crate::propagation::run::VALIDATION_MAX_BLOCKS } else { Options::default().max_blocks },
         shard: args.shard,
         out: out.clone(),
         force: args.force,
@@ -475,7 +489,10 @@ pub fn print_summary(summary: &RunSummary) {
     let caps: Vec<String> = summary.cap_half_angle_deg.iter().map(|c| format!("{c:.1}°")).collect();
     println!("\nSweep caps (half-angle about the base joint): {}", caps.join(", "));
     if let Some(a) = &summary.adaptive {
-        println!("Adaptive: {} blocks of {} trials, converged: {}", a.blocks, a.block_size, a.converged);
+        println!(
+            "Adaptive: {} blocks of {} trials, converged: {} (worst 2·s/δ {:.3}, {}); stopping rule: {}",
+            a.blocks, a.block_size, a.converged, a.worst_ratio, a.worst, a.criterion
+        );
     }
     println!("\n{}", render_parameters(summary));
     println!("{}", render_residuals(summary));
@@ -544,6 +561,7 @@ fn run_record(opts: &Options) -> RunRecord {
         simultaneous: opts.simultaneous,
         drift_mm_per_s: opts.effects.drift_mm_per_s,
         station_scale: opts.effects.station_scale,
+        digits: opts.digits,
     }
 }
 
@@ -588,6 +606,7 @@ pub fn resume(dir: &std::path::Path, progress: bool) -> Result<Option<RunSummary
         acceptance: run.acceptance,
         linear: run.linear,
         simultaneous: run.simultaneous,
+        digits: run.digits,
         effects: crate::procedure::budget::Effects {
             drift_mm_per_s: run.drift_mm_per_s,
             station_scale: run.station_scale,
@@ -698,7 +717,7 @@ fn run_with(
         };
         let mut failed = Vec::new();
         let mut done = 0u64;
-        let (r, a) = run_adaptive(&job, 2, opts.max_blocks, keep, progress, |block| {
+        let (r, a) = run_adaptive(&job, opts.criterion(), opts.max_blocks, keep, progress, |block| {
             failed.extend(failures(block, done));
             done += block.len() as u64;
             writers.as_mut().map_or(Ok(()), |w| w.append(block))
@@ -762,6 +781,7 @@ fn run_with(
 mod tests {
     use super::*;
     use crate::output::merge::merge;
+    use crate::propagation::adaptive::Criterion;
 
     #[test]
     fn merged_shards_equal_one_run() {
@@ -898,7 +918,7 @@ mod tests {
         let mut seen = Vec::new();
         let (r, _) = run_adaptive(
             &job,
-            2,
+            Criterion { digits: 2, validation: false },
             2,
             true,
             |_| {},

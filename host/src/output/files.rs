@@ -142,13 +142,24 @@ where
 {
     write_json(&dir.join("summary.json"), summary)?;
     let mut head: Vec<String> = SUMMARY_COLUMNS.iter().map(|s| s.to_string()).collect();
-    head.extend(["true_value".into(), "linear_u".into(), "validated".into()]);
+    head.extend(
+        ["true_value", "linear_u", "validation", "delta", "d_low", "d_high", "monte_carlo_tolerance"].map(String::from),
+    );
     let mut records = vec![head];
     for r in &summary.parameters {
         let mut row = summary_csv_row(&r.name, &r.unit, &r.monte_carlo);
         row.push(format!("{}", r.true_value));
         row.push(r.linear_u.map_or(String::new(), |u| format!("{u:e}")));
-        row.push(r.validation.map_or(String::new(), |v| v.validated.to_string()));
+        match r.validation {
+            Some(v) => row.extend([
+                v.verdict.text().to_string(),
+                format!("{:e}", v.tolerance),
+                format!("{:e}", v.d_low),
+                format!("{:e}", v.d_high),
+                format!("{:e}", v.monte_carlo_tolerance),
+            ]),
+            None => row.extend(std::iter::repeat_n(String::new(), 5)),
+        }
         records.push(row);
     }
     write_csv(&dir.join("parameters.csv"), &records)?;

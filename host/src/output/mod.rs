@@ -22,4 +22,5 @@ pub mod plots;
 pub mod program;
 pub mod raw;
 pub mod report;
+pub mod rounding;
 pub mod rundir;

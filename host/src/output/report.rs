@@ -20,18 +20,21 @@ pub fn render_parameters(summary: &RunSummary) -> String {
     );
     let _ = writeln!(
         out,
-        "{:<13} {:>5} {:>8} {:>8} {:>19} {:>19} {:>8} {:>8} {:>6}",
-        "parameter", "unit", "mean", "u(MC)", "symmetric 95 %", "shortest 95 %", "max|e|", "u(lin)", "§8"
+        "{:<13} {:>5} {:>8} {:>8} {:>19} {:>19} {:>8} {:>8} {:>7} {:>7} {:>7}  {}",
+        "parameter", "unit", "mean", "u(MC)", "symmetric 95 %", "shortest 95 %", "max|e|", "u(lin)", "δ", "d_low", "d_high", "§8"
     );
     for r in &summary.parameters {
         let m = &r.monte_carlo;
         let (mean, unit) = scaled(m.mean, &r.unit);
         let f = |v: f64| scaled(v, &r.unit).0;
         let lin = r.linear_u.map_or("-".into(), |u| format!("{:.2}", f(u)));
-        let verdict = r.validation.map_or("-", |v| if v.validated { "ok" } else { "differ" });
+        let check = |g: fn(&crate::propagation::validation::Validation) -> f64| {
+            r.validation.map_or("-".into(), |v| format!("{:.2}", f(g(&v))))
+        };
+        let verdict = r.validation.map_or("-", |v| v.verdict.text());
         let _ = writeln!(
             out,
-            "{:<13} {:>5} {:>8.2} {:>8.2} [{:>7.2}, {:>7.2}] [{:>7.2}, {:>7.2}] {:>8.2} {:>8} {:>6}",
+            "{:<13} {:>5} {:>8.2} {:>8.2} [{:>7.2}, {:>7.2}] [{:>7.2}, {:>7.2}] {:>8.2} {:>8} {:>7} {:>7} {:>7}  {}",
             r.name,
             unit,
             mean,
@@ -42,10 +45,33 @@ pub fn render_parameters(summary: &RunSummary) -> String {
             f(m.shortest_high),
             f(m.max_abs),
             lin,
+            check(|v| v.tolerance),
+            check(|v| v.d_low),
+            check(|v| v.d_high),
             verdict
         );
     }
+    let _ = writeln!(out, "GUM S1 §8: {}", validation_counts(summary));
     out
+}
+
+/// The §8 validation in one line: how many parameters were validated, differ or could not be
+/// assessed, and the rule behind δ.
+#[must_use]
+pub fn validation_counts(summary: &RunSummary) -> String {
+    use crate::propagation::validation::{TOLERANCE_RATIO, Verdict};
+    let checks: Vec<_> = summary.parameters.iter().filter_map(|p| p.validation).collect();
+    let Some(first) = checks.first() else { return "not run (no linearised propagation)".into() };
+    let count = |v: Verdict| checks.iter().filter(|c| c.verdict == v).count();
+    format!(
+        "{} validated, {} differ, {} not assessed of {} parameters; δ from {} significant digits of the linearised u, \
+         assessed only where the Monte Carlo's numerical tolerance of the interval ends is within δ/{TOLERANCE_RATIO}",
+        count(Verdict::Validated),
+        count(Verdict::Differs),
+        count(Verdict::NotAssessed),
+        checks.len(),
+        first.digits
+    )
 }
 
 /// Groups of parameters for the contribution table: name and index range.

@@ -79,6 +79,14 @@ pub struct RunRecord {
     /// The systematic effects' station scale errors (absent before the option: none).
     #[serde(default)]
     pub station_scale: [f64; hexcal_core::calibration::MAX_STATIONS],
+    /// Significant digits of u behind the numerical tolerances (absent before the option:
+    /// the default).
+    #[serde(default = "default_digits")]
+    pub digits: u32,
+}
+
+fn default_digits() -> u32 {
+    crate::propagation::validation::DEFAULT_DIGITS
 }
 
 /// The run-state file's content.

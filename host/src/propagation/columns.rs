@@ -10,6 +10,7 @@ use hexcal_core::hexapod::PARAMETER_COUNT;
 use crate::propagation::failure::Failure;
 use crate::propagation::montecarlo::{Analysis, Outcome, RESIDUALS};
 use crate::propagation::stats::summarise;
+use crate::propagation::validation::end_uncertainties;
 
 /// The trials of a run, column by column; every column in trial-index order.
 pub trait Columns {
@@ -89,8 +90,11 @@ impl<E> Columns for [Result<Outcome, E>] {
 /// The first column that cannot be read.
 pub fn analyse_columns<C: Columns + ?Sized>(columns: &C, failures: Vec<Failure>) -> Result<Analysis, C::Error> {
     let mut parameters = Vec::with_capacity(PARAMETER_COUNT);
+    let mut parameter_ends = Vec::with_capacity(PARAMETER_COUNT);
     for k in 0..PARAMETER_COUNT {
-        parameters.push(summarise(&mut columns.parameter(k)?));
+        let mut column = columns.parameter(k)?;
+        parameter_ends.push(end_uncertainties(&column));
+        parameters.push(summarise(&mut column));
     }
     let count = columns.figure_count();
     let successes = columns.successes();
@@ -104,7 +108,7 @@ pub fn analyse_columns<C: Columns + ?Sized>(columns: &C, failures: Vec<Failure>)
     for k in 0..RESIDUALS {
         residuals.push(summarise(&mut columns.residual(k)?));
     }
-    Ok(Analysis { trials: columns.trials(), failures, parameters, figures, figures_not_run, residuals })
+    Ok(Analysis { trials: columns.trials(), failures, parameters, parameter_ends, figures, figures_not_run, residuals })
 }
 
 /// The correlation matrix of the 47 parameter errors over the successful trials (two passes:

@@ -3,6 +3,7 @@
 //! ([`linear`]), the runs of a propagation ([`run`]) and what they report ([`summary`]) and the
 //! throughput measurement ([`mod@bench`]).
 
+pub mod adaptive;
 pub mod bench;
 pub mod columns;
 pub mod failure;
@@ -12,3 +13,4 @@ pub mod montecarlo;
 pub mod run;
 pub mod stats;
 pub mod summary;
+pub mod validation;

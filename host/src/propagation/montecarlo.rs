@@ -18,7 +18,7 @@ use crate::acceptance::{Acceptance, Traces};
 use crate::procedure::budget::{ErrorModel, Sampler};
 use crate::procedure::dataset::PerfectDataset;
 use crate::propagation::failure::{Failure, TrialError, TrialFailure, failures};
-use crate::propagation::stats::{Summary, numerical_tolerance};
+use crate::propagation::stats::Summary;
 
 /// What one trial gives.
 #[derive(Clone, Debug, PartialEq)]
@@ -190,6 +190,10 @@ pub struct Analysis {
     pub failures: Vec<Failure>,
     /// Per parameter, over the successful trials.
     pub parameters: Vec<Summary>,
+    /// Per parameter, the numerical standard uncertainties of its symmetric interval's ends
+    /// (batch means, `propagation::validation`); `None` for a run too short to estimate them.
+    #[serde(default)]
+    pub parameter_ends: Vec<Option<[f64; 2]>>,
     /// Per acceptance figure, over the successful trials in which its test ran (empty when
     /// the tests are off).
     pub figures: Vec<Summary>,
@@ -208,92 +212,6 @@ pub fn analyse<E: TrialFailure>(results: &[Result<Outcome, E>], first_index: u64
         Ok(a) => a,
         Err(never) => match never {},
     }
-}
-
-/// Outcome of the adaptive procedure.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Adaptive {
-    /// Blocks run (h).
-    pub blocks: usize,
-    /// Trials per block (M).
-    pub block_size: usize,
-    /// Whether every tolerance was met before the block cap.
-    pub converged: bool,
-    /// The largest ratio 2·s / δ over all outputs and the four quantities at the end.
-    pub worst_ratio: f64,
-}
-
-/// The block size of GUM S1 §7.9.2 for coverage probability `p`: M = max(J, 10⁴) with J the
-/// smallest integer ≥ 100/(1 − p).
-#[must_use]
-pub fn adaptive_block_size(p: f64) -> usize {
-    let j = (100.0 / (1.0 - p) - 1e-9).ceil() as usize;
-    j.max(10_000)
-}
-
-/// The largest 2·s_z/δ over outputs and the four quantities (mean, u, interval ends), where
-/// s_z is the standard deviation of the block estimates over √h (GUM S1 §7.9.4).
-#[must_use]
-pub fn adaptive_ratio(blocks: &[Vec<Summary>], n_dig: u32) -> f64 {
-    let h = blocks.len() as f64;
-    let mut worst: f64 = 0.0;
-    for k in 0..PARAMETER_COUNT {
-        let get = |f: &dyn Fn(&Summary) -> f64| -> f64 {
-            let v: Vec<f64> = blocks.iter().map(|b| f(&b[k])).collect();
-            crate::propagation::stats::mean_std(&v).1 / h.sqrt()
-        };
-        let u_all = blocks.iter().map(|b| b[k].std).sum::<f64>() / h;
-        let delta = numerical_tolerance(u_all, n_dig);
-        let s = [get(&|s| s.mean), get(&|s| s.std), get(&|s| s.symmetric_low), get(&|s| s.symmetric_high)];
-        for sz in s {
-            let ratio = if delta > 0.0 { 2.0 * sz / delta } else { 0.0 };
-            worst = worst.max(ratio);
-        }
-    }
-    worst
-}
-
-/// The adaptive Monte Carlo procedure (GUM S1 §7.9): blocks of M trials until twice the
-/// numerical standard uncertainty of every mean, standard uncertainty and interval end is
-/// within the tolerance δ for `n_dig` significant digits, or `max_blocks` is reached. With
-/// `keep`, all h·M trials are returned, in index order (else none: a run with an output
-/// directory reads them back from its files); `on_block` sees each block as it completes (to
-/// stream it to disk).
-///
-/// # Errors
-/// The first error `on_block` returns.
-pub fn run_adaptive<E>(
-    job: &Job<'_>,
-    n_dig: u32,
-    max_blocks: usize,
-    keep: bool,
-    mut progress: impl FnMut(u64),
-    mut on_block: impl FnMut(&[TrialResult]) -> Result<(), E>,
-) -> Result<(Vec<TrialResult>, Adaptive), E> {
-    let m = adaptive_block_size(crate::propagation::stats::COVERAGE) as u64;
-    let mut all = Vec::new();
-    let mut blocks = Vec::new();
-    let mut worst = f64::INFINITY;
-    let mut converged = false;
-    let mut start = 0;
-    while blocks.len() < max_blocks {
-        let block = run_range(job, start..start + m, |d| progress(start + d));
-        on_block(&block)?;
-        blocks.push(analyse(&block, start).parameters);
-        start += m;
-        if keep {
-            all.extend(block);
-        }
-        if blocks.len() >= 2 {
-            worst = adaptive_ratio(&blocks, n_dig);
-            if worst <= 1.0 {
-                converged = true;
-                break;
-            }
-        }
-    }
-    let info = Adaptive { blocks: blocks.len(), block_size: m as usize, converged, worst_ratio: worst };
-    Ok((all, info))
 }
 
 #[cfg(test)]
@@ -331,33 +249,5 @@ mod tests {
         let whole = run_range(&job, 0..100, |_| {});
         let tail = run_range(&job, 60..100, |_| {});
         assert_eq!(&whole[60..], &tail[..]);
-    }
-
-    #[test]
-    fn adaptive_runs_whole_blocks_and_reports_its_ratio() {
-        let config = MachineConfig::default();
-        let data = PerfectDataset::build(&config).unwrap();
-        let model = ErrorModel::new(&config.budget, Sources::All);
-        let job = Job { data: &data, model: &model, acceptance: None, simultaneous: None, seed: 3 };
-        let (results, info) = run_adaptive(&job, 1, 2, true, |_| {}, |_| Ok::<(), ()>(())).unwrap();
-        assert_eq!(info.block_size, 10_000);
-        assert_eq!(results.len(), info.blocks * 10_000);
-        assert!(info.worst_ratio.is_finite() && info.worst_ratio > 0.0);
-        // With one significant digit two blocks of 10⁴ already meet the tolerance on this
-        // machine, or the cap of two stopped it: either way the verdict matches the ratio.
-        assert_eq!(info.converged, info.worst_ratio <= 1.0);
-    }
-
-    #[test]
-    fn adaptive_ratio_of_identical_blocks_is_zero() {
-        let s = crate::propagation::stats::summarise(&mut (0..1000).map(f64::from).collect::<Vec<_>>());
-        let block = vec![s; PARAMETER_COUNT];
-        assert_eq!(adaptive_ratio(&[block.clone(), block], 2), 0.0);
-    }
-
-    #[test]
-    fn adaptive_block_size_is_ten_thousand_at_95_percent() {
-        assert_eq!(adaptive_block_size(0.95), 10_000);
-        assert_eq!(adaptive_block_size(0.999), 100_000);
     }
 }

@@ -35,6 +35,9 @@ pub struct Options {
     pub adaptive: bool,
     /// Block cap of the adaptive procedure.
     pub max_blocks: usize,
+    /// The adaptive procedure stabilises the parameters' interval ends to δ/5, as the GUM S1
+    /// §8 validation needs ([`crate::propagation::adaptive::Criterion`]).
+    pub validation: bool,
     /// Run only shard k of n (0-based k).
     pub shard: Option<(u64, u64)>,
     /// Output directory.
@@ -57,7 +60,22 @@ pub struct Options {
     pub simultaneous: bool,
     /// Systematic effects on the calibration measurement (the methods comparison).
     pub effects: crate::procedure::budget::Effects,
+    /// Significant digits of u behind the numerical tolerances: the §8 validation's δ and
+    /// the adaptive procedure's stopping rule (GUM S1 §7.9.2).
+    pub digits: u32,
 }
+
+impl Options {
+    /// What the adaptive procedure must stabilise.
+    #[must_use]
+    pub fn criterion(&self) -> crate::propagation::adaptive::Criterion {
+        crate::propagation::adaptive::Criterion { digits: self.digits, validation: self.validation }
+    }
+}
+
+/// Block cap of the adaptive procedure when it runs for the §8 validation: 10⁷ trials, the
+/// reach of one run.
+pub const VALIDATION_MAX_BLOCKS: usize = 1000;
 
 impl Default for Options {
     fn default() -> Self {
@@ -66,6 +84,7 @@ impl Default for Options {
             seed: 1,
             adaptive: false,
             max_blocks: 100,
+            validation: false,
             shard: None,
             out: None,
             force: false,
@@ -76,6 +95,7 @@ impl Default for Options {
             plots_dir: None,
             simultaneous: false,
             effects: crate::procedure::budget::Effects::default(),
+            digits: crate::propagation::validation::DEFAULT_DIGITS,
         }
     }
 }
@@ -250,7 +270,7 @@ pub fn summarise_run(
         cap_half_angle_deg: job.data.procedure.cap_half_angle_deg,
         adaptive: None,
         linear_inputs: linear.as_ref().map(|l| l.inputs),
-        parameters: rows(analysis, &job.data.procedure.truth.hexapod.to_parameters(), linear.as_ref()),
+        parameters: rows(analysis, &job.data.procedure.truth.hexapod.to_parameters(), linear.as_ref(), opts.digits),
         fit_residuals: crate::propagation::montecarlo::RESIDUAL_NAMES
             .iter()
             .map(|n| n.to_string())

@@ -118,31 +118,6 @@ pub fn numerical_tolerance(u: f64, n_dig: u32) -> f64 {
     0.5 * 10f64.powi(l)
 }
 
-/// The GUM S1 §8 validation of the linear (GUM framework) result y ± U against the Monte
-/// Carlo interval [low, high], with tolerance δ: d_low = |y − U − low|, d_high = |y + U − high|.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Validation {
-    /// |y − U − y_low|.
-    pub d_low: f64,
-    /// |y + U − y_high|.
-    pub d_high: f64,
-    /// The numerical tolerance δ used.
-    pub tolerance: f64,
-    /// Both ≤ δ.
-    pub validated: bool,
-}
-
-/// Validates `y ± u·k95` (k95 = 1.96, the normal coverage factor) against `summary`'s
-/// probabilistically symmetric interval with δ from u with `n_dig` digits.
-#[must_use]
-pub fn validate_linear(y: f64, u: f64, summary: &Summary, n_dig: u32) -> Validation {
-    let big_u = 1.959_963_984_540_054 * u;
-    let d_low = (y - big_u - summary.symmetric_low).abs();
-    let d_high = (y + big_u - summary.symmetric_high).abs();
-    let tolerance = numerical_tolerance(u, n_dig);
-    Validation { d_low, d_high, tolerance, validated: d_low <= tolerance && d_high <= tolerance }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,20 +154,5 @@ mod tests {
         // u = 0.0123 mm with two digits: c = 12, l = −3, δ = 0.0005.
         assert!((numerical_tolerance(0.0123, 2) - 0.0005).abs() < 1e-15);
         assert!((numerical_tolerance(0.0123, 1) - 0.005).abs() < 1e-15);
-    }
-
-    #[test]
-    fn linear_validation_of_a_normal_sample() {
-        use rand_distr::{Distribution, StandardNormal};
-        let mut rng = rand_pcg::Pcg64::new(3, 5);
-        let mut v: Vec<f64> = (0..200_000)
-            .map(|_| {
-                let z: f64 = StandardNormal.sample(&mut rng);
-                z
-            })
-            .collect();
-        let s = summarise(&mut v);
-        assert!(validate_linear(0.0, 1.0, &s, 1).validated);
-        assert!(!validate_linear(0.0, 0.5, &s, 1).validated);
     }
 }

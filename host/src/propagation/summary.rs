@@ -10,11 +10,10 @@ use serde::{Deserialize, Serialize};
 use crate::machine::params;
 use crate::propagation::failure::Failure;
 use crate::propagation::linear::Linear;
-use crate::propagation::montecarlo::{Adaptive, Analysis};
-use crate::propagation::stats::{Summary, Validation, validate_linear};
-
-/// Significant digits of u(y) that set the numerical tolerance of the §8 validation.
-pub const VALIDATION_DIGITS: u32 = 1;
+use crate::propagation::adaptive::Adaptive;
+use crate::propagation::montecarlo::Analysis;
+use crate::propagation::stats::Summary;
+use crate::propagation::validation::{Validation, validate};
 
 /// One parameter's line.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -123,9 +122,15 @@ pub struct RunSummary {
     pub map: Option<crate::propagation::map::MapReport>,
 }
 
-/// Assembles the per-parameter rows.
+/// Assembles the per-parameter rows, the §8 validation's δ from `digits` significant digits
+/// of each linearised u.
 #[must_use]
-pub fn rows(analysis: &Analysis, truth: &[f64; PARAMETER_COUNT], linear: Option<&Linear>) -> Vec<ParameterRow> {
+pub fn rows(
+    analysis: &Analysis,
+    truth: &[f64; PARAMETER_COUNT],
+    linear: Option<&Linear>,
+    digits: u32,
+) -> Vec<ParameterRow> {
     (0..PARAMETER_COUNT)
         .map(|k| {
             let mc = analysis.parameters[k];
@@ -136,7 +141,7 @@ pub fn rows(analysis: &Analysis, truth: &[f64; PARAMETER_COUNT], linear: Option<
                 true_value: truth[k],
                 monte_carlo: mc,
                 linear_u,
-                validation: linear_u.map(|u| validate_linear(0.0, u, &mc, VALIDATION_DIGITS)),
+                validation: linear_u.map(|u| validate(0.0, u, &mc, analysis.parameter_ends.get(k).copied().flatten(), digits)),
             }
         })
         .collect()

@@ -144,11 +144,10 @@ pub fn method(summary: &RunSummary) -> String {
         body += &format!("<li>{}</li>\n", escape(step));
     }
     body += "</ol>\n";
-    let validated = summary.parameters.iter().filter(|p| p.validation.is_some_and(|v| v.validated)).count();
-    let checked = summary.parameters.iter().filter(|p| p.validation.is_some()).count();
+    let validation = crate::output::report::validation_counts(summary);
     let adaptive = summary.adaptive.as_ref().map_or(
         "a fixed number of trials (the adaptive procedure of GUM S1 §7.9 was not used: hexcal simulate --adaptive runs it)".to_string(),
-        |a| format!("the adaptive procedure of GUM S1 §7.9: {} blocks of {} trials, converged: {}, worst ratio 2·s/δ {:.3}", a.blocks, a.block_size, a.converged, a.worst_ratio),
+        |a| format!("the adaptive procedure of GUM S1 §7.9: {} blocks of {} trials, converged: {}, worst ratio 2·s/δ {:.3} ({}); stopping rule: {}", a.blocks, a.block_size, a.converged, a.worst_ratio, a.worst, a.criterion),
     );
     let rows = vec![
         vec![text("trials (M)"), number(Source::Summary, "/trials", summary.trials as f64, 1.0, 0)],
@@ -160,8 +159,8 @@ pub fn method(summary: &RunSummary) -> String {
         ],
         vec![text("trial count"), text(&adaptive)],
         vec![
-            text("GUM S1 §8: linearised propagation validated"),
-            text(&format!("{validated} of {checked} parameters")),
+            text("GUM S1 §8: the linearised propagation against the Monte Carlo"),
+            text(&validation),
         ],
     ];
     body += &table("The Monte Carlo run", &["", ""], &rows);

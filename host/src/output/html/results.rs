@@ -35,12 +35,19 @@ pub fn parameters(s: &RunSummary) -> String {
                 r.linear_u.map_or(text("—"), |u| {
                     number(Source::Summary, &format!("/parameters/{k}/linear_u"), u, scale, 2)
                 }),
-                text(r.validation.map_or("—", |v| if v.validated { "validated" } else { "differs" })),
+                r.validation.map_or(text("—"), |v| {
+                    number(Source::Summary, &format!("/parameters/{k}/validation/tolerance"), v.tolerance, scale, 2)
+                }),
+                r.validation.map_or(text("—"), |v| {
+                    let worst = if v.d_low >= v.d_high { "d_low" } else { "d_high" };
+                    number(Source::Summary, &format!("/parameters/{k}/validation/{worst}"), v.d_low.max(v.d_high), scale, 2)
+                }),
+                text(r.validation.map_or("—", |v| v.verdict.text())),
             ]
         })
         .collect();
     let body = para(&format!(
-        "Errors of the recovered parameters (recovered − true) over {} trials: the mean, the standard uncertainty u, the probabilistically symmetric and the shortest 95 % coverage intervals (GUM S1 §7.7), the linearised propagation's u and its §8 validation. True values in mm (the axis direction cosines dimensionless); base joints in M, platform joints in S, nose and axis in PR.",
+        "Errors of the recovered parameters (recovered − true) over {} trials: the mean, the standard uncertainty u, the probabilistically symmetric and the shortest 95 % coverage intervals (GUM S1 §7.7), the linearised propagation's u and its §8 validation: δ from the stated significant digits of that u, the larger of the differences between the two methods' interval ends, and the verdict, which is \"not assessed\" when the Monte Carlo's own numerical tolerance of the interval ends exceeds δ/5 (GUM S1 §8.2). True values in mm (the axis direction cosines dimensionless); base joints in M, platform joints in S, nose and axis in PR.",
         s.trials
     )) + &table(
         "Parameter errors",
@@ -55,6 +62,8 @@ pub fn parameters(s: &RunSummary) -> String {
             "shortest 95 % low",
             "high",
             "u (linear)",
+            "δ",
+            "max(d_low, d_high)",
             "GUM S1 §8",
         ],
         &rows,
