@@ -129,6 +129,13 @@ pub fn figure_unit(name: &str) -> &'static str {
     if name.ends_with("_rad") { "rad" } else { "mm" }
 }
 
+/// Whether figure `name` takes either sign (a mean deviation or a mean orientation error), so
+/// that its distribution is stated by an interval rather than a p95.
+#[must_use]
+pub fn figure_is_signed(name: &str) -> bool {
+    name.ends_with(".mean_radial_deviation") || name.contains(".mean_error_") || name.contains(".AP_")
+}
+
 /// "XY", "YZ" or "ZX".
 #[must_use]
 pub fn plane_name(p: CirclePlane) -> &'static str {

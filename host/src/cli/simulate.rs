@@ -17,10 +17,10 @@ use crate::output::rundir::{self, RunRecord, RunState};
 use crate::procedure::budget::{ErrorModel, Sources, render};
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
+use crate::propagation::adaptive::run_adaptive;
 use crate::propagation::columns::analyse_columns;
 use crate::propagation::failure::failures;
 use crate::propagation::linear::LinearError;
-use crate::propagation::adaptive::run_adaptive;
 use crate::propagation::montecarlo::{Job, TrialResult, analyse, run_range};
 use crate::propagation::run::{Options, bar, shard_range, summarise_run};
 use crate::propagation::summary::RunSummary;
@@ -185,9 +185,8 @@ pub const MAX_THREADS: usize = 256;
 /// often, so the survivors' statistics are biased low, and beyond 1 % that bias is not
 /// negligible against the numerical tolerance of two significant digits.
 pub const MAX_FAILURE_SHARE: f64 = 0.01;
-/// Fewest trials whose 95 % coverage interval ends are meaningful: GUM S1 §7.2.2 asks for
-/// M ≥ 100/(1 − p) = 2,000 at p = 95 %. Fewer give a warning.
-pub const MIN_INTERVAL_TRIALS: u64 = 2_000;
+/// [`crate::propagation::stats::MIN_INTERVAL_TRIALS`] as a trial count.
+pub const MIN_INTERVAL_TRIALS: u64 = crate::propagation::stats::MIN_INTERVAL_TRIALS as u64;
 
 /// Refuses options that are out of range or that do nothing in their combination.
 ///
@@ -396,7 +395,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
         adaptive: args.adaptive,
         digits: args.digits,
         validation: args.validate,
-        max_blocks: if args.validate { crate::propagation::run::VALIDATION_MAX_BLOCKS } else { Options::default().max_blocks },
+        max_blocks: if args.validate {
+            crate::propagation::run::VALIDATION_MAX_BLOCKS
+        } else {
+            Options::default().max_blocks
+        },
         shard: args.shard,
         out: out.clone(),
         force: args.force,
@@ -494,7 +497,8 @@ pub fn print_summary(summary: &RunSummary) {
             a.blocks, a.block_size, a.converged, a.worst_ratio, a.worst, a.criterion
         );
     }
-    println!("\n{}", render_parameters(summary));
+    println!("\n{}", crate::output::headline::render_headline(summary));
+    println!("{}", render_parameters(summary));
     println!("{}", render_residuals(summary));
     if let Some(c) = &summary.contributions {
         println!("{}", render_contributions(c));

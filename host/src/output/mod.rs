@@ -11,6 +11,7 @@ pub mod columns;
 pub mod error;
 pub mod export;
 pub mod files;
+pub mod headline;
 pub mod heatmap;
 pub mod html;
 pub mod linuxcnc;

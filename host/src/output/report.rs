@@ -8,51 +8,72 @@ fn scaled(v: f64, unit: &str) -> (f64, &'static str) {
     if unit == "rad" { (v * 1e6, "µrad") } else { (v * 1e3, "µm") }
 }
 
-/// The parameter table, errors in µm (µrad for the axis).
+/// The parameter table, errors in µm (µrad for the axis), rounded as GUM 7.2.6 asks: u(MC)
+/// to two significant digits and every value of the row to its decimal place; the §8
+/// quantities to one decimal beyond δ's digit. The files keep full precision.
 #[must_use]
 pub fn render_parameters(summary: &RunSummary) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "Parameter errors (recovered − true) over {} trials, {} failed; 95 % coverage intervals (GUM S1 §7.7)",
+        "Parameter errors (recovered − true) over {} trials, {} failed: mean, standard uncertainty u(MC), the probabilistically symmetric and the shortest 95 % coverage intervals (GUM S1 §7.7), the largest error, and the linearised u(lin) with its §8 validation",
         summary.trials,
         summary.failures.len()
     );
     let _ = writeln!(
         out,
-        "{:<13} {:>5} {:>8} {:>8} {:>19} {:>19} {:>8} {:>8} {:>7} {:>7} {:>7}  {}",
-        "parameter", "unit", "mean", "u(MC)", "symmetric 95 %", "shortest 95 %", "max|e|", "u(lin)", "δ", "d_low", "d_high", "§8"
+        "{:<13} {:>5} {:>7} {:>6} {:>17} {:>17} {:>7} {:>6} {:>6} {:>6} {:>6}  {}",
+        "parameter",
+        "unit",
+        "mean",
+        "u(MC)",
+        "symmetric 95 %",
+        "shortest 95 %",
+        "max|e|",
+        "u(lin)",
+        "δ",
+        "d_low",
+        "d_high",
+        "§8"
     );
     for r in &summary.parameters {
-        let m = &r.monte_carlo;
-        let (mean, unit) = scaled(m.mean, &r.unit);
-        let f = |v: f64| scaled(v, &r.unit).0;
-        let lin = r.linear_u.map_or("-".into(), |u| format!("{:.2}", f(u)));
-        let check = |g: fn(&crate::propagation::validation::Validation) -> f64| {
-            r.validation.map_or("-".into(), |v| format!("{:.2}", f(g(&v))))
-        };
-        let verdict = r.validation.map_or("-", |v| v.verdict.text());
-        let _ = writeln!(
-            out,
-            "{:<13} {:>5} {:>8.2} {:>8.2} [{:>7.2}, {:>7.2}] [{:>7.2}, {:>7.2}] {:>8.2} {:>8} {:>7} {:>7} {:>7}  {}",
-            r.name,
-            unit,
-            mean,
-            f(m.std),
-            f(m.symmetric_low),
-            f(m.symmetric_high),
-            f(m.shortest_low),
-            f(m.shortest_high),
-            f(m.max_abs),
-            lin,
-            check(|v| v.tolerance),
-            check(|v| v.d_low),
-            check(|v| v.d_high),
-            verdict
-        );
+        let _ = writeln!(out, "{}", parameter_line(r));
     }
     let _ = writeln!(out, "GUM S1 §8: {}", validation_counts(summary));
     out
+}
+
+/// One row of [`render_parameters`].
+fn parameter_line(r: &crate::propagation::summary::ParameterRow) -> String {
+    use crate::output::rounding::{U_DIGITS, decimals, fixed, interval, stated};
+    let m = &r.monte_carlo;
+    let (mean, unit) = scaled(m.mean, &r.unit);
+    let f = |v: f64| scaled(v, &r.unit).0;
+    let s = stated(mean, f(m.std), 2);
+    let d = s.decimals;
+    let lin = r.linear_u.map_or("-".into(), |u| {
+        let u = f(u);
+        fixed(u, decimals(u, U_DIGITS).unwrap_or(2))
+    });
+    let (delta, d_low, d_high) = r.validation.map_or(("-".into(), "-".into(), "-".into()), |v| {
+        let k = decimals(f(v.tolerance), 1).map_or(2, |k| k + 1);
+        (fixed(f(v.tolerance), k), fixed(f(v.d_low), k), fixed(f(v.d_high), k))
+    });
+    format!(
+        "{:<13} {:>5} {:>7} {:>6} {:>17} {:>17} {:>7} {:>6} {:>6} {:>6} {:>6}  {}",
+        r.name,
+        unit,
+        s.value,
+        s.u,
+        interval(f(m.symmetric_low), f(m.symmetric_high), d),
+        interval(f(m.shortest_low), f(m.shortest_high), d),
+        fixed(f(m.max_abs), d),
+        lin,
+        delta,
+        d_low,
+        d_high,
+        r.validation.map_or("-", |v| v.verdict.text())
+    )
 }
 
 /// The §8 validation in one line: how many parameters were validated, differ or could not be
@@ -121,14 +142,17 @@ pub fn render_contributions(c: &Contributions) -> String {
     out
 }
 
-/// The acceptance figures (without the per-target errors): calibrated mean, u and 95th
-/// percentile beside the nominal model's, in µm, and the instrument's and machine's shares.
+/// The acceptance figures (without the per-target errors): the predicted distribution of each
+/// figure across simulated calibrations — its mean, standard deviation and p95 (for a signed
+/// figure the symmetric 95 % interval instead) — beside the nominal model's, in µm (µrad for
+/// `_rad`), each rounded to two significant digits of its standard deviation, and the
+/// instrument's and the machine's shares of that spread.
 #[must_use]
 pub fn render_acceptance(a: &AcceptanceReport, contributions: Option<&Contributions>) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "Acceptance tests (ISO 230-4 circular, ISO 230-2 linear, ISO 9283 pose), µm (µrad for _rad): {} calibrated trials, {} with the nominal model ({} failed)",
+        "Acceptance tests (ISO 230-4 circular, ISO 230-2 linear, ISO 9283 pose), µm (µrad for _rad): the predicted distribution of each figure across calibrations ({} calibrated trials; {} with the nominal model, {} of them failed). sd is the figure's spread between calibrations, not the uncertainty of a measurement of it; a signed figure shows its symmetric 95 % interval in place of p95. instr % and mach %: shares of the spread's variance in the instrument-only and machine-only runs",
         a.calibrated.first().map_or(0, |s| s.trials),
         a.nominal_trials,
         a.nominal_failures
@@ -143,38 +167,45 @@ pub fn render_acceptance(a: &AcceptanceReport, contributions: Option<&Contributi
     }
     let _ = writeln!(
         out,
-        "{:<32} {:>9} {:>9} {:>9}   {:>9} {:>9} {:>9}   {:>8} {:>8}",
-        "figure", "cal mean", "cal u", "cal p95", "nom mean", "nom u", "nom p95", "instr %", "mach %"
+        "{:<32} {:>8} {:>7} {:>18}   {:>8} {:>7} {:>18}   {:>7} {:>7}",
+        "figure", "cal mean", "cal sd", "cal p95 / 95 %", "nom mean", "nom sd", "nom p95 / 95 %", "instr %", "mach %"
     );
     for (k, name) in a.names.iter().enumerate() {
         if name.contains("mean_error_") {
             continue;
         }
         let (Some(c), Some(n)) = (a.calibrated.get(k), a.nominal.get(k)) else { continue };
-        let shares = contributions.and_then(|c| {
-            let inst = c.figures_u.first()?.get(k)?.powi(2);
-            let mach = c.figures_u.get(1)?.get(k)?.powi(2);
-            let total = inst + mach;
-            (total > 0.0).then(|| (100.0 * inst / total, 100.0 * mach / total))
-        });
-        let (si, sm) =
-            shares.map_or(("-".to_string(), "-".to_string()), |(i, m)| (format!("{i:.0}"), format!("{m:.0}")));
-        let k = if crate::acceptance::figure_unit(name) == "rad" { 1e6 } else { 1e3 };
-        let _ = writeln!(
-            out,
-            "{:<32} {:>9.2} {:>9.2} {:>9.2}   {:>9.2} {:>9.2} {:>9.2}   {:>8} {:>8}",
-            name,
-            c.mean * k,
-            c.std * k,
-            c.p95 * k,
-            n.mean * k,
-            n.std * k,
-            n.p95 * k,
-            si,
-            sm
-        );
+        let (si, sm) = shares(contributions, k)
+            .map_or(("-".to_string(), "-".to_string()), |(i, m)| (format!("{i:.0}"), format!("{m:.0}")));
+        let scale = if crate::acceptance::figure_unit(name) == "rad" { 1e6 } else { 1e3 };
+        let signed = crate::acceptance::figure_is_signed(name);
+        let (cm, cs, cp) = distribution(c, scale, signed);
+        let (nm, ns, np) = distribution(n, scale, signed);
+        let _ = writeln!(out, "{name:<32} {cm:>8} {cs:>7} {cp:>18}   {nm:>8} {ns:>7} {np:>18}   {si:>7} {sm:>7}");
     }
     out
+}
+
+/// The instrument-only and machine-only runs' shares (%) of figure `k`'s variance.
+fn shares(contributions: Option<&Contributions>, k: usize) -> Option<(f64, f64)> {
+    let c = contributions?;
+    let inst = c.figures_u.first()?.get(k)?.powi(2);
+    let mach = c.figures_u.get(1)?.get(k)?.powi(2);
+    let total = inst + mach;
+    (total > 0.0).then(|| (100.0 * inst / total, 100.0 * mach / total))
+}
+
+/// Mean, standard deviation and p95 (or, `signed`, the symmetric 95 % interval) of a figure's
+/// distribution, scaled by `scale` and rounded to two significant digits of the deviation.
+fn distribution(s: &crate::propagation::stats::Summary, scale: f64, signed: bool) -> (String, String, String) {
+    use crate::output::rounding::{fixed, interval, stated};
+    let st = stated(s.mean * scale, s.std * scale, 2);
+    let tail = if signed {
+        interval(s.symmetric_low * scale, s.symmetric_high * scale, st.decimals)
+    } else {
+        fixed(s.p95 * scale, st.decimals)
+    };
+    (st.value, st.u, tail)
 }
 
 /// The spread of the fit residuals over the trials, µm.

@@ -5,6 +5,10 @@ use serde::{Deserialize, Serialize};
 /// Coverage probability of every interval hexcal reports.
 pub const COVERAGE: f64 = 0.95;
 
+/// Fewest trials whose 95 % coverage interval ends are meaningful: GUM S1 §7.2.2 asks for
+/// M ≥ 100/(1 − p) = 2,000 at p = 95 %. Fewer give a warning.
+pub const MIN_INTERVAL_TRIALS: usize = 2_000;
+
 /// Summary of one output quantity over M trials.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {

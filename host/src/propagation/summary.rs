@@ -8,9 +8,9 @@ use hexcal_core::hexapod::PARAMETER_COUNT;
 use serde::{Deserialize, Serialize};
 
 use crate::machine::params;
+use crate::propagation::adaptive::Adaptive;
 use crate::propagation::failure::Failure;
 use crate::propagation::linear::Linear;
-use crate::propagation::adaptive::Adaptive;
 use crate::propagation::montecarlo::Analysis;
 use crate::propagation::stats::Summary;
 use crate::propagation::validation::{Validation, validate};
@@ -141,7 +141,8 @@ pub fn rows(
                 true_value: truth[k],
                 monte_carlo: mc,
                 linear_u,
-                validation: linear_u.map(|u| validate(0.0, u, &mc, analysis.parameter_ends.get(k).copied().flatten(), digits)),
+                validation: linear_u
+                    .map(|u| validate(0.0, u, &mc, analysis.parameter_ends.get(k).copied().flatten(), digits)),
             }
         })
         .collect()

@@ -158,10 +158,7 @@ pub fn method(summary: &RunSummary) -> String {
             number(Source::Summary, "/coverage_probability", summary.coverage_probability, 1.0, 2),
         ],
         vec![text("trial count"), text(&adaptive)],
-        vec![
-            text("GUM S1 §8: the linearised propagation against the Monte Carlo"),
-            text(&validation),
-        ],
+        vec![text("GUM S1 §8: the linearised propagation against the Monte Carlo"), text(&validation)],
     ];
     body += &table("The Monte Carlo run", &["", ""], &rows);
     section("method", "3. The method", &body)

@@ -40,7 +40,13 @@ pub fn parameters(s: &RunSummary) -> String {
                 }),
                 r.validation.map_or(text("—"), |v| {
                     let worst = if v.d_low >= v.d_high { "d_low" } else { "d_high" };
-                    number(Source::Summary, &format!("/parameters/{k}/validation/{worst}"), v.d_low.max(v.d_high), scale, 2)
+                    number(
+                        Source::Summary,
+                        &format!("/parameters/{k}/validation/{worst}"),
+                        v.d_low.max(v.d_high),
+                        scale,
+                        2,
+                    )
                 }),
                 text(r.validation.map_or("—", |v| v.verdict.text())),
             ]
