@@ -9,6 +9,7 @@ use hexcal_core::calibration::{Calibration, CalibrationError, calibrate};
 use crate::cli::simulate::{SimulateError, check_failures, print_summary, simulate, start_threads};
 use crate::cli::{CliError, load};
 use crate::config::MachineConfig;
+use crate::config::certificate::Certificate;
 use crate::judge::machine::{calibrated_config, gauge_points_pr, kinematics, measured_config};
 use crate::judge::residuals::{ResidualError, residuals};
 use crate::judge::{DEFAULT_JUDGE_TRIALS, Judgement, expected, judge};
@@ -72,6 +73,10 @@ pub struct Args {
     /// The report.
     #[command(flatten)]
     pub report: crate::cli::report::ReportArgs,
+    /// The calibration certificate's fields (ISO/IEC 17025 §7.8; docs/CERTIFICATE.md): the
+    /// report (--report or --pdf) then opens with the certificate page.
+    #[arg(long, value_name = "FILE.toml")]
+    pub certificate: Option<PathBuf>,
 }
 
 /// Why a calibration could not be made.
@@ -107,6 +112,9 @@ pub enum CalibrateError {
     /// The calibrated machine's parameter block cannot be built.
     #[error("parameter block of the calibrated machine: {0}")]
     Block(crate::output::block::BlockExportError),
+    /// The certificate file is unusable.
+    #[error(transparent)]
+    Certificate(#[from] crate::config::certificate::CertificateError),
     /// The Monte Carlo around the measured machine failed.
     #[error("Monte Carlo around the measured machine: {0}")]
     MonteCarlo(Box<SimulateError>),
@@ -158,32 +166,6 @@ fn parameter_rows(cal: &Calibration<f64>, nominal: &Machine) -> Vec<ParameterRes
             high95: None,
         })
         .collect()
-}
-
-/// The terminal table of the parameters.
-fn render_parameters(rows: &[ParameterResult]) -> String {
-    let mut out = String::from(
-        "parameter      unit       calibrated     deviation µm    u µm   95 % interval of the true value\n",
-    );
-    for r in rows {
-        let scale = if r.unit == "rad" { 1e6 } else { 1e3 };
-        let u = r.u.map_or("-".to_owned(), |u| format!("{:.2}", u * scale));
-        let interval = match (r.low95, r.high95) {
-            (Some(a), Some(b)) => format!("[{a:.6}, {b:.6}]"),
-            _ => "-".into(),
-        };
-        let unit = if r.unit == "rad" { "rad (µrad)" } else { "mm (µm)" };
-        let _ = writeln!(
-            out,
-            "{:<14} {:<10} {:>13.6} {:>12.2} {:>8} {interval}",
-            r.name,
-            unit,
-            r.calibrated,
-            r.deviation * scale,
-            u
-        );
-    }
-    out
 }
 
 /// The terminal table of the judgement.
@@ -287,6 +269,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if let Some(t) = args.threads {
         start_threads(t).map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?;
     }
+    if args.certificate.is_some() && !args.report.wanted() {
+        return Err(CalibrateError::Usage(
+            "--certificate is a page of the report: give --report FILE.html or --pdf FILE.pdf".into(),
+        )
+        .into());
+    }
+    let certificate = args.certificate.as_deref().map(Certificate::load).transpose().map_err(CalibrateError::from)?;
     let config = load(args.machine.as_ref())?;
     let nominal = Machine::controller(&config).map_err(|e| CalibrateError::Procedure(e.into()))?;
     let c = calibrate_and_judge(&config, args)?;
@@ -333,7 +322,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         summary = Some(mc);
     }
     println!("Calibrated parameters (deviation from the controller's model before calibration):");
-    println!("{}", render_parameters(&rows));
+    println!("{}", crate::output::calibration::render_parameters(&rows));
     result.parameters = rows;
     write(&args.out, &result, &c.calibrated, &c.measured).map_err(CalibrateError::from)?;
     let (block, rounding) = machine_block(&c.calibrated).map_err(CalibrateError::Block)?;
@@ -351,7 +340,23 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     println!("calibration written to {} (the calibrated machine file: calibrated.toml)", args.out.display());
     if args.report.wanted() {
         let plots = args.out.join("montecarlo");
+        let correlations = match &summary {
+            Some(_) if certificate.is_some() => {
+                crate::output::html::certificate::largest_correlations(&plots.join("correlation.csv"), 5)
+                    .map_err(CalibrateError::from)?
+            }
+            _ => Vec::new(),
+        };
+        let page = certificate.as_ref().map(|cert| crate::output::html::certificate::CertificatePage {
+            certificate: cert,
+            environment: &cert.environment,
+            calibration: &result,
+            summary: summary.as_ref(),
+            correlations: &correlations,
+            machine_name: &config.name,
+        });
         let report = crate::output::html::Report {
+            certificate: page.as_ref(),
             config: &c.measured,
             summary: summary.as_ref(),
             calibration: Some(&result),

@@ -478,6 +478,7 @@ fn deliver_report(
 ) -> Result<(), CliError> {
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     let report = crate::output::html::Report {
+        certificate: None,
         config,
         summary: Some(summary),
         calibration: None,

@@ -9,6 +9,7 @@
 
 mod acceptance;
 mod budget;
+pub mod certificate;
 mod exact;
 mod geometry;
 mod kinematics;

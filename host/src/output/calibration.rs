@@ -74,6 +74,45 @@ pub struct CalibrationResult {
     pub monte_carlo: Option<String>,
 }
 
+/// The terminal table of the calibrated parameters, rounded as GUM 7.2.6 asks: u to two
+/// significant digits, the value and the probabilistically symmetric 95 % interval of the
+/// true value at u's decimal place, the correction (calibrated − the controller's model before
+/// calibration) in µm (µrad for the axis) at u's decimal place there, marked not significant
+/// below twice its u. Without the Monte Carlo (no u) the values are printed to 1 nm (1 nrad).
+#[must_use]
+pub fn render_parameters(rows: &[ParameterResult]) -> String {
+    use crate::output::rounding::{U_DIGITS, decimals, fixed, interval};
+    let mut out = format!(
+        "{:<14} {:<4} {:>12} {:>8} {:>28} {:>13}  {}\n",
+        "parameter", "unit", "calibrated", "u", "true value, 95 % interval", "correction", "significance"
+    );
+    for r in rows {
+        let (unit, fine) = if r.unit == "rad" { ("rad", "µrad") } else { ("mm", "µm") };
+        let fine_scale = if r.unit == "rad" { 1e6 } else { 1e3 };
+        let (d, u_text, iv, dev_d, sig) = match (r.u, r.low95, r.high95) {
+            (Some(u), Some(a), Some(b)) => {
+                let d = decimals(u, U_DIGITS).unwrap_or(6);
+                let dev_d = decimals(u * fine_scale, U_DIGITS).unwrap_or(3);
+                let sig = if r.deviation.abs() >= 2.0 * u { "significant" } else { "not significant (< 2u)" };
+                (d, fixed(u, d), interval(a, b, d), dev_d, sig)
+            }
+            _ => (6, "-".into(), "-".into(), 3, "-"),
+        };
+        let _ = writeln!(
+            out,
+            "{:<14} {:<4} {:>12} {:>8} {:>28} {:>9} {fine:<4} {sig}",
+            r.name,
+            unit,
+            fixed(r.calibrated, d),
+            u_text,
+            iv,
+            fixed(r.deviation * fine_scale, dev_d)
+        );
+    }
+    out += "u: standard uncertainty, two significant digits (GUM 7.2.6); the interval is the probabilistically symmetric 95 % coverage interval of the true value (GUM S1 §7.7); correction: calibrated − the controller's model before calibration\n";
+    out
+}
+
 /// The parameters as CSV.
 #[must_use]
 pub fn parameters_csv(rows: &[ParameterResult]) -> String {

@@ -6,6 +6,7 @@
 //! pointer it comes from, which the tests read back.
 
 mod calibration;
+pub mod certificate;
 mod inputs;
 pub mod page;
 mod results;
@@ -31,6 +32,9 @@ pub struct Report<'a> {
     pub plots_dir: Option<&'a Path>,
     /// The command line that made the run.
     pub command: &'a str,
+    /// The calibration certificate page (`hexcal calibrate --certificate`), first in the
+    /// report.
+    pub certificate: Option<&'a certificate::CertificatePage<'a>>,
 }
 
 /// The plots, in the order the report shows them, with their captions.
@@ -102,6 +106,9 @@ pub fn render(r: &Report<'_>) -> Result<String, OutputError> {
         escape(&r.config.name),
         page::STYLE
     );
+    if let Some(c) = r.certificate {
+        html += &certificate::certificate(c);
+    }
     let intro = para(&format!(
         "{}. Sequential calibration (Jokiel, Ziegert and Bieg 2001) with a laser tracker; uncertainty by the Monte Carlo method of GUM Supplement 1; acceptance tests in the manner of ISO 230-4, ISO 230-2 and ISO 9283.",
         r.config.name

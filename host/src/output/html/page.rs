@@ -54,6 +54,19 @@ pub fn number(source: Source, pointer: &str, value: f64, scale: f64, digits: usi
     )
 }
 
+/// One table cell of a number rounded as GUM 7.2.6 asks: `value × scale` to `decimals`
+/// decimals, negative for tens, hundreds … ([`crate::output::rounding::fixed`]), marked as
+/// [`number`] marks its cells (the digits attribute may then be negative).
+#[must_use]
+pub fn rounded(source: Source, pointer: &str, value: f64, scale: f64, decimals: i32) -> String {
+    let shown = if value.is_finite() { crate::output::rounding::fixed(value * scale, decimals) } else { "—".into() };
+    format!(
+        "<td class=\"n\" data-src=\"{}\" data-key=\"{}\" data-scale=\"{scale:e}\" data-digits=\"{decimals}\">{shown}</td>",
+        source.name(),
+        escape(pointer)
+    )
+}
+
 /// A plain text cell.
 #[must_use]
 pub fn text(s: &str) -> String {
@@ -107,6 +120,10 @@ pub fn figure(name: &str, svg: &str, caption: &str) -> String {
 /// The style sheet: a readable screen page, and A4 print with page breaks between sections,
 /// headers repeated on every page and rows that do not split.
 pub const STYLE: &str = r"
+section#certificate { break-after: page; }
+.missing { color: #a00; font-weight: bold; }
+table.signature { width: 100%; margin-top: 2em; }
+table.signature td { border: none; vertical-align: top; width: 33%; }
 body { font-family: 'DejaVu Sans', Arial, sans-serif; font-size: 10.5pt; color: #111; max-width: 1100px; margin: 2em auto; padding: 0 1em; }
 h1 { font-size: 18pt; margin-bottom: 0.2em; }
 h2 { font-size: 14pt; border-bottom: 1px solid #888; padding-bottom: 0.2em; margin-top: 1.6em; }
