@@ -123,6 +123,8 @@ pub const STYLE: &str = r"
 section#certificate { break-after: page; }
 .missing { color: #a00; font-weight: bold; }
 table.signature { width: 100%; margin-top: 2em; }
+table.interval { margin: 0; border: none; }
+table.interval td { border: none; padding: 0 0.3em; }
 table.signature td { border: none; vertical-align: top; width: 33%; }
 body { font-family: 'DejaVu Sans', Arial, sans-serif; font-size: 10.5pt; color: #111; max-width: 1100px; margin: 2em auto; padding: 0 1em; }
 h1 { font-size: 18pt; margin-bottom: 0.2em; }

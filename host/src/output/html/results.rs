@@ -1,8 +1,9 @@
 //! The report's result sections: the parameters, the contributions, the acceptance tests and
 //! the workspace map.
 
-use crate::output::html::page::{Source, number, para, section, table, text};
+use crate::output::html::page::{Source, number, para, rounded, section, table, text};
 use crate::output::report::GROUPS;
+use crate::output::rounding::{U_DIGITS, decimals};
 use crate::propagation::summary::{AcceptanceReport, RunSummary};
 
 /// µm per mm or µrad per rad, and the unit shown.
@@ -22,18 +23,21 @@ pub fn parameters(s: &RunSummary) -> String {
             let (scale, unit) = scale_of(&r.unit);
             let p = |f: &str| format!("/parameters/{k}/monte_carlo/{f}");
             let m = &r.monte_carlo;
+            // Two significant digits of u, and every value of the row to its decimal place.
+            let d = decimals(m.std * scale, U_DIGITS).unwrap_or(2);
             vec![
                 text(&r.name),
                 text(unit),
                 number(Source::Summary, &format!("/parameters/{k}/true_value"), r.true_value, 1.0, 6),
-                number(Source::Summary, &p("mean"), m.mean, scale, 2),
-                number(Source::Summary, &p("std"), m.std, scale, 2),
-                number(Source::Summary, &p("symmetric_low"), m.symmetric_low, scale, 2),
-                number(Source::Summary, &p("symmetric_high"), m.symmetric_high, scale, 2),
-                number(Source::Summary, &p("shortest_low"), m.shortest_low, scale, 2),
-                number(Source::Summary, &p("shortest_high"), m.shortest_high, scale, 2),
+                rounded(Source::Summary, &p("mean"), m.mean, scale, d),
+                rounded(Source::Summary, &p("std"), m.std, scale, d),
+                rounded(Source::Summary, &p("symmetric_low"), m.symmetric_low, scale, d),
+                rounded(Source::Summary, &p("symmetric_high"), m.symmetric_high, scale, d),
+                rounded(Source::Summary, &p("shortest_low"), m.shortest_low, scale, d),
+                rounded(Source::Summary, &p("shortest_high"), m.shortest_high, scale, d),
                 r.linear_u.map_or(text("—"), |u| {
-                    number(Source::Summary, &format!("/parameters/{k}/linear_u"), u, scale, 2)
+                    let d = decimals(u * scale, U_DIGITS).unwrap_or(2);
+                    rounded(Source::Summary, &format!("/parameters/{k}/linear_u"), u, scale, d)
                 }),
                 r.validation.map_or(text("—"), |v| {
                     number(Source::Summary, &format!("/parameters/{k}/validation/tolerance"), v.tolerance, scale, 2)
@@ -124,19 +128,52 @@ fn figure_table(a: &AcceptanceReport, caption: &str, pick: impl Fn(&str) -> bool
             let c = |f: &str| format!("/acceptance/calibrated/{k}/{f}");
             let n = |f: &str| format!("/acceptance/nominal/{k}/{f}");
             let (cal, nom) = (&a.calibrated[k], &a.nominal[k]);
-            vec![
-                text(name),
-                text(unit),
-                number(Source::Summary, &c("mean"), cal.mean, scale, 2),
-                number(Source::Summary, &c("std"), cal.std, scale, 2),
-                number(Source::Summary, &c("p95"), cal.p95, scale, 2),
-                number(Source::Summary, &n("mean"), nom.mean, scale, 2),
-                number(Source::Summary, &n("std"), nom.std, scale, 2),
-                number(Source::Summary, &n("p95"), nom.p95, scale, 2),
-            ]
+            let signed = crate::acceptance::figure_is_signed(name);
+            let mut row = vec![text(name), text(unit)];
+            row.extend(distribution_cells(cal, &c, scale, signed));
+            row.extend(distribution_cells(nom, &n, scale, signed));
+            row
         })
         .collect();
-    table(caption, &["figure", "unit", "calibrated mean", "u", "p95", "nominal mean", "u", "p95"], &rows)
+    table(
+        caption,
+        &[
+            "figure",
+            "unit",
+            "calibrated: mean",
+            "sd",
+            "p95 (signed: 95 % interval)",
+            "nominal: mean",
+            "sd",
+            "p95 (signed: 95 % interval)",
+        ],
+        &rows,
+    )
+}
+
+/// Mean, standard deviation and p95 (a signed figure: its symmetric 95 % interval) of a
+/// figure's predicted distribution across calibrations, rounded to two significant digits of
+/// the deviation; `at` gives each quantity's JSON pointer.
+fn distribution_cells(
+    s: &crate::propagation::stats::Summary,
+    at: &dyn Fn(&str) -> String,
+    scale: f64,
+    signed: bool,
+) -> [String; 3] {
+    let d = decimals(s.std * scale, U_DIGITS).unwrap_or(2);
+    let tail = if signed {
+        let low = rounded(Source::Summary, &at("symmetric_low"), s.symmetric_low, scale, d);
+        let high = rounded(Source::Summary, &at("symmetric_high"), s.symmetric_high, scale, d);
+        // One cell holding two marked numbers would not read back: the interval as a nested row.
+        format!("<td><table class=\"interval\"><tr>{low}{high}</tr></table></td>")
+    } else {
+        rounded(Source::Summary, &at("p95"), s.p95, scale, d)
+    };
+    [
+        rounded(Source::Summary, &at("mean"), s.mean, scale, d),
+        rounded(Source::Summary, &at("std"), s.std, scale, d),
+        tail,
+    ]
 }
 
 /// The headline figures for the summary: each circle's bidirectional G, each axis's
@@ -156,7 +193,7 @@ pub fn acceptance(s: &RunSummary, config: &crate::config::MachineConfig, plots: 
     let Some(a) = &s.acceptance else { return String::new() };
     let t = &config.tests;
     let mut body = para(&format!(
-        "Each figure over the calibrated trials ({} with every test run) beside the nominal (uncalibrated) model ({} trials). The model is quasi-static: no feed rate, servo lag, friction or backlash is simulated, so the two directions of a test differ by the random strut errors only.",
+        "The predicted distribution of each figure across calibrations ({} calibrated trials with every test run) beside the nominal (uncalibrated) model's ({} trials): its mean, its standard deviation sd — the spread of the figure from one calibration to another, not the uncertainty of a measurement of the figure — and its 95th percentile (for a figure that takes either sign, its probabilistically symmetric 95 % interval instead), each rounded to two significant digits of sd. The model is quasi-static: no feed rate, servo lag, friction or backlash is simulated, so the two directions of a test differ by the random strut errors only.",
         a.calibrated.first().map_or(0, |c| c.trials),
         a.nominal_trials
     ));
