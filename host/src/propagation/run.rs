@@ -137,11 +137,13 @@ fn contributions(config: &MachineConfig, job: &Job<'_>, opts: &Options) -> Contr
     let trials = opts.trials.min(CONTRIBUTION_TRIALS);
     let pb = bar(trials * sources.len() as u64, opts.progress, "contribution trials");
     let (mut u, mut figures_u): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (Vec::new(), Vec::new());
+    let mut figures_mean: Vec<Vec<f64>> = Vec::new();
     for (k, (_, s)) in sources.iter().enumerate() {
         // The tracker is the only instrument: its row repeats the instrument-only run.
         if let Some(same) = sources.iter().take(k).position(|(_, t)| t == s) {
             u.push(u[same].clone());
             figures_u.push(figures_u[same].clone());
+            figures_mean.push(figures_mean[same].clone());
             continue;
         }
         let model = ErrorModel::new(b, *s);
@@ -150,9 +152,11 @@ fn contributions(config: &MachineConfig, job: &Job<'_>, opts: &Options) -> Contr
         let a = analyse(&results, 0);
         u.push(a.parameters.iter().map(|p| p.std).collect());
         figures_u.push(a.figures.iter().map(|p| p.std).collect());
+        figures_mean.push(a.figures.iter().map(|p| p.mean).collect());
     }
     pb.finish_and_clear();
-    Contributions { trials: trials as usize, sources: sources.into_iter().map(|(n, _)| n).collect(), u, figures_u }
+    let sources = sources.into_iter().map(|(n, _)| n).collect();
+    Contributions { trials: trials as usize, sources, u, figures_u, figures_mean }
 }
 
 /// Per test and direction, the median and 2.5 % / 97.5 % quantiles of the radial deviation

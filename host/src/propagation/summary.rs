@@ -43,6 +43,11 @@ pub struct Contributions {
     pub u: Vec<Vec<f64>>,
     /// ``u[source][acceptance figure]`` (empty lists when the tests are off).
     pub figures_u: Vec<Vec<f64>>,
+    /// ``mean[source][acceptance figure]``: each figure's mean with that source alone (a
+    /// figure such as G is not additive in its sources: the shares of its spread do not
+    /// apportion its mean).
+    #[serde(default)]
+    pub figures_mean: Vec<Vec<f64>>,
 }
 
 /// The spread of one circular test's trace across trials, for the polar plot.
