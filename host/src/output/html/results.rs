@@ -116,6 +116,9 @@ pub fn contributions(s: &RunSummary, plot: &str) -> String {
     section("contributions", "5. What the uncertainty comes from", &body)
 }
 
+/// What the ISO test standards' figures mean on a parallel-kinematic machine.
+pub const SCOPE_NOTE: &str = "Scope for a parallel-kinematic machine: ISO 230-2 and ISO 230-4 are written for machines whose axes move one at a time, each axis's slide carrying its own errors. On a hexapod every X, Y or Z move (and every circle) moves all six struts at once, so a linear or circular figure here measures the combined errors of the struts and joints along that path, not of one axis; the figures are computed as the standards define them, and are comparable between hexapods measured the same way, not with a serial machine's axis figures.";
+
 /// One acceptance table: the figures whose names `pick` accepts, calibrated beside nominal.
 fn figure_table(a: &AcceptanceReport, caption: &str, pick: impl Fn(&str) -> bool) -> String {
     let rows: Vec<Vec<String>> = a
@@ -224,6 +227,7 @@ pub fn acceptance(s: &RunSummary, config: &crate::config::MachineConfig, plots: 
         "Linear positioning (ISO 230-2): X and Y over ± {} mm, Z over ± {} mm through the home position, {} targets, {} bidirectional runs; A accuracy, R repeatability, B reversal, E systematic positioning error, M mean positioning error.",
         t.linear_half_travel_mm, t.linear_half_travel_z_mm, t.linear_targets, t.linear_runs
     ));
+    body += &para(SCOPE_NOTE);
     body +=
         &figure_table(a, "Linear positioning (ISO 230-2)", |n| n.starts_with("axis_") && !n.contains("mean_error_"));
     if let Some(p) = &t.pose_test {
