@@ -95,6 +95,7 @@ fn the_reports_numbers_are_the_runs_numbers() {
     }
     assert_eq!(html.matches("<figure").count(), 6 + 9, "every plot inline");
     assert!(html.contains("hexcal simulate --trials 300"), "the command that reproduces it");
+    assert!(html.contains("Scope for a parallel-kinematic machine"), "the scope note of ISO 230-2 on a hexapod");
 }
 
 #[test]
