@@ -132,6 +132,13 @@ pub fn figure_quantity(name: &str) -> Quantity {
     if name.ends_with("_rad") { Quantity::Angle } else { Quantity::Length }
 }
 
+/// Whether figure `name` takes either sign (a mean deviation or a mean orientation error), so
+/// that its distribution is stated by an interval rather than a p95.
+#[must_use]
+pub fn figure_is_signed(name: &str) -> bool {
+    name.ends_with(".mean_radial_deviation") || name.contains(".mean_error_") || name.contains(".AP_")
+}
+
 /// "XY", "YZ" or "ZX".
 #[must_use]
 pub fn plane_name(p: CirclePlane) -> &'static str {
@@ -211,7 +218,13 @@ impl Acceptance {
         &self.correction
     }
 
-    /// Number of figures [`Acceptance::run`] returns.
+    /// The names of the figures [`Acceptance::run`] returns, in its order ([`figure_names`]).
+    #[must_use]
+    pub fn names(&self) -> Vec<String> {
+        figure_names(&self.config)
+    }
+
+    /// The number of figures [`Acceptance::run`] returns.
     #[must_use]
     pub fn figure_count(&self) -> usize {
         5 * self.config.ball_bar.len()

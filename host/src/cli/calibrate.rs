@@ -8,6 +8,7 @@ use hexcal_core::calibration::{Calibration, CalibrationError, calibrate_with};
 use crate::cli::simulate::{SimulateError, check_failures, print_summary, simulate, start_threads};
 use crate::cli::{CliError, load};
 use crate::config::MachineConfig;
+use crate::config::certificate::Certificate;
 use crate::judge::machine::{calibrated_config, gauge_points_pr, kinematics, measured_config};
 use crate::judge::residuals::{ResidualError, residuals};
 use crate::judge::{DEFAULT_JUDGE_TRIALS, Judgement, expected, judge};
@@ -83,6 +84,10 @@ pub struct Args {
     /// The report.
     #[command(flatten)]
     pub report: crate::cli::report::ReportArgs,
+    /// The calibration certificate's fields (ISO/IEC 17025 §7.8; docs/CERTIFICATE.md): the
+    /// report (--report or --pdf) then opens with the certificate page.
+    #[arg(long, value_name = "FILE.toml")]
+    pub certificate: Option<PathBuf>,
 }
 
 /// Why a calibration could not be made.
@@ -136,6 +141,9 @@ pub enum CalibrateError {
     /// The calibrated machine's parameter block cannot be built.
     #[error("parameter block of the calibrated machine: {0}")]
     Block(crate::output::block::BlockExportError),
+    /// The certificate file is unusable.
+    #[error(transparent)]
+    Certificate(#[from] crate::config::certificate::CertificateError),
     /// The Monte Carlo around the measured machine failed.
     #[error("Monte Carlo around the measured machine: {0}")]
     MonteCarlo(Box<SimulateError>),
@@ -338,6 +346,13 @@ fn write_outputs(args: &Args, c: &Calibrated, result: &CalibrationResult) -> Res
 pub fn run(args: &Args) -> Result<(), CliError> {
     crate::cli::paths::calibrate(args)?;
     check_args(args)?;
+    if args.certificate.is_some() && !args.report.wanted() {
+        return Err(CalibrateError::Usage(
+            "--certificate is a page of the report: give --report FILE.html or --pdf FILE.pdf".into(),
+        )
+        .into());
+    }
+    let certificate = args.certificate.as_deref().map(Certificate::load).transpose().map_err(CalibrateError::from)?;
     let config = load(args.machine.as_ref())?;
     let nominal = Machine::controller(&config).map_err(|e| CalibrateError::Procedure(e.into()))?;
     let c = calibrate_and_judge(&config, args)?;
@@ -385,7 +400,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         result.monte_carlo = Some(args.out.join("montecarlo").display().to_string());
     }
     println!("Calibrated parameters (deviation from the controller's model before calibration):");
-    println!("{}", render::render_parameters(&rows));
+    println!("{}", crate::output::calibration::render_parameters(&rows));
     result.parameters = rows;
     write_outputs(args, &c, &result)?;
     let outliers = c.judgement.flagged().count() + c.judgement.steps.iter().filter(|s| s.flagged).count();
@@ -397,7 +412,23 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     println!("calibration written to {} (the calibrated machine file: calibrated.toml)", args.out.display());
     if args.report.wanted() {
         let plots = args.out.join("montecarlo");
+        let correlations = match &summary {
+            Some(_) if certificate.is_some() => {
+                crate::output::html::certificate::largest_correlations(&plots.join("correlation.csv"), 5)
+                    .map_err(CalibrateError::from)?
+            }
+            _ => Vec::new(),
+        };
+        let page = certificate.as_ref().map(|cert| crate::output::html::certificate::CertificatePage {
+            certificate: cert,
+            environment: &cert.environment,
+            calibration: &result,
+            summary: summary.as_ref(),
+            correlations: &correlations,
+            machine_name: &config.name,
+        });
         let report = crate::output::html::Report {
+            certificate: page.as_ref(),
             config: &c.measured,
             summary: summary.as_ref(),
             calibration: Some(&result),

@@ -218,8 +218,9 @@ fn verdict_word(v: Verdict) -> &'static str {
 }
 
 /// µm (µrad) per mm (rad) and the unit shown.
-fn shown(unit: &str) -> (f64, &'static str) {
-    if unit == "rad" { (1e6, "µrad") } else { (1e3, "µm") }
+fn shown(figure: &str) -> (f64, &'static str) {
+    let q = crate::acceptance::figure_quantity(figure);
+    (q.display_scale(), q.display_symbol())
 }
 
 /// The terminal report.
@@ -236,7 +237,7 @@ pub fn render(v: &Verification) -> String {
         );
     }
     for f in v.figures.iter().filter(|f| !f.name.contains("mean_error_") || f.verdict != Verdict::Consistent) {
-        let (k, unit) = shown(&f.unit);
+        let (k, unit) = shown(&f.name);
         let _ = writeln!(
             out,
             "{:<34} {:>5} {:>10.2} {:>10.2} {:>9.2} [{:>9.2}, {:>9.2}] {:>6.1} {:>7.2}  {}",
@@ -261,7 +262,7 @@ pub fn render(v: &Verification) -> String {
     if !v.conformity.is_empty() {
         let _ = writeln!(out, "\nConformity. Decision rule: {}", v.decision_rule);
         for c in &v.conformity {
-            let (k, unit) = shown(crate::acceptance::figure_unit(&c.figure));
+            let (k, unit) = shown(&c.figure);
             let measured = match (c.measured, c.expanded_uncertainty, c.decision) {
                 (Some(x), Some(u), Some(d)) => {
                     format!("measured {:.2} {unit}, U {:.2} {unit}: {}", x * k, u * k, d.text())

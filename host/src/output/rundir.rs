@@ -95,6 +95,14 @@ pub struct RunRecord {
     /// after both runs: such a run is run again, not resumed).
     #[serde(default)]
     pub compared: bool,
+    /// Significant digits of u behind the numerical tolerances (absent before the option:
+    /// the default).
+    #[serde(default = "default_digits")]
+    pub digits: u32,
+}
+
+fn default_digits() -> u32 {
+    crate::propagation::validation::DEFAULT_DIGITS
 }
 
 impl RunRecord {
@@ -118,6 +126,7 @@ impl RunRecord {
         let scale = |r: &Self| r.station_scale.map(f64::to_bits);
         differ(scale(self) == scale(other), "--station-bias-ppm");
         differ(self.compared == other.compared, "--method both");
+        differ(self.digits == other.digits, "--digits");
         out
     }
 }

@@ -43,6 +43,10 @@ pub struct Analysis {
     pub failures: Vec<Failure>,
     /// Per parameter, over the successful trials.
     pub parameters: Vec<Summary>,
+    /// Per parameter, the numerical standard uncertainties of its symmetric interval's ends
+    /// (batch means, `propagation::validation`); `None` for a run too short to estimate them.
+    #[serde(default)]
+    pub parameter_ends: Vec<Option<[f64; 2]>>,
     /// Per acceptance figure, over the successful trials in which its test ran (empty when
     /// the tests are off).
     pub figures: Vec<Summary>,

@@ -35,6 +35,9 @@ pub struct Options {
     pub adaptive: bool,
     /// Block cap of the adaptive procedure.
     pub max_blocks: usize,
+    /// The adaptive procedure stabilises the parameters' interval ends to δ/5, as the GUM S1
+    /// §8 validation needs ([`crate::propagation::adaptive::Criterion`]).
+    pub validation: bool,
     /// Run only shard k of n (0-based k).
     pub shard: Option<(u64, u64)>,
     /// Output directory.
@@ -60,7 +63,22 @@ pub struct Options {
     /// The run is the sequential half of `--method both` (recorded: such a run is not
     /// resumed, its comparison needs both halves).
     pub compared: bool,
+    /// Significant digits of u behind the numerical tolerances: the §8 validation's δ and
+    /// the adaptive procedure's stopping rule (GUM S1 §7.9.2).
+    pub digits: u32,
 }
+
+impl Options {
+    /// What the adaptive procedure must stabilise.
+    #[must_use]
+    pub fn criterion(&self) -> crate::propagation::adaptive::Criterion {
+        crate::propagation::adaptive::Criterion { digits: self.digits, validation: self.validation }
+    }
+}
+
+/// Block cap of the adaptive procedure when it runs for the §8 validation: 10⁷ trials, the
+/// reach of one run.
+pub const VALIDATION_MAX_BLOCKS: usize = 1000;
 
 impl Default for Options {
     fn default() -> Self {
@@ -69,6 +87,7 @@ impl Default for Options {
             seed: 1,
             adaptive: false,
             max_blocks: 100,
+            validation: false,
             shard: None,
             out: None,
             force: false,
@@ -80,6 +99,7 @@ impl Default for Options {
             simultaneous: false,
             effects: crate::procedure::budget::Effects::default(),
             compared: false,
+            digits: crate::propagation::validation::DEFAULT_DIGITS,
         }
     }
 }
@@ -121,11 +141,13 @@ fn contributions(config: &MachineConfig, job: &Job<'_>, opts: &Options) -> Contr
     let trials = opts.trials.min(CONTRIBUTION_TRIALS);
     let pb = bar(trials * sources.len() as u64, opts.progress, "contribution trials");
     let (mut u, mut figures_u): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (Vec::new(), Vec::new());
+    let mut figures_mean: Vec<Vec<f64>> = Vec::new();
     for (k, (_, s)) in sources.iter().enumerate() {
         // The tracker is the only instrument: its row repeats the instrument-only run.
         if let Some(same) = sources.iter().take(k).position(|(_, t)| t == s) {
             u.push(u[same].clone());
             figures_u.push(figures_u[same].clone());
+            figures_mean.push(figures_mean[same].clone());
             continue;
         }
         let model = ErrorModel::new(b, *s);
@@ -134,9 +156,11 @@ fn contributions(config: &MachineConfig, job: &Job<'_>, opts: &Options) -> Contr
         let a = analyse(&results, 0);
         u.push(a.parameters.iter().map(|p| p.std).collect());
         figures_u.push(a.figures.iter().map(|p| p.std).collect());
+        figures_mean.push(a.figures.iter().map(|p| p.mean).collect());
     }
     pb.finish_and_clear();
-    Contributions { trials: trials as usize, sources: sources.into_iter().map(|(n, _)| n).collect(), u, figures_u }
+    let sources = sources.into_iter().map(|(n, _)| n).collect();
+    Contributions { trials: trials as usize, sources, u, figures_u, figures_mean }
 }
 
 /// Per test and direction, the median and 2.5 % / 97.5 % quantiles of the radial deviation
@@ -255,7 +279,7 @@ pub fn summarise_run(
         cap_half_angle_deg: job.data.procedure.cap_half_angle_deg,
         adaptive: None,
         linear_inputs: linear.as_ref().map(|l| l.inputs),
-        parameters: rows(analysis, &job.data.procedure.truth.hexapod.to_parameters(), linear.as_ref()),
+        parameters: rows(analysis, &job.data.procedure.truth.hexapod.to_parameters(), linear.as_ref(), opts.digits),
         fit_residuals: crate::propagation::montecarlo::RESIDUAL_NAMES
             .iter()
             .map(|n| n.to_string())

@@ -8,13 +8,12 @@ use hexcal_core::hexapod::PARAMETER_COUNT;
 use serde::{Deserialize, Serialize};
 
 use crate::machine::params;
+use crate::propagation::adaptive::Adaptive;
 use crate::propagation::failure::Failure;
 use crate::propagation::linear::Linear;
-use crate::propagation::montecarlo::{Adaptive, Analysis};
-use crate::propagation::stats::{Summary, Validation, validate_linear};
-
-/// Significant digits of u(y) that set the numerical tolerance of the §8 validation.
-pub const VALIDATION_DIGITS: u32 = 1;
+use crate::propagation::montecarlo::Analysis;
+use crate::propagation::stats::Summary;
+use crate::propagation::validation::{Validation, validate};
 
 /// One parameter's line.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -44,6 +43,11 @@ pub struct Contributions {
     pub u: Vec<Vec<f64>>,
     /// ``u[source][acceptance figure]`` (empty lists when the tests are off).
     pub figures_u: Vec<Vec<f64>>,
+    /// ``mean[source][acceptance figure]``: each figure's mean with that source alone (a
+    /// figure such as G is not additive in its sources: the shares of its spread do not
+    /// apportion its mean).
+    #[serde(default)]
+    pub figures_mean: Vec<Vec<f64>>,
 }
 
 /// The spread of one circular test's trace across trials, for the polar plot.
@@ -127,9 +131,15 @@ pub struct RunSummary {
     pub map: Option<crate::propagation::map::MapReport>,
 }
 
-/// Assembles the per-parameter rows.
+/// Assembles the per-parameter rows, the §8 validation's δ from `digits` significant digits
+/// of each linearised u.
 #[must_use]
-pub fn rows(analysis: &Analysis, truth: &[f64; PARAMETER_COUNT], linear: Option<&Linear>) -> Vec<ParameterRow> {
+pub fn rows(
+    analysis: &Analysis,
+    truth: &[f64; PARAMETER_COUNT],
+    linear: Option<&Linear>,
+    digits: u32,
+) -> Vec<ParameterRow> {
     (0..PARAMETER_COUNT)
         .map(|k| {
             let mc = analysis.parameters[k];
@@ -140,7 +150,8 @@ pub fn rows(analysis: &Analysis, truth: &[f64; PARAMETER_COUNT], linear: Option<
                 true_value: truth[k],
                 monte_carlo: mc,
                 linear_u,
-                validation: linear_u.map(|u| validate_linear(0.0, u, &mc, VALIDATION_DIGITS)),
+                validation: linear_u
+                    .map(|u| validate(0.0, u, &mc, analysis.parameter_ends.get(k).copied().flatten(), digits)),
             }
         })
         .collect()

@@ -155,7 +155,7 @@ pub fn compare(tests: &[MeasuredTest], summary: &RunSummary, rows: &[Vec<f64>]) 
         let contributions = summary.contributions.as_ref();
         out.push(FigureCheck {
             name: m.name.clone(),
-            unit: crate::acceptance::figure_unit(&m.name).into(),
+            unit: crate::acceptance::figure_quantity(&m.name).symbol().into(),
             value: m.value,
             trials: sample.len(),
             mean: s.mean,

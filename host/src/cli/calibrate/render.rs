@@ -1,35 +1,10 @@
-//! What `hexcal calibrate` prints: the intake, the judgement and the parameters.
+//! What `hexcal calibrate` prints: the intake and the judgement (the parameters:
+//! `output::calibration::render_parameters`).
 
 use std::fmt::Write as _;
 
 use crate::judge::Judgement;
-use crate::output::calibration::{CalibrationResult, ParameterResult};
-
-/// The terminal table of the parameters.
-pub(super) fn render_parameters(rows: &[ParameterResult]) -> String {
-    let mut out = String::from(
-        "parameter      unit       calibrated     deviation µm    u µm   95 % interval of the true value\n",
-    );
-    for r in rows {
-        let scale = if r.unit == "rad" { 1e6 } else { 1e3 };
-        let u = r.u.map_or("-".to_owned(), |u| format!("{:.2}", u * scale));
-        let interval = match (r.low95, r.high95) {
-            (Some(a), Some(b)) => format!("[{a:.6}, {b:.6}]"),
-            _ => "-".into(),
-        };
-        let unit = if r.unit == "rad" { "rad (µrad)" } else { "mm (µm)" };
-        let _ = writeln!(
-            out,
-            "{:<14} {:<10} {:>13.6} {:>12.2} {:>8} {interval}",
-            r.name,
-            unit,
-            r.calibrated,
-            r.deviation * scale,
-            u
-        );
-    }
-    out
-}
+use crate::output::calibration::CalibrationResult;
 
 /// The terminal table of the judgement.
 pub(super) fn render_judgement(j: &Judgement) -> String {

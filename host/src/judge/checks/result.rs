@@ -101,7 +101,10 @@ fn strut_of(i: usize) -> Option<usize> {
 /// floor of its unit.
 #[must_use]
 pub fn parameter_bounds(config: &MachineConfig) -> [f64; PARAMETER_COUNT] {
-    let floor = |i: usize| if params::unit(i) == "rad" { TILT_FLOOR_RAD } else { LENGTH_FLOOR_MM };
+    let floor = |i: usize| match params::quantity(i) {
+        hexcal_core::hexapod::layout::Quantity::Angle => TILT_FLOOR_RAD,
+        hexcal_core::hexapod::layout::Quantity::Length => LENGTH_FLOOR_MM,
+    };
     let mut largest = [0.0_f64; PARAMETER_COUNT];
     if let Ok(nominal) = Machine::controller(config) {
         let n = nominal.hexapod.to_parameters();
@@ -151,7 +154,10 @@ fn parameters(ctx: &Context<'_>, cal: &Calibration<f64>, rms: Option<&[f64; PARA
                 possible: format!(
                     "within ±{:.6} {unit} of it ({TOLERANCE_FACTOR} × what the [true_machine] tolerances produce, + {}, + {UNCERTAINTY_FACTOR} × the calibration's uncertainty {:.6} {unit})",
                     bounds[i],
-                    if unit == "rad" { format!("{TILT_FLOOR_RAD:e} rad") } else { format!("{LENGTH_FLOOR_MM} mm") },
+                    match params::quantity(i) {
+                        hexcal_core::hexapod::layout::Quantity::Angle => format!("{TILT_FLOOR_RAD:e} rad"),
+                        hexcal_core::hexapod::layout::Quantity::Length => format!("{LENGTH_FLOOR_MM} mm"),
+                    },
                     u[i]
                 ),
                 // The cause once, with the first such parameter.

@@ -7,9 +7,10 @@ use crate::propagation::summary::RunSummary;
 use crate::propagation::worse::{FLAG_SHARE, flagged_groups};
 use crate::verify::Verification;
 
-/// µm per mm or µrad per rad, and the unit shown.
-fn scale_of(unit: &str) -> (f64, &'static str) {
-    if unit == "rad" { (1e6, "µrad") } else { (1e3, "µm") }
+/// µm per mm or µrad per rad, and the unit shown, of acceptance figure `name`.
+fn scale_of(name: &str) -> (f64, &'static str) {
+    let q = crate::acceptance::figure_quantity(name);
+    (q.display_scale(), q.display_symbol())
 }
 
 /// For every acceptance figure, the probability that the calibrated model does worse than
@@ -88,7 +89,7 @@ pub fn verification(v: &Verification) -> String {
         .iter()
         .enumerate()
         .map(|(i, f)| {
-            let (scale, unit) = scale_of(&f.unit);
+            let (scale, unit) = scale_of(&f.name);
             let p = |k: &str| format!("/figures/{i}/{k}");
             let explain: Vec<String> =
                 f.could_explain.iter().map(|s| format!("{} {:.0} %", s.source, 100.0 * s.share)).collect();
@@ -140,7 +141,7 @@ pub fn conformity(v: &Verification) -> String {
         .iter()
         .enumerate()
         .map(|(i, c)| {
-            let (scale, unit) = scale_of(crate::acceptance::figure_unit(&c.figure));
+            let (scale, unit) = scale_of(&c.figure);
             let p = |k: &str| format!("/conformity/{i}/{k}");
             vec![
                 text(&c.spec),
