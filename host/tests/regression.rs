@@ -36,11 +36,13 @@ fn digests(dir: &Path) -> BTreeMap<String, String> {
     out
 }
 
-/// `bytes` with the run directory and the binary's path replaced by `OUT` and `hexcal`.
+/// `bytes` with the run directory, the binary's path and the checkout's path replaced by
+/// `OUT`, `hexcal` and `REPO` (the digests do not depend on where the project is checked out).
 fn normalised(bytes: &[u8], dir: &Path) -> Vec<u8> {
     let Ok(text) = std::str::from_utf8(bytes) else { return bytes.to_vec() };
     text.replace(&dir.to_string_lossy().into_owned(), "OUT")
         .replace(env!("CARGO_BIN_EXE_hexcal"), "hexcal")
+        .replace(concat!(env!("CARGO_MANIFEST_DIR"), "/.."), "REPO")
         .into_bytes()
 }
 

@@ -119,6 +119,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             plots_dir: Some(dir),
             command: &command,
             verification: Some(&v),
+            certificate: None,
         };
         crate::cli::report::deliver(&args.report, &report)?;
     }

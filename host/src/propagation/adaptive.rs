@@ -187,6 +187,7 @@ mod tests {
             figures,
             figures_not_run: Vec::new(),
             residuals: Vec::new(),
+            first_figures: Vec::new(),
         }
     }
 

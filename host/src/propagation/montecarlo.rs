@@ -12,14 +12,12 @@ use hexcal_core::calibration::{DefaultCalibrationInput, calibrate_simultaneous, 
 use hexcal_core::hexapod::PARAMETER_COUNT;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
 use crate::acceptance::{Acceptance, Traces};
 use crate::procedure::budget::{ErrorModel, Sampler};
 use crate::procedure::dataset::PerfectDataset;
 use crate::propagation::failure::{TrialError, TrialFailure, failures};
 pub use crate::propagation::outcome::{Analysis, Outcome, RESIDUAL_NAMES, RESIDUALS};
-use crate::propagation::stats::{Summary, numerical_tolerance};
 
 fn residuals(d: &hexcal_core::calibration::Diagnostics<f64>) -> [f64; RESIDUALS] {
     let mean = |s: &[hexcal_core::fit::FitStats<f64>]| s.iter().map(|f| f.rms_mm).sum::<f64>() / s.len() as f64;
