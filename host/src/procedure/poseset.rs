@@ -20,8 +20,11 @@ use crate::procedure::physical::{PhysicalProcedure, PlanPose, ProcedureError, ex
 type Row = SVector<f64, 7>;
 type Info = SMatrix<f64, 7, 7>;
 
-/// Candidate commanded poses: uniform over the workspace box, within the nominal model's
-/// stroke.
+/// Candidate commanded poses, in draw order (docs/METHODS.md, "The pose set"): a
+/// `rand_pcg::Pcg64` seeded by `SeedableRng::seed_from_u64(plan.seed)`; each draw takes six
+/// `random_range(lo..=hi)` values in the order x, y, z (mm), A, B, C (degrees) over
+/// [`WORKSPACE`], and the pose is kept when the nominal inverse kinematics puts every strut
+/// within its stroke; at most 20 draws per candidate.
 fn candidates(nominal: &Machine, plan: &SimultaneousPlan) -> Vec<Pose<f64>> {
     let mut rng = rand_pcg::Pcg64::seed_from_u64(plan.seed);
     let w = WORKSPACE;
@@ -61,25 +64,41 @@ fn rows(model: &Machine, pose: &Pose<f64>) -> [Row; 6] {
     })
 }
 
-/// The `n` poses of the greedy D-optimal design from `pool`: each pick maximises
-/// Σᵢ log det(Aᵢ + rᵢrᵢᵀ) = Σᵢ log det Aᵢ + log(1 + rᵢᵀAᵢ⁻¹rᵢ), with Aᵢ started at a small
-/// multiple of the identity so that the first picks are defined.
-fn optimal(model: &Machine, pool: &[Pose<f64>], n: usize) -> Vec<Pose<f64>> {
+/// The `n` poses of the greedy D-optimal design: the first is `start` (the home pose), then
+/// each pick from `pool` maximises Σᵢ log det(Aᵢ + rᵢrᵢᵀ) = Σᵢ log det Aᵢ + log(1 + rᵢᵀAᵢ⁻¹rᵢ),
+/// with Aᵢ started at 10⁻⁶·I so that the early picks are defined. Of candidates whose gains
+/// are equal (as f64 values) the one drawn first is taken.
+fn optimal(model: &Machine, start: &Pose<f64>, pool: &[Pose<f64>], n: usize) -> Vec<Pose<f64>> {
     let all_rows: Vec<[Row; 6]> = pool.iter().map(|p| rows(model, p)).collect();
     let mut info = [Info::identity() * 1e-6; 6];
     let mut taken = vec![false; pool.len()];
     let mut out = Vec::with_capacity(n);
-    for _ in 0..n {
+    let add = |info: &mut [Info; 6], r: &[Row; 6]| {
+        for (a, r) in info.iter_mut().zip(r) {
+            *a += r * r.transpose();
+        }
+    };
+    if n > 0 {
+        add(&mut info, &rows(model, start));
+        out.push(*start);
+    }
+    while out.len() < n {
         let inverses: Vec<Info> = info.iter().map(|a| a.try_inverse().unwrap_or_else(Info::zeros)).collect();
         let gain = |k: usize| -> f64 {
             all_rows[k].iter().zip(&inverses).map(|(r, inv)| (1.0 + (r.transpose() * inv * r)[(0, 0)]).ln()).sum()
         };
-        let best = (0..pool.len()).filter(|k| !taken[*k]).max_by(|a, b| gain(*a).total_cmp(&gain(*b)));
-        let Some(k) = best else { break };
-        taken[k] = true;
-        for (a, r) in info.iter_mut().zip(&all_rows[k]) {
-            *a += r * r.transpose();
+        // The first of equal gains: a later candidate replaces the best only when strictly
+        // greater.
+        let mut best: Option<(usize, f64)> = None;
+        for k in (0..pool.len()).filter(|k| !taken[*k]) {
+            let g = gain(k);
+            if best.is_none_or(|(_, b)| g.total_cmp(&b).is_gt()) {
+                best = Some((k, g));
+            }
         }
+        let Some((k, _)) = best else { break };
+        taken[k] = true;
+        add(&mut info, &all_rows[k]);
         out.push(pool[k]);
     }
     out
@@ -124,13 +143,14 @@ pub fn render_identifiability(report: &[([f64; 7], [f64; 7]); 6]) -> String {
     out
 }
 
-/// The commanded poses of `plan` on the controller's model.
+/// The commanded poses of `plan` on the controller's model: the random design's first
+/// `plan.poses` candidates, or the optimal design started from the controller's home pose.
 #[must_use]
 pub fn design(nominal: &Machine, plan: &SimultaneousPlan) -> Vec<Pose<f64>> {
     let pool = candidates(nominal, plan);
     match plan.design {
         PoseDesign::Random => pool.into_iter().take(plan.poses).collect(),
-        PoseDesign::Optimal => optimal(nominal, &pool, plan.poses),
+        PoseDesign::Optimal => optimal(nominal, &nominal.home, &pool, plan.poses),
     }
 }
 
@@ -259,6 +279,7 @@ mod tests {
         let config = MachineConfig::default();
         let (data, set) = set_of(&config, PoseDesign::Optimal);
         assert_eq!(set.len(), 60);
+        assert_eq!(set.commanded[0], data.procedure.nominal.home, "the optimal design starts at home");
         let got = perfect_calibration(&data, &set);
         let want = data.procedure.truth.hexapod.to_parameters();
         let worst =
