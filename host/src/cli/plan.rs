@@ -17,8 +17,10 @@ use crate::output::rundir::write_atomic;
 use crate::procedure::budget::{ErrorModel, NoErrors, Sampler, Sources};
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
+use crate::procedure::poseset::PoseSet;
 use crate::program::intake::Units;
-use crate::program::{program, roles_of};
+use crate::program::poses::pose_set_commanded;
+use crate::program::{Method, Role, program_for, roles_of};
 use crate::propagation::montecarlo::trial_rng;
 
 /// Arguments of `hexcal plan`.
@@ -57,6 +59,11 @@ pub struct ExportArgs {
     /// Feed of the G-code moves, units per minute.
     #[arg(long, default_value_t = 1000.0)]
     pub feed: f64,
+    /// The method the program serves: the sequential plan, the pose set of the simultaneous
+    /// identification (`[plan.simultaneous]`), or both in one program with the frames and
+    /// the spindle shared.
+    #[arg(long, value_enum, default_value_t = Method::Sequential)]
+    pub method: Method,
 }
 
 /// Arguments of `hexcal plan simulate`.
@@ -80,6 +87,10 @@ pub struct SimulateArgs {
     /// Shuffle the rows (as a tracker export in another order), from this seed.
     #[arg(long)]
     pub shuffle: Option<u64>,
+    /// The program measured (as `plan export --method`): the pose set's errors are drawn
+    /// after the sequential plan's, as in a Monte Carlo trial.
+    #[arg(long, value_enum, default_value_t = Method::Sequential)]
+    pub method: Method,
 }
 
 /// Why `hexcal plan` failed.
@@ -121,7 +132,7 @@ fn export(a: &ExportArgs) -> Result<(), CliError> {
         return Err(PlanCommandError::Usage(format!("--feed {} must be a positive feed", a.feed)).into());
     }
     let config = load(a.machine.as_ref())?;
-    let p = program(&config).map_err(PlanCommandError::from)?;
+    let p = program_for(&config, a.method).map_err(PlanCommandError::from)?;
     std::fs::create_dir_all(&a.out).map_err(|e| PlanCommandError::from(OutputError::io("creating", &a.out)(e)))?;
     let files = [
         ("stops.csv", stops_csv(&p, a.units)),
@@ -146,14 +157,15 @@ fn simulate(a: &SimulateArgs) -> Result<(), CliError> {
     }
     let config = load(a.machine.as_ref())?;
     let data = PerfectDataset::build(&config).map_err(PlanCommandError::from)?;
-    let input = if a.no_errors {
-        data.input(&mut NoErrors)
+    let model = ErrorModel::new(&config.budget, Sources::All);
+    let mut rng = trial_rng(a.seed, 0);
+    let mut sampler = Sampler { model: &model, rng: &mut rng };
+    let mut rows = if a.no_errors {
+        measured_rows(&config, &data, a.method, &mut NoErrors)
     } else {
-        let model = ErrorModel::new(&config.budget, Sources::All);
-        let mut rng = trial_rng(a.seed, 0);
-        data.input(&mut Sampler { model: &model, rng: &mut rng })
-    };
-    let mut rows = roles_of(&input);
+        measured_rows(&config, &data, a.method, &mut sampler)
+    }
+    .map_err(PlanCommandError::from)?;
     if let Some(s) = a.shuffle {
         rows.shuffle(&mut rand_pcg::Pcg64::seed_from_u64(s));
     }
@@ -165,4 +177,32 @@ fn simulate(a: &SimulateArgs) -> Result<(), CliError> {
     write_atomic(&a.out, measurements_csv(&rows, a.units, &note).as_bytes()).map_err(PlanCommandError::from)?;
     println!("{} measured points written to {}", rows.len(), a.out.display());
     Ok(())
+}
+
+/// The points of `method`'s program as the tracker measures them, errors from `draw`: the
+/// sequential input first, then the pose set (the draw order of a Monte Carlo trial); for
+/// the simultaneous program only its own points.
+fn measured_rows(
+    config: &crate::config::MachineConfig,
+    data: &PerfectDataset,
+    method: Method,
+    draw: &mut impl crate::procedure::budget::Draw,
+) -> Result<Vec<(Role, usize, nalgebra::Point3<f64>)>, ProcedureError> {
+    let program = program_for(config, method)?;
+    let named: std::collections::BTreeSet<Role> = program.points().map(|(_, p)| p.role).collect();
+    let input = data.input(draw);
+    let mut rows: Vec<_> = roles_of(&input).into_iter().filter(|(role, _, _)| named.contains(role)).collect();
+    if method.simultaneous() {
+        let set = PoseSet::build(&data.procedure, pose_set_commanded(config)?)?;
+        let mut poses = Vec::new();
+        set.fill(&mut poses, draw);
+        for (pose, m) in poses.iter().enumerate() {
+            rows.extend(
+                (0..3).map(|point| {
+                    (Role::PosePlatform { pose, point }, usize::from(m.station), m.platform_points[point])
+                }),
+            );
+        }
+    }
+    Ok(rows)
 }

@@ -91,16 +91,8 @@ pub struct Args {
     pub report: crate::cli::report::ReportArgs,
 }
 
-/// The calibration method of `hexcal simulate`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Method {
-    /// The paper's sequential method.
-    Sequential,
-    /// Simultaneous identification from measured platform poses.
-    Simultaneous,
-    /// Both, compared.
-    Both,
-}
+/// The calibration method of `hexcal simulate` (and of `plan` and `calibrate`).
+pub use crate::program::Method;
 
 /// Why a simulation could not run.
 #[derive(Debug, thiserror::Error)]

@@ -16,8 +16,12 @@
 //! | `SPINDLE.PR1` … `PR3` | the platform gauge points while the spindle is turned |
 //! | `SPINDLE.{nn}` | the spindle gauge point at stop nn |
 //! | `HOME.{nn}.PR1` … `PR3` | the platform gauge points at home repeat nn |
+//! | `POSE.{nn}.PR1` … `PR3` | the platform gauge points at pose nn of the pose set |
 
 pub mod intake;
+pub mod poses;
+
+pub use poses::{Method, program_for};
 
 use hexcal_core::Pose;
 use hexcal_core::calibration::{DefaultCalibrationInput, Measured};
@@ -75,6 +79,14 @@ pub enum Role {
         /// The platform gauge point (0–2).
         point: usize,
     },
+    /// Platform gauge point `point` (0–2) at pose `pose` (from 0) of the simultaneous
+    /// identification's pose set.
+    PosePlatform {
+        /// The pose of the set.
+        pose: usize,
+        /// The platform gauge point (0–2).
+        point: usize,
+    },
 }
 
 impl Role {
@@ -91,6 +103,7 @@ impl Role {
             Self::SpindlePlatform(k) => format!("SPINDLE.PR{}", k + 1),
             Self::Spindle(i) => format!("SPINDLE.{:02}", i + 1),
             Self::Home { repeat, point } => format!("HOME.{:02}.PR{}", repeat + 1, point + 1),
+            Self::PosePlatform { pose, point } => format!("POSE.{:02}.PR{}", pose + 1, point + 1),
         }
     }
 
@@ -105,6 +118,7 @@ impl Role {
             }
             Self::SpindlePlatform(_) => Self::SpindlePlatform(0),
             Self::Home { repeat, .. } => Self::Home { repeat, point: 0 },
+            Self::PosePlatform { pose, .. } => Self::PosePlatform { pose, point: 0 },
             other => other,
         }
     }
@@ -191,14 +205,22 @@ impl Builder<'_> {
 /// # Errors
 /// [`ProcedureError`] for a machine file that is invalid or whose sweeps cannot be planned.
 pub fn program(config: &MachineConfig) -> Result<Program, ProcedureError> {
+    build(config, true, None)
+}
+
+/// The program with the sequential plan's sweeps, home repeats and further stations when
+/// `sequential`, and the pose set's stops `poses` (commanded on the nominal model) after
+/// station 0's sweeps; the frames and the spindle serve both.
+fn build(config: &MachineConfig, sequential: bool, poses: Option<&[Pose<f64>]>) -> Result<Program, ProcedureError> {
     config.validate()?;
     let nominal = Machine::controller(config)?;
     let plan = &config.plan;
-    let planned = sweeps(&nominal, plan)?;
+    let planned = if sequential { sweeps(&nominal, plan)? } else { Vec::new() };
     let mut b = Builder { nominal: &nominal, stops: Vec::new() };
     let r_m = plan.r_gauge_points_mm.map(|p| Point3::new(p[0], p[1], p[2]));
     let home = nominal.home;
-    for station in 0..plan.stations.len() {
+    let stations = if sequential { plan.stations.len() } else { 1 };
+    for station in 0..stations {
         let r = (0..3).map(|point| (Role::RGauge { station, point }, r_m[point])).collect();
         let what = if station == 0 { "set up the tracker at station" } else { "move the tracker to station" };
         b.stop(format!("{what} {station}; measure the three R gauge points"), station, None, r);
@@ -226,6 +248,9 @@ pub fn program(config: &MachineConfig) -> Result<Program, ProcedureError> {
             }
         }
         if station == 0 {
+            if let Some(poses) = poses {
+                poses::pose_stops(&mut b, poses)?;
+            }
             let motion = b.motion(&home, None, PlanPose::Home)?;
             let g = b.gauge_m(&home);
             let pts = (0..3).map(|k| (Role::SpindlePlatform(k), g[k])).collect();
@@ -236,7 +261,8 @@ pub fn program(config: &MachineConfig) -> Result<Program, ProcedureError> {
                 let action = format!("turn the spindle by hand to {angle:.1} deg; measure its gauge point");
                 b.stop(action, 0, None, vec![(Role::Spindle(i), home.transform_point(p))]);
             }
-            for repeat in 0..plan.home_repeats {
+            let repeats = if sequential { plan.home_repeats } else { 0 };
+            for repeat in 0..repeats {
                 let motion = b.motion(&home, None, PlanPose::Home)?;
                 let pts = (0..3).map(|point| (Role::Home { repeat, point }, g[point])).collect();
                 let action = format!("re-home the machine (repeat {} of {})", repeat + 1, plan.home_repeats);

@@ -388,6 +388,10 @@ fn exclusions(
                 left_out.push(format!("home repeat {}: excluded with {name} (--exclude)", repeat + 1));
                 out.insert(role.group());
             }
+            Role::PosePlatform { pose, .. } => {
+                left_out.push(format!("pose {} of the pose set: excluded with {name} (--exclude)", pose + 1));
+                out.insert(role.group());
+            }
         }
     }
     Ok(out)
@@ -535,7 +539,10 @@ impl InputBuilder<'_> {
                     None => self.left_out.push(format!("{what}: not measured")),
                 }
             }
-            self.too_few(&format!("sweep of strut {strut} (poses)"), kept.len(), 4)?;
+            // A program without sweeps (the simultaneous identification's) needs none.
+            if poses > 0 {
+                self.too_few(&format!("sweep of strut {strut} (poses)"), kept.len(), 4)?;
+            }
             self.kept.sweeps[strut] = kept;
         }
         Ok(())
@@ -578,6 +585,9 @@ impl InputBuilder<'_> {
                 None if self.excluded.contains(&Role::Home { repeat, point: 0 }) => {}
                 None => self.left_out.push(format!("{what}: not measured")),
             }
+        }
+        if repeats == 0 {
+            return Ok(());
         }
         self.too_few("home repeats", self.kept.home.len(), 1)
     }
