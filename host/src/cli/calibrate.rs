@@ -1,5 +1,10 @@
 //! `hexcal calibrate FILE`: the sequential calibration of a measured machine, the judgement
-//! of its measurement, and the Monte Carlo around it (docs/MEASUREMENTS.md).
+//! of its measurement, and the Monte Carlo around it (docs/MEASUREMENTS.md); with
+//! `--method simultaneous` or `both`, the simultaneous identification's flow and the
+//! comparison (`calibrate/`).
+
+mod both;
+mod simultaneous;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -22,7 +27,7 @@ use crate::procedure::budget::{ErrorModel, Sources};
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
 use crate::program::intake::{Assembled, IntakeError, Reading, Units, assemble, csv_file, dataset};
-use crate::program::program;
+use crate::program::{Method, program_union};
 use crate::propagation::run::Options;
 
 /// Arguments of `hexcal calibrate`.
@@ -72,6 +77,11 @@ pub struct Args {
     /// The report.
     #[command(flatten)]
     pub report: crate::cli::report::ReportArgs,
+    /// The calibration method: the paper's sequential method, the simultaneous
+    /// identification from the pose set's measured poses, or both, compared (the
+    /// simultaneous calibration's outputs then go to `simultaneous/` in --out).
+    #[arg(long, value_enum, default_value_t = Method::Sequential)]
+    pub method: Method,
 }
 
 /// Why a calibration could not be made.
@@ -94,6 +104,14 @@ pub enum CalibrateError {
         path: PathBuf,
         /// The core's error.
         source: CalibrationError<f64>,
+    },
+    /// The simultaneous calibration failed on these measurements.
+    #[error("{}: simultaneous calibration: {source}", path.display())]
+    Simultaneous {
+        /// The measurement file.
+        path: PathBuf,
+        /// The core's error.
+        source: hexcal_core::calibration::SimultaneousError<f64>,
     },
     /// The residuals could not be recomputed.
     #[error(transparent)]
@@ -257,7 +275,7 @@ struct Calibrated {
 }
 
 fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated, CalibrateError> {
-    let program = program(config)?;
+    let program = program_union(config)?;
     let readings = read(&args.measurements, args.units, args.map.as_ref())?;
     let assembled = assemble(&args.measurements, &program, &readings, &args.exclude, config.plan.fixture_offset_mm)?;
     let cal = calibrate(&assembled.input)
@@ -278,6 +296,12 @@ fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated
 /// # Errors
 /// [`CliError`] from the machine file, the measurements, the calibration or the outputs.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    if args.method == Method::Both && args.report.wanted() {
+        return Err(CalibrateError::Usage(
+            "--report and --pdf show one calibration: with --method both, report each with --method sequential or simultaneous".into(),
+        )
+        .into());
+    }
     if args.judge_trials < 100 || args.judge_trials > 1_000_000 {
         return Err(CalibrateError::Usage("--judge-trials must be between 100 and 1000000".into()).into());
     }
@@ -288,8 +312,17 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         start_threads(t).map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?;
     }
     let config = load(args.machine.as_ref())?;
-    let nominal = Machine::controller(&config).map_err(|e| CalibrateError::Procedure(e.into()))?;
-    let c = calibrate_and_judge(&config, args)?;
+    match args.method {
+        Method::Sequential => sequential(args, &config).map(|_| ()),
+        Method::Simultaneous => simultaneous::run(args, &config).map(|_| ()),
+        Method::Both => both::run(args, &config),
+    }
+}
+
+/// The sequential calibration of the measurements into `args.out`.
+fn sequential(args: &Args, config: &MachineConfig) -> Result<CalibrationResult, CliError> {
+    let nominal = Machine::controller(config).map_err(|e| CalibrateError::Procedure(e.into()))?;
+    let c = calibrate_and_judge(config, args)?;
     prepare(&args.out, args.force).map_err(CalibrateError::from)?;
     let mut rows = parameter_rows(&c.cal, &nominal);
     let mut summary = None;
@@ -306,6 +339,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         left_out: c.assembled.left_out.clone(),
         excluded: args.exclude.clone(),
         monte_carlo: None,
+        method: None,
+        identification: None,
     };
     print_intake(&result);
     println!("{}", render_judgement(&c.judgement));
@@ -360,7 +395,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         };
         crate::cli::report::deliver(&args.report, &report)?;
     }
-    Ok(())
+    Ok(result)
 }
 
 fn print_intake(r: &CalibrationResult) {

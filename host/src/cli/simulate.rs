@@ -208,11 +208,8 @@ pub fn check_args(args: &Args) -> Result<(), SimulateError> {
             "--export-dataset writes only the dataset: --out, --shard and --adaptive do nothing with it".into(),
         );
     }
-    if args.method != Method::Sequential && (args.shard.is_some() || args.adaptive || args.export_dataset.is_some()) {
-        return usage(
-            "--method simultaneous and both run fixed whole runs: not with --shard, --adaptive or --export-dataset"
-                .into(),
-        );
+    if args.method != Method::Sequential && (args.shard.is_some() || args.adaptive) {
+        return usage("--method simultaneous and both run fixed whole runs: not with --shard or --adaptive".into());
     }
     let bounded = |v: f64| v.is_finite() && v.abs() <= 10_000.0;
     if !bounded(args.drift_um_per_h) || !bounded(args.station_bias_ppm) {
@@ -347,6 +344,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         );
     }
     if let Some(path) = args.export_dataset {
+        if args.method.simultaneous() && config.plan.simultaneous.is_none() {
+            return Err(SimulateError::Usage(
+                "--method simultaneous needs the pose set: a [plan.simultaneous] table in the machine file (hexcal machine prints the default)".into(),
+            )
+            .into());
+        }
         write_dataset(&config, &path).map_err(SimulateError::from)?;
         println!("perfect dataset written to {}", path.display());
         return Ok(());
@@ -631,6 +634,7 @@ fn resume_streams(
 pub fn pose_set(
     config: &MachineConfig,
     data: &PerfectDataset,
+    kept: Option<&[hexcal_core::Pose<f64>]>,
 ) -> Result<crate::procedure::poseset::PoseSet, SimulateError> {
     let plan = config.plan.simultaneous.as_ref().ok_or_else(|| {
         SimulateError::Usage(
@@ -638,7 +642,8 @@ pub fn pose_set(
                 .into(),
         )
     })?;
-    let commanded = crate::procedure::poseset::design(&data.procedure.nominal, plan);
+    let commanded =
+        kept.map_or_else(|| crate::procedure::poseset::design(&data.procedure.nominal, plan), <[_]>::to_vec);
     let report = crate::procedure::poseset::identifiability(&data.procedure.nominal, &commanded);
     println!(
         "Simultaneous identification: {} poses ({:?} design from {} candidates, seed {})",
@@ -671,7 +676,7 @@ fn run_with(
     let mut model = ErrorModel::new(&config.budget, Sources::All);
     model.effects = opts.effects;
     let acceptance = if opts.acceptance { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
-    let pose_set = if opts.simultaneous { Some(pose_set(config, data)?) } else { None };
+    let pose_set = if opts.simultaneous { Some(pose_set(config, data, opts.pose_set.as_deref())?) } else { None };
     let job =
         Job { data, model: &model, acceptance: acceptance.as_ref(), simultaneous: pose_set.as_ref(), seed: opts.seed };
     let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);

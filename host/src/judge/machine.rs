@@ -11,11 +11,17 @@ use crate::config::{Kinematics, MachineConfig, Station};
 /// sweep pose, the spindle circle, each home repeat): r1 = 0, r2 on +x, r3 in the xy plane.
 #[must_use]
 pub fn gauge_points_pr(input: &DefaultCalibrationInput<f64>) -> [[f64; 3]; 3] {
-    let triangles = input
-        .sweeps
-        .iter()
-        .flatten()
-        .map(|s| s.platform_points)
+    gauge_points_pr_of(std::iter::empty(), input)
+}
+
+/// [`gauge_points_pr`] over `extra` triangles too (the pose set's), taken first.
+#[must_use]
+pub fn gauge_points_pr_of(
+    extra: impl Iterator<Item = [Point3<f64>; 3]>,
+    input: &DefaultCalibrationInput<f64>,
+) -> [[f64; 3]; 3] {
+    let triangles = extra
+        .chain(input.sweeps.iter().flatten().map(|s| s.platform_points))
         .chain(input.spindle.iter().map(|s| s.platform_points))
         .chain(input.home.iter().map(|h| h.platform_points));
     let mut sum = [Vector3::zeros(); 3];

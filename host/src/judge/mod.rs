@@ -19,6 +19,7 @@
 
 pub mod machine;
 pub mod residuals;
+pub mod simultaneous;
 
 use std::collections::{BTreeMap, HashMap};
 
@@ -78,10 +79,15 @@ pub fn expected(data: &PerfectDataset, model: &ErrorModel, trials: u64, seed: u6
             residuals(input, &full(input), &cal).ok()
         })
         .collect();
+    aggregate(&per_trial, trials)
+}
+
+/// The statistics of the residuals of `per_trial` (`None` for a failed trial) of `trials`.
+fn aggregate(per_trial: &[Option<Vec<Residual>>], trials: u64) -> Expected {
     let mut sum_sq: HashMap<(Role, Kind), (f64, u64)> = HashMap::new();
     let mut step_rms_all: BTreeMap<Kind, Vec<f64>> = BTreeMap::new();
     let mut failed = 0;
-    for list in &per_trial {
+    for list in per_trial {
         let Some(list) = list else {
             failed += 1;
             continue;
@@ -189,6 +195,7 @@ pub fn threshold(n: usize, alpha: f64) -> f64 {
 fn group_name(role: &Role) -> String {
     match role {
         Role::Home { repeat, .. } => format!("HOME.{:02}", repeat + 1),
+        Role::PosePlatform { pose, .. } => format!("POSE.{:02}", pose + 1),
         other => other.name(),
     }
 }

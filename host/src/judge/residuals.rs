@@ -25,6 +25,9 @@ pub enum Kind {
     Circle,
     /// A home repeat's length of a strut minus the mean over the repeats (signed).
     HomeLength(usize),
+    /// A pose-set pose's strut length from its measured platform pose minus the identified
+    /// initial length and the displacement reading (the identification's residual, signed).
+    PoseLength(usize),
 }
 
 impl std::fmt::Display for Kind {
@@ -36,6 +39,7 @@ impl std::fmt::Display for Kind {
             Self::PlatformSphere(s) => write!(f, "platform-joint sphere {s}"),
             Self::Circle => write!(f, "spindle circle"),
             Self::HomeLength(s) => write!(f, "home length {s}"),
+            Self::PoseLength(s) => write!(f, "pose-set length {s}"),
         }
     }
 }
@@ -57,7 +61,7 @@ pub struct Residual {
 #[error("recomputing the residuals: {0}")]
 pub struct ResidualError(pub &'static str);
 
-fn three_point_frame(points: &[Point3<f64>; 3]) -> Result<Isometry3<f64>, ResidualError> {
+pub(super) fn three_point_frame(points: &[Point3<f64>; 3]) -> Result<Isometry3<f64>, ResidualError> {
     let [a, b, c] = points;
     frame_from_three_points(a, b, c).map_err(|_| ResidualError("collinear gauge points"))
 }

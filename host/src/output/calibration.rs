@@ -72,6 +72,26 @@ pub struct CalibrationResult {
     pub excluded: Vec<String>,
     /// The Monte Carlo around this machine: its output directory, when it ran.
     pub monte_carlo: Option<String>,
+    /// The method, when not the sequential one (`simultaneous`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub method: Option<String>,
+    /// The simultaneous identification of each strut, for that method.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub identification: Option<Vec<StrutIdentified>>,
+}
+
+/// One strut's simultaneous identification at the measured poses.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StrutIdentified {
+    /// The strut (0–5).
+    pub strut: usize,
+    /// Levenberg–Marquardt iterations.
+    pub iterations: u32,
+    /// RMS inverse-kinematic residual at the solution, mm.
+    pub rms_mm: f64,
+    /// Singular values of the column-scaled Jacobian at the solution and the measured
+    /// poses, ascending.
+    pub singular_values: [f64; 7],
 }
 
 /// The parameters as CSV.

@@ -13,7 +13,10 @@ use crate::output::error::OutputError;
 use crate::procedure::budget::NoErrors;
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
-use crate::program::intake::dataset::{DatasetHome, DatasetPoint, DatasetReadings, DatasetSpindle, DatasetSweep};
+use crate::procedure::poseset::PoseSet;
+use crate::program::intake::dataset::{
+    DatasetHome, DatasetPoint, DatasetPose, DatasetReadings, DatasetSpindle, DatasetSweep,
+};
 
 fn xyz(p: &Point3<f64>) -> [f64; 3] {
     [p.x, p.y, p.z]
@@ -86,6 +89,48 @@ struct Procedure {
     gauge_fixture_mm: f64,
     strut_gauge_offset_mm: f64,
     fixture_offset_mm: f64,
+    /// The simultaneous identification's pose set (schema 3); absent without one.
+    pose_set: Option<PoseSetProcedure>,
+}
+
+/// The pose set as the machine made it: every pose measured by `station`.
+#[derive(Serialize)]
+struct PoseSetProcedure {
+    station: usize,
+    poses: Vec<SetPause>,
+}
+
+/// One pose of the set.
+#[derive(Serialize)]
+struct SetPause {
+    commanded: PoseXyzAbc,
+    /// The six displacement readings: the commanded displacements (nominal inverse
+    /// kinematics), mm.
+    displacements_mm: [f64; 6],
+    physical: PoseXyzAbc,
+    /// ∂pose/∂L of the physical machine, rows δt (mm) then δθ (rad), one column per strut.
+    pose_per_length: [[f64; 6]; 6],
+}
+
+fn m6(m: &nalgebra::Matrix6<f64>) -> [[f64; 6]; 6] {
+    core::array::from_fn(|r| core::array::from_fn(|c| m[(r, c)]))
+}
+
+fn pose_set_procedure(set: &PoseSet, readings: &[DatasetPose]) -> PoseSetProcedure {
+    let poses = set
+        .commanded
+        .iter()
+        .zip(&set.physical)
+        .zip(&set.per_length)
+        .zip(readings)
+        .map(|(((c, p), j), r)| SetPause {
+            commanded: pose(c),
+            displacements_mm: r.displacements_mm,
+            physical: pose(p),
+            pose_per_length: m6(j),
+        })
+        .collect();
+    PoseSetProcedure { station: 0, poses }
 }
 
 #[derive(Serialize)]
@@ -94,10 +139,9 @@ struct StationFrame {
     translation_mm: [f64; 3],
 }
 
-fn procedure(data: &PerfectDataset) -> Procedure {
+fn procedure(data: &PerfectDataset, pose_set: Option<PoseSetProcedure>) -> Procedure {
     let p = &data.procedure;
     let pts = |v: &[Point3<f64>]| v.iter().map(xyz).collect();
-    let m6 = |m: &nalgebra::Matrix6<f64>| core::array::from_fn(|r| core::array::from_fn(|c| m[(r, c)]));
     Procedure {
         stations: p
             .stations
@@ -141,19 +185,39 @@ fn procedure(data: &PerfectDataset) -> Procedure {
         gauge_fixture_mm: p.gauge_fixture_mm,
         strut_gauge_offset_mm: p.strut_gauge_offset_mm,
         fixture_offset_mm: p.fixture_offset_mm,
+        pose_set,
     }
 }
 
-fn dataset<'a>(config: &'a MachineConfig, input: &DefaultCalibrationInput<f64>, data: &PerfectDataset) -> Dataset<'a> {
+fn dataset<'a>(
+    config: &'a MachineConfig,
+    input: &DefaultCalibrationInput<f64>,
+    data: &PerfectDataset,
+    set: Option<&PoseSet>,
+) -> Dataset<'a> {
     let truth = data.procedure.truth.hexapod.to_parameters();
+    let mut readings = readings(input);
+    if let Some(set) = set {
+        let mut poses = Vec::new();
+        set.fill(&mut poses, &mut NoErrors);
+        readings.poses = poses
+            .iter()
+            .map(|m| DatasetPose {
+                station: usize::from(m.station),
+                platform_points_mm: m.platform_points.map(|q| xyz(&q)),
+                displacements_mm: m.displacements_mm,
+            })
+            .collect();
+    }
+    let pose_set = set.map(|s| pose_set_procedure(s, &readings.poses));
     Dataset {
-        schema: "hexcal-dataset/2",
+        schema: "hexcal-dataset/3",
         units: "mm; every point in the frame of the station that measured it",
         machine: &config.name,
-        readings: readings(input),
+        readings,
         true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::machine::params::name(i), *v)).collect(),
         budget: &config.budget,
-        procedure: procedure(data),
+        procedure: procedure(data, pose_set),
     }
 }
 
@@ -191,6 +255,7 @@ fn readings(input: &DefaultCalibrationInput<f64>) -> DatasetReadings {
                 platform_points_mm: h.platform_points.map(|q| xyz(&q)),
             })
             .collect(),
+        poses: Vec::new(),
     }
 }
 
@@ -206,14 +271,20 @@ pub enum ExportError {
     Output(#[from] OutputError),
 }
 
-/// Writes the perfect dataset of `config` to `path`.
+/// Writes the perfect dataset of `config` to `path`, with its pose set when the machine file
+/// has one.
 ///
 /// # Errors
-/// [`ExportError`]: a dataset that cannot be built, or a file that cannot be written.
+/// [`ExportError`]: a dataset or pose set that cannot be built, or a file that cannot be
+/// written.
 pub fn write_dataset(config: &MachineConfig, path: &Path) -> Result<(), ExportError> {
     let data = PerfectDataset::build(config)?;
     let input = data.input(&mut NoErrors);
-    let json = dataset(config, &input, &data);
+    let set = match config.plan.simultaneous {
+        Some(_) => Some(PoseSet::build(&data.procedure, crate::program::poses::pose_set_commanded(config)?)?),
+        None => None,
+    };
+    let json = dataset(config, &input, &data, set.as_ref());
     crate::output::raw::write_json(path, &json)?;
     Ok(())
 }

@@ -169,6 +169,11 @@ struct SetPose {
 pub struct PoseSet {
     /// The commanded poses (nominal model).
     pub commanded: Vec<Pose<f64>>,
+    /// The poses the physical machine takes at the commanded displacements (S in M).
+    pub physical: Vec<Pose<f64>>,
+    /// Per pose, ∂pose/∂L of the physical machine: rows δt (mm) then δθ (rad, a rotation
+    /// vector in M), one column per strut, per mm of strut length.
+    pub per_length: Vec<Matrix6<f64>>,
     poses: Vec<SetPose>,
 }
 
@@ -187,6 +192,7 @@ impl PoseSet {
         let to_meas = |p: &Point3<f64>| station.inverse_transform_point(p).coords;
         let gauge_s = truth.platform_gauge_s;
         let mut poses = Vec::with_capacity(commanded.len());
+        let (mut physical, mut per_lengths) = (Vec::new(), Vec::new());
         for (j, c) in commanded.iter().enumerate() {
             let at = PlanPose::PoseSet(j);
             let ik = inverse(&nominal.hexapod, c).map_err(|source| ProcedureError::Command { at, source })?;
@@ -202,6 +208,8 @@ impl PoseSet {
                 })
             });
             let gauge_meas = gauge_m.map(|g| to_meas(&g));
+            physical.push(pose);
+            per_lengths.push(per_length);
             poses.push(SetPose {
                 beams: gauge_meas.map(|g| Beam::to(&g)),
                 gauge_meas,
@@ -209,7 +217,7 @@ impl PoseSet {
                 displacements_mm: ik.displacements_mm,
             });
         }
-        Ok(Self { commanded, poses })
+        Ok(Self { commanded, physical, per_length: per_lengths, poses })
     }
 
     /// Number of poses.

@@ -21,7 +21,7 @@
 pub mod intake;
 pub mod poses;
 
-pub use poses::{Method, program_for};
+pub use poses::{Method, program_for, program_union};
 
 use hexcal_core::Pose;
 use hexcal_core::calibration::{DefaultCalibrationInput, Measured};

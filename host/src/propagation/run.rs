@@ -57,6 +57,9 @@ pub struct Options {
     pub simultaneous: bool,
     /// Systematic effects on the calibration measurement (the methods comparison).
     pub effects: crate::procedure::budget::Effects,
+    /// The simultaneous identification's commanded poses when they are not the machine
+    /// file's design: the poses a measurement kept (`hexcal calibrate`).
+    pub pose_set: Option<Vec<hexcal_core::Pose<f64>>>,
 }
 
 impl Default for Options {
@@ -76,6 +79,7 @@ impl Default for Options {
             plots_dir: None,
             simultaneous: false,
             effects: crate::procedure::budget::Effects::default(),
+            pose_set: None,
         }
     }
 }

@@ -1,4 +1,4 @@
-//! A hexcal dataset (`simulate --export-dataset`, schema `hexcal-dataset/1` or `/2`) read as
+//! A hexcal dataset (`simulate --export-dataset`, schema `hexcal-dataset/1`, `/2` or `/3`) read as
 //! measurements: each list entry becomes the reading of the program point it stands for, so
 //! simulated data is calibrated exactly as if measured.
 
@@ -51,6 +51,17 @@ pub struct DatasetHome {
     pub platform_points_mm: [[f64; 3]; 3],
 }
 
+/// One pose of the simultaneous identification's pose set as a dataset lists it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DatasetPose {
+    /// The station.
+    pub station: usize,
+    /// The three platform gauge points, mm.
+    pub platform_points_mm: [[f64; 3]; 3],
+    /// The six strut displacement readings (the commanded displacements), mm.
+    pub displacements_mm: [f64; 6],
+}
+
 /// The readings of a dataset, step by step, each point in its station's frame (mm).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DatasetReadings {
@@ -68,6 +79,9 @@ pub struct DatasetReadings {
     pub spindle: Option<DatasetSpindle>,
     /// The home repeats.
     pub home: Vec<DatasetHome>,
+    /// The pose set's poses (schema 3; empty for a machine file without a pose set).
+    #[serde(default)]
+    pub poses: Vec<DatasetPose>,
 }
 
 /// Whether `text` looks like a dataset (a JSON object) rather than a CSV.
@@ -103,8 +117,8 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<Reading>, IntakeError> {
     let bad = |reason: String| IntakeError::Dataset { path: path.into(), reason };
     let value: serde_json::Value = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
     let schema = value.get("schema").and_then(serde_json::Value::as_str).unwrap_or("(none)");
-    if schema != "hexcal-dataset/1" && schema != "hexcal-dataset/2" {
-        return Err(bad(format!("schema `{schema}`; this hexcal reads hexcal-dataset/1 and /2")));
+    if !["hexcal-dataset/1", "hexcal-dataset/2", "hexcal-dataset/3"].contains(&schema) {
+        return Err(bad(format!("schema `{schema}`; this hexcal reads hexcal-dataset/1, /2 and /3")));
     }
     let d: DatasetReadings = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
     let mut out = Out { readings: Vec::new() };
@@ -155,6 +169,12 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<Reading>, IntakeError> {
     for (repeat, h) in d.home.iter().enumerate() {
         for (point, p) in h.platform_points_mm.iter().enumerate() {
             out.add(Role::Home { repeat, point }, h.station, *p, format!("home[{repeat}].platform_points_mm[{point}]"));
+        }
+    }
+    for (pose, p) in d.poses.iter().enumerate() {
+        for (point, q) in p.platform_points_mm.iter().enumerate() {
+            let at = format!("poses[{pose}].platform_points_mm[{point}]");
+            out.add(Role::PosePlatform { pose, point }, p.station, *q, at);
         }
     }
     if let Some(r) = out.readings.iter().find(|r| !r.xyz_mm.iter().all(|v| v.is_finite())) {

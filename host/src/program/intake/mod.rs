@@ -3,6 +3,7 @@
 
 pub mod csv_file;
 pub mod dataset;
+pub mod poses;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;

@@ -1,0 +1,187 @@
+//! `hexcal calibrate --method both`: the sequential calibration into --out, the simultaneous
+//! one into --out/simultaneous, and the two side by side (`methods.csv`, written last): per
+//! parameter the difference, each method's standard uncertainty, their combined
+//! uncertainty √(u₁² + u₂²), and the standard uncertainty of the difference from the two
+//! Monte Carlo runs' paired trials (trial i of both draws the same errors for the frames and
+//! the spindle, which the methods share, so those cancel in the difference).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::{Args, CalibrateError};
+use crate::cli::CliError;
+use crate::config::MachineConfig;
+use crate::output::calibration::CalibrationResult;
+use crate::output::error::OutputError;
+use crate::output::raw::read_raw;
+use crate::output::rundir::write_atomic;
+
+/// Family-wise rate of the agreement test over the 47 parameters.
+pub const AGREEMENT_FALSE_ALARM: f64 = 0.05;
+/// Below this standard uncertainty of the difference (mm or rad) a parameter is shared:
+/// both methods compute it from the same measurements by the same step.
+const SHARED: f64 = 1e-12;
+
+/// One parameter by both methods.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Compared {
+    name: String,
+    unit: String,
+    sequential: f64,
+    simultaneous: f64,
+    u: Option<Uncertainties>,
+}
+
+/// The uncertainties of one comparison.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Uncertainties {
+    sequential: f64,
+    simultaneous: f64,
+    /// Standard uncertainty of the difference from the paired trials.
+    difference: f64,
+}
+
+impl Compared {
+    fn difference(&self) -> f64 {
+        self.sequential - self.simultaneous
+    }
+
+    /// |difference| / u(difference), `None` without uncertainties or for a shared parameter.
+    fn z(&self) -> Option<f64> {
+        let u = self.u?;
+        (u.difference > SHARED).then(|| self.difference() / u.difference)
+    }
+
+    fn verdict(&self, threshold: f64) -> &'static str {
+        match (self.u, self.z()) {
+            (None, _) => "-",
+            (Some(_), None) if self.difference().abs() <= 1e-9 => "shared",
+            (Some(_), None) => "no",
+            (Some(_), Some(z)) if z.abs() <= threshold => "yes",
+            _ => "no",
+        }
+    }
+}
+
+/// The standard deviation of each parameter's paired difference e_seq − e_sim over the
+/// trials both Monte Carlo runs completed.
+fn paired(seq_dir: &Path, sim_dir: &Path) -> Result<Vec<f64>, OutputError> {
+    let (_, a) = read_raw(&seq_dir.join("trials.bin"))?;
+    let (_, b) = read_raw(&sim_dir.join("trials.bin"))?;
+    let pairs: Vec<(&[f64; 47], &[f64; 47])> =
+        a.iter().zip(&b).filter(|(x, y)| x.iter().chain(y.iter()).all(|v| v.is_finite())).collect();
+    let n = pairs.len() as f64;
+    Ok((0..47)
+        .map(|k| {
+            let d: Vec<f64> = pairs.iter().map(|(x, y)| x[k] - y[k]).collect();
+            let mean = d.iter().sum::<f64>() / n;
+            (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+        })
+        .collect())
+}
+
+/// The two calibrations side by side.
+fn compare(seq: &CalibrationResult, sim: &CalibrationResult, paired: Option<&[f64]>) -> Vec<Compared> {
+    seq.parameters
+        .iter()
+        .zip(&sim.parameters)
+        .enumerate()
+        .map(|(k, (a, b))| Compared {
+            name: a.name.clone(),
+            unit: a.unit.clone(),
+            sequential: a.calibrated,
+            simultaneous: b.calibrated,
+            u: match (a.u, b.u, paired) {
+                (Some(ua), Some(ub), Some(p)) => {
+                    Some(Uncertainties { sequential: ua, simultaneous: ub, difference: p[k] })
+                }
+                _ => None,
+            },
+        })
+        .collect()
+}
+
+fn records(rows: &[Compared], threshold: f64) -> String {
+    let mut out = String::from(
+        "name,unit,sequential,simultaneous,difference,u_sequential,u_simultaneous,u_combined,u_difference,z,agree\n",
+    );
+    let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.12e}"));
+    for r in rows {
+        let u = r.u;
+        let _ = writeln!(
+            out,
+            "{},{},{:.12e},{:.12e},{:.12e},{},{},{},{},{},{}",
+            r.name,
+            r.unit,
+            r.sequential,
+            r.simultaneous,
+            r.difference(),
+            opt(u.map(|u| u.sequential)),
+            opt(u.map(|u| u.simultaneous)),
+            opt(u.map(|u| u.sequential.hypot(u.simultaneous))),
+            opt(u.map(|u| u.difference)),
+            r.z().map_or(String::new(), |z| format!("{z:.3}")),
+            r.verdict(threshold)
+        );
+    }
+    out
+}
+
+fn render(rows: &[Compared], threshold: f64) -> String {
+    let mut out = format!(
+        "Sequential against simultaneous calibration (difference = sequential − simultaneous; u(diff) from the paired Monte Carlo trials; they agree when |z| ≤ {threshold:.2}, a {} % family-wise rate over {} parameters):\n",
+        AGREEMENT_FALSE_ALARM * 100.0,
+        rows.len()
+    );
+    out += "parameter      diff µm   u seq µm   u sim µm  u comb µm  u diff µm       z  agree\n";
+    let f = |v: Option<f64>, s: f64| v.map_or("-".to_owned(), |v| format!("{:.2}", v * s));
+    for r in rows {
+        let s = if r.unit == "rad" { 1e6 } else { 1e3 };
+        let u = r.u;
+        let _ = writeln!(
+            out,
+            "{:<14} {:>8.2} {:>10} {:>10} {:>10} {:>10} {:>7} {:>6}",
+            r.name,
+            r.difference() * s,
+            f(u.map(|u| u.sequential), s),
+            f(u.map(|u| u.simultaneous), s),
+            f(u.map(|u| u.sequential.hypot(u.simultaneous)), s),
+            f(u.map(|u| u.difference), s),
+            r.z().map_or("-".to_owned(), |z| format!("{z:.2}")),
+            r.verdict(threshold)
+        );
+    }
+    let disagree = rows.iter().filter(|r| r.verdict(threshold) == "no").count();
+    if rows.iter().all(|r| r.u.is_none()) {
+        out += "(no Monte Carlo: no uncertainties to compare the differences with)\n";
+    } else {
+        let _ = writeln!(out, "{} of {} parameters disagree", disagree, rows.len());
+    }
+    out
+}
+
+/// Runs both calibrations and their comparison.
+pub(super) fn run(args: &Args, config: &MachineConfig) -> Result<(), CliError> {
+    let methods = args.out.join("methods.csv");
+    if methods.exists() && args.force {
+        std::fs::remove_file(&methods)
+            .map_err(OutputError::io("removing the earlier comparison", &methods))
+            .map_err(CalibrateError::from)?;
+    }
+    println!("== the sequential calibration ==\n");
+    let seq = super::sequential(args, config)?;
+    println!("\n== the simultaneous identification (outputs in simultaneous/) ==\n");
+    let sim_args = Args { out: args.out.join("simultaneous"), ..args.clone() };
+    let sim = super::simultaneous::run(&sim_args, config)?;
+    let paired = if args.no_monte_carlo {
+        None
+    } else {
+        Some(paired(&args.out.join("montecarlo"), &sim_args.out.join("montecarlo")).map_err(CalibrateError::from)?)
+    };
+    let rows = compare(&seq, &sim, paired.as_deref());
+    let threshold = crate::judge::threshold(rows.len(), AGREEMENT_FALSE_ALARM);
+    println!("\n{}", render(&rows, threshold));
+    write_atomic(&methods, records(&rows, threshold).as_bytes()).map_err(CalibrateError::from)?;
+    println!("comparison written to {}", methods.display());
+    Ok(())
+}
