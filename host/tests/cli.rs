@@ -75,7 +75,7 @@ fn export_writes_the_documented_schema() {
     let (ok, _, err) = hexcal(&["simulate", "--export-dataset", path.to_str().unwrap()]);
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    assert_eq!(v["schema"], "hexcal-dataset/2");
+    assert_eq!(v["schema"], "hexcal-dataset/3");
     assert_eq!(v["sweeps"].as_array().unwrap().len(), 6);
     assert_eq!(v["sweeps"][0].as_array().unwrap().len(), 24);
     assert_eq!(v["true_parameters"].as_array().unwrap().len(), 47);

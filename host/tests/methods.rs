@@ -74,3 +74,54 @@ fn the_effects_options_are_bounded() {
     let (ok, _, err) = hexcal(&["simulate", "--station-bias-ppm", "1e9", "--trials", "20"]);
     assert!(!ok && err.contains("within ±10000"), "{err}");
 }
+
+/// R = Rz(C)·Ry(B)·Rx(A) of a pose's `abc_deg`, and its position.
+fn pose_of(pose: &serde_json::Value) -> ([f64; 3], [[f64; 3]; 3]) {
+    let f = |x: &serde_json::Value| x.as_f64().unwrap();
+    let pos = [f(&pose["xyz_mm"][0]), f(&pose["xyz_mm"][1]), f(&pose["xyz_mm"][2])];
+    let [a, b, c] = [0, 1, 2].map(|k| f(&pose["abc_deg"][k]).to_radians());
+    let (sa, ca, sb, cb, sc, cc) = (a.sin(), a.cos(), b.sin(), b.cos(), c.sin(), c.cos());
+    let r = [
+        [cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa],
+        [sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa],
+        [-sb, cb * sa, cb * ca],
+    ];
+    (pos, r)
+}
+
+#[test]
+fn the_dataset_carries_the_pose_set_for_every_method_and_rebuilds_its_readings() {
+    for method in ["sequential", "simultaneous", "both"] {
+        let path = temp(&format!("dataset-{method}.json"));
+        let (ok, _, err) =
+            hexcal(&["simulate", "--method", method, "--export-dataset", path.to_str().unwrap()]);
+        assert!(ok, "{method}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        assert_eq!(v["schema"], "hexcal-dataset/3");
+        let set = &v["procedure"]["pose_set"];
+        let poses = set["poses"].as_array().unwrap();
+        assert_eq!((poses.len(), v["poses"].as_array().unwrap().len()), (60, 60));
+        // The design starts at home: the spindle nose 400 mm up, no rotation.
+        assert_eq!(poses[0]["commanded"]["xyz_mm"], serde_json::json!([0.0, 0.0, 400.0]));
+        let f = |x: &serde_json::Value| x.as_f64().unwrap();
+        let station = &v["procedure"]["stations"][set["station"].as_u64().unwrap() as usize];
+        let mut worst = 0.0_f64;
+        for (j, pose) in poses.iter().enumerate() {
+            let (pos, r) = pose_of(&pose["physical"]);
+            let reading = &v["poses"][j];
+            assert_eq!(reading["displacements_mm"], pose["displacements_mm"]);
+            assert!(pose["pose_per_length"][5][5].is_number());
+            for g in 0..3 {
+                let s = &v["procedure"]["platform_gauge_points_s_mm"][g];
+                let m: Vec<f64> = (0..3).map(|i| pos[i] + (0..3).map(|k| r[i][k] * f(&s[k])).sum::<f64>()).collect();
+                for j2 in 0..3 {
+                    let meas: f64 = (0..3)
+                        .map(|i| f(&station["rotation"][i][j2]) * (m[i] - f(&station["translation_mm"][i])))
+                        .sum();
+                    worst = worst.max((meas - f(&reading["platform_points_mm"][g][j2])).abs());
+                }
+            }
+        }
+        assert!(worst < 1e-9, "{method}: pose-set readings rebuilt from the procedure differ by {worst:e} mm");
+    }
+}

@@ -209,7 +209,7 @@ pub fn check_args(args: &Args) -> Result<(), SimulateError> {
         );
     }
     if args.method != Method::Sequential && (args.shard.is_some() || args.adaptive) {
-        return usage("--method simultaneous and both run fixed whole runs: not with --shard or --adaptive".into());
+        return usage("--method simultaneous and both run fixed whole runs: not with --shard, --adaptive".into());
     }
     let bounded = |v: f64| v.is_finite() && v.abs() <= 10_000.0;
     if !bounded(args.drift_um_per_h) || !bounded(args.station_bias_ppm) {
