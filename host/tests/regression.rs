@@ -98,19 +98,19 @@ const BOTH: &str = "
     failures.json 37517e5f3dc66819f61f5a7bb8ace1921282415f10551d2defa5c3eb0985b570
     machine.toml 3542f88146c01d5c5fcd7cc23705267f6a9e144b1a3d60829b34b8dde614f3c7
     map.csv 8fb2ce1bec1e4a8a86b368f4c5857896bb9fdd75b35e37b5aa7a84411900b93a
-    methods.csv 9364cb1276916ac115ff7ce3a988a2f149a273b71b7d6741770c2f5acfca8b16
+    methods.csv 9daba97d3f7753c5224278abcfed35ad104f5a4cf7dc98ae327e95184c289a86
     parameters.csv 5326b706e03249bcfb15925215569be8198a7bd18d469a06bad7aa2f6bc04bab
     residuals.bin a410be205ec417cc4316d2411f47c2712ca55d4e86473334dcd26f8629be897c
-    simultaneous/acceptance.bin 3b2cd6322a6a056bd9f9006277dcd32e4b668599b19be43ca12ad56f4d4d8229
-    simultaneous/acceptance.csv 6613c678065e10bfdd7756aea922685f9907a2c39c1e8bbb9f7a788b129886fa
-    simultaneous/correlation.csv c33a9973d4c34a30fe4c0ec99df9b313f3acd2af1d8f7bfb77cf2d121b3cf9f1
+    simultaneous/acceptance.bin 4ca697e6de12549afc2c23631d8f3c330de97f87fb2ac355969a53614f0bb708
+    simultaneous/acceptance.csv 897ee5d5de11e36d15050aeee1184929a555e72789f8a3adb6c23384ec0a5621
+    simultaneous/correlation.csv f3dbf3beaebc6ee9e39a23b5e0226c2b812daeaea88788ff13e36c4bffff3109
     simultaneous/failures.json 37517e5f3dc66819f61f5a7bb8ace1921282415f10551d2defa5c3eb0985b570
     simultaneous/machine.toml 3542f88146c01d5c5fcd7cc23705267f6a9e144b1a3d60829b34b8dde614f3c7
-    simultaneous/map.csv c6a4079c121192ae4ce63a9b1d5403ebb0f59d55da5ddf784cc957f8135e5362
-    simultaneous/parameters.csv e517e776c9ab87b6f0eb44bfe1d9b98126eac99610589e526703cc5a93988695
+    simultaneous/map.csv ae5b7662fce2d9277bf50cc184b94765b576b02e11224a1086d8afe213044ff9
+    simultaneous/parameters.csv f56320f65a95d6b239f96d87a814746c2b752c8d8361105dadc91b25a1f3c6a8
     simultaneous/residuals.bin 8ee8120a8f51dcc23df6d8b9cdc46b215d914e51cdde7dba6a912d2b8b7f918b
-    simultaneous/summary.json 434145acd0ca80e009ef1f948d395b71beb5e205d997693ece26550f37806e4e
-    simultaneous/trials.bin fd8c0b44054d40a129aa5cbccbc6edf56da627094fa7a96735b90fac4480a7a0
+    simultaneous/summary.json 5ff15e436bbc4120610a2872e69034a33498ad8336ced82b8de628d1323c1871
+    simultaneous/trials.bin 61abbc64f936535f009aecf880d3bb1eded536863d3b321f1b387c649577a41f
     summary.json 65a1b8a36790e8de70e3ce332a0680e284f7b79da483685e1d28945fece35f9f
     trials.bin 1711fdb80ec42c878468efc937cc458d9b582d3562249268e25f8c7ffa5b9d77
 ";
