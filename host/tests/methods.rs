@@ -93,8 +93,7 @@ fn pose_of(pose: &serde_json::Value) -> ([f64; 3], [[f64; 3]; 3]) {
 fn the_dataset_carries_the_pose_set_for_every_method_and_rebuilds_its_readings() {
     for method in ["sequential", "simultaneous", "both"] {
         let path = temp(&format!("dataset-{method}.json"));
-        let (ok, _, err) =
-            hexcal(&["simulate", "--method", method, "--export-dataset", path.to_str().unwrap()]);
+        let (ok, _, err) = hexcal(&["simulate", "--method", method, "--export-dataset", path.to_str().unwrap()]);
         assert!(ok, "{method}: {err}");
         let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
         assert_eq!(v["schema"], "hexcal-dataset/3");

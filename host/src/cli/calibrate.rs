@@ -111,7 +111,7 @@ pub enum CalibrateError {
         /// The measurement file.
         path: PathBuf,
         /// The core's error.
-        source: hexcal_core::calibration::SimultaneousError<f64>,
+        source: Box<hexcal_core::calibration::SimultaneousError<f64>>,
     },
     /// The residuals could not be recomputed.
     #[error(transparent)]

@@ -26,18 +26,19 @@ use crate::propagation::montecarlo::trial_rng;
 /// `start` (the controller's model) with the default options.
 ///
 /// # Errors
-/// The core's [`SimultaneousError`].
+/// The core's [`SimultaneousError`], boxed (it is large).
 pub fn calibrate_poses(
     input: &DefaultCalibrationInput<f64>,
     poses: &[MeasuredPose<f64>],
     start: &hexcal_core::hexapod::Hexapod<f64>,
-) -> Result<SimultaneousCalibration<f64>, SimultaneousError<f64>> {
+) -> Result<SimultaneousCalibration<f64>, Box<SimultaneousError<f64>>> {
     calibrate_simultaneous::<f64, DEFAULT_CAPACITY, MAX_SIMULTANEOUS_POSES>(
         input,
         poses,
         start,
         &IdentifyOptions::default(),
     )
+    .map_err(Box::new)
 }
 
 /// Every residual of a simultaneous calibration `cal`: the shared steps of `input` (its
