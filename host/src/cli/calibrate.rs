@@ -1,7 +1,6 @@
 //! `hexcal calibrate FILE`: the sequential calibration of a measured machine, the judgement
-//! of its measurement, and the Monte Carlo around it (docs/MEASUREMENTS.md); with
-//! `--method simultaneous` or `both`, the simultaneous identification's flow and the
-//! comparison (`calibrate/`).
+//! of its measurement, and the Monte Carlo around it (docs/MEASUREMENTS.md); `calibrate/`
+//! the simultaneous identification's flow and the comparison of both.
 
 mod both;
 mod simultaneous;
@@ -296,12 +295,6 @@ fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated
 /// # Errors
 /// [`CliError`] from the machine file, the measurements, the calibration or the outputs.
 pub fn run(args: &Args) -> Result<(), CliError> {
-    if args.method == Method::Both && args.report.wanted() {
-        return Err(CalibrateError::Usage(
-            "--report and --pdf show one calibration: with --method both, report each with --method sequential or simultaneous".into(),
-        )
-        .into());
-    }
     if args.judge_trials < 100 || args.judge_trials > 1_000_000 {
         return Err(CalibrateError::Usage("--judge-trials must be between 100 and 1000000".into()).into());
     }

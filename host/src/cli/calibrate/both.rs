@@ -162,6 +162,10 @@ fn render(rows: &[Compared], threshold: f64) -> String {
 
 /// Runs both calibrations and their comparison.
 pub(super) fn run(args: &Args, config: &MachineConfig) -> Result<(), CliError> {
+    if args.report.wanted() {
+        let why = "--report and --pdf show one calibration: with --method both, report each with --method sequential or simultaneous";
+        return Err(CalibrateError::Usage(why.into()).into());
+    }
     let methods = args.out.join("methods.csv");
     if methods.exists() && args.force {
         std::fs::remove_file(&methods)
