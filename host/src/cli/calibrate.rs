@@ -1,5 +1,9 @@
 //! `hexcal calibrate FILE`: the sequential calibration of a measured machine, the judgement
-//! of its measurement, and the Monte Carlo around it (docs/MEASUREMENTS.md).
+//! of its measurement, and the Monte Carlo around it (docs/MEASUREMENTS.md); `calibrate/`
+//! the simultaneous identification's flow and the comparison of both.
+
+mod both;
+mod simultaneous;
 
 use std::path::{Path, PathBuf};
 
@@ -24,7 +28,7 @@ use crate::procedure::physical::ProcedureError;
 use crate::judge::checks::geometry::{self, Context};
 use crate::judge::checks::{Checks, result};
 use crate::program::intake::{Assembled, IntakeError, Units, assemble, read};
-use crate::program::program;
+use crate::program::{Method, program_union};
 use crate::propagation::limits::{MIN_INTERVAL_TRIALS, TrialUse, check_trials};
 use crate::propagation::run::Options;
 use crate::propagation::summary::RunSummary;
@@ -88,6 +92,11 @@ pub struct Args {
     /// report (--report or --pdf) then opens with the certificate page.
     #[arg(long, value_name = "FILE.toml")]
     pub certificate: Option<PathBuf>,
+    /// The calibration method: the paper's sequential method, the simultaneous
+    /// identification from the pose set's measured poses, or both, compared (the
+    /// simultaneous calibration's outputs then go to `simultaneous/` in --out).
+    #[arg(long, value_enum, default_value_t = Method::Sequential)]
+    pub method: Method,
 }
 
 /// Why a calibration could not be made.
@@ -128,6 +137,14 @@ pub enum CalibrateError {
         hint: Option<String>,
         /// The output directory, when `--write-flagged` wrote the outputs.
         written: Option<PathBuf>,
+    },
+    /// The simultaneous calibration failed on these measurements.
+    #[error("{}: simultaneous calibration: {source}", path.display())]
+    Simultaneous {
+        /// The measurement file.
+        path: PathBuf,
+        /// The core's error.
+        source: Box<hexcal_core::calibration::SimultaneousError<f64>>,
     },
     /// The residuals could not be recomputed.
     #[error(transparent)]
@@ -224,7 +241,7 @@ struct Calibrated {
 }
 
 fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated, CalibrateError> {
-    let program = program(config)?;
+    let program = program_union(config)?;
     let read = read::read(&args.measurements, args.units, args.map.as_deref(), &program)?;
     let assembled =
         assemble(&args.measurements, &program, &read.readings, &args.exclude, config.plan.fixture_offset_mm)?;
@@ -354,8 +371,34 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     let certificate = args.certificate.as_deref().map(Certificate::load).transpose().map_err(CalibrateError::from)?;
     let config = load(args.machine.as_ref())?;
-    let nominal = Machine::controller(&config).map_err(|e| CalibrateError::Procedure(e.into()))?;
-    let c = calibrate_and_judge(&config, args)?;
+    if args.method != Method::Sequential && args.write_flagged {
+        return Err(CalibrateError::Usage(
+            "--write-flagged writes a flagged sequential calibration: with --method simultaneous or both a flagged measurement writes nothing".into(),
+        )
+        .into());
+    }
+    if args.method != Method::Sequential && args.certificate.is_some() {
+        return Err(CalibrateError::Usage(
+            "--certificate is a page of the sequential calibration's report: give it with --method sequential".into(),
+        )
+        .into());
+    }
+    match args.method {
+        Method::Sequential => sequential(args, &config, certificate.as_ref()).map(|_| ()),
+        Method::Simultaneous => simultaneous::run(args, &config).map(|_| ()),
+        Method::Both => both::run(args, &config),
+    }
+}
+
+/// The sequential calibration of the measurements into `args.out`, its report opening with
+/// `certificate`'s page when one is given.
+fn sequential(
+    args: &Args,
+    config: &MachineConfig,
+    certificate: Option<&Certificate>,
+) -> Result<CalibrationResult, CliError> {
+    let nominal = Machine::controller(config).map_err(|e| CalibrateError::Procedure(e.into()))?;
+    let c = calibrate_and_judge(config, args)?;
     let mut rows = parameter_rows(&c.cal, &nominal);
     let mut result = CalibrationResult {
         schema: "hexcal-calibration/1",
@@ -372,6 +415,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         left_out: c.assembled.left_out.clone(),
         excluded: args.exclude.clone(),
         monte_carlo: None,
+        method: None,
+        identification: None,
     };
     render::print_intake(&result);
     print!("{}", c.checks.render());
@@ -419,7 +464,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             }
             _ => Vec::new(),
         };
-        let page = certificate.as_ref().map(|cert| crate::output::html::certificate::CertificatePage {
+        let page = certificate.map(|cert| crate::output::html::certificate::CertificatePage {
             certificate: cert,
             environment: &cert.environment,
             calibration: &result,
@@ -441,5 +486,5 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if !c.checks.passed() {
         return Err(flagged(Some(args.out.clone())));
     }
-    Ok(())
+    Ok(result)
 }

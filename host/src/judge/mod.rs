@@ -20,6 +20,7 @@
 pub mod checks;
 pub mod machine;
 pub mod residuals;
+pub mod simultaneous;
 
 use std::collections::{BTreeMap, HashMap};
 
@@ -75,7 +76,7 @@ pub fn step_rms(list: &[Residual]) -> BTreeMap<Kind, f64> {
 /// `seed`, so the figures do not depend on the thread count).
 #[must_use]
 pub fn expected(data: &PerfectDataset, model: &ErrorModel, trials: u64, seed: u64) -> Expected {
-    let per_trial: Vec<Option<(Vec<Residual>, [f64; PARAMETER_COUNT])>> = (0..trials)
+    let per_trial: Vec<TrialResiduals> = (0..trials)
         .into_par_iter()
         .map_init(DefaultCalibrationInput::new, |input, i| {
             let mut rng = trial_rng(seed, i);
@@ -84,26 +85,29 @@ pub fn expected(data: &PerfectDataset, model: &ErrorModel, trials: u64, seed: u6
             Some((residuals(input, &full(input), &cal).ok()?, cal.hexapod.to_parameters()))
         })
         .collect();
-    let truth = data.procedure.truth.hexapod.to_parameters();
+    aggregate(&per_trial, &data.procedure.truth.hexapod.to_parameters(), trials)
+}
+
+/// One simulated trial's residuals and recovered parameters (`None` for a failed trial).
+pub(crate) type TrialResiduals = Option<(Vec<Residual>, [f64; PARAMETER_COUNT])>;
+
+/// The statistics of the residuals of `per_trial` of `trials`, and the RMS error of each
+/// recovered parameter against `truth`.
+pub(crate) fn aggregate(per_trial: &[TrialResiduals], truth: &[f64; PARAMETER_COUNT], trials: u64) -> Expected {
     let mut parameter_sq = [0.0; PARAMETER_COUNT];
     let mut counted = 0.0;
-    let per_trial: Vec<Option<Vec<Residual>>> = per_trial
-        .into_iter()
-        .map(|t| {
-            let (list, p) = t?;
-            for (sq, (a, b)) in parameter_sq.iter_mut().zip(p.iter().zip(&truth)) {
-                *sq += (a - b) * (a - b);
-            }
-            counted += 1.0;
-            Some(list)
-        })
-        .collect();
+    for (_, p) in per_trial.iter().flatten() {
+        for (sq, (a, b)) in parameter_sq.iter_mut().zip(p.iter().zip(truth)) {
+            *sq += (a - b) * (a - b);
+        }
+        counted += 1.0;
+    }
     let parameter_rms = parameter_sq.map(|s| if counted > 0.0 { (s / counted).sqrt() } else { f64::NAN });
     let mut sum_sq: HashMap<(Role, Kind), (f64, u64)> = HashMap::new();
     let mut step_rms_all: BTreeMap<Kind, Vec<f64>> = BTreeMap::new();
     let mut failed = 0;
-    for list in &per_trial {
-        let Some(list) = list else {
+    for trial in per_trial {
+        let Some((list, _)) = trial else {
             failed += 1;
             continue;
         };
@@ -210,6 +214,7 @@ pub fn threshold(n: usize, alpha: f64) -> f64 {
 fn group_name(role: &Role) -> String {
     match role {
         Role::Home { repeat, .. } => format!("HOME.{:02}", repeat + 1),
+        Role::PosePlatform { pose, .. } => format!("POSE.{:02}", pose + 1),
         other => other.name(),
     }
 }

@@ -66,6 +66,9 @@ pub struct Options {
     /// Significant digits of u behind the numerical tolerances: the §8 validation's δ and
     /// the adaptive procedure's stopping rule (GUM S1 §7.9.2).
     pub digits: u32,
+    /// The simultaneous identification's commanded poses when they are not the machine
+    /// file's design: the poses a measurement kept (`hexcal calibrate`).
+    pub pose_set: Option<Vec<hexcal_core::Pose<f64>>>,
 }
 
 impl Options {
@@ -100,6 +103,7 @@ impl Default for Options {
             effects: crate::procedure::budget::Effects::default(),
             compared: false,
             digits: crate::propagation::validation::DEFAULT_DIGITS,
+            pose_set: None,
         }
     }
 }
