@@ -70,7 +70,7 @@ pub fn residuals_simultaneous(
     let hex = &cal.hexapod;
     let pr_t_s = hex.spindle_in_pr();
     for (p, &pose) in poses.iter().zip(kept_poses) {
-        let m_t_station = m_t_meas.get(usize::from(p.station)).ok_or(ResidualError("unknown station"))?;
+        let m_t_station = m_t_meas.get(usize::from(p.station)).ok_or(ResidualError::UnknownStation(p.station))?;
         let m_t_pr = m_t_station * three_point_frame(&p.platform_points)?;
         for strut in 0..6 {
             let joint = m_t_pr * (pr_t_s * hex.platform_joints_s()[strut]);

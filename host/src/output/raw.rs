@@ -1,7 +1,7 @@
 //! The raw trial format and its JSON helpers. [`RawWriter`] streams a run's per-trial rows
 //! (`trials.bin`, `residuals.bin`, `acceptance.bin`) as the run goes, so an interrupted run
 //! loses nothing already written, and reopens an interrupted stream after the rows a resume
-//! keeps; [`read_raw`], [`read_rows`] and [`read_partial_rows`] read the rows back with the
+//! keeps; [`read_raw`] and [`read_rows`] read the rows back, [`verify_stream`] checks a stream, with the
 //! header checked; [`write_json`] and [`read_json`] write (atomically) and read a JSON file,
 //! naming the path in every error. Which files a finished run writes is `output::files`;
 //! the formats are in `docs/OUTPUT.md`.

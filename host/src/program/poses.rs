@@ -48,6 +48,7 @@ pub fn pose_set_commanded(config: &MachineConfig) -> Result<Vec<Pose<f64>>, Proc
                 "is missing: the simultaneous identification needs the pose set (hexcal machine prints the default)"
                     .into(),
             line: None,
+            table: None,
         })
     })?;
     config.validate()?;

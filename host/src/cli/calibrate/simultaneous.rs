@@ -37,6 +37,7 @@ struct Calibrated {
     poses: MeasuredPoses,
     cal: SimultaneousCalibration<f64>,
     judgement: Judgement,
+    checks: Checks,
     calibrated: MachineConfig,
     measured: MachineConfig,
 }
@@ -97,7 +98,7 @@ fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated
     let judgement = judge(&measured_residuals, &expected);
     let when = format!("from {} by simultaneous identification", path.display());
     let calibrated = calibrated_config(config, &k, &when);
-    Ok(Calibrated { assembled, poses, cal, judgement, calibrated, measured })
+    Ok(Calibrated { assembled, poses, cal, judgement, checks, calibrated, measured })
 }
 
 fn union_has(union: &crate::program::Program, name: &str) -> bool {
@@ -185,6 +186,8 @@ pub(super) fn run(args: &Args, config: &MachineConfig) -> Result<CalibrationResu
         measurements: args.measurements.display().to_string(),
         machine: args.machine.as_ref().map_or("built-in default".into(), |p| p.display().to_string()),
         assembly: c.cal.calibration.hexapod.assembly().to_string(),
+        flagged: false,
+        checks: c.checks.clone(),
         parameters: Vec::new(),
         judgement: c.judgement.clone(),
         repeated: c.assembled.repeated.clone(),
@@ -223,6 +226,8 @@ pub(super) fn run(args: &Args, config: &MachineConfig) -> Result<CalibrationResu
     if args.report.wanted() {
         let plots = args.out.join("montecarlo");
         let report = crate::output::html::Report {
+            certificate: None,
+            verification: None,
             config: &c.measured,
             summary: summary.as_ref(),
             calibration: Some(&result),

@@ -224,7 +224,7 @@ pub fn certificate(p: &CertificatePage<'_>) -> String {
 /// `correlation.csv`, largest first.
 ///
 /// # Errors
-/// [`OutputError`] naming the file when it cannot be read or is not a square matrix of
+/// [`crate::output::error::OutputError`] naming the file when it cannot be read or is not a square matrix of
 /// numbers.
 pub fn largest_correlations(
     path: &std::path::Path,
@@ -265,7 +265,7 @@ mod tests {
         std::fs::write(&path, "parameter,a,b,c\na,1,0.2,-0.9\nb,0.2,1,0.5\nc,-0.9,0.5,1\n").unwrap();
         let top = largest_correlations(&path, 2).unwrap();
         assert_eq!(top, vec![("a".into(), "c".into(), -0.9), ("b".into(), "c".into(), 0.5)]);
-        std::fs::write(&path, "parameter,a\na,x\n").unwrap();
+        std::fs::write(&path, "parameter,a,b\na,1,x\nb,x,1\n").unwrap();
         assert!(largest_correlations(&path, 2).unwrap_err().to_string().contains("correlation"));
     }
 
