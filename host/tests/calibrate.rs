@@ -563,6 +563,14 @@ fn gross_errors_of_a_measurement_are_flagged_and_named() {
     // … in a platform gauge point: the point itself.
     let err = flagged(&d, "pr2.csv", &edit_rows(&mm, "SWEEP2.10.PR2,", &|p| [p[0], p[1], p[2] + 50.0]), &[]);
     assert!(err.contains("platform gauge triangles: SWEEP2.10.PR2: its triangle's sides"), "{err}");
+    // Both strut gauge points of a pose 50 mm off in z: the fit does not converge, and the
+    // pose without which it does is named.
+    let text = edit_rows(&edit_rows(&mm, "SWEEP0.01.G1,", &|p| [p[0], p[1], p[2] + 50.0]), "SWEEP0.01.G2,", &|p| {
+        [p[0], p[1], p[2] + 50.0]
+    });
+    let err = refused(&d, "pose.csv", &text, &["--judge-trials", "200"]);
+    assert!(err.contains("calibration: platform joint of strut 0: fit did not converge"), "{err}");
+    assert!(err.contains("; without sweep of strut 0, pose 1 (with SWEEP0.01.G1) the calibration succeeds"), "{err}");
     // … in a worktable point: the parameters fail, and the judgement names the point.
     let err = flagged(&d, "table.csv", &edit_rows(&mm, "TABLE.05,", &|p| [p[0], p[1], p[2] + 50.0]), &[]);
     assert!(err.contains("the largest normalised residual is TABLE.05 (worktable plane"), "{err}");
@@ -584,7 +592,19 @@ fn write_flagged_writes_the_outputs_marked_as_flagged() {
     let path = d.join("r1.csv");
     std::fs::write(&path, edit_rows(&sample_in_mm(), "ST0.R1,", &|p| [p[0], p[1], p[2] + 1.0])).unwrap();
     let out = d.join("a");
-    let args = ["calibrate", s(&path), "--out", s(&out), "--no-monte-carlo", "--judge-trials", "200", "--write-flagged"];
+    let report = d.join("report.html");
+    let args = [
+        "calibrate",
+        s(&path),
+        "--out",
+        s(&out),
+        "--no-monte-carlo",
+        "--judge-trials",
+        "200",
+        "--write-flagged",
+        "--report",
+        s(&report),
+    ];
     let (code, stdout, err) = hexcal_status(&args);
     assert_eq!(code, Some(3), "{err}");
     assert!(err.contains("are marked as flagged: do not load them into a controller"), "{err}");
@@ -598,6 +618,8 @@ fn write_flagged_writes_the_outputs_marked_as_flagged() {
         serde_json::from_str(&std::fs::read_to_string(out.join("calibration.json")).unwrap()).unwrap();
     assert_eq!(json["flagged"], true);
     assert_eq!(json["checks"]["failures"][0]["subject"], "base3.x (strut 3, swept from station 1)");
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(html.contains("FLAGGED: 3 physical check(s) of the measurement failed") && html.contains("Failed physical checks"));
     // A good calibration over it with --force replaces the flagged block.
     let sample = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
     let (code, _, err) = hexcal_status(&["calibrate", sample, "--out", s(&out), "--no-monte-carlo", "--force"]);

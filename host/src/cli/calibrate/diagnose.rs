@@ -38,9 +38,10 @@ pub(super) fn without_one(
         exclude.push(p.name.clone());
         let Ok(a) = assemble(path, program, readings, &exclude, config.plan.fixture_offset_mm) else { continue };
         if calibrate(&a.input).is_ok() {
-            let what = a.left_out.last().cloned().unwrap_or_else(|| p.name.clone());
+            let note = a.left_out.last().cloned().unwrap_or_else(|| p.name.clone());
+            let what = note.split(": excluded").next().unwrap_or(&note);
             return format!(
-                "; without {} ({what}) the calibration succeeds: check that measurement (--exclude {} leaves it out)",
+                "; without {what} (with {}) the calibration succeeds: check that measurement (--exclude {} leaves it out)",
                 p.name, p.name
             );
         }

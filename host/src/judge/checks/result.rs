@@ -149,10 +149,13 @@ fn parameters(ctx: &Context<'_>, cal: &Calibration<f64>, rms: Option<&[f64; PARA
                 subject: format!("{}{station}", params::name(i)),
                 seen: format!("{:.6} {unit}, {:+.6} {unit} from the controller's model", got[i], got[i] - was[i]),
                 possible: format!(
-                    "within ±{:.6} {unit} of it ({TOLERANCE_FACTOR} × what the [true_machine] tolerances produce, + {}, + {UNCERTAINTY_FACTOR} × the calibration's uncertainty {:.6} {unit})",
+                    "within ±{:.6} {unit} of it ({TOLERANCE_FACTOR} × what the [true_machine] tolerances produce, + {}{})",
                     bounds[i],
                     if unit == "rad" { format!("{TILT_FLOOR_RAD:e} rad") } else { format!("{LENGTH_FLOOR_MM} mm") },
-                    u[i]
+                    rms.map_or(String::new(), |_| format!(
+                        ", + {UNCERTAINTY_FACTOR} × the calibration's uncertainty {:.6} {unit}",
+                        u[i]
+                    ))
                 ),
                 // The cause once, with the first such parameter.
                 cause: if n == 0 { frame.clone() } else { None },

@@ -7,6 +7,22 @@ use crate::output::html::page::{Source, number, para, section, table, text};
 /// Residuals listed beside the flagged ones: the largest |z| first.
 const LARGEST_SHOWN: usize = 10;
 
+/// The physical checks: that all passed, or a FLAGGED table of the failures.
+fn checks(r: &CalibrationResult) -> String {
+    let c = &r.checks;
+    if !r.flagged {
+        return para(&format!("Physical checks of the measurement (docs/MEASUREMENTS.md): all {} passed.", c.made.len()));
+    }
+    let mut out = para(&format!(
+        "FLAGGED: {} physical check(s) of the measurement failed. The measurement cannot be of this machine as it stands; these results, calibrated.toml and machine.blk.flagged are not for a controller.",
+        c.failed()
+    ));
+    let rows: Vec<Vec<String>> =
+        c.failures.iter().map(|f| vec![text(f.check), text(&f.subject), text(&f.seen), text(&f.possible)]).collect();
+    out += &table("Failed physical checks", &["check", "subject", "seen", "possible"], &rows);
+    out
+}
+
 /// The calibration of a measured machine.
 #[must_use]
 pub fn calibration(r: &CalibrationResult) -> String {
@@ -14,6 +30,7 @@ pub fn calibration(r: &CalibrationResult) -> String {
         "Measurements {} on the machine file {} (assembly mode at home: {}).",
         r.measurements, r.machine, r.assembly
     ));
+    body += &checks(r);
     for l in &r.left_out {
         body += &para(&format!("Left out: {l}."));
     }
