@@ -555,7 +555,10 @@ fn gross_errors_of_a_measurement_are_flagged_and_named() {
     // 1 mm in z changes the triangle by 1 µm only: the base joints swept from station 1 move
     // beyond the tolerances, and the point's height above the worktable names it.
     let err = flagged(&d, "r1_1.csv", &edit_rows(&mm, "ST0.R1,", &|p| [p[0], p[1], p[2] + 1.0]), &[]);
-    assert!(err.contains("parameters against the machine file's tolerances: base3.x (strut 3, swept from station 1)"), "{err}");
+    assert!(
+        err.contains("parameters against the machine file's tolerances: base3.x (strut 3, swept from station 1)"),
+        "{err}"
+    );
     assert!(err.contains("ST0.R1 stands 1.0") && err.contains("higher above the worktable"), "{err}");
     // A 50 mm outlier in a strut gauge point: its pose is named before any fit.
     let err = flagged(&d, "g1.csv", &edit_rows(&mm, "SWEEP2.10.G1,", &|p| [p[0] + 50.0, p[1], p[2]]), &[]);
@@ -610,7 +613,10 @@ fn write_flagged_writes_the_outputs_marked_as_flagged() {
     assert!(err.contains("are marked as flagged: do not load them into a controller"), "{err}");
     assert!(stdout.contains("controller parameter block: machine.blk.flagged"), "{stdout}");
     let toml = std::fs::read_to_string(out.join("calibrated.toml")).unwrap();
-    assert!(toml.contains("# FLAGGED: 3 physical check(s) failed") && toml.contains("#   parameters against"), "{toml}");
+    assert!(
+        toml.contains("# FLAGGED: 3 physical check(s) failed") && toml.contains("#   parameters against"),
+        "{toml}"
+    );
     let (ok, machine, _) = hexcal(&["machine", "--machine", s(&out.join("calibrated.toml"))]);
     assert!(ok && machine.contains("FLAGGED: 3 physical check(s) failed, not for a controller"), "{machine}");
     assert!(!out.join("machine.blk").exists() && out.join("machine.blk.flagged").exists());
@@ -619,7 +625,10 @@ fn write_flagged_writes_the_outputs_marked_as_flagged() {
     assert_eq!(json["flagged"], true);
     assert_eq!(json["checks"]["failures"][0]["subject"], "base3.x (strut 3, swept from station 1)");
     let html = std::fs::read_to_string(&report).unwrap();
-    assert!(html.contains("FLAGGED: 3 physical check(s) of the measurement failed") && html.contains("Failed physical checks"));
+    assert!(
+        html.contains("FLAGGED: 3 physical check(s) of the measurement failed")
+            && html.contains("Failed physical checks")
+    );
     // A good calibration over it with --force replaces the flagged block.
     let sample = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
     let (code, _, err) = hexcal_status(&["calibrate", sample, "--out", s(&out), "--no-monte-carlo", "--force"]);
@@ -675,18 +684,31 @@ fn intake_messages_point_to_the_right_place() {
     // A 10 MB name is not echoed whole.
     let long = "N".repeat(10_000_000);
     let err = refused(&d, "long.csv", &mm.replace("TABLE.03,", &format!("{long},")), &[]);
-    assert!(err.len() < 400 && err.contains("… (10000000 characters)` is not a point"), "{}", &err[..err.len().min(400)]);
+    assert!(
+        err.len() < 400 && err.contains("… (10000000 characters)` is not a point"),
+        "{}",
+        &err[..err.len().min(400)]
+    );
     // A coordinate of 1e308 is refused with its line and point, in a few characters.
     let row = mm.lines().position(|l| l.starts_with("TABLE.03,")).unwrap() + 1;
     let err = refused(&d, "huge.csv", &edit_rows(&mm, "TABLE.03,", &|p| [1e308, p[1], p[2]]), &[]);
-    assert!(err.contains(&format!("line {row}: `TABLE.03`: field `x`: `1e308` mm is beyond the reach of any tracker")), "{err}");
+    assert!(
+        err.contains(&format!("line {row}: `TABLE.03`: field `x`: `1e308` mm is beyond the reach of any tracker")),
+        "{err}"
+    );
     assert!(err.len() < 300, "{err}");
     // The name map: an unknown target is the map's error, not the measurement file's; an
     // empty map or one that maps nothing is refused.
     let map = d.join("map.csv");
     std::fs::write(&map, "lab,hexcal\nP_ORIGIN,ORIGN\n").unwrap();
     let err = refused(&d, "target.csv", &mm.replace("ORIGIN,", "P_ORIGIN,"), &["--map", s(&map)]);
-    assert!(err.starts_with(&format!("hexcal: name map {}: line 2: `ORIGN` (for lab name `P_ORIGIN`) is not a point", s(&map))), "{err}");
+    assert!(
+        err.starts_with(&format!(
+            "hexcal: name map {}: line 2: `ORIGN` (for lab name `P_ORIGIN`) is not a point",
+            s(&map)
+        )),
+        "{err}"
+    );
     assert!(!err.contains("target.csv"), "{err}");
     for (text, want) in [("", "line 1: empty"), ("\n\n", "empty"), ("lab,hexcal\n", "maps no names")] {
         std::fs::write(&map, text).unwrap();
@@ -748,7 +770,8 @@ fn force_over_an_interrupted_calibration_leaves_no_stale_monte_carlo() {
     assert!(ok, "{err}");
     // Interrupted in the Monte Carlo: the calibration's own files not yet written, the
     // directory still running.
-    for f in ["calibrated.toml", "measured.toml", "calibration.json", "parameters.csv", "residuals.csv", "machine.blk"] {
+    for f in ["calibrated.toml", "measured.toml", "calibration.json", "parameters.csv", "residuals.csv", "machine.blk"]
+    {
         std::fs::remove_file(out.join(f)).unwrap();
     }
     let state = out.join("run-state.json");

@@ -1,13 +1,15 @@
 //! `hexcal calibrate FILE`: the sequential calibration of a measured machine, the judgement
 //! of its measurement, and the Monte Carlo around it (docs/MEASUREMENTS.md).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use hexcal_core::calibration::{Calibration, CalibrationError, calibrate};
 
 use crate::cli::simulate::{SimulateError, check_failures, print_summary, simulate, start_threads};
 use crate::cli::{CliError, load};
 use crate::config::MachineConfig;
+use crate::judge::checks::geometry::{self, Context};
+use crate::judge::checks::{Checks, result};
 use crate::judge::machine::{calibrated_config, gauge_points_pr, kinematics, measured_config};
 use crate::judge::residuals::{ResidualError, residuals};
 use crate::judge::{DEFAULT_JUDGE_TRIALS, Judgement, expected, judge};
@@ -20,8 +22,6 @@ use crate::output::rundir::{self, RunState};
 use crate::procedure::budget::{ErrorModel, Sources};
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
-use crate::judge::checks::geometry::{self, Context};
-use crate::judge::checks::{Checks, result};
 use crate::program::intake::{Assembled, IntakeError, Units, assemble, read};
 use crate::program::program;
 use crate::propagation::limits::{MIN_INTERVAL_TRIALS, TrialUse, check_trials};
@@ -29,6 +29,7 @@ use crate::propagation::run::Options;
 use crate::propagation::summary::RunSummary;
 
 mod diagnose;
+mod outputs;
 mod render;
 
 /// Arguments of `hexcal calibrate`.
@@ -168,44 +169,6 @@ fn command_line() -> String {
     std::env::args().collect::<Vec<_>>().join(" ")
 }
 
-/// Prepares the output directory: refuses one holding another calibration unless `force`,
-/// which removes the earlier calibration's files (also partial ones) and its `montecarlo/`.
-fn prepare(dir: &Path, force: bool) -> Result<(), OutputError> {
-    const OURS: [&str; 7] = [
-        "calibrated.toml",
-        "measured.toml",
-        "calibration.json",
-        "parameters.csv",
-        "residuals.csv",
-        "machine.blk",
-        "machine.blk.flagged",
-    ];
-    std::fs::create_dir_all(dir).map_err(OutputError::io("creating the directory", dir))?;
-    let used: Vec<PathBuf> = OURS
-        .iter()
-        .flat_map(|n| [dir.join(n), rundir::partial(&dir.join(n))])
-        .filter(|p| p.exists())
-        .collect();
-    if !used.is_empty() && !force {
-        return Err(OutputError::DirectoryInUse { path: dir.to_path_buf(), holds: "another calibration".into() });
-    }
-    for p in &used {
-        std::fs::remove_file(p).map_err(OutputError::io("removing the earlier calibration's", p))?;
-    }
-    rundir::prepare(dir, force, None)?;
-    let mc = dir.join("montecarlo");
-    if force && mc.is_dir() {
-        if rundir::record(&mc).is_none() {
-            return Err(OutputError::DirectoryInUse {
-                path: mc,
-                holds: "files that are not a hexcal run's (remove them; --force replaces only hexcal's own)".into(),
-            });
-        }
-        std::fs::remove_dir_all(&mc).map_err(OutputError::io("removing the earlier calibration's", &mc))?;
-    }
-    Ok(())
-}
-
 struct Calibrated {
     assembled: Assembled,
     cal: Calibration<f64>,
@@ -321,9 +284,7 @@ fn write_outputs(args: &Args, c: &Calibrated, result: &CalibrationResult) -> Res
     let (block, rounding) = machine_block(&c.calibrated).map_err(CalibrateError::Block)?;
     let name = if c.checks.passed() { "machine.blk" } else { "machine.blk.flagged" };
     rundir::write_atomic(&args.out.join(name), &block.encode())?;
-    println!(
-        "controller parameter block: {name} (f32; rounding changed a parameter by at most {rounding:.1e} mm)"
-    );
+    println!("controller parameter block: {name} (f32; rounding changed a parameter by at most {rounding:.1e} mm)");
     rundir::set_state(&args.out, RunState::Complete)?;
     Ok(())
 }
@@ -376,7 +337,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if !c.checks.passed() && !args.write_flagged {
         return Err(flagged(None));
     }
-    prepare(&args.out, args.force).map_err(CalibrateError::from)?;
+    outputs::prepare(&args.out, args.force).map_err(CalibrateError::from)?;
     let summary = if args.no_monte_carlo { None } else { Some(monte_carlo(args, &c, &mut rows)?) };
     if summary.is_some() {
         result.monte_carlo = Some(args.out.join("montecarlo").display().to_string());

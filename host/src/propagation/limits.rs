@@ -48,7 +48,9 @@ pub fn check_trials(option: &str, trials: u64, kind: TrialUse) -> Result<(), Str
         return Err(format!("{option} 1 gives no standard uncertainty (it needs at least 2 trials)"));
     }
     if trials > MAX_TRIALS {
-        return Err(format!("{option} {trials} is more than the {MAX_TRIALS} one run holds; split it with --shard k/n"));
+        return Err(format!(
+            "{option} {trials} is more than the {MAX_TRIALS} one run holds; split it with --shard k/n"
+        ));
     }
     match kind {
         TrialUse::InMemory { out_option: Some(out) } if trials > MAX_IN_MEMORY_TRIALS => Err(format!(

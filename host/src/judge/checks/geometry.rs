@@ -118,7 +118,10 @@ fn r_triangles(ctx: &Context<'_>) -> (Vec<Failure>, Vec<Failure>) {
                 "the same triangle within {:.3}, {:.3}, {:.3} mm (the tracker's budget ×{SAFETY})",
                 limit[0], limit[1], limit[2]
             ),
-            cause: Some("a displaced or wrongly targeted R gauge point: every point of that station is then in a wrong frame".into()),
+            cause: Some(
+                "a displaced or wrongly targeted R gauge point: every point of that station is then in a wrong frame"
+                    .into(),
+            ),
         });
     }
     (against_plan, between)
@@ -168,7 +171,10 @@ fn platform_triangles(ctx: &Context<'_>) -> Vec<Failure> {
     let mut scaled = Vec::new();
     for g in groups {
         let scale = median(
-            all.iter().filter(|t| t.group == g).map(|t| sides(&t.points).iter().sum::<f64>() / nominal.iter().sum::<f64>()).collect(),
+            all.iter()
+                .filter(|t| t.group == g)
+                .map(|t| sides(&t.points).iter().sum::<f64>() / nominal.iter().sum::<f64>())
+                .collect(),
         );
         if outside_window(scale, 1.0).is_some() {
             scaled.push(g.to_owned());
@@ -255,7 +261,9 @@ fn strut_gauge_pairs(ctx: &Context<'_>) -> Vec<Failure> {
                     check,
                     subject: format!("{g1} or {g2}"),
                     seen: format!("G1–G2 {:.3} mm", d[i]),
-                    possible: format!("the sweep's other poses' {med:.3} mm within {limit:.3} mm (the budget ×{SAFETY})"),
+                    possible: format!(
+                        "the sweep's other poses' {med:.3} mm within {limit:.3} mm (the budget ×{SAFETY})"
+                    ),
                     cause: None,
                 });
             }
@@ -276,7 +284,9 @@ fn repeats(ctx: &Context<'_>) -> Vec<Failure> {
                 check: "points measured more than once",
                 subject: r.name.clone(),
                 seen: format!("{} readings up to {:.3} mm from their mean", r.count, r.spread_mm),
-                possible: format!("readings of one point within {limit:.3} mm of their mean (the tracker's budget ×{SAFETY})"),
+                possible: format!(
+                    "readings of one point within {limit:.3} mm of their mean (the tracker's budget ×{SAFETY})"
+                ),
                 cause: Some("two different points under one name (a --map or naming mistake?)".into()),
             });
         }

@@ -7,9 +7,9 @@ use hexcal_core::hexapod::PARAMETER_COUNT;
 
 use super::geometry::Context;
 use super::{Checks, Failure, PLAN_WINDOW, SAFETY, outside_window, reading_bound_mm, units_mistake};
-use hexcal_core::frame::frame_from_three_points;
 use crate::config::MachineConfig;
 use crate::machine::{Machine, params};
+use hexcal_core::frame::frame_from_three_points;
 
 /// Physical machines drawn within the machine file's tolerances to find how far each
 /// parameter can lie from the nominal model.
@@ -49,11 +49,14 @@ fn sweep_spheres(ctx: &Context<'_>, cal: &Calibration<f64>) -> Vec<Failure> {
     let mut out = Vec::new();
     for strut in 0..6 {
         let about_platform = nominal.hexapod.initial_lengths_mm()[strut] - f;
-        let expected = [(f.hypot(o), "base", "√(plan.gauge_fixture_mm² + plan.strut_gauge_offset_mm²)"), (
-            about_platform.hypot(o),
-            "platform",
-            "√((the strut's initial length − plan.gauge_fixture_mm)² + plan.strut_gauge_offset_mm²)",
-        )];
+        let expected = [
+            (f.hypot(o), "base", "√(plan.gauge_fixture_mm² + plan.strut_gauge_offset_mm²)"),
+            (
+                about_platform.hypot(o),
+                "platform",
+                "√((the strut's initial length − plan.gauge_fixture_mm)² + plan.strut_gauge_offset_mm²)",
+            ),
+        ];
         let radii = [d.base_radii_mm[strut], d.platform_radii_mm[strut]];
         'joint: for ((want, joint, formula), seen) in expected.iter().zip(radii) {
             for (g, r) in seen.iter().enumerate() {

@@ -11,7 +11,10 @@ const LARGEST_SHOWN: usize = 10;
 fn checks(r: &CalibrationResult) -> String {
     let c = &r.checks;
     if !r.flagged {
-        return para(&format!("Physical checks of the measurement (docs/MEASUREMENTS.md): all {} passed.", c.made.len()));
+        return para(&format!(
+            "Physical checks of the measurement (docs/MEASUREMENTS.md): all {} passed.",
+            c.made.len()
+        ));
     }
     let mut out = para(&format!(
         "FLAGGED: {} physical check(s) of the measurement failed. The measurement cannot be of this machine as it stands; these results, calibrated.toml and machine.blk.flagged are not for a controller.",

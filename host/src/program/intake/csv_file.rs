@@ -38,7 +38,11 @@ fn header(path: &Path, line: usize, fields: &csv::StringRecord, name_optional: b
             });
         };
         if index[c].replace(i).is_some() {
-            return Err(IntakeError::Header { path: path.into(), line, reason: format!("column `{}` twice", shown(&key)) });
+            return Err(IntakeError::Header {
+                path: path.into(),
+                line,
+                reason: format!("column `{}` twice", shown(&key)),
+            });
         }
     }
     let first = usize::from(name_optional);
@@ -181,8 +185,13 @@ fn row(path: &Path, line: usize, h: &Header, record: &csv::StringRecord, units: 
         }
     };
     let point = if h.index[0].is_some() { format!("`{}`: ", shown(&name)) } else { String::new() };
-    let bad =
-        |c: usize, reason: String| IntakeError::Field { path: path.into(), line, point: point.clone(), field: COLUMNS[c], reason };
+    let bad = |c: usize, reason: String| IntakeError::Field {
+        path: path.into(),
+        line,
+        point: point.clone(),
+        field: COLUMNS[c],
+        reason,
+    };
     let number = |c: usize| -> Result<(f64, &str), IntakeError> {
         let text = field(c).unwrap_or_default();
         let v: f64 = text.parse().map_err(|_| bad(c, format!("`{}` is not a number", shown(text))))?;
@@ -275,10 +284,16 @@ pub fn parse_map(path: &Path, text: &str, program: &Program) -> Result<BTreeMap<
         }
     }
     if !header {
-        return Err(bad(lines.line(text, text.len()), "empty: a map has the header `lab,hexcal` and a row per name".into()));
+        return Err(bad(
+            lines.line(text, text.len()),
+            "empty: a map has the header `lab,hexcal` and a row per name".into(),
+        ));
     }
     if map.is_empty() {
-        return Err(bad(lines.line(text, text.len()), "maps no names: give a row `lab,hexcal` per name, or no --map".into()));
+        return Err(bad(
+            lines.line(text, text.len()),
+            "maps no names: give a row `lab,hexcal` per name, or no --map".into(),
+        ));
     }
     Ok(map)
 }

@@ -1,16 +1,20 @@
 //! Measurements in: tracker CSV files and hexcal datasets, matched by name to the measurement
 //! program and assembled into the calibration input (docs/MEASUREMENTS.md).
 
+mod build;
 pub mod csv_file;
 pub mod dataset;
+mod error;
 pub mod read;
 pub mod text;
 
+pub use error::IntakeError;
+
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use hexcal_core::calibration::{DefaultCalibrationInput, HomeMeasurement, Measured, SpindleCircle, SweepPose};
+use hexcal_core::calibration::DefaultCalibrationInput;
 use nalgebra::Point3;
 
 use super::{Program, Role};
@@ -76,159 +80,6 @@ pub struct Reading {
     pub u_mm: Option<f64>,
     /// Where it was read (`line 12`, `sweeps[2][5]`).
     pub at: String,
-}
-
-/// A measurement file that cannot be used.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum IntakeError {
-    /// The file is not a measurement file at all (empty, binary, a JSON array).
-    #[error("{}: not a measurement file: {reason}", path.display())]
-    NotMeasurements {
-        /// The file.
-        path: PathBuf,
-        /// What it is.
-        reason: String,
-    },
-    /// The file cannot be read.
-    #[error("cannot read {}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The operating system's error.
-        source: std::io::Error,
-    },
-    /// The file is longer than [`MAX_MEASUREMENT_FILE_BYTES`].
-    #[error("{} is longer than {MAX_MEASUREMENT_FILE_BYTES} bytes: not a measurement file", path.display())]
-    TooLarge {
-        /// The file.
-        path: PathBuf,
-    },
-    /// The units are missing, unknown or contradictory.
-    #[error("{}: units: {reason}", path.display())]
-    Units {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        reason: String,
-    },
-    /// The header line is wrong.
-    #[error("{}: line {line}: header: {reason}", path.display())]
-    Header {
-        /// The file.
-        path: PathBuf,
-        /// The line (from 1).
-        line: usize,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A row has a different number of fields than the header.
-    #[error("{}: line {line}: {found} fields, the header has {expected}", path.display())]
-    Columns {
-        /// The file.
-        path: PathBuf,
-        /// The line.
-        line: usize,
-        /// Fields in the header.
-        expected: usize,
-        /// Fields in the row.
-        found: usize,
-    },
-    /// A field is not a valid value.
-    #[error("{}: line {line}: {point}field `{field}`: {reason}", path.display())]
-    Field {
-        /// The file.
-        path: PathBuf,
-        /// The line.
-        line: usize,
-        /// The point's name as the message shows it (`` `ST0.R1`: ``), or empty.
-        point: String,
-        /// The column.
-        field: &'static str,
-        /// What is wrong.
-        reason: String,
-    },
-    /// The CSV itself is malformed (an unterminated quote, invalid UTF-8).
-    #[error("{}: {reason}", path.display())]
-    Csv {
-        /// The file.
-        path: PathBuf,
-        /// The CSV reader's message.
-        reason: String,
-    },
-    /// The name map is malformed.
-    #[error("name map {}: line {line}: {reason}", path.display())]
-    Map {
-        /// The map file.
-        path: PathBuf,
-        /// The line.
-        line: usize,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A dataset file is not valid JSON of the dataset schema.
-    #[error("dataset {}: {reason}", path.display())]
-    Dataset {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        reason: String,
-    },
-    /// A point's name is not in the measurement program.
-    #[error("{}: {at}: `{}` is not a point of this machine's measurement program (hexcal plan export lists them)", path.display(), text::shown(name))]
-    UnknownName {
-        /// The file.
-        path: PathBuf,
-        /// Where.
-        at: String,
-        /// The name.
-        name: String,
-    },
-    /// A point was measured from another station than the program's.
-    #[error("{}: {at}: `{}` measured from station {found}, the program measures it from station {expected}", path.display(), text::shown(name))]
-    StationMismatch {
-        /// The file.
-        path: PathBuf,
-        /// Where.
-        at: String,
-        /// The name.
-        name: String,
-        /// The program's station.
-        expected: usize,
-        /// The file's station.
-        found: usize,
-    },
-    /// A group of points that is used together (a sweep pose, a home repeat, a station's R
-    /// points, the spindle's platform points) is incomplete.
-    #[error("{}: {what} is incomplete: {} not measured", path.display(), missing.join(", "))]
-    Incomplete {
-        /// The file.
-        path: PathBuf,
-        /// The group.
-        what: String,
-        /// The names missing.
-        missing: Vec<String>,
-    },
-    /// A step has too few points.
-    #[error("{}: {step}: {found} measured, at least {needed} needed", path.display())]
-    TooFew {
-        /// The file.
-        path: PathBuf,
-        /// The step.
-        step: String,
-        /// Points (or poses) measured and kept.
-        found: usize,
-        /// The least the fit needs.
-        needed: usize,
-    },
-    /// An `--exclude` name is unusable.
-    #[error("--exclude {}: {reason}", text::shown(name))]
-    Exclude {
-        /// The name.
-        name: String,
-        /// Why.
-        reason: String,
-    },
 }
 
 /// Reads at most [`MAX_MEASUREMENT_FILE_BYTES`] of `path` as text.
@@ -348,7 +199,7 @@ pub fn assemble(
     let mut left_out = Vec::new();
     let excluded = exclusions(&planned, &points, exclude, &mut left_out)?;
     points.retain(|role, _| !excluded.contains(&role.group()) && !excluded.contains(role));
-    let mut b = InputBuilder {
+    let mut b = build::InputBuilder {
         path,
         program,
         points: &points,
@@ -403,194 +254,4 @@ fn exclusions(
         }
     }
     Ok(out)
-}
-
-struct InputBuilder<'a> {
-    path: &'a Path,
-    program: &'a Program,
-    points: &'a BTreeMap<Role, UsedPoint>,
-    /// The points and groups `--exclude` removed (already noted in `left_out`).
-    excluded: &'a BTreeSet<Role>,
-    input: DefaultCalibrationInput<f64>,
-    kept: Kept,
-    left_out: Vec<String>,
-}
-
-/// Capacity errors cannot happen: the program's lists are the plan's, which validation keeps
-/// within the input's capacities.
-fn push<T, const N: usize>(
-    path: &Path,
-    list: &mut heapless::Vec<T, N>,
-    item: T,
-    what: &str,
-) -> Result<(), IntakeError> {
-    list.push(item).map_err(|_| IntakeError::TooFew {
-        path: path.into(),
-        step: format!("{what}: more than {N} entries"),
-        found: N + 1,
-        needed: N,
-    })
-}
-
-impl InputBuilder<'_> {
-    fn roles(&self, f: impl Fn(&Role) -> bool) -> Vec<Role> {
-        self.program.points().map(|(_, p)| p.role).filter(|r| f(r)).collect()
-    }
-
-    /// The points of a group that must be complete: all of `roles`, or an error naming the
-    /// missing ones. `None` when none of them was measured.
-    fn group(&self, what: &str, roles: &[Role]) -> Result<Option<Vec<&UsedPoint>>, IntakeError> {
-        let found: Vec<Option<&UsedPoint>> = roles.iter().map(|r| self.points.get(r)).collect();
-        if found.iter().all(Option::is_none) {
-            return Ok(None);
-        }
-        let missing: Vec<String> =
-            roles.iter().zip(&found).filter(|(_, p)| p.is_none()).map(|(r, _)| r.name()).collect();
-        if missing.is_empty() {
-            Ok(Some(found.into_iter().flatten().collect()))
-        } else {
-            Err(IntakeError::Incomplete { path: self.path.into(), what: what.into(), missing })
-        }
-    }
-
-    fn too_few(&self, step: &str, found: usize, needed: usize) -> Result<(), IntakeError> {
-        if found >= needed {
-            Ok(())
-        } else {
-            Err(IntakeError::TooFew { path: self.path.into(), step: step.into(), found, needed })
-        }
-    }
-
-    fn build(&mut self, fixture_offset_mm: f64) -> Result<(), IntakeError> {
-        self.stations()?;
-        self.step_one()?;
-        self.sweeps()?;
-        self.spindle(fixture_offset_mm)?;
-        self.home()
-    }
-
-    fn stations(&mut self) -> Result<(), IntakeError> {
-        let count = self.roles(|r| matches!(r, Role::RGauge { point: 0, .. })).len();
-        for station in 0..count {
-            let roles: Vec<Role> = (0..3).map(|point| Role::RGauge { station, point }).collect();
-            let what = format!("station {station}'s R gauge points");
-            let Some(pts) = self.group(&what, &roles)? else {
-                let missing = roles.iter().map(Role::name).collect();
-                return Err(IntakeError::Incomplete { path: self.path.into(), what, missing });
-            };
-            let r = [pts[0].point, pts[1].point, pts[2].point];
-            push(self.path, &mut self.input.stations, r, "stations")?;
-        }
-        Ok(())
-    }
-
-    fn listed(&mut self, role: fn(usize) -> Role, count: usize) -> (Vec<Measured<f64>>, Vec<usize>) {
-        let mut out = Vec::new();
-        let mut kept = Vec::new();
-        for i in 0..count {
-            match self.points.get(&role(i)) {
-                Some(p) => {
-                    out.push(Measured { station: p.station as u8, point: p.point });
-                    kept.push(i);
-                }
-                None if self.excluded.contains(&role(i)) => {}
-                None => self.left_out.push(format!("{}: not measured", role(i).name())),
-            }
-        }
-        (out, kept)
-    }
-
-    fn step_one(&mut self) -> Result<(), IntakeError> {
-        let n_table = self.roles(|r| matches!(r, Role::Table(_))).len();
-        let n_axis = self.roles(|r| matches!(r, Role::XAxis(_))).len();
-        let (table, kept) = self.listed(Role::Table, n_table);
-        self.too_few("worktable plane", table.len(), 3)?;
-        for m in table {
-            push(self.path, &mut self.input.table_points, m, "worktable")?;
-        }
-        self.kept.table = kept;
-        let (axis, kept) = self.listed(Role::XAxis, n_axis);
-        self.too_few("X axis", axis.len(), 2)?;
-        for m in axis {
-            push(self.path, &mut self.input.x_axis_points, m, "X axis")?;
-        }
-        self.kept.x_axis = kept;
-        let origin = self.points.get(&Role::Origin).ok_or_else(|| IntakeError::Incomplete {
-            path: self.path.into(),
-            what: "the machine origin".into(),
-            missing: vec![Role::Origin.name()],
-        })?;
-        self.input.origin = Some(Measured { station: origin.station as u8, point: origin.point });
-        Ok(())
-    }
-
-    fn sweeps(&mut self) -> Result<(), IntakeError> {
-        for strut in 0..6 {
-            let poses =
-                self.roles(|r| matches!(r, Role::SweepPlatform { strut: s, point: 0, .. } if *s == strut)).len();
-            let mut kept = Vec::new();
-            for pose in 0..poses {
-                let mut roles: Vec<Role> = (0..2).map(|gauge| Role::StrutGauge { strut, pose, gauge }).collect();
-                roles.extend((0..3).map(|point| Role::SweepPlatform { strut, pose, point }));
-                let what = format!("sweep of strut {strut}, pose {}", pose + 1);
-                match self.group(&what, &roles)? {
-                    Some(p) => {
-                        let sweep = SweepPose {
-                            station: p[0].station as u8,
-                            strut_points: [p[0].point, p[1].point],
-                            platform_points: [p[2].point, p[3].point, p[4].point],
-                        };
-                        push(self.path, &mut self.input.sweeps[strut], sweep, "sweep")?;
-                        kept.push(pose);
-                    }
-                    None if self.excluded.contains(&Role::SweepPlatform { strut, pose, point: 0 }) => {}
-                    None => self.left_out.push(format!("{what}: not measured")),
-                }
-            }
-            self.too_few(&format!("sweep of strut {strut} (poses)"), kept.len(), 4)?;
-            self.kept.sweeps[strut] = kept;
-        }
-        Ok(())
-    }
-
-    fn spindle(&mut self, fixture_offset_mm: f64) -> Result<(), IntakeError> {
-        let roles: Vec<Role> = (0..3).map(Role::SpindlePlatform).collect();
-        let what = "the spindle's platform gauge points";
-        let Some(pr) = self.group(what, &roles)? else {
-            let missing = roles.iter().map(Role::name).collect();
-            return Err(IntakeError::Incomplete { path: self.path.into(), what: what.into(), missing });
-        };
-        let (station, platform_points) = (pr[0].station as u8, [pr[0].point, pr[1].point, pr[2].point]);
-        let n = self.roles(|r| matches!(r, Role::Spindle(_))).len();
-        let (stops, kept) = self.listed(Role::Spindle, n);
-        self.too_few("spindle circle", stops.len(), 3)?;
-        let mut gauge_points = heapless::Vec::new();
-        for m in stops {
-            push(self.path, &mut gauge_points, m.point, "spindle")?;
-        }
-        self.input.spindle = Some(SpindleCircle { station, platform_points, gauge_points, fixture_offset_mm });
-        self.kept.spindle = kept;
-        Ok(())
-    }
-
-    fn home(&mut self) -> Result<(), IntakeError> {
-        let repeats = self.roles(|r| matches!(r, Role::Home { point: 0, .. })).len();
-        for repeat in 0..repeats {
-            let roles: Vec<Role> = (0..3).map(|point| Role::Home { repeat, point }).collect();
-            let what = format!("home repeat {}", repeat + 1);
-            match self.group(&what, &roles)? {
-                Some(p) => {
-                    let h = HomeMeasurement {
-                        station: p[0].station as u8,
-                        platform_points: [p[0].point, p[1].point, p[2].point],
-                    };
-                    push(self.path, &mut self.input.home, h, "home")?;
-                    self.kept.home.push(repeat);
-                }
-                None if self.excluded.contains(&Role::Home { repeat, point: 0 }) => {}
-                None => self.left_out.push(format!("{what}: not measured")),
-            }
-        }
-        self.too_few("home repeats", self.kept.home.len(), 1)
-    }
 }
