@@ -6,7 +6,7 @@
 use hexcal_core::calibration::DefaultCalibrationInput;
 use nalgebra::Point3;
 
-use super::{Checks, Failure, SAFETY, outside_window, reading_bound_mm, units_mistake};
+use super::{Checks, Failure, SAFETY, outside_window, reading_bound_mm, units_mistake, within};
 use crate::config::{MachineConfig, Tracker};
 use crate::machine::Machine;
 use crate::program::Role;
@@ -102,7 +102,7 @@ fn r_triangles(ctx: &Context<'_>) -> (Vec<Failure>, Vec<Failure>) {
     for (station, r) in input.stations.iter().enumerate().skip(1) {
         let (s, b) = (sides(r), side_bounds(tracker, r));
         let limit: [f64; 3] = core::array::from_fn(|k| SAFETY * (b0[k] + b[k]));
-        let failing: [bool; 3] = core::array::from_fn(|k| !((s[k] - s0[k]).abs() <= limit[k]));
+        let failing: [bool; 3] = core::array::from_fn(|k| !within(s[k] - s0[k], limit[k]));
         if !failing.iter().any(|f| *f) {
             continue;
         }
@@ -193,7 +193,7 @@ fn platform_triangles(ctx: &Context<'_>) -> Vec<Failure> {
     }
     let med: [f64; 3] = core::array::from_fn(|k| median(kept.iter().map(|t| sides(&t.points)[k]).collect()));
     let allowed: [f64; 3] = core::array::from_fn(|k| tol.max((physical[k] - nominal[k]).abs()) + 0.05);
-    if (0..3).any(|k| !((med[k] - nominal[k]).abs() <= allowed[k])) {
+    if (0..3).any(|k| !within(med[k] - nominal[k], allowed[k])) {
         out.push(Failure {
             check,
             subject: "every platform gauge triangle".into(),
@@ -208,7 +208,7 @@ fn platform_triangles(ctx: &Context<'_>) -> Vec<Failure> {
     }
     for t in kept {
         let (s, b) = (sides(&t.points), side_bounds(&ctx.config.budget.tracker, &t.points));
-        let failing: [bool; 3] = core::array::from_fn(|k| !((s[k] - med[k]).abs() <= SAFETY * b[k]));
+        let failing: [bool; 3] = core::array::from_fn(|k| !within(s[k] - med[k], SAFETY * b[k]));
         if failing.iter().any(|f| *f) {
             let names: Vec<&str> = suspects(failing).iter().map(|v| t.names[*v].as_str()).collect();
             out.push(Failure {
@@ -254,7 +254,7 @@ fn strut_gauge_pairs(ctx: &Context<'_>) -> Vec<Failure> {
         for (i, s) in sweep.iter().enumerate() {
             let e = s.strut_points.map(|p| reading_bound_mm(&ctx.config.budget.tracker, p.coords.norm()));
             let limit = SAFETY * (e[0] + e[1] + strut_errors);
-            if !((d[i] - med).abs() <= limit) {
+            if !within(d[i] - med, limit) {
                 let pose = ctx.assembled.kept.sweeps[strut][i];
                 let [g1, g2] = [0, 1].map(|gauge| Role::StrutGauge { strut, pose, gauge }.name());
                 out.push(Failure {
@@ -279,7 +279,7 @@ fn repeats(ctx: &Context<'_>) -> Vec<Failure> {
     for r in &a.repeated {
         let Some(p) = a.points.iter().find(|(role, _)| role.name() == r.name).map(|(_, p)| p) else { continue };
         let limit = SAFETY * 2.0 * reading_bound_mm(&ctx.config.budget.tracker, p.point.coords.norm());
-        if !(r.spread_mm <= limit) {
+        if !within(r.spread_mm, limit) {
             out.push(Failure {
                 check: "points measured more than once",
                 subject: r.name.clone(),
@@ -292,4 +292,83 @@ fn repeats(ctx: &Context<'_>) -> Vec<Failure> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::procedure::budget::NoErrors;
+    use crate::procedure::dataset::PerfectDataset;
+    use crate::program::intake::{Reading, assemble};
+    use crate::program::{program, roles_of};
+
+    /// The perfect readings of the built-in machine, changed by `edit`, through the checks
+    /// before the calibration.
+    fn checked(edit: impl Fn(&mut Vec<Reading>)) -> Checks {
+        let config = MachineConfig::default();
+        let data = PerfectDataset::build(&config).unwrap();
+        let input = data.input(&mut NoErrors);
+        let mut readings: Vec<Reading> = roles_of(&input)
+            .into_iter()
+            .map(|(role, station, p)| Reading {
+                name: role.name(),
+                xyz_mm: [p.x, p.y, p.z],
+                station: Some(station),
+                u_mm: None,
+                at: role.name(),
+            })
+            .collect();
+        edit(&mut readings);
+        let p = program(&config).unwrap();
+        let assembled = assemble(std::path::Path::new("m.csv"), &p, &readings, &[], 100.0).unwrap();
+        let mut checks = Checks::default();
+        check(&Context { config: &config, assembled: &assembled, units: Units::Mm }, &mut checks);
+        checks
+    }
+
+    fn moved(readings: &mut [Reading], prefix: &str, f: impl Fn([f64; 3]) -> [f64; 3]) {
+        for r in readings.iter_mut().filter(|r| r.name.starts_with(prefix)) {
+            r.xyz_mm = f(r.xyz_mm);
+        }
+    }
+
+    #[test]
+    fn perfect_readings_pass_every_check_before_the_calibration() {
+        let c = checked(|_| {});
+        assert!(c.passed(), "{}", c.render());
+        assert_eq!(c.made.len(), 6);
+    }
+
+    #[test]
+    fn each_gross_error_fails_its_check_and_is_named() {
+        let c = checked(|r| moved(r, "", |p| p.map(|v| v / 25.4)));
+        assert_eq!(c.made, ["R triangle against the plan"], "a units mistake stops the checks");
+        assert!(c.failures[0].cause.as_deref().unwrap().contains("these values are in in, read as mm"));
+        let c = checked(|r| moved(r, "SWEEP4.", |p| p.map(|v| v / 1000.0)));
+        let subjects: Vec<&str> = c.failures.iter().map(|f| f.subject.as_str()).collect();
+        assert_eq!(subjects, ["sweep of strut 4 (its platform gauge points)", "sweep of strut 4 (SWEEP4.*.G1, G2)"]);
+        assert!(c.failures[0].cause.as_deref().unwrap().contains("in m, read as mm"));
+        let c = checked(|r| moved(r, "ST1.R3", |p| [p[0], p[1], p[2] - 50.0]));
+        assert_eq!(c.failures.len(), 1, "{}", c.render());
+        assert!(c.failures[0].subject.contains("the likelier culprit ST1.R3"), "{}", c.render());
+        let c = checked(|r| moved(r, "HOME.04.PR3", |p| [p[0] + 2.0, p[1], p[2]]));
+        assert_eq!(c.failures[0].subject, "HOME.04.PR3", "{}", c.render());
+        let c = checked(|r| moved(r, "SWEEP1.07.G2", |p| [p[0], p[1] + 2.0, p[2]]));
+        assert_eq!(c.failures[0].subject, "SWEEP1.07.G1 or SWEEP1.07.G2", "{}", c.render());
+        let c = checked(|r| {
+            let mut twin = r.iter().find(|x| x.name == "TABLE.02").unwrap().clone();
+            twin.xyz_mm[0] += 5.0;
+            r.push(twin);
+        });
+        assert_eq!(c.failures[0].subject, "TABLE.02", "{}", c.render());
+    }
+
+    #[test]
+    fn failing_sides_point_at_their_vertex() {
+        assert_eq!(suspects([true, false, true]), [0]);
+        assert_eq!(suspects([true, true, false]), [1]);
+        assert_eq!(suspects([false, true, true]), [2]);
+        assert_eq!(suspects([true, false, false]), [0, 1]);
+        assert_eq!(suspects([true, true, true]), [0, 1, 2]);
+    }
 }

@@ -145,6 +145,12 @@ pub fn units_mistake(scale: f64, label: Units) -> Option<String> {
     })
 }
 
+/// Whether `|difference| ≤ limit`; a NaN difference is not within any limit.
+#[must_use]
+pub fn within(difference: f64, limit: f64) -> bool {
+    difference.abs() <= limit
+}
+
 /// The ratio of `seen` to `planned` when it is outside [`PLAN_WINDOW`].
 #[must_use]
 pub fn outside_window(seen: f64, planned: f64) -> Option<f64> {

@@ -6,7 +6,7 @@ use hexcal_core::calibration::Calibration;
 use hexcal_core::hexapod::PARAMETER_COUNT;
 
 use super::geometry::Context;
-use super::{Checks, Failure, PLAN_WINDOW, SAFETY, outside_window, reading_bound_mm, units_mistake};
+use super::{Checks, Failure, PLAN_WINDOW, SAFETY, outside_window, reading_bound_mm, units_mistake, within};
 use crate::config::MachineConfig;
 use crate::machine::{Machine, params};
 use hexcal_core::frame::frame_from_three_points;
@@ -127,7 +127,7 @@ fn parameters(ctx: &Context<'_>, cal: &Calibration<f64>, rms: Option<&[f64; PARA
     let u: [f64; PARAMETER_COUNT] = rms.copied().unwrap_or([0.0; PARAMETER_COUNT]);
     let bounds: [f64; PARAMETER_COUNT] = core::array::from_fn(|i| tolerances[i] + UNCERTAINTY_FACTOR * u[i]);
     let (got, was) = (cal.hexapod.to_parameters(), nominal.hexapod.to_parameters());
-    let flagged: Vec<usize> = (0..PARAMETER_COUNT).filter(|i| !((got[*i] - was[*i]).abs() <= bounds[*i])).collect();
+    let flagged: Vec<usize> = (0..PARAMETER_COUNT).filter(|i| !within(got[*i] - was[*i], bounds[*i])).collect();
     // Parameters of struts measured from one station other than 0 alone point at that
     // station's frame.
     let stations: std::collections::BTreeSet<Option<usize>> =

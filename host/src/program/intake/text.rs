@@ -119,7 +119,7 @@ pub fn coordinate_mm(text: &str, value: f64, units: Units) -> Result<f64, String
     if !value.is_finite() {
         return Err(format!("`{}` is not finite", shown(text)));
     }
-    if !(mm.abs() <= MAX_COORDINATE_MM) {
+    if mm.is_nan() || mm.abs() > MAX_COORDINATE_MM {
         return Err(format!(
             "`{}` {units} is beyond the reach of any tracker (|coordinate| ≤ {MAX_COORDINATE_MM:e} mm)",
             shown(text)
