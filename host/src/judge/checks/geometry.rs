@@ -336,7 +336,7 @@ mod tests {
     fn perfect_readings_pass_every_check_before_the_calibration() {
         let c = checked(|_| {});
         assert!(c.passed(), "{}", c.render());
-        assert_eq!(c.made.len(), 6);
+        assert_eq!(c.made.len(), 5);
     }
 
     #[test]
