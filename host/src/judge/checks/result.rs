@@ -6,10 +6,10 @@ use hexcal_core::calibration::Calibration;
 use hexcal_core::hexapod::PARAMETER_COUNT;
 
 use super::geometry::Context;
-use super::{Checks, Failure, PLAN_WINDOW, SAFETY, outside_window, reading_bound_mm, units_mistake};
-use hexcal_core::frame::frame_from_three_points;
+use super::{Checks, Failure, PLAN_WINDOW, SAFETY, outside_window, reading_bound_mm, units_mistake, within};
 use crate::config::MachineConfig;
 use crate::machine::{Machine, params};
+use hexcal_core::frame::frame_from_three_points;
 
 /// Physical machines drawn within the machine file's tolerances to find how far each
 /// parameter can lie from the nominal model.
@@ -49,11 +49,14 @@ fn sweep_spheres(ctx: &Context<'_>, cal: &Calibration<f64>) -> Vec<Failure> {
     let mut out = Vec::new();
     for strut in 0..6 {
         let about_platform = nominal.hexapod.initial_lengths_mm()[strut] - f;
-        let expected = [(f.hypot(o), "base", "√(plan.gauge_fixture_mm² + plan.strut_gauge_offset_mm²)"), (
-            about_platform.hypot(o),
-            "platform",
-            "√((the strut's initial length − plan.gauge_fixture_mm)² + plan.strut_gauge_offset_mm²)",
-        )];
+        let expected = [
+            (f.hypot(o), "base", "√(plan.gauge_fixture_mm² + plan.strut_gauge_offset_mm²)"),
+            (
+                about_platform.hypot(o),
+                "platform",
+                "√((the strut's initial length − plan.gauge_fixture_mm)² + plan.strut_gauge_offset_mm²)",
+            ),
+        ];
         let radii = [d.base_radii_mm[strut], d.platform_radii_mm[strut]];
         'joint: for ((want, joint, formula), seen) in expected.iter().zip(radii) {
             for (g, r) in seen.iter().enumerate() {
@@ -127,7 +130,7 @@ fn parameters(ctx: &Context<'_>, cal: &Calibration<f64>, rms: Option<&[f64; PARA
     let u: [f64; PARAMETER_COUNT] = rms.copied().unwrap_or([0.0; PARAMETER_COUNT]);
     let bounds: [f64; PARAMETER_COUNT] = core::array::from_fn(|i| tolerances[i] + UNCERTAINTY_FACTOR * u[i]);
     let (got, was) = (cal.hexapod.to_parameters(), nominal.hexapod.to_parameters());
-    let flagged: Vec<usize> = (0..PARAMETER_COUNT).filter(|i| !((got[*i] - was[*i]).abs() <= bounds[*i])).collect();
+    let flagged: Vec<usize> = (0..PARAMETER_COUNT).filter(|i| !within(got[*i] - was[*i], bounds[*i])).collect();
     // Parameters of struts measured from one station other than 0 alone point at that
     // station's frame.
     let stations: std::collections::BTreeSet<Option<usize>> =
@@ -152,13 +155,16 @@ fn parameters(ctx: &Context<'_>, cal: &Calibration<f64>, rms: Option<&[f64; PARA
                 subject: format!("{}{station}", params::name(i)),
                 seen: format!("{:.6} {unit}, {:+.6} {unit} from the controller's model", got[i], got[i] - was[i]),
                 possible: format!(
-                    "within ±{:.6} {unit} of it ({TOLERANCE_FACTOR} × what the [true_machine] tolerances produce, + {}, + {UNCERTAINTY_FACTOR} × the calibration's uncertainty {:.6} {unit})",
+                    "within ±{:.6} {unit} of it ({TOLERANCE_FACTOR} × what the [true_machine] tolerances produce, + {}{})",
                     bounds[i],
                     match params::quantity(i) {
                         hexcal_core::hexapod::layout::Quantity::Angle => format!("{TILT_FLOOR_RAD:e} rad"),
                         hexcal_core::hexapod::layout::Quantity::Length => format!("{LENGTH_FLOOR_MM} mm"),
                     },
-                    u[i]
+                    rms.map_or(String::new(), |_| format!(
+                        ", + {UNCERTAINTY_FACTOR} × the calibration's uncertainty {:.6} {unit}",
+                        u[i]
+                    ))
                 ),
                 // The cause once, with the first such parameter.
                 cause: if n == 0 { frame.clone() } else { None },
