@@ -36,11 +36,16 @@ fn digests(dir: &Path) -> BTreeMap<String, String> {
     out
 }
 
-/// `bytes` with the run directory and the binary's path replaced by `OUT` and `hexcal`.
+/// The sample measurement the calibration digests are made of.
+const SAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
+
+/// `bytes` with the run directory, the binary's path and the sample's path replaced by `OUT`,
+/// `hexcal` and `SAMPLE` (so that the digests do not depend on where the worktree is).
 fn normalised(bytes: &[u8], dir: &Path) -> Vec<u8> {
     let Ok(text) = std::str::from_utf8(bytes) else { return bytes.to_vec() };
     text.replace(&dir.to_string_lossy().into_owned(), "OUT")
         .replace(env!("CARGO_BIN_EXE_hexcal"), "hexcal")
+        .replace(SAMPLE, "SAMPLE")
         .into_bytes()
 }
 
@@ -74,8 +79,7 @@ fn a_short_method_comparison_is_byte_identical() {
 
 #[test]
 fn a_short_calibration_is_byte_identical() {
-    let sample = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
-    let args = ["calibrate", sample, "--trials", "300", "--judge-trials", "200"];
+    let args = ["calibrate", SAMPLE, "--trials", "300", "--judge-trials", "200"];
     assert_digests("calibrate", &args, CALIBRATE);
 }
 
@@ -88,7 +92,7 @@ const SIMULATE: &str = "
     map.csv 1de3bc5ad16126c60136df942d655b109757cde071bf581742205462b06e9097
     parameters.csv c995419238d38fa6fe417732af6fe11767274238617b744a4ef8a88d6e383a1a
     residuals.bin 377dfd2a67da85466bd5582428ed6dd270383e76f152b5097dfc6a8f9ecdce47
-    summary.json 35eb62a69703747cecbf9052430d28560f2c2d14440678171237fe784c5974a8
+    summary.json a648eb1498fe40516b7c0fe6ebff8c5f99ee145ab757fe9bb7c44ef567d4ea10
     trials.bin 05addc35543a2053ab3ee611f69d8a980d31f09de05c18f385808965ca363478
 ";
 const BOTH: &str = "
@@ -109,14 +113,14 @@ const BOTH: &str = "
     simultaneous/map.csv c6a4079c121192ae4ce63a9b1d5403ebb0f59d55da5ddf784cc957f8135e5362
     simultaneous/parameters.csv e517e776c9ab87b6f0eb44bfe1d9b98126eac99610589e526703cc5a93988695
     simultaneous/residuals.bin 8ee8120a8f51dcc23df6d8b9cdc46b215d914e51cdde7dba6a912d2b8b7f918b
-    simultaneous/summary.json 434145acd0ca80e009ef1f948d395b71beb5e205d997693ece26550f37806e4e
+    simultaneous/summary.json 4f9e9262e69a176917c8163156969ef1545bbb492121d3e08def1c2d0018e8b2
     simultaneous/trials.bin fd8c0b44054d40a129aa5cbccbc6edf56da627094fa7a96735b90fac4480a7a0
-    summary.json 65a1b8a36790e8de70e3ce332a0680e284f7b79da483685e1d28945fece35f9f
+    summary.json d1698e2f5cabbf5e9bc58a84be9f14dcd85f8b38bc161836681daa64298588e0
     trials.bin 1711fdb80ec42c878468efc937cc458d9b582d3562249268e25f8c7ffa5b9d77
 ";
 const CALIBRATE: &str = "
-    calibrated.toml 7a177722de8c189a5e56c024b5bd41e960632a3c3eaee35e9993a27f636a5804
-    calibration.json 5a3b981fd300d192d8d10f68d289fa9bb1fc589360fa5b968491701bdee2d9c9
+    calibrated.toml 076c4c2e986d8515fb3df26372ec9e307e68cdb350443f063a71452a0986f4d2
+    calibration.json 592b2efcc934c07a95961f247b12fb7fb08ad6576ef3577b98252f2ae5ba45e8
     machine.blk 32972dda52443a0c1d54f63efa98b0f016cb3915dfbc886c3ca0f27bf97bcb96
     measured.toml e4b90b4d73ffe72cfaa83117ed7f33dc31408e4c36c3f0599806d951c36ab55a
     montecarlo/acceptance.bin 9c17cc1ad3042d53ff559ef9f73ac70908e4a8e511145860a3f143e056cf1bc0
@@ -127,7 +131,7 @@ const CALIBRATE: &str = "
     montecarlo/map.csv b7a99c50faeb284b2b9285d029b163fa1a55641cb14eba9c4fc919eb6caf6a7c
     montecarlo/parameters.csv 3e9b2fa25025880a2d4ce08a23ce57b2646c6d6d4d2b6f804cc925b52ba4c3e2
     montecarlo/residuals.bin 7b9ecfbbcc68dde8a4f3aad5d9ada5fd7626dfdca979c1b231c547135b8693ac
-    montecarlo/summary.json 3f1b24b6c05194ba583c114a6d719164b94115de2dcfc3125b9cdd9623aa77fc
+    montecarlo/summary.json 223ffcff3011e76fb7e4e075b4a9b558d91f836594bafe045e74efad91ce4eb6
     montecarlo/trials.bin ef77ce84a98658ff608fcfd04213860e4da3ab068a1db7ee2ffcfc3ad17d3da0
     parameters.csv 56e4cd1069895cb617b9bd48e486efedf6a32a94b0e843263583aede518c0c34
     residuals.csv 68c43bac64285beb43183e3070cdb25ca55ced879c6e64181cd40b08c38396c4

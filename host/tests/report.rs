@@ -70,6 +70,7 @@ fn the_reports_numbers_are_the_runs_numbers() {
     );
     assert!(ok, "{err}");
     assert!(stdout.contains("report written to"), "{stdout}");
+    assert!(stdout.contains("Worse after calibration (calibrated against nominal model"), "{stdout}");
     let html = std::fs::read_to_string(&report).unwrap();
     // Self-contained: nothing to fetch (the SVG namespace name is an identifier, not a fetch).
     for fetch in ["<script", "<link", "<img", " src=\"", " href=\"", "@import", "url("] {
@@ -167,8 +168,8 @@ fn the_verification_report_has_the_verification_and_conformity_sections_with_the
     for id in ["acceptance", "worse", "verification", "conformity", "reproduce"] {
         assert!(html.contains(&format!("<section id=\"{id}\">")), "section {id}");
     }
-    // 103 figures × 8 numbers, and 2 limits × 6.
-    assert!(html.matches("data-src=\"verification\"").count() >= 103 * 8 + 2 * 6, "the verification's numbers");
+    // 103 figures × 7 numbers, and 2 limits × 6.
+    assert_eq!(html.matches("data-src=\"verification\"").count(), 103 * 7 + 2 * 6, "the verification's numbers");
     assert!(html.contains("Decision rule (ISO/IEC 17025 §7.1.3): ISO 14253-1 guarded acceptance"), "the rule stated");
     assert!(html.contains("/acceptance/worse_than_nominal/0/share"), "the comparison with the nominal model");
     println!("{n} numbers checked");
