@@ -99,7 +99,8 @@ fn the_sample_calibration_verifies_as_consistent_and_conformity_is_decided_with_
     let decisions: Vec<&str> = c.iter().map(|s| s["decision"].as_str().unwrap()).collect();
     assert_eq!(decisions, ["non-conform", "conform", "conform", "undecided"]);
     assert_eq!(c[2]["uncertainty_from"], "--uncertainty pose_P1.AP=5um");
-    assert!(c[0]["uncertainty_from"].as_str().unwrap().ends_with("ballbar_XY_cw.csv (# expanded_uncertainty)"));
+    let from = c[0]["uncertainty_from"].as_str().unwrap();
+    assert!(from.contains("ballbar_XY_c") && from.ends_with(".csv (# expanded_uncertainty)"), "{from}");
     for s in c {
         let p = s["probability_meets"].as_f64().unwrap();
         assert!(p > 0.0 && p < 1.0 && s["trials"] == 1000, "{s}");

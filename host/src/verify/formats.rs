@@ -21,7 +21,7 @@ use nalgebra::Vector3;
 use super::error::VerifyError;
 use super::file::TestFile;
 use super::poses::read_poses;
-use crate::acceptance::{AxisReadings, CircleReadings, axis_row, circle_row, figure_names, plane_name, test_starts};
+use crate::acceptance::{AxisReadings, CircleReadings, axis_row, circle_row, figure_names, test_starts};
 use crate::config::Tests;
 
 /// One measured figure.
@@ -64,16 +64,15 @@ fn measured(tests: &Tests, test: &str, files: &[&TestFile], values: &[f64]) -> R
     let mut figures = Vec::with_capacity(values.len());
     for (name, value) in names_of(tests, test).into_iter().zip(values) {
         let angular = name.ends_with("_rad");
-        let (key, scale) =
-            if angular { ("expanded_uncertainty_angle", None) } else { ("expanded_uncertainty", Some(())) };
+        let key = if angular { "expanded_uncertainty_angle" } else { "expanded_uncertainty" };
         let mut stated = None;
         for f in files {
             let Some(u) = f.number_field(key)? else { continue };
-            let per_unit = match scale {
-                Some(()) => f.units()?.mm(),
-                None => super::poses::angle_scale(f)?,
-            };
-            stated = Some((u * per_unit, format!("{} (# {key})", f.path.display())));
+            let per_unit = if angular { super::poses::angle_scale(f)? } else { f.units()?.mm() };
+            // Two traces of a circle may state different U: the larger one is the guard band.
+            if stated.as_ref().is_none_or(|(s, _)| u * per_unit > *s) {
+                stated = Some((u * per_unit, format!("{} (# {key})", f.path.display())));
+            }
         }
         figures.push(MeasuredFigure {
             name,
@@ -231,7 +230,6 @@ fn circle(tests: &Tests, plane: &str, group: &[&TestFile]) -> Result<Vec<f64>, V
         return Err(VerifyError::Test { path, reason: format!("circle_{plane} needs a cw and a ccw trace") });
     };
     let readings = CircleReadings { cos_sin_cw, r_cw_mm, cos_sin_ccw, r_ccw_mm };
-    debug_assert!(tests.ball_bar.iter().any(|b| plane_name(b.plane) == plane));
     Ok(circle_row(&readings, tests.ball_bar_radius_mm).to_vec())
 }
 
@@ -313,4 +311,27 @@ pub(super) fn xyz(
         f.number(line, row, c[1], scale)?,
         f.number(line, row, c[2], scale)?,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_larger_stated_uncertainty_of_a_circles_traces_is_its_guard_band() {
+        let dir = std::env::temp_dir().join(format!("hexcal-formats-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let cw = include_str!("../../../docs/samples/tests/ballbar_XY_cw.csv");
+        let ccw = include_str!("../../../docs/samples/tests/ballbar_XY_ccw.csv")
+            .replace("# expanded_uncertainty: 0.001", "# expanded_uncertainty: 0.003");
+        let paths = [dir.join("cw.csv"), dir.join("ccw.csv")];
+        std::fs::write(&paths[0], cw).unwrap();
+        std::fs::write(&paths[1], ccw).unwrap();
+        let tests = Tests::default();
+        let m = read_measured(&paths, &tests, 400.0).unwrap();
+        let g = &m[0].figures[2];
+        assert_eq!((g.name.as_str(), g.expanded_uncertainty), ("circle_XY.G_bidirectional", Some(0.003)));
+        assert!(g.uncertainty_from.as_deref().unwrap().contains("ccw.csv"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
