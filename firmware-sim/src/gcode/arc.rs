@@ -93,7 +93,7 @@ fn radius_centre(
     }
     let radius = r.abs();
     let half = 0.5 * libm::hypot(ta - fa, tb - fb);
-    if !(radius > 0.0) || half - radius > R_TOLERANCE_MM {
+    if radius.is_nan() || radius <= 0.0 || half - radius > R_TOLERANCE_MM {
         return Err(ProgramErrorKind::ArcRadiusTooSmall);
     }
     let half = half.min(radius);

@@ -173,10 +173,10 @@ pub(super) fn words(text: &str, line: usize) -> Result<Words, ProgramError> {
             }
             'N' => {}
             'X' | 'Y' | 'Z' | 'A' | 'B' | 'C' | 'I' | 'J' | 'K' | 'F' | 'P' | 'R' => {
-                if let Some(slot) = w.values.get_mut((letter as u8 - b'A') as usize) {
-                    if slot.replace(v).is_some() {
-                        return Err(err(ProgramErrorKind::RepeatedWord(letter)));
-                    }
+                if let Some(slot) = w.values.get_mut((letter as u8 - b'A') as usize)
+                    && slot.replace(v).is_some()
+                {
+                    return Err(err(ProgramErrorKind::RepeatedWord(letter)));
                 }
             }
             other => return Err(err(ProgramErrorKind::UnknownWord(other))),

@@ -13,7 +13,7 @@ use hexcal_core::real::Real;
 
 use crate::gcode::Segment;
 
-pub use plan::{Limit, Limits, PlanError, Planned, plan};
+pub use plan::{Limit, Limits, PLANNED_FRACTION, PlanError, Planned, plan};
 
 /// Acceleration along the path of a move of X Y Z, mm/s² (up to the feed at a segment's
 /// start, down to rest at its end).
@@ -61,7 +61,7 @@ impl Profile {
         if !(v > 0.0 && a > 0.0 && v.is_finite() && a.is_finite()) {
             return Err(PlanError::NoMotion);
         }
-        if !(length > 0.0) {
+        if length.is_nan() || length <= 0.0 {
             return Ok(Self { ticks: 0, ramp: 0.0, cruise: 0.0 });
         }
         let (ramp_s, total_s) = if length >= v * v / a {
@@ -86,7 +86,7 @@ impl Profile {
     }
 
     fn whole_ticks<E>(projected: f64) -> Result<u64, PlanError<E>> {
-        if !(projected <= MAX_PROGRAM_TICKS as f64) {
+        if projected.is_nan() || projected > MAX_PROGRAM_TICKS as f64 {
             return Err(PlanError::TooLong { projected_ticks: projected });
         }
         // Up to a part in 10⁹ of a tick's rounding above a whole number is that number.

@@ -226,10 +226,10 @@ pub fn run(block_path: &str, program_path: &str, settings: &Settings) -> Result<
         run.report.moves += 1;
         run.report.planned.0 = run.report.planned.0.max(p.strut_speed_mm_s);
         run.report.planned.1 = run.report.planned.1.max(p.strut_acceleration_mm_s2);
-        if p.slowdown < 1.0 {
-            if let Some(limit) = p.limited_by {
-                run.report.slowed.push(Slowed { line: *line, slowdown: p.slowdown, limit });
-            }
+        if p.slowdown < 1.0
+            && let Some(limit) = p.limited_by
+        {
+            run.report.slowed.push(Slowed { line: *line, slowdown: p.slowdown, limit });
         }
         run.segment(&mut controller, &m, (*line, seg), p, settings).map_err(|e| format!("{program_path}: {e}"))?;
     }
