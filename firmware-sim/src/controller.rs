@@ -1,5 +1,6 @@
 //! The servo loop.
 
+use core::cmp::Ordering;
 use core::fmt;
 
 use heapless::Deque;
@@ -293,11 +294,11 @@ impl<const Q: usize> Controller<Q> {
         let acceleration = self.max_strut_acceleration_mm_s2.unwrap_or(f32::INFINITY);
         for (strut, (((now, l), m), f)) in cmd.sensor_mm.iter().zip(last).zip(mid).zip(first).enumerate() {
             let mm_per_s = (now - l).abs() * rate;
-            if mm_per_s.is_nan() || mm_per_s > speed {
+            if !matches!(mm_per_s.partial_cmp(&speed), Some(Ordering::Less | Ordering::Equal)) {
                 return Some(Fault::SpeedExceeded { strut, mm_per_s });
             }
             let mm_per_s2 = ((now - m) - (m - f)).abs() * per_baseline;
-            if mm_per_s2.is_nan() || mm_per_s2 > acceleration {
+            if !matches!(mm_per_s2.partial_cmp(&acceleration), Some(Ordering::Less | Ordering::Equal)) {
                 return Some(Fault::AccelerationExceeded { strut, mm_per_s2 });
             }
         }
