@@ -36,11 +36,14 @@ fn digests(dir: &Path) -> BTreeMap<String, String> {
     out
 }
 
-/// `bytes` with the run directory and the binary's path replaced by `OUT` and `hexcal`.
+/// `bytes` with the run directory, the binary's path and the checkout's host directory (the
+/// sample's path is under it) replaced by `OUT`, `hexcal` and `HOST`, so that the digests do
+/// not depend on where the repository is checked out.
 fn normalised(bytes: &[u8], dir: &Path) -> Vec<u8> {
     let Ok(text) = std::str::from_utf8(bytes) else { return bytes.to_vec() };
     text.replace(&dir.to_string_lossy().into_owned(), "OUT")
         .replace(env!("CARGO_BIN_EXE_hexcal"), "hexcal")
+        .replace(env!("CARGO_MANIFEST_DIR"), "HOST")
         .into_bytes()
 }
 
@@ -115,8 +118,8 @@ const BOTH: &str = "
     trials.bin 1711fdb80ec42c878468efc937cc458d9b582d3562249268e25f8c7ffa5b9d77
 ";
 const CALIBRATE: &str = "
-    calibrated.toml 7a177722de8c189a5e56c024b5bd41e960632a3c3eaee35e9993a27f636a5804
-    calibration.json 5a3b981fd300d192d8d10f68d289fa9bb1fc589360fa5b968491701bdee2d9c9
+    calibrated.toml 7abf81ffb98cd52c884bd23f0284d37a26d4d063533b9c81a60556fee77dda06
+    calibration.json 94520342bd33d4e4f2fc36deaeb23517bf43faccf6420107aa1f99ef3ebcb95a
     machine.blk 32972dda52443a0c1d54f63efa98b0f016cb3915dfbc886c3ca0f27bf97bcb96
     measured.toml e4b90b4d73ffe72cfaa83117ed7f33dc31408e4c36c3f0599806d951c36ab55a
     montecarlo/acceptance.bin 9c17cc1ad3042d53ff559ef9f73ac70908e4a8e511145860a3f143e056cf1bc0

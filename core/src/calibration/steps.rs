@@ -228,10 +228,10 @@ impl SharedCentres {
     pub fn first_unpaired(&self) -> Option<(bool, usize)> {
         for (is_base, partners) in [(true, &self.base), (false, &self.platform)] {
             for (i, p) in partners.iter().enumerate() {
-                if let Some(j) = *p {
-                    if j == i || partners.get(j).copied().flatten() != Some(i) {
-                        return Some((is_base, i));
-                    }
+                if let Some(j) = *p
+                    && (j == i || partners.get(j).copied().flatten() != Some(i))
+                {
+                    return Some((is_base, i));
                 }
             }
         }

@@ -229,28 +229,12 @@ pub fn machine_file(g: &Genhex, ini: &Ini, name: &str) -> Result<(MachineConfig,
     let (base_r, base_h, base_angles) = circle_of(&g.base_mm);
     let (plat_r, plat_h, plat_angles) = circle_of(&g.platform_mm);
     let gauge_s = gauge_points_s(plat_r, plat_h);
-    let s_t_pr = frame_from_three_points(&gauge_s[0], &gauge_s[1], &gauge_s[2])
-        .map_err(|_| refused(&ini.path, "platform joints", "too small a platform for gauge points"))?;
-    let pr_t_s = s_t_pr.inverse();
-    let nose = pr_t_s * Point3::origin();
-    let axis = pr_t_s * Vector3::z();
-    let g_pr = gauge_s.map(|p| pr_t_s * p);
-    let mut config = MachineConfig::default();
-    config.name = format!("LinuxCNC genhexkins configuration {name}");
-    config.kinematics = Some(Kinematics {
-        base_joints_mm: g.base_mm,
-        platform_joints_mm: g.platform_mm,
-        initial_lengths_mm: g.home_lengths_mm,
-        spindle_nose_mm: [nose.x, nose.y, nose.z],
-        spindle_axis: [axis.x, axis.y, axis.z],
-        platform_gauge_points_mm: [[0.0; 3], [g_pr[1].x, 0.0, 0.0], [g_pr[2].x, g_pr[2].y, 0.0]],
-    });
     let assembly = match hex.assembly() {
         AssemblyMode::PlatformBelowBase => Assembly::PlatformBelowBase,
         AssemblyMode::PlatformAboveBase => Assembly::PlatformAboveBase,
     };
     let p = home.position_mm();
-    config.geometry = Geometry {
+    let geometry = Geometry {
         base_radius_mm: base_r,
         base_height_mm: base_h,
         base_angles_deg: base_angles,
@@ -263,13 +247,38 @@ pub fn machine_file(g: &Genhex, ini: &Ini, name: &str) -> Result<(MachineConfig,
         stroke_max_mm: g.stroke_mm[1],
         assembly,
     };
+    let mut config = MachineConfig {
+        name: format!("LinuxCNC genhexkins configuration {name}"),
+        geometry,
+        kinematics: Some(kinematics(g, &gauge_s, ini)?),
+        ..MachineConfig::default()
+    };
+    let mean_length = hex.initial_lengths_mm().iter().sum::<f64>() / 6.0;
     let scale = (base_r / nominal::BASE_RADIUS_MM)
         .min(plat_r / nominal::PLATFORM_RADIUS_MM)
-        .min(hex.initial_lengths_mm().iter().sum::<f64>() / 6.0 / nominal::hexapod::<f64>().initial_lengths_mm()[0]);
-    let base_above = base_h > p.z;
-    super::scaled::lay_out(&mut config, scale, [p.x, p.y, p.z], base_above, &hex);
+        .min(mean_length / nominal::hexapod::<f64>().initial_lengths_mm()[0]);
+    super::scaled::lay_out(&mut config, scale, [p.x, p.y, p.z], base_h > p.z, &hex);
     let comments = comments(g, &hex, &home, scale);
     Ok((config, comments))
+}
+
+/// The `[kinematics]` table: the joints, home lengths, and S (genhexkins' platform frame)
+/// placed in the PR frame of the gauge points `gauge_s`.
+fn kinematics(g: &Genhex, gauge_s: &[Point3<f64>; 3], ini: &Ini) -> Result<Kinematics, ImportError> {
+    let s_t_pr = frame_from_three_points(&gauge_s[0], &gauge_s[1], &gauge_s[2])
+        .map_err(|_| refused(&ini.path, "platform joints", "too small a platform for gauge points"))?;
+    let pr_t_s = s_t_pr.inverse();
+    let nose = pr_t_s * Point3::origin();
+    let axis = pr_t_s * Vector3::z();
+    let g_pr = gauge_s.map(|p| pr_t_s * p);
+    Ok(Kinematics {
+        base_joints_mm: g.base_mm,
+        platform_joints_mm: g.platform_mm,
+        initial_lengths_mm: g.home_lengths_mm,
+        spindle_nose_mm: [nose.x, nose.y, nose.z],
+        spindle_axis: [axis.x, axis.y, axis.z],
+        platform_gauge_points_mm: [[0.0; 3], [g_pr[1].x, 0.0, 0.0], [g_pr[2].x, g_pr[2].y, 0.0]],
+    })
 }
 
 fn comments(g: &Genhex, hex: &Hexapod<f64>, home: &Pose<f64>, scale: f64) -> Vec<String> {
