@@ -19,12 +19,12 @@ use crate::machine::Machine;
 pub struct Args {
     /// What to import.
     #[command(subcommand)]
-    pub from: From,
+    pub from: Source,
 }
 
 /// The formats `hexcal import` reads.
 #[derive(Clone, Debug, clap::Subcommand)]
-pub enum From {
+pub enum Source {
     /// A LinuxCNC genhexkins configuration: its kinematics HAL file and its INI file.
     Linuxcnc(LinuxcncArgs),
 }
@@ -47,7 +47,7 @@ pub struct LinuxcncArgs {
 /// [`CliError::Usage`] naming the file, pin or key at fault, or the check that refused the
 /// machine file.
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let From::Linuxcnc(a) = &args.from;
+    let Source::Linuxcnc(a) = &args.from;
     let ini_path = match &a.ini {
         Some(p) => p.clone(),
         None => sibling_ini(&a.hal)?,
