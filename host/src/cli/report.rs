@@ -18,6 +18,9 @@ pub struct ReportArgs {
     /// program HEXCAL_CHROMIUM names).
     #[arg(long, value_name = "FILE.pdf")]
     pub pdf: Option<PathBuf>,
+    /// Seconds Chromium may take to print the PDF before it is stopped (and the PDF refused).
+    #[arg(long, value_name = "S", default_value_t = 120, value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub pdf_timeout_s: u64,
 }
 
 impl ReportArgs {
@@ -99,30 +102,56 @@ fn file_url(path: &Path) -> Result<String, OutputError> {
 ///
 /// # Errors
 /// [`ReportError::NoChromium`], [`ReportError::Print`].
-pub fn print_pdf(html: &Path, pdf: &Path) -> Result<(), ReportError> {
+pub fn print_pdf(html: &Path, pdf: &Path, timeout_s: u64) -> Result<(), ReportError> {
     let chromium = find_chromium().ok_or_else(|| ReportError::NoChromium {
         looked: format!("HEXCAL_CHROMIUM, then {} on the PATH", CHROMIUM_NAMES.join(", ")),
     })?;
     let partial = crate::output::rundir::partial(pdf);
     let profile = std::env::temp_dir().join(format!("hexcal-chromium-{}", std::process::id()));
     let fail = |reason: String| ReportError::Print { pdf: pdf.to_path_buf(), chromium: chromium.clone(), reason };
-    let out = Command::new(&chromium)
+    // Chromium's messages go to a file, not a pipe: a pipe that fills would stop it.
+    let log = crate::output::rundir::partial(&crate::cli::paths::pdf_source(pdf).with_extension("log"));
+    let log_file = std::fs::File::create(&log).map_err(OutputError::io("creating", &log))?;
+    let status = Command::new(&chromium)
         .args(headless_flags(&profile))
         .arg("--no-pdf-header-footer")
         .arg(format!("--print-to-pdf={}", partial.display()))
         .arg(file_url(html)?)
-        .output()
-        .map_err(|e| fail(e.to_string()))?;
+        .stdout(std::process::Stdio::null())
+        .stderr(log_file)
+        .spawn()
+        .map_err(|e| fail(e.to_string()))
+        .and_then(|child| wait_for(child, timeout_s).map_err(fail));
+    let messages = std::fs::read_to_string(&log).unwrap_or_default();
+    let _ = std::fs::remove_file(&log);
     let _ = std::fs::remove_dir_all(&profile);
     let written = std::fs::read(&partial).map(|b| b.starts_with(b"%PDF")).unwrap_or(false);
-    if !out.status.success() || !written {
+    if !status.as_ref().is_ok_and(std::process::ExitStatus::success) || !written {
         let _ = std::fs::remove_file(&partial);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        let last = stderr.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("no output");
-        return Err(fail(format!("{} ({last})", out.status)));
+        let last = messages.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("no output");
+        return Err(match status {
+            Err(e) => e,
+            Ok(status) => fail(format!("{status} ({last})")),
+        });
     }
     crate::output::rundir::commit(pdf)?;
     Ok(())
+}
+
+/// Waits for `child` at most `timeout_s` seconds; past it, stops it.
+fn wait_for(mut child: std::process::Child, timeout_s: u64) -> Result<std::process::ExitStatus, String> {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(timeout_s);
+    loop {
+        if let Some(status) = child.try_wait().map_err(|e| e.to_string())? {
+            return Ok(status);
+        }
+        if std::time::Instant::now() >= deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!("no PDF after {timeout_s} s (--pdf-timeout-s): stopped"));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
 }
 
 /// Writes the report `args` asks for: the HTML, and the PDF printed from it (from a
@@ -139,14 +168,15 @@ pub fn deliver(args: &ReportArgs, report: &Report<'_>) -> Result<(), ReportError
         let (html, temporary) = match &args.report {
             Some(h) => (h.clone(), false),
             None => {
-                let mut name = pdf.as_os_str().to_owned();
-                name.push(".source.html");
-                let h = PathBuf::from(name);
-                write(&h, report)?;
+                let h = crate::cli::paths::pdf_source(pdf);
+                if let Err(e) = write(&h, report) {
+                    let _ = std::fs::remove_file(crate::output::rundir::partial(&h));
+                    return Err(e.into());
+                }
                 (h, true)
             }
         };
-        let printed = print_pdf(&html, pdf);
+        let printed = print_pdf(&html, pdf, args.pdf_timeout_s);
         if temporary {
             let _ = std::fs::remove_file(&html);
         }

@@ -100,18 +100,24 @@ pub fn render_contributions(c: &Contributions) -> String {
 #[must_use]
 pub fn render_acceptance(a: &AcceptanceReport, contributions: Option<&Contributions>) -> String {
     let mut out = String::new();
+    // Each test's figures are over the trials in which it ran: the header counts the trials,
+    // a test that could not run in some is reported on its own line.
+    let calibrated = a.calibrated.iter().map(|s| s.trials).max().unwrap_or(0);
+    let nominal = a.nominal_trials + a.nominal_failures;
     let _ = writeln!(
         out,
-        "Acceptance tests (ISO 230-4 circular, ISO 230-2 linear, ISO 9283 pose), µm (µrad for _rad): {} calibrated trials, {} with the nominal model ({} failed)",
-        a.calibrated.first().map_or(0, |s| s.trials),
-        a.nominal_trials,
-        a.nominal_failures
+        "Acceptance tests (ISO 230-4 circular, ISO 230-2 linear, ISO 9283 pose), µm (µrad for _rad): {calibrated} calibrated trials, {nominal} with the nominal model"
     );
-    for (label, not_run) in [("calibrated", &a.not_run), ("nominal", &a.nominal_not_run)] {
+    for (label, not_run, total) in [("calibrated", &a.not_run, calibrated), ("nominal", &a.nominal_not_run, nominal)] {
         for (test, n) in not_run {
+            let rest = if *n >= total {
+                "it has no figures".to_string()
+            } else {
+                format!("its figures are over the other {}", total - n)
+            };
             let _ = writeln!(
                 out,
-                "  {test} could not run in {n} {label} trials (a command outside the stroke); its figures are over the rest"
+                "  {test} could not run in {n} of the {label} trials (a command outside the stroke); {rest}"
             );
         }
     }

@@ -142,8 +142,8 @@ pub fn acceptance(s: &RunSummary, config: &crate::config::MachineConfig, plots: 
     let t = &config.tests;
     let mut body = para(&format!(
         "Each figure over the calibrated trials ({} with every test run) beside the nominal (uncalibrated) model ({} trials). The model is quasi-static: no feed rate, servo lag, friction or backlash is simulated, so the two directions of a test differ by the random strut errors only.",
-        a.calibrated.first().map_or(0, |c| c.trials),
-        a.nominal_trials
+        a.calibrated.iter().map(|c| c.trials).max().unwrap_or(0),
+        a.nominal_trials + a.nominal_failures
     ));
     for (test, n) in a.not_run.iter().chain(&a.nominal_not_run) {
         body += &para(&format!("{test} could not run in {n} trials (a command outside the stroke)."));
