@@ -38,6 +38,11 @@ pub const MAX_MAP_POSES: usize = 20_000;
 pub const MIN_MAP_TRIALS: usize = 100;
 /// Most map trials.
 pub const MAX_MAP_TRIALS: usize = 100_000;
+/// Bytes the map holds per pose and trial: the six error components as f64 (each pose's
+/// p95 needs all of its trials' values).
+pub const MAP_BYTES_PER_POSE_TRIAL: usize = 48;
+/// Most memory the map's pose errors may take, bytes (2 GiB): poses × trials × 48 bytes.
+pub const MAX_MAP_BYTES: usize = 1 << 31;
 
 impl Default for MapGrid {
     /// The documented workspace ([`WORKSPACE`]): a 5 × 5 × 4 lattice over ±200 mm in X and
@@ -117,6 +122,19 @@ impl MapGrid {
             return Err(invalid(
                 "tests.map.trials",
                 format!("is {}; between {MIN_MAP_TRIALS} and {MAX_MAP_TRIALS}", self.trials),
+            ));
+        }
+        let bytes = self.pose_count() * self.trials * MAP_BYTES_PER_POSE_TRIAL;
+        if bytes > MAX_MAP_BYTES {
+            return Err(invalid(
+                "tests.map.trials",
+                format!(
+                    "is {} at {} grid poses: the map would hold {:.1} GB of pose errors ({MAP_BYTES_PER_POSE_TRIAL} bytes a pose and trial), more than {:.1} GB; give fewer trials or poses",
+                    self.trials,
+                    self.pose_count(),
+                    bytes as f64 / 1e9,
+                    MAX_MAP_BYTES as f64 / 1e9
+                ),
             ));
         }
         Ok(())

@@ -113,8 +113,10 @@ struct Accumulator {
 }
 
 impl Accumulator {
-    fn new(poses: usize) -> Self {
-        Self { errors: vec![Vec::new(); poses], not_run: vec![0; poses] }
+    /// Room for `trials` at each of `poses`, reserved at once (growing by doubling would
+    /// take up to twice the memory the configuration's check allows).
+    fn new(poses: usize, trials: usize) -> Self {
+        Self { errors: (0..poses).map(|_| Vec::with_capacity(trials)).collect(), not_run: vec![0; poses] }
     }
 
     fn add(&mut self, trial: &[PoseError6]) {
@@ -221,7 +223,7 @@ fn accumulate(
     model_of: &ModelOf<'_>,
 ) -> (Accumulator, usize) {
     let truth = &job.data.procedure.truth;
-    let mut acc = Accumulator::new(grid.len());
+    let mut acc = Accumulator::new(grid.len(), usize::try_from(trials).unwrap_or(0));
     let mut failed = 0;
     let mut start = 0;
     while start < trials {
