@@ -40,7 +40,10 @@ fn an_output_onto_an_input_or_another_output_is_refused_before_the_run() {
     let other = dir.join("sub/../machine.toml");
     std::fs::create_dir_all(dir.join("sub")).unwrap();
     let (ok, out, err) = short(&["--machine", s(&machine), "--report", s(&other)]);
-    assert!(!ok && err.contains("--report") && err.contains("is --machine's") && err.contains("destroy the input"), "{err}");
+    assert!(
+        !ok && err.contains("--report") && err.contains("is --machine's") && err.contains("destroy the input"),
+        "{err}"
+    );
     assert!(!out.contains("trials in"), "the run started: {out}");
     assert_eq!(std::fs::read(&machine).unwrap(), before);
     // --report onto the run's own summary.json: the directory is not even created.
@@ -78,8 +81,14 @@ fn an_unwritable_or_directory_output_is_refused_before_the_first_trial() {
         assert!(!ok && err.contains(option) && err.contains("cannot write into"), "{err}");
         assert!(!out.contains("trials in"), "{out}");
     }
-    let (ok, _, err) =
-        hexcal(&["plan", "optimise", "--target", "circle_XY.G_bidirectional.p95<=150um", "--out", s(&blocker.join("p"))]);
+    let (ok, _, err) = hexcal(&[
+        "plan",
+        "optimise",
+        "--target",
+        "circle_XY.G_bidirectional.p95<=150um",
+        "--out",
+        s(&blocker.join("p")),
+    ]);
     assert!(!ok && err.contains("--out") && err.contains("not a directory"), "{err}");
     // A directory given as a file: refused, and no `.partial` left in it or beside it.
     let (ok, _, err) = short(&["--report", &format!("{}/", dir.display())]);
@@ -176,11 +185,14 @@ fn flip(path: &Path, at: usize) {
     std::fs::write(path, bytes).unwrap();
 }
 
+/// A case: its name, how it spoils a run directory, and the message it must get.
+type Spoil = (&'static str, fn(&Path), &'static str);
+
 #[test]
 fn a_corrupt_or_edited_run_is_refused_when_resumed() {
     let base = scratch("runs", "corrupt");
     std::fs::create_dir_all(&base).unwrap();
-    let cases: [(&str, fn(&Path), &str); 5] = [
+    let cases: [Spoil; 5] = [
         ("trials", |d| flip(&d.join("trials.bin"), 100), "trials.bin: the checksum of its rows does not match"),
         (
             "partial",
@@ -272,12 +284,36 @@ fn a_machine_file_value_is_refused_where_it_is_read_by_every_command() {
         ("yaw", "yaw_deg = -40.0", "yaw_deg = nan", "plan.stations.yaw_deg", "yaw_deg = nan"),
         ("far", "    2200.0,", "    2e9,", "plan.stations.position_mm", "position_mm = ["),
         ("bound", "bound_mm = 0.013", "bound_mm = 1e6", "budget.base_half.bound_mm", "bound_mm = 1e6"),
-        ("height", "platform_height_mm = 250.0", "platform_height_mm = -250.0", "geometry.platform_height_mm", "platform_height_mm = -250.0"),
-        ("reach", "sweep_reach_mm = 200.0", "sweep_reach_mm = -200.0", "plan.sweep_reach_mm", "sweep_reach_mm = -200.0"),
-        ("fixture", "gauge_fixture_mm = 400.0", "gauge_fixture_mm = 4000.0", "plan.gauge_fixture_mm", "gauge_fixture_mm = 4000.0"),
+        (
+            "height",
+            "platform_height_mm = 250.0",
+            "platform_height_mm = -250.0",
+            "geometry.platform_height_mm",
+            "platform_height_mm = -250.0",
+        ),
+        (
+            "reach",
+            "sweep_reach_mm = 200.0",
+            "sweep_reach_mm = -200.0",
+            "plan.sweep_reach_mm",
+            "sweep_reach_mm = -200.0",
+        ),
+        (
+            "fixture",
+            "gauge_fixture_mm = 400.0",
+            "gauge_fixture_mm = 4000.0",
+            "plan.gauge_fixture_mm",
+            "gauge_fixture_mm = 4000.0",
+        ),
         ("stroke", "stroke_max_mm = 480.0", "stroke_max_mm = 1e12", "geometry.stroke_max_mm", "stroke_max_mm = 1e12"),
         ("runs", "linear_runs = 5", "linear_runs = 1", "tests.linear_runs", "linear_runs = 1"),
-        ("travel", "linear_half_travel_mm = 200.0", "linear_half_travel_mm = 0.0", "tests.linear_half_travel_mm", "linear_half_travel_mm = 0.0"),
+        (
+            "travel",
+            "linear_half_travel_mm = 200.0",
+            "linear_half_travel_mm = 0.0",
+            "tests.linear_half_travel_mm",
+            "linear_half_travel_mm = 0.0",
+        ),
         ("map", "trials = 1000", "trials = 100000", "tests.map.trials", "trials = 100000"),
     ];
     for (name, from, to, key, at) in cases {

@@ -95,10 +95,16 @@ pub enum CliError {
     Fit(Box<fit::FitCommandError>),
     /// An output would overwrite an input or another output, or cannot be written.
     #[error(transparent)]
-    Paths(#[from] crate::output::paths::PathError),
+    Paths(Box<crate::output::paths::PathError>),
     /// The report could not be written or printed.
     #[error(transparent)]
     Report(Box<report::ReportError>),
+}
+
+impl From<crate::output::paths::PathError> for CliError {
+    fn from(e: crate::output::paths::PathError) -> Self {
+        Self::Paths(Box::new(e))
+    }
 }
 
 impl From<report::ReportError> for CliError {

@@ -50,10 +50,10 @@ pub fn pdf_source(pdf: &Path) -> PathBuf {
 
 fn report(paths: Paths, args: &crate::cli::report::ReportArgs) -> Paths {
     let source = args.pdf.as_deref().filter(|_| args.report.is_none()).map(pdf_source);
-    paths.output("--report", args.report.as_deref()).output("--pdf", args.pdf.as_deref()).output(
-        "--pdf's temporary HTML",
-        source.as_deref(),
-    )
+    paths
+        .output("--report", args.report.as_deref())
+        .output("--pdf", args.pdf.as_deref())
+        .output("--pdf's temporary HTML", source.as_deref())
 }
 
 /// `hexcal simulate`'s paths (`out`: the output directory, `{k}` replaced for a shard).

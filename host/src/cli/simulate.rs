@@ -430,8 +430,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
 /// the output directory), then the two side by side.
 fn compare(config: &MachineConfig, opts: &Options, sequential: &RunSummary) -> Result<(), CliError> {
     let out = opts.out.as_ref().map(|d| d.join("simultaneous"));
-    let sim_opts =
-        Options { simultaneous: true, linear: false, out: out.clone(), plots_dir: None, compared: true, ..opts.clone() };
+    let sim_opts = Options {
+        simultaneous: true,
+        linear: false,
+        out: out.clone(),
+        plots_dir: None,
+        compared: true,
+        ..opts.clone()
+    };
     println!("\n== the same trials by simultaneous identification ==");
     let started = Instant::now();
     let Some(simultaneous) = simulate(config, &sim_opts)? else { return Ok(()) };
@@ -662,8 +668,11 @@ fn resume_streams(
     } else {
         let params = partial_rows(&rundir::partial(&trials), PARAMETER_COUNT)?;
         let residual_rows = partial_rows(&rundir::partial(&dir.join("residuals.bin")), residuals)?;
-        let figure_rows =
-            if figures > 0 { partial_rows(&rundir::partial(&dir.join("acceptance.bin")), figures)? } else { usize::MAX };
+        let figure_rows = if figures > 0 {
+            partial_rows(&rundir::partial(&dir.join("acceptance.bin")), figures)?
+        } else {
+            usize::MAX
+        };
         let keep = params.min(residual_rows).min(figure_rows).min(span);
         let writers = Writers::resume(dir, opts.seed, range.start, opts.trials, figures, keep)?;
         println!("resuming after the {keep} trials already on disk");
@@ -760,9 +769,7 @@ fn run_with(
     } else {
         let range = opts.shard.map_or(0..opts.trials, |(k, n)| shard_range(opts.trials, k, n));
         let (writers, kept, kept_failures) = match &opts.out {
-            Some(dir) if resume => {
-                resume_streams(dir, &job, opts, range.clone(), figures)?
-            }
+            Some(dir) if resume => resume_streams(dir, &job, opts, range.clone(), figures)?,
             Some(dir) => (Some(Writers::create(dir, opts.seed, range.start, opts.trials, figures)?), 0, Vec::new()),
             None => (None, 0, Vec::new()),
         };

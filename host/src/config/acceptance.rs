@@ -132,9 +132,10 @@ impl Tests {
                 format!("is {}; ISO 230-2's repeatability needs at least 2 runs", self.linear_runs),
             ));
         }
-        for (key, v) in
-            [("tests.linear_half_travel_mm", self.linear_half_travel_mm), ("tests.linear_half_travel_z_mm", self.linear_half_travel_z_mm)]
-        {
+        for (key, v) in [
+            ("tests.linear_half_travel_mm", self.linear_half_travel_mm),
+            ("tests.linear_half_travel_z_mm", self.linear_half_travel_z_mm),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(invalid(key, format!("is {v} mm; ISO 230-2 needs a travel: a positive length")));
             }

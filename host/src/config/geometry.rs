@@ -135,21 +135,30 @@ impl Geometry {
         ];
         for (key, v) in lengths {
             if !(v.is_finite() && v.abs() <= MAX_MACHINE_LENGTH_MM) {
-                return Err(invalid(key, format!("is {v} mm; a machine's lengths are within ±{MAX_MACHINE_LENGTH_MM} mm")));
+                return Err(invalid(
+                    key,
+                    format!("is {v} mm; a machine's lengths are within ±{MAX_MACHINE_LENGTH_MM} mm"),
+                ));
             }
         }
         let angles = self.base_angles_deg.iter().chain(&self.platform_angles_deg);
         if angles.into_iter().any(|a| !(a.is_finite() && a.abs() <= 360.0)) {
-            return Err(invalid("geometry.base_angles_deg", "and platform_angles_deg must be finite, within ±360 degrees"));
+            return Err(invalid(
+                "geometry.base_angles_deg",
+                "and platform_angles_deg must be finite, within ±360 degrees",
+            ));
         }
         if !(self.stroke_min_mm < 0.0 && self.stroke_max_mm > 0.0) {
             return Err(invalid("geometry.stroke_min_mm", "and stroke_max_mm must bracket 0 (home)"));
         }
-        for (key, v) in [("geometry.stroke_min_mm", self.stroke_min_mm), ("geometry.stroke_max_mm", self.stroke_max_mm)] {
+        for (key, v) in [("geometry.stroke_min_mm", self.stroke_min_mm), ("geometry.stroke_max_mm", self.stroke_max_mm)]
+        {
             if v.abs() > MAX_MACHINE_LENGTH_MM {
                 return Err(invalid(
                     key,
-                    format!("is {v} mm; a stroke is within ±{MAX_MACHINE_LENGTH_MM} mm (it goes into the controller's block)"),
+                    format!(
+                        "is {v} mm; a stroke is within ±{MAX_MACHINE_LENGTH_MM} mm (it goes into the controller's block)"
+                    ),
                 ));
             }
         }

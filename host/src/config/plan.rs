@@ -107,10 +107,16 @@ impl Plan {
             ("plan.x_axis_length_mm", self.x_axis_length_mm),
         ])?;
         if !(self.sweep_reach_mm.is_finite() && self.sweep_reach_mm >= 0.0) {
-            return Err(invalid("plan.sweep_reach_mm", format!("must be a length ≥ 0 in mm, got {}", self.sweep_reach_mm)));
+            return Err(invalid(
+                "plan.sweep_reach_mm",
+                format!("must be a length ≥ 0 in mm, got {}", self.sweep_reach_mm),
+            ));
         }
         if !(self.sweep_tilt_deg.is_finite() && (0.0..90.0).contains(&self.sweep_tilt_deg)) {
-            return Err(invalid("plan.sweep_tilt_deg", format!("must be 0 to 90 degrees, got {}", self.sweep_tilt_deg)));
+            return Err(invalid(
+                "plan.sweep_tilt_deg",
+                format!("must be 0 to 90 degrees, got {}", self.sweep_tilt_deg),
+            ));
         }
         if !(self.strut_gauge_offset_mm.is_finite() && self.strut_gauge_offset_mm >= 0.0) {
             return Err(invalid("plan.strut_gauge_offset_mm", "must be a finite length ≥ 0 in mm"));
@@ -126,7 +132,11 @@ impl Plan {
                 return Err(super::invalid_in(
                     "plan.stations.position_mm",
                     i,
-                    format!("of station {i} is {:?}; within ±{} mm of M's origin", s.position_mm, super::MAX_DISTANCE_MM),
+                    format!(
+                        "of station {i} is {:?}; within ±{} mm of M's origin",
+                        s.position_mm,
+                        super::MAX_DISTANCE_MM
+                    ),
                 ));
             }
             if !(s.yaw_deg.is_finite() && s.yaw_deg.abs() <= 360.0) {
@@ -182,7 +192,12 @@ fn r_triangle(r: &[[f64; 3]; 3]) -> Result<(), ConfigError> {
     let longest = sides.iter().copied().fold(0.0, f64::max);
     let shortest = sides.iter().copied().fold(f64::INFINITY, f64::min);
     if shortest < MIN_R_TRIANGLE_MM {
-        return Err(invalid(key, format!("has two points {shortest:.3} mm apart: the three must be distinct (at least {MIN_R_TRIANGLE_MM} mm apart)")));
+        return Err(invalid(
+            key,
+            format!(
+                "has two points {shortest:.3} mm apart: the three must be distinct (at least {MIN_R_TRIANGLE_MM} mm apart)"
+            ),
+        ));
     }
     let height = norm(cross) / longest;
     if height < MIN_R_TRIANGLE_MM {

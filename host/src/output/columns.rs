@@ -99,7 +99,8 @@ impl Rows {
             if self.digest.clone().finalize() != self.crc {
                 return Err(bad("the checksum of its rows does not match its header: the file is corrupt"));
             }
-            if !partial && read_full(&mut self.input, &mut bytes[..1]).map_err(OutputError::io("reading", &self.path))? > 0
+            if !partial
+                && read_full(&mut self.input, &mut bytes[..1]).map_err(OutputError::io("reading", &self.path))? > 0
             {
                 return Err(bad("it holds more than the rows its header records"));
             }

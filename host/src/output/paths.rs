@@ -48,69 +48,57 @@ struct Entry {
     kind: Kind,
 }
 
-/// Why the paths of a command are refused.
+/// Why the paths of a command are refused. Each names the option and its path
+/// (`--report out/summary.json`).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum PathError {
     /// Two options name one file or directory, and at least one of them is written.
-    #[error(
-        "{option} {} is {other_option}'s {} as well: writing it would destroy {what}; choose another path",
-        path.display(),
-        other.display()
-    )]
+    #[error("{output} is {other} as well: writing it would destroy {what}; choose another path")]
     Same {
-        /// The output's option.
-        option: String,
-        /// Its path.
-        path: PathBuf,
-        /// The other option.
-        other_option: String,
-        /// Its path.
-        other: PathBuf,
+        /// The output: option and path.
+        output: String,
+        /// The other option and its path (`--machine's m.toml`).
+        other: String,
         /// "the input" or "the other output".
         what: &'static str,
     },
     /// A file is one the command writes into (or reads from) a directory.
-    #[error(
-        "{option} {} is a file {dir_option} {} {role}: {effect}; choose another path",
-        path.display(),
-        dir.display()
-    )]
+    #[error("{file} is a file {dir} {role}: {effect}; choose another path")]
     Inside {
-        /// The file's option.
-        option: String,
-        /// Its path.
-        path: PathBuf,
-        /// The directory's option.
-        dir_option: String,
-        /// The directory.
-        dir: PathBuf,
+        /// The file: option and path.
+        file: String,
+        /// The directory: option and path.
+        dir: String,
         /// "writes" or "reads".
         role: &'static str,
         /// What would happen.
         effect: &'static str,
     },
     /// An output file names a directory.
-    #[error("{option} {} is a directory: give a file name", path.display())]
+    #[error("{output} is a directory: give a file name")]
     IsDirectory {
-        /// The option.
-        option: String,
-        /// Its path.
-        path: PathBuf,
+        /// The option and its path.
+        output: String,
     },
-    /// An output file's directory does not exist or cannot be written.
-    #[error("{option} {}: cannot write into {}: {source}", path.display(), dir.display())]
+    /// An output's directory does not exist or cannot be written.
+    #[error("{output}: cannot write into {}: {source}", dir.display())]
     NotWritable {
-        /// The option.
-        option: String,
-        /// Its path.
-        path: PathBuf,
+        /// The option and its path.
+        output: String,
         /// The directory it would be written into.
         dir: PathBuf,
         /// Why not.
         #[source]
         source: std::io::Error,
     },
+}
+
+impl Entry {
+    /// "OPTION PATH", for messages.
+    fn named(&self) -> String {
+        format!("{} {}", self.option, self.path.display())
+    }
 }
 
 /// The paths of one command, gathered option by option and then checked.
@@ -128,7 +116,12 @@ impl Paths {
 
     fn push(mut self, option: &str, path: Option<&Path>, kind: Kind) -> Self {
         if let Some(p) = path {
-            self.entries.push(Entry { option: option.to_string(), path: p.to_path_buf(), canonical: canonical(p), kind });
+            self.entries.push(Entry {
+                option: option.to_string(),
+                path: p.to_path_buf(),
+                canonical: canonical(p),
+                kind,
+            });
         }
         self
     }
@@ -163,8 +156,12 @@ impl Paths {
     /// # Errors
     /// [`PathError`] naming both options and paths.
     pub fn check(&self) -> Result<(), PathError> {
-        let dirs: Vec<&Path> =
-            self.entries.iter().filter(|e| matches!(e.kind, Kind::OutputDir(_))).map(|e| e.canonical.as_path()).collect();
+        let dirs: Vec<&Path> = self
+            .entries
+            .iter()
+            .filter(|e| matches!(e.kind, Kind::OutputDir(_)))
+            .map(|e| e.canonical.as_path())
+            .collect();
         for (i, a) in self.entries.iter().enumerate() {
             for b in &self.entries[i + 1..] {
                 pair(a, b)?;
@@ -189,23 +186,13 @@ fn pair(a: &Entry, b: &Entry) -> Result<(), PathError> {
     }
     if same(a, b) {
         let what = if b.kind.is_output() { "the other output" } else { "the input" };
-        return Err(PathError::Same {
-            option: a.option.clone(),
-            path: a.path.clone(),
-            other_option: b.option.clone(),
-            other: b.path.clone(),
-            what,
-        });
+        return Err(PathError::Same { output: a.named(), other: format!("{}'s {}", b.option, b.path.display()), what });
     }
-    let inside = |file: &Entry, dir: &Entry, owns: Owns, role, effect| match file.canonical.strip_prefix(&dir.canonical) {
-        Ok(rest) if first_name(rest).is_some_and(owns) => Err(PathError::Inside {
-            option: file.option.clone(),
-            path: file.path.clone(),
-            dir_option: dir.option.clone(),
-            dir: dir.path.clone(),
-            role,
-            effect,
-        }),
+    let inside = |file: &Entry, dir: &Entry, owns: Owns, role, effect| match file.canonical.strip_prefix(&dir.canonical)
+    {
+        Ok(rest) if first_name(rest).is_some_and(owns) => {
+            Err(PathError::Inside { file: file.named(), dir: dir.named(), role, effect })
+        }
         _ => Ok(()),
     };
     match (a.kind, b.kind) {
@@ -246,10 +233,10 @@ fn first_name(rest: &Path) -> Option<&str> {
 fn writable(e: &Entry, output_dirs: &[&Path]) -> Result<(), PathError> {
     let text = e.path.as_os_str().to_string_lossy();
     if e.path.is_dir() || text.ends_with('/') || text.ends_with(std::path::MAIN_SEPARATOR) {
-        return Err(PathError::IsDirectory { option: e.option.clone(), path: e.path.clone() });
+        return Err(PathError::IsDirectory { output: e.named() });
     }
     let dir = e.canonical.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf);
-    let fail = |source| PathError::NotWritable { option: e.option.clone(), path: e.path.clone(), dir: dir.clone(), source };
+    let fail = |source| PathError::NotWritable { output: e.named(), dir: dir.clone(), source };
     let mut probe_dir = dir.as_path();
     if !dir.is_dir() {
         if !output_dirs.iter().any(|d| dir.starts_with(d)) {
@@ -276,7 +263,7 @@ fn writable_dir(e: &Entry) -> Result<(), PathError> {
     while !dir.exists() {
         dir = dir.parent().unwrap_or_else(|| Path::new("/"));
     }
-    let fail = |source| PathError::NotWritable { option: e.option.clone(), path: e.path.clone(), dir: dir.to_path_buf(), source };
+    let fail = |source| PathError::NotWritable { output: e.named(), dir: dir.to_path_buf(), source };
     if !dir.is_dir() {
         return Err(fail(std::io::Error::new(std::io::ErrorKind::NotADirectory, "not a directory")));
     }

@@ -91,7 +91,14 @@ impl RawWriter {
         let mut out = BufWriter::new(file);
         let bytes = header_bytes(header, Checked { rows: 0, crc: CRC32.checksum(&[]) });
         out.write_all(&bytes).and_then(|()| out.flush()).map_err(OutputError::io("writing", &temp))?;
-        Ok(Self { out, values: header.values as usize, path: path.to_path_buf(), header, rows: 0, digest: CRC32.digest() })
+        Ok(Self {
+            out,
+            values: header.values as usize,
+            path: path.to_path_buf(),
+            header,
+            rows: 0,
+            digest: CRC32.digest(),
+        })
     }
 
     /// Reopens the partial stream of `path` written with `header` to append after its first
@@ -243,7 +250,9 @@ pub fn verify_stream(
     let file = File::open(path).map_err(OutputError::io("reading", path))?;
     let mut input = std::io::BufReader::with_capacity(1 << 20, file);
     let mut head = [0u8; HEADER_LEN];
-    input.read_exact(&mut head).map_err(|_| OutputError::Format { path: path.to_path_buf(), reason: "not a hexcal trial file" })?;
+    input
+        .read_exact(&mut head)
+        .map_err(|_| OutputError::Format { path: path.to_path_buf(), reason: "not a hexcal trial file" })?;
     let (header, checked) = parse_header(path, &head, Some(width))?;
     let bad = |reason: &'static str| OutputError::Format { path: path.to_path_buf(), reason };
     if keep > checked.rows {

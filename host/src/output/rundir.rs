@@ -196,7 +196,8 @@ pub fn verified_record(dir: &Path) -> Result<StateRecord, RecordError> {
 pub fn record_machine(dir: &Path) -> Result<(), OutputError> {
     let machine = dir.join("machine.toml");
     let bytes = std::fs::read(&machine).map_err(OutputError::io("reading", &machine))?;
-    let mut r = record(dir).ok_or_else(|| OutputError::Format { path: dir.join(STATE_FILE), reason: "no run state" })?;
+    let mut r =
+        record(dir).ok_or_else(|| OutputError::Format { path: dir.join(STATE_FILE), reason: "no run state" })?;
     r.machine_crc32 = Some(crate::output::raw::crc32().checksum(&bytes));
     write_record(dir, &r)
 }
@@ -255,7 +256,10 @@ pub fn prepare(dir: &Path, force: bool, run: Option<RunRecord>) -> Result<(), Ou
         }
     }
     let run_crc32 = run.as_ref().map(run_checksum);
-    write_record(dir, &StateRecord { state: RunState::Running, program: program(), run, machine_crc32: None, run_crc32 })
+    write_record(
+        dir,
+        &StateRecord { state: RunState::Running, program: program(), run, machine_crc32: None, run_crc32 },
+    )
 }
 
 fn program() -> String {
