@@ -103,13 +103,19 @@ pub enum CliError {
     Fit(Box<fit::FitCommandError>),
     /// An output would overwrite an input or another output, or cannot be written.
     #[error(transparent)]
-    Paths(#[from] crate::output::paths::PathError),
+    Paths(Box<crate::output::paths::PathError>),
     /// `hexcal verify` failed.
     #[error(transparent)]
     Verify(Box<crate::verify::VerifyError>),
     /// The report could not be written or printed.
     #[error(transparent)]
     Report(Box<report::ReportError>),
+}
+
+impl From<crate::output::paths::PathError> for CliError {
+    fn from(e: crate::output::paths::PathError) -> Self {
+        Self::Paths(Box::new(e))
+    }
 }
 
 /// Exit status of a calibration that failed a physical check (docs/MEASUREMENTS.md): the

@@ -197,9 +197,9 @@ pub fn acceptance(s: &RunSummary, config: &crate::config::MachineConfig, plots: 
     let Some(a) = &s.acceptance else { return String::new() };
     let t = &config.tests;
     let mut body = para(&format!(
-        "The predicted distribution of each figure across calibrations ({} calibrated trials with every test run) beside the nominal (uncalibrated) model's ({} trials): its mean, its standard deviation sd — the spread of the figure from one calibration to another, not the uncertainty of a measurement of the figure — and its 95th percentile (for a figure that takes either sign, its probabilistically symmetric 95 % interval instead), each rounded to two significant digits of sd. The model is quasi-static: no feed rate, servo lag, friction or backlash is simulated, so the two directions of a test differ by the random strut errors only.",
-        a.calibrated.first().map_or(0, |c| c.trials),
-        a.nominal_trials
+        "The predicted distribution of each figure across calibrations ({} calibrated trials) beside the nominal (uncalibrated) model's ({} trials): its mean, its standard deviation sd — the spread of the figure from one calibration to another, not the uncertainty of a measurement of the figure — and its 95th percentile (for a figure that takes either sign, its probabilistically symmetric 95 % interval instead), each rounded to two significant digits of sd. The model is quasi-static: no feed rate, servo lag, friction or backlash is simulated, so the two directions of a test differ by the random strut errors only.",
+        a.calibrated.iter().map(|c| c.trials).max().unwrap_or(0),
+        a.nominal_trials + a.nominal_failures
     ));
     for (test, n) in a.not_run.iter().chain(&a.nominal_not_run) {
         body += &para(&format!("{test} could not run in {n} trials (a command outside the stroke)."));
