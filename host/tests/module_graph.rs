@@ -4,6 +4,7 @@
 //! module) may use only itself and the stages before it in [`STAGES`], and no module may use
 //! one that uses it, directly or through others. A module's use of its own submodules is its
 //! containment (`mod`, `pub use`), not an import, and is not an edge.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test code: failures should stop loudly
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;

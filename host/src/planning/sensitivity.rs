@@ -28,21 +28,21 @@
 //! "instrument" alike); within a category they partition the inputs, so their shares of a u
 //! sum to 1.
 
-use hexcal_core::Hexapod;
-use hexcal_core::hexapod::PARAMETER_COUNT;
-use rand_pcg::Pcg64;
-use rayon::prelude::*;
+mod groups;
+mod surrogate;
+
 use serde::Serialize;
 
 use crate::acceptance::Acceptance;
-use crate::config::{Budget, Distribution, MachineConfig};
+use crate::config::MachineConfig;
 use crate::planning::target::Target;
 use crate::planning::{PlanningError, figure_index, tests_for};
-use crate::procedure::budget::{ErrorModel, Phase, Sampler, Sources, sample, u_of};
+use crate::procedure::budget::{ErrorModel, Sources};
 use crate::procedure::dataset::PerfectDataset;
-use crate::propagation::linear::{Contributions, InputKind, InputLabel, contributions};
-use crate::propagation::montecarlo::trial_rng;
+use crate::propagation::linear::{Contributions, contributions};
 use crate::propagation::stats::summarise;
+use groups::{InputGroup, groups};
+use surrogate::Surrogate;
 
 /// Which way a group cuts the inputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -69,17 +69,6 @@ impl Category {
             Self::Step => "step",
         }
     }
-}
-
-/// A group of error inputs.
-#[derive(Clone, Debug)]
-struct InputGroup {
-    name: String,
-    category: Category,
-    /// (calibration input, fraction of its variance the group holds).
-    weights: Vec<(usize, f64)>,
-    /// The acceptance test's draws without the group, when it has some there.
-    test_model: Option<ErrorModel>,
 }
 
 /// One group's effect on the target figure.
@@ -130,116 +119,6 @@ impl Sensitivity {
     pub fn largest(&self) -> Option<&GroupEffect> {
         self.effects.iter().max_by(|a, b| a.share.total_cmp(&b.share))
     }
-}
-
-fn where_of(label: &InputLabel) -> (usize, Option<usize>) {
-    match label.phase {
-        Phase::Frame { station } => (station, None),
-        Phase::Sweep { strut, station } => (station, Some(strut)),
-        Phase::Worktable | Phase::Spindle | Phase::Home => (0, None),
-    }
-}
-
-fn is_tracker(kind: InputKind) -> bool {
-    matches!(kind, InputKind::TrackerAlong | InputKind::TrackerTransverse)
-}
-
-fn group(
-    name: String,
-    category: Category,
-    labels: &[InputLabel],
-    weight: impl Fn(&InputLabel) -> f64,
-    test_model: Option<ErrorModel>,
-) -> InputGroup {
-    let weights = labels.iter().enumerate().map(|(i, l)| (i, weight(l))).filter(|(_, w)| *w > 0.0).collect();
-    InputGroup { name, category, weights, test_model }
-}
-
-/// `budget` with one component of one half zeroed.
-fn without_component(budget: &Budget, base: bool, j: usize) -> Budget {
-    let mut b = budget.clone();
-    let half = if base { &mut b.base_half } else { &mut b.platform_half };
-    if let Some(c) = half.get_mut(j) {
-        c.bound_mm = 0.0;
-    }
-    b
-}
-
-/// The machine budget's component groups of one half.
-fn component_groups(budget: &Budget, labels: &[InputLabel], base: bool, in_test: bool) -> Vec<InputGroup> {
-    let (half, kind, side) = if base {
-        (&budget.base_half, InputKind::BaseHalf, "base-joint half")
-    } else {
-        (&budget.platform_half, InputKind::PlatformHalf, "platform-joint half")
-    };
-    let var: f64 = half.iter().map(|c| u_of(c.bound_mm, c.distribution).powi(2)).sum();
-    half.iter()
-        .enumerate()
-        .filter(|(_, c)| c.bound_mm > 0.0)
-        .map(|(j, c)| {
-            let w = u_of(c.bound_mm, c.distribution).powi(2) / var;
-            let test = in_test.then(|| ErrorModel::new(&without_component(budget, base, j), Sources::All));
-            group(
-                format!("{side}: {}", c.name),
-                Category::Machine,
-                labels,
-                |l| if l.kind == kind { w } else { 0.0 },
-                test,
-            )
-        })
-        .collect()
-}
-
-/// Every group of `labels`' inputs; `in_test` adds the acceptance test's own errors.
-fn groups(budget: &Budget, labels: &[InputLabel], in_test: bool) -> Vec<InputGroup> {
-    let one = |b: bool| if b { 1.0 } else { 0.0 };
-    let mut out = vec![
-        group(
-            "tracker, along the beam".into(),
-            Category::Instrument,
-            labels,
-            |l| one(l.kind == InputKind::TrackerAlong),
-            None,
-        ),
-        group(
-            "tracker, across the beam".into(),
-            Category::Instrument,
-            labels,
-            |l| one(l.kind == InputKind::TrackerTransverse),
-            None,
-        ),
-    ];
-    if in_test {
-        let test = Some(ErrorModel::new(budget, Sources::MachineOnly));
-        out.push(group(
-            "test instrument (ball bar, interferometer)".into(),
-            Category::Instrument,
-            labels,
-            |_| 0.0,
-            test,
-        ));
-    }
-    out.extend(component_groups(budget, labels, true, in_test));
-    out.extend(component_groups(budget, labels, false, in_test));
-    let stations = labels.iter().map(|l| where_of(l).0).max().unwrap_or(0) + 1;
-    for s in 0..stations {
-        let name = format!("station {s}'s readings");
-        out.push(group(name, Category::Station, labels, |l| one(is_tracker(l.kind) && where_of(l).0 == s), None));
-    }
-    let step =
-        |name: &str, f: &dyn Fn(&InputLabel) -> bool| group(name.into(), Category::Step, labels, |l| one(f(l)), None);
-    out.push(step("frames: R gauge points of every station", &|l| matches!(l.phase, Phase::Frame { .. })));
-    out.push(step("frames: worktable, X axis and origin", &|l| l.phase == Phase::Worktable));
-    for strut in 0..6 {
-        out.push(step(&format!("strut {strut}'s sweep"), &|l| where_of(l).1 == Some(strut)));
-    }
-    out.push(step("spindle circle", &|l| l.phase == Phase::Spindle));
-    out.push(step("home repeats", &|l| l.phase == Phase::Home));
-    if in_test {
-        let test = Some(ErrorModel::new(budget, Sources::InstrumentOnly));
-        out.push(group("machine repeatability during the test".into(), Category::Machine, labels, |_| 0.0, test));
-    }
-    out
 }
 
 /// The largest u over `range` of the parameters with `weights` of each input's variance
@@ -375,76 +254,6 @@ pub fn surrogate_value(
 fn sorted(mut s: Sensitivity) -> Sensitivity {
     s.effects.sort_by(|a, b| a.category.name().cmp(b.category.name()).then(b.share.total_cmp(&a.share)));
     s
-}
-
-/// The linear surrogate of a plan's acceptance test.
-struct Surrogate<'a> {
-    data: &'a PerfectDataset,
-    c: &'a Contributions,
-    acceptance: &'a Acceptance,
-    model: &'a ErrorModel,
-    figure: usize,
-    /// The tracker's error distribution, which its readings' draws follow.
-    tracker_distribution: Distribution,
-    seed: u64,
-}
-
-impl Surrogate<'_> {
-    /// The figure per sample, with every error on and then without each group in turn:
-    /// (1 + groups) columns of `samples` values, in sample order.
-    fn run(&self, list: &[InputGroup], samples: usize) -> Vec<Vec<f64>> {
-        let rows: Vec<Vec<f64>> = (0..samples as u64).into_par_iter().map(|s| self.sample(list, s)).collect();
-        (0..=list.len()).map(|g| rows.iter().map(|r| r.get(g).copied().unwrap_or(f64::NAN)).collect()).collect()
-    }
-
-    /// One sample's figure for every group (NaN where the test could not run).
-    fn sample(&self, list: &[InputGroup], index: u64) -> Vec<f64> {
-        let mut rng = trial_rng(self.seed, index);
-        // Unit variance: a uniform draw within ±√3, a normal one whose 2σ bound is 2.
-        let z: Vec<f64> = self
-            .c
-            .labels
-            .iter()
-            .map(|l| match self.tracker_distribution {
-                Distribution::Uniform if is_tracker(l.kind) => sample(3f64.sqrt(), Distribution::Uniform, &mut rng),
-                _ => sample(2.0, Distribution::Normal, &mut rng),
-            })
-            .collect();
-        let mut all = [0.0; PARAMETER_COUNT];
-        for (col, zi) in self.c.columns.iter().zip(&z) {
-            for (a, x) in all.iter_mut().zip(col) {
-                *a += x * zi;
-            }
-        }
-        let mut out = Vec::with_capacity(list.len() + 1);
-        out.push(self.figure_at(&all, self.model, rng.clone()));
-        for g in list {
-            let mut dp = all;
-            for (i, w) in &g.weights {
-                let (Some(col), Some(zi)) = (self.c.columns.get(*i), z.get(*i)) else { continue };
-                let cut = 1.0 - (1.0 - w).max(0.0).sqrt();
-                for (a, x) in dp.iter_mut().zip(col) {
-                    *a -= cut * x * zi;
-                }
-            }
-            out.push(self.figure_at(&dp, g.test_model.as_ref().unwrap_or(self.model), rng.clone()));
-        }
-        out
-    }
-
-    /// The figure when the controller runs the truth displaced by `dp`, the test's errors
-    /// from `test_model` and `rng`.
-    fn figure_at(&self, dp: &[f64; PARAMETER_COUNT], test_model: &ErrorModel, mut rng: Pcg64) -> f64 {
-        let truth = &self.data.procedure.truth;
-        let mut p = truth.hexapod.to_parameters();
-        for (v, d) in p.iter_mut().zip(dp) {
-            *v += d;
-        }
-        let Ok(model) = Hexapod::from_parameters(&p, truth.hexapod.assembly()) else { return f64::NAN };
-        let mut draw = Sampler { model: test_model, rng: &mut rng };
-        let (figures, _) = self.acceptance.run(truth, &model, &mut draw, false);
-        figures.get(self.figure).copied().unwrap_or(f64::NAN)
-    }
 }
 
 #[cfg(test)]
