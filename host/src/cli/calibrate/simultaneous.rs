@@ -9,7 +9,8 @@ use hexcal_core::Pose;
 use hexcal_core::calibration::SimultaneousCalibration;
 
 use super::render::{print_intake, render_judgement};
-use super::{Args, CalibrateError, command_line, parameter_rows, prepare};
+use super::outputs::prepare;
+use super::{Args, CalibrateError, command_line, parameter_rows};
 use crate::output::calibration::render_parameters;
 use crate::cli::CliError;
 use crate::cli::simulate::{check_failures, print_summary, simulate};
