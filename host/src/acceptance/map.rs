@@ -97,6 +97,11 @@ impl WorkspaceGrid {
         self.poses.iter().map(|(g, _)| g)
     }
 
+    /// The mapped poses' planned points, in the order of [`WorkspaceGrid::errors`].
+    pub fn points(&self) -> impl Iterator<Item = &PosePoint> {
+        self.poses.iter().map(|(_, p)| p)
+    }
+
     /// Number of mapped poses.
     #[must_use]
     pub fn len(&self) -> usize {
@@ -119,6 +124,8 @@ impl WorkspaceGrid {
         draw: &mut impl Draw,
     ) -> Vec<PoseError6> {
         let temperatures = [correction.reference_temperature_c(); 6];
+        // The map is the machine at the tests' start: one thermal state for every pose.
+        draw.set_clock(crate::procedure::budget::Clock::Tests(0.0));
         self.poses
             .iter()
             .map(|(_, p)| {

@@ -1,7 +1,10 @@
 //! Simulated acceptance tests (paper steps 7–8): the controller drives the test path with a
 //! trial's recovered model; the true machine executes the commanded strut displacements with
-//! fresh strut errors — the machine's uncertainty applied a second time (paper §2) — and the
-//! test instrument reads the result with its own uncertainty.
+//! its strut errors — the machine's uncertainty applied a second time (paper §2): drawn afresh
+//! at every point under the paper's error model, the trial's own machine realisation (its
+//! repeatable and drifting errors, the tests on their own clock, [`TestClock`]) and fresh
+//! random errors under the physical one — and the test instrument reads the result with its
+//! own uncertainty.
 //!
 //! The physical tool position comes from one Newton step of the true machine's forward
 //! kinematics from the commanded pose: the commanded and actual poses differ by the model's
@@ -19,7 +22,7 @@ mod positioning;
 
 pub use circular::{CircleFigures, circle_figures};
 pub use error::AcceptanceError;
-pub use path::{PathPoint, PosePoint, TestPath};
+pub use path::{PathPoint, PosePoint, SECONDS_PER_CIRCLE, TestClock, TestPath, seconds_per_approach};
 pub use positioning::{AxisFigures, axis_figures};
 
 use hexcal_core::Hexapod;
@@ -42,6 +45,25 @@ pub fn execute(
     draw: &mut impl Draw,
 ) -> Result<Vec<Vector3<f64>>, AcceptanceError> {
     path.points.iter().map(|p| p.actual(truth, model, correction, draw)).collect()
+}
+
+/// [`execute`] on the tests' clock: each point at its own time, `step_s` apart.
+fn execute_timed(
+    path: &TestPath,
+    truth: &Machine,
+    model: &Hexapod<f64>,
+    correction: &StrutCorrection<f64>,
+    draw: &mut impl Draw,
+    clock: &mut TestClock,
+    step_s: f64,
+) -> Result<Vec<Vector3<f64>>, AcceptanceError> {
+    path.points
+        .iter()
+        .map(|p| {
+            clock.tick(draw, step_s);
+            p.actual(truth, model, correction, draw)
+        })
+        .collect()
 }
 
 /// The acceptance tests of a machine, with everything that does not depend on the trial
@@ -180,6 +202,15 @@ impl Acceptance {
         Ok(Self { circles, axes, pose_test, map, config: tests.clone(), correction })
     }
 
+    /// Every strut state the tests and the map command (six per point), for checking them
+    /// against the physical model's working cone.
+    pub fn strut_states(&self) -> impl Iterator<Item = &crate::procedure::budget::StrutAt> {
+        let paths = self.circles.iter().map(|(_, _, p)| p).chain(self.axes.iter().map(|(_, p)| p));
+        let points = paths.flat_map(|p| p.points.iter());
+        let poses = self.pose_test.iter().flat_map(|t| t.points()).chain(self.map.iter().flat_map(|m| m.points()));
+        points.chain(poses.map(|p| &p.point)).flat_map(|p| p.struts.iter())
+    }
+
     /// The circular tests' nominal radius, mm.
     #[must_use]
     pub fn ball_bar_radius_mm(&self) -> f64 {
@@ -235,9 +266,11 @@ impl Acceptance {
         let reading = self.config.ball_bar_reading_mm;
         let mut figures = Vec::with_capacity(self.figure_count());
         let mut trace_out = traces.then(Vec::new);
+        let mut clock = TestClock::default();
         for pair in self.circles.chunks(2) {
             let mut readings = Vec::with_capacity(2);
             for (test, _, path) in pair {
+                clock.tick(draw, SECONDS_PER_CIRCLE);
                 let centre = Vector3::from(self.config.ball_bar[*test].centre_mm);
                 let r: Option<Vec<f64>> = execute(path, truth, model, &self.correction, draw)
                     .ok()
@@ -257,7 +290,9 @@ impl Acceptance {
             figures.extend(f);
         }
         for (axis, path) in &self.axes {
-            let Ok(actual) = execute(path, truth, model, &self.correction, draw) else {
+            let Ok(actual) =
+                execute_timed(path, truth, model, &self.correction, draw, &mut clock, seconds_per_approach())
+            else {
                 figures.extend(std::iter::repeat_n(f64::NAN, 5 + self.config.linear_targets));
                 continue;
             };
@@ -277,7 +312,7 @@ impl Acceptance {
             figures.extend(&f.mean_error_mm);
         }
         if let Some(p) = &self.pose_test {
-            match p.run(truth, model, &self.correction, draw) {
+            match p.run(truth, model, &self.correction, draw, &mut clock) {
                 Ok(f) => figures.extend(f),
                 Err(_) => figures.extend(std::iter::repeat_n(f64::NAN, 5 * pose::FIGURES_PER_POSE)),
             }
@@ -288,3 +323,6 @@ impl Acceptance {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod physical_tests;

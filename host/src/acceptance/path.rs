@@ -8,7 +8,8 @@ use nalgebra::{Matrix3x6, Vector3, Vector6};
 
 use crate::config::{BallBar, CirclePlane};
 use crate::machine::Machine;
-use crate::procedure::budget::Draw;
+use crate::procedure::budget::{Clock, Draw};
+use crate::procedure::strut_state::{JointAxes, StrutAt};
 
 /// One commanded pose of a test, with what the true machine does near it.
 #[derive(Clone, Debug, PartialEq)]
@@ -20,18 +21,27 @@ pub struct PathPoint {
     /// The tool (spindle nose) displacement per mm of each strut's length on the true
     /// machine: the translation rows of J⁻¹ at the pose.
     pub nose_per_length: Matrix3x6<f64>,
+    /// The six struts there, for the physical model's repeatable errors.
+    pub struts: [StrutAt; 6],
+}
+
+/// The struts of `truth` at `pose` whose J⁻¹ is `inv`.
+fn struts_at(truth: &Machine, pose: &Pose<f64>, inv: &nalgebra::Matrix6<f64>) -> [StrutAt; 6] {
+    let axes = JointAxes::of(truth);
+    core::array::from_fn(|i| axes.at(&truth.hexapod, pose, i, -inv[(2, i)]))
 }
 
 impl PathPoint {
     pub(crate) fn new(truth: &Machine, pose: Pose<f64>) -> Result<Self, AcceptanceError> {
         let (l, j) = lengths_and_jacobian(&truth.hexapod, &pose);
         let inv = j.try_inverse().ok_or(AcceptanceError::SingularPath)?;
-        Ok(Self { pose, true_lengths_mm: l.into(), nose_per_length: inv.fixed_rows::<3>(0).into_owned() })
+        let struts = struts_at(truth, &pose, &inv);
+        Ok(Self { pose, true_lengths_mm: l.into(), nose_per_length: inv.fixed_rows::<3>(0).into_owned(), struts })
     }
 
     /// Where the true machine's spindle nose goes (in M) when `model` commands this pose:
-    /// displacements from the model, the true machine's initial lengths, a fresh strut error
-    /// per strut (both half-strut budgets), then one Newton step of the true forward
+    /// displacements from the model, the true machine's initial lengths, a strut error per
+    /// strut (both half-strut budgets, [`Draw::operating_strut_mm`]), then one Newton step of the true forward
     /// kinematics from the commanded pose.
     ///
     /// # Errors
@@ -46,7 +56,7 @@ impl PathPoint {
         let command = correction.command(model, &self.pose, &[correction.reference_temperature_c(); 6])?;
         let l0 = truth.hexapod.initial_lengths_mm();
         let dl = Vector6::from_fn(|i, _| {
-            let machine = draw.strut_mm();
+            let machine = draw.operating_strut_mm(&self.struts[i]);
             l0[i] + command.displacements_mm[i] + machine - self.true_lengths_mm[i]
         });
         Ok(self.pose.position_mm() + self.nose_per_length * dl)
@@ -89,17 +99,25 @@ impl PosePoint {
     pub fn new(truth: &Machine, pose: Pose<f64>) -> Result<Self, AcceptanceError> {
         let (l, j) = lengths_and_jacobian(&truth.hexapod, &pose);
         let inv = j.try_inverse().ok_or(AcceptanceError::SingularPath)?;
+        let struts = struts_at(truth, &pose, &inv);
         Ok(Self {
-            point: PathPoint { pose, true_lengths_mm: l.into(), nose_per_length: inv.fixed_rows::<3>(0).into_owned() },
+            point: PathPoint {
+                pose,
+                true_lengths_mm: l.into(),
+                nose_per_length: inv.fixed_rows::<3>(0).into_owned(),
+                struts,
+            },
             turn_per_length: inv.fixed_rows::<3>(3).into_owned(),
         })
     }
 
     /// The strut-length errors of the true machine (true minus planned, mm) when `command`
-    /// (the displacements `model` commands) is run with a fresh strut error per strut.
+    /// (the displacements `model` commands) is run with a strut error per strut ([`Draw::operating_strut_mm`]).
     pub fn length_errors(&self, truth: &Machine, displacements_mm: &[f64; 6], draw: &mut impl Draw) -> Vector6<f64> {
         let l0 = truth.hexapod.initial_lengths_mm();
-        Vector6::from_fn(|i, _| l0[i] + displacements_mm[i] + draw.strut_mm() - self.point.true_lengths_mm[i])
+        Vector6::from_fn(|i, _| {
+            l0[i] + displacements_mm[i] + draw.operating_strut_mm(&self.point.struts[i]) - self.point.true_lengths_mm[i]
+        })
     }
 
     /// The tool's position error (mm, in M) and orientation error (small rotation about M's
@@ -109,6 +127,36 @@ impl PosePoint {
     pub fn tool_error(&self, dl: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
         (self.point.nose_per_length * dl, self.turn_per_length * dl)
     }
+}
+
+/// The tests' clock (docs/ERROR_MODEL.md): seconds from the end of the calibration
+/// measurement ([`Clock::Tests`]), advanced by each test as it runs; the drift components of
+/// the physical error model follow it, the paper's model ignores it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TestClock {
+    /// Seconds since the tests began.
+    pub seconds: f64,
+}
+
+/// Seconds one direction of a circular test takes: a 150 mm-radius circle at a feed of about
+/// 1 m/min (an assumption; the points of a circle share its thermal state, so G does not
+/// depend on how many are read).
+pub const SECONDS_PER_CIRCLE: f64 = 60.0;
+
+impl TestClock {
+    /// Sets `draw`'s clock to now, then advances by `seconds`.
+    #[inline(always)]
+    pub fn tick(&mut self, draw: &mut impl Draw, seconds: f64) {
+        draw.set_clock(Clock::Tests(self.seconds));
+        self.seconds += seconds;
+    }
+}
+
+/// Seconds of one approach of a linear or pose test: a move and a reading at the
+/// measurement clock's default rates.
+#[must_use]
+pub fn seconds_per_approach() -> f64 {
+    crate::procedure::time::default_seconds(1, 1)
 }
 
 /// A test's commanded path.

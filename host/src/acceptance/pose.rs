@@ -3,7 +3,9 @@
 //! Five poses, all at zero orientation: P1 at the centre of a cube, P2–P5 on the cube's
 //! diagonal plane through the corners (−,−,−), (+,+,−), (+,+,+), (−,−,+), each 10 % of the
 //! cube's diagonal from its corner. Each pose is approached `cycles` times; every approach
-//! draws the machine's strut errors afresh, as the other tests do. The model has no
+//! draws the machine's random strut errors afresh, as the other tests do (under the physical
+//! error model the repeatable ones are the same at every approach of a pose, and the drift
+//! follows the tests' clock). The model has no
 //! hysteresis, so the direction of approach does not change the result.
 //!
 //! Per pose, from the attained positions xᵢ and orientations (a, b, c)ᵢ (small rotations about
@@ -15,7 +17,7 @@ use hexcal_core::correction::StrutCorrection;
 use nalgebra::Vector3;
 
 use super::error::AcceptanceError;
-use super::path::PosePoint;
+use super::path::{PosePoint, TestClock, seconds_per_approach};
 use crate::config::PoseTest;
 use crate::machine::Machine;
 use crate::procedure::budget::Draw;
@@ -60,6 +62,11 @@ impl PoseTestPath {
         Ok(Self { poses, cycles: test.cycles })
     }
 
+    /// The test's poses.
+    pub fn points(&self) -> impl Iterator<Item = &PosePoint> {
+        self.poses.iter()
+    }
+
     /// The figures of one trial (5 × [`FIGURES_PER_POSE`]) with the controller's `model` on
     /// the true machine.
     ///
@@ -71,6 +78,7 @@ impl PoseTestPath {
         model: &Hexapod<f64>,
         correction: &StrutCorrection<f64>,
         draw: &mut impl Draw,
+        clock: &mut TestClock,
     ) -> Result<Vec<f64>, AcceptanceError> {
         let mut out = Vec::with_capacity(5 * FIGURES_PER_POSE);
         let mut positions = Vec::with_capacity(self.cycles);
@@ -81,6 +89,7 @@ impl PoseTestPath {
             positions.clear();
             turns.clear();
             for _ in 0..self.cycles {
+                clock.tick(draw, seconds_per_approach());
                 let dl = p.length_errors(truth, &command.displacements_mm, draw);
                 let (position, turn) = p.tool_error(&dl);
                 positions.push(pose.position_mm() + position);

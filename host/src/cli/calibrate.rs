@@ -69,6 +69,10 @@ pub struct Args {
     /// Skip the simulated acceptance tests in the Monte Carlo.
     #[arg(long)]
     pub no_acceptance: bool,
+    /// The error model of the judging simulation and the Monte Carlo around the measured
+    /// machine (docs/ERROR_MODEL.md); default: the machine file's `budget.error_model`.
+    #[arg(long, value_enum)]
+    pub error_model: Option<crate::config::Preset>,
     /// The report.
     #[command(flatten)]
     pub report: crate::cli::report::ReportArgs,
@@ -287,7 +291,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if let Some(t) = args.threads {
         start_threads(t).map_err(|e| CalibrateError::MonteCarlo(Box::new(e)))?;
     }
-    let config = load(args.machine.as_ref())?;
+    let mut config = load(args.machine.as_ref())?;
+    if let Some(m) = args.error_model {
+        config.budget.error_model = m;
+    }
     let nominal = Machine::controller(&config).map_err(|e| CalibrateError::Procedure(e.into()))?;
     let c = calibrate_and_judge(&config, args)?;
     prepare(&args.out, args.force).map_err(CalibrateError::from)?;

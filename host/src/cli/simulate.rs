@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use crate::acceptance::{Acceptance, AcceptanceError};
 use crate::cli::{CliError, load};
-use crate::config::MachineConfig;
+use crate::config::{MachineConfig, Preset};
 use crate::output::columns::DiskColumns;
 use crate::output::error::OutputError;
 use crate::output::export::{ExportError, write_dataset};
@@ -69,7 +69,7 @@ pub struct Args {
     #[arg(
         long,
         value_name = "DIR",
-        conflicts_with_all = ["machine", "trials", "seed", "adaptive", "out", "shard", "no_contributions", "no_acceptance", "export_dataset", "force", "method", "drift_um_per_h", "station_bias_ppm"]
+        conflicts_with_all = ["machine", "trials", "seed", "adaptive", "out", "shard", "no_contributions", "no_acceptance", "export_dataset", "force", "method", "drift_um_per_h", "station_bias_ppm", "error_model"]
     )]
     pub resume: Option<PathBuf>,
     /// The calibration method of the trials: the paper's sequential method, the simultaneous
@@ -78,6 +78,13 @@ pub struct Args {
     /// `simultaneous/` in --out).
     #[arg(long, value_enum, default_value_t = Method::Sequential)]
     pub method: Method,
+    /// The error model of the trials: the paper's (every component drawn afresh at every
+    /// reading), the physical one (each component by its character in `[budget]`, one
+    /// machine realisation per trial), or both on the same trials, compared (the physical
+    /// run's outputs go to `physical/` in --out); default: the machine file's
+    /// `budget.error_model` (docs/ERROR_MODEL.md).
+    #[arg(long, value_enum)]
+    pub error_model: Option<ErrorModelChoice>,
     /// Systematic effect: every strut grows at this rate during the calibration measurement
     /// (thermal drift), µm per hour (docs/METHODS.md).
     #[arg(long, value_name = "UM_PER_H", default_value_t = 0.0)]
@@ -98,6 +105,17 @@ pub enum Method {
     Sequential,
     /// Simultaneous identification from measured platform poses.
     Simultaneous,
+    /// Both, compared.
+    Both,
+}
+
+/// The error model of `hexcal simulate`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ErrorModelChoice {
+    /// The paper's model.
+    Paper,
+    /// The physical model.
+    Physical,
     /// Both, compared.
     Both,
 }
@@ -150,6 +168,9 @@ pub enum SimulateError {
     /// The dataset export failed.
     #[error(transparent)]
     Export(#[from] ExportError),
+    /// The physical error model's working cone does not cover the machine's joints.
+    #[error(transparent)]
+    Cone(#[from] crate::procedure::budget::physical::ConeError),
     /// `--resume DIR` found nothing it can continue.
     #[error("cannot resume {}: {reason}", dir.display())]
     Resume {
@@ -219,6 +240,14 @@ pub fn check_args(args: &Args) -> Result<(), SimulateError> {
     if args.method != Method::Sequential && (args.shard.is_some() || args.adaptive || args.export_dataset.is_some()) {
         return usage(
             "--method simultaneous and both run fixed whole runs: not with --shard, --adaptive or --export-dataset"
+                .into(),
+        );
+    }
+    if args.error_model == Some(ErrorModelChoice::Both)
+        && (args.method != Method::Sequential || args.shard.is_some() || args.adaptive || args.export_dataset.is_some())
+    {
+        return usage(
+            "--error-model both runs two fixed whole runs by the sequential method: not with --method, --shard, --adaptive or --export-dataset"
                 .into(),
         );
     }
@@ -347,7 +376,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(threads) = args.threads {
         start_threads(threads)?;
     }
-    let config = load(args.machine.as_ref())?;
+    let mut config = load(args.machine.as_ref())?;
+    match args.error_model {
+        Some(ErrorModelChoice::Paper | ErrorModelChoice::Both) => config.budget.error_model = Preset::Paper,
+        Some(ErrorModelChoice::Physical) => config.budget.error_model = Preset::Physical,
+        None => {}
+    }
     if !args.adaptive && args.shard.is_none() && args.export_dataset.is_none() && args.trials < MIN_INTERVAL_TRIALS {
         eprintln!(
             "warning: {} trials: the 95 % interval ends need at least {MIN_INTERVAL_TRIALS} (GUM S1 §7.2.2); they are indicative only",
@@ -414,6 +448,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
             if args.method == Method::Both {
                 compare(&config, &opts, &summary)?;
             }
+            if args.error_model == Some(ErrorModelChoice::Both) {
+                compare_models(&config, &opts, &summary)?;
+            }
         }
     }
     Ok(())
@@ -449,6 +486,30 @@ fn compare(config: &MachineConfig, opts: &Options, sequential: &RunSummary) -> R
     Ok(())
 }
 
+/// `--error-model both`: the physical model's run on the same trials (outputs in `physical/`
+/// of the output directory), then the two side by side.
+fn compare_models(config: &MachineConfig, opts: &Options, paper: &RunSummary) -> Result<(), CliError> {
+    let mut physical_config = config.clone();
+    physical_config.budget.error_model = Preset::Physical;
+    let out = opts.out.as_ref().map(|d| d.join("physical"));
+    let physical_opts = Options { out, plots_dir: None, ..opts.clone() };
+    println!("\n== the same trials under the physical error model ==");
+    print!("{}", render(&physical_config.budget));
+    let started = Instant::now();
+    let Some(physical) = simulate(&physical_config, &physical_opts)? else { return Ok(()) };
+    print_summary(&physical);
+    println!("{} trials in {:.1} s", physical.trials, started.elapsed().as_secs_f64());
+    let rows = crate::output::models::rows(paper, &physical);
+    println!("\n{}", crate::output::models::render(&rows, physical.trials));
+    if let Some(dir) = &opts.out {
+        let path = dir.join("error_models.csv");
+        crate::output::files::write_csv(&path, &crate::output::models::records(&rows)).map_err(SimulateError::from)?;
+        println!("comparison written to {}", path.display());
+    }
+    check_failures(&physical)?;
+    Ok(())
+}
+
 /// Writes the report of a finished run whose plots are in `plots`.
 ///
 /// # Errors
@@ -472,6 +533,7 @@ fn deliver_report(
 
 /// Prints the run's tables: sweep caps, parameters, fit residuals, contributions, acceptance.
 pub fn print_summary(summary: &RunSummary) {
+    println!("\nError model: {}", summary.error_model.preset.name());
     let caps: Vec<String> = summary.cap_half_angle_deg.iter().map(|c| format!("{c:.1}°")).collect();
     println!("\nSweep caps (half-angle about the base joint): {}", caps.join(", "));
     if let Some(a) = &summary.adaptive {
@@ -680,6 +742,12 @@ fn run_with(
     model.effects = opts.effects;
     let acceptance = if opts.acceptance { Some(Acceptance::new(&config.tests, &data.procedure.truth)?) } else { None };
     let pose_set = if opts.simultaneous { Some(pose_set(config, data)?) } else { None };
+    if let Some(c) = model.characters() {
+        c.check_cone(data.measurements.strut_states(), "the calibration")?;
+        if let Some(a) = &acceptance {
+            c.check_cone(a.strut_states(), "the acceptance tests and the map")?;
+        }
+    }
     let job =
         Job { data, model: &model, acceptance: acceptance.as_ref(), simultaneous: pose_set.as_ref(), seed: opts.seed };
     let figures = acceptance.as_ref().map_or(0, Acceptance::figure_count);

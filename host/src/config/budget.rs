@@ -1,5 +1,12 @@
-//! The `[budget]` section: the machine's half-strut error budgets (paper Tables 1 and 2) and
-//! the laser tracker's accuracy statement.
+//! The `[budget]` section: the machine's half-strut error budgets (paper Tables 1 and 2), the
+//! laser tracker's accuracy statement and its further terms, the character of every error
+//! (random, repeatable or drift) and the error model that samples them (docs/ERROR_MODEL.md).
+//!
+//! Keys added after the first machine files default to what those files meant: a component
+//! without `character` is `random`, a budget without `error_model` is `paper`, a tracker
+//! without its further terms has them zero (the ± (a + b·L) tracker alone), and a budget
+//! without `[budget.physical]` takes that table's documented defaults. `hexcal machine`
+//! writes every key out.
 
 use serde::{Deserialize, Serialize};
 
@@ -15,6 +22,50 @@ pub enum Distribution {
     Normal,
 }
 
+/// How an error component behaves in time and in the machine's configuration
+/// (docs/ERROR_MODEL.md). The `paper` error model ignores it: there every component is drawn
+/// afresh at every reading.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Character {
+    /// Random: drawn afresh at every reading (command mismatch, least count).
+    #[default]
+    Random,
+    /// Repeatable: a smooth form error over the joint's directions, one surface per joint and
+    /// machine realisation, its peak-to-valley over the working cone twice the bound (joint
+    /// sphericity).
+    JointForm,
+    /// Repeatable: proportional to the strut's static load, the factor at the home pose's load
+    /// drawn once per strut and machine realisation within the bound (strut flexibility).
+    StrutLoad,
+    /// Drift: a(1 − e^(−t/τ)) on the measurement clock, the amplitude a drawn once per strut and
+    /// machine realisation within the bound (thermal growth).
+    Drift,
+}
+
+impl Character {
+    /// The class of the character: `random`, `repeatable` or `drift`.
+    #[must_use]
+    pub fn class(self) -> &'static str {
+        match self {
+            Self::Random => "random",
+            Self::JointForm | Self::StrutLoad => "repeatable",
+            Self::Drift => "drift",
+        }
+    }
+
+    /// The class with what the error follows, as printed: `repeatable (joint direction)` …
+    #[must_use]
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Random => "random (every reading)",
+            Self::JointForm => "repeatable (joint direction)",
+            Self::StrutLoad => "repeatable (strut load)",
+            Self::Drift => "drift (measurement clock)",
+        }
+    }
+}
+
 /// One error component of a budget.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -25,9 +76,37 @@ pub struct Component {
     pub bound_mm: f64,
     /// Its distribution within the bound.
     pub distribution: Distribution,
+    /// How it behaves under the `physical` error model (`random` when absent).
+    #[serde(default)]
+    pub character: Character,
 }
 
-/// The laser tracker's maximum permissible errors, ± (a + b·L) with L the range in metres.
+/// Which error model a simulation samples the budget with (docs/ERROR_MODEL.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    /// The paper's step 5: every component independent at every reading, the tracker's
+    /// ± (a + b·L) alone.
+    #[default]
+    Paper,
+    /// Every component by its character, one machine realisation per trial, and the
+    /// tracker's further terms.
+    Physical,
+}
+
+impl Preset {
+    /// `paper` or `physical`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Physical => "physical",
+        }
+    }
+}
+
+/// The laser tracker's maximum permissible errors, ± (a + b·L) with L the range in metres,
+/// and the further terms of a tracker measurement (applied by the `physical` error model).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tracker {
@@ -41,42 +120,91 @@ pub struct Tracker {
     pub transverse_b_mm_per_m: f64,
     /// Distribution of each error within its MPE.
     pub distribution: Distribution,
+    /// The reflector's centring error: its optical centre's offset from its ball's centre,
+    /// fixed per reflector and trial, within ± this along the beam and across it, mm.
+    #[serde(default)]
+    pub smr_centring_mm: f64,
+    /// Nest reseating: where the reflector's ball sits each time it is put into a nest,
+    /// drawn per reading within ± this on each axis, mm.
+    #[serde(default)]
+    pub nest_reseat_mm: f64,
+    /// Refraction and weather: each station's distance scale error, fixed per station and
+    /// trial, within ± this, parts per million.
+    #[serde(default)]
+    pub refraction_ppm: f64,
+    /// The tracker's drift from its R-point ties to its last reading of the calibration, per
+    /// station and axis, within ± this at the last reading (linear in time from the ties), mm.
+    #[serde(default)]
+    pub drift_mm: f64,
+    /// The systematic part of each angle encoder's error (azimuth and elevation), per
+    /// station: ε(θ) = E·sin(θ + φ), E within ± this and φ uniform, fixed per trial, µrad.
+    #[serde(default)]
+    pub encoder_systematic_urad: f64,
+}
+
+/// The parameters of the `physical` error model that are not bounds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicalModel {
+    /// Half-angle of each joint's working cone about the strut's direction at home, degrees:
+    /// a joint-form surface's peak-to-valley over it is twice the component's bound.
+    pub joint_cone_half_angle_deg: f64,
+    /// Time constant τ of every drift component's a(1 − e^(−t/τ)), seconds.
+    pub drift_time_constant_s: f64,
+}
+
+impl Default for PhysicalModel {
+    /// A 45° cone (the default machine's joints stay within 32° of their home direction over
+    /// the plan and the tests) and a time constant of one hour (thermal growth of a strut,
+    /// ISO 230-3's minutes-to-hours; an assumption, docs/ERROR_MODEL.md).
+    fn default() -> Self {
+        Self { joint_cone_half_angle_deg: 45.0, drift_time_constant_s: 3600.0 }
+    }
 }
 
 /// The error budgets.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Budget {
+    /// The error model a simulation samples the budget with (`paper` when absent); `simulate
+    /// --error-model` and `calibrate --error-model` override it.
+    #[serde(default)]
+    pub error_model: Preset,
     /// Base-joint half strut (paper Table 1): joint to gauge fixture.
     pub base_half: Vec<Component>,
     /// Platform-joint half strut (paper Table 2): gauge fixture to platform joint.
     pub platform_half: Vec<Component>,
     /// The tracker.
     pub tracker: Tracker,
+    /// The physical error model's cone and time constant.
+    #[serde(default)]
+    pub physical: PhysicalModel,
 }
 
 impl Component {
-    fn new(name: &str, bound_mm: f64) -> Self {
-        Self { name: name.into(), bound_mm, distribution: Distribution::Uniform }
+    fn new(name: &str, bound_mm: f64, character: Character) -> Self {
+        Self { name: name.into(), bound_mm, distribution: Distribution::Uniform, character }
     }
 }
 
 impl Default for Budget {
-    /// The paper's Tables 1 and 2, and a tracker of the paper's era (an assumption: see
-    /// docs/BUDGET.md).
+    /// The paper's Tables 1 and 2 with each component's character, a tracker of the paper's
+    /// era with its further terms (assumptions and their sources: docs/BUDGET.md,
+    /// docs/ERROR_MODEL.md), and the paper's error model.
     fn default() -> Self {
         Self {
+            error_model: Preset::Paper,
             base_half: vec![
-                Component::new("Base joint sphericity", 0.013),
-                Component::new("Strut flexibility", 0.003),
-                Component::new("Thermal effects", 0.007),
-                Component::new("Command mismatch", 0.005),
-                Component::new("Least count motion", 0.001),
+                Component::new("Base joint sphericity", 0.013, Character::JointForm),
+                Component::new("Strut flexibility", 0.003, Character::StrutLoad),
+                Component::new("Thermal effects", 0.007, Character::Drift),
+                Component::new("Command mismatch", 0.005, Character::Random),
+                Component::new("Least count motion", 0.001, Character::Random),
             ],
             platform_half: vec![
-                Component::new("Platform joint sphericity", 0.013),
-                Component::new("Strut flexibility", 0.003),
-                Component::new("Thermal effects", 0.007),
+                Component::new("Platform joint sphericity", 0.013, Character::JointForm),
+                Component::new("Strut flexibility", 0.003, Character::StrutLoad),
+                Component::new("Thermal effects", 0.007, Character::Drift),
             ],
             tracker: Tracker {
                 distance_a_mm: 0.005,
@@ -84,7 +212,13 @@ impl Default for Budget {
                 transverse_a_mm: 0.010,
                 transverse_b_mm_per_m: 0.010,
                 distribution: Distribution::Uniform,
+                smr_centring_mm: 0.0025,
+                nest_reseat_mm: 0.002,
+                refraction_ppm: 1.0,
+                drift_mm: 0.005,
+                encoder_systematic_urad: 3.0,
             },
+            physical: PhysicalModel::default(),
         }
     }
 }
@@ -110,6 +244,88 @@ impl Budget {
         {
             return Err(invalid("budget.tracker", "terms must be finite and ≥ 0"));
         }
+        for (key, v) in [
+            ("budget.tracker.smr_centring_mm", t.smr_centring_mm),
+            ("budget.tracker.nest_reseat_mm", t.nest_reseat_mm),
+            ("budget.tracker.refraction_ppm", t.refraction_ppm),
+            ("budget.tracker.drift_mm", t.drift_mm),
+            ("budget.tracker.encoder_systematic_urad", t.encoder_systematic_urad),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(key, format!("{v} is not a bound: bounds are finite and ≥ 0")));
+            }
+        }
+        let p = &self.physical;
+        if !(p.joint_cone_half_angle_deg > 0.0 && p.joint_cone_half_angle_deg < 90.0) {
+            return Err(invalid(
+                "budget.physical.joint_cone_half_angle_deg",
+                format!("{} °: the cone's half-angle is between 0 and 90 °", p.joint_cone_half_angle_deg),
+            ));
+        }
+        if !(p.drift_time_constant_s.is_finite() && p.drift_time_constant_s > 0.0) {
+            return Err(invalid(
+                "budget.physical.drift_time_constant_s",
+                format!("{} s: the time constant is finite and > 0", p.drift_time_constant_s),
+            ));
+        }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::MachineConfig;
+
+    #[test]
+    fn a_budget_without_the_new_keys_means_the_paper_model_and_todays_tracker() {
+        let text = MachineConfig::default().to_toml().unwrap();
+        let old: String = text
+            .lines()
+            .filter(|l| {
+                ![
+                    "character",
+                    "error_model",
+                    "smr_centring_mm",
+                    "nest_reseat_mm",
+                    "refraction_ppm",
+                    "drift_mm",
+                    "encoder_systematic_urad",
+                    "joint_cone",
+                    "drift_time",
+                ]
+                .iter()
+                .any(|k| l.starts_with(k))
+                    && !l.starts_with("[budget.physical]")
+            })
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let b = MachineConfig::from_toml(&old).unwrap().budget;
+        assert_eq!(b.error_model, Preset::Paper);
+        assert!(b.base_half.iter().chain(&b.platform_half).all(|c| c.character == Character::Random));
+        let t = &b.tracker;
+        assert_eq!(
+            [t.smr_centring_mm, t.nest_reseat_mm, t.refraction_ppm, t.drift_mm, t.encoder_systematic_urad],
+            [0.0; 5]
+        );
+        assert_eq!(b.physical, PhysicalModel::default());
+    }
+
+    #[test]
+    fn bad_physical_values_are_named() {
+        let mut b = Budget::default();
+        b.tracker.refraction_ppm = -1.0;
+        let err = b.validate().unwrap_err().to_string();
+        assert!(err.contains("budget.tracker.refraction_ppm"), "{err}");
+        let mut b = Budget::default();
+        b.physical.joint_cone_half_angle_deg = 90.0;
+        let err = b.validate().unwrap_err().to_string();
+        assert!(err.contains("budget.physical.joint_cone_half_angle_deg"), "{err}");
+        let mut b = Budget::default();
+        b.physical.drift_time_constant_s = 0.0;
+        assert!(b.validate().unwrap_err().to_string().contains("drift_time_constant_s"));
+        let text = MachineConfig::default().to_toml().unwrap().replace("character = \"drift\"", "character = \"warm\"");
+        let err = MachineConfig::from_toml(&text).unwrap_err().to_string();
+        assert!(err.contains("warm"), "{err}");
     }
 }

@@ -25,7 +25,7 @@ use std::collections::{BTreeMap, HashMap};
 use hexcal_core::calibration::{DefaultCalibrationInput, calibrate};
 use rayon::prelude::*;
 
-use crate::procedure::budget::{ErrorModel, Sampler};
+use crate::procedure::budget::{ErrorModel, with_draw};
 use crate::procedure::dataset::PerfectDataset;
 use crate::program::Role;
 use crate::propagation::montecarlo::trial_rng;
@@ -73,7 +73,8 @@ pub fn expected(data: &PerfectDataset, model: &ErrorModel, trials: u64, seed: u6
         .into_par_iter()
         .map_init(DefaultCalibrationInput::new, |input, i| {
             let mut rng = trial_rng(seed, i);
-            data.measurements.fill(input, &mut Sampler { model, rng: &mut rng });
+            let end = data.measurements.duration_s();
+            with_draw!(model, &mut rng, (seed, i, end), |draw| data.measurements.fill(input, draw));
             let cal = calibrate(input).ok()?;
             residuals(input, &full(input), &cal).ok()
         })

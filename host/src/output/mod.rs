@@ -17,6 +17,7 @@ pub mod linuxcnc;
 pub mod map;
 pub mod merge;
 pub mod methods;
+pub mod models;
 pub mod planning;
 pub mod plots;
 pub mod program;

@@ -7,8 +7,9 @@ use hexcal_core::calibration::{
 };
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 
-use crate::procedure::budget::{Beam, Draw, Phase};
+use crate::procedure::budget::{Beam, Clock, Draw, Phase};
 use crate::procedure::physical::{PhysicalProcedure, ProcedureError};
+use crate::procedure::strut_state::{JointAxes, StrutAt};
 use crate::procedure::time;
 
 /// A tracker station as a rotation and translation: p_meas = R⁻¹·(p_M − t).
@@ -44,7 +45,7 @@ impl Fixed {
 
     #[inline(always)] // the trials' hot loop (see `Sampler`'s draws)
     fn read(&self, scales: &Scales, draw: &mut impl Draw) -> Point3<f64> {
-        Point3::from(scales.apply(self.station, self.meas) + draw.tracker(&self.beam))
+        Point3::from(scales.apply(self.station, self.meas) + draw.tracker_at(&self.beam, self.station))
     }
 }
 
@@ -85,6 +86,8 @@ struct Pause {
     gauge_per_mm: [Vector3<f64>; 3],
     strut_beams: [Beam; 2],
     gauge_beams: [Beam; 3],
+    /// The swept strut there, for the physical model's repeatable errors.
+    at: StrutAt,
 }
 
 /// The home measurement: the platform gauge points and their motion per mm of each strut.
@@ -93,6 +96,8 @@ struct Home {
     gauge: [Point3<f64>; 3],
     gauge_per_mm: [[Vector3<f64>; 6]; 3],
     beams: [Beam; 3],
+    /// The six struts at home.
+    struts: [StrutAt; 6],
 }
 
 /// The precomputed measurement geometry of a [`PhysicalProcedure`].
@@ -131,6 +136,7 @@ impl Measurements {
         let s0 = &stations[0];
         let hex = &data.truth.hexapod;
         let gauge_s = data.truth.platform_gauge_s;
+        let axes = JointAxes::of(&data.truth);
         let sweeps = data
             .sweeps
             .iter()
@@ -154,6 +160,7 @@ impl Measurements {
                             gauge_per_mm: gauge_s.map(|g| point_motion(&s.pose, &g, &s.pose_per_length)),
                             strut_beams,
                             gauge_beams: gauge.map(|g| Beam::to(&station.to_meas(&g))),
+                            at: axes.at(hex, &s.pose, strut, -s.pose_per_length[2]),
                         }
                     })
                     .collect();
@@ -169,6 +176,7 @@ impl Measurements {
                 })
             }),
             beams: home_gauge.map(|g| Beam::to(&s0.to_meas(&g))),
+            struts: core::array::from_fn(|i| axes.at(hex, &data.home, i, -data.home_pose_per_length[(2, i)])),
         };
         Ok(Self {
             r_points: (0..stations.len()).map(|s| data.r_points_m.map(|p| Fixed::new(&stations, s, &p))).collect(),
@@ -196,7 +204,27 @@ impl Measurements {
         scales: &Scales,
         draw: &mut impl Draw,
     ) -> Point3<f64> {
-        Point3::from(scales.apply(station, self.stations[station].to_meas(p_m)) + draw.tracker(beam))
+        Point3::from(scales.apply(station, self.stations[station].to_meas(p_m)) + draw.tracker_at(beam, station))
+    }
+
+    /// Seconds from the start of the sweeps to the last home repeat's end on the measurement
+    /// clock: where the acceptance tests' clock starts ([`Clock::Tests`]).
+    #[must_use]
+    pub fn duration_s(&self) -> f64 {
+        let poses = self.sweeps.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
+        let per_repeat = time::default_seconds(time::HOME_REPEAT_MOVES, time::HOME_REPEAT_POINTS);
+        self.home_start_s(poses) + self.home_repeats as f64 * per_repeat
+    }
+
+    /// When the home repeats start: after the sweeps of `poses` poses and the spindle.
+    fn home_start_s(&self, poses: usize) -> f64 {
+        sweep_clock_s(6, 0, poses) + time::default_seconds(0, self.spindle.len() + 3)
+    }
+
+    /// Every strut state the calibration's readings are taken at (the sweeps' swept struts
+    /// and the six at home), for checking them against the working cone.
+    pub fn strut_states(&self) -> impl Iterator<Item = &StrutAt> {
+        self.sweeps.iter().flat_map(|(_, p)| p.iter().map(|p| &p.at)).chain(&self.home.struts)
     }
 
     /// Fills `input` with one set of readings, the errors drawn from `draw` in a fixed order:
@@ -213,6 +241,7 @@ impl Measurements {
 
     /// Step 1: the R gauge points from every station, the worktable, the X axis, the origin.
     fn fill_frames(&self, input: &mut DefaultCalibrationInput<f64>, sc: &Scales, draw: &mut impl Draw) {
+        draw.set_clock(Clock::Calibration(0.0));
         input.stations.clear();
         for (station, pts) in self.r_points.iter().enumerate() {
             draw.phase(Phase::Frame { station });
@@ -237,8 +266,10 @@ impl Measurements {
             let s = usize::from(*station);
             draw.phase(Phase::Sweep { strut, station: s });
             for (k, p) in pauses.iter().enumerate() {
-                let db = draw.base_half_mm();
-                let dl = db + draw.platform_half_mm() + draw.drift_mm(sweep_clock_s(strut, k, poses));
+                let clock = sweep_clock_s(strut, k, poses);
+                draw.set_clock(Clock::Calibration(clock));
+                let (db, dp) = draw.sweep_halves_mm(&p.at);
+                let dl = db + dp + draw.drift_mm(clock);
                 let joint = p.joint_m + p.joint_per_mm * dl;
                 let [g0, g1] = strut_points(p.base_m, joint, self.fixture_mm + db, self.offset_mm);
                 let strut_points =
@@ -257,6 +288,8 @@ impl Measurements {
     /// Step 3: the spindle circle and the platform gauge points beside it.
     fn fill_spindle(&self, input: &mut DefaultCalibrationInput<f64>, sc: &Scales, draw: &mut impl Draw) {
         draw.phase(Phase::Spindle);
+        let poses = self.sweeps.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
+        draw.set_clock(Clock::Calibration(sweep_clock_s(6, 0, poses)));
         let mut gauge = heapless::Vec::new();
         for f in &self.spindle {
             push(&mut gauge, f.read(sc, draw));
@@ -275,14 +308,15 @@ impl Measurements {
     fn fill_home(&self, input: &mut DefaultCalibrationInput<f64>, sc: &Scales, poses: usize, draw: &mut impl Draw) {
         draw.phase(Phase::Home);
         input.home.clear();
-        let spindle_s = time::default_seconds(0, self.spindle.len() + 3);
-        let home_start = sweep_clock_s(6, 0, poses) + spindle_s;
+        let home_start = self.home_start_s(poses);
         let per_repeat = time::default_seconds(time::HOME_REPEAT_MOVES, time::HOME_REPEAT_POINTS);
         for repeat in 0..self.home_repeats {
-            let drift = draw.drift_mm(home_start + repeat as f64 * per_repeat);
+            let clock = home_start + repeat as f64 * per_repeat;
+            draw.set_clock(Clock::Calibration(clock));
+            let drift = draw.drift_mm(clock);
             let mut dl = [0.0; 6];
-            for l in &mut dl {
-                *l = draw.base_half_mm() + draw.platform_half_mm() + drift;
+            for (l, at) in dl.iter_mut().zip(&self.home.struts) {
+                *l = draw.measured_strut_mm(at) + drift;
             }
             let mut platform_points = [Point3::origin(); 3];
             for (k, out) in platform_points.iter_mut().enumerate() {
@@ -346,68 +380,4 @@ pub(crate) fn strut_points(
 }
 
 #[cfg(test)]
-mod effect_tests {
-    use super::*;
-    use crate::config::MachineConfig;
-    use crate::procedure::dataset::PerfectDataset;
-    use hexcal_core::calibration::calibrate;
-
-    /// No random error; every strut grows at `rate` mm/s, station 1 reads `scale` long.
-    struct EffectsOnly {
-        rate: f64,
-        scale: f64,
-    }
-
-    impl Draw for EffectsOnly {
-        fn tracker(&mut self, _: &Beam) -> Vector3<f64> {
-            Vector3::zeros()
-        }
-        fn base_half_mm(&mut self) -> f64 {
-            0.0
-        }
-        fn platform_half_mm(&mut self) -> f64 {
-            0.0
-        }
-        fn drift_mm(&mut self, elapsed_s: f64) -> f64 {
-            self.rate * elapsed_s
-        }
-        fn station_scale(&mut self, station: usize) -> f64 {
-            if station == 1 { self.scale } else { 0.0 }
-        }
-    }
-
-    #[test]
-    fn a_strut_drift_reaches_the_home_lengths_at_the_home_measurements_time() {
-        let data = PerfectDataset::build(&MachineConfig::default()).unwrap();
-        let rate = 0.1 / 3600.0; // 100 µm/h
-        let cal = calibrate(&data.input(&mut EffectsOnly { rate, scale: 0.0 })).unwrap();
-        let truth = data.procedure.truth.hexapod.initial_lengths_mm();
-        // Home repeats start after 144 sweep poses of 35 s and the spindle's 15 readings,
-        // 35 s apart: their mean time is 5,040 + 75 + 4.5 · 35 s.
-        let mean_s = 144.0 * 35.0 + 75.0 + 4.5 * 35.0;
-        let errors: Vec<f64> = cal.hexapod.initial_lengths_mm().iter().zip(truth).map(|(a, b)| a - b).collect();
-        println!(
-            "100 µm/h drift: L0 errors {:?} µm, drift at the home time {:.1} µm",
-            errors.iter().map(|e| (e * 1e3).round()).collect::<Vec<_>>(),
-            rate * mean_s * 1e3
-        );
-        // The home lengths see the drift; the joint fits' own biases move them too, so only
-        // the sign and order of magnitude are fixed.
-        assert!(errors.iter().all(|e| *e > 0.3 * rate * mean_s && *e < 3.0 * rate * mean_s), "{errors:?}");
-    }
-
-    #[test]
-    fn a_scale_error_of_station_1_reaches_only_the_struts_it_measures() {
-        let data = PerfectDataset::build(&MachineConfig::default()).unwrap();
-        let cal = calibrate(&data.input(&mut EffectsOnly { rate: 0.0, scale: 20e-6 })).unwrap();
-        let got = cal.hexapod.to_parameters();
-        let want = data.procedure.truth.hexapod.to_parameters();
-        let base = |i: usize| (0..3).map(|k| (got[3 * i + k] - want[3 * i + k]).abs()).fold(0.0, f64::max);
-        println!(
-            "20 ppm on station 1: base-joint errors {:?} µm",
-            (0..6).map(|i| (base(i) * 1e3).round()).collect::<Vec<_>>()
-        );
-        // Struts 0–2 are swept from station 0: untouched to rounding; 3–5 from station 1.
-        assert!((0..3).all(|i| base(i) < 1e-9) && (3..6).all(|i| base(i) > 1e-3));
-    }
-}
+mod effect_tests;

@@ -8,4 +8,5 @@ pub mod dataset;
 pub mod measure;
 pub mod physical;
 pub mod poseset;
+pub mod strut_state;
 pub mod time;

@@ -14,8 +14,9 @@ use rand::{Rng, SeedableRng};
 
 use crate::config::{PoseDesign, SimultaneousPlan};
 use crate::machine::Machine;
-use crate::procedure::budget::{Beam, Draw};
+use crate::procedure::budget::{Beam, Clock, Draw};
 use crate::procedure::physical::{PhysicalProcedure, PlanPose, ProcedureError, execute, pose_per_length};
+use crate::procedure::strut_state::{JointAxes, StrutAt};
 
 type Row = SVector<f64, 7>;
 type Info = SMatrix<f64, 7, 7>;
@@ -142,6 +143,7 @@ struct SetPose {
     gauge_per_mm: [[Vector3<f64>; 6]; 3],
     beams: [Beam; 3],
     displacements_mm: [f64; 6],
+    struts: [StrutAt; 6],
 }
 
 /// The pose set's measurement geometry, precomputed for the trials.
@@ -166,6 +168,7 @@ impl PoseSet {
         })?;
         let to_meas = |p: &Point3<f64>| station.inverse_transform_point(p).coords;
         let gauge_s = truth.platform_gauge_s;
+        let axes = JointAxes::of(truth);
         let mut poses = Vec::with_capacity(commanded.len());
         for (j, c) in commanded.iter().enumerate() {
             let at = PlanPose::PoseSet(j);
@@ -187,6 +190,7 @@ impl PoseSet {
                 gauge_meas,
                 gauge_per_mm,
                 displacements_mm: ik.displacements_mm,
+                struts: core::array::from_fn(|i| axes.at(&truth.hexapod, &pose, i, -per_length[(2, i)])),
             });
         }
         Ok(Self { commanded, poses })
@@ -213,11 +217,13 @@ impl PoseSet {
         let per_pose = crate::procedure::time::default_seconds(1, crate::procedure::time::POSE_SET_POINTS);
         let scale = 1.0 + draw.station_scale(0);
         for (j, p) in self.poses.iter().enumerate() {
-            let drift = draw.drift_mm(j as f64 * per_pose);
-            let dl: [f64; 6] = core::array::from_fn(|_| draw.base_half_mm() + draw.platform_half_mm() + drift);
+            let clock = j as f64 * per_pose;
+            draw.set_clock(Clock::Calibration(clock));
+            let drift = draw.drift_mm(clock);
+            let dl: [f64; 6] = core::array::from_fn(|i| draw.measured_strut_mm(&p.struts[i]) + drift);
             let platform_points = core::array::from_fn(|k| {
                 let moved = p.gauge_per_mm[k].iter().zip(&dl).fold(p.gauge_meas[k] * scale, |a, (d, l)| a + d * *l);
-                Point3::from(moved + draw.tracker(&p.beams[k]))
+                Point3::from(moved + draw.tracker_at(&p.beams[k], 0))
             });
             out.push(MeasuredPose { station: 0, platform_points, displacements_mm: p.displacements_mm });
         }

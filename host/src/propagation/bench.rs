@@ -1,10 +1,11 @@
 //! `hexcal bench`: Monte Carlo throughput, calibration trials only, on one thread and on
-//! every core in the same run (so the speed-up is a ratio of one run's medians).
+//! every core in the same run (so the speed-up is a ratio of one run's medians), under both
+//! error models (so the physical model's cost is a ratio of one run's medians too).
 
 use std::time::Instant;
 
 use crate::acceptance::{Acceptance, AcceptanceError};
-use crate::config::MachineConfig;
+use crate::config::{MachineConfig, Preset};
 use crate::procedure::budget::{ErrorModel, Sources};
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::physical::ProcedureError;
@@ -42,32 +43,48 @@ fn rate(job: &Job<'_>, trials: u64, threads: usize, repeat: usize) -> Result<f64
     Ok(rates[rates.len() / 2])
 }
 
-/// Runs the benchmark and prints the figures.
+/// Runs the benchmark and prints the figures: for each error model (the paper's, then the
+/// physical one, in the same run), calibration trials and full trials, and the physical
+/// model's cost against the paper's on one thread.
 ///
 /// # Errors
 /// [`BenchError`]: a dataset that cannot be built or a thread pool that cannot start.
 pub fn run(config: &MachineConfig, trials: u64, repeat: usize) -> Result<(), BenchError> {
     let data = PerfectDataset::build(config)?;
-    let model = ErrorModel::new(&config.budget, Sources::All);
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    let calibration = Job { data: &data, model: &model, acceptance: None, simultaneous: None, seed: 1 };
-    report("calibration trials", &calibration, trials, cores, repeat)?;
     // Full trials: calibration plus the XY ball-bar test (2 × 360 points).
     let mut xy = config.tests.clone();
     xy.ball_bar.truncate(1);
-    let acceptance = Acceptance::new(&xy, &data.procedure.truth)?;
-    let circle_only = Acceptance::circles_only(acceptance);
-    let full = Job { acceptance: Some(&circle_only), ..calibration };
-    report("full trials (calibration + XY ball bar, 2 × 360 points)", &full, trials, cores, repeat)?;
+    let circle_only = Acceptance::circles_only(Acceptance::new(&xy, &data.procedure.truth)?);
+    let mut one_thread = Vec::new();
+    for preset in [Preset::Paper, Preset::Physical] {
+        let mut budget = config.budget.clone();
+        budget.error_model = preset;
+        let model = ErrorModel::new(&budget, Sources::All);
+        println!("error model: {}", preset.name());
+        let calibration = Job { data: &data, model: &model, acceptance: None, simultaneous: None, seed: 1 };
+        let cal = report("calibration trials", &calibration, trials, cores, repeat)?;
+        let full = Job { acceptance: Some(&circle_only), ..calibration };
+        let all = report("full trials (calibration + XY ball bar, 2 × 360 points)", &full, trials, cores, repeat)?;
+        one_thread.push((cal, all));
+    }
+    if let [(paper_cal, paper_full), (phys_cal, phys_full)] = one_thread[..] {
+        println!(
+            "physical against paper, 1 thread: calibration trial {:+.1} %, full trial {:+.1} %",
+            100.0 * (paper_cal / phys_cal - 1.0),
+            100.0 * (paper_full / phys_full - 1.0)
+        );
+    }
     Ok(())
 }
 
-fn report(label: &str, job: &Job<'_>, trials: u64, cores: usize, repeat: usize) -> Result<(), BenchError> {
+/// Prints one job's rates; returns the one-thread rate, trials/s.
+fn report(label: &str, job: &Job<'_>, trials: u64, cores: usize, repeat: usize) -> Result<f64, BenchError> {
     let one = rate(job, trials, 1, repeat)?;
     let all = rate(job, trials, cores, repeat)?;
     println!("{label}, {trials} trials × {repeat} runs (median):");
     println!("  1 thread:   {one:>9.0} trials/s  ({:.1} µs per trial)", 1e6 / one);
     println!("  {cores} threads:  {all:>9.0} trials/s");
     println!("  speed-up:   {:.2}×", all / one);
-    Ok(())
+    Ok(one)
 }

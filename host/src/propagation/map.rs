@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::acceptance::Acceptance;
 use crate::acceptance::map::{ExcludedPose, GridPose, PoseError6, WorkspaceGrid};
-use crate::procedure::budget::Sampler;
+use crate::procedure::budget::with_draw;
 use crate::propagation::montecarlo::{Job, recovered_model, trial_rng};
 use crate::propagation::stats::{mean_std, summarise};
 
@@ -231,8 +231,10 @@ fn accumulate(
             .map_init(DefaultCalibrationInput::new, |input, i| {
                 let model = model_of(i, input)?;
                 let mut rng = trial_rng(job.seed ^ salt, i);
-                let mut draw = Sampler { model: job.model, rng: &mut rng };
-                Some(grid.errors(truth, &model, acceptance.correction(), &mut draw))
+                let end = job.data.measurements.duration_s();
+                Some(with_draw!(job.model, &mut rng, (job.seed, i, end), |draw| {
+                    grid.errors(truth, &model, acceptance.correction(), draw)
+                }))
             })
             .collect();
         for trial in chunk {

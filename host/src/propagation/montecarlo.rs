@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::acceptance::{Acceptance, Traces};
-use crate::procedure::budget::{ErrorModel, Sampler};
+use crate::procedure::budget::{Draw, ErrorModel, with_draw};
 use crate::procedure::dataset::PerfectDataset;
 use crate::propagation::failure::{Failure, TrialError, TrialFailure, failures};
 use crate::propagation::stats::{Summary, numerical_tolerance};
@@ -100,8 +100,19 @@ pub fn trial_with(
     traces: bool,
 ) -> Result<(Outcome, Option<Traces>), TrialError> {
     let mut rng = trial_rng(job.seed, index);
-    let mut draw = Sampler { model: job.model, rng: &mut rng };
-    let cal = calibrate_trial(job, input, &mut draw)?;
+    let end = job.data.measurements.duration_s();
+    with_draw!(job.model, &mut rng, (job.seed, index, end), |draw| trial_body(job, input, draw, traces))
+}
+
+/// [`trial_with`] with the trial's draws: the same machine (one realisation under the physical
+/// model) is calibrated and then tested.
+fn trial_body(
+    job: &Job<'_>,
+    input: &mut DefaultCalibrationInput<f64>,
+    draw: &mut impl Draw,
+    traces: bool,
+) -> Result<(Outcome, Option<Traces>), TrialError> {
+    let cal = calibrate_trial(job, input, draw)?;
     let got = cal.hexapod.to_parameters();
     let want = job.data.procedure.truth.hexapod.to_parameters();
     let mut params = [0.0; PARAMETER_COUNT];
@@ -109,7 +120,7 @@ pub fn trial_with(
         *o = g - w;
     }
     let (figures, traces) = match job.acceptance {
-        Some(a) => a.run(&job.data.procedure.truth, &cal.hexapod, &mut draw, traces),
+        Some(a) => a.run(&job.data.procedure.truth, &cal.hexapod, draw, traces),
         None => (Vec::new(), None),
     };
     Ok((Outcome { params, figures, residuals: residuals(&cal.diagnostics) }, traces))
@@ -126,8 +137,8 @@ pub fn recovered_model(
     input: &mut DefaultCalibrationInput<f64>,
 ) -> Result<hexcal_core::Hexapod<f64>, TrialError> {
     let mut rng = trial_rng(job.seed, index);
-    let mut draw = Sampler { model: job.model, rng: &mut rng };
-    Ok(calibrate_trial(job, input, &mut draw)?.hexapod)
+    let end = job.data.measurements.duration_s();
+    Ok(with_draw!(job.model, &mut rng, (job.seed, index, end), |draw| calibrate_trial(job, input, draw))?.hexapod)
 }
 
 /// The trial's measurements drawn from `draw` and calibrated by the job's method: the
@@ -136,7 +147,7 @@ pub fn recovered_model(
 fn calibrate_trial(
     job: &Job<'_>,
     input: &mut DefaultCalibrationInput<f64>,
-    draw: &mut Sampler<'_, Pcg64>,
+    draw: &mut impl Draw,
 ) -> Result<hexcal_core::calibration::Calibration<f64>, TrialError> {
     job.data.measurements.fill(input, draw);
     let Some(set) = job.simultaneous else { return Ok(calibrate(input)?) };
@@ -157,8 +168,11 @@ fn calibrate_trial(
 #[must_use]
 pub fn nominal_trial(job: &Job<'_>, acceptance: &Acceptance, index: u64) -> Vec<f64> {
     let mut rng = trial_rng(job.seed ^ 0x6e6f_6d69_6e61_6c00, index);
-    let mut draw = Sampler { model: job.model, rng: &mut rng };
-    acceptance.run(&job.data.procedure.truth, &job.data.procedure.nominal.hexapod, &mut draw, false).0
+    let end = job.data.measurements.duration_s();
+    // The same machine realisation as trial `index`'s (its own stream of the job's seed).
+    with_draw!(job.model, &mut rng, (job.seed, index, end), |draw| {
+        acceptance.run(&job.data.procedure.truth, &job.data.procedure.nominal.hexapod, draw, false).0
+    })
 }
 
 /// Trials `range` in parallel, in index order; `progress` is called after each chunk with
@@ -346,6 +360,35 @@ mod tests {
         // With one significant digit two blocks of 10⁴ already meet the tolerance on this
         // machine, or the cap of two stopped it: either way the verdict matches the ratio.
         assert_eq!(info.converged, info.worst_ratio <= 1.0);
+    }
+
+    #[test]
+    fn random_characters_and_zero_tracker_terms_calibrate_as_the_paper_model_bit_for_bit() {
+        let paper = MachineConfig::default();
+        let mut physical = paper.clone();
+        physical.budget.error_model = crate::config::Preset::Physical;
+        for c in physical.budget.base_half.iter_mut().chain(physical.budget.platform_half.iter_mut()) {
+            c.character = crate::config::Character::Random;
+        }
+        let t = &mut physical.budget.tracker;
+        (t.smr_centring_mm, t.nest_reseat_mm, t.refraction_ppm, t.drift_mm, t.encoder_systematic_urad) =
+            (0.0, 0.0, 0.0, 0.0, 0.0);
+        let data = PerfectDataset::build(&paper).unwrap();
+        let run = |config: &MachineConfig| {
+            let model = ErrorModel::new(&config.budget, Sources::All);
+            let job = Job { data: &data, model: &model, acceptance: None, simultaneous: None, seed: 8 };
+            run_range(&job, 0..40, |_| {})
+        };
+        let (a, b) = (run(&paper), run(&physical));
+        for (x, y) in a.iter().zip(&b) {
+            let (x, y) = (x.as_ref().unwrap(), y.as_ref().unwrap());
+            assert!(x.params.iter().zip(&y.params).all(|(p, q)| p.to_bits() == q.to_bits()));
+        }
+        // With the tracker's terms at their defaults the readings move.
+        let mut with_terms = physical.clone();
+        with_terms.budget.tracker = crate::config::Budget::default().tracker;
+        let c = run(&with_terms);
+        assert_ne!(a[0].as_ref().unwrap().params, c[0].as_ref().unwrap().params);
     }
 
     #[test]

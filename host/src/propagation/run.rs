@@ -236,7 +236,9 @@ pub fn summarise_run(
     analysis: &Analysis,
     opts: &Options,
 ) -> Result<RunSummary, LinearError> {
-    let linear = if opts.linear { Some(propagate(job.data, job.model)?) } else { None };
+    // The linearised propagation's inputs are independent readings: the paper's model only.
+    let paper = job.model.preset() == crate::config::Preset::Paper;
+    let linear = if opts.linear && paper { Some(propagate(job.data, job.model)?) } else { None };
     let contributions = opts.contributions.then(|| contributions(config, job, opts));
     let acceptance = job.acceptance.map(|a| acceptance_report(config, job, a, analysis, opts.trials));
     let map = job.acceptance.and_then(|a| crate::propagation::map::workspace_map(job, a, analysis.trials as u64));
@@ -259,5 +261,6 @@ pub fn summarise_run(
         contributions,
         acceptance,
         map,
+        error_model: crate::propagation::summary::ErrorModelRecord::of(&config.budget, job.model.preset()),
     })
 }

@@ -121,6 +121,58 @@ pub struct RunSummary {
     /// The tool-tip error map over the workspace, if the machine file asks for it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub map: Option<crate::propagation::map::MapReport>,
+    /// The error model the trials sampled, with every component's character.
+    #[serde(default)]
+    pub error_model: ErrorModelRecord,
+}
+
+/// The error model of a run (docs/ERROR_MODEL.md), as `summary.json` records it.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ErrorModelRecord {
+    /// `paper` or `physical`.
+    pub preset: crate::config::Preset,
+    /// Every component of both half-strut budgets.
+    pub components: Vec<ComponentRecord>,
+    /// Whether the tracker's further terms (centring, reseating, refraction, drift, encoder)
+    /// were applied.
+    pub tracker_terms: bool,
+}
+
+/// One component as the run sampled it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ComponentRecord {
+    /// `base half` or `platform half`.
+    pub half: String,
+    /// The component's name.
+    pub name: String,
+    /// Its bound, mm.
+    pub bound_mm: f64,
+    /// Its character in the machine file.
+    pub character: crate::config::Character,
+    /// How the run drew it: `random (every reading)` under the paper model, else its
+    /// character's description.
+    pub sampled_as: String,
+}
+
+impl ErrorModelRecord {
+    /// The record of `budget` sampled with `preset`.
+    #[must_use]
+    pub fn of(budget: &crate::config::Budget, preset: crate::config::Preset) -> Self {
+        let physical = preset == crate::config::Preset::Physical;
+        let components = [("base half", &budget.base_half), ("platform half", &budget.platform_half)]
+            .iter()
+            .flat_map(|(half, list)| {
+                list.iter().map(move |c| ComponentRecord {
+                    half: (*half).into(),
+                    name: c.name.clone(),
+                    bound_mm: c.bound_mm,
+                    character: c.character,
+                    sampled_as: if physical { c.character.describe() } else { "random (every reading)" }.into(),
+                })
+            })
+            .collect();
+        Self { preset, components, tracker_terms: physical }
+    }
 }
 
 /// Assembles the per-parameter rows.

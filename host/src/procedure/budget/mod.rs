@@ -1,12 +1,11 @@
 //! Error budgets (paper steps 1–3, §4) and the error model that samples them.
 
-use std::fmt::Write as _;
-
 use nalgebra::Vector3;
 use rand_core::RngCore;
 use rand_distr::{Distribution as _, StandardNormal};
 
-use crate::config::{Budget, Component, Distribution, Tracker};
+use crate::config::{Budget, Component, Distribution, Preset, Tracker};
+pub use crate::procedure::strut_state::StrutAt;
 
 /// Root sum of squares of the components' bounds, mm (paper Tables 1 and 2).
 #[must_use]
@@ -100,6 +99,9 @@ pub struct ErrorModel {
     strut_all_uniform: bool,
     /// The systematic effects of the methods comparison (none by default).
     pub effects: Effects,
+    /// The physical model's components by character and the tracker's further terms; `None`
+    /// under the paper's model.
+    characters: Option<Characters>,
 }
 
 /// Systematic effects the methods comparison studies (docs/METHODS.md): fixed values, not
@@ -119,8 +121,8 @@ impl ErrorModel {
     /// The error model of `budget` with `sources` on.
     #[must_use]
     pub fn new(budget: &Budget, sources: Sources) -> Self {
-        let keep = |list: &[Component], on: &dyn Fn(usize) -> bool| {
-            list.iter().enumerate().filter(|(i, _)| on(*i)).map(|(_, c)| (c.bound_mm, c.distribution)).collect()
+        let keep = |list: &[Component], on: &dyn Fn(usize) -> bool| -> Vec<Component> {
+            list.iter().enumerate().filter(|(i, _)| on(*i)).map(|(_, c)| c.clone()).collect()
         };
         type Filter = Box<dyn Fn(usize) -> bool>;
         let (machine_base, machine_plat): (Filter, Filter) = match sources {
@@ -130,12 +132,36 @@ impl ErrorModel {
             Sources::InstrumentOnly => (Box::new(|_| false), Box::new(|_| false)),
         };
         let tracker = matches!(sources, Sources::All | Sources::InstrumentOnly).then(|| budget.tracker.clone());
-        let base_half: Vec<(f64, Distribution)> = keep(&budget.base_half, &*machine_base);
-        let platform_half: Vec<(f64, Distribution)> = keep(&budget.platform_half, &*machine_plat);
+        let base = keep(&budget.base_half, &*machine_base);
+        let platform = keep(&budget.platform_half, &*machine_plat);
+        let characters = (budget.error_model == Preset::Physical)
+            .then(|| Characters::new(budget, &base, &platform, tracker.is_some()));
+        let pairs = |list: &[Component]| list.iter().map(|c| (c.bound_mm, c.distribution)).collect::<Vec<_>>();
+        let (base_half, platform_half) = (pairs(&base), pairs(&platform));
         let all = base_half.iter().chain(&platform_half);
         let strut_all_uniform = all.clone().all(|(_, d)| *d == Distribution::Uniform);
         let strut_bounds = all.map(|(b, _)| b.max(0.0)).collect();
-        Self { base_half, platform_half, tracker, strut_bounds, strut_all_uniform, effects: Effects::default() }
+        Self {
+            base_half,
+            platform_half,
+            tracker,
+            strut_bounds,
+            strut_all_uniform,
+            effects: Effects::default(),
+            characters,
+        }
+    }
+
+    /// The error model the trials sample with.
+    #[must_use]
+    pub fn preset(&self) -> Preset {
+        if self.characters.is_some() { Preset::Physical } else { Preset::Paper }
+    }
+
+    /// The physical model's components by character; `None` under the paper's model.
+    #[must_use]
+    pub fn characters(&self) -> Option<&Characters> {
+        self.characters.as_ref()
     }
 
     /// One draw of the base-joint half-strut length error, mm (sum of its components).
@@ -206,6 +232,52 @@ pub trait Draw {
     fn phase(&mut self, phase: Phase) {
         let _ = phase;
     }
+    /// The measurement clock for the readings and strut errors that follow; draws nothing
+    /// (the drift components and the tracker's drift follow it under the physical model).
+    #[inline(always)]
+    fn set_clock(&mut self, clock: Clock) {
+        let _ = clock;
+    }
+    /// The tracker's error for a reading along `beam` from station `station`, mm: [`Draw::tracker`]
+    /// unless the draw models the tracker's per-station terms.
+    #[inline(always)]
+    fn tracker_at(&mut self, beam: &Beam, station: usize) -> Vector3<f64> {
+        let _ = station;
+        self.tracker(beam)
+    }
+    /// The swept strut's (base-half, platform-half) length errors at a sweep pause where the
+    /// strut is at `at`, mm: [`Draw::base_half_mm`] then [`Draw::platform_half_mm`] unless the
+    /// draw models the repeatable and drifting components.
+    #[inline(always)]
+    fn sweep_halves_mm(&mut self, at: &StrutAt) -> (f64, f64) {
+        let _ = at;
+        let base = self.base_half_mm();
+        (base, self.platform_half_mm())
+    }
+    /// A strut's whole length error at a calibration reading (home repeat, pose-set pose)
+    /// with the strut at `at`, mm: base half then platform half.
+    #[inline(always)]
+    fn measured_strut_mm(&mut self, at: &StrutAt) -> f64 {
+        let _ = at;
+        self.base_half_mm() + self.platform_half_mm()
+    }
+    /// A strut's whole length error in operation (acceptance tests, map) with the strut at
+    /// `at`, mm: [`Draw::strut_mm`] unless the draw models the repeatable and drifting
+    /// components.
+    #[inline(always)]
+    fn operating_strut_mm(&mut self, at: &StrutAt) -> f64 {
+        let _ = at;
+        self.strut_mm()
+    }
+}
+
+/// A time on the measurement clock (`procedure::time`'s default rates), seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Clock {
+    /// From the start of the calibration's sweeps (the R-point ties and the worktable at 0).
+    Calibration(f64),
+    /// From the end of the calibration measurement, where the acceptance tests begin.
+    Tests(f64),
 }
 
 /// A step of the sequential procedure, as the measurement announces it to a [`Draw`].
@@ -289,151 +361,41 @@ impl<R: RngCore> Draw for Sampler<'_, R> {
     }
 }
 
-/// The geometry of one tracker reading: the range and the unit vectors along the beam and
-/// across it. Computed once from the perfect position: the errors move a point by
-/// micrometres, which changes the range and directions by parts in 10⁶ at most.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Beam {
-    /// Distance from the tracker, mm.
-    pub range_mm: f64,
-    /// Along the beam, then two transverse directions.
-    pub frame: [Vector3<f64>; 3],
-}
+mod beam;
+pub mod form;
+mod uncertainty;
+pub use beam::Beam;
+pub use uncertainty::u_of;
+pub mod physical;
+mod render;
+mod sampler;
+pub use physical::{Characters, Realisation, machine_rng};
+pub use render::render;
+pub use sampler::PhysicalSampler;
 
-impl Beam {
-    /// The beam to `p_meas` (tracker frame, the tracker at its origin).
-    #[must_use]
-    pub fn to(p_meas: &Vector3<f64>) -> Self {
-        let range_mm = p_meas.norm();
-        let radial = p_meas / range_mm;
-        let helper = if radial.z.abs() < 0.9 { Vector3::z() } else { Vector3::x() };
-        let t1 = radial.cross(&helper).normalize();
-        let t2 = radial.cross(&t1);
-        Self { range_mm, frame: [radial, t1, t2] }
-    }
-}
-
-impl ErrorModel {
-    /// Standard uncertainty of the base-half error (RSS of its components' standard
-    /// uncertainties), mm.
-    #[must_use]
-    pub fn base_half_u_mm(&self) -> f64 {
-        self.base_half.iter().map(|(b, d)| u_of(*b, *d).powi(2)).sum::<f64>().sqrt()
-    }
-
-    /// Standard uncertainty of the platform-half error, mm.
-    #[must_use]
-    pub fn platform_half_u_mm(&self) -> f64 {
-        self.platform_half.iter().map(|(b, d)| u_of(*b, *d).powi(2)).sum::<f64>().sqrt()
-    }
-
-    /// Standard uncertainties (along the beam, across it) of a tracker reading at `range_mm`.
-    #[must_use]
-    pub fn tracker_u_mm(&self, range_mm: f64) -> (f64, f64) {
-        match &self.tracker {
-            Some(t) => {
-                (u_of(t.distance_mpe_mm(range_mm), t.distribution), u_of(t.transverse_mpe_mm(range_mm), t.distribution))
+/// Runs `$body` with `$d` bound to the draws of one trial under `$model`: the paper's
+/// [`Sampler`], or the [`PhysicalSampler`] of the trial's machine realisation (drawn from
+/// [`machine_rng`]`($seed, $index)`, the calibration ending at `$end_s`), the random
+/// components from `$rng` either way. The body is compiled once per kind of draw, so each
+/// keeps its own inlined hot loop.
+macro_rules! with_draw {
+    ($model:expr, $rng:expr, ($seed:expr, $index:expr, $end_s:expr), |$d:ident| $body:expr) => {{
+        let model: &$crate::procedure::budget::ErrorModel = $model;
+        match model.characters() {
+            None => {
+                let $d = &mut $crate::procedure::budget::Sampler { model, rng: $rng };
+                $body
             }
-            None => (0.0, 0.0),
+            Some(characters) => {
+                let machine = characters.realise(&mut $crate::procedure::budget::machine_rng($seed, $index));
+                let $d =
+                    &mut $crate::procedure::budget::PhysicalSampler::new(model, characters, &machine, $rng, $end_s);
+                $body
+            }
         }
-    }
+    }};
 }
-
-/// The standard uncertainty of an error within ± `bound` (mm) from `d`: bound/√3 for a
-/// uniform one, bound/2 for a normal one (its bound is 2σ).
-#[must_use]
-pub fn u_of(bound: f64, d: Distribution) -> f64 {
-    match d {
-        Distribution::Uniform => bound / 3f64.sqrt(),
-        Distribution::Normal => bound / 2.0,
-    }
-}
-
-/// The budget tables as text: Tables 1 and 2 with their RSS, and the tracker terms.
-#[must_use]
-pub fn render(budget: &Budget) -> String {
-    let mut out = String::new();
-    for (title, list) in [
-        ("Table 1. Base joint half strut uncertainty", &budget.base_half),
-        ("Table 2. Platform joint half strut uncertainty", &budget.platform_half),
-    ] {
-        let _ = writeln!(out, "{title}\n  {:<28} {:>10}  distribution", "Uncertainty component", "Value (mm)");
-        for c in list.iter() {
-            let _ = writeln!(out, "  {:<28} {:>10.3}  {:?}", c.name, c.bound_mm, c.distribution);
-        }
-        let _ = writeln!(out, "  {:<28} {:>10.3}\n", "RSS", rss_mm(list));
-    }
-    let t = &budget.tracker;
-    let _ = writeln!(
-        out,
-        "Laser tracker MPE (assumption, docs/BUDGET.md), {:?} within each bound\n  distance   ±({:.4} mm + {:.4} mm/m · L)\n  transverse ±({:.4} mm + {:.4} mm/m · L)",
-        t.distribution, t.distance_a_mm, t.distance_b_mm_per_m, t.transverse_a_mm, t.transverse_b_mm_per_m
-    );
-    for range_m in [1.0, 2.0, 3.0, 4.0] {
-        let r = range_m * 1000.0;
-        let _ = writeln!(
-            out,
-            "  at {range_m:.0} m: distance ±{:.4} mm, transverse ±{:.4} mm, combined per point (RSS of 3 axes) {:.4} mm",
-            t.distance_mpe_mm(r),
-            t.transverse_mpe_mm(r),
-            (t.distance_mpe_mm(r).powi(2) + 2.0 * t.transverse_mpe_mm(r).powi(2)).sqrt()
-        );
-    }
-    out
-}
+pub(crate) use with_draw;
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn paper_tables_come_out_as_printed() {
-        let b = Budget::default();
-        assert_eq!(format!("{:.3}", rss_mm(&b.base_half)), "0.016");
-        assert_eq!(format!("{:.3}", rss_mm(&b.platform_half)), "0.015");
-        // sqrt(0.013² + 0.003² + 0.007² + 0.005² + 0.001²) = sqrt(253e-6)
-        assert!((rss_mm(&b.base_half) - 253e-6_f64.sqrt()).abs() < 1e-15);
-        assert!((rss_mm(&b.platform_half) - 227e-6_f64.sqrt()).abs() < 1e-15);
-        let text = render(&b);
-        assert!(text.contains("RSS                               0.016"), "{text}");
-        assert!(text.contains("RSS                               0.015"), "{text}");
-    }
-
-    #[test]
-    fn whole_strut_draws_have_the_budgets_variance() {
-        let b = Budget::default();
-        let model = ErrorModel::new(&b, Sources::All);
-        let mut rng = rand_pcg::Pcg64::new(7, 7);
-        let bound: f64 = b.base_half.iter().chain(&b.platform_half).map(|c| c.bound_mm).sum();
-        let draws: Vec<f64> = (0..200_000).map(|_| model.strut_mm(&mut rng)).collect();
-        assert!(draws.iter().all(|d| d.abs() <= bound));
-        let (mean, std) = crate::propagation::stats::mean_std(&draws);
-        // Σ b²/3 over both halves: (253 + 227)e-6 / 3 mm².
-        let expected = (480e-6_f64 / 3.0).sqrt();
-        assert!(mean.abs() < 1e-4, "{mean}");
-        assert!((std / expected - 1.0).abs() < 0.01, "{std} vs {expected}");
-        assert_eq!(ErrorModel::new(&b, Sources::InstrumentOnly).strut_mm(&mut rng), 0.0);
-    }
-
-    #[test]
-    fn samples_stay_within_bounds_and_sources_switch() {
-        let b = Budget::default();
-        let mut rng = rand_pcg::Pcg64::new(1, 1);
-        let all = ErrorModel::new(&b, Sources::All);
-        let total: f64 = b.base_half.iter().map(|c| c.bound_mm).sum();
-        for _ in 0..1000 {
-            assert!(all.base_half_mm(&mut rng).abs() <= total);
-        }
-        let inst = ErrorModel::new(&b, Sources::InstrumentOnly);
-        assert_eq!(inst.base_half_mm(&mut rng), 0.0);
-        let p = Vector3::new(2000.0, 500.0, 300.0);
-        assert_ne!(Sampler { model: &inst, rng: &mut rng }.tracker(&Beam::to(&p)), Vector3::zeros());
-        let mach = ErrorModel::new(&b, Sources::MachineOnly);
-        assert_eq!(Sampler { model: &mach, rng: &mut rng }.tracker(&Beam::to(&p)), Vector3::zeros());
-        let one = ErrorModel::new(&b, Sources::BaseComponent(0));
-        for _ in 0..100 {
-            assert!(one.base_half_mm(&mut rng).abs() <= 0.013);
-            assert_eq!(one.platform_half_mm(&mut rng), 0.0);
-        }
-    }
-}
+mod tests;

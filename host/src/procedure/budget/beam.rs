@@ -1,0 +1,27 @@
+//! The geometry of a tracker reading.
+
+use nalgebra::Vector3;
+
+/// The geometry of one tracker reading: the range and the unit vectors along the beam and
+/// across it. Computed once from the perfect position: the errors move a point by
+/// micrometres, which changes the range and directions by parts in 10⁶ at most.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Beam {
+    /// Distance from the tracker, mm.
+    pub range_mm: f64,
+    /// Along the beam, then two transverse directions.
+    pub frame: [Vector3<f64>; 3],
+}
+
+impl Beam {
+    /// The beam to `p_meas` (tracker frame, the tracker at its origin).
+    #[must_use]
+    pub fn to(p_meas: &Vector3<f64>) -> Self {
+        let range_mm = p_meas.norm();
+        let radial = p_meas / range_mm;
+        let helper = if radial.z.abs() < 0.9 { Vector3::z() } else { Vector3::x() };
+        let t1 = radial.cross(&helper).normalize();
+        let t2 = radial.cross(&t1);
+        Self { range_mm, frame: [radial, t1, t2] }
+    }
+}
