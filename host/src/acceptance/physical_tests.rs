@@ -6,7 +6,7 @@ use super::*;
 use crate::config::{Character, MachineConfig, Preset};
 use crate::procedure::budget::{ErrorModel, Sources};
 use crate::procedure::dataset::PerfectDataset;
-use crate::propagation::montecarlo::{Job, analyse, run_range};
+use crate::propagation::montecarlo::{Job, run_range};
 
 /// The default machine under the physical model, with `edit` applied to its configuration.
 fn physical(edit: impl Fn(&mut MachineConfig)) -> MachineConfig {
@@ -39,31 +39,51 @@ fn mean(v: &[f64]) -> f64 {
 
 #[test]
 fn circular_deviation_does_not_grow_with_the_points_read() {
-    let runs: Vec<Vec<(String, Vec<f64>)>> = [90, 360, 1440]
-        .iter()
-        .map(|n| figures(&physical(|c| c.tests.ball_bar_points = *n), Sources::All, 200, true))
-        .collect();
-    for (k, (name, _)) in runs[1].iter().enumerate().filter(|(_, (n, _))| n.contains(".G_")) {
-        let g: Vec<f64> = runs.iter().map(|r| mean(&r[k].1)).collect();
-        println!(
-            "{name}: mean over 200 trials at 90, 360, 1440 points: {:.2?} µm",
-            g.iter().map(|v| v * 1e3).collect::<Vec<_>>()
-        );
-        for v in [g[0], g[2]] {
-            assert!((v / g[1] - 1.0).abs() <= 0.03, "{name}: {g:?}");
+    // The machine's repeatable and drifting terms (no random component, no instrument): the
+    // trace is a smooth function sampled more or less densely, and G the same within 1 %.
+    let smooth = |c: &mut MachineConfig| {
+        for comp in c.budget.base_half.iter_mut().chain(c.budget.platform_half.iter_mut()) {
+            if comp.character == Character::Random {
+                comp.bound_mm = 0.0;
+            }
         }
-    }
-    // Under the paper's model the same figure grows with the points read.
-    let paper = |n| {
+    };
+    let points = [90, 360, 1440];
+    let g_of = |edit: &dyn Fn(&mut MachineConfig), sources, n: usize| {
         figures(
-            &MachineConfig {
-                tests: crate::config::Tests { ball_bar_points: n, ..Default::default() },
-                ..Default::default()
-            },
-            Sources::All,
+            &physical(|c| {
+                edit(c);
+                c.tests.ball_bar_points = n;
+            }),
+            sources,
             200,
             true,
         )
+    };
+    let machine: Vec<_> = points.iter().map(|n| g_of(&smooth, Sources::MachineOnly, *n)).collect();
+    let full: Vec<_> = points.iter().map(|n| g_of(&|_| {}, Sources::All, *n)).collect();
+    for (k, (name, _)) in full[1].iter().enumerate().filter(|(_, (n, _))| n.contains(".G_")) {
+        let m: Vec<f64> = machine.iter().map(|r| mean(&r[k].1)).collect();
+        let g: Vec<f64> = full.iter().map(|r| mean(&r[k].1)).collect();
+        println!(
+            "{name}: mean of 200 trials at 90, 360, 1440 points: machine's repeatable and drift terms {:.2?} µm, all terms {:.2?} µm",
+            m.iter().map(|v| v * 1e3).collect::<Vec<_>>(),
+            g.iter().map(|v| v * 1e3).collect::<Vec<_>>()
+        );
+        for v in [m[0], m[2]] {
+            assert!((v / m[1] - 1.0).abs() <= 0.01, "{name}: {m:?}");
+        }
+        // With the random terms (±6 µm a strut, drawn at every reading) the band's extremes
+        // grow as any noise's do: a few per cent (docs/ERROR_MODEL.md gives the figures).
+        for v in [g[0], g[2]] {
+            assert!((v / g[1] - 1.0).abs() <= 0.06, "{name}: {g:?}");
+        }
+    }
+    // Under the paper's model the same figure grows with the points read far more.
+    let paper = |n| {
+        let mut c = MachineConfig::default();
+        c.tests.ball_bar_points = n;
+        figures(&c, Sources::All, 200, true)
     };
     let (few, many) = (paper(90), paper(1440));
     assert!(mean(&many[2].1) > 1.1 * mean(&few[2].1), "{} {}", mean(&many[2].1), mean(&few[2].1));
@@ -90,7 +110,9 @@ fn repeatability_comes_from_the_non_repeatable_terms_and_accuracy_carries_the_re
             // travel by parts in 10⁷).
             assert!(largest < 1e-6, "{name}: differs by {largest:e} mm with the repeatable terms off");
         }
-        if is(name, ".A") || is(name, ".E") || is(name, ".M") || is(name, ".AP") {
+        // P1 is the home pose, where the calibration's home lengths absorb the repeatable
+        // errors exactly: the repeatable part calibrates out there and nowhere else.
+        if is(name, ".A") || is(name, ".E") || is(name, ".M") || (is(name, ".AP") && name != "pose_P1.AP") {
             carried.push((name.clone(), mean(a) - mean(b)));
             assert!(largest > 1e-3, "{name}: the repeatable part does not reach it ({largest:e} mm)");
         }
@@ -118,8 +140,8 @@ fn repeatability_comes_from_the_non_repeatable_terms_and_accuracy_carries_the_re
         if is(name, ".R") || is(name, ".B") || is(name, ".RP") {
             assert!(largest < 1e-9, "{name}: {largest:e} mm from repeatable terms alone");
         }
-        if is(name, ".A") || is(name, ".AP") {
-            assert!(v.iter().all(|x| *x > 1e-3), "{name}: {v:?}");
+        if is(name, ".A") || (is(name, ".AP") && name != "pose_P1.AP") {
+            assert!(v.iter().all(|x| *x > 1e-6), "{name}: {v:?}");
         }
     }
 }

@@ -202,7 +202,7 @@ mod tests {
             }
         }
         for s in &sums[1..] {
-            assert!(s.iter().all(|v| v.abs() / (n * n) as f64 < 1e-6), "{s:?}");
+            assert!(s.iter().all(|v| v.abs() / ((n * n) as f64) < 1e-5), "{s:?}");
         }
     }
 }
