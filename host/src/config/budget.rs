@@ -154,9 +154,10 @@ pub struct PhysicalModel {
 }
 
 impl Default for PhysicalModel {
-    /// A 45° cone (the default machine's joints stay within 32° of their home direction over
-    /// the plan and the tests) and a time constant of one hour (thermal growth of a strut,
-    /// ISO 230-3's minutes-to-hours; an assumption, docs/ERROR_MODEL.md).
+    /// A 45° cone (the default machine's joints stay within it over the plan, the tests and
+    /// the map; a simulation checks every direction it evaluates) and a time constant of one
+    /// hour (thermal growth of a strut, ISO 230-3's minutes-to-hours; an assumption,
+    /// docs/ERROR_MODEL.md).
     fn default() -> Self {
         Self { joint_cone_half_angle_deg: 45.0, drift_time_constant_s: 3600.0 }
     }
