@@ -506,3 +506,65 @@ fn the_workspace_map_is_written_with_its_worst_pose() {
         assert!(svg.contains("calibrated, z = 550 mm") && svg.contains("nominal, z = 250 mm"), "{label}");
     }
 }
+
+#[test]
+fn the_error_model_is_printed_chosen_and_recorded() {
+    let (ok, text, _) = hexcal(&["budget"]);
+    assert!(ok);
+    assert!(text.starts_with("Error model: paper"), "{text}");
+    assert!(text.contains("repeatable (joint direction)") && text.contains("drift (measurement clock)"), "{text}");
+    assert!(text.contains("not applied by the paper model"), "{text}");
+    let (ok, machine, _) = hexcal(&["machine"]);
+    assert!(ok && machine.contains("error_model = \"paper\"") && machine.contains("character = \"joint_form\""));
+    let path = temp("physical.toml");
+    std::fs::write(&path, machine.replace("error_model = \"paper\"", "error_model = \"physical\"")).unwrap();
+    let (ok, text, _) = hexcal(&["budget", "--machine", path.to_str().unwrap()]);
+    assert!(ok && text.starts_with("Error model: physical"), "{text}");
+    let out = temp("physical-run");
+    let args = ["simulate", "--trials", "20", "--no-contributions", "--no-acceptance", "--error-model", "physical"];
+    let (ok, text, err) = hexcal(&[&args[..], &["--out", out.to_str().unwrap(), "--force"]].concat());
+    assert!(ok, "{err}");
+    assert!(text.contains("\nError model: physical"), "{text}");
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(
+        summary.contains("\"preset\": \"physical\"") && summary.contains("\"sampled_as\": \"repeatable (strut load)\"")
+    );
+    // A working cone narrower than the plan's joint directions is refused, naming the key.
+    std::fs::write(&path, machine.replace("joint_cone_half_angle_deg = 45.0", "joint_cone_half_angle_deg = 1.0"))
+        .unwrap();
+    let (ok, _, err) =
+        hexcal(&["simulate", "--trials", "20", "--error-model", "physical", "--machine", path.to_str().unwrap()]);
+    assert!(!ok && err.contains("budget.physical.joint_cone_half_angle_deg = 1°"), "{err}");
+}
+
+#[test]
+fn error_model_both_is_refused_with_options_it_cannot_serve() {
+    let (ok, _, err) = hexcal(&["simulate", "--trials", "20", "--error-model", "both", "--method", "both"]);
+    assert!(!ok && err.contains("--error-model both runs two fixed whole runs"), "{err}");
+    let (ok, _, err) = hexcal(&["simulate", "--error-model", "warm"]);
+    assert!(!ok && err.contains("warm"), "{err}");
+}
+
+#[test]
+fn calibrate_takes_the_error_model_and_records_it() {
+    let sample = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
+    let out = temp("calibrate-physical");
+    let (ok, _, err) = hexcal(&[
+        "calibrate",
+        sample,
+        "--no-monte-carlo",
+        "--judge-trials",
+        "100",
+        "--error-model",
+        "physical",
+        "--force",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let recorded = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| std::fs::read_to_string(e.unwrap().path()).ok())
+        .any(|text| text.contains("error_model = \"physical\""));
+    assert!(recorded, "no machine file in {} records the physical model", out.display());
+}
