@@ -86,6 +86,10 @@ pub struct Args {
     /// machine.blk.flagged, calibration.json); the exit status is still 3.
     #[arg(long)]
     pub write_flagged: bool,
+    /// The error model of the judging simulation and the Monte Carlo around the measured
+    /// machine (docs/ERROR_MODEL.md); default: the machine file's `budget.error_model`.
+    #[arg(long, value_enum)]
+    pub error_model: Option<crate::config::Preset>,
     /// The report.
     #[command(flatten)]
     pub report: crate::cli::report::ReportArgs,
@@ -331,7 +335,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .into());
     }
     let certificate = args.certificate.as_deref().map(Certificate::load).transpose().map_err(CalibrateError::from)?;
-    let config = load(args.machine.as_ref())?;
+    let mut config = load(args.machine.as_ref())?;
+    if let Some(m) = args.error_model {
+        config.budget.error_model = m;
+    }
     if args.method != Method::Sequential && args.write_flagged {
         return Err(CalibrateError::Usage(
             "--write-flagged writes a flagged sequential calibration: with --method simultaneous or both a flagged measurement writes nothing".into(),

@@ -28,7 +28,7 @@ use hexcal_core::calibration::{DefaultCalibrationInput, calibrate_with};
 use hexcal_core::hexapod::PARAMETER_COUNT;
 use rayon::prelude::*;
 
-use crate::procedure::budget::{ErrorModel, Sampler};
+use crate::procedure::budget::{ErrorModel, with_draw};
 use crate::procedure::dataset::PerfectDataset;
 use crate::program::Role;
 use crate::propagation::montecarlo::trial_rng;
@@ -80,7 +80,8 @@ pub fn expected(data: &PerfectDataset, model: &ErrorModel, trials: u64, seed: u6
         .into_par_iter()
         .map_init(DefaultCalibrationInput::new, |input, i| {
             let mut rng = trial_rng(seed, i);
-            data.measurements.fill(input, &mut Sampler { model, rng: &mut rng });
+            let end = data.measurements.duration_s();
+            with_draw!(model, &mut rng, (seed, i, end), |draw| data.measurements.fill(input, draw));
             let cal = calibrate_with(input, &data.calibration).ok()?;
             Some((residuals(input, &full(input), &cal).ok()?, cal.hexapod.to_parameters()))
         })

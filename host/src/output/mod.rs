@@ -18,6 +18,7 @@ pub mod linuxcnc;
 pub mod map;
 pub mod merge;
 pub mod methods;
+pub mod models;
 pub mod paths;
 pub mod planning;
 pub mod plots;
