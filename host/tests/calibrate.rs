@@ -789,6 +789,7 @@ fn force_over_an_interrupted_calibration_leaves_no_stale_monte_carlo() {
     let (ok, _, err) = hexcal(&[&again[..], &["--force"]].concat());
     assert!(!ok && err.contains("files that are not a hexcal run's"), "{err}");
     assert!(out.join("montecarlo/notes.txt").exists());
+}
 
 #[test]
 fn plan_export_writes_the_pose_set_and_one_program_for_both_methods() {

@@ -142,7 +142,7 @@ fn unreachable_acceptance_tests_are_reported_not_a_crash() {
         assert!(ok, "{name}: {err}");
         assert!(stdout.contains("could not run in 30 of the calibrated trials"), "{name}: {stdout}");
         // The header counts every trial; only the test that could not run is reported.
-        assert!(stdout.contains("30 calibrated trials, 30 with the nominal model\n"), "{name}: {stdout}");
+        assert!(stdout.contains("30 calibrated trials, 30 with the nominal model)"), "{name}: {stdout}");
         assert!(!stdout.contains("with the nominal model ("), "{name}: {stdout}");
         assert!(stdout.contains("over 30 trials, 0 failed"), "{name}: {stdout}");
         let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();

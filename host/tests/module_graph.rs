@@ -11,8 +11,19 @@ use std::path::Path;
 
 /// The stages in order: each may use only the ones before it (docs/ARCHITECTURE.md). A new
 /// top-level module goes into this list at the place of the lowest stage that uses it.
-const STAGES: &[&str] =
-    &["config", "machine", "procedure", "program", "acceptance", "propagation", "judge", "planning", "verify", "output", "cli"];
+const STAGES: &[&str] = &[
+    "config",
+    "machine",
+    "procedure",
+    "program",
+    "acceptance",
+    "propagation",
+    "judge",
+    "planning",
+    "verify",
+    "output",
+    "cli",
+];
 
 /// Module path → the module paths its code names.
 type Graph = BTreeMap<String, BTreeSet<String>>;

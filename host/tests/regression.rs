@@ -83,55 +83,55 @@ fn a_short_calibration_is_byte_identical() {
 }
 
 const SIMULATE: &str = "
-    acceptance.bin 9b83b63b5975bdb548237b8e790a02dd271305d6db895bf27957aa8849193093
+    acceptance.bin 42668906d379231e5cc61666da246c92c84e0dd59da771266e12c9a3691af02d
     acceptance.csv 3f821efe70395eb2857e66452feb24c4f54e50da9bebd01cf3c4eac8ad4f3f6a
     correlation.csv f0bad833d48e1c01e6dbefe06bf1c56c45f91a436f4d2bb1cbb34ea1c5a2c814
     failures.json 37517e5f3dc66819f61f5a7bb8ace1921282415f10551d2defa5c3eb0985b570
     machine.toml 3542f88146c01d5c5fcd7cc23705267f6a9e144b1a3d60829b34b8dde614f3c7
     map.csv 1de3bc5ad16126c60136df942d655b109757cde071bf581742205462b06e9097
-    parameters.csv c995419238d38fa6fe417732af6fe11767274238617b744a4ef8a88d6e383a1a
-    residuals.bin 377dfd2a67da85466bd5582428ed6dd270383e76f152b5097dfc6a8f9ecdce47
-    summary.json 35eb62a69703747cecbf9052430d28560f2c2d14440678171237fe784c5974a8
-    trials.bin 05addc35543a2053ab3ee611f69d8a980d31f09de05c18f385808965ca363478
+    parameters.csv 9e1a21b827d606d3dade81b68059a2b2f5d96a1269863e60ede90916d2c37a18
+    residuals.bin 67725af533f35f0d5a8846d2d3901cef8fbd4c0d4eae90a1ef1b2f923c7b39a8
+    summary.json df1bcf798c191c0b886a6f00428d7e2775e0d8a42019096f98e39b520b54c172
+    trials.bin c9456176467b1491c102fa2c7bd1b7375ef7b2baa8dee6dd849894b085f73090
 ";
 const BOTH: &str = "
-    acceptance.bin 341197c65c8a637584cb548c943535d79c1e8517178b6dd73c1e2eb941c667da
+    acceptance.bin 28e2471d3fac0506f629ebb7cce92d5f0ee4a43b432b127b3271b08a7974660e
     acceptance.csv d90935a44f068419f7e8524880c62bfa5f0cb15d407da2d9e67edf4b3c8976f2
     correlation.csv 91a7e897aae3a96f47bf5be5ea5a5afb614aa396d52786c7cf952b1a2cf9599b
     failures.json 37517e5f3dc66819f61f5a7bb8ace1921282415f10551d2defa5c3eb0985b570
     machine.toml 3542f88146c01d5c5fcd7cc23705267f6a9e144b1a3d60829b34b8dde614f3c7
     map.csv 8fb2ce1bec1e4a8a86b368f4c5857896bb9fdd75b35e37b5aa7a84411900b93a
     methods.csv 9daba97d3f7753c5224278abcfed35ad104f5a4cf7dc98ae327e95184c289a86
-    parameters.csv 5326b706e03249bcfb15925215569be8198a7bd18d469a06bad7aa2f6bc04bab
-    residuals.bin a410be205ec417cc4316d2411f47c2712ca55d4e86473334dcd26f8629be897c
-    simultaneous/acceptance.bin 4ca697e6de12549afc2c23631d8f3c330de97f87fb2ac355969a53614f0bb708
+    parameters.csv 42cb4da9648cfab4449b2f3802e698b2b612528d6cee0013d523002ddeea3680
+    residuals.bin 6725e388dc89c2f97060efa02ef7fcaafadb006667ee78cb6f22e1196b64140a
+    simultaneous/acceptance.bin 61e86bd96937313c5e81765f5b10b7ccc20b7eead7b72e311d5fb7e97a48964b
     simultaneous/acceptance.csv 897ee5d5de11e36d15050aeee1184929a555e72789f8a3adb6c23384ec0a5621
     simultaneous/correlation.csv f3dbf3beaebc6ee9e39a23b5e0226c2b812daeaea88788ff13e36c4bffff3109
     simultaneous/failures.json 37517e5f3dc66819f61f5a7bb8ace1921282415f10551d2defa5c3eb0985b570
     simultaneous/machine.toml 3542f88146c01d5c5fcd7cc23705267f6a9e144b1a3d60829b34b8dde614f3c7
     simultaneous/map.csv ae5b7662fce2d9277bf50cc184b94765b576b02e11224a1086d8afe213044ff9
-    simultaneous/parameters.csv f56320f65a95d6b239f96d87a814746c2b752c8d8361105dadc91b25a1f3c6a8
-    simultaneous/residuals.bin 8ee8120a8f51dcc23df6d8b9cdc46b215d914e51cdde7dba6a912d2b8b7f918b
-    simultaneous/summary.json 5ff15e436bbc4120610a2872e69034a33498ad8336ced82b8de628d1323c1871
-    simultaneous/trials.bin 61abbc64f936535f009aecf880d3bb1eded536863d3b321f1b387c649577a41f
-    summary.json 65a1b8a36790e8de70e3ce332a0680e284f7b79da483685e1d28945fece35f9f
-    trials.bin 1711fdb80ec42c878468efc937cc458d9b582d3562249268e25f8c7ffa5b9d77
+    simultaneous/parameters.csv cc9ad768a922aeb1f459c08b8f12dd3f76ace00e47668c20011caf870b309eb4
+    simultaneous/residuals.bin 6ad045c1762cce2951ba8383e828879959ba1519fcd886079626d79df304a6a4
+    simultaneous/summary.json 32b2c9570e90e9ddb8d5d7f77683536d2898748a5ff4c75786443e35a3bebb63
+    simultaneous/trials.bin 085e0317d2b77696235381d4230537429cfd6077bcc070838a7e9b4fa93db7eb
+    summary.json 40d18386b2539b758bbbb6018938bc23e59bb22a715e131c173145ffa987d014
+    trials.bin 3a7daa16bb83ba1165f32ed213c7db9e064a76b13db3110afb00db0ca6c8e7cd
 ";
 const CALIBRATE: &str = "
-    calibrated.toml 7abf81ffb98cd52c884bd23f0284d37a26d4d063533b9c81a60556fee77dda06
-    calibration.json a8e290823f5748b29bab6423ec69ad4138b463d0f9349fb3769df30d1abcab26
+    calibrated.toml ca5cc18fec828c1749eeea7a45282ed41ca5829236fbd98c8423bafd7a102c6c
+    calibration.json 97577e1146091fd554b90a73cf8edd82ca017443b48ec78706c0d7eea330b524
     machine.blk 32972dda52443a0c1d54f63efa98b0f016cb3915dfbc886c3ca0f27bf97bcb96
     measured.toml e4b90b4d73ffe72cfaa83117ed7f33dc31408e4c36c3f0599806d951c36ab55a
-    montecarlo/acceptance.bin 9c17cc1ad3042d53ff559ef9f73ac70908e4a8e511145860a3f143e056cf1bc0
+    montecarlo/acceptance.bin 8e7c1758ec21d1e56d214ca0fcf46a1ad379785c7da6ce01c1af6b4665353200
     montecarlo/acceptance.csv 3a8f158d29eddafab233ef5524bc25ebcb99e7d80aab957b14a70165f2bc07db
     montecarlo/correlation.csv 64bb35c3fd306f953819b805862dc6d50ac5c731920c4a732f62ef279bad269a
     montecarlo/failures.json 37517e5f3dc66819f61f5a7bb8ace1921282415f10551d2defa5c3eb0985b570
     montecarlo/machine.toml 8a20f4643592b119552619b5ba696ec08792d1c9a35ddf4b71c15370870cc54a
     montecarlo/map.csv b7a99c50faeb284b2b9285d029b163fa1a55641cb14eba9c4fc919eb6caf6a7c
-    montecarlo/parameters.csv 3e9b2fa25025880a2d4ce08a23ce57b2646c6d6d4d2b6f804cc925b52ba4c3e2
-    montecarlo/residuals.bin 7b9ecfbbcc68dde8a4f3aad5d9ada5fd7626dfdca979c1b231c547135b8693ac
-    montecarlo/summary.json 3f1b24b6c05194ba583c114a6d719164b94115de2dcfc3125b9cdd9623aa77fc
-    montecarlo/trials.bin ef77ce84a98658ff608fcfd04213860e4da3ab068a1db7ee2ffcfc3ad17d3da0
+    montecarlo/parameters.csv a0f4eee51bcfe79c171b22f30ac02a448994cb83816a50950ab504648c346fcc
+    montecarlo/residuals.bin de8e6c0e5f431ceff53049db6eee0db68513e08aad1ea517f313f4a44f53ac05
+    montecarlo/summary.json 39a5eb6e05a5625bde3c5e8d3ebeed278cf46f13b89aca14bf564a6901c7efeb
+    montecarlo/trials.bin 60fa3993ee9c10a4ca0e759dd6fe7ac4bb348adb3d3902e4ae86661b34834dc1
     parameters.csv 56e4cd1069895cb617b9bd48e486efedf6a32a94b0e843263583aede518c0c34
     residuals.csv 68c43bac64285beb43183e3070cdb25ca55ced879c6e64181cd40b08c38396c4
 ";

@@ -229,6 +229,14 @@ fn bad_measured_files_are_refused_with_the_file_and_line() {
             "target -200 mm, run 1, up given twice",
         ),
         (vec![edited("poses.csv", |t| t.replacen("\nP1,1,", "\nP6,1,", 1))], "pose `P6` is not P1 to P5"),
+        (
+            vec![edited("positioning_X.csv", |t| {
+                let at = t.find("# expanded_uncertainty:").unwrap();
+                let end = at + t[at..].find('\n').unwrap();
+                format!("{}# expanded_uncertainty: -1{}", &t[..at], &t[end..])
+            })],
+            "an expanded uncertainty must be positive",
+        ),
         (vec![edited("poses.csv", |t| t.replace("# angle_units: rad", "# angle_units: grad"))], "angle units `grad`"),
     ];
     for (files, says) in cases {

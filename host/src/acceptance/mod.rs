@@ -21,8 +21,9 @@ pub mod readings;
 pub use circular::{CircleFigures, circle_figures};
 pub use error::AcceptanceError;
 pub use path::{PathPoint, PosePoint, TestPath};
+pub use pose::PoseReadings;
 pub use positioning::{AxisFigures, axis_figures};
-pub use readings::{AxisReadings, CircleReadings, PoseReadings, Readings, axis_row, circle_row, pose_row};
+pub use readings::{AxisReadings, CircleReadings, Readings, axis_row, circle_row, pose_row};
 
 use hexcal_core::Hexapod;
 use hexcal_core::correction::StrutCorrection;

@@ -16,10 +16,22 @@ use nalgebra::Vector3;
 
 use super::error::AcceptanceError;
 use super::path::PosePoint;
-use super::readings::PoseReadings;
 use crate::config::PoseTest;
 use crate::machine::Machine;
 use crate::procedure::budget::Draw;
+
+/// The attained poses of the ISO 9283 test: per pose (P1–P5), its commanded position and
+/// every cycle's attained position and orientation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseReadings {
+    /// Commanded position of each pose in M, mm.
+    pub commanded_mm: Vec<Vector3<f64>>,
+    /// Attained positions per pose, one per cycle, mm.
+    pub positions_mm: Vec<Vec<Vector3<f64>>>,
+    /// Attained orientation per pose and cycle: small rotation about M's x, y, z (the
+    /// command is zero), rad.
+    pub turns_rad: Vec<Vec<Vector3<f64>>>,
+}
 
 /// Figures per pose, in order: AP, RP (mm), AP_a, AP_b, AP_c, RP_a, RP_b, RP_c (rad).
 pub const FIGURES_PER_POSE: usize = 8;

@@ -7,7 +7,7 @@
 use nalgebra::Vector3;
 
 use super::circular::circle_figures;
-use super::pose::{FIGURES_PER_POSE, pose_figures};
+use super::pose::{FIGURES_PER_POSE, PoseReadings, pose_figures};
 use super::positioning::axis_figures;
 
 /// The ball bar's readings of one circular test, both directions.
@@ -31,19 +31,6 @@ pub struct AxisReadings {
     pub target_mm: Vec<f64>,
     /// The position read at each, mm (target + positioning deviation).
     pub measured_mm: Vec<f64>,
-}
-
-/// The attained poses of the ISO 9283 test: per pose (P1–P5), its commanded position and
-/// every cycle's attained position and orientation.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PoseReadings {
-    /// Commanded position of each pose in M, mm.
-    pub commanded_mm: Vec<Vector3<f64>>,
-    /// Attained positions per pose, one per cycle, mm.
-    pub positions_mm: Vec<Vec<Vector3<f64>>>,
-    /// Attained orientation per pose and cycle: small rotation about M's x, y, z (the
-    /// command is zero), rad.
-    pub turns_rad: Vec<Vec<Vector3<f64>>>,
 }
 
 /// Every test's readings in one run; `None` for a test that could not run.

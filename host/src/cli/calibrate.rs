@@ -425,6 +425,16 @@ fn sequential(
             }
             _ => Vec::new(),
         };
+        if let Some(cert) = certificate {
+            let missing = cert.missing(&cert.environment);
+            if !missing.is_empty() {
+                eprintln!(
+                    "warning: the certificate lacks {} field(s) ISO/IEC 17025 §7.8 requires (listed on its page): {}",
+                    missing.len(),
+                    missing.join(", ")
+                );
+            }
+        }
         let page = certificate.map(|cert| crate::output::html::certificate::CertificatePage {
             certificate: cert,
             environment: &cert.environment,

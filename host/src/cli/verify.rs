@@ -100,6 +100,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let limits: Vec<Limit> =
         args.spec.iter().map(|s| s.parse()).collect::<Result<_, String>>().map_err(CliError::Usage)?;
     let prediction = load_prediction(dir)?;
+    let min = crate::propagation::limits::MIN_INTERVAL_TRIALS;
+    if (prediction.summary.trials as u64) < min {
+        eprintln!(
+            "warning: the prediction has {} trials: its 95 % intervals need at least {min} (GUM S1 §7.2.2); the verdicts are indicative only",
+            prediction.summary.trials
+        );
+    }
     let truth = Machine::physical(&prediction.config)
         .map_err(|e| VerifyError::Prediction { dir: dir.clone(), reason: format!("machine.toml: {e}") })?;
     let mut tests = read_measured(&args.files, &prediction.config.tests, truth.home.position_mm().z)?;

@@ -124,8 +124,18 @@ impl Geometry {
         positive_mm(&[
             ("geometry.base_radius_mm", self.base_radius_mm),
             ("geometry.platform_radius_mm", self.platform_radius_mm),
-            ("geometry.platform_height_mm", self.platform_height_mm),
         ])?;
+        // Platform joints in the spindle nose's plane (0, LinuxCNC's sample) are a machine;
+        // below it (negative) is not.
+        if !(self.platform_height_mm >= 0.0) {
+            return Err(invalid(
+                "geometry.platform_height_mm",
+                format!(
+                    "must not be negative (the joints' height above the spindle nose), got {}",
+                    self.platform_height_mm
+                ),
+            ));
+        }
         let lengths = [
             ("geometry.base_radius_mm", self.base_radius_mm),
             ("geometry.platform_radius_mm", self.platform_radius_mm),

@@ -193,6 +193,16 @@ fn chance_95(checks: &[FigureCheck], names: &[String], rows: &[Vec<f64>]) -> usi
 pub fn overall(checks: &[FigureCheck], summary: &RunSummary, rows: &[Vec<f64>]) -> Overall {
     let names = summary.acceptance.as_ref().map_or(&[][..], |a| &a.names[..]);
     let outside: Vec<&FigureCheck> = checks.iter().filter(|c| c.verdict != Verdict::Consistent).collect();
+    if checks.is_empty() {
+        return Overall {
+            figures: 0,
+            outside: 0,
+            chance_95: 0,
+            verdict: "not measured".into(),
+            points_at: None,
+            statement: "No measured test was given: nothing is held against the prediction, and the specification limits are stated as the prediction's probabilities alone.".into(),
+        };
+    }
     let chance = chance_95(checks, names, rows);
     let base = format!(
         "{} of {} measured figures lie outside their predicted 95 % intervals; in 95 % of the prediction's own trials at most {chance} of them do",

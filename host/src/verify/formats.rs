@@ -68,6 +68,13 @@ fn measured(tests: &Tests, test: &str, files: &[&TestFile], values: &[f64]) -> R
         let mut stated = None;
         for f in files {
             let Some(u) = f.number_field(key)? else { continue };
+            // A guard band of zero or less would decide conformity from the bare value.
+            if !(u > 0.0) {
+                return Err(VerifyError::Test {
+                    path: f.path.clone(),
+                    reason: format!("`# {key}: {u}`: an expanded uncertainty must be positive"),
+                });
+            }
             let per_unit = if angular { super::poses::angle_scale(f)? } else { f.units()?.mm() };
             // Two traces of a circle may state different U: the larger one is the guard band.
             if stated.as_ref().is_none_or(|(s, _)| u * per_unit > *s) {

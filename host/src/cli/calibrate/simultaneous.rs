@@ -8,18 +8,20 @@ use std::fmt::Write as _;
 use hexcal_core::Pose;
 use hexcal_core::calibration::SimultaneousCalibration;
 
-use super::render::{print_intake, render_judgement};
 use super::outputs::prepare;
+use super::render::{print_intake, render_judgement};
 use super::{Args, CalibrateError, command_line, parameter_rows};
-use crate::output::calibration::render_parameters;
 use crate::cli::CliError;
 use crate::cli::simulate::{check_failures, print_summary, simulate};
 use crate::config::MachineConfig;
+use crate::judge::checks::Checks;
+use crate::judge::checks::geometry::{self, Context};
 use crate::judge::machine::{calibrated_config, gauge_points_pr_of, kinematics, measured_config};
 use crate::judge::simultaneous::{calibrate_poses, expected_simultaneous, residuals_simultaneous};
 use crate::judge::{Judgement, judge};
 use crate::machine::Machine;
 use crate::output::block::machine_block;
+use crate::output::calibration::render_parameters;
 use crate::output::calibration::{CalibrationResult, StrutIdentified, write};
 use crate::output::rundir::{self, RunState};
 use crate::procedure::budget::{ErrorModel, Sources};
@@ -28,8 +30,6 @@ use crate::procedure::poseset::PoseSet;
 use crate::program::intake::poses::{MeasuredPoses, for_program, measured_poses};
 use crate::program::intake::{Assembled, assemble};
 use crate::program::{Method, program_for, program_union};
-use crate::judge::checks::Checks;
-use crate::judge::checks::geometry::{self, Context};
 use crate::propagation::run::Options;
 
 /// The calibration and what was found with it.

@@ -236,6 +236,10 @@ fn strut_gauge_pairs(ctx: &Context<'_>) -> Vec<Failure> {
     let strut_errors: f64 = ctx.config.budget.base_half.iter().map(|c| c.bound_mm).sum::<f64>() * 2.0;
     let mut out = Vec::new();
     for (strut, sweep) in ctx.assembled.input.sweeps.iter().enumerate() {
+        // A program without sweeps (the simultaneous identification's) has nothing to check.
+        if sweep.is_empty() {
+            continue;
+        }
         let d: Vec<f64> = sweep.iter().map(|s| (s.strut_points[1] - s.strut_points[0]).norm()).collect();
         let med = median(d.clone());
         if let Some(scale) = outside_window(med, planned) {

@@ -48,6 +48,10 @@ fn sweep_spheres(ctx: &Context<'_>, cal: &Calibration<f64>) -> Vec<Failure> {
     let d = &cal.diagnostics;
     let mut out = Vec::new();
     for strut in 0..6 {
+        // No sweep of this strut (the simultaneous identification's program): no sphere.
+        if ctx.assembled.input.sweeps.get(strut).is_none_or(|s| s.is_empty()) {
+            continue;
+        }
         let about_platform = nominal.hexapod.initial_lengths_mm()[strut] - f;
         let expected = [
             (f.hypot(o), "base", "√(plan.gauge_fixture_mm² + plan.strut_gauge_offset_mm²)"),

@@ -34,16 +34,19 @@ fn row(label: &str, value: String) -> Vec<String> {
     vec![text(label), format!("<td>{value}</td>")]
 }
 
-fn instrument_text(i: &Instrument) -> String {
-    let mut parts = vec![or_missing(i.model.as_ref()), format!("serial {}", or_missing(i.serial.as_ref()))];
-    parts.push(format!("calibration certificate {}", or_missing(i.certificate.as_ref())));
+/// An instrument's identification; `required` marks its absent fields as missing (the
+/// tracker's), else they read "not stated" (a reflector's, whose traceability is the tracker's).
+fn instrument_text(i: &Instrument, required: bool) -> String {
+    let absent = |v: Option<&String>| if required || v.is_some() { or_missing(v) } else { "not stated".into() };
+    let mut parts = vec![absent(i.model.as_ref()), format!("serial {}", absent(i.serial.as_ref()))];
+    parts.push(format!("calibration certificate {}", absent(i.certificate.as_ref())));
     if let Some(d) = &i.calibrated_on {
         parts.push(format!("calibrated {}", escape(d)));
     }
     if let Some(d) = &i.due {
         parts.push(format!("due {}", escape(d)));
     }
-    parts.push(format!("traceable to {}", or_missing(i.traceability.as_ref())));
+    parts.push(format!("traceable to {}", absent(i.traceability.as_ref())));
     parts.join(", ")
 }
 
@@ -82,9 +85,9 @@ fn identification(p: &CertificatePage<'_>) -> String {
     }
     let dates = if c.measured_on.is_empty() { or_missing(None) } else { escape(&c.measured_on.join(", ")) };
     rows.push(row("dates of measurement", dates));
-    rows.push(row("laser tracker", instrument_text(&c.tracker)));
+    rows.push(row("laser tracker", instrument_text(&c.tracker, true)));
     for i in &c.instruments {
-        rows.push(row(i.kind.as_deref().unwrap_or("instrument"), instrument_text(i)));
+        rows.push(row(i.kind.as_deref().unwrap_or("instrument"), instrument_text(i, false)));
     }
     table("Identification", &["", ""], &rows)
 }
@@ -93,10 +96,11 @@ fn identification(p: &CertificatePage<'_>) -> String {
 fn environment(p: &CertificatePage<'_>) -> String {
     let e = p.environment;
     let show = |v: Option<f64>, unit: &str| v.map_or_else(|| or_missing(None), |v| format!("{v} {unit}"));
+    let optional = |v: Option<f64>, unit: &str| v.map_or_else(|| "not stated".into(), |v| format!("{v} {unit}"));
     let mut rows = vec![
         row("air temperature", show(e.temperature_c, "°C")),
-        row("air pressure", show(e.pressure_hpa, "hPa")),
-        row("relative humidity", show(e.humidity_percent, "%")),
+        row("air pressure", optional(e.pressure_hpa, "hPa")),
+        row("relative humidity", optional(e.humidity_percent, "%")),
     ];
     if e.machine_temperature_c.is_some() {
         rows.push(row("machine temperature", show(e.machine_temperature_c, "°C")));

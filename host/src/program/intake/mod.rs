@@ -4,8 +4,8 @@
 mod build;
 pub mod csv_file;
 pub mod dataset;
-pub mod poses;
 mod error;
+pub mod poses;
 pub mod read;
 pub mod text;
 
