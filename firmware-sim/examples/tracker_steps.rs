@@ -2,9 +2,8 @@
 //! about C (0.01° a tick), about A, a translation along X (0.03 mm a tick) with and without
 //! a rotation, and the workspace program's diagonal (X Y Z A B C together). The predicted
 //! correction (`hexcal_core::kinematics::step_predictor`), a linear extrapolation of the last
-//! defects, gives one step a tick on the translation; on every motion that rotates the
-//! defects are not linear in time to f64's tolerance and each tick takes two steps and a
-//! factorisation (docs/FIRMWARE.md). `cargo run --release -p hexcal-firmware-sim --example tracker_steps`
+//! defects with a kept estimate of their second difference (a rotation's), gives about one
+//! step a tick on each (docs/FIRMWARE.md). `cargo run --release -p hexcal-firmware-sim --example tracker_steps`
 #![allow(clippy::unwrap_used)] // a measuring tool: stop loudly
 
 use hexcal_core::kinematics::{PoseTracker, TrackOptions, strut_lengths_mm};

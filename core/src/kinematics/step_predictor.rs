@@ -16,6 +16,15 @@
 //! still passes the residual test on the true lengths, so a bad prediction costs a step, never
 //! accuracy.
 //!
+//! Linear extrapolation is exact to rounding when the Jacobian's rows are linear in the pose
+//! (a translation), not when they are trigonometric in an angle: with F fixed, a rotation at
+//! 0.01° a tick gives the defect a second difference Δ²J·δ of about 5e-7 mm² (strut 0,
+//! rotation about C), 500 times f64's tolerance. The predictor therefore adds a kept estimate
+//! s of the second difference, c = 2·D₁ − D₂ + s, tracked with its rate r from what each
+//! corrected step missed by, h₁ = D − c: r += 0.1·h₁, s += r + 0.5·h₁ (a filter that follows
+//! a second difference changing at a constant rate without lag). Both start at zero with the
+//! history and are dropped with it.
+//!
 //! A new factorisation F' changes each kept defect by (F − F')·δ; [`StepPredictor::refactored`]
 //! carries the history over rather than dropping it, so the tick after a factorisation is as
 //! well predicted as any other.
@@ -23,6 +32,11 @@
 use super::jacobian::StrutGeometry;
 use crate::hexapod::STRUTS;
 use crate::real::Real;
+
+/// The share of a corrected step's miss added to the kept second difference.
+const SECOND_DIFFERENCE_GAIN: f64 = 0.5;
+/// The share of a corrected step's miss added to the second difference's rate.
+const RATE_GAIN: f64 = 0.1;
 
 /// One tick's first chord step, as the predictor keeps it.
 #[derive(Clone, Copy, Debug)]
@@ -49,6 +63,11 @@ pub(crate) struct StepPredictor<T> {
     /// How many of `samples` belong to the current motion (0 to 2).
     valid: u8,
     active: bool,
+    /// The defects' second difference from tick to tick, mm², as the misses of the corrected
+    /// steps have measured it (module docs).
+    second_difference_mm2: [T; STRUTS],
+    /// How much the second difference changes from tick to tick, mm².
+    second_difference_rate_mm2: [T; STRUTS],
 }
 
 impl<T: Real> StepPredictor<T> {
@@ -56,7 +75,14 @@ impl<T: Real> StepPredictor<T> {
     pub(crate) fn new() -> Self {
         let zero =
             Sample { defect_mm2: [T::zero(); STRUTS], rows_times_step_mm2: [T::zero(); STRUTS], step: [T::zero(); 6] };
-        Self { samples: [zero; 2], newest_is_second: false, valid: 0, active: false }
+        Self {
+            samples: [zero; 2],
+            newest_is_second: false,
+            valid: 0,
+            active: false,
+            second_difference_mm2: [T::zero(); STRUTS],
+            second_difference_rate_mm2: [T::zero(); STRUTS],
+        }
     }
 
     /// Whether ticks are to be corrected and recorded.
@@ -68,6 +94,8 @@ impl<T: Real> StepPredictor<T> {
     /// active if it was.
     pub(crate) fn clear(&mut self) {
         self.valid = 0;
+        self.second_difference_mm2 = [T::zero(); STRUTS];
+        self.second_difference_rate_mm2 = [T::zero(); STRUTS];
     }
 
     /// (newest, older).
@@ -85,8 +113,8 @@ impl<T: Real> StepPredictor<T> {
             1 => newest.defect_mm2,
             _ => {
                 let mut c = newest.defect_mm2;
-                for (ci, d) in c.iter_mut().zip(&older.defect_mm2) {
-                    *ci = *ci + *ci - *d;
+                for ((ci, d), s) in c.iter_mut().zip(&older.defect_mm2).zip(&self.second_difference_mm2) {
+                    *ci = *ci + *ci - *d + *s;
                 }
                 c
             }
@@ -112,7 +140,18 @@ impl<T: Real> StepPredictor<T> {
         }
         if within {
             (self.active, self.valid) = (false, 0);
+            self.second_difference_mm2 = [T::zero(); STRUTS];
+            self.second_difference_rate_mm2 = [T::zero(); STRUTS];
             return;
+        }
+        if self.valid == 2 {
+            // The step was taken with c = 2·D₁ − D₂ + s: what it missed by, h₁ = D − c, is
+            // the error of s as an estimate of this tick's second difference.
+            let kept = self.second_difference_mm2.iter_mut().zip(self.second_difference_rate_mm2.iter_mut());
+            for ((s, r), h) in kept.zip(residuals_after_mm2) {
+                *r += *h * T::lit(RATE_GAIN);
+                *s += *r + *h * T::lit(SECOND_DIFFERENCE_GAIN);
+            }
         }
         self.newest_is_second = !self.newest_is_second;
         let [first, second] = &mut self.samples;
@@ -176,6 +215,24 @@ mod tests {
         for (c, w) in p.correction_mm2().iter().zip(&defect(2.0)) {
             assert!((c - w).abs() < 1e-18);
         }
+    }
+
+    #[test]
+    fn defects_with_a_constant_second_difference_are_learnt() {
+        // A rotation's defects: quadratic in the tick number. Linear extrapolation alone
+        // misses by the second difference (here 1e-6 mm²) every tick; the kept estimate of it
+        // brings the miss below the 1e-9 mm² tolerance.
+        let mut p = StepPredictor::new();
+        let defect =
+            |k: f64| -> [f64; STRUTS] { core::array::from_fn(|i| 1e-3 * (i as f64 + 1.0) + 2e-5 * k + 0.5e-6 * k * k) };
+        let mut last_miss = 0.0_f64;
+        for k in 0..60 {
+            let c = p.correction_mm2();
+            let want = defect(f64::from(k));
+            last_miss = c.iter().zip(&want).fold(0.0_f64, |m, (c, w): (&f64, &f64)| m.max((c - w).abs()));
+            record_defect(&mut p, want);
+        }
+        assert!(last_miss < 1e-9, "{last_miss:e} mm²");
     }
 
     #[test]

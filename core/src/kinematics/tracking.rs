@@ -391,4 +391,35 @@ mod tests {
         );
         assert!(worst < 0.01 * smallest, "{worst}");
     }
+
+    #[test]
+    fn rotating_motions_take_about_one_step_a_tick() {
+        // Rotations make the defects' second difference ~500 times f64's tolerance; the
+        // predictor's kept second difference brings them back to about one step a tick.
+        let hex = nominal::hexapod::<f64>();
+        type Path = fn(f64) -> Pose<f64>;
+        let paths: [(&str, Path); 3] = [
+            ("C", |k| Pose::from_xyz_abc_deg(0.0, 0.0, 400.0, 0.0, 0.0, 0.01 * k).unwrap()),
+            ("A", |k| Pose::from_xyz_abc_deg(0.0, 0.0, 400.0, 0.01 * k, 0.0, 0.0).unwrap()),
+            ("X and C", |k| Pose::from_xyz_abc_deg(0.03 * k, 0.0, 400.0, 0.0, 0.0, 0.003 * k).unwrap()),
+        ];
+        for (name, at) in paths {
+            let options = TrackOptions::default();
+            let (mut tracker, _) =
+                PoseTracker::start(&hex, &strut_lengths_mm(&hex, &at(0.0)), &at(0.0), &options).unwrap();
+            let (mut all, mut worst) = (0, 0.0_f64);
+            for k in 1..2_000 {
+                let lengths = strut_lengths_mm(&hex, &at(f64::from(k)));
+                let t = tracker.track(&hex, &lengths).unwrap();
+                all += t.steps;
+                if k % 100 == 0 {
+                    let full = forward(&hex, &lengths, &at(f64::from(k - 1))).unwrap().pose;
+                    worst = worst.max(t.pose.distance_to(&full).0);
+                }
+            }
+            std::println!("{name}: {all} chord steps in 1,999 ticks, tracker − full solve {worst:.2e} mm");
+            assert!(all <= 1_999 * 11 / 10, "{name}: {all} steps");
+            assert!(worst < 1e-9, "{name}: {worst:e} mm");
+        }
+    }
 }
