@@ -239,7 +239,8 @@ fn linuxcncs_sample_imports_with_its_coincident_base_pairs() {
     assert_eq!(k.base_joints_mm[0], [-22.95 * 25.4, 13.25 * 25.4, 0.0]);
     assert_eq!(k.platform_joints_mm[2], [10.459 * 25.4, -4.884 * 25.4, 0.0]);
     assert_eq!(k.initial_lengths_mm, [29.7466 * 25.4; 6]);
-    assert_eq!(config.geometry.stroke_min_mm, (-1000.0 - 29.7466) * 25.4);
+    // MIN_LIMIT = -1000 in is no strut length: the strut may shorten to 1 % of its home length.
+    assert_eq!(config.geometry.stroke_min_mm, (0.01 * 29.7466 - 29.7466) * 25.4);
     assert_eq!(config.geometry.stroke_max_mm, (1000.0 - 29.7466) * 25.4);
     assert_eq!(config.geometry.assembly, hexcal::config::Assembly::PlatformAboveBase);
     let machine = Machine::controller(&config).unwrap();

@@ -4,8 +4,6 @@
 //! files (`crate::verify::formats`). Both then call the functions here, so a simulated and a
 //! measured figure are the same computation on the same kind of samples.
 
-use nalgebra::Vector3;
-
 use super::circular::circle_figures;
 use super::pose::{FIGURES_PER_POSE, PoseReadings, pose_figures};
 use super::positioning::axis_figures;

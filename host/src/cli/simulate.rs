@@ -501,7 +501,7 @@ pub fn print_summary(summary: &RunSummary) {
     }
     if let Some(a) = &summary.acceptance {
         println!("{}", render_acceptance(a, summary.contributions.as_ref()));
-        println!("{}", crate::propagation::worse::render(a));
+        println!("{}", crate::output::worse::render(a));
     }
     if let Some(m) = &summary.map {
         println!("{}", crate::output::report::render_map(m));

@@ -127,7 +127,7 @@ impl Geometry {
         ])?;
         // Platform joints in the spindle nose's plane (0, LinuxCNC's sample) are a machine;
         // below it (negative) is not.
-        if !(self.platform_height_mm >= 0.0) {
+        if self.platform_height_mm.is_nan() || self.platform_height_mm < 0.0 {
             return Err(invalid(
                 "geometry.platform_height_mm",
                 format!(
@@ -163,12 +163,10 @@ impl Geometry {
         }
         for (key, v) in [("geometry.stroke_min_mm", self.stroke_min_mm), ("geometry.stroke_max_mm", self.stroke_max_mm)]
         {
-            if v.abs() > MAX_MACHINE_LENGTH_MM {
+            if v.abs() > MAX_STROKE_MM {
                 return Err(invalid(
                     key,
-                    format!(
-                        "is {v} mm; a stroke is within ±{MAX_MACHINE_LENGTH_MM} mm (it goes into the controller's block)"
-                    ),
+                    format!("is {v} mm; a stroke is within ±{MAX_STROKE_MM} mm (it goes into the controller's block)"),
                 ));
             }
         }
@@ -179,6 +177,10 @@ impl Geometry {
 /// Largest length of the machine's geometry accepted (radii, heights, strokes), mm: a 10 m
 /// hexapod is far beyond any built.
 pub const MAX_MACHINE_LENGTH_MM: f64 = 10_000.0;
+
+/// Largest stroke limit accepted, mm: a soft limit, which a controller's configuration may set
+/// far beyond the struts' travel (LinuxCNC's sample hexapod gives −1000 in); 1e12 is refused.
+pub const MAX_STROKE_MM: f64 = 100_000.0;
 
 /// Largest manufacturing tolerance of a length accepted in `[true_machine]`, mm: a deviation
 /// beyond 100 mm is a different machine, not a tolerance.

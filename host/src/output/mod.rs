@@ -26,3 +26,4 @@ pub mod raw;
 pub mod report;
 pub mod rounding;
 pub mod rundir;
+pub mod worse;

@@ -22,15 +22,7 @@ pub const RAW_VERSION: u32 = 2;
 /// Bytes of the header before the first row.
 pub const HEADER_LEN: usize = 56;
 
-/// The checksum of the raw files: CRC-32/ISO-HDLC (zlib's `crc32`, Python's
-/// `zlib.crc32`).
-static CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
-
-/// The raw files' checksum algorithm.
-#[must_use]
-pub fn crc32() -> &'static crc::Crc<u32> {
-    &CRC32
-}
+pub use crate::output::rundir::crc32;
 
 /// Header of a raw trial file (little-endian, [`HEADER_LEN`] bytes; docs/OUTPUT.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,7 +58,7 @@ fn header_bytes(header: RawHeader, checked: Checked) -> [u8; HEADER_LEN] {
     b[32..40].copy_from_slice(&header.total_trials.to_le_bytes());
     b[40..48].copy_from_slice(&checked.rows.to_le_bytes());
     b[48..52].copy_from_slice(&checked.crc.to_le_bytes());
-    let own = CRC32.checksum(&b[..52]);
+    let own = crc32().checksum(&b[..52]);
     b[52..].copy_from_slice(&own.to_le_bytes());
     b
 }
@@ -93,7 +85,7 @@ impl RawWriter {
         let temp = crate::output::rundir::partial(path);
         let file = File::create(&temp).map_err(OutputError::io("creating", &temp))?;
         let mut out = BufWriter::new(file);
-        let bytes = header_bytes(header, Checked { rows: 0, crc: CRC32.checksum(&[]) });
+        let bytes = header_bytes(header, Checked { rows: 0, crc: crc32().checksum(&[]) });
         out.write_all(&bytes).and_then(|()| out.flush()).map_err(OutputError::io("writing", &temp))?;
         Ok(Self {
             out,
@@ -101,7 +93,7 @@ impl RawWriter {
             path: path.to_path_buf(),
             header,
             rows: 0,
-            digest: CRC32.digest(),
+            digest: crc32().digest(),
         })
     }
 
@@ -262,7 +254,7 @@ pub fn verify_stream(
     if keep > checked.rows {
         return Err(bad("it holds fewer checked rows than the run's other streams"));
     }
-    let mut digest = CRC32.digest();
+    let mut digest = crc32().digest();
     let mut kept = None;
     let mut row = vec![0u8; 8 * width];
     for i in 0..checked.rows {
@@ -314,7 +306,7 @@ pub fn read_rows(path: &Path, expect: Option<usize>) -> Result<(RawHeader, Vec<V
     if body.len() as u64 != checked.rows.saturating_mul(row as u64) {
         return Err(bad("it holds another number of rows than its header records (cut short, or extended)"));
     }
-    if CRC32.checksum(body) != checked.crc {
+    if crc32().checksum(body) != checked.crc {
         return Err(bad("the checksum of its rows does not match its header: the file is corrupt"));
     }
     let rows = body
@@ -340,7 +332,7 @@ pub fn parse_header(path: &Path, bytes: &[u8], expect: Option<usize>) -> Result<
     if u32_at(8) != RAW_VERSION {
         return Err(bad("unsupported version (this hexcal reads version 2)"));
     }
-    if CRC32.checksum(&bytes[..52]) != u32_at(52) {
+    if crc32().checksum(&bytes[..52]) != u32_at(52) {
         return Err(bad("the checksum of its header does not match: the file is corrupt"));
     }
     let header = RawHeader { values: u32_at(12), seed: u64_at(16), first_index: u64_at(24), total_trials: u64_at(32) };

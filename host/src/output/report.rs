@@ -21,7 +21,7 @@ pub fn render_parameters(summary: &RunSummary) -> String {
     );
     let _ = writeln!(
         out,
-        "{:<13} {:>5} {:>7} {:>6} {:>17} {:>17} {:>7} {:>6} {:>6} {:>6} {:>6}  {}",
+        "{:<13} {:>5} {:>7} {:>6} {:>17} {:>17} {:>7} {:>6} {:>6} {:>6} {:>6}  §8",
         "parameter",
         "unit",
         "mean",
@@ -32,8 +32,7 @@ pub fn render_parameters(summary: &RunSummary) -> String {
         "u(lin)",
         "δ",
         "d_low",
-        "d_high",
-        "§8"
+        "d_high"
     );
     for (k, r) in summary.parameters.iter().enumerate() {
         let _ = writeln!(out, "{}", parameter_line(k, r));

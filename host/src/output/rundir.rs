@@ -152,7 +152,7 @@ pub struct StateRecord {
 /// CRC-32 of `run`'s JSON (what [`StateRecord::run_crc32`] holds).
 #[must_use]
 pub fn run_checksum(run: &RunRecord) -> u32 {
-    crate::output::raw::crc32().checksum(serde_json::to_string(run).unwrap_or_default().as_bytes())
+    crc32().checksum(serde_json::to_string(run).unwrap_or_default().as_bytes())
 }
 
 /// Why a run directory's recorded inputs cannot be trusted.
@@ -191,7 +191,7 @@ pub fn verified_record(dir: &Path) -> Result<StateRecord, RecordError> {
     if let Some(crc) = record.machine_crc32 {
         let machine = dir.join("machine.toml");
         let bytes = std::fs::read(&machine).unwrap_or_default();
-        if crate::output::raw::crc32().checksum(&bytes) != crc {
+        if crc32().checksum(&bytes) != crc {
             return Err(RecordError::Edited { path: machine, what: "the machine file" });
         }
     }
@@ -207,7 +207,7 @@ pub fn record_machine(dir: &Path) -> Result<(), OutputError> {
     let bytes = std::fs::read(&machine).map_err(OutputError::io("reading", &machine))?;
     let mut r =
         record(dir).ok_or_else(|| OutputError::Format { path: dir.join(STATE_FILE), reason: "no run state" })?;
-    r.machine_crc32 = Some(crate::output::raw::crc32().checksum(&bytes));
+    r.machine_crc32 = Some(crc32().checksum(&bytes));
     write_record(dir, &r)
 }
 
@@ -316,6 +316,16 @@ fn describe(dir: &Path) -> String {
 #[must_use]
 pub fn state(dir: &Path) -> Option<RunState> {
     record(dir).map(|r| r.state)
+}
+
+/// The checksum of the raw files: CRC-32/ISO-HDLC (zlib's `crc32`, Python's
+/// `zlib.crc32`).
+static CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+
+/// The raw files' checksum algorithm.
+#[must_use]
+pub fn crc32() -> &'static crc::Crc<u32> {
+    &CRC32
 }
 
 #[cfg(test)]

@@ -123,7 +123,7 @@ pub fn analyse_columns<C: Columns + ?Sized>(columns: &C, failures: Vec<Failure>)
     for k in 0..RESIDUALS {
         residuals.push(summarise(&mut columns.residual(k)?));
     }
-    let side = usize::try_from(crate::propagation::run::SIDE_TRIALS).unwrap_or(usize::MAX);
+    let side = usize::try_from(crate::propagation::outcome::SIDE_TRIALS).unwrap_or(usize::MAX);
     let first_figures = if count > 0 { columns.figure_rows(side)? } else { Vec::new() };
     Ok(Analysis {
         trials: columns.trials(),

@@ -33,6 +33,9 @@ pub const RESIDUAL_NAMES: [&str; RESIDUALS] = [
     "home length std (largest of 6)",
 ];
 
+/// Trials of the nominal-model comparison and of each contribution run (at most).
+pub const SIDE_TRIALS: u64 = 10_000;
+
 /// Statistics of a set of trials.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Analysis {
@@ -55,7 +58,7 @@ pub struct Analysis {
     pub figures_not_run: Vec<usize>,
     /// The spread of the calibration's fit residuals, in the order of [`RESIDUAL_NAMES`].
     pub residuals: Vec<Summary>,
-    /// The acceptance figures of the first [`crate::propagation::run::SIDE_TRIALS`] trials,
+    /// The acceptance figures of the first [`SIDE_TRIALS`] trials,
     /// row by row (NaN for a failed trial or a test that did not run): the calibrated side of
     /// the per-trial comparison with the nominal model. Not serialised.
     #[serde(skip)]

@@ -18,8 +18,7 @@ use crate::propagation::summary::{AcceptanceReport, Contributions, Envelope, Run
 
 /// Trials whose circular traces make the polar plot's median and 95 % envelope.
 pub const TRACE_TRIALS: u64 = 1000;
-/// Trials of the nominal-model comparison and of each contribution run (at most).
-pub const SIDE_TRIALS: u64 = 10_000;
+pub use crate::propagation::outcome::SIDE_TRIALS;
 /// Trials of each contribution run (at most): 5,000 put each source's u within about 1 % (relative
 /// standard uncertainty of a standard deviation from M trials ≈ 1/√(2M)).
 pub const CONTRIBUTION_TRIALS: u64 = 5_000;

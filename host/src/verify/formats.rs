@@ -16,8 +16,6 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use nalgebra::Vector3;
-
 use super::error::VerifyError;
 use super::file::TestFile;
 use super::poses::read_poses;
@@ -69,7 +67,7 @@ fn measured(tests: &Tests, test: &str, files: &[&TestFile], values: &[f64]) -> R
         for f in files {
             let Some(u) = f.number_field(key)? else { continue };
             // A guard band of zero or less would decide conformity from the bare value.
-            if !(u > 0.0) {
+            if u.is_nan() || u <= 0.0 {
                 return Err(VerifyError::Test {
                     path: f.path.clone(),
                     reason: format!("`# {key}: {u}`: an expanded uncertainty must be positive"),
@@ -303,21 +301,6 @@ fn axis_test(tests: &Tests, axis: &str, f: &TestFile, home_z_mm: f64) -> Result<
         }
     }
     Ok(axis_row(&readings, n, runs))
-}
-
-/// (x, y, z) of three columns of a row, times `scale`.
-pub(super) fn xyz(
-    f: &TestFile,
-    line: usize,
-    row: &[String],
-    c: [usize; 3],
-    scale: f64,
-) -> Result<Vector3<f64>, VerifyError> {
-    Ok(Vector3::new(
-        f.number(line, row, c[0], scale)?,
-        f.number(line, row, c[1], scale)?,
-        f.number(line, row, c[2], scale)?,
-    ))
 }
 
 #[cfg(test)]

@@ -1,8 +1,9 @@
 //! The ISO 9283 attained-pose file: `pose, cycle, x, y, z, a, b, c` (docs/VERIFY.md).
 
+use nalgebra::Vector3;
+
 use super::error::VerifyError;
 use super::file::TestFile;
-use super::formats::xyz;
 use crate::acceptance::pose::{FIGURES_PER_POSE, pose_positions};
 use crate::acceptance::{PoseReadings, pose_row};
 use crate::config::Tests;
@@ -81,4 +82,19 @@ pub fn read_poses(tests: &Tests, f: &TestFile) -> Result<Vec<f64>, VerifyError> 
     let row = pose_row(&readings);
     debug_assert_eq!(row.len(), 5 * FIGURES_PER_POSE);
     Ok(row)
+}
+
+/// (x, y, z) of three columns of a row, times `scale`.
+pub(super) fn xyz(
+    f: &TestFile,
+    line: usize,
+    row: &[String],
+    c: [usize; 3],
+    scale: f64,
+) -> Result<Vector3<f64>, VerifyError> {
+    Ok(Vector3::new(
+        f.number(line, row, c[0], scale)?,
+        f.number(line, row, c[1], scale)?,
+        f.number(line, row, c[2], scale)?,
+    ))
 }

@@ -155,13 +155,20 @@ fn joints(ini: &Ini, k: f64, notes: &mut Vec<String>) -> Result<([f64; 6], [f64;
         if !(lo < offset && offset < hi) {
             return Err(refused(&ini.path, format!("[{s}] MIN_LIMIT, MAX_LIMIT"), "must bracket HOME_OFFSET"));
         }
-        if lo <= 0.0 {
+        // A strut cannot shorten to nothing: a MIN_LIMIT that is no strut length (LinuxCNC's
+        // sample gives -1000 in) is imported as the loosest stroke a machine file holds, the
+        // strut down to 1 % of its home length, and the file says so.
+        let low = if lo <= 0.0 {
             notes.push(format!(
-                "[{s}] MIN_LIMIT = {lo} is no strut length (not positive): imported as the stroke it gives"
+                "[{s}] MIN_LIMIT = {lo} is no strut length (not positive): imported as a stroke down to 1 % of HOME_OFFSET ({})",
+                0.01 * offset
             ));
-        }
+            0.01 * offset
+        } else {
+            lo
+        };
         lengths[i] = offset * k;
-        strokes[i] = [(lo - offset) * k, (hi - offset) * k];
+        strokes[i] = [(low - offset) * k, (hi - offset) * k];
     }
     let first = strokes[0];
     if let Some(i) = strokes.iter().position(|s| (s[0] - first[0]).abs() > 1e-9 || (s[1] - first[1]).abs() > 1e-9) {

@@ -3,8 +3,9 @@
 //! statements with their decision rule.
 
 use crate::output::html::page::{Source, escape, number, para, section, table, text};
+use crate::output::worse::flagged_groups;
 use crate::propagation::summary::RunSummary;
-use crate::propagation::worse::{FLAG_SHARE, flagged_groups};
+use crate::propagation::worse::FLAG_SHARE;
 use crate::verify::Verification;
 
 /// µm per mm or µrad per rad, and the unit shown, of acceptance figure `name`.
