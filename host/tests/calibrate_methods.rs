@@ -111,9 +111,6 @@ fn a_pose_set_measurement_is_refused_when_incomplete_too_short_or_for_the_other_
     assert!(out.contains("Simultaneous identification from 59 measured poses"), "{out}");
     let (ok, _, err) = run("typo.csv", &|_| true, &["--exclude", "POSE.99.PR1"]);
     assert!(!ok && err.contains("--exclude POSE.99.PR1: not a point of the measurement program"), "{err}");
-    let (ok, _, err) =
-        hexcal(&["calibrate", s(&csv), "--method", "both", "--out", s(&d.join("r")), "--report", s(&d.join("r.html"))]);
-    assert!(!ok && err.contains("--report and --pdf show one calibration"), "{err}");
     // The pose set alone cannot be calibrated sequentially (it has no station 1, no sweeps).
     let (ok, _, err) = hexcal(&["calibrate", s(&csv), "--out", s(&d.join("seq")), "--no-monte-carlo"]);
     assert!(!ok && err.contains("station 1's R gauge points is incomplete: ST1.R1, ST1.R2, ST1.R3"), "{err}");

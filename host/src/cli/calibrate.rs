@@ -1,25 +1,18 @@
-//! `hexcal calibrate FILE`: the arguments of [`crate::operations::calibrate`] (the sequential
-//! calibration of a measured machine and the judgement of its measurement), the Monte Carlo
-//! around it, the outputs and the tables printed (docs/MEASUREMENTS.md); `calibrate/` the
-//! sequential method's flow, the simultaneous identification's and the comparison of both.
-
-mod both;
-mod sequential;
-mod simultaneous;
+//! `hexcal calibrate FILE`: the arguments of [`crate::operations::calibrate`] (the
+//! calibration of a measured machine by the sequential method, the simultaneous
+//! identification or both, the judgement of its measurement, the Monte Carlo around it, its
+//! outputs and report; docs/MEASUREMENTS.md), parsed into the request, and the operation's
+//! lines printed.
 
 use std::path::PathBuf;
 
-use crate::cli::{CliError, load};
-use crate::config::certificate::Certificate;
+use crate::cli::{CliError, Terminal, load};
 use crate::judge::DEFAULT_JUDGE_TRIALS;
 use crate::operations::calibrate::CalibrateRequest;
 use crate::program::Method;
 use crate::program::intake::Units;
 
 pub use crate::operations::calibrate::CalibrateError;
-
-mod outputs;
-mod render;
 
 /// Arguments of `hexcal calibrate`.
 #[derive(Clone, Debug, clap::Args)]
@@ -94,6 +87,9 @@ impl Args {
     pub fn request(&self) -> CalibrateRequest {
         CalibrateRequest {
             measurements: self.measurements.clone(),
+            machine: self.machine.clone(),
+            out: self.out.clone(),
+            force: self.force,
             units: self.units,
             map: self.map.clone(),
             exclude: self.exclude.clone(),
@@ -105,6 +101,9 @@ impl Args {
             no_acceptance: self.no_acceptance,
             write_flagged: self.write_flagged,
             method: self.method,
+            report: self.report.targets(),
+            certificate: self.certificate.clone(),
+            command: std::env::args().collect::<Vec<_>>().join(" "),
         }
     }
 }
@@ -113,44 +112,6 @@ impl From<CalibrateError> for CliError {
     fn from(e: CalibrateError) -> Self {
         Self::Calibrate(Box::new(e))
     }
-}
-
-/// The Monte Carlo options every method's run around the measured machine shares: the
-/// request's trials and seed, its outputs in `--out`'s `montecarlo/`, the acceptance tests
-/// unless `--no-acceptance`, a progress bar on a terminal.
-pub(super) fn monte_carlo_options(args: &Args) -> crate::propagation::run::Options {
-    crate::propagation::run::Options {
-        trials: args.trials,
-        seed: args.seed,
-        out: Some(args.out.join("montecarlo")),
-        force: args.force,
-        acceptance: !args.no_acceptance,
-        progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
-        ..crate::propagation::run::Options::default()
-    }
-}
-
-fn command_line() -> String {
-    std::env::args().collect::<Vec<_>>().join(" ")
-}
-
-/// Refuses a `--report` or `--pdf` whose directory does not exist (calibrate creates --out,
-/// nothing inside it), before the first trial.
-fn check_report_dirs(args: &Args) -> Result<(), CalibrateError> {
-    use std::path::{Component, Path};
-    let plain = |p: &Path| p.components().filter(|c| *c != Component::CurDir).collect::<std::path::PathBuf>();
-    for (option, path) in [("--report", args.report.report.as_deref()), ("--pdf", args.report.pdf.as_deref())] {
-        let Some(path) = path else { continue };
-        let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) else { continue };
-        if !parent.is_dir() && plain(parent) != plain(&args.out) {
-            return Err(CalibrateError::Usage(format!(
-                "{option} {}: its directory {} does not exist (calibrate creates --out, nothing inside it): create it first, or give another path",
-                path.display(),
-                parent.display()
-            )));
-        }
-    }
-    Ok(())
 }
 
 /// Runs the command.
@@ -166,37 +127,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         out: &args.out,
         report: &args.report,
     })?;
-    args.request().prepare()?;
-    check_report_dirs(args)?;
-    // Before the judgement's trials; prepared again when the outputs are written.
-    outputs::refuse_foreign(&args.out, args.force)?;
-    if args.certificate.is_some() && !args.report.wanted() {
-        return Err(CalibrateError::Usage(
-            "--certificate is a page of the report: give --report FILE.html or --pdf FILE.pdf".into(),
-        )
-        .into());
-    }
-    let certificate = args.certificate.as_deref().map(Certificate::load).transpose().map_err(CalibrateError::from)?;
+    let request = args.request();
+    request.prepare()?;
     let mut config = load(args.machine.as_ref())?;
     if let Some(m) = args.error_model {
         config.budget.error_model = m;
     }
     config.budget.require_characters()?;
-    if args.method != Method::Sequential && args.write_flagged {
-        return Err(CalibrateError::Usage(
-            "--write-flagged writes a flagged sequential calibration: with --method simultaneous or both a flagged measurement writes nothing".into(),
-        )
-        .into());
-    }
-    if args.method != Method::Sequential && args.certificate.is_some() {
-        return Err(CalibrateError::Usage(
-            "--certificate is a page of the sequential calibration's report: give it with --method sequential".into(),
-        )
-        .into());
-    }
-    match args.method {
-        Method::Sequential => sequential::run(args, &config, certificate.as_ref()).map(|_| ()),
-        Method::Simultaneous => simultaneous::run(args, &config).map(|_| ()),
-        Method::Both => both::run(args, &config),
-    }
+    Ok(crate::operations::calibrate::run(&config, &request, &Terminal::new())?)
 }

@@ -165,7 +165,8 @@ impl From<crate::operations::bench::BenchOperationError> for CliError {
 }
 
 /// The progress of an operation on the terminal: its stages of trials as a bar on standard
-/// error (when standard error is a terminal), its notes on standard output.
+/// error (when standard error is a terminal), its notes on standard output, its warnings on
+/// standard error.
 #[derive(Debug)]
 pub struct Terminal {
     show: bool,
@@ -215,6 +216,10 @@ impl crate::operations::Progress for Terminal {
 
     fn note(&self, line: &str) {
         outln!("{line}");
+    }
+
+    fn warn(&self, line: &str) {
+        eprintln!("{line}");
     }
 
     fn visible(&self) -> bool {

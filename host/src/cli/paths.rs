@@ -7,22 +7,6 @@ use std::path::Path;
 use crate::output::paths::{PathError, Paths};
 use crate::output::rundir;
 
-/// The files `hexcal calibrate` writes into its `--out`.
-fn calibration_owns(name: &str) -> bool {
-    let name = name.strip_suffix(rundir::PARTIAL_SUFFIX).unwrap_or(name);
-    [
-        "calibrated.toml",
-        "measured.toml",
-        "calibration.json",
-        "parameters.csv",
-        "residuals.csv",
-        "machine.blk",
-        "montecarlo",
-        rundir::STATE_FILE,
-    ]
-    .contains(&name)
-}
-
 /// The files `hexcal plan export` writes into its `--out`.
 fn program_owns(name: &str) -> bool {
     ["stops.csv", "points.csv", "program.ngc"].contains(&name.strip_suffix(rundir::PARTIAL_SUFFIX).unwrap_or(name))
@@ -115,7 +99,7 @@ pub fn calibrate(args: &CalibrationPaths<'_>) -> Result<(), PathError> {
         .input("the measurement file", Some(args.measurements))
         .input("--machine", args.machine)
         .input("--map", args.map)
-        .output_dir("--out", Some(args.out), calibration_owns)
+        .output_dir("--out", Some(args.out), crate::operations::calibrate::outputs::calibration_owns)
         .output_dir("--out", Some(&args.out.join("montecarlo")), rundir::owns);
     report(paths, args.report).check()
 }

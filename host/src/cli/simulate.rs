@@ -350,6 +350,7 @@ fn deliver_report(
         plots_dir: Some(plots),
         command: &command,
         verification: None,
+        methods: None,
     };
     Ok(crate::cli::report::deliver(args, &report)?)
 }

@@ -140,6 +140,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         command: &command,
         verification: Some(&v),
         certificate: None,
+        methods: None,
     };
     outputs::deliver(args.out.as_deref(), &v, &args.report, &report)
 }

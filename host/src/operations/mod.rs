@@ -35,6 +35,11 @@ pub trait Progress: Sync {
     fn finish(&self);
     /// A line for the user.
     fn note(&self, line: &str);
+    /// A warning for the user (a terminal shows it on standard error); ignored unless the
+    /// caller shows it.
+    fn warn(&self, line: &str) {
+        let _ = line;
+    }
     /// Whether the progress is shown at all (the propagation's own stages draw their bars
     /// only then).
     fn visible(&self) -> bool {

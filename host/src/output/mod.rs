@@ -4,6 +4,7 @@
 //! ([`rundir`]: nothing written under its final name before it is complete), the check that no
 //! output overwrites an input or another output ([`paths`]); errors name their file ([`error`]).
 
+pub mod agreement;
 pub mod block;
 pub mod calibration;
 pub mod candidates;

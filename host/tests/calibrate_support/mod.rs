@@ -18,6 +18,16 @@ pub fn hexcal_status(args: &[&str]) -> (Option<i32>, String, String) {
     )
 }
 
+/// Runs hexcal with `env` added: success, stdout and stderr.
+pub fn hexcal_env(args: &[&str], env: &[(&str, &str)]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_hexcal")).args(args).envs(env.iter().copied()).output().unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 pub fn hexcal(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_hexcal")).args(args).output().unwrap();
     (

@@ -5,8 +5,10 @@
 //! it. Printable on A4 (docs/REPORT.md). Every number in a table carries the JSON file and
 //! pointer it comes from, which the tests read back.
 
+pub mod agreement;
 mod calibration;
 pub mod certificate;
+pub mod deliver;
 mod inputs;
 pub mod page;
 mod results;
@@ -35,6 +37,9 @@ pub struct Report<'a> {
     pub command: &'a str,
     /// Measured tests held against the run, and conformity (`hexcal verify`).
     pub verification: Option<&'a crate::verify::Verification>,
+    /// The simultaneous calibration beside the sequential one (`hexcal calibrate --method
+    /// both`).
+    pub methods: Option<&'a agreement::MethodsCompared<'a>>,
     /// The calibration certificate page (`hexcal calibrate --certificate`), first in the
     /// report.
     pub certificate: Option<&'a certificate::CertificatePage<'a>>,
@@ -119,6 +124,9 @@ pub fn render(r: &Report<'_>) -> Result<String, OutputError> {
     html += &section("summary", "Summary", &(intro + &r.summary.map_or(String::new(), results::headline)));
     if let Some(c) = r.calibration {
         html += &calibration::calibration(c);
+    }
+    if let Some(m) = r.methods {
+        html += &agreement::methods(m);
     }
     html += &inputs::machine(r.config, r.summary);
     html += &inputs::budget(r.config);

@@ -15,6 +15,11 @@ pub enum Source {
     Calibration,
     /// `verification.json` of `hexcal verify`.
     Verification,
+    /// `simultaneous/calibration.json` of `hexcal calibrate --method both`.
+    Simultaneous,
+    /// `methods.csv` of `hexcal calibrate --method both`, read as an array of rows, each an
+    /// object of its columns (the pointer `/k/difference` is row k's difference).
+    Methods,
 }
 
 impl Source {
@@ -24,6 +29,8 @@ impl Source {
             Self::Machine => "machine",
             Self::Calibration => "calibration",
             Self::Verification => "verification",
+            Self::Simultaneous => "simultaneous",
+            Self::Methods => "methods",
         }
     }
 }

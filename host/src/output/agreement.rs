@@ -1,21 +1,16 @@
-//! `hexcal calibrate --method both`: the sequential calibration into --out, the simultaneous
-//! one into --out/simultaneous, and the two side by side (`methods.csv`, written last): per
-//! parameter the difference, each method's standard uncertainty, their combined
-//! uncertainty √(u₁² + u₂²), and the standard uncertainty of the difference from the two
-//! Monte Carlo runs' paired trials (trial i of both draws the same errors for the frames and
-//! the spindle, which the methods share, so those cancel in the difference).
+//! The sequential and the simultaneous calibration of one measurement side by side
+//! (`hexcal calibrate --method both`): per parameter the difference, each method's standard
+//! uncertainty, their combined uncertainty √(u₁² + u₂²), the standard uncertainty of the
+//! difference from the two Monte Carlo runs' paired trials, and whether the difference is
+//! within it; `methods.csv` and the terminal table.
 
 use std::fmt::Write as _;
+
 use std::path::Path;
 
-use super::Args;
-use crate::cli::CliError;
-use crate::config::MachineConfig;
-use crate::operations::calibrate::CalibrateError;
 use crate::output::calibration::CalibrationResult;
 use crate::output::error::OutputError;
 use crate::output::raw::read_raw;
-use crate::output::rundir::{RunState, set_state, write_atomic};
 
 /// Family-wise rate of the agreement test over the 47 parameters.
 pub const AGREEMENT_FALSE_ALARM: f64 = 0.05;
@@ -24,42 +19,55 @@ pub const AGREEMENT_FALSE_ALARM: f64 = 0.05;
 /// over 47 parameters is 3.27, the samples reach 3.1.
 pub const GROSS_DISAGREEMENT_Z: f64 = 5.0;
 /// The name the gross disagreements are recorded under among the checks.
-const DISAGREEMENT_CHECK: &str = "agreement of the sequential and simultaneous calibrations";
+pub const DISAGREEMENT_CHECK: &str = "agreement of the sequential and simultaneous calibrations";
 /// Below this standard uncertainty of the difference (mm or rad) a parameter is shared:
 /// both methods compute it from the same measurements by the same step.
-const SHARED: f64 = 1e-12;
+pub const SHARED: f64 = 1e-12;
 
 /// One parameter by both methods.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Compared {
-    name: String,
-    unit: String,
-    sequential: f64,
-    simultaneous: f64,
-    u: Option<Uncertainties>,
+    /// The parameter's name (`base0.x`).
+    pub name: String,
+    /// Its unit (`mm`, `rad`).
+    pub unit: String,
+    /// The sequential calibration's value.
+    pub sequential: f64,
+    /// The simultaneous calibration's value.
+    pub simultaneous: f64,
+    /// The uncertainties, when both Monte Carlo runs ran.
+    pub u: Option<Uncertainties>,
 }
 
-/// The uncertainties of one comparison.
+/// The standard uncertainties of one comparison (mm or rad).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Uncertainties {
-    sequential: f64,
-    simultaneous: f64,
-    /// Standard uncertainty of the difference from the paired trials.
-    difference: f64,
+pub struct Uncertainties {
+    /// The sequential calibration's.
+    pub sequential: f64,
+    /// The simultaneous calibration's.
+    pub simultaneous: f64,
+    /// The difference's, from the paired trials.
+    pub difference: f64,
 }
 
 impl Compared {
-    fn difference(&self) -> f64 {
+    /// sequential − simultaneous.
+    #[must_use]
+    pub fn difference(&self) -> f64 {
         self.sequential - self.simultaneous
     }
 
-    /// |difference| / u(difference), `None` without uncertainties or for a shared parameter.
-    fn z(&self) -> Option<f64> {
+    /// difference / u(difference), `None` without uncertainties or for a shared parameter.
+    #[must_use]
+    pub fn z(&self) -> Option<f64> {
         let u = self.u?;
         (u.difference > SHARED).then(|| self.difference() / u.difference)
     }
 
-    fn verdict(&self, threshold: f64) -> &'static str {
+    /// Whether the two agree at |z| ≤ `threshold`: `yes`, `no`, `shared` (one step computes
+    /// it for both), or `-` without uncertainties.
+    #[must_use]
+    pub fn verdict(&self, threshold: f64) -> &'static str {
         match (self.u, self.z()) {
             (None, _) => "-",
             (Some(_), None) if self.difference().abs() <= 1e-9 => "shared",
@@ -72,7 +80,10 @@ impl Compared {
 
 /// The standard deviation of each parameter's paired difference e_seq − e_sim over the
 /// trials both Monte Carlo runs completed.
-fn paired(seq_dir: &Path, sim_dir: &Path) -> Result<Vec<f64>, OutputError> {
+///
+/// # Errors
+/// [`OutputError`] naming a `trials.bin` that cannot be read.
+pub fn paired(seq_dir: &Path, sim_dir: &Path) -> Result<Vec<f64>, OutputError> {
     let (_, a) = read_raw(&seq_dir.join("trials.bin"))?;
     let (_, b) = read_raw(&sim_dir.join("trials.bin"))?;
     let pairs: Vec<(&[f64; 47], &[f64; 47])> =
@@ -87,8 +98,10 @@ fn paired(seq_dir: &Path, sim_dir: &Path) -> Result<Vec<f64>, OutputError> {
         .collect())
 }
 
-/// The two calibrations side by side.
-fn compare(seq: &CalibrationResult, sim: &CalibrationResult, paired: Option<&[f64]>) -> Vec<Compared> {
+/// The two calibrations side by side, with the standard uncertainties of the paired
+/// differences (`paired`, per parameter) when both Monte Carlo runs ran.
+#[must_use]
+pub fn compare(seq: &CalibrationResult, sim: &CalibrationResult, paired: Option<&[f64]>) -> Vec<Compared> {
     seq.parameters
         .iter()
         .zip(&sim.parameters)
@@ -109,7 +122,8 @@ fn compare(seq: &CalibrationResult, sim: &CalibrationResult, paired: Option<&[f6
 }
 
 /// The parameters whose difference is beyond [`GROSS_DISAGREEMENT_Z`].
-fn disagreements(rows: &[Compared]) -> Vec<crate::judge::checks::Failure> {
+#[must_use]
+pub fn disagreements(rows: &[Compared]) -> Vec<crate::judge::checks::Failure> {
     rows.iter()
         .filter_map(|r| {
             let z = r.z().filter(|z| z.abs() > GROSS_DISAGREEMENT_Z)?;
@@ -124,7 +138,10 @@ fn disagreements(rows: &[Compared]) -> Vec<crate::judge::checks::Failure> {
         .collect()
 }
 
-fn records(rows: &[Compared], threshold: f64) -> String {
+/// `methods.csv` of `hexcal calibrate --method both`: per parameter both values, the
+/// difference, the uncertainties, z and the verdict.
+#[must_use]
+pub fn records(rows: &[Compared], threshold: f64) -> String {
     let mut out = String::from(
         "name,unit,sequential,simultaneous,difference,u_sequential,u_simultaneous,u_combined,u_difference,z,agree\n",
     );
@@ -150,7 +167,9 @@ fn records(rows: &[Compared], threshold: f64) -> String {
     out
 }
 
-fn render(rows: &[Compared], threshold: f64) -> String {
+/// The terminal table of the comparison.
+#[must_use]
+pub fn render(rows: &[Compared], threshold: f64) -> String {
     let mut out = format!(
         "Sequential against simultaneous calibration (difference = sequential − simultaneous; u(diff) from the paired Monte Carlo trials; they agree when |z| ≤ {threshold:.2}, a {} % family-wise rate over {} parameters):\n",
         AGREEMENT_FALSE_ALARM * 100.0,
@@ -181,74 +200,6 @@ fn render(rows: &[Compared], threshold: f64) -> String {
         let _ = writeln!(out, "{} of {} parameters disagree", disagree, rows.len());
     }
     out
-}
-
-/// Runs both calibrations and their comparison. Both are judged before either is written: a
-/// flagged half (exit status 3) leaves --out as it was.
-pub(super) fn run(args: &Args, config: &MachineConfig) -> Result<(), CliError> {
-    if args.report.wanted() {
-        let why = "--report and --pdf show one calibration: with --method both, report each with --method sequential or simultaneous";
-        return Err(CalibrateError::Usage(why.into()).into());
-    }
-    outln!("== the sequential calibration ==\n");
-    let seq = super::sequential::judged(args, config)?;
-    let sim_args = Args { out: args.out.join("simultaneous"), ..args.clone() };
-    let sim = super::simultaneous::judged(config, &sim_args).map_err(|mut e| {
-        if let CalibrateError::Flagged { hint, .. } = &mut e {
-            *hint = Some(
-                "  (the simultaneous identification's half of --method both: the sequential calibration was not written either)"
-                    .into(),
-            );
-        }
-        e
-    })?;
-    let seq = super::sequential::write_judged(args, config, None, seq)?;
-    // A failure after the sequential half was written removes both halves.
-    super::outputs::discard_on_failure(&args.out, finish(args, config, &sim_args, &seq, sim))
-}
-
-/// The simultaneous half written and the comparison, after the sequential half (`seq`).
-fn finish(
-    args: &Args,
-    config: &MachineConfig,
-    sim_args: &Args,
-    seq: &CalibrationResult,
-    sim: super::simultaneous::Calibrated,
-) -> Result<(), CliError> {
-    outln!("\n== the simultaneous identification (outputs in simultaneous/) ==\n");
-    let sim = super::simultaneous::write_judged(sim_args, config, sim)?;
-    let paired = if args.no_monte_carlo {
-        None
-    } else {
-        Some(paired(&args.out.join("montecarlo"), &sim_args.out.join("montecarlo")).map_err(CalibrateError::from)?)
-    };
-    let rows = compare(seq, &sim, paired.as_deref());
-    let threshold = crate::judge::threshold(rows.len(), AGREEMENT_FALSE_ALARM);
-    outln!("\n{}", render(&rows, threshold));
-    let gross = disagreements(&rows);
-    if !gross.is_empty() {
-        // Flagged: what this run wrote goes (--write-flagged is the sequential method's alone).
-        super::outputs::discard(&sim_args.out).map_err(CalibrateError::from)?;
-        super::outputs::discard(&args.out).map_err(CalibrateError::from)?;
-        let mut checks = crate::judge::checks::Checks::default();
-        checks.add(DISAGREEMENT_CHECK, gross);
-        let hint = "  the two methods disagree beyond any chance of their Monte Carlo: the outputs this run wrote were removed";
-        return Err(CalibrateError::Flagged {
-            path: args.measurements.clone(),
-            checks: Box::new(checks),
-            calibration: None,
-            hint: Some(hint.into()),
-            writable: false,
-            written: None,
-        }
-        .into());
-    }
-    let methods = args.out.join("methods.csv");
-    write_atomic(&methods, records(&rows, threshold).as_bytes()).map_err(CalibrateError::from)?;
-    // The directory is complete with the comparison: a run stopped before it is not.
-    set_state(&args.out, RunState::Complete).map_err(CalibrateError::from)?;
-    outln!("comparison written to {}", methods.display());
-    Ok(())
 }
 
 #[cfg(test)]
