@@ -1,4 +1,6 @@
-//! The report of `hexcal calibrate --method both`: every marked number of the two
+//! What `hexcal calibrate` records and reports: the error model of its simulations, the same
+//! in calibration.json, calibrated.toml, measured.toml and the Monte Carlo's summary.json;
+//! the report of `--method both`, every marked number of the two
 //! calibrations and their comparison read back from calibration.json,
 //! simultaneous/calibration.json and methods.csv; and a report of both that cannot be
 //! printed leaving nothing behind.
@@ -12,6 +14,30 @@ use calibrate_support::{dir, hexcal, s};
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The `budget.error_model` of a machine file (`paper` when it states none).
+fn machine_error_model(path: &Path) -> String {
+    let v: toml::Value = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    v.get("budget").and_then(|b| b.get("error_model")).and_then(toml::Value::as_str).unwrap_or("paper").to_owned()
+}
+
+#[test]
+fn the_error_model_is_recorded_alike_in_every_output() {
+    let d = dir("error-model");
+    let sample = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
+    for model in ["paper", "physical"] {
+        let out = d.join(model);
+        let args = ["calibrate", sample, "--out", s(&out), "--error-model", model, "--judge-trials", "100"];
+        let (ok, _, err) = hexcal(&[&args[..], &["--trials", "100", "--no-acceptance"]].concat());
+        assert!(ok, "{model}: {err}");
+        let recorded = json(&out.join("calibration.json"));
+        assert_eq!(recorded["error_model"], model, "calibration.json");
+        assert_eq!(machine_error_model(&out.join("calibrated.toml")), model, "calibrated.toml");
+        assert_eq!(machine_error_model(&out.join("measured.toml")), model, "measured.toml");
+        let summary = json(&out.join("montecarlo/summary.json"));
+        assert_eq!(summary["error_model"]["preset"], model, "montecarlo/summary.json");
+    }
 }
 
 /// `methods.csv` as JSON rows, each an object of its columns (numbers where they parse).

@@ -61,6 +61,10 @@ pub struct CalibrationResult {
     pub measurements: String,
     /// The machine file (or "built-in default").
     pub machine: String,
+    /// The error model of the simulation that judged the residuals and of the Monte Carlo
+    /// around the measured machine (`paper` or `physical`, docs/ERROR_MODEL.md): the
+    /// `error_model` of calibrated.toml and measured.toml.
+    pub error_model: crate::config::Preset,
     /// The assembly mode the home measurements show.
     pub assembly: String,
     /// Whether a physical check failed: the outputs are then not for a controller.

@@ -63,10 +63,10 @@ pub(super) struct Judged {
 }
 
 /// The record of a calibration in calibration.json before its parameters and Monte Carlo:
-/// the request, and what was found with it.
+/// the request, the error model of its simulations, and what was found with it.
 pub(super) fn record(
     request: &CalibrateRequest,
-    _config: &MachineConfig,
+    config: &MachineConfig,
     assembly: String,
     found: (&crate::judge::checks::Checks, &crate::judge::Judgement, &crate::program::intake::Assembled),
 ) -> CalibrationResult {
@@ -77,6 +77,7 @@ pub(super) fn record(
         command: request.command.clone(),
         measurements: request.measurements.display().to_string(),
         machine: request.machine_label(),
+        error_model: config.budget.error_model,
         assembly,
         flagged: !checks.passed(),
         checks: checks.clone(),
