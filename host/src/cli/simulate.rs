@@ -9,7 +9,9 @@ use crate::cli::{CliError, Terminal, load};
 use crate::config::{MachineConfig, Preset};
 use crate::operations::limits::{self, start_threads};
 use crate::operations::resume::ResumeRequest;
-use crate::operations::simulate::{self, SimulateError, SimulateRequest};
+use crate::operations::simulate::{
+    self, Compared, MethodsComparison, ModelsComparison, SimulateError, SimulateRequest,
+};
 use crate::output::error::OutputError;
 use crate::output::terminal::render_run;
 use crate::procedure::budget::render;
@@ -66,7 +68,8 @@ pub struct Args {
     #[arg(long)]
     pub export_dataset: Option<PathBuf>,
     /// Continue the interrupted run in DIR from its last complete trial, with the options and
-    /// machine it was started with; the outputs are those of an uninterrupted run.
+    /// machine it was started with; the outputs are those of an uninterrupted run (two
+    /// compared runs, `--method both` or `--error-model both`: from the first run's DIR).
     #[arg(
         long,
         value_name = "DIR",
@@ -254,14 +257,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
         delivered?;
     }
-    check_failures(&summary)?;
+    // Two compared runs: the second and the comparison before the first's failures are judged,
+    // so that the directory is complete (as a single run's) whatever the judgement.
     if request.method == Method::Both {
         compare_methods(&config, &request, &summary, &progress)?;
     }
     if request.compare_models {
         compare_models(&config, &request, &summary, &progress)?;
     }
-    Ok(())
+    check_failures(&summary)
 }
 
 /// `--resume DIR`: the interrupted run continued, its tables printed.
@@ -269,7 +273,8 @@ fn resume(args: &Args, dir: &std::path::Path) -> Result<(), CliError> {
     crate::cli::paths::simulate(&args.paths(), None)?;
     start_threads(args.threads).map_err(SimulateError::from)?;
     let started = Instant::now();
-    let Some(summary) = crate::operations::resume::run(ResumeRequest { dir }, &Terminal::new())? else {
+    let resumed = crate::operations::resume::run(ResumeRequest { dir }, &Terminal::new())?;
+    let Some(summary) = resumed.summary else {
         outln!("shard resumed and written to {}", dir.display());
         return Ok(());
     };
@@ -279,6 +284,17 @@ fn resume(args: &Args, dir: &std::path::Path) -> Result<(), CliError> {
     if args.report.wanted() {
         let config = MachineConfig::from_file(&dir.join("machine.toml"))?;
         deliver_report(&args.report, &config, &summary, dir)?;
+    }
+    match &resumed.compared {
+        Some(Compared::Methods(c)) => {
+            outln!("\n== the same trials by simultaneous identification ==");
+            print_methods(c)?;
+        }
+        Some(Compared::Models(c)) => {
+            outln!("\n== the same trials under the physical error model ==");
+            print_models(c)?;
+        }
+        None => {}
     }
     check_failures(&summary)
 }
@@ -303,6 +319,11 @@ fn compare_methods(
     let Some(c) = simulate::compare_methods(config, request, sequential, progress)? else { return Ok(()) };
     out!("{}", render_run(&c.simultaneous));
     outln!("{} trials in {:.1} s", c.simultaneous.trials, started.elapsed().as_secs_f64());
+    print_methods(&c)
+}
+
+/// The methods' comparison: the table, where it was written, the simultaneous run's failures.
+fn print_methods(c: &MethodsComparison) -> Result<(), CliError> {
     outln!("\n{}", crate::output::methods::render(&c.rows, c.simultaneous.trials));
     if let Some(csv) = &c.written {
         outln!("comparison written to {} and methods.svg", csv.display());
@@ -324,6 +345,11 @@ fn compare_models(
     let Some(c) = simulate::compare_models(config, request, paper, progress)? else { return Ok(()) };
     out!("{}", render_run(&c.physical));
     outln!("{} trials in {:.1} s", c.physical.trials, started.elapsed().as_secs_f64());
+    print_models(&c)
+}
+
+/// The error models' comparison: the table, where it was written, the physical run's failures.
+fn print_models(c: &ModelsComparison) -> Result<(), CliError> {
     outln!("\n{}", crate::output::models::render(&c.rows, c.physical.trials));
     if let Some(path) = &c.written {
         outln!("comparison written to {}", path.display());

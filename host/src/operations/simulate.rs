@@ -10,7 +10,10 @@ mod stream;
 
 use std::path::PathBuf;
 
-pub use compare::{MethodsComparison, ModelsComparison, compare_methods, compare_models, physical_config};
+pub use compare::{
+    Compared, MethodsComparison, ModelsComparison, compare_methods, compare_models, methods_compared, models_compared,
+    physical_config, second_config, second_options,
+};
 pub use poses::pose_set;
 
 use super::Progress;
@@ -31,7 +34,7 @@ use crate::propagation::columns::analyse_columns;
 use crate::propagation::limits::TrialUse;
 use crate::propagation::linear::LinearError;
 use crate::propagation::montecarlo::analyse;
-use crate::propagation::run::{Options, summarise_run};
+use crate::propagation::run::{Comparison, Options, summarise_run};
 use crate::propagation::setup::TrialSetup;
 use crate::propagation::summary::RunSummary;
 
@@ -251,7 +254,11 @@ impl SimulateRequest {
             force: self.force,
             contributions: self.contributions && self.shard.is_none(),
             acceptance: self.acceptance,
-            compared: self.method == Method::Both,
+            comparison: if self.method == Method::Both {
+                Some(Comparison::Methods)
+            } else {
+                self.compare_models.then_some(Comparison::Models)
+            },
             progress,
             ..Options::default()
         }
@@ -301,7 +308,7 @@ pub fn run_options(
     // Refused before the directory is prepared: a refusal leaves nothing behind.
     check_cones(config, opts.acceptance, &data)?;
     if let Some(dir) = &opts.out {
-        let record = (!opts.adaptive).then(|| run_record(opts));
+        let record = (!opts.adaptive).then(|| RunRecord::of(opts));
         rundir::prepare(dir, opts.force, record)?;
         write_machine_file(dir, config)?;
     }
@@ -325,23 +332,6 @@ pub fn check_cones(config: &MachineConfig, acceptance: bool, data: &PerfectDatas
         }
     }
     Ok(())
-}
-
-/// The options a run records in its directory's run state, for `resume`.
-fn run_record(opts: &Options) -> RunRecord {
-    RunRecord {
-        trials: opts.trials,
-        seed: opts.seed,
-        shard: opts.shard,
-        contributions: opts.contributions,
-        acceptance: opts.acceptance,
-        linear: opts.linear,
-        simultaneous: opts.simultaneous,
-        drift_mm_per_s: opts.effects.drift_mm_per_s,
-        station_scale: opts.effects.station_scale,
-        compared: opts.compared,
-        digits: opts.digits,
-    }
 }
 
 /// The run after its directory is prepared: trials (fresh, or continuing an interrupted run
@@ -373,7 +363,10 @@ pub(super) fn execute(
             summary.adaptive = adaptive;
             write_outputs(dir, &summary, &columns)?;
             drop(columns);
-            rundir::set_state(dir, RunState::Complete)?;
+            // The first of two compared runs is complete with the second and the comparison.
+            if opts.comparison.is_none_or(|c| c == Comparison::Second) {
+                rundir::set_state(dir, RunState::Complete)?;
+            }
             summary
         }
         None => {

@@ -103,10 +103,11 @@ pub struct RunRecord {
     /// The systematic effects' station scale errors (absent before the option: none).
     #[serde(default)]
     pub station_scale: [f64; hexcal_core::calibration::MAX_STATIONS],
-    /// Whether the run is the sequential half of `--method both` (its comparison is made
-    /// after both runs: such a run is run again, not resumed).
-    #[serde(default)]
-    pub compared: bool,
+    /// The part the run plays in two runs on the same trials, compared (absent for a run on
+    /// its own): its directory is `complete` only once the second run and the comparison are
+    /// written, and `resume` of the first run's directory finishes both.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub comparison: Option<crate::propagation::run::Comparison>,
     /// Significant digits of u behind the numerical tolerances (absent before the option:
     /// the default).
     #[serde(default = "default_digits")]
@@ -118,6 +119,24 @@ fn default_digits() -> u32 {
 }
 
 impl RunRecord {
+    /// The options of `opts` a run records in its directory's run state, for `resume`.
+    #[must_use]
+    pub fn of(opts: &crate::propagation::run::Options) -> Self {
+        Self {
+            trials: opts.trials,
+            seed: opts.seed,
+            shard: opts.shard,
+            contributions: opts.contributions,
+            acceptance: opts.acceptance,
+            linear: opts.linear,
+            simultaneous: opts.simultaneous,
+            drift_mm_per_s: opts.effects.drift_mm_per_s,
+            station_scale: opts.effects.station_scale,
+            comparison: opts.comparison,
+            digits: opts.digits,
+        }
+    }
+
     /// The options (as given on the command line) in which `other` differs from this run,
     /// the shard index aside: the options that change the trials or what is made of them.
     #[must_use]
@@ -137,7 +156,7 @@ impl RunRecord {
         differ(self.drift_mm_per_s.to_bits() == other.drift_mm_per_s.to_bits(), "--drift-um-per-h");
         let scale = |r: &Self| r.station_scale.map(f64::to_bits);
         differ(scale(self) == scale(other), "--station-bias-ppm");
-        differ(self.compared == other.compared, "--method both");
+        differ(self.comparison == other.comparison, "--method both or --error-model both");
         differ(self.digits == other.digits, "--digits");
         out
     }

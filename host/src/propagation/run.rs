@@ -23,6 +23,34 @@ pub use crate::propagation::outcome::SIDE_TRIALS;
 /// standard uncertainty of a standard deviation from M trials ≈ 1/√(2M)).
 pub const CONTRIBUTION_TRIALS: u64 = 5_000;
 
+/// The part a run plays in two runs on the same trials, compared. The first run's directory
+/// holds the second run's in a subdirectory and the comparison's files, and is `complete` only
+/// once all of them are written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Comparison {
+    /// The sequential method's run of `--method both`: the simultaneous identification's run
+    /// in `simultaneous/`, the comparison in `methods.csv` and `methods.svg`.
+    Methods,
+    /// The paper error model's run of `--error-model both`: the physical model's run in
+    /// `physical/`, the comparison in `error_models.csv`.
+    Models,
+    /// The second run of either, in its subdirectory of the first run's directory.
+    Second,
+}
+
+impl Comparison {
+    /// The subdirectory of the second run, for a first run (`None` for [`Comparison::Second`]).
+    #[must_use]
+    pub fn second_dir(self) -> Option<&'static str> {
+        match self {
+            Self::Methods => Some("simultaneous"),
+            Self::Models => Some("physical"),
+            Self::Second => None,
+        }
+    }
+}
+
 /// How to run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options {
@@ -59,9 +87,9 @@ pub struct Options {
     pub simultaneous: bool,
     /// Systematic effects on the calibration measurement (the methods comparison).
     pub effects: crate::procedure::budget::Effects,
-    /// The run is the sequential half of `--method both` (recorded: such a run is not
-    /// resumed, its comparison needs both halves).
-    pub compared: bool,
+    /// The part the run plays in two runs on the same trials, compared (`--method both`,
+    /// `--error-model both`); `None` for a run on its own.
+    pub comparison: Option<Comparison>,
     /// Significant digits of u behind the numerical tolerances: the §8 validation's δ and
     /// the adaptive procedure's stopping rule (GUM S1 §7.9.2).
     pub digits: u32,
@@ -100,7 +128,7 @@ impl Default for Options {
             plots_dir: None,
             simultaneous: false,
             effects: crate::procedure::budget::Effects::default(),
-            compared: false,
+            comparison: None,
             digits: crate::propagation::validation::DEFAULT_DIGITS,
             pose_set: None,
         }

@@ -139,8 +139,9 @@ fn fixed(
 type Reopened = (Option<Writers>, usize, Vec<Failure>);
 
 /// How many trials an interrupted run in `dir` streamed for `range` (the rows complete and
-/// verified in every stream), its streams reopened to append after them (none when the trials
-/// had all been written: the run stopped in its statistics or plots), and the failed ones
+/// verified in every stream; none when a stream had not been created), its streams reopened
+/// to append after them (none when the trials had all been written: the run stopped in its
+/// statistics or plots), and the failed ones
 /// among them: a trial whose parameter row is NaN failed and is run again for its error
 /// (trials are reproduced exactly from the seed and index). The streams are scanned, not
 /// loaded.
@@ -154,6 +155,15 @@ fn resume_streams(
 ) -> Result<Reopened, SimulateError> {
     let span = usize::try_from(range.end - range.start).unwrap_or(usize::MAX);
     let trials = dir.join("trials.bin");
+    let mut streams = vec![trials.clone(), dir.join("residuals.bin")];
+    if figures > 0 {
+        streams.push(dir.join("acceptance.bin"));
+    }
+    if !trials.exists() && streams.iter().any(|p| !rundir::partial(p).exists()) {
+        // Stopped before its streams were all created: no trial is on disk.
+        progress.note("resuming from the first trial: none is on disk");
+        return Ok((Some(Writers::create(dir, opts.seed, range.start, opts.trials, figures)?), 0, Vec::new()));
+    }
     let (writers, keep, scan) = if trials.exists() {
         complete_streams(dir, opts, range.start, span, figures)?;
         progress.note(&format!("resuming after the trials: all {span} are on disk"));
