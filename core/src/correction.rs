@@ -11,7 +11,7 @@
 use core::fmt;
 
 use crate::hexapod::{Hexapod, STRUTS};
-use crate::kinematics::{IkError, inverse};
+use crate::kinematics::{IkError, StrutLengths, inverse};
 use crate::pose::Pose;
 use crate::real::Real;
 
@@ -203,26 +203,39 @@ impl<T: Real> StrutCorrection<T> {
             return Err(CorrectionError::NonFinite);
         }
         let ik = inverse(hex, pose)?;
+        self.command_from_ik(hex, &ik, temperatures_c)
+    }
+
+    /// [`StrutCorrection::command`] from the pose's inverse kinematics already computed
+    /// (by [`inverse`] or [`crate::kinematics::inverse_from_lengths`]), bit for bit: for a
+    /// caller that forms the lengths of many poses of one orientation from their shared
+    /// rotation ([`crate::kinematics::rotated_platform_mm`]).
+    ///
+    /// # Errors
+    /// [`CorrectionError::NonFinite`] for a non-finite temperature,
+    /// [`CorrectionError::StrokeExceeded`] naming the first strut outside its stroke.
+    #[inline]
+    pub fn command_from_ik(
+        &self,
+        hex: &Hexapod<T>,
+        ik: &StrutLengths<T>,
+        temperatures_c: &[T; STRUTS],
+    ) -> Result<StrutCommand<T>, CorrectionError<T>> {
+        if !temperatures_c.iter().all(|t| t.is_finite()) {
+            return Err(CorrectionError::NonFinite);
+        }
         let mut displacements_mm = [T::zero(); STRUTS];
         let mut sensor_mm = [T::zero(); STRUTS];
-        for strut in 0..STRUTS {
-            let (Some(l), Some(l0), Some(alpha), Some(temp), Some(stroke), Some(offset), Some(scale)) = (
-                ik.lengths_mm.get(strut),
-                hex.initial_lengths_mm().get(strut),
-                self.expansion_per_c.get(strut),
-                temperatures_c.get(strut),
-                self.stroke.get(strut),
-                self.sensor_offset_mm.get(strut),
-                self.sensor_scale.get(strut),
-            ) else {
-                continue;
-            };
+        let outputs = displacements_mm.iter_mut().zip(sensor_mm.iter_mut());
+        let lengths = ik.lengths_mm.iter().zip(hex.initial_lengths_mm());
+        let thermal = temperatures_c.iter().zip(&self.expansion_per_c);
+        let sensors = self.stroke.iter().zip(self.sensor_offset_mm.iter().zip(&self.sensor_scale));
+        let rows = outputs.zip(lengths).zip(thermal).zip(sensors);
+        for (strut, ((((ds, ss), (l, l0)), (temp, alpha)), (stroke, (offset, scale)))) in rows.enumerate() {
             let d = *l - *l0 - *alpha * *l * (*temp - self.reference_temperature_c);
             stroke.check(strut, d)?;
-            if let (Some(ds), Some(ss)) = (displacements_mm.get_mut(strut), sensor_mm.get_mut(strut)) {
-                *ds = d;
-                *ss = *offset + *scale * d;
-            }
+            *ds = d;
+            *ss = *offset + *scale * d;
         }
         Ok(StrutCommand { lengths_mm: ik.lengths_mm, displacements_mm, sensor_mm })
     }

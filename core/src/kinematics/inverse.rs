@@ -2,7 +2,7 @@
 
 use core::fmt;
 
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Vector3};
 
 use crate::hexapod::{Hexapod, STRUTS};
 use crate::pose::Pose;
@@ -44,11 +44,35 @@ pub struct StrutLengths<T> {
 /// matrix-vector product, a subtraction and a norm.
 #[must_use]
 pub fn strut_lengths_mm<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> [T; STRUTS] {
-    let r: Matrix3<T> = pose.rotation_matrix();
-    let t = pose.position_mm();
+    let turned = rotated_platform_mm(hex, &pose.rotation_matrix());
+    strut_lengths_turned_mm(hex, &turned, &pose.position_mm())
+}
+
+/// The platform joints of `hex` turned by `rotation` into M's axes, R·pᵢ (mm): the part of
+/// inverse kinematics that every pose of one orientation shares, so that a caller running
+/// many poses of one orientation (a test path) forms it once.
+#[must_use]
+pub fn rotated_platform_mm<T: Real>(hex: &Hexapod<T>, rotation: &Matrix3<T>) -> [Vector3<T>; STRUTS] {
+    let mut out = [Vector3::zeros(); STRUTS];
+    for (q, p) in out.iter_mut().zip(hex.platform_joints_s()) {
+        *q = rotation * p.coords;
+    }
+    out
+}
+
+/// The six strut lengths (mm), without checks, of the pose at `position_mm` whose turned
+/// platform joints are `turned` ([`rotated_platform_mm`]): lᵢ = |R·pᵢ + t − bᵢ|, bit for bit
+/// what [`strut_lengths_mm`] gives for that pose.
+#[must_use]
+#[inline]
+pub fn strut_lengths_turned_mm<T: Real>(
+    hex: &Hexapod<T>,
+    turned: &[Vector3<T>; STRUTS],
+    position_mm: &Vector3<T>,
+) -> [T; STRUTS] {
     let mut out = [T::zero(); STRUTS];
-    for ((l, b), p) in out.iter_mut().zip(hex.base_joints_m()).zip(hex.platform_joints_s()) {
-        *l = (r * p.coords + t - b.coords).norm();
+    for ((l, b), q) in out.iter_mut().zip(hex.base_joints_m()).zip(turned) {
+        *l = (q + position_mm - b.coords).norm();
     }
     out
 }
@@ -59,7 +83,16 @@ pub fn strut_lengths_mm<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> [T; STRUTS
 /// # Errors
 /// [`IkError::ZeroLength`] if a platform joint would coincide with its base joint.
 pub fn inverse<T: Real>(hex: &Hexapod<T>, pose: &Pose<T>) -> Result<StrutLengths<T>, IkError> {
-    let lengths_mm = strut_lengths_mm(hex, pose);
+    inverse_from_lengths(hex, strut_lengths_mm(hex, pose))
+}
+
+/// [`inverse`] from the pose's six strut lengths (mm, as [`strut_lengths_mm`] or
+/// [`strut_lengths_turned_mm`] gives them): the checks and the sensor displacements.
+///
+/// # Errors
+/// [`IkError::ZeroLength`] if a length is not positive.
+#[inline]
+pub fn inverse_from_lengths<T: Real>(hex: &Hexapod<T>, lengths_mm: [T; STRUTS]) -> Result<StrutLengths<T>, IkError> {
     let mut displacements_mm = [T::zero(); STRUTS];
     for (strut, ((d, l), l0)) in displacements_mm.iter_mut().zip(&lengths_mm).zip(hex.initial_lengths_mm()).enumerate()
     {

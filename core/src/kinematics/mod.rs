@@ -11,6 +11,9 @@ mod step_predictor;
 mod tracking;
 
 pub use forward::{Conditioning, DEFAULT_MIN_HADAMARD_RATIO, FkError, FkOptions, FkSolution, forward, forward_with};
-pub use inverse::{IkError, StrutLengths, inverse, strut_lengths_mm};
+pub use inverse::{
+    IkError, StrutLengths, inverse, inverse_from_lengths, rotated_platform_mm, strut_lengths_mm,
+    strut_lengths_turned_mm,
+};
 pub use jacobian::{StrutJacobian, jacobian, lengths_and_jacobian};
 pub use tracking::{PoseTracker, TrackOptions, Tracked};

@@ -8,7 +8,7 @@ use hexcal_core::{Hexapod, Pose};
 use serde::{Deserialize, Serialize};
 
 use super::error::AcceptanceError;
-use super::path::PosePoint;
+use super::path::{PosePoint, TurnedModel};
 use crate::config::MapGrid;
 use crate::machine::Machine;
 use crate::procedure::budget::Draw;
@@ -123,13 +123,13 @@ impl WorkspaceGrid {
         correction: &StrutCorrection<f64>,
         draw: &mut impl Draw,
     ) -> Vec<PoseError6> {
-        let temperatures = [correction.reference_temperature_c(); 6];
+        let mut turned = TurnedModel::new(model);
         // The map is the machine at the tests' start: one thermal state for every pose.
         draw.set_clock(crate::procedure::budget::Clock::Tests(0.0));
         self.poses
             .iter()
             .map(|(_, p)| {
-                let command = correction.command(model, &p.point.pose, &temperatures).ok()?;
+                let command = turned.command(&p.point.pose, correction).ok()?;
                 let dl = p.length_errors(truth, &command.displacements_mm, draw);
                 let (position, turn) = p.tool_error(&dl);
                 Some([position.x, position.y, position.z, turn.x, turn.y, turn.z])

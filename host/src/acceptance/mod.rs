@@ -30,7 +30,7 @@ pub use names::{
     AXIS_FIGURES_BEFORE_MEANS, CIRCLE_FIGURES, axis_figure_count, figure_is_signed, figure_names, figure_quantity,
     linear_targets_mm, not_run, plane_name, test_starts,
 };
-pub use path::{PathPoint, PosePoint, SECONDS_PER_CIRCLE, TestClock, TestPath, seconds_per_approach};
+pub use path::{PathPoint, PosePoint, SECONDS_PER_CIRCLE, TestClock, TestPath, TurnedModel, seconds_per_approach};
 pub use pose::PoseReadings;
 pub use positioning::{AxisFigures, Unidirectional, axis_figures};
 pub use readings::{AxisReadings, CircleReadings, Readings, axis_row, circle_row, pose_row};
@@ -55,6 +55,7 @@ pub fn execute(
     draw: &mut impl Draw,
 ) -> Result<Vec<Vector3<f64>>, AcceptanceError> {
     let angles = path.cos_sin.iter().copied().map(Some).chain(core::iter::repeat(None));
+    let mut model = TurnedModel::new(model);
     path.points
         .iter()
         .zip(angles)
@@ -62,7 +63,7 @@ pub fn execute(
             if let Some(cos_sin) = angle {
                 draw.path_at(cos_sin);
             }
-            p.actual(truth, model, correction, draw)
+            p.actual_turned(truth, &mut model, correction, draw)
         })
         .collect()
 }
@@ -77,11 +78,12 @@ fn execute_timed(
     clock: &mut TestClock,
     step_s: f64,
 ) -> Result<Vec<Vector3<f64>>, AcceptanceError> {
+    let mut model = TurnedModel::new(model);
     path.points
         .iter()
         .map(|p| {
             clock.tick(draw, step_s);
-            p.actual(truth, model, correction, draw)
+            p.actual_turned(truth, &mut model, correction, draw)
         })
         .collect()
 }
@@ -156,6 +158,15 @@ impl Acceptance {
     #[must_use]
     pub fn circles_only(mut self) -> Self {
         self.axes.clear();
+        self.pose_test = None;
+        self.map = None;
+        self
+    }
+
+    /// The same tests with only the linear positioning tests (for the per-test benchmarks).
+    #[must_use]
+    pub fn axes_only(mut self) -> Self {
+        self.circles.clear();
         self.pose_test = None;
         self.map = None;
         self

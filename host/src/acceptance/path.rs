@@ -1,8 +1,10 @@
 //! Test paths: commanded poses with the true machine's lengths and tool sensitivity at each.
 
 use super::error::AcceptanceError;
-use hexcal_core::correction::StrutCorrection;
-use hexcal_core::kinematics::lengths_and_jacobian;
+use hexcal_core::correction::{CorrectionError, StrutCorrection};
+use hexcal_core::kinematics::{
+    inverse_from_lengths, lengths_and_jacobian, rotated_platform_mm, strut_lengths_turned_mm,
+};
 use hexcal_core::{Hexapod, Pose};
 use nalgebra::{Matrix3x6, Vector3, Vector6};
 
@@ -53,12 +55,26 @@ impl PathPoint {
         correction: &StrutCorrection<f64>,
         draw: &mut impl Draw,
     ) -> Result<Vector3<f64>, AcceptanceError> {
-        let command = correction.command(model, &self.pose, &[correction.reference_temperature_c(); 6])?;
+        self.actual_turned(truth, &mut TurnedModel::new(model), correction, draw)
+    }
+
+    /// [`PathPoint::actual`] with the model's platform joints turned for the pose's
+    /// orientation taken from `model`'s cache (formed once for a path whose poses share one
+    /// orientation), bit for bit the same.
+    ///
+    /// # Errors
+    /// A command outside the stroke.
+    pub fn actual_turned(
+        &self,
+        truth: &Machine,
+        model: &mut TurnedModel<'_>,
+        correction: &StrutCorrection<f64>,
+        draw: &mut impl Draw,
+    ) -> Result<Vector3<f64>, AcceptanceError> {
+        let command = model.command(&self.pose, correction)?;
         let l0 = truth.hexapod.initial_lengths_mm();
-        let dl = Vector6::from_fn(|i, _| {
-            let machine = draw.operating_strut_mm(&self.struts[i]);
-            l0[i] + command.displacements_mm[i] + machine - self.true_lengths_mm[i]
-        });
+        let machine = draw.operating_struts_mm(&self.struts);
+        let dl = Vector6::from_fn(|i, _| l0[i] + command.displacements_mm[i] + machine[i] - self.true_lengths_mm[i]);
         Ok(self.pose.position_mm() + self.nose_per_length * dl)
     }
 
@@ -115,9 +131,8 @@ impl PosePoint {
     /// (the displacements `model` commands) is run with a strut error per strut ([`Draw::operating_strut_mm`]).
     pub fn length_errors(&self, truth: &Machine, displacements_mm: &[f64; 6], draw: &mut impl Draw) -> Vector6<f64> {
         let l0 = truth.hexapod.initial_lengths_mm();
-        Vector6::from_fn(|i, _| {
-            l0[i] + displacements_mm[i] + draw.operating_strut_mm(&self.point.struts[i]) - self.point.true_lengths_mm[i]
-        })
+        let machine = draw.operating_struts_mm(&self.point.struts);
+        Vector6::from_fn(|i, _| l0[i] + displacements_mm[i] + machine[i] - self.point.true_lengths_mm[i])
     }
 
     /// The tool's position error (mm, in M) and orientation error (small rotation about M's
@@ -126,6 +141,45 @@ impl PosePoint {
     #[must_use]
     pub fn tool_error(&self, dl: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
         (self.point.nose_per_length * dl, self.turn_per_length * dl)
+    }
+}
+
+/// The controller's model with its platform joints turned into M's axes for the orientation
+/// last commanded ([`hexcal_core::kinematics::rotated_platform_mm`]): the part of inverse
+/// kinematics that every pose of one orientation shares, formed again only when the
+/// orientation (its unit quaternion, bit for bit) changes. A test path's poses share one.
+#[derive(Clone, Debug)]
+pub struct TurnedModel<'a> {
+    model: &'a Hexapod<f64>,
+    /// The orientation the joints are turned for, and the turned joints (mm).
+    turned: Option<([u64; 4], [Vector3<f64>; 6])>,
+}
+
+impl<'a> TurnedModel<'a> {
+    /// `model` with no orientation formed yet.
+    #[must_use]
+    pub fn new(model: &'a Hexapod<f64>) -> Self {
+        Self { model, turned: None }
+    }
+
+    /// The command `correction` gives for `pose` at the reference temperature: bit for bit
+    /// [`StrutCorrection::command`]'s.
+    ///
+    /// # Errors
+    /// A pose with a zero strut length, a command outside the stroke.
+    pub fn command(
+        &mut self,
+        pose: &Pose<f64>,
+        correction: &StrutCorrection<f64>,
+    ) -> Result<hexcal_core::correction::StrutCommand<f64>, AcceptanceError> {
+        let key: [u64; 4] = pose.isometry().rotation.coords.map(f64::to_bits).into();
+        let turned = match &self.turned {
+            Some((k, turned)) if *k == key => turned,
+            _ => &self.turned.insert((key, rotated_platform_mm(self.model, &pose.rotation_matrix()))).1,
+        };
+        let lengths = strut_lengths_turned_mm(self.model, turned, &pose.position_mm());
+        let ik = inverse_from_lengths(self.model, lengths).map_err(CorrectionError::from)?;
+        Ok(correction.command_from_ik(self.model, &ik, &[correction.reference_temperature_c(); 6])?)
     }
 }
 

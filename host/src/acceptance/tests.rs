@@ -189,3 +189,34 @@ fn a_displaced_base_joint_gives_the_error_field_the_jacobian_predicts() {
     assert!(largest_mm > 0.02, "{largest_mm} mm: the displaced joint must show");
     assert!(worst_mm < 2e-5 && worst_rad < 1e-7, "{worst_mm:e} mm, {worst_rad:e} rad");
 }
+
+#[test]
+fn the_turned_model_commands_bit_for_bit_as_the_correction_does_and_refuses_the_same_poses() {
+    let (config, data, acc) = setup();
+    let model = noisy_model(&config, &data, 4);
+    let temperatures = [acc.correction.reference_temperature_c(); 6];
+    let mut turned = TurnedModel::new(&model);
+    let paths = acc.circles.iter().map(|(_, _, p)| p).chain(acc.axes.iter().map(|(_, p)| p));
+    let mut poses: Vec<hexcal_core::Pose<f64>> = paths.flat_map(|p| p.points.iter().map(|q| q.pose)).collect();
+    // Other orientations in between (the cache is formed again), and a pose outside the stroke.
+    poses.push(hexcal_core::Pose::from_xyz_abc_deg(10.0, -20.0, 420.0, 7.0, -11.0, 25.0).unwrap());
+    poses.push(hexcal_core::Pose::from_xyz_abc_deg(0.0, 0.0, 400.0, 0.0, 0.0, 0.0).unwrap());
+    poses.push(hexcal_core::Pose::from_xyz_abc_deg(0.0, 0.0, 4000.0, 0.0, 0.0, 0.0).unwrap());
+    let mut refused = 0;
+    for pose in &poses {
+        let want = acc.correction.command(&model, pose, &temperatures);
+        match (turned.command(pose, &acc.correction), want) {
+            (Ok(got), Ok(want)) => {
+                assert_eq!(got.lengths_mm.map(f64::to_bits), want.lengths_mm.map(f64::to_bits));
+                assert_eq!(got.displacements_mm.map(f64::to_bits), want.displacements_mm.map(f64::to_bits));
+                assert_eq!(got.sensor_mm.map(f64::to_bits), want.sensor_mm.map(f64::to_bits));
+            }
+            (Err(got), Err(want)) => {
+                assert_eq!(got, AcceptanceError::Command(want));
+                refused += 1;
+            }
+            (got, want) => panic!("{got:?} against {want:?}"),
+        }
+    }
+    assert_eq!(refused, 1);
+}

@@ -180,6 +180,7 @@ impl ErrorModel {
     /// component is uniform (the paper's choice) each takes 32 bits, two from one `u64`
     /// (resolution 2⁻³² of the bound, far below anything measurable): this halves the
     /// generator calls of the acceptance tests' hot loop. Otherwise each is drawn by [`sample`].
+    #[inline(always)]
     pub fn strut_mm(&self, rng: &mut impl RngCore) -> f64 {
         if !self.strut_all_uniform {
             return self.base_half_mm(rng) + self.platform_half_mm(rng);
@@ -282,6 +283,16 @@ pub trait Draw {
         let _ = at;
         self.strut_mm()
     }
+    /// The six struts' whole length errors in operation at one commanded pose, mm:
+    /// [`Draw::operating_strut_mm`] of each strut in turn, the same draws in the same order.
+    #[inline(always)]
+    fn operating_struts_mm(&mut self, at: &[StrutAt; 6]) -> [f64; 6] {
+        let mut out = [0.0; 6];
+        for (e, s) in out.iter_mut().zip(at) {
+            *e = self.operating_strut_mm(s);
+        }
+        out
+    }
 }
 
 /// No errors: the perfect dataset.
@@ -334,6 +345,11 @@ impl<R: RngCore> Draw for Sampler<'_, R> {
     fn strut_mm(&mut self) -> f64 {
         self.model.strut_mm(self.rng)
     }
+    #[inline(always)]
+    fn operating_struts_mm(&mut self, at: &[StrutAt; 6]) -> [f64; 6] {
+        let _ = at;
+        self.model.six_struts_mm(self.rng)
+    }
     fn drift_mm(&mut self, elapsed_s: f64) -> f64 {
         self.model.effects.drift_mm_per_s * elapsed_s
     }
@@ -345,6 +361,7 @@ impl<R: RngCore> Draw for Sampler<'_, R> {
 mod beam;
 pub mod following;
 mod phase;
+mod struts;
 pub use phase::{Clock, Phase};
 pub mod form;
 mod uncertainty;
