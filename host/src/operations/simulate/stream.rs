@@ -102,36 +102,52 @@ fn adaptive(
 /// Runs trials `range`, streaming them through `writers` chunk by chunk (so an interrupted run
 /// keeps what it has written); completes the streams. The trials are kept in memory only when
 /// `keep` (without an output directory): with one, the statistics are computed from the
-/// files afterwards, and memory does not grow with the trial count.
+/// files afterwards, and memory does not grow with the trial count. The streams are written
+/// on a thread of their own, a chunk at a time while the next one is computed (at most one
+/// chunk waits for it), so the workers never wait for the disk.
 fn fixed(
     job: &Job<'_>,
     range: Range<u64>,
-    mut writers: Option<Writers>,
+    writers: Option<Writers>,
     keep: bool,
     progress: &dyn Progress,
 ) -> Result<Streamed, OutputError> {
     let total = range.end - range.start;
     progress.start("calibration trials", total);
     let mut out = Streamed { results: Vec::new(), failures: Vec::new() };
-    let mut start = range.start;
-    while start < range.end {
-        let end = (start + CHUNK).min(range.end);
-        let chunk = run_range(job, start..end, |_| {});
-        if let Some(w) = writers.as_mut() {
-            w.append(&chunk)?;
+    std::thread::scope(|scope| {
+        let (send, receive) = std::sync::mpsc::sync_channel::<Vec<TrialResult>>(1);
+        let writer = writers.map(|w| scope.spawn(move || write_chunks(w, &receive)));
+        let mut start = range.start;
+        while start < range.end {
+            let end = (start + CHUNK).min(range.end);
+            let chunk = run_range(job, start..end, |_| {});
+            out.failures.extend(failures(&chunk, start));
+            if writer.is_some() {
+                // A refused chunk means the writer stopped on an error, which its join gives.
+                if send.send(chunk).is_err() {
+                    break;
+                }
+            } else if keep {
+                out.results.extend(chunk);
+            }
+            progress.advance(end - range.start, total);
+            start = end;
         }
-        out.failures.extend(failures(&chunk, start));
-        if keep {
-            out.results.extend(chunk);
-        }
-        progress.advance(end - range.start, total);
-        start = end;
-    }
+        drop(send);
+        writer.map_or(Ok(()), |w| w.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+    })?;
     progress.finish();
-    if let Some(w) = writers {
-        w.finish()?;
-    }
     Ok(out)
+}
+
+/// Appends every chunk `chunks` brings to `writers`, in order, then completes the streams
+/// (an error leaves them partial, as an interrupted run's).
+fn write_chunks(mut writers: Writers, chunks: &std::sync::mpsc::Receiver<Vec<TrialResult>>) -> Result<(), OutputError> {
+    for chunk in chunks {
+        writers.append(&chunk)?;
+    }
+    writers.finish()
 }
 
 /// The streams an interrupted run reopened, the trials already on disk, and the failures
