@@ -44,8 +44,9 @@ pub enum Command {
     Machine(machine::Args),
     /// Print the error budgets (paper Tables 1 and 2, the tracker) and per-point uncertainty.
     Budget(budget::Args),
-    /// Measure Monte Carlo throughput (calibration trials only) on 1 thread and on every
-    /// core, in one run, and print trials per second and the speed-up.
+    /// Measure Monte Carlo throughput (calibration, full and map trials) on 1 thread and on
+    /// every core, in one run, and print trials per second, the speed-up and, with
+    /// `--instructions`, the instructions per trial.
     Bench(bench::Args),
     /// Combine shard outputs into the result of one run.
     Merge(merge::Args),

@@ -28,7 +28,7 @@ pub use acceptance::{BallBar, CirclePlane, PoseTest, TargetSpacing, Tests};
 pub use budget::{Budget, Character, Component, Distribution, PhysicalModel, Preset, Tracker};
 pub use geometry::{Assembly, Geometry, MAX_LENGTH_TOLERANCE_MM, MAX_TILT_TOLERANCE_RAD, TrueMachine};
 pub use kinematics::{GAUGE_FRAME_TOLERANCE_MM, Kinematics};
-pub use map::MapGrid;
+pub use map::{MIN_MAP_TRIALS, MapGrid};
 pub use plan::{Plan, Station};
 pub use simultaneous::{MAX_SIMULTANEOUS_POSES, PoseDesign, SimultaneousPlan};
 pub use time::{DEFAULT_SECONDS_PER_MOVE, DEFAULT_SECONDS_PER_POINT, DEFAULT_SECONDS_PER_STATION, TimeModel};

@@ -1,6 +1,7 @@
-//! `hexcal bench`: Monte Carlo throughput, calibration trials only, on one thread and on
-//! every core in the same run (so the speed-up is a ratio of one run's medians), under both
-//! error models (so the physical model's cost is a ratio of one run's medians too).
+//! `hexcal bench`: Monte Carlo throughput of calibration trials, full trials (calibration and
+//! the XY ball bar) and workspace-map trials, on one thread and on every core in the same run
+//! (so the speed-up is a ratio of one run's medians), under both error models (so the
+//! physical model's cost is a ratio of one run's medians too).
 
 use std::time::Instant;
 
@@ -27,65 +28,212 @@ pub enum BenchError {
     ThreadPool(#[from] rayon::ThreadPoolBuildError),
 }
 
-/// Trials per second of `trials` calibration trials on `threads` threads, median of `repeat`.
-fn rate(job: &Job<'_>, trials: u64, threads: usize, repeat: usize) -> Result<f64, rayon::ThreadPoolBuildError> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-    let mut rates: Vec<f64> = (0..repeat.max(1))
-        .map(|k| {
-            let start = Instant::now();
-            let job = Job { seed: 1 + k as u64, ..*job };
-            let results = pool.install(|| run_range(&job, 0..trials, |_| {}));
-            let seconds = start.elapsed().as_secs_f64();
-            std::hint::black_box(results);
-            trials as f64 / seconds
-        })
-        .collect();
-    rates.sort_by(f64::total_cmp);
-    Ok(rates[rates.len() / 2])
+/// The trials the benchmark measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrialKind {
+    /// A calibration trial: the measurement's errors drawn, the sequential calibration.
+    Calibration,
+    /// A calibration trial and the XY ball-bar test (2 × 360 points) with its model.
+    Full,
+    /// A workspace-map trial: a calibration, then the machine file's map grid under the
+    /// recovered model and under the nominal one.
+    Map,
 }
 
-/// Runs the benchmark and prints the figures: for each error model (the paper's, then the
-/// physical one, in the same run), calibration trials and full trials, and the physical
-/// model's cost against the paper's on one thread.
+impl TrialKind {
+    /// Every kind, in the order the benchmark reports them.
+    pub const ALL: [Self; 3] = [Self::Calibration, Self::Full, Self::Map];
+
+    /// `calibration`, `full` or `map`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Calibration => "calibration",
+            Self::Full => "full",
+            Self::Map => "map",
+        }
+    }
+
+    /// The kind [`TrialKind::name`] names.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            Self::Calibration => "calibration trials",
+            Self::Full => "full trials (calibration + XY ball bar, 2 × 360 points)",
+            Self::Map => "map trials (calibration + the map grid, recovered and nominal model)",
+        }
+    }
+}
+
+/// Most map trials a measurement runs: the map holds every trial's pose errors until it is
+/// summarised (48 bytes per pose and trial), so its trials are capped to bound the memory.
+pub const MAX_BENCH_MAP_TRIALS: u64 = 2_000;
+
+/// The trials of one error model, planned once: the calibration, the XY ball bar and, when
+/// the machine file asks for one, the workspace map.
+struct Bench<'a> {
+    setup: TrialSetup<'a>,
+    map: Option<Acceptance>,
+}
+
+impl<'a> Bench<'a> {
+    fn new(config: &MachineConfig, data: &'a PerfectDataset, preset: Preset) -> Result<Self, BenchError> {
+        let mut budget = config.budget.clone();
+        budget.error_model = preset;
+        let mut xy = config.tests.clone();
+        xy.ball_bar.truncate(1);
+        let mut setup = TrialSetup::new(data, &budget, Sources::All, Some(&xy))?;
+        setup.acceptance = setup.acceptance.map(Acceptance::circles_only);
+        let mut tests = config.tests.clone();
+        let map = match tests.map.as_mut() {
+            Some(grid) => {
+                grid.trials = MAX_BENCH_MAP_TRIALS as usize;
+                Some(Acceptance::new(&tests, &data.procedure.truth)?)
+            }
+            None => None,
+        };
+        Ok(Self { setup, map })
+    }
+
+    /// Runs `trials` trials of `kind` with `seed` on the current thread pool; false when the
+    /// kind cannot run (no map in the machine file).
+    fn run(&self, kind: TrialKind, trials: u64, seed: u64) -> bool {
+        let full = self.setup.job(seed);
+        match kind {
+            TrialKind::Calibration => {
+                std::hint::black_box(run_range(&Job { acceptance: None, ..full }, 0..trials, |_| {}));
+            }
+            TrialKind::Full => {
+                std::hint::black_box(run_range(&full, 0..trials, |_| {}));
+            }
+            TrialKind::Map => {
+                let Some(map) = &self.map else { return false };
+                let job = Job { acceptance: Some(map), ..full };
+                std::hint::black_box(crate::propagation::map::workspace_map(&job, map, trials));
+            }
+        }
+        true
+    }
+}
+
+/// The trials a measurement of `kind` runs when `trials` are asked for.
+#[must_use]
+pub fn trials_of(kind: TrialKind, trials: u64) -> u64 {
+    match kind {
+        TrialKind::Map => trials.clamp(crate::config::MIN_MAP_TRIALS as u64, MAX_BENCH_MAP_TRIALS),
+        _ => trials,
+    }
+}
+
+/// Trials per second of `trials` trials of `kind` on `threads` threads, median of `repeat`;
+/// `None` when the kind cannot run.
+fn rate(
+    bench: &Bench<'_>,
+    kind: TrialKind,
+    trials: u64,
+    threads: usize,
+    repeat: usize,
+) -> Result<Option<f64>, BenchError> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let mut rates = Vec::new();
+    for k in 0..repeat.max(1) {
+        let start = Instant::now();
+        if !pool.install(|| bench.run(kind, trials, 1 + k as u64)) {
+            return Ok(None);
+        }
+        rates.push(trials as f64 / start.elapsed().as_secs_f64());
+    }
+    rates.sort_by(f64::total_cmp);
+    Ok(rates.get(rates.len() / 2).copied())
+}
+
+/// One measured rate: trials per second on one thread and on `cores` threads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rates {
+    /// The trials.
+    pub kind: TrialKind,
+    /// The error model.
+    pub preset: Preset,
+    /// Trials per measurement.
+    pub trials: u64,
+    /// Trials per second on one thread.
+    pub one_thread: f64,
+    /// Trials per second on every core.
+    pub all_cores: f64,
+    /// The cores.
+    pub cores: usize,
+}
+
+/// Measures every kind under both error models (the paper's, then the physical one), `trials`
+/// trials per measurement ([`trials_of`]), the median of `repeat`; a kind that cannot run
+/// (no map in the machine file) is left out.
 ///
 /// # Errors
 /// [`BenchError`]: a dataset that cannot be built or a thread pool that cannot start.
-pub fn run(config: &MachineConfig, trials: u64, repeat: usize) -> Result<(), BenchError> {
+pub fn measure(config: &MachineConfig, trials: u64, repeat: usize) -> Result<Vec<Rates>, BenchError> {
     let data = PerfectDataset::build(config)?;
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
-    // Full trials: calibration plus the XY ball-bar test (2 × 360 points).
-    let mut xy = config.tests.clone();
-    xy.ball_bar.truncate(1);
-    let mut one_thread = Vec::new();
+    let mut out = Vec::new();
     for preset in [Preset::Paper, Preset::Physical] {
-        let mut budget = config.budget.clone();
-        budget.error_model = preset;
-        let mut setup = TrialSetup::new(&data, &budget, Sources::All, Some(&xy))?;
-        setup.acceptance = setup.acceptance.map(Acceptance::circles_only);
-        outln!("error model: {}", preset.name());
-        let full = setup.job(1);
-        let calibration = Job { acceptance: None, ..full };
-        let cal = report("calibration trials", &calibration, trials, cores, repeat)?;
-        let all = report("full trials (calibration + XY ball bar, 2 × 360 points)", &full, trials, cores, repeat)?;
-        one_thread.push((cal, all));
+        let bench = Bench::new(config, &data, preset)?;
+        for kind in TrialKind::ALL {
+            let n = trials_of(kind, trials);
+            let (Some(one_thread), Some(all_cores)) =
+                (rate(&bench, kind, n, 1, repeat)?, rate(&bench, kind, n, cores, repeat)?)
+            else {
+                continue;
+            };
+            outln!("{} ({} model), {n} trials × {repeat} runs (median):", kind.label(), preset.name());
+            outln!("  1 thread:   {one_thread:>9.0} trials/s  ({:.1} µs per trial)", 1e6 / one_thread);
+            outln!("  {cores} threads:  {all_cores:>9.0} trials/s  (speed-up {:.2}×)", all_cores / one_thread);
+            out.push(Rates { kind, preset, trials: n, one_thread, all_cores, cores });
+        }
     }
-    if let [(paper_cal, paper_full), (phys_cal, phys_full)] = one_thread[..] {
-        outln!(
-            "physical against paper, 1 thread: calibration trial {:+.1} %, full trial {:+.1} %",
-            100.0 * (paper_cal / phys_cal - 1.0),
-            100.0 * (paper_full / phys_full - 1.0)
-        );
+    for kind in TrialKind::ALL {
+        let one = |p: Preset| out.iter().find(|r| r.kind == kind && r.preset == p).map(|r| r.one_thread);
+        if let (Some(paper), Some(physical)) = (one(Preset::Paper), one(Preset::Physical)) {
+            outln!("physical against paper, 1 thread, {}: {:+.1} %", kind.label(), 100.0 * (paper / physical - 1.0));
+        }
     }
-    Ok(())
+    Ok(out)
 }
 
-/// Prints one job's rates; returns the one-thread rate, trials/s.
-fn report(label: &str, job: &Job<'_>, trials: u64, cores: usize, repeat: usize) -> Result<f64, BenchError> {
-    let one = rate(job, trials, 1, repeat)?;
-    let all = rate(job, trials, cores, repeat)?;
-    outln!("{label}, {trials} trials × {repeat} runs (median):");
-    outln!("  1 thread:   {one:>9.0} trials/s  ({:.1} µs per trial)", 1e6 / one);
-    outln!("  {cores} threads:  {all:>9.0} trials/s");
-    outln!("  speed-up:   {:.2}×", all / one);
-    Ok(one)
+/// Runs `trials` trials ([`trials_of`]) of `kind` under `preset` on one thread, untimed: what
+/// `hexcal bench --instructions` counts under callgrind; false when the kind cannot run.
+///
+/// # Errors
+/// [`BenchError`]: a dataset that cannot be built or a thread pool that cannot start.
+pub fn run_once(config: &MachineConfig, kind: TrialKind, preset: Preset, trials: u64) -> Result<bool, BenchError> {
+    let data = PerfectDataset::build(config)?;
+    let bench = Bench::new(config, &data, preset)?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    Ok(pool.install(|| bench.run(kind, trials_of(kind, trials), 1)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kinds_are_named_and_map_trials_are_bounded() {
+        for kind in TrialKind::ALL {
+            assert_eq!(TrialKind::from_name(kind.name()), Some(kind));
+        }
+        assert_eq!(TrialKind::from_name("ballbar"), None);
+        assert_eq!(trials_of(TrialKind::Map, 5), 100);
+        assert_eq!(trials_of(TrialKind::Map, 50_000), MAX_BENCH_MAP_TRIALS);
+        assert_eq!(trials_of(TrialKind::Full, 5), 5);
+    }
+
+    #[test]
+    fn a_machine_file_without_a_map_runs_no_map_trials() {
+        let mut config = MachineConfig::default();
+        config.tests.map = None;
+        assert!(run_once(&config, TrialKind::Full, Preset::Paper, 2).unwrap());
+        assert!(!run_once(&config, TrialKind::Map, Preset::Paper, 2).unwrap());
+    }
 }
