@@ -83,6 +83,22 @@ fn perfect_pose_set_data_through_calibrate_simultaneous_returns_the_truth() {
         serde_json::from_str(&std::fs::read_to_string(d.join("a/calibration.json")).unwrap()).unwrap();
     assert_eq!(json["method"], "simultaneous");
     assert_eq!(json["identification"].as_array().unwrap().len(), 6);
+    // A dataset whose displacement readings are not this machine file's commanded ones (made
+    // with another pose set) is refused, not identified against the program's displacements.
+    let mut other: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&dataset).unwrap()).unwrap();
+    let d3 = other["poses"][3]["displacements_mm"][2].as_f64().unwrap();
+    other["poses"][3]["displacements_mm"][2] = serde_json::json!(d3 + 0.01);
+    let edited = d.join("other.json");
+    std::fs::write(&edited, serde_json::to_string(&other).unwrap()).unwrap();
+    let (ok, _, err) =
+        hexcal(&["calibrate", s(&edited), "--method", "simultaneous", "--out", s(&d.join("c")), "--no-monte-carlo"]);
+    assert!(!ok, "a dataset of another pose set was calibrated");
+    assert!(
+        err.contains("poses[3].displacements_mm differs from the commanded displacements of pose 4")
+            && err.contains("1.000e-2 mm"),
+        "{err}"
+    );
+    assert!(!d.join("c").exists(), "nothing written");
 }
 
 #[test]

@@ -89,6 +89,19 @@ fn pose_of(pose: &serde_json::Value) -> ([f64; 3], [[f64; 3]; 3]) {
     (pos, r)
 }
 
+/// The six strut displacements |R·pᵢ + t − bᵢ| − L0ᵢ of `pose` (S in M) by the model
+/// `parameters` (`[name, value]` pairs in the layout's order: base joints in M, platform
+/// joints in S, initial lengths).
+fn displacements(parameters: &serde_json::Value, pose: &serde_json::Value) -> [f64; 6] {
+    let p: Vec<f64> = parameters.as_array().unwrap().iter().map(|x| x[1].as_f64().unwrap()).collect();
+    let (t, r) = pose_of(pose);
+    std::array::from_fn(|i| {
+        let strut: Vec<f64> =
+            (0..3).map(|k| t[k] + (0..3).map(|m| r[k][m] * p[18 + 3 * i + m]).sum::<f64>() - p[3 * i + k]).collect();
+        strut.iter().map(|x| x * x).sum::<f64>().sqrt() - p[36 + i]
+    })
+}
+
 #[test]
 fn the_dataset_carries_the_pose_set_for_every_method_and_rebuilds_its_readings() {
     for method in ["sequential", "simultaneous", "both"] {
@@ -104,11 +117,20 @@ fn the_dataset_carries_the_pose_set_for_every_method_and_rebuilds_its_readings()
         assert_eq!(poses[0]["commanded"]["xyz_mm"], serde_json::json!([0.0, 0.0, 400.0]));
         let f = |x: &serde_json::Value| x.as_f64().unwrap();
         let station = &v["procedure"]["stations"][set["station"].as_u64().unwrap() as usize];
-        let mut worst = 0.0_f64;
+        let (mut worst, mut worst_d) = (0.0_f64, 0.0_f64);
         for (j, pose) in poses.iter().enumerate() {
             let (pos, r) = pose_of(&pose["physical"]);
             let reading = &v["poses"][j];
             assert_eq!(reading["displacements_mm"], pose["displacements_mm"]);
+            // The displacement readings: the machine file's model's inverse kinematics of the
+            // commanded pose, and the true machine's struts at the physical pose, each minus
+            // its initial lengths.
+            for (model, at) in [("nominal_parameters", "commanded"), ("true_parameters", "physical")] {
+                let d = displacements(&v[model], &pose[at]);
+                for (i, d) in d.iter().enumerate() {
+                    worst_d = worst_d.max((d - f(&pose["displacements_mm"][i])).abs());
+                }
+            }
             assert!(pose["pose_per_length"][5][5].is_number());
             for g in 0..3 {
                 let s = &v["procedure"]["platform_gauge_points_s_mm"][g];
@@ -122,5 +144,6 @@ fn the_dataset_carries_the_pose_set_for_every_method_and_rebuilds_its_readings()
             }
         }
         assert!(worst < 1e-9, "{method}: pose-set readings rebuilt from the procedure differ by {worst:e} mm");
+        assert!(worst_d < 1e-9, "{method}: displacement readings rebuilt from the parameters differ by {worst_d:e} mm");
     }
 }

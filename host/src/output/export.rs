@@ -34,6 +34,9 @@ struct Dataset<'a> {
     #[serde(flatten)]
     readings: DatasetReadings,
     true_parameters: Vec<(String, f64)>,
+    /// The machine file's model (the controller's during the measurement), whose inverse
+    /// kinematics of the commanded poses gives the displacement readings.
+    nominal_parameters: Vec<(String, f64)>,
     budget: &'a Budget,
     procedure: Procedure,
 }
@@ -194,6 +197,7 @@ fn dataset<'a>(
     input: &DefaultCalibrationInput<f64>,
     data: &PerfectDataset,
     set: Option<&PoseSet>,
+    nominal: &[f64],
 ) -> Dataset<'a> {
     let truth = data.procedure.truth.hexapod.to_parameters();
     let mut readings = readings(input);
@@ -216,6 +220,7 @@ fn dataset<'a>(
         machine: &config.name,
         readings,
         true_parameters: truth.iter().enumerate().map(|(i, v)| (crate::machine::params::name(i), *v)).collect(),
+        nominal_parameters: nominal.iter().enumerate().map(|(i, v)| (crate::machine::params::name(i), *v)).collect(),
         budget: &config.budget,
         procedure: procedure(data, pose_set),
     }
@@ -284,7 +289,8 @@ pub fn write_dataset(config: &MachineConfig, path: &Path) -> Result<(), ExportEr
         Some(_) => Some(PoseSet::build(&data.procedure, crate::program::poses::pose_set_commanded(config)?)?),
         None => None,
     };
-    let json = dataset(config, &input, &data, set.as_ref());
+    let nominal = crate::machine::Machine::controller(config).map_err(ProcedureError::from)?.hexapod.to_parameters();
+    let json = dataset(config, &input, &data, set.as_ref(), &nominal);
     crate::output::raw::write_json(path, &json)?;
     Ok(())
 }

@@ -120,6 +120,17 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<Reading>, IntakeError> {
     parse_with_units(path, text).map(|(readings, _)| readings)
 }
 
+/// The displacement readings of each pose of a dataset's pose set (mm, in the dataset's
+/// order; empty without one).
+///
+/// # Errors
+/// As [`read`].
+pub fn pose_displacements(path: &Path, text: &str) -> Result<Vec<[f64; 6]>, IntakeError> {
+    let bad = |reason: String| IntakeError::Dataset { path: path.into(), reason };
+    let d: DatasetReadings = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+    Ok(d.poses.iter().map(|p| p.displacements_mm).collect())
+}
+
 /// Parses the text of a dataset: the readings in mm and the units the dataset stated.
 ///
 /// # Errors

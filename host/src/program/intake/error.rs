@@ -136,6 +136,18 @@ pub enum IntakeError {
         /// The names missing.
         missing: Vec<String>,
     },
+    /// A dataset's displacement readings of a pose are not the commanded displacements of
+    /// that pose of the machine file's pose set: the dataset was made with another machine
+    /// file or pose set, whose readings would be mixed with this program's displacements.
+    #[error("{}: poses[{pose}].displacements_mm differs from the commanded displacements of pose {} of the machine file's pose set by {difference_mm:.3e} mm: the dataset was made with another machine file or pose set (give that one with --machine)", path.display(), pose + 1)]
+    Displacements {
+        /// The dataset.
+        path: PathBuf,
+        /// The pose (from 0).
+        pose: usize,
+        /// The largest difference of its six displacements, mm.
+        difference_mm: f64,
+    },
     /// A step has too few points.
     #[error("{}: {step}: {found} measured, at least {needed} needed", path.display())]
     TooFew {

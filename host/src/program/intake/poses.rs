@@ -144,3 +144,37 @@ pub fn measured_poses(
     }
     Ok(out)
 }
+
+/// Refuses a dataset whose displacement readings (`stated`, per pose of its pose set) are not
+/// the program's commanded displacements of the kept poses (`poses`): the dataset's platform
+/// points would be identified against another pose set's displacements. Nothing is checked
+/// for a tracker CSV (`stated` empty), whose displacement readings are the program's.
+///
+/// # Errors
+/// [`IntakeError::Displacements`] naming the first pose that differs by more than
+/// [`DISPLACEMENT_AGREEMENT_MM`], [`IntakeError::TooFew`] for a dataset with fewer poses.
+pub fn check_displacements(path: &Path, poses: &MeasuredPoses, stated: &[[f64; 6]]) -> Result<(), IntakeError> {
+    if stated.is_empty() {
+        return Ok(());
+    }
+    for (pose, measured) in poses.kept.iter().zip(&poses.poses) {
+        let Some(d) = stated.get(*pose) else {
+            return Err(IntakeError::TooFew {
+                path: path.into(),
+                step: "pose set (displacement readings)".into(),
+                found: stated.len(),
+                needed: pose + 1,
+            });
+        };
+        let difference_mm = d.iter().zip(&measured.displacements_mm).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        if difference_mm > DISPLACEMENT_AGREEMENT_MM {
+            return Err(IntakeError::Displacements { path: path.into(), pose: *pose, difference_mm });
+        }
+    }
+    Ok(())
+}
+
+/// Largest difference between a dataset's displacement reading and the program's commanded
+/// displacement it accepts, mm: both are the same nominal inverse kinematics, written with
+/// every digit, so they agree exactly for the dataset's own machine file.
+pub const DISPLACEMENT_AGREEMENT_MM: f64 = 1e-9;

@@ -14,6 +14,10 @@ pub struct Readings {
     pub readings: Vec<Reading>,
     /// The units the file stated (or `--units` gave).
     pub units: Units,
+    /// A dataset's displacement readings of each pose of the pose set, in the dataset's
+    /// order (mm; empty for a tracker CSV, whose displacement readings are the program's
+    /// commanded displacements).
+    pub pose_displacements_mm: Vec<[f64; 6]>,
 }
 
 /// Parses the text of a measurement file (`path` names it in messages): a dataset when it is
@@ -32,11 +36,12 @@ pub fn parse(path: &Path, text: &str, units: Option<Units>) -> Result<Readings, 
                 });
             }
             let (readings, units) = dataset::parse_with_units(path, text)?;
-            Ok(Readings { readings, units })
+            let pose_displacements_mm = dataset::pose_displacements(path, text)?;
+            Ok(Readings { readings, units, pose_displacements_mm })
         }
         FileKind::Csv => {
             let (readings, units) = csv_file::parse(path, text, units, false)?;
-            Ok(Readings { readings, units })
+            Ok(Readings { readings, units, pose_displacements_mm: Vec::new() })
         }
     }
 }

@@ -17,7 +17,7 @@ use crate::output::calibration::StrutIdentified;
 use crate::procedure::budget::Sources;
 use crate::procedure::dataset::PerfectDataset;
 use crate::procedure::poseset::PoseSet;
-use crate::program::intake::poses::{MeasuredPoses, for_program, measured_poses};
+use crate::program::intake::poses::{MeasuredPoses, check_displacements, for_program, measured_poses};
 use crate::program::intake::{Assembled, assemble};
 use crate::program::{Method, program_for, program_union};
 use crate::propagation::setup::TrialSetup;
@@ -63,6 +63,8 @@ pub fn calibrate_and_judge(config: &MachineConfig, args: &CalibrateRequest) -> R
     }
     assembled.left_out.extend(unused.iter().map(|n| format!("--exclude {n}: not used by this method")));
     let poses = measured_poses(path, &program, &mut assembled, &exclude)?;
+    // A dataset's displacement readings must be this program's commanded ones.
+    check_displacements(path, &poses, &read.pose_displacements_mm)?;
     // The same physical checks of the readings as the sequential flow (frames, gauge
     // distances, repeats), before the identification.
     let mut checks = Checks::default();
