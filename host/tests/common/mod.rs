@@ -2,6 +2,8 @@
 #![allow(dead_code)] // each test file uses its own part
 #![allow(clippy::unwrap_used)] // test support: failures should stop loudly
 
+pub mod hal;
+
 use std::path::PathBuf;
 use std::process::Command;
 
