@@ -1,6 +1,11 @@
 //! The `plan` operations: the measurement program of a machine file written as files (stops,
 //! named points, LinuxCNC G-code), and a simulated tracker export of it, the program run on
-//! the true machine with the budget's errors of one Monte Carlo trial (docs/MEASUREMENTS.md).
+//! the true machine with the budget's errors of one Monte Carlo trial (docs/MEASUREMENTS.md);
+//! [`optimise`], the search for the cheapest plan that meets a target, and [`sensitivity`],
+//! what a target figure owes to each group of error inputs (docs/PLANNING.md).
+
+pub mod optimise;
+pub mod sensitivity;
 
 use std::path::PathBuf;
 
@@ -47,6 +52,9 @@ pub enum PlanOperationError {
     /// The target cannot be read, or a plan cannot be evaluated.
     #[error(transparent)]
     Planning(#[from] crate::planning::PlanningError),
+    /// No plan of the search space meets the target (its text).
+    #[error("no plan in the search space meets {0}")]
+    NoPlanMeets(String),
 }
 
 /// The measurement program's files: what to write, and where.

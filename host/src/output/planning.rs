@@ -1,5 +1,6 @@
-//! `front.svg` of `hexcal plan optimise`: every screened plan's measurement time against its
-//! target figure, the Pareto front joined, the target's limit drawn.
+//! The files of `hexcal plan optimise` made here: `front.svg`, every screened plan's
+//! measurement time against its target figure, the Pareto front joined, the target's limit
+//! drawn; and the records of `figures.csv`.
 
 use plotters::prelude::*;
 
@@ -46,4 +47,38 @@ pub fn front_plot(
     crate::output::plots::legend(&mut chart, SeriesLabelPosition::UpperRight, 12)?;
     root.present()?;
     Ok(())
+}
+
+/// The display scale and unit symbol of acceptance figure `figure` (µm for mm, µrad for rad).
+#[must_use]
+pub fn figure_scale(figure: &str) -> (f64, &'static str) {
+    let q = crate::acceptance::figure_quantity(figure);
+    (q.display_scale(), q.display_symbol())
+}
+
+/// `figures.csv` of `hexcal plan optimise`: per acceptance figure its mean, u and p95 at the
+/// machine file's plan and at the chosen one, in the figure's display unit to 3 decimals.
+#[must_use]
+pub fn figures_records(rows: &[crate::planning::FigureComparison]) -> Vec<Vec<String>> {
+    let mut out = vec![
+        [
+            "figure",
+            "unit",
+            "file_plan_mean",
+            "file_plan_u",
+            "file_plan_p95",
+            "chosen_plan_mean",
+            "chosen_plan_u",
+            "chosen_plan_p95",
+        ]
+        .map(String::from)
+        .to_vec(),
+    ];
+    for r in rows {
+        let ((k, u), f, c) = (figure_scale(&r.figure), &r.file_plan, &r.chosen_plan);
+        let mut row = vec![r.figure.clone(), u.to_string()];
+        row.extend([f.mean, f.std, f.p95, c.mean, c.std, c.p95].map(|v| format!("{:.3}", v * k)));
+        out.push(row);
+    }
+    out
 }

@@ -3,9 +3,10 @@
 //!
 //! `hexcal plan export --out DIR` writes `stops.csv`, `points.csv` and `program.ngc`;
 //! `hexcal plan simulate -o FILE.csv` writes what a tracker would export after running the
-//! program on the machine file's true machine with the budget's errors (both are
-//! [`crate::operations::plan`]); `plan optimise` and `plan sensitivity` are the subcommands of
-//! `optimise.rs` and `sensitivity.rs`, `error.rs` the error they share.
+//! program on the machine file's true machine with the budget's errors; `plan optimise` and
+//! `plan sensitivity` (`optimise.rs`, `sensitivity.rs`) search for the cheapest plan that
+//! meets a target and analyse a target's sensitivity. Each runs its operation of
+//! [`crate::operations::plan`]; `error.rs` is the error they share.
 
 pub mod error;
 pub mod optimise;

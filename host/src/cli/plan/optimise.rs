@@ -1,17 +1,17 @@
-//! `hexcal plan optimise --target FIGURE.STAT<=VALUE --out DIR`: the cheapest sequential plan
-//! of the search grid that meets the target, confirmed by a Monte Carlo of its own
-//! (docs/PLANNING.md).
+//! `hexcal plan optimise --target FIGURE.STAT<=VALUE --out DIR`: the arguments made into the
+//! request of [`crate::operations::plan::optimise`] (the cheapest sequential plan of the
+//! search grid that meets the target, confirmed by a Monte Carlo of its own;
+//! docs/PLANNING.md), and what it found printed.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use super::error::PlanCommandError;
-use crate::cli::{CliError, load};
-use crate::config::MachineConfig;
-use crate::output::candidates::{describe, records};
-use crate::output::error::OutputError;
-use crate::planning::space::{Candidate, Dimension, grid};
+use crate::cli::{CliError, Terminal, load};
+use crate::operations::plan::optimise::{self, Best, FilePlan, OptimiseRequest, Optimised, Outcome, Search};
+use crate::output::candidates::describe;
+use crate::output::planning::figure_scale;
 use crate::planning::target::Target;
-use crate::planning::{Screened, descend, evaluate, pareto_front, screen, value};
+use crate::planning::{FigureComparison, value};
 
 /// Arguments of `hexcal plan optimise`.
 #[derive(Clone, Debug, clap::Args)]
@@ -57,270 +57,142 @@ pub enum Screening {
     Linear,
 }
 
-/// Most candidates confirmed before the search gives up on the screening's order.
-const MAX_CONFIRMATIONS: usize = 8;
-
-fn bar(total: u64) -> indicatif::ProgressBar {
-    crate::propagation::run::bar(total, std::io::IsTerminal::is_terminal(&std::io::stderr()), "candidate plans")
+impl OptimiseArgs {
+    /// The request these arguments ask for, with the target `target` they name.
+    #[must_use]
+    pub fn request(&self, target: Target) -> OptimiseRequest {
+        OptimiseRequest {
+            target,
+            screen_trials: self.screen_trials,
+            linear_screening: self.screening == Screening::Linear,
+            confirm_trials: self.confirm_trials,
+            seed: self.seed,
+            sensitivity_samples: self.sensitivity_samples,
+            out: self.out.clone(),
+        }
+    }
 }
 
-/// The instrument's and the machine's share of the target figure's variance at `config`'s
-/// plan: each source alone, `trials` trials (for a group's u, the share of its square).
-fn shares(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Option<(f64, f64)> {
-    use crate::procedure::budget::Sources;
-    let u = |sources: Sources| -> Option<f64> {
-        let mut spread = target.clone();
-        spread.statistic = crate::planning::target::Statistic::U;
-        crate::planning::evaluate_with(config, &spread, trials, seed, sources).ok().map(|e| e.value)
-    };
-    let (i, m) = (u(Sources::InstrumentOnly)?, u(Sources::MachineOnly)?);
-    let total = i * i + m * m;
-    (total > 0.0).then(|| (i * i / total, m * m / total))
-}
-
-/// Runs the command.
+/// Runs the command: builds the request, runs the search and prints what it found.
 ///
 /// # Errors
-/// [`CliError`] from the machine file, the target, the plans or the files.
+/// [`CliError`] from the machine file, the target, the plans or the files, and when no plan
+/// meets the target.
 pub fn run(a: &OptimiseArgs) -> Result<(), CliError> {
-    let target: Target = a.target.parse().map_err(planning)?;
-    check_counts(a)?;
+    let target: Target = a.target.parse().map_err(PlanCommandError::from)?;
+    let request = a.request(target);
+    request.check()?;
     crate::cli::paths::optimise(a.machine.as_deref(), &a.out)?;
     let config = load(a.machine.as_ref())?;
-    crate::planning::tests_for(&config.tests, &target).map_err(planning)?;
-    print_file_plan(&config, &target, a)?;
-    let options = crate::planning::ScreenOptions {
-        trials: a.screen_trials,
-        seed: a.seed,
-        linear: a.screening == Screening::Linear,
-    };
-    let screened = search(&config, &target, &options);
-    let front = write_search(a, &screened, &target)?;
-    print_front(a, &screened, &front, &target, &options);
-    if let Some((plan, s, e)) = confirm(&config, &screened, &target, a)? {
-        return report_chosen(&config, &plan, s, &e, &target, a);
-    }
-    report_unmet(&config, &screened, &target, a)?;
-    Err(usage(format!("no plan in the search space meets {}", target.text)))
-}
-
-fn usage(message: String) -> CliError {
-    CliError::from(PlanCommandError::Usage(message))
-}
-
-fn planning(e: crate::planning::PlanningError) -> CliError {
-    CliError::from(PlanCommandError::from(e))
-}
-
-/// The trial and sample counts within their ranges.
-fn check_counts(a: &OptimiseArgs) -> Result<(), CliError> {
-    if !(100..=1_000_000).contains(&a.screen_trials)
-        || !(1_000..=1_000_000).contains(&a.confirm_trials)
-        || !(100..=1_000_000).contains(&a.sensitivity_samples)
-    {
-        return Err(usage(
-            "--screen-trials and --sensitivity-samples must be 100–1000000, --confirm-trials 1000–1000000".into(),
-        ));
+    let found = optimise::run(&config, &request, &Terminal::new())?;
+    print_found(&found, &request);
+    if let Outcome::Unmet(best) = &found.outcome {
+        print_unmet(best.as_ref(), &request.target);
+        return Err(PlanCommandError::NoPlanMeets(request.target.text.clone()).into());
     }
     Ok(())
 }
 
-/// The machine file's own plan: its figure (confirmation's trials and seed) and time.
-fn print_file_plan(config: &MachineConfig, target: &Target, a: &OptimiseArgs) -> Result<(), CliError> {
+/// The machine file's plan, the search, its front, the confirmations and the chosen plan.
+fn print_found(found: &Optimised, request: &OptimiseRequest) {
+    let target = &request.target;
     let (k, u) = target.display_unit();
-    let now = evaluate(config, target, a.confirm_trials, a.seed + 1).map_err(planning)?.value;
-    let now_hours = crate::procedure::time::sequential(config).hours(&config.plan.time.unwrap_or_default());
+    print_file_plan(&found.file_plan, target);
+    print_search(&found.search, request);
+    for c in &found.confirmations {
+        let e = &c.evaluation;
+        outln!(
+            "confirming {:.2} h ({}): {:.1} ± {:.1} {u} (numerical u) over {} trials ({} failed)",
+            c.hours,
+            describe(&c.candidate),
+            e.value * k,
+            e.numerical_u * k,
+            request.confirm_trials,
+            e.failed
+        );
+    }
+    if let Outcome::Chosen { path, hours, evaluation, shares, sensitivity, figures } = &found.outcome {
+        outln!(
+            "The cheapest plan that meets {}: {:.2} h, {:.1} {u} (confirmed with a margin of twice its numerical uncertainty); machine file {}",
+            target.text,
+            hours,
+            evaluation.value * k,
+            path.display()
+        );
+        if let Some((i, m)) = shares {
+            outln!(
+                "Its variance: {:.0} % from the instrument (tracker, test instruments), {:.0} % from the machine",
+                100.0 * i,
+                100.0 * m
+            );
+        }
+        out!("{}", crate::output::sensitivity::render(sensitivity, target));
+        print_figures(figures, request.confirm_trials);
+    }
+}
+
+/// The machine file's own plan: its figure and time.
+fn print_file_plan(plan: &FilePlan, target: &Target) {
+    let (k, u) = target.display_unit();
     outln!(
         "The machine file's plan: {} = {:.1} {u}, {:.2} h ({})",
         target.figure_text(),
-        now * k,
-        now_hours,
-        describe(&Candidate::of(config))
+        plan.value * k,
+        plan.hours,
+        describe(&plan.candidate)
     );
-    Ok(())
 }
 
-/// The grid screened whole, then the descent from its front: every screened plan.
-fn search(config: &MachineConfig, target: &Target, options: &crate::planning::ScreenOptions) -> Vec<Screened> {
-    let candidates = grid(config);
-    let pb = bar(candidates.len() as u64);
-    let mut screened = screen(config, target, &candidates, options, |d| pb.set_position(d as u64));
-    pb.finish_and_clear();
-    let starts: Vec<Screened> = pareto_front(&screened).into_iter().cloned().collect();
-    let per_pass: usize = Dimension::ALL.iter().map(|d| d.variants(&Candidate::of(config)).len()).sum();
-    let pb = bar((starts.len() * crate::planning::DESCENT_PASSES * per_pass) as u64);
-    let refined = descend(config, target, &starts, &screened, options, |d| pb.set_position(d as u64));
-    pb.finish_and_clear();
+/// How many plans were screened and how, and the Pareto front.
+fn print_search(search: &Search, request: &OptimiseRequest) {
+    let target = &request.target;
     outln!(
         "Screened the grid's {} plans, then {} more by a descent over the frame and spindle points and the stations' placement from its {} Pareto-front plans.",
-        candidates.len(),
-        refined.len(),
-        starts.len()
+        search.grid,
+        search.refined,
+        search.starts
     );
-    screened.extend(refined);
-    screened
-}
-
-/// candidates.csv, front.csv and front.svg; the front.
-fn write_search<'a>(
-    a: &OptimiseArgs,
-    screened: &'a [Screened],
-    target: &Target,
-) -> Result<Vec<&'a Screened>, CliError> {
-    std::fs::create_dir_all(&a.out).map_err(|e| PlanCommandError::from(OutputError::io("creating", &a.out)(e)))?;
-    let all: Vec<&Screened> = screened.iter().collect();
-    write_csv(&a.out.join("candidates.csv"), &records(&all, target))?;
-    let front = pareto_front(screened);
-    write_csv(&a.out.join("front.csv"), &records(&front, target))?;
-    let svg = a.out.join("front.svg");
-    crate::output::planning::front_plot(&crate::output::rundir::partial(&svg), screened, &front, target)
-        .map_err(|source| PlanCommandError::from(OutputError::Plot { path: svg.clone(), source }))?;
-    crate::output::rundir::commit(&svg).map_err(PlanCommandError::from)?;
-    Ok(front)
-}
-
-fn print_front(
-    a: &OptimiseArgs,
-    screened: &[Screened],
-    front: &[&Screened],
-    target: &Target,
-    options: &crate::planning::ScreenOptions,
-) {
     let (k, u) = target.display_unit();
-    let skipped = screened.iter().filter(|s| s.value.is_err()).count();
+    let skipped = search.screened.iter().filter(|s| s.value.is_err()).count();
     let how = if target.group.is_some() {
         "by the linearised propagation".to_string()
-    } else if options.linear {
-        format!("by {} samples of the linear surrogate each", a.screen_trials)
+    } else if request.linear_screening {
+        format!("by {} samples of the linear surrogate each", request.screen_trials)
     } else {
-        format!("by {} Monte Carlo trials each", a.screen_trials)
+        format!("by {} Monte Carlo trials each", request.screen_trials)
     };
     outln!(
         "Screened {} candidate plans {how} ({skipped} could not be placed or simulated, candidates.csv says why). Pareto front (time against the target figure):",
-        screened.len()
+        search.screened.len()
     );
-    for s in front {
+    for s in search.front() {
         outln!("  {:.2} h  {:>8.1} {u}  {}", s.hours, value(s) * k, describe(&s.candidate));
     }
 }
 
-/// The first plan, by time then screened value, of those that pass the screening whose
-/// confirmation meets the target (at most [`MAX_CONFIRMATIONS`] tried).
-fn confirm<'a>(
-    config: &MachineConfig,
-    screened: &'a [Screened],
-    target: &Target,
-    a: &OptimiseArgs,
-) -> Result<Option<(MachineConfig, &'a Screened, crate::planning::Evaluation)>, CliError> {
-    let (k, u) = target.display_unit();
-    let mut passing: Vec<&Screened> = screened.iter().filter(|s| value(s) <= target.limit).collect();
-    passing.sort_by(|x, y| x.hours.total_cmp(&y.hours).then(value(x).total_cmp(&value(y))));
-    for s in passing.into_iter().take(MAX_CONFIRMATIONS) {
-        let plan = s.candidate.apply(config);
-        let e = evaluate(&plan, target, a.confirm_trials, a.seed + 1).map_err(planning)?;
-        outln!(
-            "confirming {:.2} h ({}): {:.1} ± {:.1} {u} (numerical u) over {} trials ({} failed)",
-            s.hours,
-            describe(&s.candidate),
-            e.value * k,
-            e.numerical_u * k,
-            a.confirm_trials,
-            e.failed
-        );
-        if e.meets(target.limit) {
-            return Ok(Some((plan, s, e)));
-        }
-    }
-    Ok(None)
-}
-
-/// plan.toml, the chosen plan's shares, sensitivity and figures.
-fn report_chosen(
-    config: &MachineConfig,
-    plan: &MachineConfig,
-    s: &Screened,
-    e: &crate::planning::Evaluation,
-    target: &Target,
-    a: &OptimiseArgs,
-) -> Result<(), CliError> {
-    let (k, u) = target.display_unit();
-    let path = a.out.join("plan.toml");
-    crate::output::merge::write_machine_file_to(&path, plan).map_err(PlanCommandError::from)?;
-    outln!(
-        "The cheapest plan that meets {}: {:.2} h, {:.1} {u} (confirmed with a margin of twice its numerical uncertainty); machine file {}",
-        target.text,
-        s.hours,
-        e.value * k,
-        path.display()
-    );
-    if let Some((i, m)) = shares(plan, target, a.confirm_trials.min(5_000), a.seed + 2) {
-        outln!(
-            "Its variance: {:.0} % from the instrument (tracker, test instruments), {:.0} % from the machine",
-            100.0 * i,
-            100.0 * m
-        );
-    }
-    sensitivity(plan, target, a)?;
-    figures(config, plan, a)
-}
-
 /// No plan met the target: the best screened, its shares and its sensitivity.
-fn report_unmet(
-    config: &MachineConfig,
-    screened: &[Screened],
-    target: &Target,
-    a: &OptimiseArgs,
-) -> Result<(), CliError> {
+fn print_unmet(best: Option<&Best>, target: &Target) {
     let (k, u) = target.display_unit();
-    let best = screened.iter().filter(|s| s.value.is_ok()).min_by(|x, y| value(x).total_cmp(&value(y)));
     let Some(b) = best else {
         outln!("No candidate plan could be simulated (candidates.csv says why)");
-        return Ok(());
+        return;
     };
-    let plan = b.candidate.apply(config);
-    let limit = shares(&plan, target, 5_000, a.seed + 2).map_or(String::new(), |(i, m)| {
+    let limit = b.shares.map_or(String::new(), |(i, m)| {
         format!("; its variance is {:.0} % the instrument's and {:.0} % the machine's", 100.0 * i, 100.0 * m)
     });
     outln!(
         "No plan in the search space meets {} (confirmed): the best screened is {:.1} {u} at {:.2} h ({}){limit}",
         target.text,
-        value(b) * k,
-        b.hours,
-        describe(&b.candidate)
+        value(&b.screened) * k,
+        b.screened.hours,
+        describe(&b.screened.candidate)
     );
-    sensitivity(&plan, target, a)
+    out!("{}", crate::output::sensitivity::render(&b.sensitivity, target));
 }
 
-/// Prints every acceptance figure's p95 at the machine file's plan and at `plan`, and writes
-/// them with their mean and u to figures.csv.
-fn figures(config: &MachineConfig, plan: &MachineConfig, a: &OptimiseArgs) -> Result<(), CliError> {
-    use crate::planning::FigureComparison;
-    let trials = a.confirm_trials;
-    let rows = crate::planning::predicted_figures(config, plan, trials, a.seed + 4).map_err(planning)?;
-    let scale = |r: &FigureComparison| {
-        let q = crate::acceptance::figure_quantity(&r.figure);
-        (q.display_scale(), q.display_symbol())
-    };
-    let mut out = vec![
-        [
-            "figure",
-            "unit",
-            "file_plan_mean",
-            "file_plan_u",
-            "file_plan_p95",
-            "chosen_plan_mean",
-            "chosen_plan_u",
-            "chosen_plan_p95",
-        ]
-        .map(String::from)
-        .to_vec(),
-    ];
-    for r in &rows {
-        let ((k, u), f, c) = (scale(r), &r.file_plan, &r.chosen_plan);
-        let mut row = vec![r.figure.clone(), u.to_string()];
-        row.extend([f.mean, f.std, f.p95, c.mean, c.std, c.p95].map(|v| format!("{:.3}", v * k)));
-        out.push(row);
-    }
+/// Every acceptance figure's p95 at the machine file's plan against the chosen plan's: how
+/// many are better, the worse ones, the largest gain.
+fn print_figures(rows: &[FigureComparison], trials: u64) {
     // A change of p95 within 2 % is of the order of its numerical uncertainty at these trials.
     let ratio = |r: &FigureComparison| r.chosen_plan.p95 / r.file_plan.p95;
     let worse: Vec<&FigureComparison> = rows.iter().filter(|r| ratio(r) > 1.02).collect();
@@ -331,7 +203,7 @@ fn figures(config: &MachineConfig, plan: &MachineConfig, a: &OptimiseArgs) -> Re
         worse.len()
     );
     let show = |what: &str, r: &FigureComparison| {
-        let (k, u) = scale(r);
+        let (k, u) = figure_scale(&r.figure);
         outln!("  {what:<16} {:<34} {:>9.1} → {:>9.1} {u}", r.figure, r.file_plan.p95 * k, r.chosen_plan.p95 * k);
     };
     for r in &worse {
@@ -340,16 +212,4 @@ fn figures(config: &MachineConfig, plan: &MachineConfig, a: &OptimiseArgs) -> Re
     if let Some(best) = rows.iter().min_by(|x, y| ratio(x).total_cmp(&ratio(y))) {
         show("the largest gain", best);
     }
-    write_csv(&a.out.join("figures.csv"), &out)
-}
-
-/// Prints the sensitivity of `target` at `plan` and writes it to sensitivity.csv.
-fn sensitivity(plan: &MachineConfig, target: &Target, a: &OptimiseArgs) -> Result<(), CliError> {
-    let s = crate::planning::sensitivity::analyse(plan, target, a.sensitivity_samples, a.seed + 3).map_err(planning)?;
-    out!("{}", crate::output::sensitivity::render(&s, target));
-    write_csv(&a.out.join("sensitivity.csv"), &crate::output::sensitivity::records(&s, target))
-}
-
-fn write_csv(path: &Path, records: &[Vec<String>]) -> Result<(), CliError> {
-    crate::output::files::write_csv(path, records).map_err(|e| PlanCommandError::from(e).into())
 }

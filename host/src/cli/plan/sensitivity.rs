@@ -1,13 +1,14 @@
-//! `hexcal plan sensitivity --target FIGURE.STAT<=VALUE`: what the target figure of the
-//! machine file's plan owes to each group of error inputs (`planning::sensitivity`,
-//! docs/PLANNING.md). `hexcal plan optimise` prints the same for the plan it chooses.
+//! `hexcal plan sensitivity --target FIGURE.STAT<=VALUE`: the arguments made into the request
+//! of [`crate::operations::plan::sensitivity`] (what the target figure of the machine file's
+//! plan owes to each group of error inputs, docs/PLANNING.md), and its table printed. `hexcal
+//! plan optimise` prints the same for the plan it chooses.
 
 use std::path::PathBuf;
 
 use super::error::PlanCommandError;
-use crate::cli::{CliError, load};
-use crate::output::sensitivity::{records, render};
-use crate::planning::sensitivity::analyse;
+use crate::cli::{CliError, Terminal, load};
+use crate::operations::plan::sensitivity::{self, SensitivityRequest};
+use crate::output::sensitivity::render;
 use crate::planning::target::Target;
 
 pub use crate::planning::sensitivity::DEFAULT_SAMPLES;
@@ -33,22 +34,17 @@ pub struct SensitivityArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Runs the command.
+/// Runs the command: builds the request, runs the analysis and prints its table.
 ///
 /// # Errors
 /// [`CliError`] from the machine file, the target, the analysis or the file.
 pub fn run(a: &SensitivityArgs) -> Result<(), CliError> {
-    let usage = |m: String| CliError::from(PlanCommandError::Usage(m));
     let target: Target = a.target.parse().map_err(PlanCommandError::from)?;
-    if !(100..=1_000_000).contains(&a.samples) {
-        return Err(usage("--samples must be 100–1000000".into()));
-    }
+    let request = SensitivityRequest { target, samples: a.samples, seed: a.seed, out: a.out.clone() };
+    request.check()?;
     crate::cli::paths::machine_to_file(a.machine.as_deref(), a.out.as_deref())?;
     let config = load(a.machine.as_ref())?;
-    let s = analyse(&config, &target, a.samples, a.seed).map_err(PlanCommandError::from)?;
-    out!("{}", render(&s, &target));
-    if let Some(path) = &a.out {
-        crate::output::files::write_csv(path, &records(&s, &target)).map_err(PlanCommandError::from)?;
-    }
+    let s = sensitivity::run(&config, &request, &Terminal::new())?;
+    out!("{}", render(&s, &request.target));
     Ok(())
 }
