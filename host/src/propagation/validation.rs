@@ -81,10 +81,18 @@ pub struct Validation {
     /// Significant digits behind δ.
     pub digits: u32,
     /// The Monte Carlo's numerical tolerance of the interval ends, 2·max(s_low, s_high);
-    /// infinite when the run is too short to estimate it.
+    /// infinite when the run is too short to estimate it (JSON has no infinity: written as
+    /// null, and null read back as infinite).
+    #[serde(deserialize_with = "infinite_when_null")]
     pub monte_carlo_tolerance: f64,
     /// The verdict.
     pub verdict: Verdict,
+}
+
+/// A tolerance as `summary.json` holds it: a number, or null for the infinite tolerance of a
+/// run too short to estimate it (serde_json writes infinity as null).
+fn infinite_when_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
 }
 
 /// Validates `y ± 1.96·u` against `summary`'s symmetric interval, whose ends carry the
@@ -112,6 +120,21 @@ pub fn validate(y: f64, u: f64, summary: &Summary, ends: Option<[f64; 2]>, digit
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_short_runs_infinite_tolerance_reads_back_from_its_json() {
+        let v = Validation {
+            d_low: 0.01,
+            d_high: 0.02,
+            tolerance: 0.005,
+            digits: 2,
+            monte_carlo_tolerance: f64::INFINITY,
+            verdict: Verdict::NotAssessed,
+        };
+        let text = serde_json::to_string(&v).unwrap();
+        assert!(text.contains("\"monte_carlo_tolerance\":null"), "{text}");
+        assert_eq!(serde_json::from_str::<Validation>(&text).unwrap(), v);
+    }
     use rand_distr::{Distribution, StandardNormal};
 
     fn normal(n: usize, seed: u64) -> Vec<f64> {
