@@ -1,68 +1,22 @@
 //! `hexcal verify`: the shipped measured tests of the sample calibration verify as consistent,
 //! a prediction with the tracker's MPE halved is reported worse with the tracker named, the
-//! shipped files are what the generator writes, and bad files are refused with the line.
+//! shipped files are what the generator writes, a prediction alone gives each limit's
+//! probabilities, and the exit status tells a script what was found.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code: failures should stop loudly
 
 mod common;
+mod verify_support;
 
-use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
+use std::path::Path;
 
-const SAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
-const TESTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/tests");
-
-/// The shipped measured test files.
-fn sample_tests() -> Vec<String> {
-    let mut files: Vec<String> = std::fs::read_dir(TESTS)
-        .unwrap()
-        .map(|e| e.unwrap().path().display().to_string())
-        .filter(|p| p.ends_with(".csv"))
-        .collect();
-    files.sort();
-    assert_eq!(files.len(), 10, "{files:?}");
-    files
-}
-
-/// `hexcal calibrate` of the sample measurement into `name` (1,000 trials).
-fn calibrate(name: &str, machine: Option<&Path>) -> PathBuf {
-    let out = common::scratch("verify", name);
-    let o = out.display().to_string();
-    let mut args = vec!["calibrate", SAMPLE, "--out", &o, "--trials", "1000", "--judge-trials", "200"];
-    let m = machine.map(|p| p.display().to_string());
-    if let Some(m) = &m {
-        args.extend(["--machine", m]);
-    }
-    let (ok, _, err) = common::hexcal(&args);
-    assert!(ok, "{err}");
-    out
-}
-
-/// The sample's calibration, made once for the tests that share it.
-fn sample_calibration() -> &'static Path {
-    static CAL: OnceLock<PathBuf> = OnceLock::new();
-    CAL.get_or_init(|| calibrate("sample", None))
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-/// `hexcal verify FILES --prediction DIR EXTRA…`.
-fn verify(files: &[String], prediction: &Path, extra: &[&str]) -> (bool, String, String) {
-    let p = prediction.display().to_string();
-    let mut args: Vec<&str> = vec!["verify"];
-    args.extend(files.iter().map(String::as_str));
-    args.extend(["--prediction", &p]);
-    args.extend(extra);
-    common::hexcal(&args)
-}
+use verify_support::*;
 
 #[test]
 fn the_sample_calibration_verifies_as_consistent_and_conformity_is_decided_with_its_guard_band() {
     let mc = sample_calibration().join("montecarlo");
     let out = common::scratch("verify", "consistent-out");
     let o = out.display().to_string();
-    let (ok, stdout, err) = verify(
+    let (status, stdout, err) = verify_status(
         &sample_tests(),
         &mc,
         &[
@@ -80,7 +34,9 @@ fn the_sample_calibration_verifies_as_consistent_and_conformity_is_decided_with_
             &o,
         ],
     );
-    assert!(ok, "{err}");
+    // A non-conforming figure: exit status 4, with everything written.
+    assert_eq!(status, 4, "{err}");
+    assert!(err.ends_with("hexcal: does not conform: circle_XY.G_bidirectional<=150um (exit status 4)\n"), "{err}");
     assert!(stdout.contains("the measurement is consistent with the budget"), "{stdout}");
     assert!(stdout.contains("Decision rule: ISO 14253-1 guarded acceptance"), "{stdout}");
     // Each conformity line says where its U came from, as the report's "U from" does.
@@ -138,8 +94,13 @@ fn a_prediction_with_the_trackers_mpe_halved_is_reported_worse_with_the_tracker_
     let cal = calibrate("halved", Some(&file));
     let out = common::scratch("verify", "halved-out");
     let o = out.display().to_string();
-    let (ok, stdout, err) = verify(&sample_tests(), &cal.join("montecarlo"), &["--out", &o]);
-    assert!(ok, "{err}");
+    let (status, stdout, err) = verify_status(&sample_tests(), &cal.join("montecarlo"), &["--out", &o]);
+    // Worse than predicted: exit status 6, with everything written.
+    assert_eq!(status, 6, "{err}");
+    assert!(
+        err.contains("the measurement disagrees with the prediction (worse)") && err.ends_with("(exit status 6)\n"),
+        "{err}"
+    );
     let v = json(&out.join("verification.json"));
     assert_eq!(v["overall"]["verdict"], "worse", "{stdout}");
     assert_eq!(v["overall"]["points_at"], "instrument", "{stdout}");
@@ -180,91 +141,29 @@ fn the_shipped_samples_are_what_the_generator_writes() {
             "{name:?}"
         );
     }
-    // Another seed gives other readings.
-    let (ok, _, _) = common::hexcal(&["verify", "generate", "--model", &model, "--seed", "12", "--out", &o]);
-    assert!(ok);
+    // Files of the same names are not replaced without --force: every path is checked before
+    // any is written.
+    let (ok, _, err) = common::hexcal(&["verify", "generate", "--model", &model, "--seed", "12", "--out", &o]);
+    assert!(
+        !ok && err.contains(&format!("--out {o}: holds 10 of the files this run writes (ballbar_XY_cw.csv, "))
+            && err.contains("or --force to replace them"),
+        "{err}"
+    );
+    let shipped = std::fs::read_to_string(Path::new(TESTS).join("ballbar_XY_cw.csv")).unwrap();
+    assert_eq!(std::fs::read_to_string(out.join("ballbar_XY_cw.csv")).unwrap(), shipped, "nothing replaced");
+    let one = common::scratch("verify", "generated-one");
+    std::fs::create_dir_all(&one).unwrap();
+    std::fs::write(one.join("poses.csv"), "mine\n").unwrap();
+    let (ok, _, err) = common::hexcal(&["verify", "generate", "--model", &model, "--out", one.to_str().unwrap()]);
+    assert!(!ok && err.contains("holds 1 of the files this run writes (poses.csv)"), "{err}");
+    assert_eq!(names_in(&one), ["poses.csv"], "no file written before the refusal");
+    assert_eq!(std::fs::read_to_string(one.join("poses.csv")).unwrap(), "mine\n");
+    // Another seed gives other readings, with --force.
+    let (ok, _, err) =
+        common::hexcal(&["verify", "generate", "--model", &model, "--seed", "12", "--out", &o, "--force"]);
+    assert!(ok, "{err}");
     let a = std::fs::read_to_string(out.join("ballbar_XY_cw.csv")).unwrap();
-    assert_ne!(a, std::fs::read_to_string(Path::new(TESTS).join("ballbar_XY_cw.csv")).unwrap());
-}
-
-/// `text` of the shipped file `name` changed by `edit`, written to a scratch file.
-fn edited(name: &str, edit: impl Fn(&str) -> String) -> String {
-    let text = std::fs::read_to_string(Path::new(TESTS).join(name)).unwrap();
-    static CASE: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let case = CASE.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let path = common::scratch("verify", &format!("bad-{case}-{name}"));
-    std::fs::write(&path, edit(&text)).unwrap();
-    path.display().to_string()
-}
-
-#[test]
-fn bad_measured_files_are_refused_with_the_file_and_line() {
-    let mc = sample_calibration().join("montecarlo");
-    let ccw = Path::new(TESTS).join("ballbar_XY_ccw.csv").display().to_string();
-    let cases: Vec<(Vec<String>, &str)> = vec![
-        (vec![edited("ballbar_XY_cw.csv", |t| t.replace("# units: mm\n", ""))], "no `# units:` line"),
-        (
-            vec![edited("ballbar_XY_cw.csv", |t| t.replace("# plane: XY", "# plane: YZ")), ccw.clone()],
-            "`# plane: YZ` in a file of test circle_XY",
-        ),
-        (
-            vec![edited("ballbar_XY_cw.csv", |t| t.replacen("\n-2,", "\n-2.5,", 1)), ccw.clone()],
-            "line 13: angle -2.5° after -1°",
-        ),
-        (
-            vec![
-                edited("ballbar_XY_cw.csv", |t| t.replace("# nominal_radius: 150", "# nominal_radius: 100")),
-                ccw.clone(),
-            ],
-            "not the same test",
-        ),
-        (vec![edited("ballbar_XY_ccw.csv", |t| t.to_string()), ccw.clone()], "a second counter-clockwise trace"),
-        (vec![edited("ballbar_XY_cw.csv", |t| t.to_string())], "circle_XY needs a cw and a ccw trace"),
-        (
-            vec![edited("ballbar_XY_cw.csv", |t| t.replace("# test: circle_XY", "# test: circle_XZ"))],
-            "test `circle_XZ` is not one the prediction ran",
-        ),
-        (
-            vec![edited("ballbar_XY_cw.csv", |t| t.replacen("\n-1,", "\n-1,abc,", 1)), ccw.clone()],
-            "line 12: 3 fields, the header has 2",
-        ),
-        (
-            vec![edited("positioning_X.csv", |t| t.replacen("X,-200,1,up,", "X,-200,1,sideways,", 1))],
-            "direction `sideways` is not up or down",
-        ),
-        (
-            vec![edited("positioning_X.csv", |t| t.replacen("X,-200,1,up,", "X,-190,1,up,", 1))],
-            "target -190 mm is not one of the prediction's targets",
-        ),
-        (
-            vec![edited("positioning_X.csv", |t| t.replacen("X,-160,1,up,", "X,-200,1,up,", 1))],
-            "target -200 mm, run 1, up given twice",
-        ),
-        (vec![edited("poses.csv", |t| t.replacen("\nP1,1,", "\nP6,1,", 1))], "pose `P6` is not P1 to P5"),
-        (
-            vec![edited("positioning_X.csv", |t| {
-                let at = t.find("# expanded_uncertainty:").unwrap();
-                let end = at + t[at..].find('\n').unwrap();
-                format!("{}# expanded_uncertainty: -1{}", &t[..at], &t[end..])
-            })],
-            "an expanded uncertainty must be positive",
-        ),
-        (vec![edited("poses.csv", |t| t.replace("# angle_units: rad", "# angle_units: grad"))], "angle units `grad`"),
-    ];
-    for (files, says) in cases {
-        let (ok, _, err) = verify(&files, &mc, &[]);
-        assert!(!ok && err.contains(says), "{says}: {err}");
-        assert!(
-            err.contains("bad-") || err.contains(TESTS) || err.contains("measured by more"),
-            "names the file: {err}"
-        );
-    }
-    // A specification on a measured figure without a stated uncertainty cannot be decided.
-    let poses = Path::new(TESTS).join("poses.csv").display().to_string();
-    let (ok, _, err) = verify(std::slice::from_ref(&poses), &mc, &["--spec", "pose_P1.AP<=100um"]);
-    assert!(!ok && err.contains("has no stated uncertainty") && err.contains("--uncertainty pose_P1.AP="), "{err}");
-    let (ok, _, err) = verify(&[poses], &mc, &["--spec", "pose_P9.AP<=100um"]);
-    assert!(!ok && err.contains("the prediction has no figure `pose_P9.AP`"), "{err}");
+    assert_ne!(a, shipped);
 }
 
 #[test]
@@ -273,340 +172,71 @@ fn a_prediction_alone_gives_the_probability_of_meeting_each_limit() {
     let (ok, stdout, err) = verify(&[], &mc, &["--spec", "circle_XY.G_bidirectional<=150um"]);
     assert!(ok, "{err}");
     assert!(stdout.contains("circle_XY.G_bidirectional<=150um: not measured; predicted P(meets)"), "{stdout}");
-}
-
-/// `hexcal verify` with `--out OUT` and `extra`, which must be refused saying `says` before
-/// anything is printed, with no `--out` directory left behind.
-fn refused(files: &[String], prediction: &Path, extra: &[&str], says: &str) {
-    static CASE: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let case = CASE.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let out = common::scratch("verify", &format!("refused-out-{case}"));
+    assert!(!stdout.contains("P(a conforming test)"), "no U, no chance of a conforming test: {stdout}");
+    // With the U of the test to be run, the prediction alone gives the chance of a conforming
+    // test: the share of the trials with |x| <= L - U, written to verification.json.
+    let out = common::scratch("verify", "prediction-alone");
     let o = out.display().to_string();
-    let mut args = vec!["--out", o.as_str()];
-    args.extend(extra);
-    let (ok, stdout, err) = verify(files, prediction, &args);
-    assert!(!ok && err.contains(says), "{says}: {err}");
-    assert!(stdout.is_empty(), "nothing computed before the refusal: {stdout}");
-    assert!(!out.exists(), "{says}: --out written");
-}
-
-#[test]
-fn uncertainty_statements_are_refused_in_their_own_syntax_and_the_same_rule_as_a_files() {
-    let mc = sample_calibration().join("montecarlo");
-    let poses = vec![Path::new(TESTS).join("poses.csv").display().to_string()];
-    for (text, says) in [
-        ("pose_P1.AP", "write FIGURE=VALUE UNIT, e.g. pose_P1.AP=5um"),
-        ("pose_P1.AP=5", "no unit after the value"),
-        ("pose_P1.AP=5furlong", "unit `furlong` is not um, mm, urad or rad"),
-        ("pose_P1.AP=5urad", "pose_P1.AP is a length, not urad"),
-        ("pose_P1.AP<=5um", "(FIGURE<=VALUE UNIT is a limit: --spec)"),
-        ("pose_P1.AP=0um", "an expanded uncertainty must be positive and finite"),
-        ("pose_P1.AP=-2um", "an expanded uncertainty must be positive and finite"),
-        ("pose_P9.AP=5um", "pose_P9.AP is not among the measured figures"),
-    ] {
-        let (ok, stdout, err) = verify(&poses, &mc, &["--uncertainty", text]);
-        let last = err.lines().last().unwrap_or("");
-        assert!(!ok && last.starts_with(&format!("hexcal: --uncertainty `{text}`: ")) && last.contains(says), "{err}");
-        assert!(!err.contains("<=") || text.contains("<="), "no --spec limit invented: {err}");
-        assert!(!stdout.contains("Conformity"), "{stdout}");
-        refused(&poses, &mc, &["--uncertainty", text], says);
-    }
-    // A file's zero U is refused by the same rule, at its line; so is a U field no figure of
-    // the file uses.
-    for (field, zero) in [
-        ("# expanded_uncertainty: 0.0014", "# expanded_uncertainty: 0"),
-        ("# units: mm", "# units: mm\n# expanded_uncertainty_angle: 0.0"),
-    ] {
-        let file = edited("positioning_X.csv", |t| t.replacen(field, zero, 1));
-        let key = zero.lines().last().unwrap();
-        refused(&[file], &mc, &[], &format!("line 6: `{key}`: an expanded uncertainty must be positive and finite"));
-    }
-}
-
-#[test]
-fn outputs_are_checked_before_any_work_and_written_all_or_nothing() {
-    let mc = sample_calibration().join("montecarlo");
-    let files = sample_tests();
-    let spec = ["--spec", "circle_XY.G_bidirectional<=150um"];
-    // A report that cannot be written: refused before the table, and no --out.
-    let missing = common::scratch("verify", "no-such-dir").join("r.html");
-    let r = missing.display().to_string();
-    refused(&files, &mc, &[&spec[..], &["--report", &r]].concat(), &format!("--report {r}: cannot write into"));
-    // An --out that is a measured file is the input.
-    let (ok, _, err) = verify(&files[..1], &mc, &["--out", &files[0]]);
-    assert!(!ok && err.contains(&format!("--out {}", files[0])), "{err}");
-    // A report that fails after the work (the PDF printer fails): neither --out's files nor the
-    // HTML are left.
-    let out = common::scratch("verify", "all-or-nothing");
-    let (o, html) = (out.display().to_string(), out.join("report.html").display().to_string());
-    let pdf = out.join("report.pdf").display().to_string();
-    let args = [
-        "verify",
-        &files[0],
-        &files[1],
-        "--prediction",
-        mc.to_str().unwrap(),
-        "--out",
-        &o,
-        "--report",
-        &html,
-        "--pdf",
-        &pdf,
-    ];
-    let (ok, stdout, err) = common::hexcal_env(&args, &[("HEXCAL_CHROMIUM", "/bin/false")]);
-    assert!(!ok && err.contains(&format!("printing {pdf} with /bin/false")), "{err}");
-    assert!(!stdout.contains("verification written") && !stdout.contains("report written"), "{stdout}");
-    assert!(!out.exists(), "nothing of the run is left: {:?}", std::fs::read_dir(&out).map(|d| d.count()));
-    // An earlier verification is refused before the table; with --force it is replaced only
-    // when everything is written.
-    let (ok, _, err) = verify(&files[..2], &mc, &["--out", &o]);
-    assert!(ok, "{err}");
-    let before = std::fs::read(out.join("verification.json")).unwrap();
-    let (ok, stdout, err) = verify(&files, &mc, &["--out", &o]);
-    assert!(
-        !ok && err
-            == format!(
-                "hexcal: {o} holds an earlier verification (verification.json, verification.csv): give another directory, or --force to replace it\n"
-            ),
-        "{err}"
-    );
-    assert!(stdout.is_empty(), "refused before the table: {stdout}");
-    let args = [
-        "verify",
-        &files[0],
-        &files[1],
-        &files[6],
-        "--prediction",
-        mc.to_str().unwrap(),
-        "--out",
-        &o,
-        "--force",
-        "--pdf",
-        &pdf,
-    ];
-    let (ok, _, err) = common::hexcal_env(&args, &[("HEXCAL_CHROMIUM", "/bin/false")]);
-    assert!(!ok && err.contains("printing"), "{err}");
-    assert_eq!(std::fs::read(out.join("verification.json")).unwrap(), before, "the earlier verification is unchanged");
-    let names: Vec<String> =
-        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert_eq!(names.len(), 2, "{names:?}");
-    // An existing file at --report is refused unless --force; with --force, a run whose PDF
-    // fails leaves it as it was, and no partial file.
-    let signed = out.join("signed.html");
-    std::fs::write(&signed, "old\n").unwrap();
-    let s = signed.display().to_string();
-    let (ok, stdout, err) = verify(&files[..2], &mc, &["--report", &s]);
-    assert!(
-        !ok && err == format!("hexcal: --report {s}: the file exists: give another name, or --force to replace it\n"),
-        "{err}"
-    );
-    assert!(stdout.is_empty(), "refused before the table: {stdout}");
-    let mcs = mc.display().to_string();
-    let args = ["verify", &files[0], &files[1], "--prediction", &mcs, "--report", &s, "--pdf", &pdf, "--force"];
-    let (ok, _, err) = common::hexcal_env(&args, &[("HEXCAL_CHROMIUM", "/bin/false")]);
-    assert!(!ok && err.contains(&format!("printing {pdf} with /bin/false")), "{err}");
-    assert_eq!(std::fs::read_to_string(&signed).unwrap(), "old\n", "the earlier --report file is untouched");
-    let names: Vec<String> =
-        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert_eq!(names.len(), 3, "{names:?}");
-}
-
-#[test]
-fn a_prediction_that_is_not_a_run_directory_says_what_it_is() {
-    let files = sample_tests();
-    let nowhere = common::scratch("verify", "nowhere");
-    let empty = common::scratch("verify", "empty");
-    std::fs::create_dir_all(&empty).unwrap();
-    let cal = sample_calibration();
-    let file = PathBuf::from(&files[0]);
-    for (dir, says) in [
-        (
-            nowhere.clone(),
-            format!(
-                "--prediction {}: no such directory; give the output directory of `hexcal simulate --out`",
-                nowhere.display()
-            ),
-        ),
-        (empty.clone(), format!("--prediction {}: not a run directory (it has no run-state.json)", empty.display())),
-        (file.clone(), format!("--prediction {}: a file, not a run directory", file.display())),
-        (
-            cal.to_path_buf(),
-            format!(
-                "--prediction {}: a calibration's directory, not its prediction: give {}",
-                cal.display(),
-                cal.join("montecarlo").display()
-            ),
-        ),
-    ] {
-        refused(&files, &dir, &[], &says);
-    }
-}
-
-#[test]
-fn a_file_in_other_units_than_it_states_is_refused_at_its_units_line() {
-    let mc = sample_calibration().join("montecarlo");
-    let ccw = Path::new(TESTS).join("ballbar_XY_ccw.csv").display().to_string();
-    // Every number of the named columns divided by `per_mm`: the file written in another unit
-    // than its `# units:` line states.
-    let rescaled = |name: &str, columns: &[&str], per_mm: f64, units: &str| {
-        edited(name, |t| {
-            let mut header: Vec<String> = Vec::new();
-            let mut out = String::new();
-            for line in t.lines() {
-                let line = if line.starts_with("# units:") { format!("# units: {units}") } else { line.to_string() };
-                if line.starts_with('#') || header.is_empty() {
-                    if !line.starts_with('#') {
-                        header = line.split(',').map(String::from).collect();
-                    }
-                    out += &format!("{line}\n");
-                    continue;
-                }
-                let row: Vec<String> = line
-                    .split(',')
-                    .zip(&header)
-                    .map(|(v, h)| {
-                        if columns.contains(&h.as_str()) {
-                            (v.parse::<f64>().unwrap() / per_mm).to_string()
-                        } else {
-                            v.to_string()
-                        }
-                    })
-                    .collect();
-                out += &format!("{}\n", row.join(","));
-            }
-            out
-        })
-    };
-    let cases = [
-        (
-            vec![rescaled("positioning_X.csv", &["target", "deviation"], 25.4, "mm")],
-            "line 5: `# units: mm` does not fit the values: the targets are the prediction's after ×25.4, the numbers being inches, not mm; state `# units: in`",
-        ),
-        (
-            vec![rescaled("positioning_Y.csv", &[], 1.0, "m")],
-            "line 5: `# units: m` does not fit the values: the targets are the prediction's after ÷1000, the numbers being millimetres, not m; state `# units: mm`",
-        ),
-        (
-            vec![rescaled("poses.csv", &["x", "y", "z"], 25.4, "mm")],
-            "line 5: `# units: mm` does not fit the values: the attained positions are the prediction's after ×25.4",
-        ),
-        (
-            vec![edited("ballbar_XY_cw.csv", |t| t.replace("# nominal_radius: 150", "# nominal_radius: 0.15")), ccw],
-            "`# units: mm` does not fit the values: the nominal radius is the prediction's after ×1000, the numbers being metres, not mm; state `# units: m`",
-        ),
-    ];
-    for (files, says) in cases {
-        refused(&files, &mc, &[], says);
-    }
-}
-
-#[test]
-fn verify_messages_begin_with_the_option_or_the_file_at_fault() {
-    let mc = sample_calibration().join("montecarlo");
-    let poses = vec![Path::new(TESTS).join("poses.csv").display().to_string()];
-    let m = mc.display().to_string();
-    for (files, extra, begins) in [
-        (
-            poses.clone(),
-            vec!["--spec", "pose_P1.AP<100um"],
-            "--spec `pose_P1.AP<100um`: write FIGURE<=VALUE UNIT".to_string(),
-        ),
-        (
-            poses.clone(),
-            vec!["--spec", "pose_P1.AP<=0um"],
-            "--spec `pose_P1.AP<=0um`: the limit must be positive".into(),
-        ),
-        (
-            poses.clone(),
-            vec!["--spec", "pose_P9.AP<=1um"],
-            "--spec `pose_P9.AP<=1um`: the prediction has no figure".into(),
-        ),
-        (poses.clone(), vec!["--uncertainty", "x"], "--uncertainty `x`: ".into()),
-        (poses.clone(), vec!["--out", &m], format!("--out {m} is --prediction's {m} as well")),
-        (vec!["missing.csv".into()], vec![], "cannot read missing.csv: ".into()),
-    ] {
-        let (ok, _, err) = verify(&files, &mc, &extra);
-        let last = err.lines().last().unwrap_or("");
-        assert!(!ok && last.starts_with(&format!("hexcal: {begins}")), "{begins}: {err}");
-    }
-}
-
-#[test]
-fn orientations_in_other_angle_units_than_stated_are_refused_at_the_angle_units_line() {
-    let mc = sample_calibration().join("montecarlo");
-    // Radians labelled degrees: 57 times too small.
-    let deg = edited("poses.csv", |t| t.replace("# angle_units: rad", "# angle_units: deg"));
-    refused(
-        std::slice::from_ref(&deg),
-        &mc,
+    let (ok, stdout, err) = verify(
         &[],
-        "line 6: `# angle_units: deg` does not fit the values: the attained orientations are 1/",
+        &mc,
+        &["--spec", "circle_XY.G_bidirectional<=150um", "--uncertainty", "circle_XY.G_bidirectional=20um", "--out", &o],
     );
-    refused(&[deg], &mc, &[], "fit it after ×57.296, the numbers being radians, not deg; state `# angle_units: rad`");
-    // Microradians labelled radians.
-    let urad = edited("poses.csv", |t| {
-        let scaled = |l: &str| {
-            let mut f: Vec<String> = l.split(',').map(String::from).collect();
-            for v in &mut f[5..8] {
-                *v = (v.parse::<f64>().unwrap() * 1e6).to_string();
-            }
-            f.join(",")
-        };
-        t.lines().map(|l| if l.starts_with('P') { scaled(l) } else { l.to_string() } + "\n").collect()
-    });
-    refused(&[urad], &mc, &[], "the numbers being microradians, not rad; state `# angle_units: urad`");
-}
-
-/// `text` with `edit` applied to the data rows (lines starting with `start`).
-fn rows(text: &str, start: &str, edit: impl Fn(Vec<String>) -> Vec<String>) -> String {
-    let row = |l: &str| edit(l.split(',').map(String::from).collect()).join(",");
-    text.lines().map(|l| if l.starts_with(start) { row(l) } else { l.to_string() } + "\n").collect()
+    assert!(ok, "{err}");
+    let line = stdout.lines().find(|l| l.starts_with("  circle_XY.G_bidirectional<=150um: ")).unwrap();
+    assert!(
+        line.contains("not measured, the test's U 20.00 µm from --uncertainty circle_XY.G_bidirectional=20um")
+            && line.contains("P(a conforming test)"),
+        "{line}"
+    );
+    let c = &json(&out.join("verification.json"))["conformity"][0];
+    let (meets, conforming) =
+        (c["probability_meets"].as_f64().unwrap(), c["probability_conforming_test"].as_f64().unwrap());
+    assert!(conforming < meets && conforming > 0.0, "{c}");
+    assert!(c["decision"].is_null() && c["measured"].is_null() && c["expanded_uncertainty"] == 0.02, "{c}");
+    // The trials' own share, recomputed from acceptance.csv's column.
+    let (ok, stdout, _) = verify(&[], &mc, &["--spec", "circle_XY.G_bidirectional<=130um"]);
+    assert!(ok);
+    let at_130 = stdout.lines().find(|l| l.contains("<=130um")).unwrap();
+    let share = |l: &str| l.split("P(meets) ").nth(1).unwrap().split(' ').next().unwrap().parse::<f64>().unwrap();
+    assert!(
+        (share(at_130) - 100.0 * conforming).abs() < 0.051,
+        "P(conforming test) at 150 - 20 µm is P(meets) at 130 µm: {at_130} {conforming}"
+    );
 }
 
 #[test]
-fn readings_out_of_scale_are_refused_with_the_figure_and_the_likely_cause() {
-    let mc = sample_calibration().join("montecarlo");
-    let ccw = Path::new(TESTS).join("ballbar_XY_ccw.csv").display().to_string();
-    let times = |k: f64, at: usize| {
-        move |mut f: Vec<String>| {
-            f[at] = (f[at].parse::<f64>().unwrap() * k).to_string();
-            f
+fn the_exit_status_says_non_conform_undecided_or_worse_with_everything_written() {
+    let mc = prediction();
+    let files = sample_tests();
+    // The sample against its prediction: consistent; G_YZ 117.9 µm (U 1 µm) conforms to 150 µm,
+    // is undecided against 118 µm; G_XY 183.3 µm does not conform to 150 µm, and that decides
+    // the status over an undecided one. (Worse than predicted, 6: the halved MPE's test.)
+    for (specs, status) in [
+        (vec![], 0),
+        (vec!["circle_YZ.G_bidirectional<=150um"], 0),
+        (vec!["circle_YZ.G_bidirectional<=118um"], 5),
+        (vec!["circle_XY.G_bidirectional<=150um", "circle_YZ.G_bidirectional<=118um"], 4),
+    ] {
+        let out = common::scratch("verify", &format!("status-{status}-{}", specs.len()));
+        let o = out.display().to_string();
+        let mut extra: Vec<&str> = specs.iter().flat_map(|s| ["--spec", *s]).collect();
+        extra.extend(["--out", &o]);
+        let (code, stdout, err) = verify_status(&files, &mc, &extra);
+        assert_eq!(code, status, "{specs:?}: {err}");
+        assert!(stdout.contains("verification written to"), "everything written: {stdout}");
+        assert_eq!(names_in(&out), ["verification.csv", "verification.json"]);
+        let last = err.lines().last().unwrap_or("");
+        if status == 0 {
+            assert!(!last.starts_with("hexcal:"), "{err}");
+        } else {
+            assert!(last.starts_with("hexcal: ") && last.ends_with(&format!("(exit status {status})")), "{err}");
         }
-    };
-    // Deviations in µm in a millimetre file.
-    let um = edited("positioning_X.csv", |t| rows(t, "X,", times(1000.0, 4)));
-    refused(&[um], &mc, &[], "axis_X.A = ");
-    let um = edited("positioning_X.csv", |t| rows(t, "X,", times(1000.0, 4)));
-    refused(&[um], &mc, &[], "is beyond 20 × the largest of the prediction's trial values");
-    // A deviation of 1e308: not a finite figure.
-    let huge = edited("positioning_X.csv", |t| {
-        let first = t.lines().find(|l| l.starts_with("X,")).unwrap();
-        let (head, _) = first.rsplit_once(',').unwrap();
-        t.replacen(first, &format!("{head},1e308"), 1)
-    });
-    refused(&[huge], &mc, &[], "is inf: the readings are out of scale; check the units of the values");
-    // A pose shifted 20 mm.
-    let shifted = edited("poses.csv", |t| {
-        rows(t, "P2,", |mut f| {
-            f[2] = (f[2].parse::<f64>().unwrap() + 20.0).to_string();
-            f
-        })
-    });
-    refused(&[shifted], &mc, &[], "pose_P2.AP = ");
-    // A `radius` column holding deviations: each reading 150 mm off the bar's radius.
-    let deviations = edited("ballbar_XY_cw.csv", |t| {
-        let mut out = String::new();
-        for l in t.lines() {
-            let data = l.starts_with(|c: char| c.is_ascii_digit() || c == '-');
-            let line = if data {
-                let (a, r) = l.split_once(',').unwrap();
-                format!("{a},{}", r.parse::<f64>().unwrap() - 150.0)
-            } else {
-                l.to_string()
-            };
-            out += &(line + "\n");
+        if status == 5 {
+            assert!(
+                last.contains("conformity undecided (within the guard band): circle_YZ.G_bidirectional<=118um"),
+                "{err}"
+            );
         }
-        out
-    });
-    refused(&[deviations, ccw], &mc, &[], "is beyond 10 % of the nominal radius 150 mm");
+    }
 }

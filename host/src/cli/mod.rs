@@ -16,6 +16,7 @@ pub mod merge;
 pub mod paths;
 pub mod plan;
 pub mod report;
+pub mod signals;
 pub mod simulate;
 pub mod verify;
 
@@ -110,6 +111,15 @@ pub enum CliError {
     /// The report could not be written or printed.
     #[error(transparent)]
     Report(Box<report::ReportError>),
+    /// The command ran and wrote all its outputs, and found what a script gating on it must
+    /// see (`hexcal verify`: a non-conforming figure …): its exit status and the finding.
+    #[error("{message}")]
+    Finding {
+        /// The exit status (`verify::status`).
+        status: u8,
+        /// The finding, in words.
+        message: String,
+    },
 }
 
 impl From<crate::output::paths::PathError> for CliError {
@@ -124,11 +134,14 @@ pub const EXIT_FLAGGED: u8 = 3;
 
 impl CliError {
     /// The process's exit status for this error: [`EXIT_FLAGGED`] for a flagged calibration,
-    /// 1 for every other failure.
+    /// a finding's own status ([`CliError::Finding`]), 128 + the signal's number for a run
+    /// stopped by SIGINT or SIGTERM (as a shell reports it), 1 for every other failure.
     #[must_use]
     pub fn exit_status(&self) -> u8 {
         match self {
             Self::Calibrate(e) if matches!(**e, calibrate::CalibrateError::Flagged { .. }) => EXIT_FLAGGED,
+            Self::Finding { status, .. } => *status,
+            Self::Report(e) => e.interrupted_by().map_or(1, |signal| 128 + signal.clamp(0, 127) as u8),
             _ => 1,
         }
     }

@@ -2,6 +2,7 @@
 //! report (`crate::output::html`) written, and printed to PDF by headless Chromium when it is
 //! installed (docs/REPORT.md).
 
+use std::os::unix::process::CommandExt as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -46,6 +47,13 @@ pub enum ReportError {
         /// The programs looked for.
         looked: String,
     },
+    /// SIGINT or SIGTERM came while the report was delivered: the browser was stopped and
+    /// the partial files removed.
+    #[error("stopped by {}: the browser was stopped and the run's partial files removed", crate::cli::signals::name(*signal))]
+    Interrupted {
+        /// The signal's number.
+        signal: i32,
+    },
     /// Chromium ran but wrote no PDF.
     #[error("printing {} with {}: {reason}", pdf.display(), chromium.display())]
     Print {
@@ -56,6 +64,25 @@ pub enum ReportError {
         /// What went wrong (its exit status and last output line).
         reason: String,
     },
+}
+
+impl ReportError {
+    /// The signal that stopped the delivery, for [`ReportError::Interrupted`].
+    #[must_use]
+    pub fn interrupted_by(&self) -> Option<i32> {
+        match self {
+            Self::Interrupted { signal } => Some(*signal),
+            _ => None,
+        }
+    }
+}
+
+/// Refuses to go on once SIGINT or SIGTERM was caught ([`crate::cli::signals`]).
+///
+/// # Errors
+/// [`ReportError::Interrupted`].
+pub fn check_signal() -> Result<(), ReportError> {
+    crate::cli::signals::caught().map_or(Ok(()), |signal| Err(ReportError::Interrupted { signal }))
 }
 
 /// The names headless Chromium goes by.
@@ -101,7 +128,8 @@ fn file_url(path: &Path) -> Result<String, OutputError> {
 /// Prints `html` to `pdf` (A4, no header or footer) by way of its partial name.
 ///
 /// # Errors
-/// [`ReportError::NoChromium`], [`ReportError::Print`].
+/// [`ReportError::NoChromium`], [`ReportError::Print`], [`ReportError::Interrupted`] (the
+/// browser stopped, the partial PDF removed).
 pub fn print_pdf(html: &Path, pdf: &Path, timeout_s: u64) -> Result<(), ReportError> {
     let chromium = find_chromium().ok_or_else(|| ReportError::NoChromium {
         looked: format!("HEXCAL_CHROMIUM, then {} on the PATH", CHROMIUM_NAMES.join(", ")),
@@ -112,7 +140,9 @@ pub fn print_pdf(html: &Path, pdf: &Path, timeout_s: u64) -> Result<(), ReportEr
     // Chromium's messages go to a file, not a pipe: a pipe that fills would stop it.
     let log = crate::output::rundir::partial(&pdf_source(pdf).with_extension("log"));
     let log_file = std::fs::File::create(&log).map_err(OutputError::io("creating", &log))?;
+    // Its own process group: stopped, the browser's helper processes go with it.
     let status = Command::new(&chromium)
+        .process_group(0)
         .args(headless_flags(&profile))
         .arg("--no-pdf-header-footer")
         .arg(format!("--print-to-pdf={}", partial.display()))
@@ -120,8 +150,8 @@ pub fn print_pdf(html: &Path, pdf: &Path, timeout_s: u64) -> Result<(), ReportEr
         .stdout(std::process::Stdio::null())
         .stderr(log_file)
         .spawn()
-        .map_err(|e| fail(e.to_string()))
-        .and_then(|child| wait_for(child, timeout_s).map_err(fail));
+        .map_err(Stopped::from)
+        .and_then(|child| wait_for(child, timeout_s));
     let messages = std::fs::read_to_string(&log).unwrap_or_default();
     let _ = std::fs::remove_file(&log);
     let _ = std::fs::remove_dir_all(&profile);
@@ -130,25 +160,56 @@ pub fn print_pdf(html: &Path, pdf: &Path, timeout_s: u64) -> Result<(), ReportEr
         let _ = std::fs::remove_file(&partial);
         let last = messages.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("no output");
         return Err(match status {
-            Err(e) => e,
+            Err(Stopped::Signal(signal)) => ReportError::Interrupted { signal },
+            Err(Stopped::Failed(e)) => fail(e),
             Ok(status) => fail(format!("{status} ({last})")),
         });
+    }
+    if let Err(e) = check_signal() {
+        let _ = std::fs::remove_file(&partial);
+        return Err(e);
     }
     crate::output::rundir::commit(pdf)?;
     Ok(())
 }
 
-/// Waits for `child` at most `timeout_s` seconds; past it, stops it.
-fn wait_for(mut child: std::process::Child, timeout_s: u64) -> Result<std::process::ExitStatus, String> {
+/// Why the browser's run ended without its exit status.
+enum Stopped {
+    /// SIGINT or SIGTERM came: the browser was stopped.
+    Signal(i32),
+    /// It could not be run or waited for, or took too long: what happened.
+    Failed(String),
+}
+
+impl From<std::io::Error> for Stopped {
+    fn from(e: std::io::Error) -> Self {
+        Self::Failed(e.to_string())
+    }
+}
+
+/// Stops `child` and its process group (the browser's helpers), and reaps it.
+fn stop(child: &mut std::process::Child) {
+    let group = rustix::process::Pid::from_child(child);
+    let _ = rustix::process::kill_process_group(group, rustix::process::Signal::KILL);
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+/// Waits for `child` at most `timeout_s` seconds; past it, or when SIGINT or SIGTERM is
+/// caught, stops it.
+fn wait_for(mut child: std::process::Child, timeout_s: u64) -> Result<std::process::ExitStatus, Stopped> {
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(timeout_s);
     loop {
-        if let Some(status) = child.try_wait().map_err(|e| e.to_string())? {
+        if let Some(signal) = crate::cli::signals::caught() {
+            stop(&mut child);
+            return Err(Stopped::Signal(signal));
+        }
+        if let Some(status) = child.try_wait()? {
             return Ok(status);
         }
         if std::time::Instant::now() >= deadline {
-            let _ = child.kill();
-            let _ = child.wait();
-            return Err(format!("no PDF after {timeout_s} s (--pdf-timeout-s): stopped"));
+            stop(&mut child);
+            return Err(Stopped::Failed(format!("no PDF after {timeout_s} s (--pdf-timeout-s): stopped")));
         }
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
@@ -215,6 +276,14 @@ pub fn deliver_all_or_nothing(args: &ReportArgs, report: &Report<'_>) -> Result<
             }
             return Err(e);
         }
+    }
+    if let Err(e) = check_signal() {
+        for file in
+            [args.report.as_ref().map(|h| crate::output::rundir::partial(h)), args.pdf.clone()].into_iter().flatten()
+        {
+            let _ = std::fs::remove_file(file);
+        }
+        return Err(e);
     }
     if let Some(html) = &args.report {
         if let Err(e) = crate::output::rundir::commit(html) {

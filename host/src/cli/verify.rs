@@ -3,6 +3,7 @@
 //! `hexcal verify generate`: simulated measured test files (docs/VERIFY.md).
 
 mod outputs;
+pub mod status;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -82,6 +83,9 @@ pub struct GenerateArgs {
     /// The directory to write the files into.
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace files of the same names in --out (refused otherwise, before any is written).
+    #[arg(long)]
+    pub force: bool,
 }
 
 impl From<VerifyError> for CliError {
@@ -106,42 +110,41 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let limits: Vec<Limit> =
         args.spec.iter().map(|s| s.parse()).collect::<Result<_, String>>().map_err(CliError::Usage)?;
     let statements: Vec<Statement> = args.uncertainty.iter().map(|s| s.parse()).collect::<Result<_, _>>()?;
+    crate::verify::refuse_repeated(&limits, &statements)?;
     crate::cli::paths::verify(&crate::cli::paths::VerifyPaths {
         files: &args.files,
         prediction: args.prediction.as_deref(),
         out: args.out.as_deref(),
         report: &args.report,
     })?;
-    if let Some(out) = &args.out {
-        outputs::refuse_earlier(out, args.force)?;
-    }
+    let earlier =
+        args.out.as_ref().map(|out| outputs::refuse_earlier(out, args.force)).transpose()?.unwrap_or_default();
     outputs::refuse_existing_report(&args.report, args.force)?;
     crate::cli::report::check_printer(&args.report)?;
     let prediction = load_prediction(dir)?;
-    let min = crate::propagation::limits::MIN_INTERVAL_TRIALS;
-    if (prediction.summary.trials as u64) < min {
-        eprintln!(
-            "warning: the prediction has {} trials: its 95 % intervals need at least {min} (GUM S1 §7.2.2); the verdicts are indicative only",
-            prediction.summary.trials
-        );
-    }
     let truth = Machine::physical(&prediction.config)
         .map_err(|e| VerifyError::Prediction { dir: dir.clone(), reason: format!("machine.toml: {e}") })?;
     let mut tests = read_measured(&args.files, &prediction.config.tests, truth.home.position_mm().z)?;
-    state_uncertainties(&mut tests, &statements)?;
-    let v = verify(&prediction, tests, &limits)?;
+    state_uncertainties(&mut tests, &statements, &limits)?;
+    let mut v = verify(&prediction, tests, &limits, &statements)?;
+    v.written = args.out.as_ref().map(|out| outputs::written_in(out, &args.report)).unwrap_or_default();
+    for w in &v.warnings {
+        eprintln!("warning: {w}");
+    }
     out!("{}", render(&v));
     let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let json = args.out.as_ref().map(|o| o.join("verification.json"));
     let report = crate::output::html::Report {
         config: &prediction.config,
         summary: Some(&prediction.summary),
         calibration: None,
         plots_dir: Some(dir),
         command: &command,
-        verification: Some(&v),
+        verification: Some(crate::output::html::Verified { verification: &v, json: json.as_deref() }),
         certificate: None,
     };
-    outputs::deliver(args.out.as_deref(), &v, &args.report, &report)
+    outputs::deliver(args.out.as_deref(), &v, &args.report, &report, &earlier)?;
+    status::outcome(&v)
 }
 
 /// What the prediction directory is not, when it is not a complete run: the reason.
@@ -204,6 +207,16 @@ fn run_generate(g: &GenerateArgs) -> Result<(), CliError> {
         config.name, g.seed
     );
     let generated = generate::generate(&config, &hexapod, g.seed, g.units, &note)?;
+    let existing: Vec<&str> =
+        generated.files.iter().map(|(n, _)| n.as_str()).filter(|n| g.out.join(n).exists()).collect();
+    if !existing.is_empty() && !g.force {
+        return Err(CliError::Usage(format!(
+            "--out {}: holds {} of the files this run writes ({}): give another directory, or --force to replace them",
+            g.out.display(),
+            existing.len(),
+            existing.join(", ")
+        )));
+    }
     std::fs::create_dir_all(&g.out).map_err(VerifyError::io("create the directory", &g.out))?;
     for (name, text) in &generated.files {
         write_atomic(&g.out.join(name), text.as_bytes()).map_err(outputs::output)?;
@@ -259,11 +272,12 @@ pub fn render(v: &Verification) -> String {
         let _ = writeln!(out, "\nConformity. Decision rule: {}", v.decision_rule);
         for c in &v.conformity {
             let (k, unit) = shown(&c.figure);
+            let from = c.uncertainty_from.as_deref().unwrap_or("a source not recorded");
             let measured = match (c.measured, c.expanded_uncertainty, c.decision) {
                 (Some(x), Some(u), Some(d)) => {
-                    let from = c.uncertainty_from.as_deref().unwrap_or("a source not recorded");
                     format!("measured {:.2} {unit}, U {:.2} {unit} from {from}: {}", x * k, u * k, d.text())
                 }
+                (None, Some(u), _) => format!("not measured, the test's U {:.2} {unit} from {from}", u * k),
                 _ => "not measured".into(),
             };
             let _ = writeln!(

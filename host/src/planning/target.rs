@@ -141,6 +141,24 @@ fn limit_of(what: &str, quantity: Quantity, rhs: &str) -> Result<f64, TargetProb
     Ok(value)
 }
 
+/// Where the unit of `rhs` begins: its first letter (or `µ`) that is not the exponent of the
+/// number (`1.5e2um`, `2E-3 mm`: an `e` after a digit or point, followed by a digit or a signed
+/// digit).
+fn unit_start(rhs: &str) -> usize {
+    let bytes = rhs.as_bytes();
+    let digit = |k: usize| bytes.get(k).is_some_and(u8::is_ascii_digit);
+    for (k, c) in rhs.char_indices() {
+        let exponent = matches!(c, 'e' | 'E')
+            && k > 0
+            && (digit(k - 1) || bytes[k - 1] == b'.')
+            && (digit(k + 1) || (matches!(bytes.get(k + 1), Some(b'+' | b'-')) && digit(k + 2)));
+        if (c.is_ascii_alphabetic() || c == 'µ') && !exponent {
+            return k;
+        }
+    }
+    rhs.len()
+}
+
 /// The value `rhs` (a number and its unit: um, mm, urad, rad) in mm or rad, checked against
 /// what `what` is (a length or an angle, `quantity`); its sign and size are the caller's to
 /// check.
@@ -149,7 +167,7 @@ fn limit_of(what: &str, quantity: Quantity, rhs: &str) -> Result<f64, TargetProb
 /// [`TargetProblem::Number`], [`TargetProblem::Unit`] or [`TargetProblem::Kind`].
 pub fn value_of(what: &str, quantity: Quantity, rhs: &str) -> Result<f64, TargetProblem> {
     let rhs = rhs.trim();
-    let split = rhs.find(|c: char| c.is_ascii_alphabetic() || c == 'µ').unwrap_or(rhs.len());
+    let split = unit_start(rhs);
     let (number, unit) = rhs.split_at(split);
     // With no digits before the unit, the whole value is what is not a number.
     let shown = if number.trim().is_empty() { rhs } else { number.trim() };
@@ -177,6 +195,12 @@ mod tests {
     fn targets_read_with_their_units_and_bad_ones_say_why() {
         let t: Target = "circle_XY.G_bidirectional.p95<=100um".parse().unwrap();
         assert_eq!((t.figure.as_str(), t.statistic, t.limit), ("circle_XY.G_bidirectional", Statistic::P95, 0.1));
+        let t: Target = "circle_XY.G_bidirectional.p95<=1.5e2um".parse().unwrap();
+        assert_eq!(t.limit, 0.15, "exponent notation");
+        assert_eq!(value_of("x", Quantity::Length, "2E-3 mm"), Ok(0.002));
+        assert_eq!(value_of("x", Quantity::Length, "1e+2um"), Ok(0.1));
+        assert_eq!(value_of("x", Quantity::Length, "5e"), Err(TargetProblem::Unit("e".into())));
+        assert_eq!(value_of("x", Quantity::Length, "5em"), Err(TargetProblem::Unit("em".into())));
         let t: Target = "pose_P1.AP_a_rad.u <= 50 µrad".parse().unwrap();
         assert_eq!((t.statistic, t.limit), (Statistic::U, 50e-6));
         let t: Target = "u.platform_joints<=100um".parse().unwrap();
@@ -207,6 +231,8 @@ mod tests {
     fn specification_limits_read_without_a_statistic() {
         let l: Limit = "circle_XY.G_bidirectional<=150um".parse().unwrap();
         assert_eq!((l.figure.as_str(), l.limit), ("circle_XY.G_bidirectional", 0.15));
+        let l: Limit = "x<=1.5e2um".parse().unwrap();
+        assert_eq!((l.figure.as_str(), l.limit), ("x", 0.15), "exponent notation");
         let l: Limit = "pose_P1.AP_a_rad <= 200 urad".parse().unwrap();
         assert_eq!(l.limit, 200e-6);
         assert!("circle_XY.G_cw".parse::<Limit>().unwrap_err().contains("write FIGURE<=VALUE UNIT"));

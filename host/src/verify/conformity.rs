@@ -4,10 +4,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::formats::MeasuredTest;
+use super::stated::Statement;
 use crate::planning::target::Limit;
 
 /// The decision rule, as every output states it.
-pub const DECISION_RULE: &str = "ISO 14253-1 guarded acceptance for an upper specification limit L on a figure's magnitude |x|: a measured figure conforms when |x| ≤ L − U and does not conform when |x| > L + U, and the decision is undecided between, U being the expanded uncertainty (k = 2) of the measured figure as the test instrument's file (# expanded_uncertainty) or --uncertainty states it. A prediction is stated as a probability: the share of Monte Carlo trials of the calibrated machine in which |x| ≤ L (the trials include the simulated test instrument's errors), beside the share in which |x| ≤ L − U, the chance that the measured test will be found conforming.";
+pub const DECISION_RULE: &str = "ISO 14253-1 guarded acceptance for an upper specification limit L on a figure's magnitude |x|: a measured figure conforms when |x| ≤ L − U and does not conform when |x| > L + U, and the decision is undecided between, U being the expanded uncertainty (k = 2) of the measured figure as the test instrument's file (# expanded_uncertainty) or --uncertainty states it. A prediction is stated as a probability: the share of Monte Carlo trials of the calibrated machine in which |x| ≤ L (the trials include the simulated test instrument's errors), beside the share in which |x| ≤ L − U, the chance that the measured test will be found conforming (U the measured figure's, or for a figure not measured the U of the test to be run as --uncertainty states it).";
 
 /// A measured figure's decision.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -56,7 +57,8 @@ pub struct SpecResult {
     pub limit: f64,
     /// The measured value, when the figure was measured.
     pub measured: Option<f64>,
-    /// Its expanded uncertainty U (k = 2), the guard band.
+    /// The expanded uncertainty U (k = 2) of the measured figure, or of the test to be run
+    /// (`--uncertainty` on a figure not measured): the guard band.
     pub expanded_uncertainty: Option<f64>,
     /// Where U comes from.
     pub uncertainty_from: Option<String>,
@@ -66,11 +68,14 @@ pub struct SpecResult {
     pub trials: usize,
     /// Share of them with |x| ≤ L.
     pub probability_meets: f64,
-    /// Share of them with |x| ≤ L − U (when U is known): the chance of a conforming test.
+    /// Share of them with |x| ≤ L − U (when U is known, measured or stated): the chance of a
+    /// conforming test.
     pub probability_conforming_test: Option<f64>,
 }
 
-/// Every limit against the measured figures (when measured) and the predicted trials.
+/// Every limit against the measured figures (when measured) and the predicted trials. The U
+/// of a figure not measured comes from `statements` (`--uncertainty`, the U of the test to be
+/// run): with it the prediction gives the chance of a conforming test.
 ///
 /// # Errors
 /// A limit on a figure the prediction does not have, or a measured figure without a stated
@@ -80,6 +85,7 @@ pub fn conformity(
     names: &[String],
     rows: &[Vec<f64>],
     measured: &[MeasuredTest],
+    statements: &[Statement],
 ) -> Result<Vec<SpecResult>, String> {
     let mut out = Vec::with_capacity(limits.len());
     for l in limits {
@@ -97,7 +103,11 @@ pub fn conformity(
                     l.text, l.figure, l.figure
                 )
             })?),
-            None => None,
+            None => statements.iter().find(|s| s.figure == l.figure).map(|s| s.u),
+        };
+        let from = match m {
+            Some(f) => f.uncertainty_from.clone(),
+            None => statements.iter().find(|s| s.figure == l.figure).map(|s| format!("--uncertainty {}", s.text)),
         };
         let sample: Vec<f64> = rows.iter().filter_map(|r| r.get(k).copied()).filter(|v| !v.is_nan()).collect();
         let share = |bound: f64| sample.iter().filter(|v| v.abs() <= bound).count() as f64 / sample.len().max(1) as f64;
@@ -107,7 +117,7 @@ pub fn conformity(
             limit: l.limit,
             measured: m.map(|f| f.value),
             expanded_uncertainty: u,
-            uncertainty_from: m.and_then(|f| f.uncertainty_from.clone()),
+            uncertainty_from: from,
             decision: m.zip(u).map(|(f, u)| decide(f.value, u, l.limit)),
             trials: sample.len(),
             probability_meets: share(l.limit),

@@ -46,6 +46,9 @@ impl TestFile {
     pub fn parse(path: &Path, text: &str) -> Result<Self, VerifyError> {
         let bad = |line: usize, reason: String| VerifyError::Line { path: path.into(), line, reason };
         let mut file = Self { path: path.into(), fields: BTreeMap::new(), columns: Vec::new(), rows: Vec::new() };
+        // A byte-order mark, as spreadsheet programs write at the start of UTF-8 text, is not
+        // part of the first line.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         for (i, raw) in text.lines().enumerate() {
             let line = i + 1;
             let trimmed = raw.trim();
@@ -126,6 +129,23 @@ impl TestFile {
             path: self.path.clone(),
             line: *line,
             reason: format!("`{key}`: `{v}` is not a number"),
+        })
+    }
+
+    /// Checks that every `# key:` field is one of `known` (the fields of the file's format).
+    ///
+    /// # Errors
+    /// [`VerifyError::Line`] naming the first unknown key, its line and the known keys.
+    pub fn only_fields(&self, format: &str, known: &[&str]) -> Result<(), VerifyError> {
+        let unknown = self.fields.iter().filter(|(k, _)| !known.contains(&k.as_str())).min_by_key(|(_, (_, l))| *l);
+        let Some((key, (_, line))) = unknown else { return Ok(()) };
+        Err(VerifyError::Line {
+            path: self.path.clone(),
+            line: *line,
+            reason: format!(
+                "unknown field `# {key}:` (the fields of {format} are {}; a comment of prose has more than one word before a colon, or none)",
+                known.join(", ")
+            ),
         })
     }
 

@@ -58,6 +58,42 @@ fn names_of(tests: &Tests, test: &str) -> Vec<String> {
     names[starts[i].1..end].to_vec()
 }
 
+/// Whether figure `name` is computed from the readings of file `f`: a circle's G_cw (G_ccw)
+/// from its clockwise (counter-clockwise) trace only, every other figure from all its files.
+fn traced_by(name: &str, f: &TestFile) -> bool {
+    let clockwise = f.fields.get("direction").map(|(d, _)| clockwise(d));
+    match clockwise {
+        Some(Some(cw)) if name.ends_with(".G_cw") => cw,
+        Some(Some(cw)) if name.ends_with(".G_ccw") => !cw,
+        _ => true,
+    }
+}
+
+/// A ball-bar trace's `# direction:`: clockwise or not; `None` when it is neither.
+fn clockwise(direction: &str) -> Option<bool> {
+    match direction.to_ascii_lowercase().as_str() {
+        "cw" | "clockwise" => Some(true),
+        "ccw" | "counter-clockwise" | "counterclockwise" => Some(false),
+        _ => None,
+    }
+}
+
+/// The `# key:` fields of each format (docs/VERIFY.md): a ball-bar trace, a positioning run,
+/// the pose file.
+const COMMON_FIELDS: [&str; 5] = ["test", "units", "instrument", "expanded_uncertainty", "expanded_uncertainty_angle"];
+
+/// The format of `test`'s files and its fields.
+fn fields_of(test: &str) -> (&'static str, Vec<&'static str>) {
+    let (format, own): (&str, &[&str]) = if test.starts_with("circle_") {
+        ("a ball-bar trace", &["plane", "direction", "nominal_radius"])
+    } else if test.starts_with("axis_") {
+        ("a positioning run", &[])
+    } else {
+        ("the pose file", &["angle_units"])
+    };
+    (format, COMMON_FIELDS.iter().chain(own).copied().collect())
+}
+
 /// The measured test made of `files` with `values` in the simulation's order.
 fn measured(tests: &Tests, test: &str, files: &[&TestFile], values: &[f64]) -> Result<MeasuredTest, VerifyError> {
     let mut figures = Vec::with_capacity(values.len());
@@ -65,10 +101,10 @@ fn measured(tests: &Tests, test: &str, files: &[&TestFile], values: &[f64]) -> R
         let angular = name.ends_with("_rad");
         let key = stated::FIELDS[usize::from(angular)];
         let mut stated = None;
-        for f in files {
+        for f in files.iter().filter(|f| traced_by(&name, f)) {
             let Some(u) = stated::from_file(f, key)? else { continue };
             let per_unit = if angular { super::poses::angle_scale(f)? } else { f.units()?.mm() };
-            // Two traces of a circle may state different U: the larger one is the guard band.
+            // A figure of both traces of a circle takes the larger U of their files.
             if stated.as_ref().is_none_or(|(s, _)| u * per_unit > *s) {
                 stated = Some((u * per_unit, format!("{} (# {key})", f.path.display())));
             }
@@ -110,6 +146,8 @@ pub fn read_measured(paths: &[PathBuf], tests: &Tests, home_z_mm: f64) -> Result
                 reason: format!("test `{test}` is not one the prediction ran ({})", known.join(", ")),
             });
         }
+        let (format, fields) = fields_of(test);
+        f.only_fields(format, &fields)?;
         by_test.entry(test.to_string()).or_default().push(f);
     }
     let mut out = Vec::new();
@@ -147,13 +185,9 @@ fn trace(tests: &Tests, plane: &str, f: &TestFile) -> Result<Trace, VerifyError>
         return Err(wrong(format!("`# plane: {p}` in a file of test circle_{plane}")));
     }
     let (direction, line) = f.field("direction", "cw")?;
-    let clockwise = match direction.to_ascii_lowercase().as_str() {
-        "cw" | "clockwise" => true,
-        "ccw" | "counter-clockwise" | "counterclockwise" => false,
-        other => {
-            let reason = format!("direction `{other}` is not cw or ccw");
-            return Err(VerifyError::Line { path: f.path.clone(), line, reason });
-        }
+    let Some(clockwise) = clockwise(direction) else {
+        let reason = format!("direction `{}` is not cw or ccw", direction.to_ascii_lowercase());
+        return Err(VerifyError::Line { path: f.path.clone(), line, reason });
     };
     let number = f.number_field("nominal_radius")?.ok_or_else(|| wrong("no `# nominal_radius:` line".into()))?;
     let radius = tests.ball_bar_radius_mm;
@@ -330,7 +364,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_larger_stated_uncertainty_of_a_circles_traces_is_its_guard_band() {
+    fn each_direction_takes_its_own_files_uncertainty_and_both_the_larger() {
         let dir = std::env::temp_dir().join(format!("hexcal-formats-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let cw = include_str!("../../../docs/samples/tests/ballbar_XY_cw.csv");
@@ -344,6 +378,12 @@ mod tests {
         let g = &m[0].figures[2];
         assert_eq!((g.name.as_str(), g.expanded_uncertainty), ("circle_XY.G_bidirectional", Some(0.003)));
         assert!(g.uncertainty_from.as_deref().unwrap().contains("ccw.csv"));
+        // Each direction's G takes U from its own trace's file.
+        let [cw, ccw] = [&m[0].figures[0], &m[0].figures[1]];
+        assert_eq!((cw.name.as_str(), cw.expanded_uncertainty), ("circle_XY.G_cw", Some(0.001)));
+        assert!(cw.uncertainty_from.as_deref().unwrap().contains("/cw.csv"), "{:?}", cw.uncertainty_from);
+        assert_eq!((ccw.name.as_str(), ccw.expanded_uncertainty), ("circle_XY.G_ccw", Some(0.003)));
+        assert!(ccw.uncertainty_from.as_deref().unwrap().contains("/ccw.csv"), "{:?}", ccw.uncertainty_from);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

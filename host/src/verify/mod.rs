@@ -73,6 +73,27 @@ pub struct Verification {
     pub decision_rule: String,
     /// Each specification limit, measured and predicted.
     pub conformity: Vec<conformity::SpecResult>,
+    /// What limits the reading of the results: a prediction with fewer trials than its 95 %
+    /// intervals need ([`trial_warning`]).
+    #[serde(default)]
+    pub warnings: Vec<String>,
+    /// The names of the files the run wrote into its `--out` directory (verification.json,
+    /// verification.csv, and the report and PDF when written there); a later run forced into
+    /// the same directory removes those it does not write again. Empty without `--out`.
+    #[serde(default)]
+    pub written: Vec<String>,
+}
+
+/// The warning of a prediction with fewer than `propagation::limits::MIN_INTERVAL_TRIALS`
+/// trials (GUM S1 §7.2.2), stated in every output; `None` with enough of them.
+#[must_use]
+pub fn trial_warning(trials: usize) -> Option<String> {
+    let min = crate::propagation::limits::MIN_INTERVAL_TRIALS;
+    ((trials as u64) < min).then(|| {
+        format!(
+            "the prediction has {trials} trials: its 95 % intervals need at least {min} (GUM S1 §7.2.2); the verdicts and probabilities are indicative only"
+        )
+    })
 }
 
 /// The normalised score's definition, as the outputs state it.
@@ -81,17 +102,69 @@ pub const SCORE: &str = "z = (x − mean) / u, x the measured figure, mean and u
 pub const VERDICT_RULE: &str = "consistent with the budget when the measured figure lies inside the predicted probabilistically symmetric 95 % coverage interval (GUM S1 §7.7); outside it, better than predicted when its magnitude is below the end it passed, worse when above; over all figures, the measurement disagrees with the prediction when more figures lie outside than in 95 % of the prediction's own trials";
 
 /// Applies `--uncertainty FIGURE=VALUE UNIT` statements to the measured figures (they take
-/// the place of a file's `# expanded_uncertainty:`).
+/// the place of a file's `# expanded_uncertainty:`); a statement on a figure not measured
+/// but limited by a `--spec` is the U of the test to be run, which the conformity's
+/// prediction uses.
 ///
 /// # Errors
-/// [`VerifyError::Usage`] for a statement naming a figure that was not measured.
-pub fn state_uncertainties(tests: &mut [MeasuredTest], statements: &[Statement]) -> Result<(), VerifyError> {
+/// [`VerifyError::Usage`] for a statement naming a figure that was neither measured nor
+/// limited.
+pub fn state_uncertainties(
+    tests: &mut [MeasuredTest],
+    statements: &[Statement],
+    limits: &[Limit],
+) -> Result<(), VerifyError> {
     for s in statements {
-        let f = tests.iter_mut().flat_map(|t| &mut t.figures).find(|f| f.name == s.figure).ok_or_else(|| {
-            VerifyError::Usage(format!("--uncertainty `{}`: {} is not among the measured figures", s.text, s.figure))
-        })?;
+        let Some(f) = tests.iter_mut().flat_map(|t| &mut t.figures).find(|f| f.name == s.figure) else {
+            if limits.iter().any(|l| l.figure == s.figure) {
+                continue;
+            }
+            return Err(VerifyError::Usage(format!(
+                "--uncertainty `{}`: {} is not among the measured figures, nor limited by a --spec",
+                s.text, s.figure
+            )));
+        };
         f.expanded_uncertainty = Some(s.u);
         f.uncertainty_from = Some(format!("--uncertainty {}", s.text));
+    }
+    Ok(())
+}
+
+/// A figure's value as the messages show it: in µm or µrad, to 10⁻⁶ of them.
+fn shown(figure: &str, value: f64) -> String {
+    let q = crate::acceptance::figure_quantity(figure);
+    format!("{} {}", (value * q.display_scale() * 1e6).round() / 1e6, q.display_symbol())
+}
+
+/// Refuses two `--spec` limits, or two `--uncertainty` statements, on the same figure: the
+/// last would otherwise win, or two verdicts contradict each other.
+///
+/// # Errors
+/// [`VerifyError::Usage`] naming the option, the figure and both values.
+pub fn refuse_repeated(limits: &[Limit], statements: &[Statement]) -> Result<(), VerifyError> {
+    for (i, l) in limits.iter().enumerate() {
+        if let Some(first) = limits[..i].iter().find(|f| f.figure == l.figure) {
+            return Err(VerifyError::Usage(format!(
+                "--spec `{}` and --spec `{}`: two limits on {} ({} and {}); give one",
+                first.text,
+                l.text,
+                l.figure,
+                shown(&l.figure, first.limit),
+                shown(&l.figure, l.limit)
+            )));
+        }
+    }
+    for (i, s) in statements.iter().enumerate() {
+        if let Some(first) = statements[..i].iter().find(|f| f.figure == s.figure) {
+            return Err(VerifyError::Usage(format!(
+                "--uncertainty `{}` and --uncertainty `{}`: two expanded uncertainties of {} ({} and {}); give one",
+                first.text,
+                s.text,
+                s.figure,
+                shown(&s.figure, first.u),
+                shown(&s.figure, s.u)
+            )));
+        }
     }
     Ok(())
 }
@@ -109,6 +182,7 @@ pub fn verify(
     prediction: &Prediction,
     tests: Vec<MeasuredTest>,
     limits: &[Limit],
+    statements: &[Statement],
 ) -> Result<Verification, VerifyError> {
     scale::check_angle_units(prediction, &tests)?;
     gross::check(prediction, &tests)?;
@@ -117,7 +191,8 @@ pub fn verify(
     let at_prediction = |reason| VerifyError::Prediction { dir: prediction.dir.clone().into(), reason };
     let figures = compare::compare(&tests, s, &prediction.rows).map_err(at_prediction)?;
     let overall = diagnosis::overall(&figures, s, &prediction.rows, &prediction.config.budget);
-    let conformity = conformity::conformity(limits, &names, &prediction.rows, &tests).map_err(VerifyError::Usage)?;
+    let conformity =
+        conformity::conformity(limits, &names, &prediction.rows, &tests, statements).map_err(VerifyError::Usage)?;
     Ok(Verification {
         schema: "hexcal-verification/1".into(),
         prediction: prediction.dir.clone(),
@@ -130,5 +205,7 @@ pub fn verify(
         overall,
         decision_rule: conformity::DECISION_RULE.into(),
         conformity,
+        warnings: trial_warning(s.trials).into_iter().collect(),
+        written: Vec::new(),
     })
 }

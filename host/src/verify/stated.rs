@@ -98,6 +98,8 @@ mod tests {
     fn statements_quote_their_own_syntax_and_text() {
         let s: Statement = "pose_P1.AP=5um".parse().unwrap();
         assert_eq!((s.figure.as_str(), s.u), ("pose_P1.AP", 0.005));
+        let s: Statement = "pose_P1.AP=5e-1um".parse().unwrap();
+        assert_eq!((s.figure.as_str(), s.u), ("pose_P1.AP", 0.0005), "exponent notation");
         let s: Statement = "pose_P1.AP_a_rad = 20 urad".parse().unwrap();
         assert_eq!((s.figure.as_str(), s.u), ("pose_P1.AP_a_rad", 20e-6));
         for (text, says) in [

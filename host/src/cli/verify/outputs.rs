@@ -26,17 +26,37 @@ pub(super) fn output(e: OutputError) -> CliError {
 }
 
 /// Refuses an `--out` holding an earlier verification's files (or their partial names),
-/// unless `force`: a check made before any work.
+/// unless `force`: a check made before any work. Returns the files the earlier verification
+/// wrote into `out` (its `verification.json`'s `written`), which a forced run removes once
+/// its own outputs are in place, so that nothing of two runs mixes.
 ///
 /// # Errors
 /// [`OutputError::DirectoryInUse`] naming the directory.
-pub(super) fn refuse_earlier(out: &Path, force: bool) -> Result<(), CliError> {
+pub(super) fn refuse_earlier(out: &Path, force: bool) -> Result<Vec<String>, CliError> {
     let held = FILES.iter().flat_map(|n| [out.join(n), partial(&out.join(n))]).any(|p| p.exists());
     if held && !force {
         let holds = "an earlier verification (verification.json, verification.csv)".to_string();
         return Err(output(OutputError::DirectoryInUse { path: out.to_path_buf(), holds }));
     }
-    Ok(())
+    let earlier = std::fs::read_to_string(out.join(FILES[0])).ok();
+    let written = earlier.and_then(|t| serde_json::from_str::<Verification>(&t).ok()).map(|v| v.written);
+    // Bare names only: a name with a directory in it is not one this command wrote.
+    Ok(written.unwrap_or_default().into_iter().filter(|n| Path::new(n).file_name() == Some(n.as_ref())).collect())
+}
+
+/// The names of the files a run writes into `out`: `verification.json`, `verification.csv`,
+/// and the report and PDF when `args` puts them there.
+pub(super) fn written_in(out: &Path, args: &ReportArgs) -> Vec<String> {
+    let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let dir = absolute(out);
+    let mut names: Vec<String> = FILES.iter().map(|n| (*n).to_string()).collect();
+    for file in [&args.report, &args.pdf].into_iter().flatten() {
+        let file = absolute(file);
+        if file.parent() == Some(dir.as_path()) {
+            names.extend(file.file_name().map(|n| n.to_string_lossy().into_owned()));
+        }
+    }
+    names
 }
 
 /// Refuses an existing file at `--report` or `--pdf` unless `force`: a check made before any
@@ -91,6 +111,14 @@ impl Staged {
         }
     }
 
+    /// Removes the files of an earlier run, `earlier`, that this run, `written`, did not
+    /// write again.
+    fn remove_stale(&self, earlier: &[String], written: &[String]) {
+        for name in earlier.iter().filter(|n| !written.contains(n)) {
+            let _ = std::fs::remove_file(self.out.join(name));
+        }
+    }
+
     /// Renames the files into place; when the second cannot be, the first is removed again
     /// (the caller then discards the rest).
     fn commit(&self) -> Result<(), CliError> {
@@ -112,16 +140,21 @@ fn write_partial(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
 }
 
 /// Writes `--out`'s files (when `out`) and the report `args` asks for, all or nothing, and
-/// then says what was written.
+/// then says what was written; the files of an earlier run in `out` that this one does not
+/// write (`earlier`, from [`refuse_earlier`]) are removed once its own are in place. SIGINT
+/// and SIGTERM are watched from the start ([`crate::cli::signals`]).
 ///
 /// # Errors
-/// [`CliError`] naming the file that could not be written; nothing of the run is then left.
+/// [`CliError`] naming the file that could not be written, or the signal; nothing of the run
+/// is then left, and an earlier verification stays as it was.
 pub(super) fn deliver(
     out: Option<&Path>,
     v: &Verification,
     args: &ReportArgs,
     report: &Report<'_>,
+    earlier: &[String],
 ) -> Result<(), CliError> {
+    crate::cli::signals::watch().map_err(|e| CliError::Usage(format!("watching for SIGINT and SIGTERM: {e}")))?;
     let staged = out.map(|o| Staged::write(o, v)).transpose()?;
     let lines = if args.wanted() {
         deliver_all_or_nothing(args, report).map_err(|e| {
@@ -134,13 +167,15 @@ pub(super) fn deliver(
         Vec::new()
     };
     if let Some(s) = &staged {
-        if let Err(e) = s.commit() {
+        let committed = crate::cli::report::check_signal().map_err(CliError::from).and_then(|()| s.commit());
+        if let Err(e) = committed {
             for file in [&args.report, &args.pdf].into_iter().flatten() {
                 let _ = std::fs::remove_file(file);
             }
             s.discard();
             return Err(e);
         }
+        s.remove_stale(earlier, &v.written);
         outln!("verification written to {} (verification.json, verification.csv)", s.out.display());
     }
     for line in lines {

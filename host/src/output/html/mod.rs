@@ -12,6 +12,8 @@ pub mod page;
 mod results;
 mod verify;
 
+pub use verify::Verified;
+
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -34,7 +36,7 @@ pub struct Report<'a> {
     /// The command line that made the run.
     pub command: &'a str,
     /// Measured tests held against the run, and conformity (`hexcal verify`).
-    pub verification: Option<&'a crate::verify::Verification>,
+    pub verification: Option<Verified<'a>>,
     /// The calibration certificate page (`hexcal calibrate --certificate`), first in the
     /// report.
     pub certificate: Option<&'a certificate::CertificatePage<'a>>,
@@ -116,7 +118,8 @@ pub fn render(r: &Report<'_>) -> Result<String, OutputError> {
         "{}. Sequential calibration (Jokiel, Ziegert and Bieg 2001) with a laser tracker; uncertainty by the Monte Carlo method of GUM Supplement 1; acceptance tests in the manner of ISO 230-4, ISO 230-2 and ISO 9283.",
         r.config.name
     ));
-    html += &section("summary", "Summary", &(intro + &r.summary.map_or(String::new(), results::headline)));
+    let verdicts = r.verification.as_ref().map_or(String::new(), verify::summary);
+    html += &section("summary", "Summary", &(intro + &verdicts + &r.summary.map_or(String::new(), results::headline)));
     if let Some(c) = r.calibration {
         html += &calibration::calibration(c);
     }
@@ -130,7 +133,7 @@ pub fn render(r: &Report<'_>) -> Result<String, OutputError> {
         html += &results::map(s, &map_figures(r, s)?);
         html += &verify::worse_after_calibration(s);
     }
-    if let Some(v) = r.verification {
+    if let Some(v) = &r.verification {
         html += &verify::verification(v);
         html += &verify::conformity(v);
     }

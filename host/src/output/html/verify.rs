@@ -2,11 +2,52 @@
 //! the measured tests held against the prediction (`hexcal verify`) and the conformity
 //! statements with their decision rule.
 
+use std::path::Path;
+
 use crate::output::html::page::{Source, escape, number, para, section, table, text};
 use crate::output::worse::flagged_groups;
 use crate::propagation::summary::RunSummary;
 use crate::propagation::worse::FLAG_SHARE;
 use crate::verify::Verification;
+use crate::verify::compare::Verdict;
+
+/// The verification a `hexcal verify` report holds, and where its `verification.json` was
+/// written (`--out`): the numbers of its sections carry their pointers into that file only
+/// when it was written.
+#[derive(Clone, Copy, Debug)]
+pub struct Verified<'a> {
+    /// The verification.
+    pub verification: &'a Verification,
+    /// Its `verification.json`, when written.
+    pub json: Option<&'a Path>,
+}
+
+impl Verified<'_> {
+    /// A number cell: marked with its pointer into `verification.json` when that file is
+    /// written, else a bare number.
+    fn cell(&self, pointer: &str, value: f64, scale: f64, digits: usize) -> String {
+        if self.json.is_some() {
+            return number(Source::Verification, pointer, value, scale, digits);
+        }
+        let shown = if value.is_finite() { format!("{:.*}", digits, value * scale) } else { "—".into() };
+        format!("<td class=\"n\">{shown}</td>")
+    }
+
+    /// Where the sections' numbers come from, as the report states it.
+    fn data_source(&self) -> String {
+        match self.json {
+            Some(json) => para(&format!("The numbers of this section are those of {}.", json.display())),
+            None => para(
+                "No verification.json was written (the run had no --out): the numbers of this section are this report's own, with no data file beside them.",
+            ),
+        }
+    }
+
+    /// The warnings of the verification, one paragraph each.
+    fn warnings(&self) -> String {
+        self.verification.warnings.iter().map(|w| para(&format!("Warning: {w}"))).collect()
+    }
+}
 
 /// µm per mm or µrad per rad, and the unit shown, of acceptance figure `name`.
 fn scale_of(name: &str) -> (f64, &'static str) {
@@ -63,8 +104,10 @@ pub fn worse_after_calibration(s: &RunSummary) -> String {
 /// The measured tests against the prediction: each figure's value, percentile, score and
 /// verdict, what could explain a disagreement, and the verdict over all of them.
 #[must_use]
-pub fn verification(v: &Verification) -> String {
-    let mut body = para(&format!(
+pub fn verification(r: &Verified<'_>) -> String {
+    let v = r.verification;
+    let mut body = r.warnings() + &r.data_source();
+    body += &para(&format!(
         "The acceptance tests measured on the machine, each figure computed by the simulation's own code from the measured readings, against the predicted distribution of {} trials in {}. Score: {}. Verdict: {}.",
         v.trials, v.prediction, v.score, v.verdict_rule
     ));
@@ -97,13 +140,13 @@ pub fn verification(v: &Verification) -> String {
             vec![
                 text(&f.name),
                 text(unit),
-                number(Source::Verification, &p("value"), f.value, scale, 2),
-                number(Source::Verification, &p("mean"), f.mean, scale, 2),
-                number(Source::Verification, &p("u"), f.u, scale, 2),
-                number(Source::Verification, &p("low"), f.low, scale, 2),
-                number(Source::Verification, &p("high"), f.high, scale, 2),
-                number(Source::Verification, &p("percentile"), f.percentile, 1.0, 1),
-                number(Source::Verification, &p("z"), f.z, 1.0, 2),
+                r.cell(&p("value"), f.value, scale, 2),
+                r.cell(&p("mean"), f.mean, scale, 2),
+                r.cell(&p("u"), f.u, scale, 2),
+                r.cell(&p("low"), f.low, scale, 2),
+                r.cell(&p("high"), f.high, scale, 2),
+                r.cell(&p("percentile"), f.percentile, 1.0, 1),
+                r.cell(&p("z"), f.z, 1.0, 2),
                 text(f.verdict.text()),
                 text(&explain.join(", ")),
             ]
@@ -132,11 +175,13 @@ pub fn verification(v: &Verification) -> String {
 /// Each specification limit: the measured figure's decision with its guard band, and the
 /// probability from the trials; the decision rule stated.
 #[must_use]
-pub fn conformity(v: &Verification) -> String {
+pub fn conformity(r: &Verified<'_>) -> String {
+    let v = r.verification;
     if v.conformity.is_empty() {
         return String::new();
     }
-    let mut body = para(&format!("Decision rule (ISO/IEC 17025 §7.1.3): {}", v.decision_rule));
+    let mut body = r.data_source();
+    body += &para(&format!("Decision rule (ISO/IEC 17025 §7.1.3): {}", v.decision_rule));
     let rows: Vec<Vec<String>> = v
         .conformity
         .iter()
@@ -147,25 +192,13 @@ pub fn conformity(v: &Verification) -> String {
             vec![
                 text(&c.spec),
                 text(unit),
-                number(Source::Verification, &p("limit"), c.limit, scale, 2),
-                number(Source::Verification, &p("measured"), c.measured.unwrap_or(f64::NAN), scale, 2),
-                number(
-                    Source::Verification,
-                    &p("expanded_uncertainty"),
-                    c.expanded_uncertainty.unwrap_or(f64::NAN),
-                    scale,
-                    2,
-                ),
+                r.cell(&p("limit"), c.limit, scale, 2),
+                r.cell(&p("measured"), c.measured.unwrap_or(f64::NAN), scale, 2),
+                r.cell(&p("expanded_uncertainty"), c.expanded_uncertainty.unwrap_or(f64::NAN), scale, 2),
                 text(c.decision.map_or("not measured", |d| d.text())),
-                number(Source::Verification, &p("probability_meets"), c.probability_meets, 100.0, 1),
-                number(
-                    Source::Verification,
-                    &p("probability_conforming_test"),
-                    c.probability_conforming_test.unwrap_or(f64::NAN),
-                    100.0,
-                    1,
-                ),
-                number(Source::Verification, &p("trials"), c.trials as f64, 1.0, 0),
+                r.cell(&p("probability_meets"), c.probability_meets, 100.0, 1),
+                r.cell(&p("probability_conforming_test"), c.probability_conforming_test.unwrap_or(f64::NAN), 100.0, 1),
+                r.cell(&p("trials"), c.trials as f64, 1.0, 0),
                 text(c.uncertainty_from.as_deref().unwrap_or("")),
             ]
         })
@@ -187,4 +220,45 @@ pub fn conformity(v: &Verification) -> String {
         &rows,
     );
     section("conformity", "10. Conformity with the specification", &body)
+}
+
+/// The summary's lines on a verification: the overall statement, every measured figure's
+/// verdict (those outside their intervals by name, the count of the consistent ones) and each
+/// limit's decision with the predicted probability of meeting it.
+#[must_use]
+pub fn summary(r: &Verified<'_>) -> String {
+    let v = r.verification;
+    let mut body = r.warnings() + &para(&format!("Verification against the prediction: {}", v.overall.statement));
+    let rows: Vec<Vec<String>> = [Verdict::Worse, Verdict::Better, Verdict::Consistent]
+        .into_iter()
+        .filter_map(|verdict| {
+            let names: Vec<&str> = v.figures.iter().filter(|f| f.verdict == verdict).map(|f| f.name.as_str()).collect();
+            let shown = if verdict == Verdict::Consistent && !names.is_empty() {
+                "every other measured figure".to_string()
+            } else {
+                names.join(", ")
+            };
+            (!names.is_empty()).then(|| vec![text(verdict.text()), text(&names.len().to_string()), text(&shown)])
+        })
+        .collect();
+    if !rows.is_empty() {
+        body += &table("Verdicts of the measured figures", &["verdict", "figures", "which"], &rows);
+    }
+    let rows: Vec<Vec<String>> = v
+        .conformity
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            vec![
+                text(&c.spec),
+                text(c.decision.map_or("not measured", |d| d.text())),
+                r.cell(&format!("/conformity/{i}/probability_meets"), c.probability_meets, 100.0, 1),
+            ]
+        })
+        .collect();
+    if !rows.is_empty() {
+        body +=
+            &table("Conformity with the specification", &["specification", "decision", "predicted P(meets), %"], &rows);
+    }
+    body
 }
