@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use crate::output::html::Report;
 use crate::output::html::deliver::ReportTargets;
 
-pub use crate::output::html::deliver::{ReportError, find_chromium, headless_flags, pdf_source};
+pub use crate::output::html::deliver::{ReportError, check_signal, find_chromium, headless_flags, pdf_source};
 
 /// The report options.
 #[derive(Clone, Debug, Default, clap::Args)]

@@ -30,5 +30,6 @@ pub mod report;
 pub mod rounding;
 pub mod rundir;
 pub mod sensitivity;
+pub mod signals;
 pub mod terminal;
 pub mod worse;
