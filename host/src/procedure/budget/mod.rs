@@ -2,7 +2,6 @@
 
 use nalgebra::Vector3;
 use rand_core::RngCore;
-use rand_distr::{Distribution as _, StandardNormal};
 
 use crate::config::{Budget, Component, Distribution, Preset, Tracker};
 pub use crate::procedure::strut_state::StrutAt;
@@ -11,27 +10,6 @@ pub use crate::procedure::strut_state::StrutAt;
 #[must_use]
 pub fn rss_mm(components: &[Component]) -> f64 {
     components.iter().map(|c| c.bound_mm * c.bound_mm).sum::<f64>().sqrt()
-}
-
-/// Draws one error within `bound` from `distribution`. Uniform draws take the top 53 bits of
-/// one `u64` (x = bound·(2u − 1), u in [0, 1) on the 2⁻⁵³ grid). Always inlined: it is the
-/// trials' innermost call, and out of line it costs a calibration trial about 15 % more
-/// instructions (callgrind).
-#[inline(always)]
-pub fn sample(bound: f64, distribution: Distribution, rng: &mut impl RngCore) -> f64 {
-    if bound <= 0.0 {
-        return 0.0;
-    }
-    match distribution {
-        Distribution::Uniform => {
-            let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-            bound * (2.0 * u - 1.0)
-        }
-        Distribution::Normal => {
-            let z: f64 = StandardNormal.sample(rng);
-            z * bound / 2.0
-        }
-    }
 }
 
 impl Tracker {
@@ -53,23 +31,17 @@ impl Tracker {
     #[inline(always)]
     pub fn sample_error(&self, beam: &Beam, rng: &mut impl RngCore) -> Vector3<f64> {
         let [radial, t1, t2] = &beam.frame;
-        let d = sample(self.distance_mpe_mm(beam.range_mm), self.distribution, rng);
+        let distance = self.distance_mpe_mm(beam.range_mm);
         let transverse = self.transverse_mpe_mm(beam.range_mm);
-        let a = sample(transverse, self.distribution, rng);
-        let b = sample(transverse, self.distribution, rng);
+        // The same three draws as by `sample`, the bounds and the distribution checked once.
+        let (d, a, b) = if self.distribution == Distribution::Uniform && distance > 0.0 && transverse > 0.0 {
+            (uniform(distance, rng), uniform(transverse, rng), uniform(transverse, rng))
+        } else {
+            let d = sample(distance, self.distribution, rng);
+            (d, sample(transverse, self.distribution, rng), sample(transverse, self.distribution, rng))
+        };
         radial * d + t1 * a + t2 * b
     }
-}
-
-/// The sum of one draw of each component, in order, from 0.0 (a loop the trials' hot path
-/// inlines; the iterator's `sum` was left out of line).
-#[inline(always)]
-fn sum_of_draws(components: &[(f64, Distribution)], rng: &mut impl RngCore) -> f64 {
-    let mut total = 0.0;
-    for (b, d) in components {
-        total += sample(*b, *d, rng);
-    }
-    total
 }
 
 /// Which error sources a simulation turns on (paper §2, last paragraph).
@@ -90,8 +62,8 @@ pub enum Sources {
 /// The budget with a choice of sources switched on: what a trial samples from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ErrorModel {
-    base_half: Vec<(f64, Distribution)>,
-    platform_half: Vec<(f64, Distribution)>,
+    base_half: Components,
+    platform_half: Components,
     tracker: Option<Tracker>,
     /// Bounds of every component of both halves, for [`ErrorModel::strut_mm`].
     strut_bounds: Vec<f64>,
@@ -137,8 +109,8 @@ impl ErrorModel {
         let characters = (budget.error_model == Preset::Physical)
             .then(|| Characters::new(budget, &base, &platform, tracker.is_some()));
         let pairs = |list: &[Component]| list.iter().map(|c| (c.bound_mm, c.distribution)).collect::<Vec<_>>();
-        let (base_half, platform_half) = (pairs(&base), pairs(&platform));
-        let all = base_half.iter().chain(&platform_half);
+        let (base_half, platform_half) = (Components::new(pairs(&base)), Components::new(pairs(&platform)));
+        let all = base_half.list().iter().chain(platform_half.list());
         let strut_all_uniform = all.clone().all(|(_, d)| *d == Distribution::Uniform);
         let strut_bounds = all.map(|(b, _)| b.max(0.0)).collect();
         Self {
@@ -167,13 +139,13 @@ impl ErrorModel {
     /// One draw of the base-joint half-strut length error, mm (sum of its components).
     #[inline(always)]
     pub fn base_half_mm(&self, rng: &mut impl RngCore) -> f64 {
-        sum_of_draws(&self.base_half, rng)
+        self.base_half.sum_of_draws(rng)
     }
 
     /// One draw of the platform-joint half-strut length error, mm.
     #[inline(always)]
     pub fn platform_half_mm(&self, rng: &mut impl RngCore) -> f64 {
-        sum_of_draws(&self.platform_half, rng)
+        self.platform_half.sum_of_draws(rng)
     }
 
     /// One draw of a whole strut's error (every component of both halves), mm. When every
@@ -343,6 +315,9 @@ impl<R: RngCore> Draw for Sampler<'_, R> {
 }
 
 mod beam;
+mod draws;
+pub use draws::sample;
+use draws::{Components, uniform};
 pub mod following;
 mod phase;
 pub use phase::{Clock, Phase};

@@ -8,13 +8,13 @@ impl ErrorModel {
     /// uncertainties), mm.
     #[must_use]
     pub fn base_half_u_mm(&self) -> f64 {
-        self.base_half.iter().map(|(b, d)| u_of(*b, *d).powi(2)).sum::<f64>().sqrt()
+        self.base_half.list().iter().map(|(b, d)| u_of(*b, *d).powi(2)).sum::<f64>().sqrt()
     }
 
     /// Standard uncertainty of the platform-half error, mm.
     #[must_use]
     pub fn platform_half_u_mm(&self) -> f64 {
-        self.platform_half.iter().map(|(b, d)| u_of(*b, *d).powi(2)).sum::<f64>().sqrt()
+        self.platform_half.list().iter().map(|(b, d)| u_of(*b, *d).powi(2)).sum::<f64>().sqrt()
     }
 
     /// Standard uncertainties (along the beam, across it) of a tracker reading at `range_mm`.
