@@ -277,8 +277,11 @@ pub fn calibrate_with<T: Real, const N: usize>(
     // One sweep per strut: `input.sweeps`, `base_joints_m` and `platform_joints_pr` are all
     // [_; STRUTS], so the zip visits every strut.
     let slots = base_joints_m.iter_mut().zip(platform_joints_pr.iter_mut());
+    // One buffer for every strut's sweep points, filled in place: built per strut (or returned
+    // by value) its 4·N points were set or copied each time.
+    let mut sweep = SweepPoints::empty();
     for (strut, (b, p)) in slots.enumerate() {
-        let joints = joint_centres(input, &stations, &m_t_r, strut, options)?;
+        let joints = joint_centres(input, &stations, &m_t_r, strut, options, &mut sweep)?;
         *b = joints.base_m;
         *p = joints.platform_pr;
         record_joint_diagnostics(&mut diag, strut, &joints);
@@ -362,6 +365,12 @@ struct SweepPoints<T: Real, const N: usize> {
     count: usize,
 }
 
+impl<T: Real, const N: usize> SweepPoints<T, N> {
+    fn empty() -> Self {
+        Self { in_m: [[Point3::origin(); N]; 2], in_pr: [[Point3::origin(); N]; 2], count: 0 }
+    }
+}
+
 /// Step 2 for one strut: one concentric fit about each joint, to the strut's own sweep or,
 /// for a joint `options.shared` pairs, to both struts' sweeps.
 fn joint_centres<T: Real, const N: usize>(
@@ -370,17 +379,19 @@ fn joint_centres<T: Real, const N: usize>(
     m_t_r: &IsometryMatrix3<T>,
     strut: usize,
     options: &CalibrationOptions,
+    own: &mut SweepPoints<T, N>,
 ) -> Result<JointResult<T>, T> {
     let base_step = Step::BaseJoint(strut as u8);
     let plat_step = Step::PlatformJoint(strut as u8);
-    let own = sweep_points(input, stations, m_t_r, strut)?;
+    sweep_points(input, stations, m_t_r, strut, own)?;
     let how = options.joint_fit;
     let partner = |p: &[Option<usize>; STRUTS]| p.get(strut).copied().flatten();
     let fit_err = |step| move |error| CalibrationError::Fit { step, error };
     let (base, base_stats) = match partner(&options.shared.base) {
         None => joint_fit(first(&own.in_m, own.count), how).map_err(fit_err(base_step))?,
         Some(j) => {
-            let other = sweep_points(input, stations, m_t_r, j)?;
+            let mut other = SweepPoints::empty();
+            sweep_points(input, stations, m_t_r, j, &mut other)?;
             let sets = pair_sets(strut, j, (&own.in_m, own.count), (&other.in_m, other.count));
             shared_fit(sets, strut < j, how).map_err(fit_err(base_step))?
         }
@@ -388,7 +399,8 @@ fn joint_centres<T: Real, const N: usize>(
     let (plat, platform_stats) = match partner(&options.shared.platform) {
         None => joint_fit(first(&own.in_pr, own.count), how).map_err(fit_err(plat_step))?,
         Some(j) => {
-            let other = sweep_points(input, stations, m_t_r, j)?;
+            let mut other = SweepPoints::empty();
+            sweep_points(input, stations, m_t_r, j, &mut other)?;
             let sets = pair_sets(strut, j, (&own.in_pr, own.count), (&other.in_pr, other.count));
             shared_fit(sets, strut < j, how).map_err(fit_err(plat_step))?
         }
@@ -403,18 +415,19 @@ fn joint_centres<T: Real, const N: usize>(
     })
 }
 
-/// The strut gauge points of strut `strut`'s sweep in M and in each pose's PR.
+/// The strut gauge points of strut `strut`'s sweep in M and in each pose's PR, into `out`.
 fn sweep_points<T: Real, const N: usize>(
     input: &CalibrationInput<T, N>,
     stations: &Stations<T>,
     m_t_r: &IsometryMatrix3<T>,
     strut: usize,
-) -> Result<SweepPoints<T, N>, T> {
+    out: &mut SweepPoints<T, N>,
+) -> Result<(), T> {
     let base_step = Step::BaseJoint(strut as u8);
     let plat_step = Step::PlatformJoint(strut as u8);
     let sweep: &[SweepPose<T>] = input.sweeps.get(strut).map_or(&[], |s| s.as_slice());
     // Fixed arrays filled in place (cheaper than pushes); `count` of each is valid.
-    let mut out = SweepPoints { in_m: [[Point3::origin(); N]; 2], in_pr: [[Point3::origin(); N]; 2], count: 0 };
+    out.count = 0;
     let mut station_frame: Option<(u8, IsometryMatrix3<T>)> = None;
     for (k, pose) in sweep.iter().enumerate() {
         // M T Meas for the station (computed once per station), and PR T Meas straight from
@@ -441,7 +454,7 @@ fn sweep_points<T: Real, const N: usize>(
         }
         out.count = k + 1;
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The four gauge-point sets of a shared centre, the lower-numbered strut's first, so that
