@@ -38,7 +38,7 @@ struct Rows {
     path: PathBuf,
     /// Rows the header's checksum covers not read yet.
     remaining: u64,
-    digest: crc::Digest<'static, u32>,
+    digest: crate::output::rundir::Crc32Digest,
     crc: u32,
     verified: bool,
 }

@@ -73,7 +73,7 @@ pub struct RawWriter {
     path: PathBuf,
     header: RawHeader,
     rows: u64,
-    digest: crc::Digest<'static, u32>,
+    digest: crate::output::rundir::Crc32Digest,
 }
 
 impl RawWriter {
@@ -241,7 +241,7 @@ pub fn verify_stream(
     width: usize,
     partial: bool,
     keep: u64,
-) -> Result<(RawHeader, crc::Digest<'static, u32>), OutputError> {
+) -> Result<(RawHeader, crate::output::rundir::Crc32Digest), OutputError> {
     use std::io::Read as _;
     let file = File::open(path).map_err(OutputError::io("reading", path))?;
     let mut input = std::io::BufReader::with_capacity(1 << 20, file);

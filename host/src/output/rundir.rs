@@ -321,13 +321,19 @@ pub fn state(dir: &Path) -> Option<RunState> {
     record(dir).map(|r| r.state)
 }
 
-/// The checksum of the raw files: CRC-32/ISO-HDLC (zlib's `crc32`, Python's
-/// `zlib.crc32`).
-static CRC32: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+/// The raw files' checksum: CRC-32/ISO-HDLC (zlib's `crc32`, Python's `zlib.crc32`), computed
+/// 16 bytes a step (the `crc` crate's slice-by-16 table, 16 KiB; the same checksum as its
+/// byte-at-a-time table in about a quarter of the instructions).
+pub type Crc32 = crc::Crc<u32, crc::Table<16>>;
+
+/// A running [`Crc32`] over a stream's bytes.
+pub type Crc32Digest = crc::Digest<'static, u32, crc::Table<16>>;
+
+static CRC32: Crc32 = Crc32::new(&crc::CRC_32_ISO_HDLC);
 
 /// The raw files' checksum algorithm.
 #[must_use]
-pub fn crc32() -> &'static crc::Crc<u32> {
+pub fn crc32() -> &'static Crc32 {
     &CRC32
 }
 
