@@ -10,7 +10,6 @@ mod simultaneous;
 use std::path::PathBuf;
 
 use crate::cli::{CliError, load};
-use crate::config::certificate::Certificate;
 use crate::judge::DEFAULT_JUDGE_TRIALS;
 use crate::operations::calibrate::CalibrateRequest;
 use crate::program::Method;
@@ -81,6 +80,11 @@ pub struct Args {
     /// report (--report or --pdf) then opens with the certificate page.
     #[arg(long, value_name = "FILE.toml")]
     pub certificate: Option<PathBuf>,
+    /// The verification of this calibration's prediction (the verification.json of `hexcal
+    /// verify … --prediction OUT/montecarlo --spec … --out DIR`): the certificate then states
+    /// conformity with its limits, with the decision rule (ISO/IEC 17025 §7.8.6).
+    #[arg(long, value_name = "FILE.json", requires = "certificate")]
+    pub verification: Option<PathBuf>,
     /// The calibration method: the paper's sequential method, the simultaneous
     /// identification from the pose set's measured poses, or both, compared (the
     /// simultaneous calibration's outputs then go to `simultaneous/` in --out).
@@ -176,7 +180,25 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         )
         .into());
     }
-    let certificate = args.certificate.as_deref().map(Certificate::load).transpose().map_err(CalibrateError::from)?;
+    if args.verification.is_some() && args.no_monte_carlo {
+        return Err(CalibrateError::Usage(
+            "--verification states conformity on this calibration's prediction: --no-monte-carlo makes none".into(),
+        )
+        .into());
+    }
+    let certificate = args
+        .certificate
+        .as_deref()
+        .map(|path| {
+            crate::operations::certificate::prepare(&crate::operations::certificate::CertificateRequest {
+                certificate: path,
+                measurements: &args.measurements,
+                verification: args.verification.as_deref(),
+                out: &args.out,
+                trials: args.trials,
+            })
+        })
+        .transpose()?;
     let mut config = load(args.machine.as_ref())?;
     if let Some(m) = args.error_model {
         config.budget.error_model = m;

@@ -11,6 +11,13 @@ use serde::{Deserialize, Serialize};
 /// Largest certificate file read, bytes.
 pub const MAX_CERTIFICATE_BYTES: u64 = 1 << 20;
 
+/// Air and machine temperatures a calibration laboratory's environment can have, °C.
+pub const TEMPERATURE_RANGE_C: (f64, f64) = (-10.0, 50.0);
+/// Air pressures, hPa (from about 5,500 m altitude to a deep mine).
+pub const PRESSURE_RANGE_HPA: (f64, f64) = (500.0, 1100.0);
+/// Relative humidity, %.
+pub const HUMIDITY_RANGE_PERCENT: (f64, f64) = (0.0, 100.0);
+
 /// The reference temperature of dimensional measurements, °C (ISO 1).
 pub const REFERENCE_TEMPERATURE_C: f64 = 20.0;
 
@@ -64,8 +71,8 @@ pub struct Item {
     pub condition: Option<String>,
 }
 
-/// The environment during the measurement (also read from the tracker file's `#
-/// temperature_c:` lines, which take precedence: docs/MEASUREMENTS.md).
+/// The environment during the measurement (the tracker file's `# temperature_c:` lines may
+/// state it instead, merged by the `conditions` module: docs/MEASUREMENTS.md).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Environment {
@@ -161,12 +168,32 @@ pub enum CertificateError {
     Invalid {
         /// The file.
         path: PathBuf,
-        /// Dotted key.
-        key: &'static str,
+        /// Dotted key (`instruments[1].due`).
+        key: String,
         /// The value given.
         value: String,
         /// What is possible.
         why: &'static str,
+    },
+    /// The certificate file and the measurement file state one field differently.
+    #[error(
+        "{key}: the certificate file {} says {certificate}, the measurement file {} says {measurement} (line {line}): state it in one of them, or make them agree",
+        path.display(),
+        measurements.display()
+    )]
+    Conflict {
+        /// The certificate file.
+        path: PathBuf,
+        /// The measurement file.
+        measurements: PathBuf,
+        /// The certificate file's dotted key.
+        key: &'static str,
+        /// The certificate file's value.
+        certificate: String,
+        /// The measurement file's value.
+        measurement: String,
+        /// The measurement file's line.
+        line: usize,
     },
 }
 
@@ -194,24 +221,71 @@ impl Certificate {
     }
 
     /// The environment's and the reference temperature's values within what a dimensional
-    /// laboratory can meet.
-    fn check(&self) -> Result<(), (&'static str, String, &'static str)> {
+    /// laboratory can meet, and every date a calendar date (ISO 8601), no calibration due
+    /// before it was made.
+    fn check(&self) -> Result<(), (String, String, &'static str)> {
         let e = &self.environment;
-        let ranges: [(&'static str, Option<f64>, f64, f64); 5] = [
-            ("reference_temperature_c", self.reference_temperature_c, -10.0, 50.0),
-            ("environment.temperature_c", e.temperature_c, -10.0, 50.0),
-            ("environment.machine_temperature_c", e.machine_temperature_c, -10.0, 50.0),
-            ("environment.pressure_hpa", e.pressure_hpa, 500.0, 1100.0),
-            ("environment.humidity_percent", e.humidity_percent, 0.0, 100.0),
+        let ranges: [(&'static str, Option<f64>, (f64, f64)); 5] = [
+            ("reference_temperature_c", self.reference_temperature_c, TEMPERATURE_RANGE_C),
+            ("environment.temperature_c", e.temperature_c, TEMPERATURE_RANGE_C),
+            ("environment.machine_temperature_c", e.machine_temperature_c, TEMPERATURE_RANGE_C),
+            ("environment.pressure_hpa", e.pressure_hpa, PRESSURE_RANGE_HPA),
+            ("environment.humidity_percent", e.humidity_percent, HUMIDITY_RANGE_PERCENT),
         ];
-        for (key, value, low, high) in ranges {
+        for (key, value, (low, high)) in ranges {
             if let Some(v) = value
                 && !(v.is_finite() && (low..=high).contains(&v))
             {
-                return Err((key, v.to_string(), "outside what a calibration laboratory's environment can be"));
+                return Err((key.into(), v.to_string(), "outside what a calibration laboratory's environment can be"));
+            }
+        }
+        for (key, date) in self.dates() {
+            crate::config::date::check_date(date).map_err(|why| (key, format!("\"{date}\""), why))?;
+        }
+        for (key, i) in self.instruments() {
+            if let (Some(on), Some(due)) = (&i.calibrated_on, &i.due)
+                && due < on
+            {
+                return Err((format!("{key}.due"), format!("\"{due}\""), "earlier than its calibrated_on"));
             }
         }
         Ok(())
+    }
+
+    /// The tracker and every other instrument, by dotted key.
+    fn instruments(&self) -> impl Iterator<Item = (String, &Instrument)> {
+        let others = self.instruments.iter().enumerate().map(|(k, i)| (format!("instruments[{k}]"), i));
+        std::iter::once(("tracker".to_owned(), &self.tracker)).chain(others)
+    }
+
+    /// Every date of the file, by dotted key.
+    fn dates(&self) -> Vec<(String, &str)> {
+        let mut out: Vec<(String, &str)> = self.issued.iter().map(|d| ("issued".to_owned(), d.as_str())).collect();
+        out.extend(self.measured_on.iter().enumerate().map(|(k, d)| (format!("measured_on[{k}]"), d.as_str())));
+        for (key, i) in self.instruments() {
+            out.extend(i.calibrated_on.iter().map(|d| (format!("{key}.calibrated_on"), d.as_str())));
+            out.extend(i.due.iter().map(|d| (format!("{key}.due"), d.as_str())));
+        }
+        out
+    }
+
+    /// The instruments whose calibration was due before a date of measurement, as sentences
+    /// (`the laser tracker's calibration was due 2026-06-01, before the measurement on
+    /// 2026-12-15`): ISO/IEC 17025 §6.4 wants the equipment used calibrated and its calibration status known.
+    #[must_use]
+    pub fn expired(&self) -> Vec<String> {
+        let Some(last) = self.measured_on.iter().max() else { return Vec::new() };
+        self.instruments()
+            .filter_map(|(key, i)| {
+                let due = i.due.as_ref().filter(|due| due.as_str() < last.as_str())?;
+                let what = if key == "tracker" {
+                    "the laser tracker".to_owned()
+                } else {
+                    format!("{key} ({})", i.kind.as_deref().unwrap_or("instrument"))
+                };
+                Some(format!("{what}'s calibration was due {due}, before the measurement on {last}"))
+            })
+            .collect()
     }
 
     /// The reference temperature, °C.
@@ -295,5 +369,23 @@ authorised_by = { name = "A. Person", function = "head of laboratory" }
         assert!(e.contains("environment.temperature_c = 2000"), "{e}");
         let e = Certificate::load(&write("garbage.toml", "x")).unwrap_err().to_string();
         assert!(e.contains("certificate file"), "{e}");
+    }
+
+    #[test]
+    fn dates_are_calendar_dates_and_an_expired_calibration_is_named() {
+        let e = Certificate::load(&write("date.toml", "issued = \"17.12.2026\"\n")).unwrap_err().to_string();
+        assert!(e.contains("issued = \"17.12.2026\": not a date YYYY-MM-DD"), "{e}");
+        let text = "[[instruments]]\nkind = \"reflector\"\ncalibrated_on = \"2026-06-01\"\ndue = \"2026-02-30\"\n";
+        let e = Certificate::load(&write("due.toml", text)).unwrap_err().to_string();
+        assert!(e.contains("instruments[0].due = \"2026-02-30\": a day that month does not have"), "{e}");
+        let text = "[tracker]\ncalibrated_on = \"2026-06-01\"\ndue = \"2025-06-01\"\n";
+        let e = Certificate::load(&write("order.toml", text)).unwrap_err().to_string();
+        assert!(e.contains("tracker.due = \"2025-06-01\": earlier than its calibrated_on"), "{e}");
+        let text = "measured_on = [\"2026-12-15\"]\n[tracker]\ndue = \"2026-12-01\"\n[[instruments]]\nkind = \"reflector\"\ndue = \"2027-01-01\"\n";
+        let c = Certificate::load(&write("expired.toml", text)).unwrap();
+        assert_eq!(
+            c.expired(),
+            ["the laser tracker's calibration was due 2026-12-01, before the measurement on 2026-12-15"]
+        );
     }
 }

@@ -11,6 +11,8 @@ mod acceptance;
 mod budget;
 pub mod certificate;
 mod characters;
+pub mod conditions;
+pub mod date;
 mod exact;
 mod geometry;
 mod kinematics;

@@ -189,6 +189,8 @@ pub struct Calibrated {
     pub calibrated: MachineConfig,
     /// The measured machine (the truth of the simulations around it).
     pub measured: MachineConfig,
+    /// The conditions of the measurement the file's header lines state.
+    pub conditions: crate::config::conditions::MeasurementConditions,
 }
 
 /// The sequential calibration of the request's measurements against `config` (the machine
@@ -265,7 +267,7 @@ pub fn calibrate_and_judge(config: &MachineConfig, args: &CalibrateRequest) -> R
         );
     }
     let calibrated = calibrated_config(config, &k, &when);
-    Ok(Calibrated { assembled, cal, judgement, checks, calibrated, measured })
+    Ok(Calibrated { assembled, cal, judgement, checks, calibrated, measured, conditions: read.conditions })
 }
 
 /// A cone refused by [`crate::operations::simulate::check_cones`] as calibrate's own error.

@@ -77,6 +77,10 @@ pub struct CalibrationResult {
     pub excluded: Vec<String>,
     /// The Monte Carlo around this machine: its output directory, when it ran.
     pub monte_carlo: Option<String>,
+    /// The conditions of the measurement the measurement file's header lines state (the
+    /// environment, the dates, the tracker), each with its line; absent when it states none.
+    #[serde(skip_serializing_if = "crate::config::conditions::MeasurementConditions::is_empty")]
+    pub conditions: crate::config::conditions::MeasurementConditions,
     /// The method, when not the sequential one (`simultaneous`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub method: Option<String>,

@@ -8,9 +8,9 @@ use std::path::PathBuf;
 use super::{Args, CalibrateError, command_line, outputs, render};
 use crate::cli::CliError;
 use crate::config::MachineConfig;
-use crate::config::certificate::Certificate;
 use crate::machine::Machine;
 use crate::operations::calibrate::{Calibrated, calibrate_and_judge, parameter_rows};
+use crate::operations::certificate::CertificateInputs;
 use crate::operations::limits;
 use crate::operations::simulate::run_options;
 use crate::output::block::machine_block;
@@ -60,7 +60,7 @@ fn write_outputs(args: &Args, c: &Calibrated, result: &CalibrationResult) -> Res
 pub(super) fn run(
     args: &Args,
     config: &MachineConfig,
-    certificate: Option<&Certificate>,
+    certificate: Option<&CertificateInputs>,
 ) -> Result<CalibrationResult, CliError> {
     write_judged(args, config, certificate, judged(args, config)?)
 }
@@ -98,6 +98,7 @@ pub(super) fn judged(args: &Args, config: &MachineConfig) -> Result<Judged, CliE
         left_out: c.assembled.left_out.clone(),
         excluded: args.exclude.clone(),
         monte_carlo: None,
+        conditions: c.conditions.clone(),
         method: None,
         identification: None,
     };
@@ -137,7 +138,7 @@ fn flagged(args: &Args, c: &Calibrated, written: Option<PathBuf>) -> CliError {
 pub(super) fn write_judged(
     args: &Args,
     config: &MachineConfig,
-    certificate: Option<&Certificate>,
+    certificate: Option<&CertificateInputs>,
     j: Judged,
 ) -> Result<CalibrationResult, CliError> {
     outputs::prepare(&args.out, args.force)?;
@@ -149,7 +150,7 @@ pub(super) fn write_judged(
 fn write_prepared(
     args: &Args,
     config: &MachineConfig,
-    certificate: Option<&Certificate>,
+    certificate: Option<&CertificateInputs>,
     j: Judged,
 ) -> Result<CalibrationResult, CliError> {
     let Judged { c, mut rows, mut result } = j;
@@ -182,7 +183,7 @@ fn write_prepared(
 fn report(
     args: &Args,
     config: &MachineConfig,
-    certificate: Option<&Certificate>,
+    certificate: Option<&CertificateInputs>,
     c: &Calibrated,
     result: &CalibrationResult,
     summary: Option<&RunSummary>,
@@ -195,7 +196,8 @@ fn report(
         }
         _ => Vec::new(),
     };
-    if let Some(cert) = certificate {
+    if let Some(inputs) = certificate {
+        let cert = &inputs.certificate;
         let missing = cert.missing(&cert.environment);
         if !missing.is_empty() {
             eprintln!(
@@ -204,10 +206,18 @@ fn report(
                 missing.join(", ")
             );
         }
+        for expired in cert.expired() {
+            eprintln!("warning: {expired} (stated on the certificate page)");
+        }
+        if let (Some(v), Some(s)) = (&inputs.verification, summary) {
+            crate::operations::certificate::check_prediction(v, s)?;
+        }
     }
-    let page = certificate.map(|cert| crate::output::html::certificate::CertificatePage {
-        certificate: cert,
-        environment: &cert.environment,
+    let page = certificate.map(|inputs| crate::output::html::certificate::CertificatePage {
+        certificate: &inputs.certificate,
+        environment: &inputs.certificate.environment,
+        from: &inputs.from,
+        verification: inputs.verification.as_ref().zip(inputs.verification_file.as_deref()),
         calibration: result,
         summary,
         correlations: &correlations,

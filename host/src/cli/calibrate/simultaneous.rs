@@ -44,6 +44,7 @@ pub(super) struct Calibrated {
     checks: Checks,
     calibrated: MachineConfig,
     measured: MachineConfig,
+    conditions: crate::config::conditions::MeasurementConditions,
 }
 
 fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated, CalibrateError> {
@@ -51,7 +52,7 @@ fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated
     let union = program_union(config)?;
     let program = program_for(config, Method::Simultaneous)?;
     let read = crate::program::intake::read::read(path, args.units, args.map.as_deref(), &union)?;
-    let units = read.units;
+    let (units, conditions) = (read.units, read.conditions);
     let (readings, aside) = for_program(path, &union, &program, read.readings)?;
     let names: std::collections::BTreeSet<&str> = program.points().map(|(_, p)| p.name.as_str()).collect();
     let (exclude, unused): (Vec<String>, Vec<String>) =
@@ -106,7 +107,7 @@ fn calibrate_and_judge(config: &MachineConfig, args: &Args) -> Result<Calibrated
     }
     let when = format!("from {} by simultaneous identification", path.display());
     let calibrated = calibrated_config(config, &k, &when);
-    Ok(Calibrated { assembled, poses, cal, judgement, checks, calibrated, measured })
+    Ok(Calibrated { assembled, poses, cal, judgement, checks, calibrated, measured, conditions })
 }
 
 fn union_has(union: &crate::program::Program, name: &str) -> bool {
@@ -221,6 +222,7 @@ fn write_prepared(args: &Args, c: Calibrated, nominal: &Machine) -> Result<Calib
         left_out: c.assembled.left_out.clone(),
         excluded: args.exclude.clone(),
         monte_carlo: None,
+        conditions: c.conditions.clone(),
         method: Some("simultaneous".into()),
         identification: Some(struts.clone()),
     };

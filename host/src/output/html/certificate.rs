@@ -5,6 +5,7 @@
 //! certificate file lacks is listed on the page as missing.
 
 use crate::config::certificate::{Certificate, Environment, Instrument};
+use crate::config::conditions::Provenance;
 use crate::output::calibration::{CalibrationResult, ParameterResult};
 use crate::output::html::page::{Source, escape, para, rounded, section, table, text};
 use crate::output::rounding::{U_DIGITS, decimals};
@@ -14,8 +15,13 @@ use crate::propagation::summary::RunSummary;
 pub struct CertificatePage<'a> {
     /// The laboratory's certificate file.
     pub certificate: &'a Certificate,
-    /// The environment known: the tracker file's lines over the certificate file's.
+    /// The environment known: the certificate file's completed by the measurement file's
+    /// header lines.
     pub environment: &'a Environment,
+    /// Where each field of the certificate came from, by dotted key.
+    pub from: &'a Provenance,
+    /// The verification whose conformity statements the page carries, and its file.
+    pub verification: Option<(&'a crate::verify::Verification, &'a std::path::Path)>,
     /// The calibration.
     pub calibration: &'a CalibrationResult,
     /// The Monte Carlo around the measured machine, when it ran.
@@ -28,6 +34,14 @@ pub struct CertificatePage<'a> {
 
 fn or_missing(v: Option<&String>) -> String {
     v.map_or_else(|| "<span class=\"missing\">missing</span>".into(), |s| escape(s))
+}
+
+/// `value` followed by where the field `key` came from, when recorded.
+fn sourced(p: &CertificatePage<'_>, key: &str, value: String) -> String {
+    match p.from.get(key) {
+        Some(origin) => format!("{value} <span class=\"from\">({})</span>", escape(&origin.to_string())),
+        None => value,
+    }
 }
 
 fn row(label: &str, value: String) -> Vec<String> {
@@ -48,6 +62,21 @@ fn instrument_text(i: &Instrument, required: bool) -> String {
     }
     parts.push(format!("traceable to {}", absent(i.traceability.as_ref())));
     parts.join(", ")
+}
+
+/// The tracker's identification, each field the measurement file stated named as its.
+fn tracker_text(p: &CertificatePage<'_>) -> String {
+    let mut text = instrument_text(&p.certificate.tracker, true);
+    let stated: Vec<String> = p
+        .from
+        .iter()
+        .filter(|(k, _)| k.starts_with("tracker."))
+        .map(|(k, origin)| format!("{} from the {origin}", k.trim_start_matches("tracker.")))
+        .collect();
+    if !stated.is_empty() {
+        text += &format!(" <span class=\"from\">({})</span>", escape(&stated.join("; ")));
+    }
+    text
 }
 
 /// The identifications: certificate, laboratory, customer, item, instruments, dates.
@@ -84,8 +113,8 @@ fn identification(p: &CertificatePage<'_>) -> String {
         rows.push(row("condition of the item", escape(cond)));
     }
     let dates = if c.measured_on.is_empty() { or_missing(None) } else { escape(&c.measured_on.join(", ")) };
-    rows.push(row("dates of measurement", dates));
-    rows.push(row("laser tracker", instrument_text(&c.tracker, true)));
+    rows.push(row("dates of measurement", sourced(p, "measured_on", dates)));
+    rows.push(row("laser tracker", tracker_text(p)));
     for i in &c.instruments {
         rows.push(row(i.kind.as_deref().unwrap_or("instrument"), instrument_text(i, false)));
     }
@@ -95,15 +124,19 @@ fn identification(p: &CertificatePage<'_>) -> String {
 /// The environment and the reference temperature.
 fn environment(p: &CertificatePage<'_>) -> String {
     let e = p.environment;
-    let show = |v: Option<f64>, unit: &str| v.map_or_else(|| or_missing(None), |v| format!("{v} {unit}"));
-    let optional = |v: Option<f64>, unit: &str| v.map_or_else(|| "not stated".into(), |v| format!("{v} {unit}"));
+    let show = |key: &str, v: Option<f64>, unit: &str| {
+        v.map_or_else(|| or_missing(None), |v| sourced(p, key, format!("{v} {unit}")))
+    };
+    let optional = |key: &str, v: Option<f64>, unit: &str| {
+        v.map_or_else(|| "not stated".into(), |v| sourced(p, key, format!("{v} {unit}")))
+    };
     let mut rows = vec![
-        row("air temperature", show(e.temperature_c, "°C")),
-        row("air pressure", optional(e.pressure_hpa, "hPa")),
-        row("relative humidity", optional(e.humidity_percent, "%")),
+        row("air temperature", show("environment.temperature_c", e.temperature_c, "°C")),
+        row("air pressure", optional("environment.pressure_hpa", e.pressure_hpa, "hPa")),
+        row("relative humidity", optional("environment.humidity_percent", e.humidity_percent, "%")),
     ];
     if e.machine_temperature_c.is_some() {
-        rows.push(row("machine temperature", show(e.machine_temperature_c, "°C")));
+        rows.push(row("machine temperature", show("environment.machine_temperature_c", e.machine_temperature_c, "°C")));
     }
     rows.push(row("reference temperature", format!("{} °C", p.certificate.reference_temperature())));
     table("Environment during the measurement", &["", ""], &rows)
@@ -196,6 +229,9 @@ pub fn certificate(p: &CertificatePage<'_>) -> String {
             escape(&missing.join(", "))
         );
     }
+    for expired in c.expired() {
+        body += &format!("<p class=\"missing\">Calibration status: {}.</p>\n", escape(&expired));
+    }
     body += &identification(p);
     body += &para(
         "Method: the sequential kinematic calibration of a hexapod by laser tracker (Jokiel, Ziegert and Bieg, Precision Engineering 25 (2001) 48–55) as implemented by hexcal; measurement uncertainty evaluated by the Monte Carlo method of GUM Supplement 1 (JCGM 101:2008) with the error budget of the report's section 2.",
@@ -208,9 +244,7 @@ pub fn certificate(p: &CertificatePage<'_>) -> String {
     if let Some(d) = &c.deviations {
         body += &para(&format!("Deviations from the method: {d}"));
     }
-    body += &para(
-        "Statement of conformity: none is made on this page; where specification limits are given, the report states each with its decision rule.",
-    );
+    body += &crate::output::html::statement::conformity(p.verification.map(|(v, _)| v), p.verification.map(|(_, f)| f));
     body += &para(
         "The results relate only to the item calibrated. This certificate shall not be reproduced other than in full without the written approval of the laboratory.",
     );

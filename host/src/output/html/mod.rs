@@ -10,6 +10,7 @@ pub mod certificate;
 mod inputs;
 pub mod page;
 mod results;
+pub mod statement;
 mod verify;
 
 use std::fmt::Write as _;

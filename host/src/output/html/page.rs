@@ -125,6 +125,7 @@ pub fn figure(name: &str, svg: &str, caption: &str) -> String {
 pub const STYLE: &str = r"
 section#certificate { break-after: page; }
 .missing { color: #a00; font-weight: bold; }
+.from { color: #555; font-size: 0.9em; }
 table.signature { width: 100%; margin-top: 2em; }
 table.interval { margin: 0; border: none; }
 table.interval td { border: none; padding: 0 0.3em; }

@@ -39,6 +39,16 @@ pub enum IntakeError {
         /// What is wrong.
         reason: String,
     },
+    /// A header line stating a condition of the measurement (`# temperature_c: …`) is wrong.
+    #[error("{}: line {line}: {reason}", path.display())]
+    Conditions {
+        /// The file.
+        path: PathBuf,
+        /// The line (from 1).
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
     /// The header line is wrong.
     #[error("{}: line {line}: header: {reason}", path.display())]
     Header {

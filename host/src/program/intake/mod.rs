@@ -2,6 +2,7 @@
 //! program and assembled into the calibration input (docs/MEASUREMENTS.md).
 
 mod build;
+pub mod conditions;
 pub mod csv_file;
 pub mod dataset;
 mod error;

@@ -3,17 +3,22 @@
 
 use std::path::Path;
 
+use super::conditions::stated_conditions;
 use super::text::{self, FileKind};
 use super::{IntakeError, Reading, Units, csv_file, dataset, read_bounded};
+use crate::config::conditions::MeasurementConditions;
 use crate::program::Program;
 
-/// The readings of a measurement file, in mm, and the units the file was in.
+/// The readings of a measurement file, in mm, the units the file was in, and the conditions
+/// of the measurement it states.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Readings {
     /// Every reading, named as the program names its points (after `--map`).
     pub readings: Vec<Reading>,
     /// The units the file stated (or `--units` gave).
     pub units: Units,
+    /// The environment, dates and tracker a CSV's header lines state (a dataset states none).
+    pub conditions: MeasurementConditions,
 }
 
 /// Parses the text of a measurement file (`path` names it in messages): a dataset when it is
@@ -32,12 +37,25 @@ pub fn parse(path: &Path, text: &str, units: Option<Units>) -> Result<Readings, 
                 });
             }
             let (readings, units) = dataset::parse_with_units(path, text)?;
-            Ok(Readings { readings, units })
+            Ok(Readings { readings, units, conditions: MeasurementConditions::default() })
         }
         FileKind::Csv => {
             let (readings, units) = csv_file::parse(path, text, units, false)?;
-            Ok(Readings { readings, units })
+            Ok(Readings { readings, units, conditions: stated_conditions(path, text)? })
         }
+    }
+}
+
+/// The conditions of the measurement that the file `path` states (none for a dataset), read
+/// before a run that needs them (the certificate's fields).
+///
+/// # Errors
+/// As [`parse`], for the file's kind and its header lines.
+pub fn conditions(path: &Path) -> Result<MeasurementConditions, IntakeError> {
+    let text = read_bounded(path)?;
+    match text::classify(path, &text)? {
+        FileKind::Dataset => Ok(MeasurementConditions::default()),
+        FileKind::Csv => stated_conditions(path, &text),
     }
 }
 

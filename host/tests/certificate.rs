@@ -1,0 +1,178 @@
+//! The calibration certificate's inputs (docs/CERTIFICATE.md): the measurement file's header
+//! lines (environment, dates, tracker) carried into calibration.json and onto the page with
+//! where each came from, a disagreement with the certificate file refused before the run,
+//! and the conformity statements of a verification of the calibration's own prediction.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code: failures should stop loudly
+
+use std::path::{Path, PathBuf};
+
+mod common;
+
+use common::hexcal;
+
+const SAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
+
+/// The header lines the tests add after the sample's `# units: in` (its line 2): lines 3–7.
+const CONDITIONS: &str = "# temperature_c: 20.1\n# pressure_hpa: 1009.5\n# humidity_percent: 41\n# measured_on: 2026-12-15\n# tracker_serial: T-1\n";
+
+fn temp(name: &str) -> PathBuf {
+    common::scratch("certificate", name)
+}
+
+/// The sample measurement with `lines` after its units line, written into `dir`.
+fn sample_with(dir: &Path, lines: &str) -> PathBuf {
+    let text = std::fs::read_to_string(SAMPLE).unwrap();
+    let (head, rest) = text.split_once("# units: in\n").unwrap();
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("measured.csv");
+    std::fs::write(&path, format!("{head}# units: in\n{lines}{rest}")).unwrap();
+    path
+}
+
+/// A certificate file without the environment and the dates of measurement, with `extra`.
+fn certificate(dir: &Path, extra: &str) -> PathBuf {
+    let text = "number = \"HX-2026-0143\"\nissued = \"2026-12-17\"\n\
+        laboratory = { name = \"Example Metrology Lab\", address = \"1 Gauge Street\" }\n\
+        customer = { name = \"Example Machine Builder\", address = \"2 Spindle Road\" }\n\
+        item = { manufacturer = \"Example Hexapods\", serial = \"SN-0042\", location = \"Hall 3\" }\n\
+        tracker = { model = \"Tracker T\", serial = \"T-1\", certificate = \"TC-77\", traceability = \"the SI metre\" }\n\
+        authorised_by = { name = \"A. Person\", function = \"head of laboratory\" }\n";
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("certificate.toml");
+    std::fs::write(&path, format!("{text}{extra}")).unwrap();
+    path
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The value of attribute `name` in the opening tag `tag`.
+fn attr<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let start = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+    tag[start..].split('"').next()
+}
+
+/// Checks every number of `html` marked as coming from `source` against `doc`; returns how
+/// many there are.
+fn check_numbers(html: &str, source: &str, doc: &serde_json::Value) -> usize {
+    let mut checked = 0;
+    for piece in html.split("<td class=\"n\"").skip(1) {
+        let (tag, rest) = piece.split_once('>').unwrap();
+        if attr(tag, "data-src") != Some(source) {
+            continue;
+        }
+        let shown = rest.split("</td>").next().unwrap();
+        let key = attr(tag, "data-key").unwrap();
+        let scale: f64 = attr(tag, "data-scale").unwrap().parse().unwrap();
+        let digits: i32 = attr(tag, "data-digits").unwrap().parse().unwrap();
+        let value = doc.pointer(key).unwrap_or_else(|| panic!("{source}{key} is not in the file")).as_f64().unwrap();
+        let s = 10f64.powi(digits);
+        let r = (value * scale * s).round() / s;
+        assert_eq!(shown, format!("{:.*}", digits.max(0) as usize, if r == 0.0 { 0.0 } else { r }), "{source}{key}");
+        checked += 1;
+    }
+    checked
+}
+
+/// `calibrate` of `measurements` into `out` with the certificate and `extra` options; the
+/// report's certificate page.
+fn calibrate(measurements: &Path, out: &Path, cert: &Path, extra: &[&str]) -> Result<String, String> {
+    let report = out.with_extension("html");
+    let mut args = vec!["calibrate", measurements.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    args.extend(["--trials", "200", "--judge-trials", "200", "--report", report.to_str().unwrap()]);
+    args.extend(["--certificate", cert.to_str().unwrap()]);
+    args.extend(extra);
+    let (ok, _, err) = hexcal(&args);
+    if !ok {
+        return Err(err);
+    }
+    let html = std::fs::read_to_string(&report).unwrap();
+    Ok(html.split("<section id=\"certificate\">").nth(1).unwrap().split("</section>").next().unwrap().to_owned())
+}
+
+#[test]
+fn the_measurement_files_conditions_and_a_verifications_conformity_reach_the_certificate() {
+    let dir = temp("conditions");
+    let measured = sample_with(&dir, CONDITIONS);
+    let cert = certificate(&dir, "");
+    let out = dir.join("cal");
+    let page = calibrate(&measured, &out, &cert, &[]).unwrap();
+    let calibration = json(&out.join("calibration.json"));
+    assert_eq!(
+        calibration.pointer("/conditions/temperature_c").unwrap(),
+        &serde_json::json!({"value": 20.1, "line": 3})
+    );
+    assert_eq!(calibration.pointer("/conditions/measured_on/0/value").unwrap(), "2026-12-15");
+    assert_eq!(calibration.pointer("/conditions/tracker/serial/line").unwrap(), 7);
+    for field in [
+        "20.1 °C <span class=\"from\">(measurement file, line 3)</span>",
+        "1009.5 hPa <span class=\"from\">(measurement file, line 4)</span>",
+        "41 % <span class=\"from\">(measurement file, line 5)</span>",
+        "2026-12-15 <span class=\"from\">(measurement file, line 6)</span>",
+        "serial from the certificate file and measurement file, line 7",
+        "Statement of conformity: none is made",
+    ] {
+        assert!(page.contains(field), "the certificate lacks {field}");
+    }
+    assert!(!page.contains("class=\"missing\""), "the measurement file completes the certificate: {page}");
+
+    // The verification of this calibration's prediction, and the certificate issued with it.
+    let verified = dir.join("verified");
+    let tests = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/tests");
+    let mut files: Vec<String> =
+        std::fs::read_dir(tests).unwrap().map(|e| e.unwrap().path().display().to_string()).collect();
+    files.sort();
+    let mut args = vec!["verify"];
+    args.extend(files.iter().map(String::as_str));
+    let prediction = out.join("montecarlo").display().to_string();
+    let v_out = verified.display().to_string();
+    args.extend(["--prediction", &prediction, "--spec", "circle_XY.G_bidirectional<=150um"]);
+    args.extend(["--spec", "pose_P1.AP<=100um", "--uncertainty", "pose_P1.AP=5um", "--out", &v_out]);
+    let (ok, _, err) = hexcal(&args);
+    assert!(ok, "{err}");
+    let file = verified.join("verification.json");
+    let elsewhere = calibrate(&measured, &dir.join("other"), &cert, &["--verification", file.to_str().unwrap()]);
+    assert!(elsewhere.unwrap_err().contains("not this calibration's"), "another calibration's prediction refused");
+    let page = calibrate(&measured, &out, &cert, &["--force", "--verification", file.to_str().unwrap()]).unwrap();
+    let v = json(&file);
+    assert!(page.contains("Statement of conformity (ISO/IEC 17025 §7.8.6)"), "{page}");
+    assert!(page.contains("Decision rule: ISO 14253-1 guarded acceptance"), "the decision rule");
+    for c in v["conformity"].as_array().unwrap() {
+        let words = match c["decision"].as_str().unwrap() {
+            "conform" => "<td>conforms</td>",
+            "non-conform" => "<td>does not conform</td>",
+            _ => "the value lies within the guard band",
+        };
+        let spec = c["spec"].as_str().unwrap().replace('<', "&lt;");
+        let row = page.split(&format!("<td>{spec}</td>")).nth(1).unwrap();
+        assert!(row.split("</tr>").next().unwrap().contains(words), "{} states {words}", c["spec"]);
+    }
+    assert_eq!(check_numbers(&page, "verification", &v), 2 * 4, "limit, measured, U, P(meets) of each");
+}
+
+#[test]
+fn a_disagreement_a_bad_header_line_or_a_bad_verification_is_refused_before_the_run() {
+    let dir = temp("refused");
+    let measured = sample_with(&dir, CONDITIONS);
+    let out = dir.join("cal");
+    let cert = certificate(&dir, "[environment]\ntemperature_c = 20.4\n");
+    let err = calibrate(&measured, &out, &cert, &[]).unwrap_err();
+    assert!(
+        err.contains("environment.temperature_c: the certificate file")
+            && err.contains("says 20.4")
+            && err.contains("says 20.1 (line 3)"),
+        "{err}"
+    );
+    let hot = sample_with(&dir.join("hot"), "# humidity_percent: 140\n");
+    let (ok, _, err) = hexcal(&["calibrate", hot.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!ok && err.contains("measured.csv: line 3: humidity_percent: 140 % is outside"), "{err}");
+    let cert = certificate(&dir, "");
+    let not_one = dir.join("calibration.json");
+    std::fs::write(&not_one, "{\"schema\": \"hexcal-calibration/1\"}").unwrap();
+    let err = calibrate(&measured, &out, &cert, &["--verification", not_one.to_str().unwrap()]).unwrap_err();
+    assert!(err.contains("not a verification (its schema is `hexcal-calibration/1`"), "{err}");
+    let (ok, _, err) = hexcal(&["calibrate", SAMPLE, "--out", out.to_str().unwrap(), "--verification", "v.json"]);
+    assert!(!ok && err.contains("--certificate"), "--verification needs --certificate: {err}");
+    assert!(!out.exists(), "nothing written");
+}
