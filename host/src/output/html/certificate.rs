@@ -64,7 +64,7 @@ fn instrument_text(i: &Instrument, required: bool) -> String {
     parts.join(", ")
 }
 
-/// The tracker's identification, each field the measurement file stated named as its.
+/// The tracker's identification, followed by where each of its fields came from.
 fn tracker_text(p: &CertificatePage<'_>) -> String {
     let mut text = instrument_text(&p.certificate.tracker, true);
     let stated: Vec<String> = p
