@@ -74,6 +74,11 @@ pub struct Args {
     /// report (--report or --pdf) then opens with the certificate page.
     #[arg(long, value_name = "FILE.toml")]
     pub certificate: Option<PathBuf>,
+    /// The verification of this calibration's prediction (the verification.json of `hexcal
+    /// verify … --prediction OUT/montecarlo --spec … --out DIR`): the certificate then states
+    /// conformity with its limits, with the decision rule (ISO/IEC 17025 §7.8.6).
+    #[arg(long, value_name = "FILE.json", requires = "certificate")]
+    pub verification: Option<PathBuf>,
     /// The calibration method: the paper's sequential method, the simultaneous
     /// identification from the pose set's measured poses, or both, compared (the
     /// simultaneous calibration's outputs then go to `simultaneous/` in --out).
@@ -103,6 +108,7 @@ impl Args {
             method: self.method,
             report: self.report.targets(),
             certificate: self.certificate.clone(),
+            verification: self.verification.clone(),
             command: std::env::args().collect::<Vec<_>>().join(" "),
         }
     }

@@ -47,7 +47,19 @@ pub use sequential::calibration::{Calibrated, calibrate_and_judge};
 /// failed (the outputs then written, marked as flagged, only with `write_flagged`). A failure
 /// after the first output was written removes what the run wrote.
 pub fn run(config: &MachineConfig, request: &CalibrateRequest, progress: &dyn Progress) -> Result<(), CalibrateError> {
-    let certificate = request.certificate.as_deref().map(crate::config::certificate::Certificate::load).transpose()?;
+    let certificate = request
+        .certificate
+        .as_deref()
+        .map(|path| {
+            crate::operations::certificate::prepare(&crate::operations::certificate::CertificateRequest {
+                certificate: path,
+                measurements: &request.measurements,
+                verification: request.verification.as_deref(),
+                out: &request.out,
+                trials: request.trials,
+            })
+        })
+        .transpose()?;
     match request.method {
         Method::Sequential => sequential::run(request, config, certificate.as_ref(), progress).map(|_| ()),
         Method::Simultaneous => simultaneous::run(request, config, progress).map(|_| ()),

@@ -5,6 +5,7 @@
 use super::{CalibrateError, CalibrateRequest, Written};
 use crate::config::MachineConfig;
 use crate::config::certificate::Certificate;
+use crate::operations::certificate::CertificateInputs;
 use crate::operations::Progress;
 use crate::output::html::agreement::MethodsCompared;
 use crate::output::html::certificate::{CertificatePage, largest_correlations};
@@ -32,12 +33,12 @@ fn warn_missing(certificate: &Certificate, progress: &dyn Progress) {
 ///
 /// # Errors
 /// [`CalibrateError::Report`], [`CalibrateError::Output`] for the correlations of the
-/// certificate page.
+/// certificate page, [`CalibrateError::Usage`] for a verification of another prediction.
 pub(super) fn deliver(
     request: &CalibrateRequest,
     config: &MachineConfig,
     written: &Written,
-    certificate: Option<&Certificate>,
+    certificate: Option<&CertificateInputs>,
     methods: Option<&MethodsCompared<'_>>,
     progress: &dyn Progress,
 ) -> Result<(), CalibrateError> {
@@ -49,12 +50,20 @@ pub(super) fn deliver(
         }
         _ => Vec::new(),
     };
-    if let Some(cert) = certificate {
-        warn_missing(cert, progress);
+    if let Some(inputs) = certificate {
+        warn_missing(&inputs.certificate, progress);
+        for expired in inputs.certificate.expired() {
+            progress.warn(&format!("warning: {expired} (stated on the certificate page)"));
+        }
+        if let (Some(v), Some(s)) = (&inputs.verification, summary) {
+            crate::operations::certificate::check_prediction(v, s)?;
+        }
     }
-    let page = certificate.map(|cert| CertificatePage {
-        certificate: cert,
-        environment: &cert.environment,
+    let page = certificate.map(|inputs| CertificatePage {
+        certificate: &inputs.certificate,
+        environment: &inputs.certificate.environment,
+        from: &inputs.from,
+        verification: inputs.verification.as_ref().zip(inputs.verification_file.as_deref()),
         calibration: &written.result,
         summary,
         correlations: &correlations,

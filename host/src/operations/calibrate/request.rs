@@ -52,6 +52,9 @@ pub struct CalibrateRequest {
     /// The calibration certificate's fields (a TOML file): the report then opens with the
     /// certificate page.
     pub certificate: Option<PathBuf>,
+    /// The verification of this calibration's prediction (a `hexcal verify` verification.json)
+    /// whose conformity statements the certificate page carries.
+    pub verification: Option<PathBuf>,
     /// The command line recorded in calibration.json and the report.
     pub command: String,
 }
@@ -112,6 +115,11 @@ impl CalibrateRequest {
         if self.certificate.is_some() && !self.report.wanted() {
             return Err(CalibrateError::Usage(
                 "--certificate is a page of the report: give --report FILE.html or --pdf FILE.pdf".into(),
+            ));
+        }
+        if self.verification.is_some() && self.no_monte_carlo {
+            return Err(CalibrateError::Usage(
+                "--verification states conformity on this calibration's prediction: --no-monte-carlo makes none".into(),
             ));
         }
         if self.method != Method::Sequential && self.write_flagged {

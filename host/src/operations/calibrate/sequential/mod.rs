@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use super::{CalibrateError, CalibrateRequest, Written, outputs, parameter_rows};
 use crate::config::MachineConfig;
-use crate::config::certificate::Certificate;
+use crate::operations::certificate::CertificateInputs;
 use crate::machine::Machine;
 use crate::operations::Progress;
 use crate::operations::calibrate::Calibrated;
@@ -47,7 +47,7 @@ fn write_outputs(
 pub(super) fn run(
     request: &CalibrateRequest,
     config: &MachineConfig,
-    certificate: Option<&Certificate>,
+    certificate: Option<&CertificateInputs>,
     progress: &dyn Progress,
 ) -> Result<Written, CalibrateError> {
     let j = judged(request, config, progress)?;
@@ -62,15 +62,24 @@ pub(super) struct Judged {
     result: CalibrationResult,
 }
 
+/// What a calibration found that its record states: the physical checks, the judgement, the
+/// assembled readings and the conditions the measurement file states.
+pub(super) type Found<'a> = (
+    &'a crate::judge::checks::Checks,
+    &'a crate::judge::Judgement,
+    &'a crate::program::intake::Assembled,
+    &'a crate::config::conditions::MeasurementConditions,
+);
+
 /// The record of a calibration in calibration.json before its parameters and Monte Carlo:
 /// the request, the error model of its simulations, and what was found with it.
 pub(super) fn record(
     request: &CalibrateRequest,
     config: &MachineConfig,
     assembly: String,
-    found: (&crate::judge::checks::Checks, &crate::judge::Judgement, &crate::program::intake::Assembled),
+    found: Found<'_>,
 ) -> CalibrationResult {
-    let (checks, judgement, assembled) = found;
+    let (checks, judgement, assembled, conditions) = found;
     CalibrationResult {
         schema: "hexcal-calibration/1",
         program: format!("hexcal {}", env!("CARGO_PKG_VERSION")),
@@ -87,6 +96,7 @@ pub(super) fn record(
         left_out: assembled.left_out.clone(),
         excluded: request.exclude.clone(),
         monte_carlo: None,
+        conditions: conditions.clone(),
         method: None,
         identification: None,
     }
@@ -106,7 +116,7 @@ pub(super) fn judged(
     let nominal = Machine::controller(config).map_err(|e| CalibrateError::Procedure(e.into()))?;
     let c = calibration::calibrate_and_judge(config, request)?;
     let rows = parameter_rows(&c.cal, &nominal);
-    let result = record(request, config, c.cal.hexapod.assembly().to_string(), (&c.checks, &c.judgement, &c.assembled));
+    let result = record(request, config, c.cal.hexapod.assembly().to_string(), (&c.checks, &c.judgement, &c.assembled, &c.conditions));
     progress.note(&render_intake(&result));
     super::note_lines(progress, &c.checks.render());
     progress.note(&render_judgement(&c.judgement));
@@ -144,7 +154,7 @@ fn flagged(request: &CalibrateRequest, c: &Calibrated, written: Option<PathBuf>)
 pub(super) fn write_judged(
     request: &CalibrateRequest,
     config: &MachineConfig,
-    certificate: Option<&Certificate>,
+    certificate: Option<&CertificateInputs>,
     j: Judged,
     progress: &dyn Progress,
 ) -> Result<Written, CalibrateError> {
@@ -158,7 +168,7 @@ pub(super) fn write_judged(
 fn write_prepared(
     request: &CalibrateRequest,
     config: &MachineConfig,
-    certificate: Option<&Certificate>,
+    certificate: Option<&CertificateInputs>,
     j: Judged,
     progress: &dyn Progress,
 ) -> Result<Written, CalibrateError> {

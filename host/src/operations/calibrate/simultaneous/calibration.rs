@@ -38,6 +38,8 @@ pub struct Calibrated {
     pub calibrated: MachineConfig,
     /// The measured machine (the truth of the simulations around it).
     pub measured: MachineConfig,
+    /// The conditions of the measurement the file's header lines state.
+    pub conditions: crate::config::conditions::MeasurementConditions,
 }
 
 /// The simultaneous calibration of the request's measurements against `config`, its
@@ -109,7 +111,7 @@ pub fn calibrate_and_judge(config: &MachineConfig, args: &CalibrateRequest) -> R
     }
     let when = format!("from {} by simultaneous identification", path.display());
     let calibrated = calibrated_config(config, &k, &when);
-    Ok(Calibrated { assembled, poses, cal, judgement, checks, calibrated, measured })
+    Ok(Calibrated { assembled, poses, cal, judgement, checks, calibrated, measured, conditions: read.conditions })
 }
 
 fn union_has(union: &crate::program::Program, name: &str) -> bool {
