@@ -15,7 +15,7 @@ use crate::verify::Verification;
 pub const SAME_MEAN_RELATIVE: f64 = 1e-12;
 
 /// The schema of the `verification.json` a certificate reads.
-pub const VERIFICATION_SCHEMA: &str = "hexcal-verification/1";
+pub use crate::verify::VERIFICATION_SCHEMA;
 
 /// What the certificate page is made from, before the calibration runs.
 #[derive(Clone, Debug)]

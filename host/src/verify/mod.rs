@@ -96,6 +96,9 @@ pub fn trial_warning(trials: usize) -> Option<String> {
     })
 }
 
+/// The schema of a verification.json (what `calibrate --verification` reads).
+pub const VERIFICATION_SCHEMA: &str = "hexcal-verification/1";
+
 /// The normalised score's definition, as the outputs state it.
 pub const SCORE: &str = "z = (x − mean) / u, x the measured figure, mean and u the predicted distribution's mean and standard deviation over the calibrated trials";
 /// The verdict rule, as the outputs state it.
@@ -194,7 +197,7 @@ pub fn verify(
     let conformity =
         conformity::conformity(limits, &names, &prediction.rows, &tests, statements).map_err(VerifyError::Usage)?;
     Ok(Verification {
-        schema: "hexcal-verification/1".into(),
+        schema: VERIFICATION_SCHEMA.into(),
         prediction: prediction.dir.clone(),
         machine: prediction.config.name.clone(),
         trials: s.trials,

@@ -5,8 +5,8 @@
 use super::{CalibrateError, CalibrateRequest, Written};
 use crate::config::MachineConfig;
 use crate::config::certificate::Certificate;
-use crate::operations::certificate::CertificateInputs;
 use crate::operations::Progress;
+use crate::operations::certificate::CertificateInputs;
 use crate::output::html::agreement::MethodsCompared;
 use crate::output::html::certificate::{CertificatePage, largest_correlations};
 

@@ -9,10 +9,10 @@ use std::path::PathBuf;
 
 use super::{CalibrateError, CalibrateRequest, Written, outputs, parameter_rows};
 use crate::config::MachineConfig;
-use crate::operations::certificate::CertificateInputs;
 use crate::machine::Machine;
 use crate::operations::Progress;
 use crate::operations::calibrate::Calibrated;
+use crate::operations::certificate::CertificateInputs;
 use crate::output::block::machine_block;
 use crate::output::calibration::terminal::{render_intake, render_judgement};
 use crate::output::calibration::{CalibrationResult, ParameterResult, write};
@@ -116,7 +116,12 @@ pub(super) fn judged(
     let nominal = Machine::controller(config).map_err(|e| CalibrateError::Procedure(e.into()))?;
     let c = calibration::calibrate_and_judge(config, request)?;
     let rows = parameter_rows(&c.cal, &nominal);
-    let result = record(request, config, c.cal.hexapod.assembly().to_string(), (&c.checks, &c.judgement, &c.assembled, &c.conditions));
+    let result = record(
+        request,
+        config,
+        c.cal.hexapod.assembly().to_string(),
+        (&c.checks, &c.judgement, &c.assembled, &c.conditions),
+    );
     progress.note(&render_intake(&result));
     super::note_lines(progress, &c.checks.render());
     progress.note(&render_judgement(&c.judgement));

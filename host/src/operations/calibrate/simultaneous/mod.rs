@@ -57,7 +57,8 @@ fn write_prepared(
     let mut rows = parameter_rows(&c.cal.calibration, nominal);
     let struts = calibration::identified(&c.cal);
     let assembly = c.cal.calibration.hexapod.assembly().to_string();
-    let mut result = super::sequential::record(request, config, assembly, (&c.checks, &c.judgement, &c.assembled, &c.conditions));
+    let mut result =
+        super::sequential::record(request, config, assembly, (&c.checks, &c.judgement, &c.assembled, &c.conditions));
     result.method = Some("simultaneous".into());
     result.identification = Some(struts.clone());
     progress.note(&render_intake(&result));
