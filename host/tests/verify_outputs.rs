@@ -129,6 +129,32 @@ fn a_forced_run_leaves_nothing_of_the_earlier_run_it_did_not_write_again() {
     );
 }
 
+/// A killed run's partial files are named as such, and a forced run removes them, with the
+/// HTML a PDF was being printed from, before its own outputs.
+#[test]
+fn a_killed_runs_leftovers_are_named_and_removed_by_force() {
+    let mc = prediction();
+    let files = sample_tests();
+    let out = common::scratch("verify", "killed");
+    let o = out.display().to_string();
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("verification.csv.partial"), "").unwrap();
+    let pdf = out.join("report.pdf");
+    std::fs::write(out.join("report.pdf.source.html"), "<html>the killed run's report</html>").unwrap();
+    std::fs::write(out.join("report.pdf.partial"), "%PDF-").unwrap();
+    let (ok, _, err) = verify(&files[..2], &mc, &["--out", &o]);
+    assert!(
+        !ok && err.contains("the partial files of an interrupted verification (verification.csv.partial)"),
+        "{err}"
+    );
+    let p = pdf.display().to_string();
+    let mcs = mc.display().to_string();
+    let args = ["verify", &files[0], &files[1], "--prediction", &mcs, "--out", &o, "--pdf", &p, "--force"];
+    let (ok, _, err) = common::hexcal_env(&args, &[("HEXCAL_CHROMIUM", "/bin/false")]);
+    assert!(!ok && err.contains("printing"), "{err}");
+    assert!(names_in(&out).is_empty(), "nothing of either run is left: {:?}", names_in(&out));
+}
+
 #[test]
 fn a_report_without_out_points_at_no_verification_json() {
     let mc = prediction();

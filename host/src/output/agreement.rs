@@ -167,6 +167,13 @@ pub fn records(rows: &[Compared], threshold: f64) -> String {
     out
 }
 
+/// The quantity a parameter is shown as (a length in µm, a direction cosine in µrad), from
+/// the parameter layout by its name.
+fn display_quantity(name: &str) -> hexcal_core::hexapod::layout::Quantity {
+    use hexcal_core::hexapod::layout::{PARAMETERS, Quantity};
+    PARAMETERS.iter().find(|p| p.name == name).map_or(Quantity::Length, |p| p.unit.quantity())
+}
+
 /// The terminal table of the comparison.
 #[must_use]
 pub fn render(rows: &[Compared], threshold: f64) -> String {
@@ -175,15 +182,17 @@ pub fn render(rows: &[Compared], threshold: f64) -> String {
         AGREEMENT_FALSE_ALARM * 100.0,
         rows.len()
     );
-    out += "parameter      diff µm   u seq µm   u sim µm  u comb µm  u diff µm       z  agree\n";
+    out += "parameter      unit     diff      u seq      u sim     u comb     u diff       z  agree\n";
     let f = |v: Option<f64>, s: f64| v.map_or("-".to_owned(), |v| format!("{:.2}", v * s));
     for r in rows {
-        let s = if r.unit == "rad" { 1e6 } else { 1e3 };
+        let quantity = display_quantity(&r.name);
+        let s = quantity.display_scale();
         let u = r.u;
         let _ = writeln!(
             out,
-            "{:<14} {:>8.2} {:>10} {:>10} {:>10} {:>10} {:>7} {:>6}",
+            "{:<14} {:<5} {:>8.2} {:>10} {:>10} {:>10} {:>10} {:>7} {:>6}",
             r.name,
+            quantity.display_symbol(),
             r.difference() * s,
             f(u.map(|u| u.sequential), s),
             f(u.map(|u| u.simultaneous), s),
@@ -219,5 +228,21 @@ mod tests {
         assert_eq!(gross.len(), 1);
         assert_eq!(gross[0].subject, "base0.z");
         assert!(gross[0].seen.contains("z = -5.96"), "{}", gross[0].seen);
+    }
+
+    /// Each row states its own unit: a spindle-axis direction cosine in µrad, a length in µm.
+    #[test]
+    fn each_row_of_the_table_states_its_unit() {
+        let row = |name: &str, unit: &str| Compared {
+            name: name.into(),
+            unit: unit.into(),
+            sequential: 2e-6,
+            simultaneous: 1e-6,
+            u: Some(Uncertainties { sequential: 1e-6, simultaneous: 1e-6, difference: 1e-6 }),
+        };
+        let table = render(&[row("base0.x", "mm"), row("axis.x", "rad")], 3.27);
+        let line = |name: &str| table.lines().find(|l| l.starts_with(name)).unwrap_or_default().to_owned();
+        assert!(line("base0.x").contains(" µm ") && line("base0.x").contains("0.00"), "{table}");
+        assert!(line("axis.x").contains(" µrad ") && line("axis.x").contains("1.00"), "{table}");
     }
 }

@@ -46,6 +46,10 @@ pub struct OptimiseArgs {
     /// front.csv, front.svg, sensitivity.csv and figures.csv.
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace an earlier search's files in --out (they are removed before the search, so
+    /// a search that finds no plan leaves no earlier plan.toml).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// How `plan optimise` screens an acceptance figure.
@@ -69,6 +73,7 @@ impl OptimiseArgs {
             seed: self.seed,
             sensitivity_samples: self.sensitivity_samples,
             out: self.out.clone(),
+            force: self.force,
         }
     }
 }

@@ -33,10 +33,22 @@ pub(super) fn output(e: OutputError) -> CliError {
 /// # Errors
 /// [`OutputError::DirectoryInUse`] naming the directory.
 pub(super) fn refuse_earlier(out: &Path, force: bool) -> Result<Vec<String>, CliError> {
-    let held = FILES.iter().flat_map(|n| [out.join(n), partial(&out.join(n))]).any(|p| p.exists());
-    if held && !force {
-        let holds = "an earlier verification (verification.json, verification.csv)".to_string();
+    let held: Vec<PathBuf> =
+        FILES.iter().flat_map(|n| [out.join(n), partial(&out.join(n))]).filter(|p| p.exists()).collect();
+    if !held.is_empty() && !force {
+        let names: Vec<String> =
+            held.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()).collect();
+        let complete = FILES.iter().any(|n| out.join(n).exists());
+        let holds = if complete {
+            format!("an earlier verification ({})", names.join(", "))
+        } else {
+            format!("the partial files of an interrupted verification ({})", names.join(", "))
+        };
         return Err(output(OutputError::DirectoryInUse { path: out.to_path_buf(), holds }));
+    }
+    // An interrupted run's partial files: incomplete by their names, replaced by this run.
+    for leftover in held.iter().filter(|p| !FILES.iter().any(|n| out.join(n) == **p)) {
+        std::fs::remove_file(leftover).map_err(|e| output(OutputError::io("removing", leftover)(e)))?;
     }
     let earlier = std::fs::read_to_string(out.join(FILES[0])).ok();
     let written = earlier.and_then(|t| serde_json::from_str::<Verification>(&t).ok()).map(|v| v.written);
@@ -59,12 +71,29 @@ pub(super) fn written_in(out: &Path, args: &ReportArgs) -> Vec<String> {
     names
 }
 
+/// Removes what an interrupted delivery of the report `args` asks for left: the partial
+/// HTML and PDF, the HTML a PDF is printed from and the printer's log (none of them complete).
+fn remove_report_leftovers(args: &ReportArgs) -> Result<(), CliError> {
+    use crate::output::html::deliver::pdf_source;
+    let html = args.report.iter().map(|h| partial(h));
+    let pdf = args.pdf.iter().flat_map(|p| {
+        [partial(p), pdf_source(p), partial(&pdf_source(p)), partial(&pdf_source(p).with_extension("log"))]
+    });
+    for leftover in html.chain(pdf).filter(|p| p.exists()) {
+        std::fs::remove_file(&leftover).map_err(|e| output(OutputError::io("removing", &leftover)(e)))?;
+    }
+    Ok(())
+}
+
 /// Refuses an existing file at `--report` or `--pdf` unless `force`: a check made before any
 /// work (with `force` it is replaced only when the run's outputs are all written).
 ///
 /// # Errors
 /// [`OutputError::FileExists`] naming the option and the file.
 pub(super) fn refuse_existing_report(args: &ReportArgs, force: bool) -> Result<(), CliError> {
+    if force {
+        remove_report_leftovers(args)?;
+    }
     for (option, file) in [("--report", &args.report), ("--pdf", &args.pdf)] {
         if let Some(path) = file.as_ref().filter(|p| p.exists() && !force) {
             return Err(output(OutputError::FileExists { option, path: path.clone() }));

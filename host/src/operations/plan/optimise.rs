@@ -43,9 +43,44 @@ pub struct OptimiseRequest {
     pub sensitivity_samples: usize,
     /// The output directory.
     pub out: PathBuf,
+    /// Replace an earlier search's files in `out`.
+    pub force: bool,
 }
 
+/// The files a plan search writes into its output directory ([`run`]).
+pub const SEARCH_FILES: [&str; 6] =
+    ["candidates.csv", "front.csv", "front.svg", "plan.toml", "figures.csv", "sensitivity.csv"];
+
 impl OptimiseRequest {
+    /// Refuses an output directory holding an earlier search's files (or their partial
+    /// files) unless `force`; with it, removes them, so that a search that then finds no
+    /// plan leaves no earlier `plan.toml` beside its own files. Checked before any work.
+    ///
+    /// # Errors
+    /// [`OutputError::DirectoryInUse`] naming the files held; [`OutputError`] for a file that
+    /// cannot be removed.
+    pub fn clear_earlier_search(&self) -> Result<(), PlanOperationError> {
+        let files =
+            SEARCH_FILES.iter().flat_map(|n| [self.out.join(n), crate::output::rundir::partial(&self.out.join(n))]);
+        let held: Vec<PathBuf> = files.filter(|p| p.exists()).collect();
+        if held.is_empty() {
+            return Ok(());
+        }
+        if !self.force {
+            let names: Vec<String> =
+                held.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()).collect();
+            return Err(OutputError::DirectoryInUse {
+                path: self.out.clone(),
+                holds: format!("an earlier plan search ({})", names.join(", ")),
+            }
+            .into());
+        }
+        for path in held {
+            std::fs::remove_file(&path).map_err(OutputError::io("removing", &path))?;
+        }
+        Ok(())
+    }
+
     /// Refuses trial and sample counts out of their ranges.
     ///
     /// # Errors
@@ -174,6 +209,7 @@ pub fn run(
     request.check()?;
     let target = &request.target;
     crate::planning::tests_for(&config.tests, target)?;
+    request.clear_earlier_search()?;
     let now = evaluate(config, target, request.confirm_trials, request.seed + 1)?.value;
     let hours = crate::procedure::time::sequential(config).hours(&config.plan.time.unwrap_or_default());
     let file_plan = FilePlan { value: now, hours, candidate: Candidate::of(config) };
@@ -304,4 +340,42 @@ fn shares(config: &MachineConfig, target: &Target, trials: u64, seed: u64) -> Op
     let (i, m) = (u(Sources::InstrumentOnly)?, u(Sources::MachineOnly)?);
     let total = i * i + m * m;
     (total > 0.0).then(|| (i * i / total, m * m / total))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)] // test code: failures should stop loudly
+    use super::*;
+
+    fn request(out: PathBuf, force: bool) -> OptimiseRequest {
+        OptimiseRequest {
+            target: "circle_XY.G_bidirectional.p95<=121um".parse().unwrap(),
+            screen_trials: 100,
+            linear_screening: false,
+            confirm_trials: 1_000,
+            seed: 1,
+            sensitivity_samples: 100,
+            out,
+            force,
+        }
+    }
+
+    /// An earlier search's plan.toml is refused without --force and removed with it, so a
+    /// search that then finds no plan cannot leave it beside its own files.
+    #[test]
+    fn an_earlier_search_is_refused_or_removed() {
+        let dir = std::env::temp_dir().join(format!("hexcal-optimise-clear-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("plan.toml"), "name = \"earlier\"\n").unwrap();
+        std::fs::write(dir.join("notes.txt"), "the lab's own").unwrap();
+        let refused = request(dir.clone(), false).clear_earlier_search().unwrap_err().to_string();
+        assert!(refused.contains("plan.toml") && refused.contains("--force"), "{refused}");
+        assert!(dir.join("plan.toml").exists());
+        request(dir.clone(), true).clear_earlier_search().unwrap();
+        assert!(!dir.join("plan.toml").exists());
+        assert!(dir.join("notes.txt").exists(), "only the search's own files are removed");
+        request(dir.clone(), false).clear_earlier_search().unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
