@@ -129,8 +129,10 @@ fn the_measurement_files_conditions_and_a_verifications_conformity_reach_the_cer
     let v_out = verified.display().to_string();
     args.extend(["--prediction", &prediction, "--spec", "circle_XY.G_bidirectional<=150um"]);
     args.extend(["--spec", "pose_P1.AP<=100um", "--uncertainty", "pose_P1.AP=5um", "--out", &v_out]);
+    // A limit the measurement does not meet: verify writes everything and ends with its
+    // non-conformity status, 4 (docs/VERIFY.md).
     let (ok, _, err) = hexcal(&args);
-    assert!(ok, "{err}");
+    assert!(!ok && err.contains("does not conform: circle_XY.G_bidirectional<=150um (exit status 4)"), "{err}");
     let file = verified.join("verification.json");
     let elsewhere = calibrate(&measured, &dir.join("other"), &cert, &["--verification", file.to_str().unwrap()]);
     assert!(elsewhere.unwrap_err().contains("not this calibration's"), "another calibration's prediction refused");
