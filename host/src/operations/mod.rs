@@ -17,7 +17,6 @@
 
 pub mod bench;
 pub mod calibrate;
-pub mod certificate;
 pub mod limits;
 pub mod machine;
 pub mod merge;

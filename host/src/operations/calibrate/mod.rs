@@ -15,6 +15,7 @@
 //! warnings (standard error), in the order the run makes them.
 
 mod both;
+pub mod certificate;
 mod diagnose;
 mod error;
 mod montecarlo;
@@ -51,7 +52,7 @@ pub fn run(config: &MachineConfig, request: &CalibrateRequest, progress: &dyn Pr
         .certificate
         .as_deref()
         .map(|path| {
-            crate::operations::certificate::prepare(&crate::operations::certificate::CertificateRequest {
+            certificate::prepare(&certificate::CertificateRequest {
                 certificate: path,
                 measurements: &request.measurements,
                 verification: request.verification.as_deref(),

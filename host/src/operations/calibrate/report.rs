@@ -6,7 +6,7 @@ use super::{CalibrateError, CalibrateRequest, Written};
 use crate::config::MachineConfig;
 use crate::config::certificate::Certificate;
 use crate::operations::Progress;
-use crate::operations::certificate::CertificateInputs;
+use crate::operations::calibrate::certificate::CertificateInputs;
 use crate::output::html::agreement::MethodsCompared;
 use crate::output::html::certificate::{CertificatePage, largest_correlations};
 
@@ -56,7 +56,7 @@ pub(super) fn deliver(
             progress.warn(&format!("warning: {expired} (stated on the certificate page)"));
         }
         if let (Some(v), Some(s)) = (&inputs.verification, summary) {
-            crate::operations::certificate::check_prediction(v, s)?;
+            crate::operations::calibrate::certificate::check_prediction(v, s)?;
         }
     }
     let page = certificate.map(|inputs| CertificatePage {

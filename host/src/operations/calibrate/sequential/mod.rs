@@ -12,7 +12,7 @@ use crate::config::MachineConfig;
 use crate::machine::Machine;
 use crate::operations::Progress;
 use crate::operations::calibrate::Calibrated;
-use crate::operations::certificate::CertificateInputs;
+use crate::operations::calibrate::certificate::CertificateInputs;
 use crate::output::block::machine_block;
 use crate::output::calibration::terminal::{render_intake, render_judgement};
 use crate::output::calibration::{CalibrationResult, ParameterResult, write};

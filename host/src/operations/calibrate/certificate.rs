@@ -5,9 +5,9 @@
 
 use std::path::{Component, Path, PathBuf};
 
+use super::CalibrateError;
 use crate::config::certificate::{Certificate, CertificateError};
 use crate::config::conditions::{Provenance, merge};
-use crate::operations::calibrate::CalibrateError;
 use crate::program::intake::read::conditions;
 use crate::verify::Verification;
 
