@@ -9,7 +9,7 @@
 //! - [`merge`]: the shards of one run combined into that run's result;
 //! - [`bench`](mod@bench): the Monte Carlo's throughput;
 //! - [`calibrate`]: a measurement calibrated, checked and judged;
-//! - [`certificate`]: the calibration certificate's inputs, gathered and checked before it runs;
+//! - [`calibrate::certificate`]: the calibration certificate's inputs, gathered and checked before it runs;
 //! - [`machine`]: a machine file checked as every run checks it before its first trial;
 //! - [`plan`]: the measurement program's files, and a simulated tracker export of it;
 //! - [`limits`]: the limits and checks every operation that runs trials applies (trial

@@ -7,7 +7,7 @@ use rand_distr::{Distribution as _, StandardNormal};
 use crate::config::Distribution;
 
 /// Draws one error within `bound` from `distribution`. Uniform draws take the top 53 bits of
-/// one `u64` (x = bound·(2u − 1), u in [0, 1) on the 2⁻⁵³ grid: [`uniform`]). Always inlined:
+/// one `u64` (x = bound·(2u − 1), u in [0, 1) on the 2⁻⁵³ grid: `uniform`). Always inlined:
 /// it is the trials' innermost call, and out of line it costs a calibration trial about 15 %
 /// more instructions (callgrind).
 #[inline(always)]
