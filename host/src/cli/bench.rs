@@ -14,15 +14,18 @@ pub struct Args {
     /// Machine description (TOML).
     #[arg(long)]
     pub machine: Option<PathBuf>,
-    /// Trials per measurement (map trials: between 100 and 2,000 of them).
+    /// Trials per timed measurement (map trials: between 100 and 2,000 of them); each thread
+    /// count first runs a tenth of them untimed as a warm-up.
     #[arg(long, default_value_t = 50_000)]
     pub trials: u64,
-    /// Repetitions (the median is reported).
+    /// Repetitions, one thread and every core alternating (the medians are reported, and the
+    /// speed-up as the median of the repetitions' ratios).
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
     /// Also count the instructions per trial of each kind: this program run under valgrind's
-    /// callgrind (`valgrind` on the PATH) for two trial counts on one thread, the difference
-    /// of the totals over the difference of the counts.
+    /// callgrind (`valgrind` on the PATH) on one thread for two fixed trial counts, whatever
+    /// --trials says (20 and 120; map trials 100 and 200), the difference of the totals over
+    /// the difference of the counts. It takes about five minutes.
     #[arg(long)]
     pub instructions: bool,
     /// Run this many trials of one kind (`calibration`, `full`, `map`) untimed on one thread

@@ -129,26 +129,62 @@ pub fn trials_of(kind: TrialKind, trials: u64) -> u64 {
     }
 }
 
-/// Trials per second of `trials` trials of `kind` on `threads` threads, median of `repeat`;
-/// `None` when the kind cannot run.
-fn rate(
+/// Trials per second of `trials` trials of `kind` with `seed` on `pool`; `None` when the kind
+/// cannot run.
+fn timed(bench: &Bench<'_>, pool: &rayon::ThreadPool, kind: TrialKind, trials: u64, seed: u64) -> Option<f64> {
+    let start = Instant::now();
+    pool.install(|| bench.run(kind, trials, seed)).then(|| trials as f64 / start.elapsed().as_secs_f64())
+}
+
+/// The median of `values` (the upper one of an even count); NaN when empty.
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// Trials per second of `trials` trials of `kind` on one thread and on `threads` threads and
+/// the speed-up, each the median of `repeat`; `None` when the kind cannot run.
+///
+/// Each pool first runs an untimed warm-up (a tenth of the trials, at least one), so the
+/// first timed run does not pay for the pages and caches the later ones find ready; the
+/// one-thread and the many-thread runs then alternate, each pair with the same seed, so a
+/// change in the host's load between them moves both alike, and the speed-up is the median
+/// of the pairs' ratios.
+fn rates(
     bench: &Bench<'_>,
     kind: TrialKind,
     trials: u64,
     threads: usize,
     repeat: usize,
-) -> Result<Option<f64>, BenchError> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-    let mut rates = Vec::new();
-    for k in 0..repeat.max(1) {
-        let start = Instant::now();
-        if !pool.install(|| bench.run(kind, trials, 1 + k as u64)) {
+) -> Result<Option<Pair>, BenchError> {
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    let many = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let warm_up = (trials / 10).max(1);
+    for pool in [&one, &many] {
+        if timed(bench, pool, kind, warm_up, 0).is_none() {
             return Ok(None);
         }
-        rates.push(trials as f64 / start.elapsed().as_secs_f64());
     }
-    rates.sort_by(f64::total_cmp);
-    Ok(rates.get(rates.len() / 2).copied())
+    let (mut ones, mut manys, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..repeat.max(1) {
+        let seed = 1 + k as u64;
+        let (Some(a), Some(b)) = (timed(bench, &one, kind, trials, seed), timed(bench, &many, kind, trials, seed))
+        else {
+            return Ok(None);
+        };
+        ones.push(a);
+        manys.push(b);
+        ratios.push(b / a);
+    }
+    Ok(Some(Pair { one_thread: median(ones), all_cores: median(manys), speed_up: median(ratios) }))
+}
+
+/// One kind's medians: trials per second on one thread and on every core, and the median of
+/// the paired speed-ups.
+struct Pair {
+    one_thread: f64,
+    all_cores: f64,
+    speed_up: f64,
 }
 
 /// One measured rate: trials per second on one thread and on `cores` threads.
@@ -166,6 +202,9 @@ pub struct Rates {
     pub all_cores: f64,
     /// The cores.
     pub cores: usize,
+    /// The median over the repetitions of the ratio of the every-core rate to the one-thread
+    /// rate of the same repetition (the pairs run one after the other with the same seed).
+    pub speed_up: f64,
 }
 
 /// Measures every kind under both error models (the paper's, then the physical one), `trials`
@@ -182,15 +221,15 @@ pub fn measure(config: &MachineConfig, trials: u64, repeat: usize) -> Result<Vec
         let bench = Bench::new(config, &data, preset)?;
         for kind in TrialKind::ALL {
             let n = trials_of(kind, trials);
-            let (Some(one_thread), Some(all_cores)) =
-                (rate(&bench, kind, n, 1, repeat)?, rate(&bench, kind, n, cores, repeat)?)
-            else {
+            let Some(Pair { one_thread, all_cores, speed_up }) = rates(&bench, kind, n, cores, repeat)? else {
                 continue;
             };
             outln!("{} ({} model), {n} trials × {repeat} runs (median):", kind.label(), preset.name());
             outln!("  1 thread:   {one_thread:>9.0} trials/s  ({:.1} µs per trial)", 1e6 / one_thread);
-            outln!("  {cores} threads:  {all_cores:>9.0} trials/s  (speed-up {:.2}×)", all_cores / one_thread);
-            out.push(Rates { kind, preset, trials: n, one_thread, all_cores, cores });
+            outln!(
+                "  {cores} threads:  {all_cores:>9.0} trials/s  (speed-up {speed_up:.2}×, the median of the runs' ratios)"
+            );
+            out.push(Rates { kind, preset, trials: n, one_thread, all_cores, cores, speed_up });
         }
     }
     for kind in TrialKind::ALL {

@@ -188,7 +188,8 @@ fn worst_and_rms(poses: &[PoseStats], value: impl Fn(&PoseStats) -> f64) -> (Opt
 
 /// The map of one model from its accumulated errors.
 fn model_map(grid: &WorkspaceGrid, acc: &Accumulator) -> ModelMap {
-    let poses: Vec<PoseStats> = grid.poses().zip(&acc.errors).map(|(g, e)| pose_stats(*g, e)).collect();
+    let poses: Vec<(&GridPose, &Vec<[f64; 6]>)> = grid.poses().zip(&acc.errors).collect();
+    let poses: Vec<PoseStats> = poses.into_par_iter().map(|(g, e)| pose_stats(*g, e)).collect();
     let (worst_p95_mm, rms_p95_mm) = worst_and_rms(&poses, |p| p.norm_p95_mm);
     let (worst_u_mm, rms_u_mm) = worst_and_rms(&poses, |p| p.norm_u_mm);
     let (worst_p95_rad, rms_p95_rad) = worst_and_rms(&poses, |p| p.angle_p95_rad);
