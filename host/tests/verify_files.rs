@@ -236,7 +236,7 @@ fn an_unknown_field_is_refused_with_its_line_and_the_known_fields() {
         &[with("# operator: J. Smith")],
         &mc,
         &[],
-        "positioning_X.csv: line 6: unknown field `# operator:` (the fields of a positioning run are test, units, instrument, expanded_uncertainty, expanded_uncertainty_angle; a comment of prose has more than one word before a colon, or none)",
+        "positioning_X.csv: line 6: unknown field `# operator:` (the fields of a positioning run are test, units, instrument, expanded_uncertainty; a comment of prose has more than one word before a colon, or none)",
     );
     // A field of another format is unknown in this one.
     refused(&[with("# plane: XY")], &mc, &[], "line 6: unknown field `# plane:` (the fields of a positioning run");
@@ -245,8 +245,29 @@ fn an_unknown_field_is_refused_with_its_line_and_the_known_fields() {
         &[ball, shipped("ballbar_XY_ccw.csv")],
         &mc,
         &[],
-        "unknown field `# angle_units:` (the fields of a ball-bar trace are test, units, instrument, expanded_uncertainty, expanded_uncertainty_angle, plane, direction, nominal_radius",
+        "unknown field `# angle_units:` (the fields of a ball-bar trace are test, units, instrument, expanded_uncertainty, plane, direction, nominal_radius;",
     );
+    // The U of angle figures in a file whose test has none is refused at its line, not ignored.
+    refused(
+        &[with("# expanded_uncertainty_angle: 5")],
+        &mc,
+        &[],
+        "positioning_X.csv: line 6: `# expanded_uncertainty_angle: 5`: test axis_X has no angle figures, so this U would apply to nothing (a positioning run states the U of its lengths with `# expanded_uncertainty:`; the angle U is the pose file's)",
+    );
+    let ball = edited("ballbar_XY_ccw.csv", |t| {
+        t.replacen("# plane: XY\n", "# plane: XY\n# expanded_uncertainty_angle: 2\n", 1)
+    });
+    refused(
+        &[shipped("ballbar_XY_cw.csv"), ball],
+        &mc,
+        &[],
+        "ballbar_XY_ccw.csv: line 7: `# expanded_uncertainty_angle: 2`: test circle_XY has no angle figures",
+    );
+    let poses = edited("poses.csv", |t| {
+        t.replacen("# angle_units: rad\n", "# angle_units: rad\n# expanded_uncertainty_angle: 2e-5\n", 1)
+    });
+    let (ok, _, err) = verify(&[poses], &mc, &[]);
+    assert!(ok, "the pose file's angle U is its own: {err}");
     // Prose is not a field.
     let (ok, _, err) = verify(&[with("# measured by J. Smith: after a warm-up of 2 h")], &mc, &[]);
     assert!(ok, "{err}");

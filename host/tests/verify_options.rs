@@ -143,3 +143,105 @@ fn spec_and_uncertainty_values_take_exponent_notation() {
     assert!(line.contains("U 1.40 µm from --uncertainty axis_X.A=1.4e0um: conform"), "{line}");
     refused(&[], &mc, &["--spec", "axis_X.A<=2e"], "--spec `axis_X.A<=2e`: unit `e` is not um, mm, urad or rad");
 }
+
+#[test]
+fn a_limit_or_an_uncertainty_in_the_wrong_unit_is_refused_saying_what_was_probably_meant() {
+    let mc = prediction();
+    let x = vec![shipped("positioning_X.csv")];
+    // A limit meant in µm, written in mm: every machine would conform.
+    for files in [x.clone(), Vec::new()] {
+        refused(
+            &files,
+            &mc,
+            &["--spec", "axis_X.A<=200 mm"],
+            "hexcal: --spec `axis_X.A<=200 mm`: the limit 200000 µm is beyond 20 × the prediction's scale of axis_X.A (its largest trial value, ",
+        );
+        refused(
+            &files,
+            &mc,
+            &["--spec", "axis_X.A<=200 mm"],
+            "µm): every machine would conform to it; did you mean 200 µm (`axis_X.A<=200um`)?\n",
+        );
+    }
+    refused(&[], &mc, &["--spec", "pose_P1.AP_a_rad<=300rad"], "did you mean 300 µrad (`pose_P1.AP_a_rad<=300urad`)?");
+    refused(&[], &mc, &["--spec", "axis_X.A<=200000um"], "the limit 200000 µm is beyond 20 ×");
+    // A U meant in µm, written in mm: larger than anything the test measured.
+    refused(
+        &x,
+        &mc,
+        &["--uncertainty", "axis_X.A=1.4mm"],
+        "hexcal: --uncertainty `axis_X.A=1.4mm`: U = 1400 µm is larger than every figure its test measured (the largest, axis_X.A, is 172.5",
+    );
+    refused(
+        &x,
+        &mc,
+        &["--uncertainty", "axis_X.A=1.4mm"],
+        "not the uncertainty of a test instrument; did you mean 1.4 µm (`axis_X.A=1.4um`)?\n",
+    );
+    // The same in a file: `1.4` in a file in mm is 1,400 µm.
+    let file =
+        edited("positioning_X.csv", |t| t.replacen("# expanded_uncertainty: 0.0014", "# expanded_uncertainty: 1.4", 1));
+    refused(
+        &[file],
+        &mc,
+        &[],
+        "positioning_X.csv: line 6: `# expanded_uncertainty: 1.4`: read in the file's units (mm), U = 1400 µm is larger than every figure its test measured (the largest, axis_X.A, is 172.5",
+    );
+    let file =
+        edited("positioning_X.csv", |t| t.replacen("# expanded_uncertainty: 0.0014", "# expanded_uncertainty: 1.4", 1));
+    refused(
+        &[file],
+        &mc,
+        &[],
+        "µm): not the uncertainty of a test instrument; did you mean 1.4 µm (`# expanded_uncertainty: 0.0014` in mm)?",
+    );
+    // A U for a figure not measured is held against the prediction's scale alone.
+    refused(
+        &[],
+        &mc,
+        &["--spec", "circle_XY.G_bidirectional<=150um", "--uncertainty", "circle_XY.G_bidirectional=20mm"],
+        "--uncertainty `circle_XY.G_bidirectional=20mm`: U = 20000 µm is beyond 20 × the prediction's scale of circle_XY.G_bidirectional",
+    );
+    // What fits the scale is taken.
+    let (ok, _, err) = verify(&x, &mc, &["--spec", "axis_X.A<=2mm", "--uncertainty", "axis_X.A=0.1mm"]);
+    assert!(ok, "{err}");
+}
+
+#[test]
+fn the_same_file_named_twice_is_said_to_be_named_twice() {
+    let mc = prediction();
+    let x = shipped("positioning_X.csv");
+    refused(
+        &[x.clone(), x.clone()],
+        &mc,
+        &[],
+        &format!("hexcal: {x}: the same measured test file is named twice on the command line; name each file once\n"),
+    );
+    let alias = format!("{TESTS}/./positioning_X.csv");
+    refused(
+        &[x.clone(), alias.clone()],
+        &mc,
+        &[],
+        &format!("hexcal: {alias}: the same measured test file is named twice (also as {x}) on the command line"),
+    );
+    // Two files of one test are still that.
+    let other = edited("positioning_X.csv", |t| t.to_string());
+    refused(&[x, other], &mc, &[], "test `axis_X` is measured by more than one file: ");
+}
+
+#[test]
+fn verify_generate_names_its_out_option_first() {
+    let file = common::scratch("verify", "generate-out-file");
+    std::fs::write(&file, "not a directory").unwrap();
+    for out in [file.clone(), file.join("sub")] {
+        let o = out.display().to_string();
+        let (ok, _, err) = common::hexcal(&["verify", "generate", "--out", &o]);
+        assert!(!ok && err.starts_with(&format!("hexcal: --out {o}: ")), "{err}");
+    }
+    let out = common::scratch("verify", "generate-out-held");
+    let o = out.display().to_string();
+    let (ok, _, err) = common::hexcal(&["verify", "generate", "--out", &o]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = common::hexcal(&["verify", "generate", "--out", &o]);
+    assert!(!ok && err.starts_with(&format!("hexcal: --out {o}: holds 10 of the files this run writes")), "{err}");
+}

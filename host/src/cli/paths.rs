@@ -30,6 +30,13 @@ pub fn verification_owns(name: &str) -> bool {
     ["verification.json", "verification.csv"].contains(&name.strip_suffix(rundir::PARTIAL_SUFFIX).unwrap_or(name))
 }
 
+/// The files `hexcal verify generate` writes into its `--out`: the ball-bar traces, the
+/// positioning runs and the pose file.
+fn generated_owns(name: &str) -> bool {
+    let name = name.strip_suffix(rundir::PARTIAL_SUFFIX).unwrap_or(name);
+    name.ends_with(".csv") && (name.starts_with("ballbar_") || name.starts_with("positioning_") || name == "poses.csv")
+}
+
 fn report(paths: Paths, args: &crate::cli::report::ReportArgs) -> Paths {
     let source = args.pdf.as_deref().filter(|_| args.report.is_none()).map(crate::cli::report::pdf_source);
     report_from(paths, args, source)
@@ -155,6 +162,19 @@ pub fn optimise(machine: Option<&Path>, out: &Path) -> Result<(), PathError> {
 /// [`PathError`] naming both options.
 pub fn linuxcnc(machine: Option<&Path>, out: Option<&Path>) -> Result<(), PathError> {
     Paths::new().input("--machine", machine).output_dir("--out", out, linuxcnc_owns).check()
+}
+
+/// `hexcal verify generate`'s paths: the machine file and the model read, `--out` written.
+///
+/// # Errors
+/// [`PathError`] naming the option: an `--out` that is a file or cannot be written into, or
+/// one of the inputs.
+pub fn verify_generate(machine: Option<&Path>, model: Option<&Path>, out: &Path) -> Result<(), PathError> {
+    Paths::new()
+        .input("--machine", machine)
+        .input("--model", model)
+        .output_dir("--out", Some(out), generated_owns)
+        .check()
 }
 
 /// The paths a `hexcal verify` run names.

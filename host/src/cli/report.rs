@@ -56,11 +56,11 @@ pub fn check_printer(args: &ReportArgs) -> Result<(), ReportError> {
 }
 
 /// Writes the report `args` asks for all or nothing
-/// ([`crate::output::html::deliver::deliver_all_or_nothing`]): the lines saying what was
+/// ([`crate::output::html::staged::deliver_all_or_nothing`]): the lines saying what was
 /// written.
 ///
 /// # Errors
 /// [`ReportError`]; no file of the report is then left.
 pub fn deliver_all_or_nothing(args: &ReportArgs, report: &Report<'_>) -> Result<Vec<String>, ReportError> {
-    crate::output::html::deliver::deliver_all_or_nothing(&args.targets(), report)
+    crate::output::html::staged::deliver_all_or_nothing(&args.targets(), report)
 }

@@ -111,6 +111,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         args.spec.iter().map(|s| s.parse()).collect::<Result<_, String>>().map_err(CliError::Usage)?;
     let statements: Vec<Statement> = args.uncertainty.iter().map(|s| s.parse()).collect::<Result<_, _>>()?;
     crate::verify::refuse_repeated(&limits, &statements)?;
+    crate::verify::intake::refuse_named_twice(&args.files)?;
     crate::cli::paths::verify(&crate::cli::paths::VerifyPaths {
         files: &args.files,
         prediction: args.prediction.as_deref(),
@@ -122,6 +123,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     outputs::refuse_existing_report(&args.report, args.force)?;
     crate::cli::report::check_printer(&args.report)?;
     let prediction = load_prediction(dir)?;
+    crate::verify::plausible::check_limits(&prediction, &limits)?;
     let truth = Machine::physical(&prediction.config)
         .map_err(|e| VerifyError::Prediction { dir: dir.clone(), reason: format!("machine.toml: {e}") })?;
     let mut tests = read_measured(&args.files, &prediction.config.tests, truth.home.position_mm().z)?;
@@ -192,6 +194,7 @@ pub fn load_prediction(dir: &Path) -> Result<Prediction, VerifyError> {
 }
 
 fn run_generate(g: &GenerateArgs) -> Result<(), CliError> {
+    crate::cli::paths::verify_generate(g.machine.as_deref(), g.model.as_deref(), &g.out)?;
     let config = crate::cli::load(g.machine.as_ref())?;
     let (model, model_name) = match &g.model {
         // The file's name, not its path: the same model gives the same files wherever it is.
@@ -218,9 +221,10 @@ fn run_generate(g: &GenerateArgs) -> Result<(), CliError> {
             existing.join(", ")
         )));
     }
-    std::fs::create_dir_all(&g.out).map_err(VerifyError::io("create the directory", &g.out))?;
+    let at_out = |what: String| CliError::Usage(format!("--out {}: {what}", g.out.display()));
+    std::fs::create_dir_all(&g.out).map_err(|e| at_out(format!("cannot create the directory: {e}")))?;
     for (name, text) in &generated.files {
-        write_atomic(&g.out.join(name), text.as_bytes()).map_err(outputs::output)?;
+        write_atomic(&g.out.join(name), text.as_bytes()).map_err(|e| at_out(e.to_string()))?;
     }
     outln!("{} measured test files written to {}", generated.files.len(), g.out.display());
     Ok(())

@@ -60,7 +60,7 @@ fn names_of(tests: &Tests, test: &str) -> Vec<String> {
 
 /// Whether figure `name` is computed from the readings of file `f`: a circle's G_cw (G_ccw)
 /// from its clockwise (counter-clockwise) trace only, every other figure from all its files.
-fn traced_by(name: &str, f: &TestFile) -> bool {
+pub(super) fn traced_by(name: &str, f: &TestFile) -> bool {
     let clockwise = f.fields.get("direction").map(|(d, _)| clockwise(d));
     match clockwise {
         Some(Some(cw)) if name.ends_with(".G_cw") => cw,
@@ -76,22 +76,6 @@ fn clockwise(direction: &str) -> Option<bool> {
         "ccw" | "counter-clockwise" | "counterclockwise" => Some(false),
         _ => None,
     }
-}
-
-/// The `# key:` fields of each format (docs/VERIFY.md): a ball-bar trace, a positioning run,
-/// the pose file.
-const COMMON_FIELDS: [&str; 5] = ["test", "units", "instrument", "expanded_uncertainty", "expanded_uncertainty_angle"];
-
-/// The format of `test`'s files and its fields.
-fn fields_of(test: &str) -> (&'static str, Vec<&'static str>) {
-    let (format, own): (&str, &[&str]) = if test.starts_with("circle_") {
-        ("a ball-bar trace", &["plane", "direction", "nominal_radius"])
-    } else if test.starts_with("axis_") {
-        ("a positioning run", &[])
-    } else {
-        ("the pose file", &["angle_units"])
-    };
-    (format, COMMON_FIELDS.iter().chain(own).copied().collect())
 }
 
 /// The measured test made of `files` with `values` in the simulation's order.
@@ -128,12 +112,14 @@ fn measured(tests: &Tests, test: &str, files: &[&TestFile], values: &[f64]) -> R
 /// Reads the measured test files and computes their figures.
 ///
 /// # Errors
-/// [`VerifyError`] naming the file (and line) of the first defect, a test the prediction
-/// does not have, or a test measured twice.
+/// [`VerifyError`] naming the file (and line) of the first defect, a file named twice, a
+/// field its test cannot use, a test the prediction does not have, or a test measured by two
+/// files.
 ///
 /// `home_z_mm` is the height the prediction's Z positioning test is centred on (its true
 /// machine's home).
 pub fn read_measured(paths: &[PathBuf], tests: &Tests, home_z_mm: f64) -> Result<Vec<MeasuredTest>, VerifyError> {
+    super::intake::refuse_named_twice(paths)?;
     let files: Vec<TestFile> = paths.iter().map(|p| TestFile::read(p)).collect::<Result<_, _>>()?;
     files.iter().try_for_each(stated::check_file)?;
     let known: Vec<String> = test_starts(tests).into_iter().map(|(n, _)| n).collect();
@@ -146,7 +132,8 @@ pub fn read_measured(paths: &[PathBuf], tests: &Tests, home_z_mm: f64) -> Result
                 reason: format!("test `{test}` is not one the prediction ran ({})", known.join(", ")),
             });
         }
-        let (format, fields) = fields_of(test);
+        super::intake::refuse_unusable_fields(f, tests, test)?;
+        let (format, fields) = super::intake::fields_of(test);
         f.only_fields(format, &fields)?;
         by_test.entry(test.to_string()).or_default().push(f);
     }

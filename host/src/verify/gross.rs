@@ -14,7 +14,7 @@ use super::formats::MeasuredTest;
 pub const MULTIPLE: f64 = 20.0;
 
 /// The largest magnitude of figure `k` over the prediction's trials (finite values only).
-fn largest(prediction: &Prediction, k: usize) -> Option<f64> {
+pub(super) fn largest(prediction: &Prediction, k: usize) -> Option<f64> {
     prediction.rows.iter().filter_map(|r| r.get(k).copied()).filter(|v| v.is_finite()).map(f64::abs).reduce(f64::max)
 }
 

@@ -8,7 +8,8 @@
 //!   `simulate` run's trials), and [`diagnosis`] says what a pattern of disagreements points
 //!   at;
 //! - [`conformity`] decides against specification limits (ISO 14253-1), with the expanded
-//!   uncertainties [`stated`] in the files or by `--uncertainty`;
+//!   uncertainties [`stated`] in the files or by `--uncertainty`; [`plausible`] refuses a
+//!   limit or U out of scale (a value in the wrong unit);
 //! - [`generate`] simulates measured test files from a machine file and a seed.
 
 pub mod compare;
@@ -19,6 +20,8 @@ mod file;
 pub mod formats;
 pub mod generate;
 pub mod gross;
+pub mod intake;
+pub mod plausible;
 mod poses;
 mod scale;
 pub mod stated;
@@ -177,7 +180,8 @@ pub fn refuse_repeated(limits: &[Limit], statements: &[Statement]) -> Result<(),
 /// # Errors
 /// [`VerifyError::Line`] for a pose file whose orientations fit the prediction only in another
 /// angle unit than it states, [`VerifyError::Test`] for a figure out of scale
-/// ([`gross::check`]), [`VerifyError::Prediction`] for a measured figure the
+/// ([`gross::check`]), [`VerifyError::Usage`] or [`VerifyError::Line`] for a stated U out of
+/// scale ([`plausible::check_uncertainties`]), [`VerifyError::Prediction`] for a measured figure the
 /// prediction does not have,
 /// [`VerifyError::Usage`] for a limit on a figure it does not have or on a measured figure
 /// without a stated uncertainty.
@@ -189,6 +193,7 @@ pub fn verify(
 ) -> Result<Verification, VerifyError> {
     scale::check_angle_units(prediction, &tests)?;
     gross::check(prediction, &tests)?;
+    plausible::check_uncertainties(prediction, &tests, statements)?;
     let s = &prediction.summary;
     let names = s.acceptance.as_ref().map(|a| a.names.clone()).unwrap_or_default();
     let at_prediction = |reason| VerifyError::Prediction { dir: prediction.dir.clone().into(), reason };

@@ -10,9 +10,11 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::cli::CliError;
-use crate::cli::report::{ReportArgs, deliver_all_or_nothing};
+use crate::cli::report::ReportArgs;
 use crate::output::error::OutputError;
 use crate::output::html::Report;
+use crate::output::html::deliver::check_signal;
+use crate::output::html::staged::{StagedReport, stage};
 use crate::output::rundir::{commit, partial};
 use crate::verify::Verification;
 use crate::verify::compare::Verdict;
@@ -148,6 +150,13 @@ impl Staged {
         }
     }
 
+    /// Removes the files renamed into place, when what goes with them cannot be delivered.
+    fn remove_committed(&self) {
+        for name in FILES {
+            let _ = std::fs::remove_file(self.out.join(name));
+        }
+    }
+
     /// Renames the files into place; when the second cannot be, the first is removed again
     /// (the caller then discards the rest).
     fn commit(&self) -> Result<(), CliError> {
@@ -170,12 +179,19 @@ fn write_partial(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
 
 /// Writes `--out`'s files (when `out`) and the report `args` asks for, all or nothing, and
 /// then says what was written; the files of an earlier run in `out` that this one does not
-/// write (`earlier`, from [`refuse_earlier`]) are removed once its own are in place. SIGINT
-/// and SIGTERM are watched from the start ([`crate::output::signals`]).
+/// write (`earlier`, from [`refuse_earlier`]) are removed once its own are in place.
+///
+/// Every file is first written to its partial name (`verification.json.partial`, the
+/// report's HTML and PDF); SIGINT and SIGTERM, watched from the start
+/// ([`crate::output::signals`]), are looked for once after that, and then the files are
+/// renamed into place, `verification.json` and `verification.csv` before the report. No
+/// signal is acted upon between the renames: a signal caught after the last look finds the
+/// outputs complete, so a report is never left without its `verification.json`.
 ///
 /// # Errors
 /// [`CliError`] naming the file that could not be written, or the signal; nothing of the run
-/// is then left, and an earlier verification stays as it was.
+/// is then left, and an earlier verification or report stays as it was (unless a rename
+/// into place itself fails).
 pub(super) fn deliver(
     out: Option<&Path>,
     v: &Verification,
@@ -185,30 +201,50 @@ pub(super) fn deliver(
 ) -> Result<(), CliError> {
     crate::output::signals::watch().map_err(|e| CliError::Usage(format!("watching for SIGINT and SIGTERM: {e}")))?;
     let staged = out.map(|o| Staged::write(o, v)).transpose()?;
-    let lines = if args.wanted() {
-        deliver_all_or_nothing(args, report).map_err(|e| {
-            if let Some(s) = &staged {
-                s.discard();
-            }
-            CliError::from(e)
-        })?
-    } else {
-        Vec::new()
+    let discard = |r: Option<&StagedReport>| {
+        r.into_iter().for_each(StagedReport::discard);
+        staged.iter().for_each(Staged::discard);
     };
+    let report = if args.wanted() {
+        let r = stage(&args.targets(), report);
+        Some(r.map_err(|e| {
+            discard(None);
+            CliError::from(e)
+        })?)
+    } else {
+        None
+    };
+    // The last look for a signal: from here on the outputs are renamed into place, all of them.
+    if let Err(e) = check_signal() {
+        discard(report.as_ref());
+        return Err(e.into());
+    }
     if let Some(s) = &staged {
-        let committed = crate::output::html::deliver::check_signal().map_err(CliError::from).and_then(|()| s.commit());
-        if let Err(e) = committed {
-            for file in [&args.report, &args.pdf].into_iter().flatten() {
-                let _ = std::fs::remove_file(file);
-            }
-            s.discard();
+        if let Err(e) = s.commit() {
+            discard(report.as_ref());
             return Err(e);
         }
+    }
+    let lines = match &report {
+        Some(r) => r.commit().map_err(|e| {
+            staged.iter().for_each(Staged::remove_committed);
+            discard(None);
+            CliError::from(e)
+        })?,
+        None => Vec::new(),
+    };
+    if let Some(s) = &staged {
         s.remove_stale(earlier, &v.written);
         outln!("verification written to {} (verification.json, verification.csv)", s.out.display());
     }
     for line in lines {
         outln!("{line}");
+    }
+    if let Some(signal) = crate::output::signals::caught() {
+        eprintln!(
+            "hexcal: {} came when the outputs were complete: they are all in place",
+            crate::output::signals::name(signal)
+        );
     }
     Ok(())
 }

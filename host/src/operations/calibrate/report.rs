@@ -79,7 +79,7 @@ pub(super) fn deliver(
         verification: None,
         methods,
     };
-    for line in crate::output::html::deliver::deliver_all_or_nothing(&request.report, &report)? {
+    for line in crate::output::html::staged::deliver_all_or_nothing(&request.report, &report)? {
         progress.note(&line);
     }
     Ok(())

@@ -127,6 +127,17 @@ fn file_url(path: &Path) -> Result<String, OutputError> {
 /// [`ReportError::NoChromium`], [`ReportError::Print`], [`ReportError::Interrupted`] (the
 /// browser stopped, the partial PDF removed).
 pub fn print_pdf(html: &Path, pdf: &Path, timeout_s: u64) -> Result<(), ReportError> {
+    print_pdf_partial(html, pdf, timeout_s)?;
+    crate::output::rundir::commit(pdf)?;
+    Ok(())
+}
+
+/// Prints `html` to the partial name of `pdf`, left there for the caller to rename into
+/// place; an earlier file at `pdf` is untouched.
+///
+/// # Errors
+/// As [`print_pdf`]; the partial PDF is then removed.
+fn print_pdf_partial(html: &Path, pdf: &Path, timeout_s: u64) -> Result<(), ReportError> {
     let chromium = find_chromium().ok_or_else(|| ReportError::NoChromium {
         looked: format!("HEXCAL_CHROMIUM, then {} on the PATH", CHROMIUM_NAMES.join(", ")),
     })?;
@@ -165,7 +176,6 @@ pub fn print_pdf(html: &Path, pdf: &Path, timeout_s: u64) -> Result<(), ReportEr
         let _ = std::fs::remove_file(&partial);
         return Err(e);
     }
-    crate::output::rundir::commit(pdf)?;
     Ok(())
 }
 
@@ -223,6 +233,7 @@ pub fn deliver(args: &ReportTargets, report: &Report<'_>) -> Result<(), ReportEr
     }
     if let Some(pdf) = &args.pdf {
         print_report(args.report.as_deref(), args.pdf_timeout_s, report, pdf)?;
+        crate::output::rundir::commit(pdf)?;
         outln!("report printed to {}", pdf.display());
     }
     Ok(())
@@ -250,73 +261,14 @@ pub fn check_printer(args: &ReportTargets) -> Result<(), ReportError> {
     Ok(())
 }
 
-/// Writes the report `args` asks for as [`deliver`] does, all or nothing: the HTML is written
-/// to its partial name, the PDF printed from it, and the HTML renamed into place only when
-/// both succeeded. Prints nothing: returns the lines saying what was written, for the caller
-/// to print once its other outputs are in place.
-///
-/// # Errors
-/// [`ReportError`]; no file of the report is then left, and an earlier file at `--report` is
-/// untouched.
-pub fn deliver_all_or_nothing(args: &ReportTargets, report: &Report<'_>) -> Result<Vec<String>, ReportError> {
-    let mut lines = Vec::new();
-    if let Some(html) = &args.report {
-        write_partial_html(html, report)?;
-    }
-    if let Some(pdf) = &args.pdf {
-        // Printed from the temporary HTML, not the partial one: Chromium takes a file whose
-        // name does not end in .html for text.
-        if let Err(e) = print_report(None, args.pdf_timeout_s, report, pdf) {
-            if let Some(html) = &args.report {
-                let _ = std::fs::remove_file(crate::output::rundir::partial(html));
-            }
-            return Err(e);
-        }
-    }
-    if let Err(e) = check_signal() {
-        for file in
-            [args.report.as_ref().map(|h| crate::output::rundir::partial(h)), args.pdf.clone()].into_iter().flatten()
-        {
-            let _ = std::fs::remove_file(file);
-        }
-        return Err(e);
-    }
-    if let Some(html) = &args.report {
-        if let Err(e) = crate::output::rundir::commit(html) {
-            let _ = std::fs::remove_file(crate::output::rundir::partial(html));
-            if let Some(pdf) = &args.pdf {
-                let _ = std::fs::remove_file(pdf);
-            }
-            return Err(e.into());
-        }
-        lines.push(format!("report written to {}", html.display()));
-    }
-    if let Some(pdf) = &args.pdf {
-        lines.push(format!("report printed to {}", pdf.display()));
-    }
-    Ok(lines)
-}
-
-/// Writes the report's HTML to `partial(html)`, flushed to disk; removed again when it
-/// cannot be written.
-fn write_partial_html(html: &Path, report: &Report<'_>) -> Result<(), ReportError> {
-    use std::io::Write as _;
-    let temp = crate::output::rundir::partial(html);
-    let written = crate::output::html::render(report).and_then(|text| {
-        let mut file = std::fs::File::create(&temp).map_err(OutputError::io("creating", &temp))?;
-        file.write_all(text.as_bytes()).map_err(OutputError::io("writing", &temp))?;
-        file.sync_all().map_err(OutputError::io("flushing", &temp))
-    });
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&temp);
-        return Err(e.into());
-    }
-    Ok(())
-}
-
-/// Prints the report to `pdf`: from `html` (`--report`'s, written) when given, else from a
-/// temporary HTML file, removed after.
-fn print_report(html: Option<&Path>, timeout_s: u64, report: &Report<'_>, pdf: &Path) -> Result<(), ReportError> {
+/// Prints the report to the partial name of `pdf`: from `html` (`--report`'s, written) when
+/// given, else from a temporary HTML file, removed after.
+pub(super) fn print_report(
+    html: Option<&Path>,
+    timeout_s: u64,
+    report: &Report<'_>,
+    pdf: &Path,
+) -> Result<(), ReportError> {
     let (html, temporary) = match html {
         Some(h) => (h.to_path_buf(), false),
         None => {
@@ -328,7 +280,7 @@ fn print_report(html: Option<&Path>, timeout_s: u64, report: &Report<'_>, pdf: &
             (h, true)
         }
     };
-    let printed = print_pdf(&html, pdf, timeout_s);
+    let printed = print_pdf_partial(&html, pdf, timeout_s);
     if temporary {
         let _ = std::fs::remove_file(&html);
     }

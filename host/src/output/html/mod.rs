@@ -12,6 +12,7 @@ pub mod deliver;
 mod inputs;
 pub mod page;
 mod results;
+pub mod staged;
 pub mod statement;
 mod verify;
 
