@@ -107,7 +107,7 @@ fn number(value: f64, figure: &str) -> String {
 
 /// The figures of `test` of the kind of `figure` (lengths, or angles for `_rad`), and the
 /// largest of them measured.
-fn largest_measured<'a>(test: &'a MeasuredTest, angular: bool) -> Option<(&'a str, f64)> {
+fn largest_measured(test: &MeasuredTest, angular: bool) -> Option<(&str, f64)> {
     test.figures
         .iter()
         .filter(|f| f.name.ends_with("_rad") == angular && f.value.is_finite())

@@ -219,11 +219,9 @@ pub(super) fn deliver(
         discard(report.as_ref());
         return Err(e.into());
     }
-    if let Some(s) = &staged {
-        if let Err(e) = s.commit() {
-            discard(report.as_ref());
-            return Err(e);
-        }
+    if let Some(Err(e)) = staged.as_ref().map(Staged::commit) {
+        discard(report.as_ref());
+        return Err(e);
     }
     let lines = match &report {
         Some(r) => r.commit().map_err(|e| {

@@ -84,11 +84,9 @@ pub fn stage(args: &ReportTargets, report: &Report<'_>) -> Result<StagedReport, 
     if let Some(html) = &args.report {
         write_partial_html(html, report)?;
     }
-    if let Some(pdf) = &args.pdf {
-        if let Err(e) = print_report(None, args.pdf_timeout_s, report, pdf) {
-            staged.discard();
-            return Err(e);
-        }
+    if let Some(Err(e)) = args.pdf.as_ref().map(|pdf| print_report(None, args.pdf_timeout_s, report, pdf)) {
+        staged.discard();
+        return Err(e);
     }
     Ok(staged)
 }
