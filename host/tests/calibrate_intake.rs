@@ -238,8 +238,11 @@ fn calibrate_refuses_a_directory_it_may_not_replace_before_the_first_trial() {
 }
 
 #[test]
-fn a_calibration_stopped_by_a_closed_stdout_leaves_no_directory() {
+fn a_closed_stdout_leaves_no_half_written_calibration() {
     use std::io::BufRead as _;
+    // The summary's heading is printed before the calibration starts and the rest of the
+    // output once it is complete: a reader gone after the heading ends the program when the
+    // summary is printed (exit status 141), and the calibration it finished is kept whole.
     let dir = common::scratch("calibrate-intake", "closed");
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("ch");
@@ -249,14 +252,14 @@ fn a_calibration_stopped_by_a_closed_stdout_leaves_no_directory() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Read until the Monte Carlo has begun writing into --out, then close stdout.
     let stdout = child.stdout.take().unwrap();
     let mut lines = std::io::BufReader::new(stdout).lines();
-    assert!(lines.any(|l| l.unwrap().starts_with("Monte Carlo around the measured machine")));
+    assert_eq!(lines.next().unwrap().unwrap(), "Summary");
     drop(lines);
     let done = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&done.stderr);
     assert_eq!(done.status.code(), Some(141), "{err}");
-    assert!(err.contains("stdout closed: the calibration stopped, and what it wrote into"), "{err}");
-    assert!(!out.exists(), "the stopped calibration left {}", out.display());
+    assert!(!err.contains("panicked") && !err.contains("was removed"), "{err}");
+    let state = std::fs::read_to_string(out.join("run-state.json")).unwrap();
+    assert!(state.contains("\"complete\"") && out.join("calibration.json").exists(), "{state}");
 }

@@ -78,17 +78,28 @@ fn check_numbers(html: &str, source: &str, doc: &serde_json::Value) -> usize {
 /// `calibrate` of `measurements` into `out` with the certificate and `extra` options; the
 /// report's certificate page.
 fn calibrate(measurements: &Path, out: &Path, cert: &Path, extra: &[&str]) -> Result<String, String> {
+    calibrate_printing(measurements, out, cert, extra).map(|(page, _)| page)
+}
+
+/// [`calibrate`], with what it printed.
+fn calibrate_printing(
+    measurements: &Path,
+    out: &Path,
+    cert: &Path,
+    extra: &[&str],
+) -> Result<(String, String), String> {
     let report = out.with_extension("html");
     let mut args = vec!["calibrate", measurements.to_str().unwrap(), "--out", out.to_str().unwrap()];
     args.extend(["--trials", "200", "--judge-trials", "200", "--report", report.to_str().unwrap()]);
     args.extend(["--certificate", cert.to_str().unwrap()]);
     args.extend(extra);
-    let (ok, _, err) = hexcal(&args);
+    let (ok, stdout, err) = hexcal(&args);
     if !ok {
         return Err(err);
     }
     let html = std::fs::read_to_string(&report).unwrap();
-    Ok(html.split("<section id=\"certificate\">").nth(1).unwrap().split("</section>").next().unwrap().to_owned())
+    let page = html.split("<section id=\"certificate\">").nth(1).unwrap().split("</section>").next().unwrap();
+    Ok((page.to_owned(), stdout))
 }
 
 #[test]
@@ -136,8 +147,14 @@ fn the_measurement_files_conditions_and_a_verifications_conformity_reach_the_cer
     let file = verified.join("verification.json");
     let elsewhere = calibrate(&measured, &dir.join("other"), &cert, &["--verification", file.to_str().unwrap()]);
     assert!(elsewhere.unwrap_err().contains("not this calibration's"), "another calibration's prediction refused");
-    let page = calibrate(&measured, &out, &cert, &["--force", "--verification", file.to_str().unwrap()]).unwrap();
+    let (page, stdout) =
+        calibrate_printing(&measured, &out, &cert, &["--force", "--verification", file.to_str().unwrap()]).unwrap();
     let v = json(&file);
+    // The summary the output leads with states the conformity and flags the limit not met.
+    let summary = stdout.split("  (the full tables follow").next().unwrap();
+    let conformity = format!("  conformity (from {}, ISO 14253-1 guarded acceptance): ", file.display());
+    assert!(summary.contains(&conformity), "{summary}");
+    assert!(summary.contains("    - conformity: circle_XY.G_bidirectional<=150um does not conform\n"), "{summary}");
     assert!(page.contains("Statement of conformity (ISO/IEC 17025 §7.8.6)"), "{page}");
     assert!(page.contains("Decision rule: ISO 14253-1 guarded acceptance"), "the decision rule");
     for c in v["conformity"].as_array().unwrap() {
@@ -151,6 +168,44 @@ fn the_measurement_files_conditions_and_a_verifications_conformity_reach_the_cer
         assert!(row.split("</tr>").next().unwrap().contains(words), "{} states {words}", c["spec"]);
     }
     assert_eq!(check_numbers(&page, "verification", &v), 2 * 4, "limit, measured, U, P(meets) of each");
+    another_run_of_the_same_directory_is_refused(&measured, &out, &cert, &file);
+}
+
+/// A verification of this directory's prediction given to another run of it (another seed,
+/// another number of trials) is refused before the run, the verified calibration left as it
+/// was; one whose predicted means are not this run's is refused after it, and what the run
+/// wrote is removed.
+fn another_run_of_the_same_directory_is_refused(measured: &Path, out: &Path, cert: &Path, file: &Path) {
+    let report = out.with_extension("html");
+    let refused = |file: &Path, extra: &[&str]| {
+        let mut args = vec!["calibrate", measured.to_str().unwrap(), "--out", out.to_str().unwrap(), "--force"];
+        args.extend(["--report", report.to_str().unwrap()]);
+        args.extend(["--judge-trials", "200", "--certificate", cert.to_str().unwrap()]);
+        args.extend(["--verification", file.to_str().unwrap()]);
+        args.extend(extra);
+        let (ok, _, err) = hexcal(&args);
+        assert!(!ok, "{args:?} was not refused");
+        err
+    };
+    let before = std::fs::read(out.join("calibration.json")).unwrap();
+    let err = refused(file, &["--trials", "200", "--seed", "2"]);
+    assert!(err.contains("it verified the prediction of seed 1, this calibration's has seed 2"), "{err}");
+    let err = refused(file, &["--trials", "300"]);
+    assert!(err.contains("it verified a prediction of 200 trials, this calibration's has 300"), "{err}");
+    assert_eq!(std::fs::read(out.join("calibration.json")).unwrap(), before, "the verified calibration changed");
+    // The same seed and trials, but a verification whose predicted means are another run's.
+    let mut v = json(file);
+    let mean = v["figures"][0]["mean"].as_f64().unwrap();
+    v["figures"][0]["mean"] = serde_json::json!(mean * 1.01);
+    let other = out.with_file_name("other-verification.json");
+    std::fs::write(&other, serde_json::to_string(&v).unwrap()).unwrap();
+    let err = refused(&other, &["--trials", "200"]);
+    let name = v["figures"][0]["name"].as_str().unwrap();
+    assert!(
+        err.contains(&format!("it verified another prediction than this calibration's: {name} predicted mean")),
+        "{err}"
+    );
+    assert!(!out.join("calibration.json").exists(), "the refused run's outputs were kept");
 }
 
 #[test]

@@ -183,7 +183,7 @@ fn a_closed_stdout_ends_the_program_quietly() {
         .unwrap();
     let mut first = String::new();
     BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
-    assert!(first.starts_with("hexcal nominal"), "{first}");
+    assert_eq!(first, "Summary\n", "the summary's heading is printed as the run starts");
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");

@@ -2,13 +2,17 @@
 //! calibration of a measured machine by the sequential method, the simultaneous
 //! identification or both, the judgement of its measurement, the Monte Carlo around it, its
 //! outputs and report; docs/MEASUREMENTS.md), parsed into the request, and the operation's
-//! lines printed.
+//! lines printed after the calibration's one-screen summary.
 
 use std::path::PathBuf;
 
-use crate::cli::{CliError, Terminal, load};
+use crate::cli::deferred::Deferred;
+use crate::cli::{CliError, load};
+use crate::config::MachineConfig;
 use crate::judge::DEFAULT_JUDGE_TRIALS;
-use crate::operations::calibrate::CalibrateRequest;
+use crate::operations::calibrate::{CalibrateRequest, Finished};
+use crate::output::calibration::summary::{calibration_flags, render_calibration, render_conformity};
+use crate::output::headline::{self, Ran, render_figures, render_flags, render_ran};
 use crate::program::Method;
 use crate::program::intake::Units;
 
@@ -120,7 +124,8 @@ impl From<CalibrateError> for CliError {
     }
 }
 
-/// Runs the command.
+/// Runs the command: the summary's lines of what is run, the calibration (its lines held),
+/// then the summary's figures and flags, then the held lines.
 ///
 /// # Errors
 /// [`CliError`] from the machine file, the measurements, the calibration or the outputs;
@@ -140,5 +145,64 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         config.budget.error_model = m;
     }
     config.budget.require_characters()?;
-    Ok(crate::operations::calibrate::run(&config, &request, &Terminal::new())?)
+    out!("{}", render_ran(&ran(args, &config)));
+    let progress = Deferred::new();
+    let finished = crate::operations::calibrate::run(&config, &request, &progress);
+    if let Ok(f) = &finished {
+        print_summary(f);
+    }
+    progress.release();
+    finished.map(|_| ()).map_err(CliError::from)
+}
+
+/// What the calibration is, as the summary's first lines state it.
+fn ran<'a>(args: &'a Args, config: &'a MachineConfig) -> Ran<'a> {
+    let mut options = vec![format!("{} simulated trials judge the residuals", args.judge_trials)];
+    if !args.exclude.is_empty() {
+        options.push(format!("excluded: {}", args.exclude.join(", ")));
+    }
+    if args.no_acceptance {
+        options.push("no acceptance tests (--no-acceptance)".into());
+    }
+    if let Some(c) = &args.certificate {
+        options.push(format!("certificate {}", c.display()));
+    }
+    Ran {
+        command: format!("calibrate {}", args.measurements.display()),
+        config,
+        machine_file: args.machine.as_deref(),
+        method: args.method,
+        error_model: config.budget.error_model.name().into(),
+        trials: Some(if args.no_monte_carlo { 0 } else { args.trials }),
+        seed: args.seed,
+        out: Some(&args.out),
+        options,
+    }
+}
+
+/// The summary's figures and flags: per method, the calibration and its Monte Carlo's
+/// headline figures; the conformity its certificate states; every flag.
+fn print_summary(finished: &Finished) {
+    let both = finished.written.len() > 1;
+    let mut flags = Vec::new();
+    for (method, w) in &finished.written {
+        let label = if *method == Method::Sequential { "sequential" } else { "simultaneous" };
+        if both {
+            outln!("  {label} calibration:");
+        }
+        out!("{}", render_calibration(&w.result));
+        let mut own = calibration_flags(&w.result);
+        if let Some(s) = &w.summary {
+            out!("{}", render_figures(s));
+            own.extend(headline::flags(s));
+        }
+        flags.extend(own.into_iter().map(|f| if both { format!("{label}: {f}") } else { f }));
+    }
+    if let Some((file, conformity)) = &finished.conformity {
+        let (line, more) = render_conformity(file, conformity);
+        out!("{line}");
+        flags.extend(more);
+    }
+    out!("{}", render_flags(&flags));
+    outln!("{}", headline::SUMMARY_END);
 }

@@ -2,12 +2,14 @@
 //! `run` function that builds the request of its operation (`crate::operations`), calls it
 //! and prints what it returns; `src/main.rs` parses and dispatches. Errors reach the user as
 //! one line, `hexcal: <message>`, the message naming the file or key at fault. No command
-//! uses another: what they share is here ([`CliError`], [`load`], [`Terminal`]), in `paths`
-//! and in `report`.
+//! uses another: what they share is here ([`CliError`], [`load`], [`Terminal`]), in `paths`,
+//! `report`, `shard`, `deferred` (the terminal that holds an operation's lines until the
+//! summary is printed) and `summary` (the summary's figures and flags).
 
 pub mod bench;
 pub mod budget;
 pub mod calibrate;
+pub mod deferred;
 pub mod export;
 pub mod fit;
 pub mod import;
@@ -16,7 +18,9 @@ pub mod merge;
 pub mod paths;
 pub mod plan;
 pub mod report;
+pub mod shard;
 pub mod simulate;
+pub mod summary;
 pub mod verify;
 
 use std::path::PathBuf;

@@ -1,6 +1,7 @@
 //! `hexcal calibrate`'s outputs: the calibration as JSON and CSV, the residuals, and the
 //! calibrated and measured machine files (docs/MEASUREMENTS.md, "Outputs").
 
+pub mod summary;
 pub mod terminal;
 
 use std::fmt::Write as _;

@@ -1,14 +1,14 @@
-//! The terminal report of a finished run, the tables in the order `hexcal simulate` prints
-//! them.
+//! The full tables of a finished run, in the order `hexcal simulate` prints them after the
+//! run's summary ([`crate::output::headline`]).
 
 use std::fmt::Write as _;
 
 use crate::output::report;
 use crate::propagation::summary::RunSummary;
 
-/// The terminal report of a finished run: the error model, the sweep caps, the adaptive
-/// procedure's stop, the headline, the parameters, the fit residuals, the contributions, the
-/// acceptance tests and the workspace map.
+/// The full tables of a finished run: the error model, the sweep caps, the adaptive
+/// procedure's stop, the parameters, the fit residuals, the contributions, the acceptance
+/// tests and the workspace map.
 #[must_use]
 pub fn render_run(summary: &RunSummary) -> String {
     let mut out = format!("\nError model: {}\n", summary.error_model.preset.name());
@@ -21,8 +21,7 @@ pub fn render_run(summary: &RunSummary) -> String {
             a.blocks, a.block_size, a.converged, a.worst_ratio, a.worst, a.criterion
         );
     }
-    let _ = writeln!(out, "\n{}", crate::output::headline::render_headline(summary));
-    let _ = writeln!(out, "{}", report::render_parameters(summary));
+    let _ = writeln!(out, "\n{}", report::render_parameters(summary));
     let _ = writeln!(out, "{}", report::render_residuals(summary));
     if let Some(c) = &summary.contributions {
         let _ = writeln!(out, "{}", report::render_contributions(c));

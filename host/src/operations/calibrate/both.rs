@@ -12,7 +12,8 @@ use crate::output::agreement::{
 use crate::output::html::agreement::MethodsCompared;
 use crate::output::rundir::{RunState, set_state, write_atomic};
 
-/// Runs both calibrations and their comparison.
+/// Runs both calibrations and their comparison; the sequential and the simultaneous
+/// calibration as written.
 ///
 /// # Errors
 /// Every error of either calibration, of the comparison and of the report;
@@ -21,7 +22,7 @@ pub(super) fn run(
     request: &CalibrateRequest,
     config: &MachineConfig,
     progress: &dyn Progress,
-) -> Result<(), CalibrateError> {
+) -> Result<(Written, Written), CalibrateError> {
     progress.note("== the sequential calibration ==\n");
     let seq = super::sequential::judged(request, config, progress)?;
     let sim_request = CalibrateRequest { out: request.out.join(outputs::SIMULTANEOUS), ..request.clone() };
@@ -37,11 +38,11 @@ pub(super) fn run(
     let seq = super::sequential::write_judged(request, config, None, seq, progress)?;
     // A failure after the sequential half was written removes both halves.
     let finished = finish(request, config, &sim_request, &seq, sim, progress);
-    outputs::discard_on_failure(&request.out, finished, progress)
+    outputs::discard_on_failure(&request.out, finished, progress).map(|sim| (seq, sim))
 }
 
 /// The simultaneous half written, the comparison and the report, after the sequential half
-/// (`seq`).
+/// (`seq`); the simultaneous half as written.
 fn finish(
     request: &CalibrateRequest,
     config: &MachineConfig,
@@ -49,7 +50,7 @@ fn finish(
     seq: &Written,
     sim: super::simultaneous::Calibrated,
     progress: &dyn Progress,
-) -> Result<(), CalibrateError> {
+) -> Result<Written, CalibrateError> {
     progress.note("\n== the simultaneous identification (outputs in simultaneous/) ==\n");
     let sim = super::simultaneous::write_judged(sim_request, config, sim, progress)?;
     let paired = if request.no_monte_carlo {
@@ -86,5 +87,5 @@ fn finish(
         let compared = MethodsCompared { simultaneous: &sim.result, rows: &rows, threshold };
         super::report::deliver(request, config, seq, None, Some(&compared), progress)?;
     }
-    Ok(())
+    Ok(sim)
 }

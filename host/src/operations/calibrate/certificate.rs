@@ -44,6 +44,8 @@ pub struct CertificateRequest<'a> {
     pub out: &'a Path,
     /// The calibration's Monte Carlo trials.
     pub trials: u64,
+    /// The calibration's master seed.
+    pub seed: u64,
 }
 
 /// `p` without `.` components, for comparing paths as given.
@@ -65,7 +67,8 @@ fn same_prediction(prediction: &Path, out: &Path) -> bool {
 /// # Errors
 /// [`CalibrateError::Output`] for a file that cannot be read as JSON;
 /// [`CalibrateError::Usage`] for another schema, a verification of another prediction than
-/// this calibration's `montecarlo/` or of another number of trials, or one without limits.
+/// this calibration's `montecarlo/`, of another number of trials or of another seed, or one
+/// without limits.
 fn verification(path: &Path, request: &CertificateRequest<'_>) -> Result<Verification, CalibrateError> {
     let text = std::fs::read_to_string(path).map_err(crate::output::error::OutputError::io("reading", path))?;
     let schema = serde_json::from_str::<serde_json::Value>(&text)
@@ -97,12 +100,27 @@ fn verification(path: &Path, request: &CertificateRequest<'_>) -> Result<Verific
             v.trials, request.trials
         )));
     }
+    if let Some(seed) = prediction_seed(Path::new(&v.prediction)).filter(|s| *s != request.seed) {
+        return Err(bad(format!(
+            "it verified the prediction of seed {seed}, this calibration's has seed {}: give the same --seed (and --trials) as the calibration it verified",
+            request.seed
+        )));
+    }
     if v.conformity.is_empty() {
         return Err(bad(
             "it states no specification limits (hexcal verify --spec FIGURE<=LIMIT): no conformity to state".into(),
         ));
     }
     Ok(v)
+}
+
+/// The master seed the prediction in `dir` records (its `summary.json`), when it is there to
+/// read: before a calibration replaces it with `--force`, the seed of the prediction the
+/// verification was made against. (A prediction replaced since is caught after the run by
+/// [`check_prediction`].)
+fn prediction_seed(dir: &Path) -> Option<u64> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
+    serde_json::from_str::<serde_json::Value>(&text).ok()?.get("seed")?.as_u64()
 }
 
 /// Checks that `v` verified the prediction `summary` is: every figure's predicted mean the

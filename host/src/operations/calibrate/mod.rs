@@ -40,14 +40,18 @@ pub use sequential::calibration::{Calibrated, calibrate_and_judge};
 
 /// Calibrates the request's measurements against `config` (the machine file of the
 /// measurement program, with the request's error model set) by the request's method, and
-/// writes the outputs and the report into the request's directory. [`CalibrateRequest::prepare`]
-/// checks the request first.
+/// writes the outputs and the report into the request's directory; what it wrote, for the
+/// caller's summary. [`CalibrateRequest::prepare`] checks the request first.
 ///
 /// # Errors
 /// [`CalibrateError`]; [`CalibrateError::Flagged`] (exit status 3) when a physical check
 /// failed (the outputs then written, marked as flagged, only with `write_flagged`). A failure
 /// after the first output was written removes what the run wrote.
-pub fn run(config: &MachineConfig, request: &CalibrateRequest, progress: &dyn Progress) -> Result<(), CalibrateError> {
+pub fn run(
+    config: &MachineConfig,
+    request: &CalibrateRequest,
+    progress: &dyn Progress,
+) -> Result<Finished, CalibrateError> {
     let certificate = request
         .certificate
         .as_deref()
@@ -58,20 +62,39 @@ pub fn run(config: &MachineConfig, request: &CalibrateRequest, progress: &dyn Pr
                 verification: request.verification.as_deref(),
                 out: &request.out,
                 trials: request.trials,
+                seed: request.seed,
             })
         })
         .transpose()?;
-    match request.method {
-        Method::Sequential => sequential::run(request, config, certificate.as_ref(), progress).map(|_| ()),
-        Method::Simultaneous => simultaneous::run(request, config, progress).map(|_| ()),
-        Method::Both => both::run(request, config, progress),
-    }
+    let written = match request.method {
+        Method::Sequential => {
+            vec![(Method::Sequential, sequential::run(request, config, certificate.as_ref(), progress)?)]
+        }
+        Method::Simultaneous => vec![(Method::Simultaneous, simultaneous::run(request, config, progress)?)],
+        Method::Both => {
+            let (seq, sim) = both::run(request, config, progress)?;
+            vec![(Method::Sequential, seq), (Method::Simultaneous, sim)]
+        }
+    };
+    let conformity =
+        certificate.and_then(|c| c.verification.zip(c.verification_file)).map(|(v, file)| (file, v.conformity));
+    Ok(Finished { written, conformity })
+}
+
+/// A finished calibration, for its caller's summary: each method's calibration as written
+/// (the sequential one first), and the conformity statements its certificate carries.
+#[derive(Debug)]
+pub struct Finished {
+    /// Each method's calibration, as written into its directory.
+    pub written: Vec<(Method, Written)>,
+    /// The verification file the certificate took and its conformity statements.
+    pub conformity: Option<(std::path::PathBuf, Vec<crate::verify::conformity::SpecResult>)>,
 }
 
 /// A calibration written into its directory: its record, the Monte Carlo's summary when it
 /// ran, and the measured machine (the report's machine file).
 #[derive(Debug)]
-pub(super) struct Written {
+pub struct Written {
     /// The record written as calibration.json.
     pub result: crate::output::calibration::CalibrationResult,
     /// The Monte Carlo around the measured machine, when it ran.

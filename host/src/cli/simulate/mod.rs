@@ -1,21 +1,25 @@
 //! `hexcal simulate`: the arguments of the Monte Carlo propagation on a machine, made into
 //! the request of [`crate::operations::simulate`] (or of [`crate::operations::resume`] with
-//! `--resume`), and the run's tables printed.
+//! `--resume`), and the run printed: its summary first (what was run, the headline figures,
+//! every flag), then the full tables.
 
-use std::path::PathBuf;
+mod compared;
+
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::cli::{CliError, Terminal, load};
+use crate::cli::deferred::Deferred;
+use crate::cli::{CliError, load};
 use crate::config::{MachineConfig, Preset};
 use crate::operations::limits::{self, start_threads};
 use crate::operations::resume::ResumeRequest;
-use crate::operations::simulate::{
-    self, Compared, MethodsComparison, ModelsComparison, SimulateError, SimulateRequest,
-};
+use crate::operations::simulate::{self, Compared, SimulateError, SimulateRequest};
 use crate::output::error::OutputError;
+use crate::output::headline::{Ran, render_ran};
 use crate::output::terminal::render_run;
 use crate::procedure::budget::render;
 use crate::propagation::summary::RunSummary;
+use compared::{compare_methods, compare_models, print_methods, print_models};
 
 /// Arguments of `hexcal simulate`.
 #[derive(Clone, Debug, clap::Args)]
@@ -117,45 +121,7 @@ pub enum ErrorModelChoice {
     Both,
 }
 
-/// Parses `k/n` with 0 ≤ k < n, or takes k and n from the cluster scheduler's environment:
-/// `slurm` — k = `SLURM_ARRAY_TASK_ID` − `SLURM_ARRAY_TASK_MIN` (0 when unset), n =
-/// `SLURM_ARRAY_TASK_COUNT`; `k8s` — k = `JOB_COMPLETION_INDEX` (an Indexed Job's), n =
-/// `HEXCAL_SHARD_COUNT` (set in the Job manifest to its `completions`).
-///
-/// # Errors
-/// A message naming what is wrong or which variable is missing.
-pub fn parse_shard(s: &str) -> Result<(u64, u64), String> {
-    let var = |name: &str| -> Result<u64, String> {
-        let v = std::env::var(name).map_err(|_| format!("--shard {s}: {name} is not set"))?;
-        v.trim().parse().map_err(|_| format!("--shard {s}: {name} = `{v}` is not a number"))
-    };
-    let (k, n) = match s {
-        "slurm" => {
-            let min = if std::env::var("SLURM_ARRAY_TASK_MIN").is_ok() { var("SLURM_ARRAY_TASK_MIN")? } else { 0 };
-            let id = var("SLURM_ARRAY_TASK_ID")?;
-            (
-                id.checked_sub(min).ok_or(format!("--shard slurm: task {id} is below the array's first, {min}"))?,
-                var("SLURM_ARRAY_TASK_COUNT")?,
-            )
-        }
-        "k8s" => (var("JOB_COMPLETION_INDEX")?, var("HEXCAL_SHARD_COUNT")?),
-        _ => return parse_shard_numbers(s),
-    };
-    if n == 0 || k >= n {
-        return Err(format!("shard {k}/{n}: need 0 ≤ k < n"));
-    }
-    Ok((k, n))
-}
-
-fn parse_shard_numbers(s: &str) -> Result<(u64, u64), String> {
-    let (k, n) = s.split_once('/').ok_or("shard is k/n, e.g. 0/4, or slurm or k8s")?;
-    let k: u64 = k.parse().map_err(|_| format!("shard index `{k}` is not a number"))?;
-    let n: u64 = n.parse().map_err(|_| format!("shard count `{n}` is not a number"))?;
-    if n == 0 || k >= n {
-        return Err(format!("shard {k}/{n}: need 0 ≤ k < n"));
-    }
-    Ok((k, n))
-}
+pub use crate::cli::shard::parse_shard;
 
 impl Args {
     /// The paths the arguments name besides the output directory.
@@ -209,16 +175,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let out = request.out_dir();
     crate::cli::paths::simulate(&args.paths(), out.as_deref())?;
     start_threads(args.threads).map_err(SimulateError::from)?;
-    let mut config = load(args.machine.as_ref())?;
-    match args.error_model {
-        Some(ErrorModelChoice::Paper | ErrorModelChoice::Both) => config.budget.error_model = Preset::Paper,
-        Some(ErrorModelChoice::Physical) => config.budget.error_model = Preset::Physical,
-        None => {}
-    }
-    let mut physical = config.budget.clone();
-    physical.error_model =
-        if args.error_model == Some(ErrorModelChoice::Both) { Preset::Physical } else { physical.error_model };
-    physical.require_characters()?;
+    let config = configured(&args)?;
     if let Some(warning) = request.interval_warning() {
         eprintln!("{warning}");
     }
@@ -236,14 +193,26 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .map_err(SimulateError::from)?;
     }
     request.plots_dir = scratch.clone();
-    outln!("{}\n", config.name);
-    out!("{}", render(&config.budget));
-    let progress = Terminal::new();
+    out!("{}", render_ran(&ran(&args, &config, out.as_deref())));
+    // The operation's notes wait until the summary is printed: it comes first.
+    let progress = Deferred::new();
     let started = Instant::now();
-    let Some(summary) = simulate::run(&config, &request, &progress)? else {
-        outln!("\nshard written to {}", out.map(|p| p.display().to_string()).unwrap_or_default());
-        return Ok(());
+    let summary = match simulate::run(&config, &request, &progress) {
+        Ok(Some(summary)) => summary,
+        Ok(None) => {
+            progress.release();
+            outln!("\nshard written to {}", out.map(|p| p.display().to_string()).unwrap_or_default());
+            return Ok(());
+        }
+        Err(e) => {
+            progress.release();
+            return Err(e.into());
+        }
     };
+    crate::cli::summary::print_run(&summary, &[]);
+    progress.release();
+    outln!();
+    out!("{}", render(&config.budget));
     out!("{}", render_run(&summary));
     outln!("{} trials in {:.1} s", summary.trials, started.elapsed().as_secs_f64());
     if let Some(dir) = &out {
@@ -268,16 +237,81 @@ pub fn run(args: Args) -> Result<(), CliError> {
     check_failures(&summary)
 }
 
-/// `--resume DIR`: the interrupted run continued, its tables printed.
+/// The machine file (or the built-in machine) with the error model `--error-model` asks
+/// for, its budget checked for the characters the physical model needs.
+fn configured(args: &Args) -> Result<MachineConfig, CliError> {
+    let mut config = load(args.machine.as_ref())?;
+    match args.error_model {
+        Some(ErrorModelChoice::Paper | ErrorModelChoice::Both) => config.budget.error_model = Preset::Paper,
+        Some(ErrorModelChoice::Physical) => config.budget.error_model = Preset::Physical,
+        None => {}
+    }
+    let mut physical = config.budget.clone();
+    physical.error_model =
+        if args.error_model == Some(ErrorModelChoice::Both) { Preset::Physical } else { physical.error_model };
+    physical.require_characters()?;
+    Ok(config)
+}
+
+/// What the run is, as the summary's first lines state it.
+fn ran<'a>(args: &'a Args, config: &'a MachineConfig, out: Option<&'a Path>) -> Ran<'a> {
+    let mut options = Vec::new();
+    let mut option = |on: bool, text: String| {
+        if on {
+            options.push(text);
+        }
+    };
+    option(args.no_acceptance, "no acceptance tests (--no-acceptance)".into());
+    option(args.no_contributions, "no contribution runs (--no-contributions)".into());
+    option(args.validate, format!("run until the §8 validation can be assessed ({} digits)", args.digits));
+    option(args.drift_um_per_h != 0.0, format!("strut drift {} µm/h during the measurement", args.drift_um_per_h));
+    option(args.station_bias_ppm != 0.0, format!("station 1 reads {} ppm long", args.station_bias_ppm));
+    if let Some((k, n)) = args.shard {
+        options.push(format!("shard {k} of {n} (hexcal merge combines the shards)"));
+    }
+    let error_model = if args.error_model == Some(ErrorModelChoice::Both) {
+        "paper, then physical on the same trials (compared below)".to_string()
+    } else {
+        config.budget.error_model.name().to_string()
+    };
+    Ran {
+        command: "simulate".into(),
+        config,
+        machine_file: args.machine.as_deref(),
+        method: args.method,
+        error_model,
+        trials: (!args.adaptive).then_some(args.trials),
+        seed: args.seed,
+        out,
+        options,
+    }
+}
+
+/// `--resume DIR`: the interrupted run continued, its summary and tables printed.
 fn resume(args: &Args, dir: &std::path::Path) -> Result<(), CliError> {
     crate::cli::paths::simulate(&args.paths(), None)?;
     start_threads(args.threads).map_err(SimulateError::from)?;
+    outln!(
+        "Summary\n  run:     simulate --resume {}: the interrupted run continued with the machine and options it was started with",
+        dir.display()
+    );
+    let progress = Deferred::new();
     let started = Instant::now();
-    let resumed = crate::operations::resume::run(ResumeRequest { dir }, &Terminal::new())?;
+    let resumed = crate::operations::resume::run(ResumeRequest { dir }, &progress);
+    let resumed = match resumed {
+        Ok(r) => r,
+        Err(e) => {
+            progress.release();
+            return Err(e.into());
+        }
+    };
     let Some(summary) = resumed.summary else {
+        progress.release();
         outln!("shard resumed and written to {}", dir.display());
         return Ok(());
     };
+    crate::cli::summary::print_run(&summary, &[]);
+    progress.release();
     out!("{}", render_run(&summary));
     outln!("{} trials in {:.1} s (resumed)", summary.trials, started.elapsed().as_secs_f64());
     outln!("results written to {}", dir.display());
@@ -288,10 +322,12 @@ fn resume(args: &Args, dir: &std::path::Path) -> Result<(), CliError> {
     match &resumed.compared {
         Some(Compared::Methods(c)) => {
             outln!("\n== the same trials by simultaneous identification ==");
+            crate::cli::summary::print_compared(&c.simultaneous);
             print_methods(c)?;
         }
         Some(Compared::Models(c)) => {
             outln!("\n== the same trials under the physical error model ==");
+            crate::cli::summary::print_compared(&c.physical);
             print_models(c)?;
         }
         None => {}
@@ -305,56 +341,6 @@ fn check_failures(summary: &RunSummary) -> Result<(), CliError> {
         eprintln!("{warning}");
     }
     Ok(())
-}
-
-/// `--method both`: the simultaneous run on the same trials, then the two side by side.
-fn compare_methods(
-    config: &MachineConfig,
-    request: &SimulateRequest,
-    sequential: &RunSummary,
-    progress: &Terminal,
-) -> Result<(), CliError> {
-    outln!("\n== the same trials by simultaneous identification ==");
-    let started = Instant::now();
-    let Some(c) = simulate::compare_methods(config, request, sequential, progress)? else { return Ok(()) };
-    out!("{}", render_run(&c.simultaneous));
-    outln!("{} trials in {:.1} s", c.simultaneous.trials, started.elapsed().as_secs_f64());
-    print_methods(&c)
-}
-
-/// The methods' comparison: the table, where it was written, the simultaneous run's failures.
-fn print_methods(c: &MethodsComparison) -> Result<(), CliError> {
-    outln!("\n{}", crate::output::methods::render(&c.rows, c.simultaneous.trials));
-    if let Some(csv) = &c.written {
-        outln!("comparison written to {} and methods.svg", csv.display());
-    }
-    check_failures(&c.simultaneous)
-}
-
-/// `--error-model both`: the physical model's run on the same trials, then the two side by
-/// side.
-fn compare_models(
-    config: &MachineConfig,
-    request: &SimulateRequest,
-    paper: &RunSummary,
-    progress: &Terminal,
-) -> Result<(), CliError> {
-    outln!("\n== the same trials under the physical error model ==");
-    out!("{}", render(&simulate::physical_config(config).budget));
-    let started = Instant::now();
-    let Some(c) = simulate::compare_models(config, request, paper, progress)? else { return Ok(()) };
-    out!("{}", render_run(&c.physical));
-    outln!("{} trials in {:.1} s", c.physical.trials, started.elapsed().as_secs_f64());
-    print_models(&c)
-}
-
-/// The error models' comparison: the table, where it was written, the physical run's failures.
-fn print_models(c: &ModelsComparison) -> Result<(), CliError> {
-    outln!("\n{}", crate::output::models::render(&c.rows, c.physical.trials));
-    if let Some(path) = &c.written {
-        outln!("comparison written to {}", path.display());
-    }
-    check_failures(&c.physical)
 }
 
 /// Writes the report of a finished run whose plots are in `plots`.
