@@ -159,7 +159,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 fn ran<'a>(args: &'a Args, config: &'a MachineConfig) -> Ran<'a> {
     let mut options = vec![format!("{} simulated trials judge the residuals", args.judge_trials)];
     if !args.exclude.is_empty() {
-        options.push(format!("excluded: {}", args.exclude.join(", ")));
+        options.push(format!("{} point(s) excluded (--exclude)", args.exclude.len()));
     }
     if args.no_acceptance {
         options.push("no acceptance tests (--no-acceptance)".into());

@@ -31,7 +31,7 @@ pub fn render_calibration(r: &CalibrationResult) -> String {
         j.trials
     );
     if !r.excluded.is_empty() || !r.left_out.is_empty() {
-        let _ = write!(out, "; {} excluded, {} left out", r.excluded.len(), r.left_out.len());
+        let _ = write!(out, "; {} point(s) left out ({} by --exclude)", r.left_out.len(), r.excluded.len());
     }
     let _ = writeln!(out, "\n  corrections: {}", corrections(&r.parameters));
     out
