@@ -3,7 +3,7 @@
 //! the machine's strut errors move, their displacement per millimetre of strut length.
 
 use hexcal_core::calibration::{
-    DEFAULT_CAPACITY, DefaultCalibrationInput, HomeMeasurement, MAX_STATIONS, Measured, SpindleCircle, SweepPose,
+    DefaultCalibrationInput, HomeMeasurement, MAX_STATIONS, Measured, SpindleCircle, SweepPose,
 };
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 
@@ -27,6 +27,11 @@ impl Station {
     fn to_meas(&self, p_m: &Point3<f64>) -> Vector3<f64> {
         self.r_inv * (p_m.coords - self.t)
     }
+
+    /// A direction (or displacement) of M in the station's frame.
+    fn rotate(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        self.r_inv * v
+    }
 }
 
 /// A reading of a point that does not move: its perfect position, beam and station.
@@ -45,8 +50,15 @@ impl Fixed {
 
     #[inline(always)] // the trials' hot loop (see `Sampler`'s draws)
     fn read(&self, scales: &Scales, draw: &mut impl Draw) -> Point3<f64> {
-        Point3::from(scales.apply(self.station, self.meas) + draw.tracker_at(&self.beam, self.station))
+        reading(self.station, self.meas, &self.beam, scales, draw)
     }
+}
+
+/// The reading of station `station` of a point at `meas` in its frame (perfect, or moved by
+/// the machine's errors) along `beam`: the station's scale applied, the tracker's error added.
+#[inline(always)] // the trials' hot loop (see `Sampler`'s draws)
+fn reading(station: usize, meas: Vector3<f64>, beam: &Beam, scales: &Scales, draw: &mut impl Draw) -> Point3<f64> {
+    Point3::from(scales.apply(station, meas) + draw.tracker_at(beam, station))
 }
 
 /// Each station's distance scale for one fill (`Draw::station_scale`), read once: the
@@ -75,14 +87,15 @@ fn sweep_clock_s(strut: usize, k: usize, poses: usize) -> f64 {
     (strut * poses + k) as f64 * per_pose
 }
 
-/// One sweep pause: the swept strut's joints and the platform gauge points in M, with their
-/// motion per mm of the strut's length.
+/// One sweep pause in the sweep's station frame (the readings' frame): the swept strut's
+/// base joint, the vector from it to the platform joint and the platform gauge points, with
+/// their motion per mm of the strut's length, so that a trial only adds its errors.
 #[derive(Clone, Debug, PartialEq)]
 struct Pause {
-    base_m: Point3<f64>,
-    joint_m: Point3<f64>,
-    joint_per_mm: Vector3<f64>,
-    gauge: [Point3<f64>; 3],
+    base: Vector3<f64>,
+    strut: Vector3<f64>,
+    strut_per_mm: Vector3<f64>,
+    gauge: [Vector3<f64>; 3],
     gauge_per_mm: [Vector3<f64>; 3],
     strut_beams: [Beam; 2],
     gauge_beams: [Beam; 3],
@@ -90,10 +103,20 @@ struct Pause {
     at: StrutAt,
 }
 
-/// The home measurement: the platform gauge points and their motion per mm of each strut.
+/// One strut's sweep: its station, M's vertical in that station's frame (the strut gauge
+/// points' offset is horizontal in M), and its pauses.
+#[derive(Clone, Debug, PartialEq)]
+struct Sweep {
+    station: u8,
+    up: Vector3<f64>,
+    pauses: Vec<Pause>,
+}
+
+/// The home measurement in station 0's frame: the platform gauge points and their motion per
+/// mm of each strut.
 #[derive(Clone, Debug, PartialEq)]
 struct Home {
-    gauge: [Point3<f64>; 3],
+    gauge: [Vector3<f64>; 3],
     gauge_per_mm: [[Vector3<f64>; 6]; 3],
     beams: [Beam; 3],
     /// The six struts at home.
@@ -103,12 +126,11 @@ struct Home {
 /// The precomputed measurement geometry of a [`PhysicalProcedure`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Measurements {
-    stations: Vec<Station>,
     r_points: Vec<[Fixed; 3]>,
     table: Vec<Fixed>,
     x_axis: Vec<Fixed>,
     origin: Fixed,
-    sweeps: Vec<(u8, Vec<Pause>)>,
+    sweeps: Vec<Sweep>,
     spindle: Vec<Fixed>,
     spindle_platform: [Fixed; 3],
     home: Home,
@@ -116,11 +138,6 @@ pub struct Measurements {
     fixture_mm: f64,
     offset_mm: f64,
     fixture_offset_mm: f64,
-}
-
-fn point_motion(pose: &hexcal_core::Pose<f64>, p_s: &Point3<f64>, per_mm: &nalgebra::Vector6<f64>) -> Vector3<f64> {
-    let rp = pose.rotation_matrix() * p_s.coords;
-    Vector3::new(per_mm[0], per_mm[1], per_mm[2]) + Vector3::new(per_mm[3], per_mm[4], per_mm[5]).cross(&rp)
 }
 
 impl Measurements {
@@ -133,9 +150,6 @@ impl Measurements {
     pub fn new(data: &PhysicalProcedure) -> Result<Self, ProcedureError> {
         check_capacities(data)?;
         let stations: Vec<Station> = data.stations.iter().map(Station::new).collect();
-        let s0 = &stations[0];
-        let hex = &data.truth.hexapod;
-        let gauge_s = data.truth.platform_gauge_s;
         let axes = JointAxes::of(&data.truth);
         let sweeps = data
             .sweeps
@@ -143,41 +157,14 @@ impl Measurements {
             .enumerate()
             .map(|(strut, samples)| {
                 let station = &stations[data.sweep_station[strut]];
-                let pauses = samples
-                    .iter()
-                    .map(|s| {
-                        let base_m = hex.base_joints_m()[strut];
-                        let joint_m = s.pose.transform_point(&hex.platform_joints_s()[strut]);
-                        let gauge = gauge_s.map(|g| s.pose.transform_point(&g));
-                        let strut_beams =
-                            strut_points(base_m, joint_m, data.gauge_fixture_mm, data.strut_gauge_offset_mm)
-                                .map(|g| Beam::to(&station.to_meas(&g)));
-                        Pause {
-                            base_m,
-                            joint_m,
-                            joint_per_mm: point_motion(&s.pose, &hex.platform_joints_s()[strut], &s.pose_per_length),
-                            gauge,
-                            gauge_per_mm: gauge_s.map(|g| point_motion(&s.pose, &g, &s.pose_per_length)),
-                            strut_beams,
-                            gauge_beams: gauge.map(|g| Beam::to(&station.to_meas(&g))),
-                            at: axes.at(hex, &s.pose, strut, -s.pose_per_length[2]),
-                        }
-                    })
-                    .collect();
-                (data.sweep_station[strut] as u8, pauses)
+                Sweep {
+                    station: data.sweep_station[strut] as u8,
+                    up: station.rotate(&Vector3::z()),
+                    pauses: samples.iter().map(|s| pause(data, &axes, station, strut, s)).collect(),
+                }
             })
             .collect();
-        let home_gauge = gauge_s.map(|g| data.home.transform_point(&g));
-        let home = Home {
-            gauge: home_gauge,
-            gauge_per_mm: gauge_s.map(|g| {
-                core::array::from_fn(|i| {
-                    point_motion(&data.home, &g, &data.home_pose_per_length.column(i).into_owned())
-                })
-            }),
-            beams: home_gauge.map(|g| Beam::to(&s0.to_meas(&g))),
-            struts: core::array::from_fn(|i| axes.at(hex, &data.home, i, -data.home_pose_per_length[(2, i)])),
-        };
+        let home_gauge = data.truth.platform_gauge_s.map(|g| data.home.transform_point(&g));
         Ok(Self {
             r_points: (0..stations.len()).map(|s| data.r_points_m.map(|p| Fixed::new(&stations, s, &p))).collect(),
             table: data.table_m.iter().map(|p| Fixed::new(&stations, 0, p)).collect(),
@@ -186,32 +173,19 @@ impl Measurements {
             sweeps,
             spindle: data.spindle_s.iter().map(|p| Fixed::new(&stations, 0, &data.home.transform_point(p))).collect(),
             spindle_platform: home_gauge.map(|g| Fixed::new(&stations, 0, &g)),
-            home,
+            home: home(data, &axes, &stations[0]),
             home_repeats: data.home_repeats,
             fixture_mm: data.gauge_fixture_mm,
             offset_mm: data.strut_gauge_offset_mm,
             fixture_offset_mm: data.fixture_offset_mm,
-            stations,
         })
-    }
-
-    #[inline(always)] // the trials' hot loop (see `Sampler`'s draws)
-    fn read(
-        &self,
-        station: usize,
-        p_m: &Point3<f64>,
-        beam: &Beam,
-        scales: &Scales,
-        draw: &mut impl Draw,
-    ) -> Point3<f64> {
-        Point3::from(scales.apply(station, self.stations[station].to_meas(p_m)) + draw.tracker_at(beam, station))
     }
 
     /// Seconds from the start of the sweeps to the last home repeat's end on the measurement
     /// clock: where the acceptance tests' clock starts ([`Clock::Tests`]).
     #[must_use]
     pub fn duration_s(&self) -> f64 {
-        let poses = self.sweeps.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
+        let poses = self.sweeps.iter().map(|s| s.pauses.len()).max().unwrap_or(0);
         let per_repeat = time::default_seconds(time::HOME_REPEAT_MOVES, time::HOME_REPEAT_POINTS);
         self.home_start_s(poses) + self.home_repeats as f64 * per_repeat
     }
@@ -224,7 +198,7 @@ impl Measurements {
     /// Every strut state the calibration's readings are taken at (the sweeps' swept struts
     /// and the six at home), for checking them against the working cone.
     pub fn strut_states(&self) -> impl Iterator<Item = &StrutAt> {
-        self.sweeps.iter().flat_map(|(_, p)| p.iter().map(|p| &p.at)).chain(&self.home.struts)
+        self.sweeps.iter().flat_map(|s| s.pauses.iter().map(|p| &p.at)).chain(&self.home.struts)
     }
 
     /// Fills `input` with one set of readings, the errors drawn from `draw` in a fixed order:
@@ -233,7 +207,7 @@ impl Measurements {
     pub fn fill(&self, input: &mut DefaultCalibrationInput<f64>, draw: &mut impl Draw) {
         let scales = Scales::of(draw);
         self.fill_frames(input, &scales, draw);
-        let poses = self.sweeps.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
+        let poses = self.sweeps.iter().map(|s| s.pauses.len()).max().unwrap_or(0);
         self.fill_sweeps(input, &scales, poses, draw);
         self.fill_spindle(input, &scales, draw);
         self.fill_home(input, &scales, poses, draw);
@@ -261,26 +235,26 @@ impl Measurements {
 
     /// Step 2: every strut's sweep (`poses` the longest sweep's, for the drift's clock).
     fn fill_sweeps(&self, input: &mut DefaultCalibrationInput<f64>, sc: &Scales, poses: usize, draw: &mut impl Draw) {
-        for (strut, ((station, pauses), out)) in self.sweeps.iter().zip(input.sweeps.iter_mut()).enumerate() {
+        for (strut, (sweep, out)) in self.sweeps.iter().zip(input.sweeps.iter_mut()).enumerate() {
             out.clear();
-            let s = usize::from(*station);
+            let s = usize::from(sweep.station);
             draw.phase(Phase::Sweep { strut, station: s });
-            for (k, p) in pauses.iter().enumerate() {
+            for (k, p) in sweep.pauses.iter().enumerate() {
                 let clock = sweep_clock_s(strut, k, poses);
                 draw.set_clock(Clock::Calibration(clock));
                 let (db, dp) = draw.sweep_halves_mm(&p.at);
                 let dl = db + dp + draw.drift_mm(clock);
-                let joint = p.joint_m + p.joint_per_mm * dl;
-                let [g0, g1] = strut_points(p.base_m, joint, self.fixture_mm + db, self.offset_mm);
+                let strut_m = p.strut + p.strut_per_mm * dl;
+                let [g0, g1] = strut_points_in(p.base, strut_m, &sweep.up, self.fixture_mm + db, self.offset_mm);
                 let strut_points =
-                    [self.read(s, &g0, &p.strut_beams[0], sc, draw), self.read(s, &g1, &p.strut_beams[1], sc, draw)];
+                    [reading(s, g0, &p.strut_beams[0], sc, draw), reading(s, g1, &p.strut_beams[1], sc, draw)];
                 // Loops rather than `array::from_fn`, in the same order: the compiler left its
                 // closure out of line, which cost a trial 5 % (callgrind).
                 let mut platform_points = [Point3::origin(); 3];
                 for (k, out) in platform_points.iter_mut().enumerate() {
-                    *out = self.read(s, &(p.gauge[k] + p.gauge_per_mm[k] * dl), &p.gauge_beams[k], sc, draw);
+                    *out = reading(s, p.gauge[k] + p.gauge_per_mm[k] * dl, &p.gauge_beams[k], sc, draw);
                 }
-                push(out, SweepPose { station: *station, strut_points, platform_points });
+                push(out, SweepPose { station: sweep.station, strut_points, platform_points });
             }
         }
     }
@@ -288,19 +262,24 @@ impl Measurements {
     /// Step 3: the spindle circle and the platform gauge points beside it.
     fn fill_spindle(&self, input: &mut DefaultCalibrationInput<f64>, sc: &Scales, draw: &mut impl Draw) {
         draw.phase(Phase::Spindle);
-        let poses = self.sweeps.iter().map(|(_, p)| p.len()).max().unwrap_or(0);
+        let poses = self.sweeps.iter().map(|s| s.pauses.len()).max().unwrap_or(0);
         draw.set_clock(Clock::Calibration(sweep_clock_s(6, 0, poses)));
-        let mut gauge = heapless::Vec::new();
-        for f in &self.spindle {
-            push(&mut gauge, f.read(sc, draw));
-        }
-        let platform_points = self.spindle_platform.map(|f| f.read(sc, draw));
-        input.spindle = Some(SpindleCircle {
+        // Filled in place: the circle's point list is refilled, not built and moved in.
+        let spindle = input.spindle.get_or_insert_with(|| SpindleCircle {
             station: 0,
-            platform_points,
-            gauge_points: gauge,
+            platform_points: [Point3::origin(); 3],
+            gauge_points: heapless::Vec::new(),
             fixture_offset_mm: self.fixture_offset_mm,
         });
+        spindle.station = 0;
+        spindle.fixture_offset_mm = self.fixture_offset_mm;
+        spindle.gauge_points.clear();
+        for f in &self.spindle {
+            push(&mut spindle.gauge_points, f.read(sc, draw));
+        }
+        for (out, f) in spindle.platform_points.iter_mut().zip(&self.spindle_platform) {
+            *out = f.read(sc, draw);
+        }
     }
 
     /// Step 4: the home repeats (the drift's clock runs on from the sweeps of `poses` poses
@@ -321,7 +300,7 @@ impl Measurements {
             let mut platform_points = [Point3::origin(); 3];
             for (k, out) in platform_points.iter_mut().enumerate() {
                 let moved = self.home.gauge_per_mm[k].iter().zip(&dl).fold(self.home.gauge[k], |a, (d, l)| a + d * *l);
-                *out = self.read(0, &moved, &self.home.beams[k], sc, draw);
+                *out = reading(0, moved, &self.home.beams[k], sc, draw);
             }
             push(&mut input.home, HomeMeasurement { station: 0, platform_points });
         }
@@ -333,36 +312,6 @@ impl Measurements {
 fn push<T, const N: usize>(list: &mut heapless::Vec<T, N>, item: T) {
     let pushed = list.push(item);
     debug_assert!(pushed.is_ok(), "capacity checked in Measurements::new");
-}
-
-/// Every list of `data` within the calibration input's capacity, and every station named
-/// present.
-fn check_capacities(data: &PhysicalProcedure) -> Result<(), ProcedureError> {
-    let capacity = |what: &'static str, count: usize, capacity: usize| {
-        if count <= capacity { Ok(()) } else { Err(ProcedureError::Capacity { what, count, capacity }) }
-    };
-    capacity("tracker stations", data.stations.len(), MAX_STATIONS)?;
-    if data.stations.is_empty() {
-        return Err(ProcedureError::Capacity {
-            what: "tracker stations (none given)",
-            count: 0,
-            capacity: MAX_STATIONS,
-        });
-    }
-    if data.sweep_station.iter().any(|s| *s >= data.stations.len()) {
-        return Err(ProcedureError::Capacity {
-            what: "tracker stations named by plan.sweep_station",
-            count: data.sweep_station.iter().max().map_or(0, |s| s + 1),
-            capacity: data.stations.len(),
-        });
-    }
-    capacity("worktable points", data.table_m.len(), DEFAULT_CAPACITY)?;
-    capacity("X-axis points", data.x_axis_m.len(), DEFAULT_CAPACITY)?;
-    for sweep in &data.sweeps {
-        capacity("sweep poses", sweep.len(), DEFAULT_CAPACITY)?;
-    }
-    capacity("spindle stops", data.spindle_s.len(), DEFAULT_CAPACITY)?;
-    capacity("home repeats", data.home_repeats, DEFAULT_CAPACITY)
 }
 
 /// The two strut gauge points: `fixture_mm` from the base joint along the strut towards the
@@ -378,6 +327,27 @@ pub(crate) fn strut_points(
     let along = base_m + n * fixture_mm;
     [along + across, along - across]
 }
+
+/// [`strut_points`] in a station's frame: from the base joint at `base` along `strut` (base
+/// joint to platform joint), across it horizontally (`up` M's vertical in that frame). A
+/// rotation keeps lengths and cross products, so these are the points of [`strut_points`]
+/// rotated into the frame.
+#[inline(always)] // the trials' hot loop
+fn strut_points_in(
+    base: Vector3<f64>,
+    strut: Vector3<f64>,
+    up: &Vector3<f64>,
+    fixture_mm: f64,
+    offset_mm: f64,
+) -> [Vector3<f64>; 2] {
+    let n = strut.normalize();
+    let across = n.cross(up).normalize() * offset_mm;
+    let along = base + n * fixture_mm;
+    [along + across, along - across]
+}
+
+mod build;
+use build::{check_capacities, home, pause};
 
 #[cfg(test)]
 mod effect_tests;
