@@ -129,8 +129,8 @@ impl WorkspaceGrid {
         self.poses
             .iter()
             .map(|(_, p)| {
-                let command = turned.command(&p.point.pose, correction).ok()?;
-                let dl = p.length_errors(truth, &command.displacements_mm, draw);
+                let displacements_mm = turned.displacements_mm(&p.point.pose, correction).ok()?;
+                let dl = p.length_errors(truth, &displacements_mm, draw);
                 let (position, turn) = p.tool_error(&dl);
                 Some([position.x, position.y, position.z, turn.x, turn.y, turn.z])
             })

@@ -59,11 +59,12 @@ pub fn execute(
     path.points
         .iter()
         .zip(angles)
-        .map(|(p, angle)| {
+        .enumerate()
+        .map(|(i, (p, angle))| {
             if let Some(cos_sin) = angle {
                 draw.path_at(cos_sin);
             }
-            p.actual_turned(truth, &mut model, correction, draw)
+            p.actual_formed(truth, &mut model, correction, draw, path.formed_at(i))
         })
         .collect()
 }
@@ -81,9 +82,10 @@ fn execute_timed(
     let mut model = TurnedModel::new(model);
     path.points
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(i, p)| {
             clock.tick(draw, step_s);
-            p.actual_turned(truth, &mut model, correction, draw)
+            p.actual_formed(truth, &mut model, correction, draw, path.formed_at(i))
         })
         .collect()
 }
@@ -146,6 +148,21 @@ impl Acceptance {
         let points = paths.flat_map(|p| p.points.iter());
         let poses = self.pose_test.iter().flat_map(|t| t.points()).chain(self.map.iter().flat_map(|m| m.points()));
         points.chain(poses.map(|p| &p.point)).flat_map(|p| p.struts.iter())
+    }
+
+    /// The same tests with the joint-form terms of every circle's and axis's points formed
+    /// once for `model`'s cone when it is the physical error model (nothing to form under the
+    /// paper's): the trials' figures bit for bit the same, each point's form evaluated
+    /// from them.
+    #[must_use]
+    pub fn formed_for(mut self, model: &crate::procedure::budget::ErrorModel) -> Self {
+        if let Some(c) = model.characters() {
+            let paths = self.circles.iter_mut().map(|(_, _, p)| p).chain(self.axes.iter_mut().map(|(_, p)| p));
+            for path in paths {
+                path.form_terms(c.inv_sin_cone);
+            }
+        }
+        self
     }
 
     /// The circular tests' nominal radius, mm.

@@ -10,6 +10,7 @@ use nalgebra::{Matrix3x6, Vector3, Vector6};
 
 use crate::config::{BallBar, CirclePlane};
 use crate::machine::Machine;
+use crate::procedure::budget::form::{StrutTerms, strut_terms};
 use crate::procedure::budget::{Clock, Draw};
 use crate::procedure::strut_state::{JointAxes, StrutAt};
 
@@ -71,10 +72,31 @@ impl PathPoint {
         correction: &StrutCorrection<f64>,
         draw: &mut impl Draw,
     ) -> Result<Vector3<f64>, AcceptanceError> {
-        let command = model.command(&self.pose, correction)?;
+        self.actual_formed(truth, model, correction, draw, None)
+    }
+
+    /// [`PathPoint::actual_turned`] with the joint-form terms of this pose's struts formed
+    /// once per run when given (`formed`: the cone's 1 / sin of its half-angle and the terms,
+    /// [`crate::procedure::budget::form::strut_terms`]), bit for bit the same.
+    ///
+    /// # Errors
+    /// A command outside the stroke.
+    #[inline(always)]
+    pub fn actual_formed(
+        &self,
+        truth: &Machine,
+        model: &mut TurnedModel<'_>,
+        correction: &StrutCorrection<f64>,
+        draw: &mut impl Draw,
+        formed: Option<(f64, &StrutTerms)>,
+    ) -> Result<Vector3<f64>, AcceptanceError> {
+        let displacements_mm = model.displacements_mm(&self.pose, correction)?;
         let l0 = truth.hexapod.initial_lengths_mm();
-        let machine = draw.operating_struts_mm(&self.struts);
-        let dl = Vector6::from_fn(|i, _| l0[i] + command.displacements_mm[i] + machine[i] - self.true_lengths_mm[i]);
+        let machine = match formed {
+            Some((inv_sin_cone, terms)) => draw.operating_struts_formed_mm(&self.struts, inv_sin_cone, terms),
+            None => draw.operating_struts_mm(&self.struts),
+        };
+        let dl = Vector6::from_fn(|i, _| l0[i] + displacements_mm[i] + machine[i] - self.true_lengths_mm[i]);
         Ok(self.pose.position_mm() + self.nose_per_length * dl)
     }
 
@@ -172,14 +194,58 @@ impl<'a> TurnedModel<'a> {
         pose: &Pose<f64>,
         correction: &StrutCorrection<f64>,
     ) -> Result<hexcal_core::correction::StrutCommand<f64>, AcceptanceError> {
-        let key: [u64; 4] = pose.isometry().rotation.coords.map(f64::to_bits).into();
-        let turned = match &self.turned {
-            Some((k, turned)) if *k == key => turned,
-            _ => &self.turned.insert((key, rotated_platform_mm(self.model, &pose.rotation_matrix()))).1,
-        };
-        let lengths = strut_lengths_turned_mm(self.model, turned, &pose.position_mm());
+        let lengths = strut_lengths_turned_mm(self.model, self.turned_for(pose), &pose.position_mm());
         let ik = inverse_from_lengths(self.model, lengths).map_err(CorrectionError::from)?;
         Ok(correction.command_from_ik(self.model, &ik, &[correction.reference_temperature_c(); 6])?)
+    }
+
+    /// The actuator displacements (mm from home) of [`TurnedModel::command`], bit for bit,
+    /// refusing the same poses with the same errors, without the sensor values and the
+    /// command's copies: the acceptance tests' per-position command. At the reference
+    /// temperature the thermal term αᵢ·Lᵢ·(θ − θ_ref) is the same signed zero the full
+    /// command subtracts, so it is kept as the same product.
+    ///
+    /// # Errors
+    /// A pose with a zero strut length, a command outside the stroke.
+    #[inline(always)]
+    pub fn displacements_mm(
+        &mut self,
+        pose: &Pose<f64>,
+        correction: &StrutCorrection<f64>,
+    ) -> Result<[f64; 6], AcceptanceError> {
+        let lengths = strut_lengths_turned_mm(self.model, self.turned_for(pose), &pose.position_mm());
+        // θ − θ_ref at the reference temperature: +0 (the correction's reference is finite).
+        let warmer = 0.0;
+        let l0 = self.model.initial_lengths_mm();
+        let alpha = correction.expansion_per_c();
+        let mut d = [0.0; 6];
+        let mut positive = true;
+        for i in 0..6 {
+            positive &= lengths[i] > 0.0;
+            d[i] = lengths[i] - l0[i] - alpha[i] * lengths[i] * warmer;
+        }
+        let stroke = correction.stroke();
+        let inside = (0..6).all(|i| !(d[i] < stroke[i].min_mm || d[i] > stroke[i].max_mm));
+        if !(positive && inside) {
+            // The first failure in the full command's order: a zero length, then the stroke.
+            inverse_from_lengths(self.model, lengths).map_err(CorrectionError::from)?;
+            for (i, (s, d)) in stroke.iter().zip(d).enumerate() {
+                s.check(i, d)?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// The model's platform joints turned for `pose`'s orientation: the cached ones when the
+    /// orientation is the one last formed (its unit quaternion bit for bit), formed anew
+    /// otherwise (mm, in M's axes).
+    #[inline(always)]
+    fn turned_for(&mut self, pose: &Pose<f64>) -> &[Vector3<f64>; 6] {
+        let key: [u64; 4] = pose.isometry().rotation.coords.map(f64::to_bits).into();
+        if !matches!(self.turned, Some((k, _)) if k == key) {
+            self.turned = Some((key, rotated_platform_mm(self.model, &pose.rotation_matrix())));
+        }
+        &self.turned.get_or_insert_with(|| (key, rotated_platform_mm(self.model, &pose.rotation_matrix()))).1
     }
 }
 
@@ -222,6 +288,10 @@ pub struct TestPath {
     pub cos_sin: Vec<(f64, f64)>,
     /// For a line: the target coordinate along the axis of each point, mm.
     pub targets_mm: Vec<f64>,
+    /// The joint-form terms of each point's struts on the cone of the error model the path
+    /// was formed for (its 1 / sin of the half-angle, then one [`StrutTerms`] per point), or
+    /// `None` (the draws form them at every point).
+    formed: Option<(f64, Vec<StrutTerms>)>,
 }
 
 fn pose_at(p: Vector3<f64>) -> Result<Pose<f64>, AcceptanceError> {
@@ -229,6 +299,21 @@ fn pose_at(p: Vector3<f64>) -> Result<Pose<f64>, AcceptanceError> {
 }
 
 impl TestPath {
+    /// Forms the joint-form terms of every point's struts once, on the cone of 1 / sin of
+    /// its half-angle `inv_sin_cone` (the physical error model's), for
+    /// [`TestPath::formed_at`]: about 1.2 kB a point, the same for every trial.
+    pub fn form_terms(&mut self, inv_sin_cone: f64) {
+        let terms = self.points.iter().map(|p| strut_terms(&p.struts, inv_sin_cone)).collect();
+        self.formed = Some((inv_sin_cone, terms));
+    }
+
+    /// Point `index`'s joint-form terms and their cone, when formed ([`TestPath::form_terms`]).
+    #[inline(always)]
+    #[must_use]
+    pub fn formed_at(&self, index: usize) -> Option<(f64, &StrutTerms)> {
+        self.formed.as_ref().and_then(|(k, terms)| terms.get(index).map(|t| (*k, t)))
+    }
+
     /// A ball-bar circle of `points` stops starting at angle 0, counter-clockwise seen from
     /// the positive normal axis (Z for XY, X for YZ, Y for ZX) or clockwise.
     ///
@@ -255,7 +340,7 @@ impl TestPath {
             .map(|a| PathPoint::new(truth, pose_at(c + (u * a.cos() + v * a.sin()) * radius_mm)?))
             .collect::<Result<_, _>>()?;
         let cos_sin = angles_rad.iter().map(|a| (a.cos(), a.sin())).collect();
-        Ok(Self { points, cos_sin, targets_mm: Vec::new() })
+        Ok(Self { points, cos_sin, targets_mm: Vec::new(), formed: None })
     }
 
     /// A linear positioning test along `axis` (0 = X, 1 = Y, 2 = Z) through `centre`: the
@@ -282,6 +367,6 @@ impl TestPath {
                 PathPoint::new(truth, pose_at(p)?)
             })
             .collect::<Result<_, _>>()?;
-        Ok(Self { points, cos_sin: Vec::new(), targets_mm })
+        Ok(Self { points, cos_sin: Vec::new(), targets_mm, formed: None })
     }
 }

@@ -202,9 +202,18 @@ fn the_turned_model_commands_bit_for_bit_as_the_correction_does_and_refuses_the_
     poses.push(hexcal_core::Pose::from_xyz_abc_deg(10.0, -20.0, 420.0, 7.0, -11.0, 25.0).unwrap());
     poses.push(hexcal_core::Pose::from_xyz_abc_deg(0.0, 0.0, 400.0, 0.0, 0.0, 0.0).unwrap());
     poses.push(hexcal_core::Pose::from_xyz_abc_deg(0.0, 0.0, 4000.0, 0.0, 0.0, 0.0).unwrap());
+    // Platform joint 2 moved onto its base joint: refused (a zero length, or the stroke).
+    let home = model.base_joints_m()[2].coords - model.platform_joints_s()[2].coords;
+    poses.push(hexcal_core::Pose::from_xyz_abc_rad(home.x, home.y, home.z, 0.0, 0.0, 0.0).unwrap());
     let mut refused = 0;
     for pose in &poses {
         let want = acc.correction.command(&model, pose, &temperatures);
+        let displacements = turned.displacements_mm(pose, &acc.correction);
+        match (&displacements, &want) {
+            (Ok(got), Ok(want)) => assert_eq!(got.map(f64::to_bits), want.displacements_mm.map(f64::to_bits)),
+            (Err(got), Err(want)) => assert_eq!(*got, AcceptanceError::Command(*want)),
+            (got, want) => panic!("{got:?} against {want:?}"),
+        }
         match (turned.command(pose, &acc.correction), want) {
             (Ok(got), Ok(want)) => {
                 assert_eq!(got.lengths_mm.map(f64::to_bits), want.lengths_mm.map(f64::to_bits));
@@ -218,5 +227,5 @@ fn the_turned_model_commands_bit_for_bit_as_the_correction_does_and_refuses_the_
             (got, want) => panic!("{got:?} against {want:?}"),
         }
     }
-    assert_eq!(refused, 1);
+    assert_eq!(refused, 2);
 }

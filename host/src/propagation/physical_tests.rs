@@ -167,3 +167,28 @@ fn a_drift_already_complete_in_the_calibration_calibrates_out_in_the_tests() {
     println!("drift-only machine, ±14 µm a strut: calibrated pose_P1.AP at most {:.2} µm", worst * 1e3);
     assert!(worst < 0.004, "{worst}");
 }
+
+#[test]
+fn tests_with_the_joint_form_formed_once_give_the_same_figures_bit_for_bit() {
+    let config = physical(|_| {});
+    let data = PerfectDataset::build(&config).unwrap();
+    let model = ErrorModel::new(&config.budget, Sources::All);
+    let plain = Acceptance::new(&config.tests, &data.procedure.truth).unwrap();
+    let formed = plain.clone().formed_for(&model);
+    assert_ne!(plain, formed, "the physical model forms the terms");
+    let run = |acceptance: &Acceptance| {
+        let job = Job { data: &data, model: &model, acceptance: Some(acceptance), simultaneous: None, seed: 5 };
+        run_range(&job, 0..6, |_| {}).into_iter().flat_map(|r| r.unwrap().figures).map(f64::to_bits).collect::<Vec<_>>()
+    };
+    let want = run(&plain);
+    assert!(want.iter().any(|b| f64::from_bits(*b).is_finite() && *b != 0));
+    assert_eq!(run(&formed), want);
+    // Terms formed for another cone are not used: the draws form their own.
+    let mut other = config.clone();
+    other.budget.physical.joint_cone_half_angle_deg *= 0.5;
+    let stale = plain.clone().formed_for(&ErrorModel::new(&other.budget, Sources::All));
+    assert_eq!(run(&stale), want);
+    // The paper's model forms nothing.
+    let paper = ErrorModel::new(&MachineConfig::default().budget, Sources::All);
+    assert_eq!(plain.clone().formed_for(&paper), plain);
+}

@@ -37,7 +37,8 @@ impl<'a> TrialSetup<'a> {
         tests: Option<&Tests>,
     ) -> Result<Self, AcceptanceError> {
         let acceptance = tests.map(|t| Acceptance::new(t, &data.procedure.truth)).transpose()?;
-        Ok(Self { acceptance, ..Self::without_tests(data, budget, sources) })
+        let setup = Self::without_tests(data, budget, sources);
+        Ok(Self { acceptance: acceptance.map(|a| a.formed_for(&setup.model)), ..setup })
     }
 
     /// The trials of `data` with `budget`'s errors from `sources`, without acceptance tests.

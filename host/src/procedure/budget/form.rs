@@ -40,13 +40,34 @@ pub fn terms(x: f64, y: f64) -> [f64; TERMS] {
 #[inline(always)]
 #[must_use]
 pub fn value(c: &[f64; TERMS], x: f64, y: f64) -> f64 {
-    let t = terms(x, y);
+    value_of_terms(c, &terms(x, y))
+}
+
+/// The surface with coefficients `c` at the point whose [`terms`] are `t`, mm: [`value`]
+/// there bit for bit, for terms computed once per pose.
+#[inline(always)]
+#[must_use]
+pub fn value_of_terms(c: &[f64; TERMS], t: &[f64; TERMS]) -> f64 {
     // Four independent partial sums rather than one chain: the trials' hot loop.
     let mut s = [0.0; 4];
-    for (k, (a, b)) in c.iter().zip(&t).enumerate() {
+    for (k, (a, b)) in c.iter().zip(t).enumerate() {
         s[k % 4] += a * b;
     }
     (s[0] + s[1]) + (s[2] + s[3])
+}
+
+/// The [`terms`] of the six struts' directions at one pose, per strut and half (0 base,
+/// 1 platform), on a cone of 1 / sin of its half-angle `inv_sin_cone`: what the physical
+/// model's joint form needs of a pose, the same in every trial.
+pub type StrutTerms = [[[f64; TERMS]; 2]; 6];
+
+/// The [`StrutTerms`] of the struts `at` (in strut order) on the cone of `inv_sin_cone`:
+/// the points the surface is evaluated at are each direction's components times it, as the
+/// physical model's draws form them.
+#[must_use]
+pub fn strut_terms(at: &[super::StrutAt; 6], inv_sin_cone: f64) -> StrutTerms {
+    let k = inv_sin_cone;
+    at.map(|a| [terms(a.base_dir[0] * k, a.base_dir[1] * k), terms(a.platform_dir[0] * k, a.platform_dir[1] * k)])
 }
 
 /// Rings of the grid over which a library surface's peak-to-valley is set.

@@ -265,6 +265,20 @@ pub trait Draw {
         }
         out
     }
+    /// [`Draw::operating_struts_mm`] with the joint-form terms of the struts' directions
+    /// formed once per pose (`terms`, on the cone of 1 / sin of its half-angle
+    /// `inv_sin_cone`: [`form::strut_terms`]): the same draws and the same values bit for bit.
+    /// A draw whose cone is another forms the terms itself.
+    #[inline(always)]
+    fn operating_struts_formed_mm(
+        &mut self,
+        at: &[StrutAt; 6],
+        inv_sin_cone: f64,
+        terms: &form::StrutTerms,
+    ) -> [f64; 6] {
+        let _ = (inv_sin_cone, terms);
+        self.operating_struts_mm(at)
+    }
 }
 
 /// No errors: the perfect dataset.

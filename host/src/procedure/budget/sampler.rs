@@ -78,6 +78,28 @@ impl<'a, R: RngCore> PhysicalSampler<'a, R> {
             + self.machine.drift[h][s] * self.thermal
     }
 
+    /// [`PhysicalSampler::half`] with the form surface's terms at the strut's direction at
+    /// that joint given (`terms`, formed on this model's cone): the same draws and value bit
+    /// for bit.
+    #[inline(always)]
+    fn half_formed(&mut self, h: usize, at: &StrutAt, terms: &[f64; form::TERMS]) -> f64 {
+        let mut e = 0.0;
+        if let Some(path) = &self.path {
+            for (b, d) in &self.characters.path_random[h] {
+                e += sample(*b, *d, self.rng);
+            }
+            e += path.error_mm(h, at.strut);
+        } else {
+            for (b, d) in &self.characters.random[h] {
+                e += sample(*b, *d, self.rng);
+            }
+        }
+        let s = at.strut;
+        e + form::value_of_terms(&self.machine.form[h][s], terms)
+            + self.machine.load[h][s] * at.load
+            + self.machine.drift[h][s] * self.thermal
+    }
+
     fn random_half(&mut self, h: usize) -> f64 {
         let mut e = 0.0;
         for (b, d) in &self.characters.random[h] {
@@ -192,6 +214,22 @@ impl<R: RngCore> Draw for PhysicalSampler<'_, R> {
     #[inline(always)]
     fn operating_strut_mm(&mut self, at: &StrutAt) -> f64 {
         self.half(0, at) + self.half(1, at)
+    }
+    #[inline(always)]
+    fn operating_struts_formed_mm(
+        &mut self,
+        at: &[StrutAt; 6],
+        inv_sin_cone: f64,
+        terms: &form::StrutTerms,
+    ) -> [f64; 6] {
+        if inv_sin_cone.to_bits() != self.characters.inv_sin_cone.to_bits() {
+            return self.operating_struts_mm(at);
+        }
+        let mut out = [0.0; 6];
+        for ((e, s), t) in out.iter_mut().zip(at).zip(terms) {
+            *e = self.half_formed(0, s, &t[0]) + self.half_formed(1, s, &t[1]);
+        }
+        out
     }
 }
 
