@@ -75,19 +75,23 @@ pub fn frame_from_three_points<T: Real>(
 ///
 /// # Errors
 /// As [`frame_from_three_points`].
+#[inline(always)]
 pub fn frame_matrix_from_three_points<T: Real>(
     r1: &Point3<T>,
     r2: &Point3<T>,
     r3: &Point3<T>,
 ) -> Result<IsometryMatrix3<T>, FrameError<T>> {
-    if ![r1, r2, r3].iter().all(|p| p.iter().all(|v| v.is_finite())) {
-        return Err(FrameError::NonFinite);
-    }
     let a = r2 - r1;
     let b = r3 - r1;
     let (na, nb) = (a.norm(), b.norm());
     let spread = na.max(nb);
-    if !(na > spread * T::lit(MIN_FRAME_SINE)) || !(nb > spread * T::lit(MIN_FRAME_SINE)) {
+    let shortest = spread * T::lit(MIN_FRAME_SINE);
+    // A NaN or infinity in any point makes a length NaN or infinite and fails this test (an
+    // infinite spread admits no length above it), so the points are scanned only here.
+    if !(na > shortest) || !(nb > shortest) {
+        if ![r1, r2, r3].iter().all(|p| p.iter().all(|v| v.is_finite())) {
+            return Err(FrameError::NonFinite);
+        }
         return Err(FrameError::Collinear { ratio: na.min(nb) / spread.max(T::min_value().unwrap_or(T::zero())) });
     }
     // One division per length, then multiplications (this runs 150 times a calibration).

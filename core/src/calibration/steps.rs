@@ -357,17 +357,16 @@ struct JointResult<T: Real> {
     platform_radii_mm: [T; 2],
 }
 
-/// One strut's two gauge points at each sweep pose, in M and in that pose's PR; the first
-/// `count` of each set are valid.
+/// One strut's two gauge points at each sweep pose, in M and in that pose's PR.
 struct SweepPoints<T: Real, const N: usize> {
-    in_m: [[Point3<T>; N]; 2],
-    in_pr: [[Point3<T>; N]; 2],
-    count: usize,
+    in_m: [Vec<Point3<T>, N>; 2],
+    in_pr: [Vec<Point3<T>, N>; 2],
 }
 
 impl<T: Real, const N: usize> SweepPoints<T, N> {
+    /// Empty lists (nothing is written until a sweep fills them).
     fn empty() -> Self {
-        Self { in_m: [[Point3::origin(); N]; 2], in_pr: [[Point3::origin(); N]; 2], count: 0 }
+        Self { in_m: [Vec::new(), Vec::new()], in_pr: [Vec::new(), Vec::new()] }
     }
 }
 
@@ -388,20 +387,20 @@ fn joint_centres<T: Real, const N: usize>(
     let partner = |p: &[Option<usize>; STRUTS]| p.get(strut).copied().flatten();
     let fit_err = |step| move |error| CalibrationError::Fit { step, error };
     let (base, base_stats) = match partner(&options.shared.base) {
-        None => joint_fit(first(&own.in_m, own.count), how).map_err(fit_err(base_step))?,
+        None => joint_fit(slices(&own.in_m), how).map_err(fit_err(base_step))?,
         Some(j) => {
             let mut other = SweepPoints::empty();
             sweep_points(input, stations, m_t_r, j, &mut other)?;
-            let sets = pair_sets(strut, j, (&own.in_m, own.count), (&other.in_m, other.count));
+            let sets = pair_sets(strut, j, &own.in_m, &other.in_m);
             shared_fit(sets, strut < j, how).map_err(fit_err(base_step))?
         }
     };
     let (plat, platform_stats) = match partner(&options.shared.platform) {
-        None => joint_fit(first(&own.in_pr, own.count), how).map_err(fit_err(plat_step))?,
+        None => joint_fit(slices(&own.in_pr), how).map_err(fit_err(plat_step))?,
         Some(j) => {
             let mut other = SweepPoints::empty();
             sweep_points(input, stations, m_t_r, j, &mut other)?;
-            let sets = pair_sets(strut, j, (&own.in_pr, own.count), (&other.in_pr, other.count));
+            let sets = pair_sets(strut, j, &own.in_pr, &other.in_pr);
             shared_fit(sets, strut < j, how).map_err(fit_err(plat_step))?
         }
     };
@@ -426,13 +425,16 @@ fn sweep_points<T: Real, const N: usize>(
     let base_step = Step::BaseJoint(strut as u8);
     let plat_step = Step::PlatformJoint(strut as u8);
     let sweep: &[SweepPose<T>] = input.sweeps.get(strut).map_or(&[], |s| s.as_slice());
-    // Fixed arrays filled in place (cheaper than pushes); `count` of each is valid.
-    out.count = 0;
+    // Filled in place, without zeroing their capacity first.
+    for set in out.in_m.iter_mut().chain(out.in_pr.iter_mut()) {
+        set.clear();
+    }
+    let full = || CalibrationError::CapacityExceeded { step: base_step, capacity: N };
     let mut station_frame: Option<(u8, IsometryMatrix3<T>)> = None;
-    for (k, pose) in sweep.iter().enumerate() {
-        // M T Meas for the station (computed once per station), and PR T Meas straight from
+    for pose in sweep {
+        // M T Meas for the station (computed once per station), and Meas T PR straight from
         // the platform points as the station measured them (the three-point frame commutes
-        // with the rigid Meas → R map).
+        // with the rigid Meas → R map), applied inverted.
         let m_t_meas = match station_frame {
             Some((s, t)) if s == pose.station => t,
             _ => {
@@ -442,17 +444,14 @@ fn sweep_points<T: Real, const N: usize>(
             }
         };
         let [a, b, c] = &pose.platform_points;
-        let pr_t_meas = frame_matrix_from_three_points(a, b, c)
-            .map_err(|error| CalibrationError::Frame { step: plat_step, error })?
-            .inverse();
+        let meas_t_pr = frame_matrix_from_three_points(a, b, c)
+            .map_err(|error| CalibrationError::Frame { step: plat_step, error })?;
         for ((gauge, m_set), pr_set) in pose.strut_points.iter().zip(out.in_m.iter_mut()).zip(out.in_pr.iter_mut()) {
-            // The sweep holds at most N poses, so both slots exist.
-            if let (Some(m), Some(pr)) = (m_set.get_mut(k), pr_set.get_mut(k)) {
-                *m = m_t_meas * gauge;
-                *pr = pr_t_meas * gauge;
-            }
+            // The sweep holds at most N poses, so the pushes cannot fail.
+            m_set.push(m_t_meas * gauge).map_err(|_| full())?;
+            // Rᵀ(p − t): the rigid frame's inverse applied without forming it.
+            pr_set.push(meas_t_pr.inverse_transform_point(gauge)).map_err(|_| full())?;
         }
-        out.count = k + 1;
     }
     Ok(())
 }
@@ -462,12 +461,12 @@ fn sweep_points<T: Real, const N: usize>(
 fn pair_sets<'a, T: Real, const N: usize>(
     strut: usize,
     partner: usize,
-    own: (&'a [[Point3<T>; N]; 2], usize),
-    other: (&'a [[Point3<T>; N]; 2], usize),
+    own: &'a [Vec<Point3<T>, N>; 2],
+    other: &'a [Vec<Point3<T>, N>; 2],
 ) -> [&'a [Point3<T>]; 4] {
     let (lo, hi) = if strut < partner { (own, other) } else { (other, own) };
-    let [a, b] = first(lo.0, lo.1);
-    let [c, d] = first(hi.0, hi.1);
+    let [a, b] = slices(lo);
+    let [c, d] = slices(hi);
     [a, b, c, d]
 }
 
@@ -506,10 +505,10 @@ fn shared_fit<T: Real>(
     Ok((ConcentricSpheres { centre, radii_mm }, stats))
 }
 
-/// The first `count` points of each of the two sets.
-fn first<T: Real, const N: usize>(sets: &[[Point3<T>; N]; 2], count: usize) -> [&[Point3<T>]; 2] {
+/// The points of each of the two sets.
+fn slices<T: Real, const N: usize>(sets: &[Vec<Point3<T>, N>; 2]) -> [&[Point3<T>]; 2] {
     let [a, b] = sets;
-    [a.get(..count).unwrap_or(&[]), b.get(..count).unwrap_or(&[])]
+    [a.as_slice(), b.as_slice()]
 }
 
 /// One joint from its two gauge-point sets, concentric or as the paper's separate fits.
@@ -577,11 +576,16 @@ pub(super) fn spindle<T: Real, const N: usize>(
 ) -> Result<(Point3<T>, nalgebra::Unit<Vector3<T>>), T> {
     let step = Step::Spindle;
     let circle = input.spindle.as_ref().ok_or(CalibrationError::MissingStep(step))?;
-    let r_t_meas = stations.transform(step, circle.station)?;
-    let pr_t_r = stations.platform_frame(step, circle.station, &circle.platform_points)?.inverse();
+    // PR T Meas straight from the platform points as the station measured them (the
+    // three-point frame commutes with the rigid Meas → R map), applied as Rᵀ(p − t).
+    stations.transform(step, circle.station)?;
+    let [a, b, c] = &circle.platform_points;
+    let meas_t_pr = frame_matrix_from_three_points(a, b, c).map_err(|error| CalibrationError::Frame { step, error })?;
     let mut in_pr: Vec<Point3<T>, N> = Vec::new();
     for p in &circle.gauge_points {
-        in_pr.push(pr_t_r * (r_t_meas * p)).map_err(|_| CalibrationError::CapacityExceeded { step, capacity: N })?;
+        in_pr
+            .push(meas_t_pr.inverse_transform_point(p))
+            .map_err(|_| CalibrationError::CapacityExceeded { step, capacity: N })?;
     }
     let (fit, stats) = fit_circle(&in_pr).map_err(|error| CalibrationError::Fit { step, error })?;
     let joints_centroid = platform_joints_pr.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / T::lit(STRUTS as f64);
@@ -610,16 +614,18 @@ fn home_lengths<T: Real, const N: usize>(
     let mut sum_sq = [T::zero(); STRUTS];
     let mut low = [T::max_value().unwrap_or(T::one()); STRUTS];
     let mut high = [T::zero(); STRUTS];
-    let first = input.home.first().map(|h| (h.station, h.platform_points));
-    let (reference, platform_m) = match first {
-        Some((station, points)) => home_once(stations, m_t_r, base_m, platform_pr, station, &points)?,
-        None => return Err(CalibrationError::MissingStep(step)),
-    };
-    let size = base_m.iter().chain(platform_m.iter()).fold(T::one(), |a, p| a.max(p.coords.amax()));
-    let assembly =
-        AssemblyMode::of_joints(base_m, &platform_m, size * T::lit(1e-9)).map_err(CalibrationError::Parameters)?;
+    let mut frame: Option<HomeStation<T>> = None;
+    let mut first: Option<([T; STRUTS], AssemblyMode)> = None;
     for h in &input.home {
-        let (lengths, _) = home_once(stations, m_t_r, base_m, platform_pr, h.station, &h.platform_points)?;
+        if frame.as_ref().is_none_or(|f| f.station != h.station) {
+            frame = Some(HomeStation::new(stations, m_t_r, base_m, h.station)?);
+        }
+        let Some(f) = frame.as_ref() else { return Err(CalibrationError::MissingStep(step)) };
+        let (lengths, meas_t_pr) = f.lengths(platform_pr, &h.platform_points)?;
+        let (reference, _) = match first {
+            Some(r) => r,
+            None => *first.insert((lengths, f.assembly(base_m, platform_pr, &meas_t_pr)?)),
+        };
         for i in 0..STRUTS {
             if let (Some(l), Some(r), Some(s), Some(q), Some(lo), Some(hi)) =
                 (lengths.get(i), reference.get(i), sum.get_mut(i), sum_sq.get_mut(i), low.get_mut(i), high.get_mut(i))
@@ -633,6 +639,7 @@ fn home_lengths<T: Real, const N: usize>(
             }
         }
     }
+    let Some((reference, assembly)) = first else { return Err(CalibrationError::MissingStep(step)) };
     let n = T::lit(input.home.len() as f64);
     let mut mean = [T::zero(); STRUTS];
     for i in 0..STRUTS {
@@ -658,20 +665,52 @@ fn home_lengths<T: Real, const N: usize>(
     Ok((mean, assembly))
 }
 
-/// One home repeat: the strut lengths and the platform joints in M.
-fn home_once<T: Real>(
-    stations: &Stations<T>,
-    m_t_r: &IsometryMatrix3<T>,
-    base_m: &[Point3<T>; STRUTS],
-    platform_pr: &[Point3<T>; STRUTS],
+/// The station that measured home repeats: M T Meas and the base joints in its frame, so
+/// that each repeat's lengths come from its platform frame alone (a rigid map keeps lengths).
+struct HomeStation<T: Real> {
     station: u8,
-    points: &[Point3<T>; 3],
-) -> Result<([T; STRUTS], [Point3<T>; STRUTS]), T> {
-    let m_t_pr = m_t_r * stations.platform_frame(Step::Home, station, points)?;
-    let platform_m = platform_pr.map(|p| m_t_pr * p);
-    let mut lengths = [T::zero(); STRUTS];
-    for ((l, b), p) in lengths.iter_mut().zip(base_m).zip(&platform_m) {
-        *l = (p - b).norm();
+    m_t_meas: IsometryMatrix3<T>,
+    base_meas: [Point3<T>; STRUTS],
+}
+
+impl<T: Real> HomeStation<T> {
+    fn new(
+        stations: &Stations<T>,
+        m_t_r: &IsometryMatrix3<T>,
+        base_m: &[Point3<T>; STRUTS],
+        station: u8,
+    ) -> Result<Self, T> {
+        let m_t_meas = m_t_r * stations.transform(Step::Home, station)?;
+        let base_meas = base_m.map(|b| m_t_meas.inverse_transform_point(&b));
+        Ok(Self { station, m_t_meas, base_meas })
     }
-    Ok((lengths, platform_m))
+
+    /// One home repeat: the strut lengths (mm) and Meas T PR.
+    fn lengths(
+        &self,
+        platform_pr: &[Point3<T>; STRUTS],
+        points: &[Point3<T>; 3],
+    ) -> Result<([T; STRUTS], IsometryMatrix3<T>), T> {
+        let [a, b, c] = points;
+        let meas_t_pr = frame_matrix_from_three_points(a, b, c)
+            .map_err(|error| CalibrationError::Frame { step: Step::Home, error })?;
+        let mut lengths = [T::zero(); STRUTS];
+        for ((l, b), p) in lengths.iter_mut().zip(&self.base_meas).zip(platform_pr) {
+            *l = (meas_t_pr * p - b).norm();
+        }
+        Ok((lengths, meas_t_pr))
+    }
+
+    /// The assembly mode of the platform joints at Meas T PR `meas_t_pr` (in M).
+    fn assembly(
+        &self,
+        base_m: &[Point3<T>; STRUTS],
+        platform_pr: &[Point3<T>; STRUTS],
+        meas_t_pr: &IsometryMatrix3<T>,
+    ) -> Result<AssemblyMode, T> {
+        let m_t_pr = self.m_t_meas * meas_t_pr;
+        let platform_m = platform_pr.map(|p| m_t_pr * p);
+        let size = base_m.iter().chain(platform_m.iter()).fold(T::one(), |a, p| a.max(p.coords.amax()));
+        AssemblyMode::of_joints(base_m, &platform_m, size * T::lit(1e-9)).map_err(CalibrationError::Parameters)
+    }
 }

@@ -19,6 +19,7 @@ pub mod line;
 pub mod plane;
 mod radial;
 pub mod sphere;
+mod sums;
 
 /// Exact cap points shared by the fits' tests.
 #[cfg(test)]

@@ -14,6 +14,7 @@
 
 use nalgebra::{Point3, SMatrix, SVector};
 
+use super::sums::{algebraic_sums, residual_sums};
 use super::{FitError, FitStats};
 use crate::linalg::{lu_solve, solve_spd_adjugate};
 use crate::real::Real;
@@ -73,21 +74,13 @@ fn normal_at<T: Real, const D: usize, const K: usize>(
         max_abs: T::zero(),
     };
     for (((set, rk), gk), ek) in sets.iter().zip(r).zip(n.g.iter_mut()).zip(n.e_sum.iter_mut()) {
-        for p in set.iter() {
-            let d = about_c.map(p);
-            let dist = d.norm();
-            let u = if dist > T::zero() { d * (T::one() / dist) } else { SVector::zeros() };
-            let e = dist - *rk;
-            n.uu += u * u.transpose();
-            *gk += u;
-            *ek += e;
-            n.ue += u * e;
-            n.cost += e * e;
-            let abs = e.abs();
-            if !(abs <= n.max_abs) {
-                n.max_abs = abs;
-            }
-        }
+        let s = residual_sums(set, &about_c, *rk);
+        n.uu += s.uu;
+        *gk = s.g;
+        *ek = s.e_sum;
+        n.ue += s.ue;
+        n.cost += s.cost;
+        n.max_abs = n.max_abs.max(s.max_abs);
     }
     n
 }
@@ -134,17 +127,13 @@ fn algebraic_start<T: Real, const D: usize, const K: usize>(
     let mut bc = SVector::<T, D>::zeros();
     let mut g = [SVector::<T, D>::zeros(); K];
     let mut bk = [T::zero(); K];
-    // Plain sums in the loop; the factors 4, 2 and 2 of the normal equations applied once.
+    // Plain sums per set; the factors 4, 2 and 2 of the normal equations applied once.
     for ((set, gk), b) in sets.iter().zip(g.iter_mut()).zip(bk.iter_mut()) {
-        for p in set.iter() {
-            let q = map.map(p);
-            let q2 = q.norm_squared();
-            a += q * q.transpose();
-            bc += q * q2;
-            *gk += q;
-            *b += q2;
-        }
-        *gk *= two;
+        let s = algebraic_sums(set, map);
+        a += s.qq;
+        bc += s.q_q2;
+        *gk = s.q * two;
+        *b = s.q2;
     }
     a *= two * two;
     bc *= two;
