@@ -21,8 +21,7 @@ use crate::real::Real;
 const LANES: usize = 2;
 
 /// The residual sums of one point set at a centre c and radius r: with dᵢ = qᵢ − c, the unit
-/// normal uᵢ = dᵢ/|dᵢ| (dᵢ/[`AT_CENTRE_MM`] closer than that to the centre, so 0 at it) and
-/// the residual eᵢ = |dᵢ| − r, mm.
+/// normal uᵢ = dᵢ/|dᵢ| (0 where dᵢ = 0) and the residual eᵢ = |dᵢ| − r, mm.
 pub(super) struct ResidualSums<T, const D: usize> {
     /// Σ uᵢuᵢᵀ (dimensionless).
     pub uu: SMatrix<T, D, D>,
@@ -48,10 +47,6 @@ struct ResidualLanes<T, const D: usize> {
     max_abs: [T; LANES],
 }
 
-/// Distances below this count as a point at the centre (unit normal 0), mm: the reciprocal is
-/// taken of the larger of the two, without a branch.
-const AT_CENTRE_MM: f64 = 1e-30;
-
 impl<T: Real, const D: usize> ResidualLanes<T, D> {
     /// Adds L ≤ [`LANES`] points at `d` = q − c (mm, component i of point l at `d[i][l]`) for
     /// radius `r` (mm), point l into lane l.
@@ -67,7 +62,7 @@ impl<T: Real, const D: usize> ResidualLanes<T, D> {
         let mut e = [T::zero(); L];
         for l in 0..L {
             let dist = dist2[l].sqrt();
-            inv[l] = T::one() / dist.max(T::lit(AT_CENTRE_MM));
+            inv[l] = if dist > T::zero() { T::one() / dist } else { T::zero() };
             e[l] = dist - r;
         }
         let mut u = [[T::zero(); L]; D];
@@ -76,18 +71,14 @@ impl<T: Real, const D: usize> ResidualLanes<T, D> {
                 u[i][l] = d[i][l] * inv[l];
             }
         }
-        for i in 0..D {
-            for j in i..D {
-                for l in 0..L {
+        for l in 0..L {
+            for i in 0..D {
+                for j in i..D {
                     self.uu[i][j][l] += u[i][l] * u[j][l];
                 }
-            }
-            for l in 0..L {
                 self.g[i][l] += u[i][l];
                 self.ue[i][l] += u[i][l] * e[l];
             }
-        }
-        for l in 0..L {
             self.e_sum[l] += e[l];
             self.cost[l] += e[l] * e[l];
             let abs = e[l].abs();
