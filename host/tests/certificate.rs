@@ -171,28 +171,55 @@ fn the_measurement_files_conditions_and_a_verifications_conformity_reach_the_cer
     another_run_of_the_same_directory_is_refused(&measured, &out, &cert, &file);
 }
 
-/// A verification of this directory's prediction given to another run of it (another seed,
-/// another number of trials) is refused before the run, the verified calibration left as it
-/// was; one whose predicted means are not this run's is refused after it, and what the run
-/// wrote is removed.
+/// A verification of this directory's prediction given to another run of it is refused
+/// before the run, the verified calibration left as it was: another seed or number of trials
+/// (the message states the verified ones), another machine file, another error model (by the
+/// measured machine), predicted means that are not the prediction's, a verification of an
+/// earlier schema; the same calibration named by another path is accepted; a prediction
+/// replaced since it was verified is refused whatever the seed.
 fn another_run_of_the_same_directory_is_refused(measured: &Path, out: &Path, cert: &Path, file: &Path) {
     let report = out.with_extension("html");
+    let args_for = |file: &Path, extra: &[&str]| {
+        let mut args: Vec<String> =
+            ["calibrate", measured.to_str().unwrap(), "--out", out.to_str().unwrap(), "--force"]
+                .map(String::from)
+                .to_vec();
+        args.extend(["--report", report.to_str().unwrap()].map(String::from));
+        args.extend(["--judge-trials", "200", "--certificate", cert.to_str().unwrap()].map(String::from));
+        args.extend(["--verification", file.to_str().unwrap()].map(String::from));
+        args.extend(extra.iter().map(|s| (*s).to_owned()));
+        args
+    };
+    let intact =
+        || (std::fs::read(out.join("calibration.json")).ok(), std::fs::read(out.join("montecarlo/summary.json")).ok());
     let refused = |file: &Path, extra: &[&str]| {
-        let mut args = vec!["calibrate", measured.to_str().unwrap(), "--out", out.to_str().unwrap(), "--force"];
-        args.extend(["--report", report.to_str().unwrap()]);
-        args.extend(["--judge-trials", "200", "--certificate", cert.to_str().unwrap()]);
-        args.extend(["--verification", file.to_str().unwrap()]);
-        args.extend(extra);
-        let (ok, _, err) = hexcal(&args);
+        let before = intact();
+        assert!(before.0.is_some() && before.1.is_some());
+        let args = args_for(file, extra);
+        let (ok, stdout, err) = hexcal(&args.iter().map(String::as_str).collect::<Vec<_>>());
         assert!(!ok, "{args:?} was not refused");
+        assert!(!stdout.contains("Monte Carlo around the measured machine"), "refused after the run: {stdout}");
+        assert_eq!(intact(), before, "the verified calibration changed after {args:?}: {err}");
         err
     };
-    let before = std::fs::read(out.join("calibration.json")).unwrap();
     let err = refused(file, &["--trials", "200", "--seed", "2"]);
-    assert!(err.contains("it verified the prediction of seed 1, this calibration's has seed 2"), "{err}");
+    assert!(err.contains("it verified the prediction of seed 1 and 200 trials, this calibration's has seed 2 and 200 trials: give --seed 1 --trials 200"), "{err}");
     let err = refused(file, &["--trials", "300"]);
-    assert!(err.contains("it verified a prediction of 200 trials, this calibration's has 300"), "{err}");
-    assert_eq!(std::fs::read(out.join("calibration.json")).unwrap(), before, "the verified calibration changed");
+    assert!(
+        err.contains(
+            "it verified the prediction of seed 1 and 200 trials, this calibration's has seed 1 and 300 trials"
+        ),
+        "{err}"
+    );
+    // Another machine file than the verified calibration's (the built-in default machine).
+    let machine = out.with_file_name("another-machine.toml");
+    std::fs::copy(out.join("measured.toml"), &machine).unwrap();
+    let err = refused(file, &["--trials", "200", "--machine", machine.to_str().unwrap()]);
+    assert!(err.contains("the calibration it verified used the machine file built-in default, this one"), "{err}");
+    // The same files, another measured machine: refused after the judgement, before the
+    // Monte Carlo and before anything is removed.
+    let err = refused(file, &["--trials", "200", "--error-model", "physical"]);
+    assert!(err.contains("this calibration's measured machine is not the one whose prediction it verified"), "{err}");
     // The same seed and trials, but a verification whose predicted means are another run's.
     let mut v = json(file);
     let mean = v["figures"][0]["mean"].as_f64().unwrap();
@@ -205,7 +232,66 @@ fn another_run_of_the_same_directory_is_refused(measured: &Path, out: &Path, cer
         err.contains(&format!("it verified another prediction than this calibration's: {name} predicted mean")),
         "{err}"
     );
-    assert!(!out.join("calibration.json").exists(), "the refused run's outputs were kept");
+    let mut old = json(file);
+    old["schema"] = serde_json::json!("hexcal-verification/1");
+    std::fs::write(&other, serde_json::to_string(&old).unwrap()).unwrap();
+    let err = refused(&other, &["--trials", "200"]);
+    assert!(
+        err.contains("made by an earlier hexcal (hexcal-verification/1)") && err.contains("re-run `hexcal verify"),
+        "{err}"
+    );
+    the_same_prediction_by_another_path_is_accepted(out, &args_for);
+    a_prediction_replaced_since_is_refused(measured, out, file, &refused);
+}
+
+/// A verification made from the calibration's parent directory with a relative prediction
+/// path records the canonical one, and a calibration naming its directory by the absolute
+/// path is accepted (its Monte Carlo gives the verified prediction again).
+fn the_same_prediction_by_another_path_is_accepted(out: &Path, args_for: &dyn Fn(&Path, &[&str]) -> Vec<String>) {
+    let parent = out.parent().unwrap();
+    let tests = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/tests");
+    let mut files: Vec<String> =
+        std::fs::read_dir(tests).unwrap().map(|e| e.unwrap().path().display().to_string()).collect();
+    files.sort();
+    let prediction = format!("{}/montecarlo", out.file_name().unwrap().to_str().unwrap());
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hexcal"))
+        .current_dir(parent)
+        .arg("verify")
+        .args(&files)
+        .args(["--prediction", &prediction, "--spec", "pose_P1.AP<=100um", "--uncertainty", "pose_P1.AP=5um"])
+        .args(["--out", "relative"])
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    let relative = parent.join("relative/verification.json");
+    let recorded = json(&relative)["prediction"].as_str().unwrap().to_owned();
+    assert_eq!(Path::new(&recorded), out.join("montecarlo").canonicalize().unwrap(), "a canonical path");
+    let args = args_for(&relative, &["--trials", "200"]);
+    let (ok, _, err) = hexcal(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(ok, "the same calibration by its absolute path was refused: {err}");
+}
+
+/// The calibration's prediction replaced after it was verified (another seed): the
+/// verification is refused before the run, with the request's seed or the verified one, and
+/// the calibration now there is left as it is.
+fn a_prediction_replaced_since_is_refused(
+    measured: &Path,
+    out: &Path,
+    file: &Path,
+    refused: &dyn Fn(&Path, &[&str]) -> String,
+) {
+    let mut args = vec!["calibrate", measured.to_str().unwrap(), "--out", out.to_str().unwrap(), "--force"];
+    args.extend(["--trials", "200", "--judge-trials", "200", "--seed", "2"]);
+    let (ok, _, err) = hexcal(&args);
+    assert!(ok, "{err}");
+    for seed in ["1", "2"] {
+        let err = refused(file, &["--trials", "200", "--seed", seed]);
+        assert!(
+            err.contains("the prediction it verified has been replaced since")
+                && err.contains("verify the current one"),
+            "--seed {seed}: {err}"
+        );
+    }
 }
 
 #[test]

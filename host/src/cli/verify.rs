@@ -190,7 +190,8 @@ pub fn load_prediction(dir: &Path) -> Result<Prediction, VerifyError> {
     let names =
         summary.acceptance.as_ref().map(|a| a.names.len()).ok_or_else(|| bad("it ran no acceptance tests".into()))?;
     let (_, rows) = read_rows(&dir.join("acceptance.bin"), Some(names)).map_err(|e| bad(e.to_string()))?;
-    Ok(Prediction { dir: dir.display().to_string(), config, summary, rows })
+    let identity = crate::verify::Identity::of(dir)?;
+    Ok(Prediction { dir: dir.display().to_string(), config, summary, rows, identity })
 }
 
 fn run_generate(g: &GenerateArgs) -> Result<(), CliError> {

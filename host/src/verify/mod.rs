@@ -49,19 +49,74 @@ pub struct Prediction {
     /// Every trial's calibrated acceptance figures (`acceptance.bin`), NaN where a trial
     /// failed or a test did not run.
     pub rows: Vec<Vec<f64>>,
+    /// What identifies it on disk: its canonical path and the digests of its files.
+    pub identity: Identity,
+}
+
+/// What identifies a prediction on disk, as verification.json records it: a calibration
+/// given this verification checks that its prediction is the verified one by these.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Identity {
+    /// The canonical absolute path of its directory (as given when it cannot be resolved).
+    pub path: String,
+    /// SHA-256 of its `summary.json`, lower-case hexadecimal.
+    pub summary_sha256: String,
+    /// SHA-256 of its `machine.toml` (the machine it ran: a calibration's measured machine).
+    pub machine_sha256: String,
+}
+
+/// SHA-256 of `bytes`, lower-case hexadecimal.
+#[must_use]
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest as _;
+    sha2::Sha256::digest(bytes).iter().fold(String::with_capacity(64), |mut s, b| {
+        let _ = std::fmt::Write::write_fmt(&mut s, format_args!("{b:02x}"));
+        s
+    })
+}
+
+impl Identity {
+    /// The identity of the prediction in `dir`, by its `summary.json` and `machine.toml`.
+    ///
+    /// # Errors
+    /// [`VerifyError::Prediction`] for a file that cannot be read.
+    pub fn of(dir: &std::path::Path) -> Result<Identity, VerifyError> {
+        let digest = |name: &str| {
+            std::fs::read(dir.join(name))
+                .map(|b| sha256_hex(&b))
+                .map_err(|e| VerifyError::Prediction { dir: dir.to_path_buf(), reason: format!("{name}: {e}") })
+        };
+        let path = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
+        Ok(Identity {
+            path: path.display().to_string(),
+            summary_sha256: digest("summary.json")?,
+            machine_sha256: digest("machine.toml")?,
+        })
+    }
 }
 
 /// What `hexcal verify` finds (`verification.json`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Verification {
-    /// `hexcal-verification/1`.
+    /// [`VERIFICATION_SCHEMA`], `hexcal-verification/2`.
     pub schema: String,
-    /// The prediction's directory.
+    /// The prediction's directory, its canonical absolute path.
     pub prediction: String,
     /// The prediction's machine.
     pub machine: String,
     /// The prediction's trials.
     pub trials: usize,
+    /// The prediction's master seed (absent from version 1, read as 0: an earlier
+    /// verification's `written` stays readable for a forced run).
+    #[serde(default)]
+    pub seed: u64,
+    /// SHA-256 of the prediction's `summary.json` when it was verified, lower-case hex.
+    #[serde(default)]
+    pub summary_sha256: String,
+    /// SHA-256 of the prediction's `machine.toml` (a calibration's measured machine) when
+    /// it was verified, lower-case hex.
+    #[serde(default)]
+    pub machine_sha256: String,
     /// How the normalised score is defined.
     pub score: String,
     /// How a verdict is reached.
@@ -99,8 +154,9 @@ pub fn trial_warning(trials: usize) -> Option<String> {
     })
 }
 
-/// The schema of a verification.json (what `calibrate --verification` reads).
-pub const VERIFICATION_SCHEMA: &str = "hexcal-verification/1";
+/// The schema of a verification.json (what `calibrate --verification` reads). Version 2
+/// records the prediction's canonical path, seed and file digests; version 1 did not.
+pub const VERIFICATION_SCHEMA: &str = "hexcal-verification/2";
 
 /// The normalised score's definition, as the outputs state it.
 pub const SCORE: &str = "z = (x − mean) / u, x the measured figure, mean and u the predicted distribution's mean and standard deviation over the calibrated trials";
@@ -203,9 +259,12 @@ pub fn verify(
         conformity::conformity(limits, &names, &prediction.rows, &tests, statements).map_err(VerifyError::Usage)?;
     Ok(Verification {
         schema: VERIFICATION_SCHEMA.into(),
-        prediction: prediction.dir.clone(),
+        prediction: prediction.identity.path.clone(),
         machine: prediction.config.name.clone(),
         trials: s.trials,
+        seed: s.seed,
+        summary_sha256: prediction.identity.summary_sha256.clone(),
+        machine_sha256: prediction.identity.machine_sha256.clone(),
         score: SCORE.into(),
         verdict_rule: VERDICT_RULE.into(),
         tests,

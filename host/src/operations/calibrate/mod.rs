@@ -59,6 +59,7 @@ pub fn run(
             certificate::prepare(&certificate::CertificateRequest {
                 certificate: path,
                 measurements: &request.measurements,
+                machine: request.machine.as_deref(),
                 verification: request.verification.as_deref(),
                 out: &request.out,
                 trials: request.trials,

@@ -122,6 +122,11 @@ impl CalibrateRequest {
                 "--verification states conformity on this calibration's prediction: --no-monte-carlo makes none".into(),
             ));
         }
+        if self.verification.is_some() && self.no_acceptance {
+            return Err(CalibrateError::Usage(
+                "--verification states conformity on this calibration's predicted acceptance figures: --no-acceptance predicts none".into(),
+            ));
+        }
         if self.method != Method::Sequential && self.write_flagged {
             return Err(CalibrateError::Usage(
                 "--write-flagged writes a flagged sequential calibration: with --method simultaneous or both a flagged measurement writes nothing".into(),

@@ -154,7 +154,9 @@ fn flagged(request: &CalibrateRequest, c: &Calibrated, written: Option<PathBuf>)
 /// run wrote).
 ///
 /// # Errors
-/// Every error of the Monte Carlo, the outputs and the report; [`CalibrateError::Flagged`]
+/// A verification of another measured machine ([`super::certificate::check_measured`]),
+/// before anything is removed; every error of the Monte Carlo, the outputs and the report;
+/// [`CalibrateError::Flagged`]
 /// (exit status 3) after `write_flagged` wrote a flagged calibration.
 pub(super) fn write_judged(
     request: &CalibrateRequest,
@@ -163,6 +165,9 @@ pub(super) fn write_judged(
     j: Judged,
     progress: &dyn Progress,
 ) -> Result<Written, CalibrateError> {
+    if let Some((v, file)) = certificate.and_then(|c| c.verification.as_ref().zip(c.verification_file.as_deref())) {
+        crate::operations::calibrate::certificate::check_measured(v, file, &j.c.measured)?;
+    }
     outputs::prepare(&request.out, request.force)?;
     outputs::discard_on_closed_stdout(&request.out);
     let written = write_prepared(request, config, certificate, j, progress);
