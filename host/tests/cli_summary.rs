@@ -10,6 +10,7 @@ use common::{hexcal, scratch};
 use serde_json::Value;
 
 const SAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured.csv");
+const SAMPLE_BOTH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/samples/measured-both.csv");
 
 /// The summary's last line.
 const END: &str = "  (the full tables follow; the output files keep every figure at full precision)";
@@ -25,6 +26,7 @@ fn summary<'a>(stdout: &'a str, tables: &[&str]) -> &'a str {
     let end = stdout.find(END).unwrap_or_else(|| panic!("no end of the summary:\n{stdout}")) + END.len();
     let block = &stdout[..end];
     assert!(block.lines().count() <= 40, "{} lines:\n{block}", block.lines().count());
+    assert!(stdout[end..].starts_with("\n\n"), "no blank line after the summary:\n{}", &stdout[end..]);
     for table in tables {
         let at = stdout.find(table).unwrap_or_else(|| panic!("no `{table}` in the output"));
         assert!(at > end, "`{table}` comes before the end of the summary");
@@ -60,13 +62,40 @@ fn check_headline_figures(block: &str, run: &Value) -> usize {
             panic!("{name} is not in the summary:\n{block}");
         });
         let (c, n) = (stated("calibrated"), stated("nominal"));
+        // A figure calibration makes worse in more than 5 % of the trial pairs is marked.
+        let share = a["worse_than_nominal"][k]["share"].as_f64().filter(|s| *s > 0.05);
+        let (values, mark) = line.split_once("  ! ").map_or((line, None), |(v, m)| (v, Some(m)));
+        assert_eq!(mark, share.map(|s| format!("worse in {:.0} % of trial pairs", 100.0 * s)).as_deref(), "{line}");
         assert!(
-            line.contains(&format!(" {c} µm / ")) && line.ends_with(&format!(" {n} µm")),
+            values.contains(&format!(" {c} µm / ")) && values.ends_with(&format!(" {n} µm")),
             "{name}: {c} / {n}: {line}"
         );
         checked += 1;
     }
     checked
+}
+
+/// The headline figures of `run` the calibrated model does worse on in more than 5 % of the
+/// trial pairs, as the summary's flag names them (`name (share %)`).
+fn worse_headline(run: &Value) -> Vec<String> {
+    let a = &run["acceptance"];
+    let names = a["names"].as_array().unwrap().iter().map(|n| n.as_str().unwrap());
+    names
+        .enumerate()
+        .filter(|(_, n)| n.ends_with(".G_bidirectional") || n.ends_with(".A") || n.ends_with(".AP"))
+        .filter_map(|(k, n)| {
+            let share = a["worse_than_nominal"][k]["share"].as_f64().filter(|s| *s > 0.05)?;
+            Some(format!("{n} ({:.0} %)", 100.0 * share))
+        })
+        .collect()
+}
+
+/// The flag naming the headline figures worse after calibration, as `run` gives them.
+fn worse_headline_flag(run: &Value) -> String {
+    format!(
+        "    - headline figures worse after calibration in more than 5 % of the trial pairs (marked !): {}\n",
+        worse_headline(run).join(", ")
+    )
 }
 
 /// How many figures of `run` the calibrated model does worse on in more than 5 % of pairs.
@@ -123,9 +152,12 @@ fn simulate_leads_with_what_was_run_the_headline_figures_and_every_flag() {
             "    - worse after calibration: {} of {names} figures in more than 5 % of the trial pairs",
             worse_count(&run)
         ),
+        worse_headline_flag(&run),
     ] {
         assert!(block.contains(&flag), "the summary lacks the flag `{flag}`:\n{block}");
     }
+    assert!(!worse_headline(&run).is_empty(), "the default machine has headline figures calibration makes worse");
+    assert!(!block.contains("§8 validation was not run"), "the paper's model runs the §8 validation:\n{block}");
 }
 
 #[test]
@@ -165,4 +197,100 @@ fn calibrate_leads_with_the_calibration_its_figures_and_flags() {
     assert!(block.contains("    - 200 trials: the 95 % interval ends need at least 2000"), "{block}");
     let worse = format!("    - worse after calibration: {} of 130 figures", worse_count(&mc));
     assert!(block.contains(&worse), "{worse}:\n{block}");
+    if !worse_headline(&mc).is_empty() {
+        assert!(block.contains(&worse_headline_flag(&mc)), "{block}");
+    }
+    // Residuals flagged against the budget do not flag the calibration: calibration.json's
+    // `flagged` (a failed physical check) stays false, and the summary says so.
+    assert_eq!(cal["flagged"], false);
+    let residuals = block.lines().find(|l| l.contains("residual(s) or fit(s)")).expect("flagged residuals");
+    assert!(
+        residuals.contains("they do not flag the calibration") && !residuals.contains(" flagged residual"),
+        "{block}"
+    );
+}
+
+#[test]
+fn too_few_trials_for_the_blocks_leave_the_numerical_u_not_available_and_a_physical_run_says_why_no_8() {
+    let out = scratch("cli-summary", "few-physical");
+    let args = ["simulate", "--trials", "20", "--error-model", "physical", "--no-contributions", "--out"];
+    let (ok, stdout, err) = hexcal(&[&args[..], &[out.to_str().unwrap()]].concat());
+    assert!(ok, "{err}");
+    let block = summary(&stdout, &["parameter      unit"]);
+    assert!(block.contains("(numerical u of a p95 not available: too few trials for the blocks)\n"), "{block}");
+    assert!(!block.contains("≤ 0.0 µm"), "{block}");
+    assert!(stdout.contains("blocks): not available (too few trials for the blocks)"), "the full output:\n{stdout}");
+    let run = json(&out.join("summary.json"));
+    for model in ["calibrated", "nominal"] {
+        assert!(run["map"][model]["largest_p95_numerical_u_mm"].is_null(), "{model}: {}", run["map"][model]);
+    }
+    assert!(
+        block.contains("    - the GUM S1 §8 validation was not run: the linearised propagation it compares with treats every reading's errors as independent, which the physical error model's are not"),
+        "{block}"
+    );
+}
+
+/// The labelled one-line-per-figure lines of two compared runs: every headline figure of
+/// `runs` (their summary.json) on one line with both sides' calibrated / nominal p95.
+fn check_compared_figures(block: &str, labels: [&str; 2], runs: [&Value; 2]) {
+    let header = format!(
+        "  acceptance figures, p95 across calibrations, calibrated model / nominal model: {} | {}\n",
+        labels[0], labels[1]
+    );
+    assert!(block.contains(&header), "{header}:\n{block}");
+    for label in labels {
+        assert!(block.contains(&format!("\n    {label}: base joints ")), "{label}:\n{block}");
+    }
+    let a = &runs[0]["acceptance"];
+    let mut checked = 0;
+    for (k, name) in a["names"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).enumerate() {
+        if !(name.ends_with(".G_bidirectional") || name.ends_with(".A") || name.ends_with(".AP")) {
+            continue;
+        }
+        let line = block.lines().find(|l| l.trim_start().starts_with(&format!("{name} "))).unwrap();
+        let side = |run: &Value| {
+            let s = &run["acceptance"];
+            let st = |m: &str| rounded(s[m][k]["p95"].as_f64().unwrap() * 1e3, s[m][k]["std"].as_f64().unwrap() * 1e3);
+            format!("{:>6} / {:>6} µm", st("calibrated"), st("nominal"))
+        };
+        let both = format!(" {} | {}", side(runs[0]), side(runs[1]));
+        assert!(line.contains(&both), "{name}: `{both}`: {line}");
+        checked += 1;
+    }
+    assert_eq!(checked, 11, "{block}");
+}
+
+#[test]
+fn two_compared_simulations_label_each_side_and_show_both_sides_figures() {
+    for (option, labels, second) in [
+        ("--method", ["sequential", "simultaneous"], "simultaneous"),
+        ("--error-model", ["paper", "physical"], "physical"),
+    ] {
+        let out = scratch("cli-summary", second);
+        let o = out.to_str().unwrap();
+        let (ok, stdout, err) =
+            hexcal(&["simulate", "--trials", "60", option, "both", "--no-contributions", "--out", o]);
+        assert!(ok, "{err}");
+        let block = summary(&stdout, &["parameter      unit", "== the same trials"]);
+        let runs = [json(&out.join("summary.json")), json(&out.join(second).join("summary.json"))];
+        check_compared_figures(block, labels, [&runs[0], &runs[1]]);
+        assert!(block.contains(&format!("  trials:  {} 60 run, ", labels[0])), "{block}");
+        assert!(block.contains(&format!("; {} 60 run, ", labels[1])), "{block}");
+        assert!(block.contains("    - both: 60 trials: the 95 % interval ends need"), "{block}");
+    }
+}
+
+#[test]
+fn calibrate_method_both_fits_one_screen_with_both_sides_labelled() {
+    let out = scratch("cli-summary", "calibrate-both");
+    let o = out.to_str().unwrap();
+    let args = ["calibrate", SAMPLE_BOTH, "--out", o, "--trials", "100", "--judge-trials", "200", "--method", "both"];
+    let (ok, stdout, err) = hexcal(&args);
+    assert!(ok, "{err}");
+    let block = summary(&stdout, &["Fit residuals against the budget"]);
+    for label in ["  sequential measurement: ", "  sequential corrections: ", "  simultaneous measurement: "] {
+        assert!(block.contains(label), "{label}:\n{block}");
+    }
+    let runs = [json(&out.join("montecarlo/summary.json")), json(&out.join("simultaneous/montecarlo/summary.json"))];
+    check_compared_figures(block, ["sequential", "simultaneous"], [&runs[0], &runs[1]]);
 }

@@ -13,6 +13,7 @@ use crate::judge::DEFAULT_JUDGE_TRIALS;
 use crate::operations::calibrate::{CalibrateRequest, Finished};
 use crate::output::calibration::summary::{calibration_flags, render_calibration, render_conformity};
 use crate::output::headline::{self, Ran, render_figures, render_flags, render_ran};
+use crate::output::headline_compared::{compared_flags, render_compared_figures};
 use crate::program::Method;
 use crate::program::intake::Units;
 
@@ -181,22 +182,33 @@ fn ran<'a>(args: &'a Args, config: &'a MachineConfig) -> Ran<'a> {
 }
 
 /// The summary's figures and flags: per method, the calibration and its Monte Carlo's
-/// headline figures; the conformity its certificate states; every flag.
+/// headline figures (two methods: each labelled, both sides' figures on one line each); the
+/// conformity its certificate states; every flag; then a blank line.
 fn print_summary(finished: &Finished) {
-    let both = finished.written.len() > 1;
-    let mut flags = Vec::new();
-    for (method, w) in &finished.written {
-        let label = if *method == Method::Sequential { "sequential" } else { "simultaneous" };
-        if both {
-            outln!("  {label} calibration:");
-        }
-        out!("{}", render_calibration(&w.result));
+    let label = |m: Method| if m == Method::Sequential { "sequential" } else { "simultaneous" };
+    let own = |w: &crate::operations::calibrate::Written| {
         let mut own = calibration_flags(&w.result);
-        if let Some(s) = &w.summary {
-            out!("{}", render_figures(s));
-            own.extend(headline::flags(s));
+        own.extend(w.summary.iter().flat_map(headline::flags));
+        own
+    };
+    let mut flags = Vec::new();
+    if let [(m0, w0), (m1, w1)] = finished.written.as_slice() {
+        for (m, w) in [(m0, w0), (m1, w1)] {
+            let lines = render_calibration(&w.result);
+            out!("{}", lines.lines().map(|l| format!("  {} {}\n", label(*m), l.trim_start())).collect::<String>());
         }
-        flags.extend(own.into_iter().map(|f| if both { format!("{label}: {f}") } else { f }));
+        if let (Some(s0), Some(s1)) = (&w0.summary, &w1.summary) {
+            out!("{}", render_compared_figures([(label(*m0), s0), (label(*m1), s1)]));
+        }
+        flags = compared_flags([label(*m0), label(*m1)], [own(w0), own(w1)]);
+    } else {
+        for (_, w) in &finished.written {
+            out!("{}", render_calibration(&w.result));
+            if let Some(s) = &w.summary {
+                out!("{}", render_figures(s));
+            }
+            flags.extend(own(w));
+        }
     }
     if let Some((file, conformity)) = &finished.conformity {
         let (line, more) = render_conformity(file, conformity);
@@ -204,5 +216,5 @@ fn print_summary(finished: &Finished) {
         flags.extend(more);
     }
     out!("{}", render_flags(&flags));
-    outln!("{}", headline::SUMMARY_END);
+    outln!("{}\n", headline::SUMMARY_END);
 }

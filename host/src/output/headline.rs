@@ -108,7 +108,7 @@ pub fn render_ran(ran: &Ran<'_>) -> String {
 
 /// The figures the summary leads with: every circular test's bidirectional G, every axis's
 /// A, every pose's AP.
-fn headline_figure(name: &str) -> bool {
+pub(crate) fn headline_figure(name: &str) -> bool {
     name.ends_with(".G_bidirectional") || name.ends_with(".A") || name.ends_with(".AP")
 }
 
@@ -134,7 +134,7 @@ pub fn render_figures(summary: &RunSummary) -> String {
 }
 
 /// The parameter groups' RMS standard uncertainty, u to two significant digits.
-fn group_uncertainties(summary: &RunSummary) -> String {
+pub(crate) fn group_uncertainties(summary: &RunSummary) -> String {
     let u: Vec<f64> = summary.parameters.iter().map(|p| p.monte_carlo.std).collect();
     let groups: Vec<String> = GROUPS
         .iter()
@@ -151,20 +151,34 @@ fn group_uncertainties(summary: &RunSummary) -> String {
 /// models), rounded to two significant digits of the largest numerical u of a p95 (GUM S1
 /// §7.9.4); empty without a map.
 fn map_line(summary: &RunSummary) -> String {
-    let Some(m) = &summary.map else { return String::new() };
-    let numerical = m.calibrated.largest_p95_numerical_u_mm.max(m.nominal.largest_p95_numerical_u_mm) * 1e3;
-    let shown = |v: f64| stated(v * 1e3, numerical, 1).value;
+    let Some((poses, models, numerical)) = map_figures(summary) else { return String::new() };
+    format!(
+        "  tool point over the workspace ({poses} poses), p95 of the position error: {models} (numerical u of a p95 {numerical})\n"
+    )
+}
+
+/// The workspace map's figures of `summary`: its poses, both models' largest and RMS p95
+/// (µm), and the numerical u of a p95 as stated (`≤ … µm`, or not available when the map's
+/// trials are too few for its blocks); `None` without a map.
+pub(crate) fn map_figures(summary: &RunSummary) -> Option<(usize, String, String)> {
+    let m = summary.map.as_ref()?;
+    let numerical = m.largest_p95_numerical_u_mm().map(|u| u * 1e3);
+    let shown = |v: f64| match numerical {
+        Some(u) => stated(v * 1e3, u, 1).value,
+        None => stated(v * 1e3, v * 1e3, 1).value,
+    };
     let model = |map: &crate::propagation::map::ModelMap| {
         let largest = map.worst_p95_mm.as_ref().map_or("-".to_string(), |w| shown(w.value));
         format!("largest {largest} µm, RMS {} µm", shown(map.rms_p95_mm))
     };
-    format!(
-        "  tool point over the workspace ({} poses), p95 of the position error: calibrated model {}; nominal model {} (numerical u of a p95 ≤ {} µm)\n",
+    let numerical = numerical.map_or("not available: too few trials for the blocks".to_string(), |u| {
+        format!("≤ {} µm", stated(0.0, u, 1).u)
+    });
+    Some((
         m.calibrated.poses.len(),
-        model(&m.calibrated),
-        model(&m.nominal),
-        stated(0.0, numerical, 1).u
-    )
+        format!("calibrated model {}; nominal model {}", model(&m.calibrated), model(&m.nominal)),
+        numerical,
+    ))
 }
 
 /// The headline acceptance figures' p95 across calibrations, calibrated beside nominal,
@@ -180,9 +194,43 @@ fn acceptance_lines(summary: &RunSummary) -> String {
         let (scale, unit) = (q.display_scale(), q.display_symbol());
         let c = stated(c.p95 * scale, c.std * scale, 1);
         let n = stated(n.p95 * scale, n.std * scale, 1);
-        let _ = writeln!(out, "    {name:<28} {:>7} {unit} / {:>7} {unit}", c.value, n.value);
+        let _ = writeln!(out, "    {name:<28} {:>7} {unit} / {:>7} {unit}{}", c.value, n.value, worse_mark(a, k));
     }
     out
+}
+
+/// The mark of the figure `k` on its summary line when calibration makes it worse in more
+/// than [`crate::propagation::worse::FLAG_SHARE`] of the trial pairs, else empty.
+fn worse_mark(a: &crate::propagation::summary::AcceptanceReport, k: usize) -> String {
+    worse_share(a, k).map_or(String::new(), |s| format!("  {WORSE_MARK} worse in {:.0} % of trial pairs", 100.0 * s))
+}
+
+/// The mark of a headline figure worse after calibration.
+pub const WORSE_MARK: &str = "!";
+
+/// The share of trial pairs in which the figure `k` is worse after calibration, when it is
+/// above the flag's share.
+pub(crate) fn worse_share(a: &crate::propagation::summary::AcceptanceReport, k: usize) -> Option<f64> {
+    a.worse_than_nominal.get(k).filter(|w| w.flagged()).and_then(|w| w.share)
+}
+
+/// The flag naming every headline figure whose share of trial pairs worse after calibration
+/// is above the flag's share, with its share; `None` when there is none.
+fn worse_headline_flag(a: &crate::propagation::summary::AcceptanceReport) -> Option<String> {
+    let named: Vec<String> = a
+        .names
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| headline_figure(n))
+        .filter_map(|(k, n)| worse_share(a, k).map(|s| format!("{n} ({:.0} %)", 100.0 * s)))
+        .collect();
+    (!named.is_empty()).then(|| {
+        format!(
+            "headline figures worse after calibration in more than {:.0} % of the trial pairs (marked {WORSE_MARK}): {}",
+            100.0 * crate::propagation::worse::FLAG_SHARE,
+            named.join(", ")
+        )
+    })
 }
 
 /// The flags under the heading `flags:`, one a line, or `flags:   none`.
@@ -199,8 +247,9 @@ pub fn render_flags(flags: &[String]) -> String {
 }
 
 /// Everything a reader must not miss: too few trials, failed trials, an adaptive run that
-/// did not converge, the §8 validation's outcome, tests that could not run, and the figures
-/// the calibrated model does worse on than the nominal one.
+/// did not converge, the §8 validation's outcome (or why it was not run), tests that could
+/// not run, the headline figures calibration makes worse (by name) and how many figures the
+/// calibrated model does worse on than the nominal one.
 #[must_use]
 pub fn flags(summary: &RunSummary) -> Vec<String> {
     let mut flags = Vec::new();
@@ -224,6 +273,7 @@ pub fn flags(summary: &RunSummary) -> Vec<String> {
         for (test, n) in a.not_run.iter().chain(&a.nominal_not_run) {
             flags.push(format!("{test} could not run in {n} trials"));
         }
+        flags.extend(worse_headline_flag(a));
         flags.extend(worse_flag(a));
     }
     flags
@@ -233,6 +283,9 @@ pub fn flags(summary: &RunSummary) -> Vec<String> {
 /// could not assess.
 fn validation_flags(summary: &RunSummary) -> Vec<String> {
     let checks: Vec<_> = summary.parameters.iter().filter_map(|p| p.validation).collect();
+    if checks.is_empty() && summary.trials > 0 {
+        return vec![not_validated(summary)];
+    }
     let differ = checks.iter().filter(|v| v.verdict == Verdict::Differs).count();
     let open = checks.iter().filter(|v| v.verdict == Verdict::NotAssessed).count();
     let mut flags = Vec::new();
@@ -249,6 +302,16 @@ fn validation_flags(summary: &RunSummary) -> Vec<String> {
         ));
     }
     flags
+}
+
+/// The flag of a run without the §8 validation, with the reason.
+fn not_validated(summary: &RunSummary) -> String {
+    let reason = if summary.error_model.preset == crate::config::Preset::Physical {
+        "the linearised propagation it compares with treats every reading's errors as independent, which the physical error model's are not (docs/ERROR_MODEL.md)"
+    } else {
+        "the run has no linearised propagation to compare with (the simultaneous identification is run without one)"
+    };
+    format!("the GUM S1 §8 validation was not run: {reason}; only the Monte Carlo's intervals are stated")
 }
 
 /// The worse-after-calibration flag: how many figures the calibrated model does worse on

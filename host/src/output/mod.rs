@@ -14,6 +14,7 @@ pub mod error;
 pub mod export;
 pub mod files;
 pub mod headline;
+pub mod headline_compared;
 pub mod heatmap;
 pub mod html;
 pub mod linuxcnc;

@@ -259,9 +259,12 @@ pub fn render_map(m: &crate::propagation::map::MapReport) -> String {
     }
     let _ = writeln!(
         out,
-        "  numerical standard uncertainty of a p95 (GUM S1 §7.9.4, {} blocks): at most {:.1} µm",
+        "  numerical standard uncertainty of a p95 (GUM S1 §7.9.4, {} blocks): {}",
         m.blocks,
-        m.calibrated.largest_p95_numerical_u_mm.max(m.nominal.largest_p95_numerical_u_mm) * 1e3
+        m.largest_p95_numerical_u_mm().map_or(
+            crate::propagation::map::NUMERICAL_NOT_AVAILABLE.to_string(),
+            |u| format!("at most {:.1} µm", u * 1e3)
+        )
     );
     out
 }

@@ -83,8 +83,10 @@ pub struct ModelMap {
     pub worst_p95_rad: Option<Worst>,
     /// RMS over the grid of the p95 of the orientation error's angle, rad.
     pub rms_p95_rad: f64,
-    /// The largest numerical standard uncertainty of a position p95, mm.
-    pub largest_p95_numerical_u_mm: f64,
+    /// The largest numerical standard uncertainty of a position p95 (GUM S1 §7.9.4), mm;
+    /// `None` (`null` in summary.json) when it cannot be estimated: too few trials for the
+    /// map's blocks (fewer than 20 a block).
+    pub largest_p95_numerical_u_mm: Option<f64>,
     /// Grid poses at which the command failed in some trial: (pose index, trials).
     pub not_run: Vec<(usize, usize)>,
 }
@@ -194,7 +196,7 @@ fn model_map(grid: &WorkspaceGrid, acc: &Accumulator) -> ModelMap {
     let (worst_u_mm, rms_u_mm) = worst_and_rms(&poses, |p| p.norm_u_mm);
     let (worst_p95_rad, rms_p95_rad) = worst_and_rms(&poses, |p| p.angle_p95_rad);
     let largest_p95_numerical_u_mm =
-        poses.iter().map(|p| p.norm_p95_numerical_u_mm).filter(|v| v.is_finite()).fold(0.0, f64::max);
+        poses.iter().map(|p| p.norm_p95_numerical_u_mm).filter(|v| v.is_finite()).reduce(f64::max);
     let not_run = acc.not_run.iter().enumerate().filter(|(_, n)| **n > 0).map(|(i, n)| (i, *n)).collect();
     ModelMap {
         poses,
@@ -206,6 +208,21 @@ fn model_map(grid: &WorkspaceGrid, acc: &Accumulator) -> ModelMap {
         rms_p95_rad,
         largest_p95_numerical_u_mm,
         not_run,
+    }
+}
+
+/// What the outputs say of a numerical u of a p95 that cannot be estimated.
+pub const NUMERICAL_NOT_AVAILABLE: &str = "not available (too few trials for the blocks)";
+
+impl MapReport {
+    /// The larger of the two models' largest numerical u of a p95 (GUM S1 §7.9.4), mm;
+    /// `None` when neither could be estimated (too few trials for the blocks).
+    #[must_use]
+    pub fn largest_p95_numerical_u_mm(&self) -> Option<f64> {
+        match (self.calibrated.largest_p95_numerical_u_mm, self.nominal.largest_p95_numerical_u_mm) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        }
     }
 }
 

@@ -19,7 +19,7 @@ use crate::output::headline::{Ran, render_ran};
 use crate::output::terminal::render_run;
 use crate::procedure::budget::render;
 use crate::propagation::summary::RunSummary;
-use compared::{compare_methods, compare_models, print_methods, print_models};
+use compared::{heading, print_methods, print_models, print_second, run_second, sides};
 
 /// Arguments of `hexcal simulate`.
 #[derive(Clone, Debug, clap::Args)]
@@ -209,12 +209,23 @@ pub fn run(args: Args) -> Result<(), CliError> {
             return Err(e.into());
         }
     };
-    crate::cli::summary::print_run(&summary, &[]);
+    let first_seconds = started.elapsed().as_secs_f64();
+    // Two compared runs: the second before the summary, which states both sides' figures.
+    let second = match run_second(&config, &request, &summary, &progress) {
+        Ok(s) => s,
+        Err(e) => {
+            progress.release();
+            return Err(e);
+        }
+    };
+    match &second {
+        Some(c) => crate::cli::summary::print_compared(sides(&summary, &c.compared)),
+        None => crate::cli::summary::print_run(&summary, &[]),
+    }
     progress.release();
-    outln!();
     out!("{}", render(&config.budget));
     out!("{}", render_run(&summary));
-    outln!("{} trials in {:.1} s", summary.trials, started.elapsed().as_secs_f64());
+    outln!("{} trials in {:.1} s", summary.trials, first_seconds);
     if let Some(dir) = &out {
         outln!("results written to {}", dir.display());
     }
@@ -226,13 +237,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
         delivered?;
     }
-    // Two compared runs: the second and the comparison before the first's failures are judged,
-    // so that the directory is complete (as a single run's) whatever the judgement.
-    if request.method == Method::Both {
-        compare_methods(&config, &request, &summary, &progress)?;
-    }
-    if request.compare_models {
-        compare_models(&config, &request, &summary, &progress)?;
+    // The second's section and the comparison before the first's failures are judged, so
+    // that the directory is complete (as a single run's) whatever the judgement.
+    if let Some(c) = &second {
+        print_second(&config, c)?;
     }
     check_failures(&summary)
 }
@@ -310,7 +318,10 @@ fn resume(args: &Args, dir: &std::path::Path) -> Result<(), CliError> {
         outln!("shard resumed and written to {}", dir.display());
         return Ok(());
     };
-    crate::cli::summary::print_run(&summary, &[]);
+    match &resumed.compared {
+        Some(c) => crate::cli::summary::print_compared(sides(&summary, c)),
+        None => crate::cli::summary::print_run(&summary, &[]),
+    }
     progress.release();
     out!("{}", render_run(&summary));
     outln!("{} trials in {:.1} s (resumed)", summary.trials, started.elapsed().as_secs_f64());
@@ -319,18 +330,12 @@ fn resume(args: &Args, dir: &std::path::Path) -> Result<(), CliError> {
         let config = MachineConfig::from_file(&dir.join("machine.toml"))?;
         deliver_report(&args.report, &config, &summary, dir)?;
     }
-    match &resumed.compared {
-        Some(Compared::Methods(c)) => {
-            outln!("\n== the same trials by simultaneous identification ==");
-            crate::cli::summary::print_compared(&c.simultaneous);
-            print_methods(c)?;
+    if let Some(c) = &resumed.compared {
+        outln!("{}", heading(c));
+        match c {
+            Compared::Methods(c) => print_methods(c)?,
+            Compared::Models(c) => print_models(c)?,
         }
-        Some(Compared::Models(c)) => {
-            outln!("\n== the same trials under the physical error model ==");
-            crate::cli::summary::print_compared(&c.physical);
-            print_models(c)?;
-        }
-        None => {}
     }
     check_failures(&summary)
 }

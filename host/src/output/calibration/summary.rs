@@ -63,14 +63,15 @@ fn corrections(rows: &[ParameterResult]) -> String {
     )
 }
 
-/// The flags of the calibration `r`: flagged residuals, no Monte Carlo.
+/// The flags of the calibration `r`: residuals flagged against the budget (which, unlike a
+/// failed physical check, leave calibration.json's `flagged` false), no Monte Carlo.
 #[must_use]
 pub fn calibration_flags(r: &CalibrationResult) -> Vec<String> {
     let mut flags = Vec::new();
     let flagged = r.judgement.flagged().count() + r.judgement.steps.iter().filter(|s| s.flagged).count();
     if flagged > 0 {
         flags.push(format!(
-            "{flagged} flagged residual(s) or fit(s) (the fit residuals below, residuals.csv); exclude a point with --exclude NAME only if its measurement was faulty"
+            "{flagged} residual(s) or fit(s) beyond what the budget explains (flagged in residuals.csv and the fit residuals below); they do not flag the calibration, which only a failed physical check does (calibration.json \"flagged\"); exclude a point with --exclude NAME only if its measurement was faulty"
         ));
     }
     if r.parameters.iter().all(|p| p.u.is_none()) {

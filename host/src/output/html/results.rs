@@ -277,12 +277,15 @@ pub fn map(s: &RunSummary, plots: &str) -> String {
         })
         .collect();
     let body = para(&format!(
-        "The tool's position and orientation error over {} grid poses of the workspace ({} left out), from the first {} trials: the p95 of the error's norm at each pose, its largest value and where, and its RMS over the grid. The numerical standard uncertainty of a p95 (GUM S1 §7.9.4, {} blocks) is at most {:.1} µm.",
+        "The tool's position and orientation error over {} grid poses of the workspace ({} left out), from the first {} trials: the p95 of the error's norm at each pose, its largest value and where, and its RMS over the grid. The numerical standard uncertainty of a p95 (GUM S1 §7.9.4, {} blocks) is {}.",
         m.calibrated.poses.len(),
         m.excluded.len(),
         m.trials,
         m.blocks,
-        m.calibrated.largest_p95_numerical_u_mm.max(m.nominal.largest_p95_numerical_u_mm) * 1e3
+        m.largest_p95_numerical_u_mm().map_or(
+            crate::propagation::map::NUMERICAL_NOT_AVAILABLE.to_string(),
+            |u| format!("at most {:.1} µm", u * 1e3)
+        )
     )) + &table(
         "Workspace map: p95 of the tool's error",
         &["model", "largest position p95, µm", "at", "RMS, µm", "largest orientation p95, µrad", "at", "RMS, µrad"],
