@@ -65,7 +65,7 @@ fn check_headline_figures(block: &str, run: &Value) -> usize {
         // A figure calibration makes worse in more than 5 % of the trial pairs is marked.
         let share = a["worse_than_nominal"][k]["share"].as_f64().filter(|s| *s > 0.05);
         let (values, mark) = line.split_once("  ! ").map_or((line, None), |(v, m)| (v, Some(m)));
-        assert_eq!(mark, share.map(|s| format!("worse in {:.0} % of trial pairs", 100.0 * s)).as_deref(), "{line}");
+        assert_eq!(mark, share.map(|s| format!("worse in {} of trial pairs", percent(s))).as_deref(), "{line}");
         assert!(
             values.contains(&format!(" {c} µm / ")) && values.ends_with(&format!(" {n} µm")),
             "{name}: {c} / {n}: {line}"
@@ -73,6 +73,12 @@ fn check_headline_figures(block: &str, run: &Value) -> usize {
         checked += 1;
     }
     checked
+}
+
+/// A share as the summary states it: whole per cent, one decimal below 10 %.
+fn percent(share: f64) -> String {
+    let p = 100.0 * share;
+    if p < 9.95 { format!("{p:.1} %") } else { format!("{p:.0} %") }
 }
 
 /// The headline figures of `run` the calibrated model does worse on in more than 5 % of the
@@ -85,7 +91,7 @@ fn worse_headline(run: &Value) -> Vec<String> {
         .filter(|(_, n)| n.ends_with(".G_bidirectional") || n.ends_with(".A") || n.ends_with(".AP"))
         .filter_map(|(k, n)| {
             let share = a["worse_than_nominal"][k]["share"].as_f64().filter(|s| *s > 0.05)?;
-            Some(format!("{n} ({:.0} %)", 100.0 * share))
+            Some(format!("{n} ({})", percent(share)))
         })
         .collect()
 }
@@ -203,11 +209,14 @@ fn calibrate_leads_with_the_calibration_its_figures_and_flags() {
     // Residuals flagged against the budget do not flag the calibration: calibration.json's
     // `flagged` (a failed physical check) stays false, and the summary says so.
     assert_eq!(cal["flagged"], false);
-    let residuals = block.lines().find(|l| l.contains("residual(s) or fit(s)")).expect("flagged residuals");
-    assert!(
-        residuals.contains("they do not flag the calibration") && !residuals.contains(" flagged residual"),
-        "{block}"
-    );
+    let flagged = |key: &str| cal["judgement"][key].as_array().unwrap().iter().filter(|p| p["flagged"] == true).count();
+    let count = flagged("points") + flagged("steps");
+    let residuals = block.lines().find(|l| l.contains("residual(s) or fit(s)"));
+    assert_eq!(residuals.is_some(), count > 0, "{count} flagged residuals or fits:\n{block}");
+    if let Some(line) = residuals {
+        assert!(line.contains(&format!("{count} residual(s) or fit(s) beyond what the budget explains")), "{line}");
+        assert!(line.contains("they do not flag the calibration") && !line.contains(" flagged residual"), "{line}");
+    }
 }
 
 #[test]

@@ -202,7 +202,15 @@ fn acceptance_lines(summary: &RunSummary) -> String {
 /// The mark of the figure `k` on its summary line when calibration makes it worse in more
 /// than [`crate::propagation::worse::FLAG_SHARE`] of the trial pairs, else empty.
 fn worse_mark(a: &crate::propagation::summary::AcceptanceReport, k: usize) -> String {
-    worse_share(a, k).map_or(String::new(), |s| format!("  {WORSE_MARK} worse in {:.0} % of trial pairs", 100.0 * s))
+    worse_share(a, k).map_or(String::new(), |s| format!("  {WORSE_MARK} worse in {} of trial pairs", percent(s)))
+}
+
+/// A share as a percentage: whole per cent, one decimal below 10 % (so that a share just above
+/// the 5 % flag's share does not read as 5 %).
+#[must_use]
+pub fn percent(share: f64) -> String {
+    let p = 100.0 * share;
+    if p < 9.95 { format!("{p:.1} %") } else { format!("{p:.0} %") }
 }
 
 /// The mark of a headline figure worse after calibration.
@@ -222,7 +230,7 @@ fn worse_headline_flag(a: &crate::propagation::summary::AcceptanceReport) -> Opt
         .iter()
         .enumerate()
         .filter(|(_, n)| headline_figure(n))
-        .filter_map(|(k, n)| worse_share(a, k).map(|s| format!("{n} ({:.0} %)", 100.0 * s)))
+        .filter_map(|(k, n)| worse_share(a, k).map(|s| format!("{n} ({})", percent(s))))
         .collect();
     (!named.is_empty()).then(|| {
         format!(

@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use crate::output::headline::{WORSE_MARK, group_uncertainties, headline_figure, map_figures, worse_share};
+use crate::output::headline::{WORSE_MARK, group_uncertainties, headline_figure, map_figures, percent, worse_share};
 use crate::output::rounding::stated;
 use crate::propagation::summary::RunSummary;
 
@@ -56,7 +56,7 @@ fn acceptance_lines(sides: [Side<'_>; 2]) -> String {
         };
         let worse: Vec<String> = [(sides[0].0, a, k), (sides[1].0, b, j)]
             .iter()
-            .filter_map(|(l, r, k)| worse_share(r, *k).map(|s| format!("{l} {:.0} %", 100.0 * s)))
+            .filter_map(|(l, r, k)| worse_share(r, *k).map(|s| format!("{l} {}", percent(s))))
             .collect();
         let mark =
             if worse.is_empty() { String::new() } else { format!("  {WORSE_MARK} worse in {}", worse.join(", ")) };
