@@ -164,7 +164,6 @@ fn a_limit_or_an_uncertainty_in_the_wrong_unit_is_refused_saying_what_was_probab
         );
     }
     refused(&[], &mc, &["--spec", "pose_P1.AP_a_rad<=300rad"], "did you mean 300 µrad (`pose_P1.AP_a_rad<=300urad`)?");
-    refused(&[], &mc, &["--spec", "axis_X.A<=200000um"], "the limit 200000 µm is beyond 20 ×");
     // A U meant in µm, written in mm: larger than anything the test measured.
     refused(
         &x,
@@ -200,7 +199,7 @@ fn a_limit_or_an_uncertainty_in_the_wrong_unit_is_refused_saying_what_was_probab
         &[],
         &mc,
         &["--spec", "circle_XY.G_bidirectional<=150um", "--uncertainty", "circle_XY.G_bidirectional=20mm"],
-        "--uncertainty `circle_XY.G_bidirectional=20mm`: U = 20000 µm is beyond 20 × the prediction's scale of circle_XY.G_bidirectional",
+        "--uncertainty `circle_XY.G_bidirectional=20mm`: U = 20000 µm is larger than the prediction's scale of circle_XY.G_bidirectional (its largest trial value, ",
     );
     // What fits the scale is taken.
     let (ok, _, err) = verify(&x, &mc, &["--spec", "axis_X.A<=2mm", "--uncertainty", "axis_X.A=0.1mm"]);
@@ -226,11 +225,122 @@ fn the_same_file_named_twice_is_said_to_be_named_twice() {
     );
     // Two files of one test are still that.
     let other = edited("positioning_X.csv", |t| t.to_string());
-    refused(&[x, other], &mc, &[], "test `axis_X` is measured by more than one file: ");
+    refused(&[x.clone(), other], &mc, &[], &format!("hexcal: {x}: test `axis_X` is measured by more than one file: "));
+    // A directory is not a test file; the message says what to name.
+    let dir = common::scratch("verify", "a-directory");
+    std::fs::create_dir_all(&dir).unwrap();
+    let d = dir.display().to_string();
+    refused(
+        &[d.clone()],
+        &mc,
+        &[],
+        &format!("hexcal: {d}: is a directory, not a measured test file: name the files in it (e.g. tests/*.csv)\n"),
+    );
+}
+
+#[test]
+fn plausible_values_out_of_scale_are_taken_with_a_note() {
+    let mc = prediction();
+    let z = vec![shipped("positioning_Z.csv")];
+    // A generous limit written in µm is the user's own.
+    let (ok, stdout, err) = verify(&z, &mc, &["--spec", "axis_Z.B_mean<=100um"]);
+    assert!(ok, "{err}");
+    assert!(err.contains("warning: --spec `axis_Z.B_mean<=100um`: the limit 100 µm is beyond 20 × the prediction's scale of axis_Z.B_mean") && err.contains("taken as given"), "{err}");
+    assert!(stdout.contains("axis_Z.B_mean<=100um: measured"), "{stdout}");
+    // In mm, but its µm reading (0.3 µm) would lie below the measured 9.36 µm and its U: not a slip.
+    let (ok, stdout, err) = verify(&z, &mc, &["--spec", "axis_Z.B<=0.3mm"]);
+    assert!(ok && !err.contains("did you mean"), "{err}");
+    assert!(stdout.contains("axis_Z.B<=0.3mm: measured 9.36 µm"), "{stdout}");
+    // A 2 µm U on a micrometre-class axis (deviations / 100, A = 1.73 µm) is sound.
+    let fine = edited("positioning_X.csv", |t| {
+        let mut out = String::new();
+        for line in t.lines() {
+            let fields: Vec<&str> = line.split(',').collect();
+            match fields.as_slice() {
+                _ if line.starts_with("# expanded_uncertainty:") => out.push_str("# expanded_uncertainty: 0.002"),
+                [a, target, run, dir, dev] if *a == "X" => {
+                    let d: f64 = dev.parse().unwrap();
+                    out.push_str(&format!("{a},{target},{run},{dir},{}", d / 100.0));
+                }
+                _ => out.push_str(line),
+            }
+            out.push('\n');
+        }
+        out
+    });
+    let (ok, stdout, err) = verify(&[fine], &mc, &["--spec", "axis_X.A<=10um"]);
+    assert!(ok && !err.contains("did you mean"), "{err}");
+    assert!(stdout.contains("axis_X.A<=10um: measured 1.73 µm, U 2.00 µm"), "{stdout}");
+    // A U in µm larger than everything measured and predicted is taken, with a note.
+    let x = vec![shipped("positioning_X.csv")];
+    let (ok, _, err) = verify(&x, &mc, &["--spec", "axis_X.A<=200000um", "--uncertainty", "axis_X.A=1400um"]);
+    assert!(ok, "{err}");
+    assert!(err.contains("warning: --spec `axis_X.A<=200000um`: the limit 200000 µm is beyond 20 ×"), "{err}");
+    assert!(err.contains("warning: --uncertainty `axis_X.A=1400um`: U = 1400 µm is larger than every figure"), "{err}");
+    // A limit not above its own U can never conform.
+    let (_, _, err) = verify(&x, &mc, &["--spec", "axis_X.A<=1um"]);
+    assert!(err.contains("warning: --spec `axis_X.A<=1um`: the limit 1 µm is not above its own U (1.4 µm): a measurement with this U can never be found conforming"), "{err}");
+}
+
+#[test]
+fn absurd_and_vanishing_values_are_refused_in_plain_words() {
+    let mc = prediction();
+    for (spec, says) in [
+        (
+            "axis_X.A<=1e308um",
+            "hexcal: --spec `axis_X.A<=1e308um`: the limit is beyond 1 km: no figure of a machine is that large; check the value and its unit\n",
+        ),
+        ("axis_X.A<=1e400um", "hexcal: --spec `axis_X.A<=1e400um`: the limit is not finite\n"),
+        (
+            "axis_X.A<=0.15",
+            "hexcal: --spec `axis_X.A<=0.15`: no unit after the value: give a unit: um, mm, urad or rad\n",
+        ),
+    ] {
+        refused(&[], &mc, &["--spec", spec], says);
+    }
+    for (u, says) in [
+        (
+            "1e-300",
+            "`# expanded_uncertainty: 1e-300`: read in the file's units (mm), U = 1.000e-297 µm is below 0.005 µm, the smallest the outputs print",
+        ),
+        ("1e308", "`# expanded_uncertainty: 1e308`: read in the file's units (mm), U is beyond 1 km"),
+    ] {
+        let file = edited("positioning_X.csv", |t| {
+            t.replacen("# expanded_uncertainty: 0.0014", &format!("# expanded_uncertainty: {u}"), 1)
+        });
+        refused(&[file.clone()], &mc, &["--spec", "axis_X.A<=200um"], &format!("hexcal: {file}: line 6: {says}"));
+    }
+    refused(
+        &[],
+        &mc,
+        &["--spec", "axis_X.A<=200um", "--uncertainty", "axis_X.A=1e-9um"],
+        "hexcal: --uncertainty `axis_X.A=1e-9um`: U = 1.000e-9 µm is below 0.005 µm",
+    );
+    // An angle figure without its U names the angle field and unit.
+    let poses = vec![shipped("poses.csv")];
+    refused(
+        &poses,
+        &mc,
+        &["--spec", "pose_P1.AP_a_rad<=0.005rad"],
+        "# expanded_uncertainty_angle: VALUE, k = 2, in the file's angle units) or with --uncertainty pose_P1.AP_a_rad=VALUEurad",
+    );
+    // The report is HTML: a .pdf name is refused before any work.
+    refused(
+        &[shipped("positioning_X.csv")],
+        &mc,
+        &["--report", "r.pdf"],
+        "hexcal: --report r.pdf: the report --report writes is HTML",
+    );
 }
 
 #[test]
 fn verify_generate_names_its_out_option_first() {
+    for option in ["--machine", "--model"] {
+        let out = common::scratch("verify", &format!("generate-{}", &option[2..]));
+        let o = out.display().to_string();
+        let (ok, _, err) = common::hexcal(&["verify", "generate", option, "/nonexistent/m.toml", "--out", &o]);
+        assert!(!ok && err.starts_with(&format!("hexcal: {option} /nonexistent/m.toml: ")), "{err}");
+    }
     let file = common::scratch("verify", "generate-out-file");
     std::fs::write(&file, "not a directory").unwrap();
     for out in [file.clone(), file.join("sub")] {

@@ -51,7 +51,7 @@ fn outputs_are_checked_before_any_work_and_written_all_or_nothing() {
     assert!(
         !ok && err
             == format!(
-                "hexcal: {o} holds an earlier verification (verification.json, verification.csv): give another directory, or --force to replace it\n"
+                "hexcal: --out {o} holds an earlier verification (verification.json, verification.csv): give another directory, or --force to replace it\n"
             ),
         "{err}"
     );

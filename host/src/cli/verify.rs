@@ -123,7 +123,6 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     outputs::refuse_existing_report(&args.report, args.force)?;
     crate::cli::report::check_printer(&args.report)?;
     let prediction = load_prediction(dir)?;
-    crate::verify::plausible::check_limits(&prediction, &limits)?;
     let truth = Machine::physical(&prediction.config)
         .map_err(|e| VerifyError::Prediction { dir: dir.clone(), reason: format!("machine.toml: {e}") })?;
     let mut tests = read_measured(&args.files, &prediction.config.tests, truth.home.position_mm().z)?;
@@ -195,11 +194,18 @@ pub fn load_prediction(dir: &Path) -> Result<Prediction, VerifyError> {
 
 fn run_generate(g: &GenerateArgs) -> Result<(), CliError> {
     crate::cli::paths::verify_generate(g.machine.as_deref(), g.model.as_deref(), &g.out)?;
-    let config = crate::cli::load(g.machine.as_ref())?;
+    let at = |option: &'static str, p: &std::path::Path| {
+        let p = p.display().to_string();
+        move |e: CliError| CliError::Usage(format!("{option} {p}: {e}"))
+    };
+    let config = match &g.machine {
+        Some(p) => crate::cli::load(Some(p)).map_err(at("--machine", p))?,
+        None => crate::cli::load(None)?,
+    };
     let (model, model_name) = match &g.model {
         // The file's name, not its path: the same model gives the same files wherever it is.
         Some(p) => (
-            crate::cli::load(Some(p))?,
+            crate::cli::load(Some(p)).map_err(at("--model", p))?,
             p.file_name().map_or(p.display().to_string(), |n| n.to_string_lossy().into_owned()),
         ),
         None => (config.clone(), "the machine file's own".to_string()),

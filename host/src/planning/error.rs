@@ -88,8 +88,8 @@ pub enum TargetProblem {
     /// The limit is not a number.
     #[error("`{0}` is not a number")]
     Number(String),
-    /// The limit's unit is none of um, mm, urad, rad.
-    #[error("unit `{0}` is not um, mm, urad or rad")]
+    /// The limit's unit is none of um, mm, urad, rad (empty: no unit given).
+    #[error("{}", unit_problem(.0))]
     Unit(String),
     /// A length's limit in an angle's unit, or the other way round.
     #[error("{what} is {kind}, not {unit}")]
@@ -101,7 +101,19 @@ pub enum TargetProblem {
         /// The unit given.
         unit: String,
     },
-    /// A limit that is not positive and finite.
+    /// A limit that is not positive.
     #[error("the limit must be positive")]
     NotPositive,
+    /// A limit that is not finite (`1e400um`).
+    #[error("the limit is not finite")]
+    NotFinite,
+}
+
+/// What is wrong with the unit `unit` of a limit: none given, or not one of those known.
+fn unit_problem(unit: &str) -> String {
+    if unit.is_empty() {
+        "no unit after the value: give a unit: um, mm, urad or rad".into()
+    } else {
+        format!("unit `{unit}` is not um, mm, urad or rad")
+    }
 }

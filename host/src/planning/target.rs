@@ -135,7 +135,10 @@ impl FromStr for Limit {
 /// positive and finite.
 fn limit_of(what: &str, quantity: Quantity, rhs: &str) -> Result<f64, TargetProblem> {
     let value = value_of(what, quantity, rhs)?;
-    if !(value.is_finite() && value > 0.0) {
+    if !value.is_finite() {
+        return Err(TargetProblem::NotFinite);
+    }
+    if value <= 0.0 {
         return Err(TargetProblem::NotPositive);
     }
     Ok(value)
@@ -238,6 +241,12 @@ mod tests {
         assert!("circle_XY.G_cw".parse::<Limit>().unwrap_err().contains("write FIGURE<=VALUE UNIT"));
         assert!("axis_X.A<=1urad".parse::<Limit>().unwrap_err().contains("is a length"));
         assert!("<=1mm".parse::<Limit>().unwrap_err().contains("no figure"));
+        assert_eq!("x<=1e400um".parse::<Limit>().unwrap_err(), "--spec `x<=1e400um`: the limit is not finite");
+        assert_eq!("x<=-1e400um".parse::<Limit>().unwrap_err(), "--spec `x<=-1e400um`: the limit is not finite");
+        assert_eq!(
+            "x<=0.15".parse::<Limit>().unwrap_err(),
+            "--spec `x<=0.15`: no unit after the value: give a unit: um, mm, urad or rad"
+        );
         assert!("axis_X.A<=0um".parse::<Limit>().unwrap_err().starts_with("--spec `axis_X.A<=0um`: "));
     }
 }

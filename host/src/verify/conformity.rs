@@ -97,12 +97,7 @@ pub fn conformity(
         })?;
         let m = measured.iter().flat_map(|t| &t.figures).find(|f| f.name == l.figure);
         let u = match m {
-            Some(f) => Some(f.expanded_uncertainty.ok_or_else(|| {
-                format!(
-                    "--spec `{}`: the measured {} has no stated uncertainty, so no decision can be made; state it in its file (# expanded_uncertainty: VALUE, k = 2, in the file's units) or with --uncertainty {}=VALUEum",
-                    l.text, l.figure, l.figure
-                )
-            })?),
+            Some(f) => Some(f.expanded_uncertainty.ok_or_else(|| no_uncertainty(l))?),
             None => statements.iter().find(|s| s.figure == l.figure).map(|s| s.u),
         };
         let from = match m {
@@ -127,6 +122,20 @@ pub fn conformity(
     Ok(out)
 }
 
+/// Why limit `l` on a measured figure without a stated U cannot be decided, naming the
+/// field and the unit of its kind (lengths, angles).
+fn no_uncertainty(l: &Limit) -> String {
+    let (field, units, unit) = if l.figure.ends_with("_rad") {
+        ("expanded_uncertainty_angle", "angle units", "urad")
+    } else {
+        ("expanded_uncertainty", "units", "um")
+    };
+    format!(
+        "--spec `{}`: the measured {} has no stated uncertainty, so no decision can be made; state it in its file (# {field}: VALUE, k = 2, in the file's {units}) or with --uncertainty {}=VALUE{unit}",
+        l.text, l.figure, l.figure
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,5 +148,15 @@ mod tests {
         assert_eq!(decide(0.155, 0.005, 0.150), Decision::Undecided);
         assert_eq!(decide(0.1551, 0.005, 0.150), Decision::NonConform);
         assert_eq!(decide(-0.2, 0.005, 0.150), Decision::NonConform);
+    }
+
+    #[test]
+    fn a_limit_without_its_figures_u_names_the_field_and_unit_of_its_kind() {
+        let angle: Limit = "pose_P1.AP_a_rad<=0.005rad".parse().unwrap();
+        let e = no_uncertainty(&angle);
+        assert!(e.contains("# expanded_uncertainty_angle: VALUE") && e.ends_with("pose_P1.AP_a_rad=VALUEurad"), "{e}");
+        let length: Limit = "axis_X.A<=0.2mm".parse().unwrap();
+        let e = no_uncertainty(&length);
+        assert!(e.contains("# expanded_uncertainty: VALUE") && e.ends_with("axis_X.A=VALUEum"), "{e}");
     }
 }

@@ -30,7 +30,12 @@ impl TestFile {
     /// # Errors
     /// [`VerifyError`] naming the file and line.
     pub fn read(path: &Path) -> Result<Self, VerifyError> {
-        let size = std::fs::metadata(path).map_err(VerifyError::io("read", path))?.len();
+        let meta = std::fs::metadata(path).map_err(VerifyError::io("read", path))?;
+        if meta.is_dir() {
+            let reason = "is a directory, not a measured test file: name the files in it (e.g. tests/*.csv)".into();
+            return Err(VerifyError::Test { path: path.into(), reason });
+        }
+        let size = meta.len();
         if size > MAX_BYTES {
             let reason = format!("{size} bytes, longer than {MAX_BYTES}: not a measured test file");
             return Err(VerifyError::Test { path: path.into(), reason });

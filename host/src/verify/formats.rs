@@ -157,7 +157,11 @@ pub fn read_measured(paths: &[PathBuf], tests: &Tests, home_z_mm: f64) -> Result
 
 fn twice(group: &[&TestFile], test: &str) -> VerifyError {
     let names: Vec<String> = group.iter().map(|f| f.path.display().to_string()).collect();
-    VerifyError::Usage(format!("test `{test}` is measured by more than one file: {}", names.join(", ")))
+    let (first, others) = names.split_first().map_or(("", &[][..]), |(f, o)| (f.as_str(), o));
+    VerifyError::Usage(format!(
+        "{first}: test `{test}` is measured by more than one file: {first}, {}; give one file per test",
+        others.join(", ")
+    ))
 }
 
 /// One ball-bar trace: clockwise or not, (cos θ, sin θ) of each angle and the readings, mm.

@@ -77,7 +77,8 @@ pub struct Verification {
     /// Each specification limit, measured and predicted.
     pub conformity: Vec<conformity::SpecResult>,
     /// What limits the reading of the results: a prediction with fewer trials than its 95 %
-    /// intervals need ([`trial_warning`]).
+    /// intervals need ([`trial_warning`]), a limit or U out of scale taken as given, a limit
+    /// not above its own U ([`plausible`]).
     #[serde(default)]
     pub warnings: Vec<String>,
     /// The names of the files the run wrote into its `--out` directory (verification.json,
@@ -180,8 +181,9 @@ pub fn refuse_repeated(limits: &[Limit], statements: &[Statement]) -> Result<(),
 /// # Errors
 /// [`VerifyError::Line`] for a pose file whose orientations fit the prediction only in another
 /// angle unit than it states, [`VerifyError::Test`] for a figure out of scale
-/// ([`gross::check`]), [`VerifyError::Usage`] or [`VerifyError::Line`] for a stated U out of
-/// scale ([`plausible::check_uncertainties`]), [`VerifyError::Prediction`] for a measured figure the
+/// ([`gross::check`]), [`VerifyError::Usage`] or [`VerifyError::Line`] for a stated U or a
+/// limit refused as a unit slip ([`plausible::check_uncertainties`],
+/// [`plausible::check_limits`]), [`VerifyError::Prediction`] for a measured figure the
 /// prediction does not have,
 /// [`VerifyError::Usage`] for a limit on a figure it does not have or on a measured figure
 /// without a stated uncertainty.
@@ -193,7 +195,8 @@ pub fn verify(
 ) -> Result<Verification, VerifyError> {
     scale::check_angle_units(prediction, &tests)?;
     gross::check(prediction, &tests)?;
-    plausible::check_uncertainties(prediction, &tests, statements)?;
+    let mut notes = plausible::check_uncertainties(prediction, &tests, statements)?;
+    notes.extend(plausible::check_limits(prediction, limits, &tests, statements)?);
     let s = &prediction.summary;
     let names = s.acceptance.as_ref().map(|a| a.names.clone()).unwrap_or_default();
     let at_prediction = |reason| VerifyError::Prediction { dir: prediction.dir.clone().into(), reason };
@@ -213,7 +216,7 @@ pub fn verify(
         overall,
         decision_rule: conformity::DECISION_RULE.into(),
         conformity,
-        warnings: trial_warning(s.trials).into_iter().collect(),
+        warnings: trial_warning(s.trials).into_iter().chain(notes).collect(),
         written: Vec::new(),
     })
 }

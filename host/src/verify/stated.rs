@@ -17,10 +17,18 @@ pub const FIELDS: [&str; 2] = ["expanded_uncertainty", "expanded_uncertainty_ang
 /// Why a stated U is refused, for a file's line and `--uncertainty` alike.
 pub const NOT_POSITIVE: &str = "an expanded uncertainty must be positive and finite (a guard band of zero would decide conformity from the bare value)";
 
+/// Why a stated U that is not finite (`1e400`, `inf`) is refused.
+pub const NOT_FINITE: &str = "an expanded uncertainty must be finite (this one is not)";
+
 /// Whether `u` is a usable expanded uncertainty: finite and positive.
 #[must_use]
 pub fn usable(u: f64) -> bool {
     u.is_finite() && u > 0.0
+}
+
+/// Why `u` is not [`usable`]: [`NOT_FINITE`] or [`NOT_POSITIVE`].
+fn unusable(u: f64) -> &'static str {
+    if u.is_finite() { NOT_POSITIVE } else { NOT_FINITE }
 }
 
 /// The U that field `key` of `f` states, in the file's units; `None` when absent.
@@ -34,7 +42,7 @@ pub fn from_file(f: &TestFile, key: &str) -> Result<Option<f64>, VerifyError> {
         return Ok(Some(u));
     }
     let (text, line) = f.fields.get(key).map_or(("", 0), |(t, l)| (t.as_str(), *l));
-    Err(VerifyError::Line { path: f.path.clone(), line, reason: format!("`# {key}: {text}`: {NOT_POSITIVE}") })
+    Err(VerifyError::Line { path: f.path.clone(), line, reason: format!("`# {key}: {text}`: {}", unusable(u)) })
 }
 
 /// Checks every U field of `f`, also those no figure of the file uses.
@@ -84,7 +92,7 @@ impl FromStr for Statement {
             other => bad(other.to_string()),
         })?;
         if !usable(u) {
-            return Err(bad(NOT_POSITIVE.into()));
+            return Err(bad(unusable(u).into()));
         }
         Ok(Self { figure: figure.to_string(), u, text: text.to_string() })
     }
@@ -112,6 +120,8 @@ mod tests {
             ("pose_P1.AP=5urad", "pose_P1.AP is a length, not urad"),
             ("pose_P1.AP=0um", NOT_POSITIVE),
             ("pose_P1.AP=-1um", NOT_POSITIVE),
+            ("pose_P1.AP=1e400um", NOT_FINITE),
+            ("pose_P1.AP=-1e400um", NOT_FINITE),
         ] {
             let e = text.parse::<Statement>().unwrap_err().to_string();
             assert!(e.starts_with(&format!("--uncertainty `{text}`: ")) && e.contains(says), "{text}: {e}");

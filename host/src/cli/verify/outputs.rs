@@ -33,7 +33,7 @@ pub(super) fn output(e: OutputError) -> CliError {
 /// its own outputs are in place, so that nothing of two runs mixes.
 ///
 /// # Errors
-/// [`OutputError::DirectoryInUse`] naming the directory.
+/// [`CliError::Usage`] beginning `--out` and the directory.
 pub(super) fn refuse_earlier(out: &Path, force: bool) -> Result<Vec<String>, CliError> {
     let held: Vec<PathBuf> =
         FILES.iter().flat_map(|n| [out.join(n), partial(&out.join(n))]).filter(|p| p.exists()).collect();
@@ -46,7 +46,10 @@ pub(super) fn refuse_earlier(out: &Path, force: bool) -> Result<Vec<String>, Cli
         } else {
             format!("the partial files of an interrupted verification ({})", names.join(", "))
         };
-        return Err(output(OutputError::DirectoryInUse { path: out.to_path_buf(), holds }));
+        return Err(CliError::Usage(format!(
+            "--out {} holds {holds}: give another directory, or --force to replace it",
+            out.display()
+        )));
     }
     // An interrupted run's partial files: incomplete by their names, replaced by this run.
     for leftover in held.iter().filter(|p| !FILES.iter().any(|n| out.join(n) == **p)) {
@@ -91,8 +94,16 @@ fn remove_report_leftovers(args: &ReportArgs) -> Result<(), CliError> {
 /// work (with `force` it is replaced only when the run's outputs are all written).
 ///
 /// # Errors
+/// [`CliError::Usage`] for a `--report` named `.pdf` (the report is HTML);
 /// [`OutputError::FileExists`] naming the option and the file.
 pub(super) fn refuse_existing_report(args: &ReportArgs, force: bool) -> Result<(), CliError> {
+    let pdf = |p: &Path| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("pdf"));
+    if let Some(path) = args.report.as_ref().filter(|p| pdf(p)) {
+        let p = path.display();
+        return Err(CliError::Usage(format!(
+            "--report {p}: the report --report writes is HTML; name it FILE.html, and give --pdf {p} to print it to PDF"
+        )));
+    }
     if force {
         remove_report_leftovers(args)?;
     }

@@ -43,12 +43,18 @@ pub enum ReportError {
         /// The programs looked for.
         looked: String,
     },
-    /// SIGINT or SIGTERM came while the report was delivered: the browser was stopped and
-    /// the partial files removed.
-    #[error("stopped by {}: the browser was stopped and the run's partial files removed", crate::output::signals::name(*signal))]
+    /// SIGINT or SIGTERM came while the report was delivered: the browser (when one was
+    /// printing the PDF) was stopped and the partial files removed.
+    #[error(
+        "stopped by {}: {}the run's partial files removed",
+        crate::output::signals::name(*signal),
+        if *browser { "the browser was stopped and " } else { "" }
+    )]
     Interrupted {
         /// The signal's number.
         signal: i32,
+        /// Whether a browser printing the PDF was stopped.
+        browser: bool,
     },
     /// Chromium ran but wrote no PDF.
     #[error("printing {} with {}: {reason}", pdf.display(), chromium.display())]
@@ -67,7 +73,7 @@ impl ReportError {
     #[must_use]
     pub fn interrupted_by(&self) -> Option<i32> {
         match self {
-            Self::Interrupted { signal } => Some(*signal),
+            Self::Interrupted { signal, .. } => Some(*signal),
             _ => None,
         }
     }
@@ -78,7 +84,7 @@ impl ReportError {
 /// # Errors
 /// [`ReportError::Interrupted`].
 pub fn check_signal() -> Result<(), ReportError> {
-    crate::output::signals::caught().map_or(Ok(()), |signal| Err(ReportError::Interrupted { signal }))
+    crate::output::signals::caught().map_or(Ok(()), |signal| Err(ReportError::Interrupted { signal, browser: false }))
 }
 
 /// The names headless Chromium goes by.
@@ -167,7 +173,7 @@ fn print_pdf_partial(html: &Path, pdf: &Path, timeout_s: u64) -> Result<(), Repo
         let _ = std::fs::remove_file(&partial);
         let last = messages.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("no output");
         return Err(match status {
-            Err(Stopped::Signal(signal)) => ReportError::Interrupted { signal },
+            Err(Stopped::Signal(signal)) => ReportError::Interrupted { signal, browser: true },
             Err(Stopped::Failed(e)) => fail(e),
             Ok(status) => fail(format!("{status} ({last})")),
         });
@@ -285,4 +291,17 @@ pub(super) fn print_report(
         let _ = std::fs::remove_file(&html);
     }
     printed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_signal_names_the_browser_only_when_one_was_stopped() {
+        let pdf = ReportError::Interrupted { signal: 15, browser: true }.to_string();
+        assert!(pdf.contains("the browser was stopped and the run's partial files removed"), "{pdf}");
+        let html = ReportError::Interrupted { signal: 15, browser: false }.to_string();
+        assert!(html.ends_with(": the run's partial files removed") && !html.contains("browser"), "{html}");
+    }
 }
