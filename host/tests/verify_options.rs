@@ -231,7 +231,7 @@ fn the_same_file_named_twice_is_said_to_be_named_twice() {
     std::fs::create_dir_all(&dir).unwrap();
     let d = dir.display().to_string();
     refused(
-        &[d.clone()],
+        std::slice::from_ref(&d),
         &mc,
         &[],
         &format!("hexcal: {d}: is a directory, not a measured test file: name the files in it (e.g. tests/*.csv)\n"),
@@ -304,11 +304,17 @@ fn absurd_and_vanishing_values_are_refused_in_plain_words() {
             "`# expanded_uncertainty: 1e-300`: read in the file's units (mm), U = 1.000e-297 µm is below 0.005 µm, the smallest the outputs print",
         ),
         ("1e308", "`# expanded_uncertainty: 1e308`: read in the file's units (mm), U is beyond 1 km"),
+        ("1e400", "`expanded_uncertainty`: `1e400` is not finite"),
     ] {
         let file = edited("positioning_X.csv", |t| {
             t.replacen("# expanded_uncertainty: 0.0014", &format!("# expanded_uncertainty: {u}"), 1)
         });
-        refused(&[file.clone()], &mc, &["--spec", "axis_X.A<=200um"], &format!("hexcal: {file}: line 6: {says}"));
+        refused(
+            std::slice::from_ref(&file),
+            &mc,
+            &["--spec", "axis_X.A<=200um"],
+            &format!("hexcal: {file}: line 6: {says}"),
+        );
     }
     refused(
         &[],

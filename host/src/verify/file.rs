@@ -133,7 +133,7 @@ impl TestFile {
         parse_number(v).map(Some).ok_or_else(|| VerifyError::Line {
             path: self.path.clone(),
             line: *line,
-            reason: format!("`{key}`: `{v}` is not a number"),
+            reason: format!("`{key}`: `{v}` {}", not_a_number(v)),
         })
     }
 
@@ -193,9 +193,15 @@ impl TestFile {
         parse_number(text).map(|v| v * scale).ok_or_else(|| VerifyError::Line {
             path: self.path.clone(),
             line,
-            reason: format!("{}: `{text}` is not a number", self.columns.get(k).map_or("?", String::as_str)),
+            reason: format!("{}: `{text}` {}", self.columns.get(k).map_or("?", String::as_str), not_a_number(text)),
         })
     }
+}
+
+/// Why `text` is not read as a number: "is not finite" for one that overflows or is `inf`
+/// or `NaN`, "is not a number" otherwise.
+fn not_a_number(text: &str) -> &'static str {
+    if text.trim().parse::<f64>().is_ok() { "is not finite" } else { "is not a number" }
 }
 
 /// A finite number, or `None`.
