@@ -42,9 +42,9 @@ fn the_sample_calibration_verifies_as_consistent_and_conformity_is_decided_with_
     // Each conformity line says where its U came from, as the report's "U from" does.
     let line = |spec: &str| stdout.lines().find(|l| l.starts_with(&format!("  {spec}: "))).unwrap().to_string();
     let xy = line("circle_XY.G_bidirectional<=150um");
-    assert!(xy.contains("U 1.00 µm from ") && xy.contains(".csv (# expanded_uncertainty): non-conform;"), "{xy}");
+    assert!(xy.contains("U 1.0 µm from ") && xy.contains(".csv (# expanded_uncertainty): non-conform;"), "{xy}");
     let p1 = line("pose_P1.AP<=100um");
-    assert!(p1.contains("U 5.00 µm from --uncertainty pose_P1.AP=5um: conform;"), "{p1}");
+    assert!(p1.contains("U 5.0 µm from --uncertainty pose_P1.AP=5um: conform;"), "{p1}");
     let v = json(&out.join("verification.json"));
     assert_eq!(v["overall"]["verdict"], "consistent");
     // 3 circles × 7 (with F_max, F_min), 3 axes × (5 + 11 targets + 7 unidirectional and B̄),
@@ -185,7 +185,7 @@ fn a_prediction_alone_gives_the_probability_of_meeting_each_limit() {
     assert!(ok, "{err}");
     let line = stdout.lines().find(|l| l.starts_with("  circle_XY.G_bidirectional<=150um: ")).unwrap();
     assert!(
-        line.contains("not measured, the test's U 20.00 µm from --uncertainty circle_XY.G_bidirectional=20um")
+        line.contains("not measured, the test's U 20 µm from --uncertainty circle_XY.G_bidirectional=20um")
             && line.contains("P(a conforming test)"),
         "{line}"
     );

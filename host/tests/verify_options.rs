@@ -140,7 +140,7 @@ fn spec_and_uncertainty_values_take_exponent_notation() {
     );
     assert!(ok, "{err}");
     let line = stdout.lines().find(|l| l.starts_with("  axis_X.A<=2.0e2um: ")).unwrap();
-    assert!(line.contains("U 1.40 µm from --uncertainty axis_X.A=1.4e0um: conform"), "{line}");
+    assert!(line.contains("U 1.4 µm from --uncertainty axis_X.A=1.4e0um: conform"), "{line}");
     refused(&[], &mc, &["--spec", "axis_X.A<=2e"], "--spec `axis_X.A<=2e`: unit `e` is not um, mm, urad or rad");
 }
 
@@ -270,7 +270,7 @@ fn plausible_values_out_of_scale_are_taken_with_a_note() {
     });
     let (ok, stdout, err) = verify(&[fine], &mc, &["--spec", "axis_X.A<=10um"]);
     assert!(ok && !err.contains("did you mean"), "{err}");
-    assert!(stdout.contains("axis_X.A<=10um: measured 1.73 µm, U 2.00 µm"), "{stdout}");
+    assert!(stdout.contains("axis_X.A<=10um: measured 1.7 µm, U 2.0 µm"), "{stdout}");
     // A U in µm larger than everything measured and predicted is taken, with a note.
     let x = vec![shipped("positioning_X.csv")];
     let (ok, _, err) = verify(&x, &mc, &["--spec", "axis_X.A<=200000um", "--uncertainty", "axis_X.A=1400um"]);

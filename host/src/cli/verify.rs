@@ -256,19 +256,23 @@ pub fn render(v: &Verification) -> String {
             "{:<34} {:>5} {:>10} {:>10} {:>9} {:>21} {:>6} {:>7}  verdict",
             "figure", "unit", "measured", "pred mean", "pred u", "95 % interval", "pct", "z"
         );
+        let _ = writeln!(
+            out,
+            "(pred u to two significant digits, the measured value, the mean and the probabilistically symmetric 95 % interval of the predicted distribution at its decimal place; the files keep full precision)"
+        );
     }
     for f in v.figures.iter().filter(|f| !f.name.contains("mean_error_") || f.verdict != Verdict::Consistent) {
         let (k, unit) = shown(&f.name);
         let _ = writeln!(
             out,
-            "{:<34} {:>5} {:>10.2} {:>10.2} {:>9.2} [{:>9.2}, {:>9.2}] {:>6.1} {:>7.2}  {}",
+            "{:<34} {:>5} {:>10} {:>10} {:>9} [{:>9}, {:>9}] {:>6.1} {:>7.2}  {}",
             f.name,
             unit,
-            f.value * k,
-            f.mean * k,
-            f.u * k,
-            f.low * k,
-            f.high * k,
+            at_u(f.value * k, f.u * k),
+            at_u(f.mean * k, f.u * k),
+            at_u(f.u * k, f.u * k),
+            at_u(f.low * k, f.u * k),
+            at_u(f.high * k, f.u * k),
             f.percentile,
             f.z,
             f.verdict.text()
@@ -287,9 +291,14 @@ pub fn render(v: &Verification) -> String {
             let from = c.uncertainty_from.as_deref().unwrap_or("a source not recorded");
             let measured = match (c.measured, c.expanded_uncertainty, c.decision) {
                 (Some(x), Some(u), Some(d)) => {
-                    format!("measured {:.2} {unit}, U {:.2} {unit} from {from}: {}", x * k, u * k, d.text())
+                    format!(
+                        "measured {} {unit}, U {} {unit} from {from}: {}",
+                        at_u(x * k, u * k),
+                        at_u(u * k, u * k),
+                        d.text()
+                    )
                 }
-                (None, Some(u), _) => format!("not measured, the test's U {:.2} {unit} from {from}", u * k),
+                (None, Some(u), _) => format!("not measured, the test's U {} {unit} from {from}", at_u(u * k, u * k)),
                 _ => "not measured".into(),
             };
             let _ = writeln!(
@@ -304,4 +313,13 @@ pub fn render(v: &Verification) -> String {
         }
     }
     out
+}
+
+/// `x` at the decimal place of two significant digits of `u` (GUM 7.2.6), both in the unit
+/// shown; six significant digits when `u` gives none (zero or not finite).
+fn at_u(x: f64, u: f64) -> String {
+    match crate::output::rounding::decimals(u, crate::output::rounding::U_DIGITS) {
+        Some(d) => crate::output::rounding::fixed(x, d),
+        None => format!("{x:.6}"),
+    }
 }
