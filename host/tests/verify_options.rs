@@ -250,7 +250,7 @@ fn plausible_values_out_of_scale_are_taken_with_a_note() {
     // In mm, but its µm reading (0.3 µm) would lie below the measured 9.36 µm and its U: not a slip.
     let (ok, stdout, err) = verify(&z, &mc, &["--spec", "axis_Z.B<=0.3mm"]);
     assert!(ok && !err.contains("did you mean"), "{err}");
-    assert!(stdout.contains("axis_Z.B<=0.3mm: measured 9.36 µm"), "{stdout}");
+    assert!(stdout.contains("axis_Z.B<=0.3mm: measured 9.4 µm"), "{stdout}");
     // A 2 µm U on a micrometre-class axis (deviations / 100, A = 1.73 µm) is sound.
     let fine = edited("positioning_X.csv", |t| {
         let mut out = String::new();
