@@ -53,12 +53,10 @@ impl<'a, R: RngCore> PhysicalSampler<'a, R> {
         }
     }
 
-    /// Half `h`'s (0 base, 1 platform) length error of the strut at `at`, mm: the random
-    /// components (at a stop) or the random ones and the move's following error (on a path),
-    /// the joint's form surface at the strut's direction, the flexibility at its load and the
-    /// drift at the clock.
+    /// Half `h`'s random length error of the strut at `at`, mm: the random components (at a
+    /// stop) or the random ones and the move's following error (on a path), in the file's order.
     #[inline(always)]
-    fn half(&mut self, h: usize, at: &StrutAt) -> f64 {
+    fn random_mm(&mut self, h: usize, at: &StrutAt) -> f64 {
         let mut e = 0.0;
         if let Some(path) = &self.path {
             for (b, d) in &self.characters.path_random[h] {
@@ -70,6 +68,16 @@ impl<'a, R: RngCore> PhysicalSampler<'a, R> {
                 e += sample(*b, *d, self.rng);
             }
         }
+        e
+    }
+
+    /// Half `h`'s (0 base, 1 platform) length error of the strut at `at`, mm: the random
+    /// components (at a stop) or the random ones and the move's following error (on a path),
+    /// the joint's form surface at the strut's direction, the flexibility at its load and the
+    /// drift at the clock.
+    #[inline(always)]
+    fn half(&mut self, h: usize, at: &StrutAt) -> f64 {
+        let e = self.random_mm(h, at);
         let dir = if h == 0 { at.base_dir } else { at.platform_dir };
         let k = self.characters.inv_sin_cone;
         let s = at.strut;
@@ -83,17 +91,7 @@ impl<'a, R: RngCore> PhysicalSampler<'a, R> {
     /// for bit.
     #[inline(always)]
     fn half_formed(&mut self, h: usize, at: &StrutAt, terms: &[f64; form::TERMS]) -> f64 {
-        let mut e = 0.0;
-        if let Some(path) = &self.path {
-            for (b, d) in &self.characters.path_random[h] {
-                e += sample(*b, *d, self.rng);
-            }
-            e += path.error_mm(h, at.strut);
-        } else {
-            for (b, d) in &self.characters.random[h] {
-                e += sample(*b, *d, self.rng);
-            }
-        }
+        let e = self.random_mm(h, at);
         let s = at.strut;
         e + form::value_of_terms(&self.machine.form[h][s], terms)
             + self.machine.load[h][s] * at.load
